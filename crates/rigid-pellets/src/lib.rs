@@ -1,0 +1,1 @@
+//! Rigid reactive pellets: parry shapes sampled into SPH particles, Newton-Euler motion, contacts and surface reaction (filled by a later issue).

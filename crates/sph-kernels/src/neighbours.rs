@@ -1,0 +1,404 @@
+//! Cell-grid neighbour search (cell edge >= kernel support, counting sort by
+//! cell) and the per-step pair list with the kernel already evaluated.
+//!
+//! The pair list is in CSR form: the neighbours of particle `a` are
+//! `index[offsets[a]..offsets[a + 1]]`, visited cell by cell in a fixed
+//! stencil order, so every gather loop over it sums in the same order on any
+//! thread count and a run is reproducible bit for bit.
+
+use crate::{Domain, Kernel, KernelShape, Real, Vector};
+use rayon::prelude::*;
+use std::ops::Range;
+
+/// Uniform grid of cells no smaller than the kernel support.
+#[derive(Clone, Debug, Default)]
+pub struct CellGrid<const D: usize> {
+    lo: Vec<Real>,
+    inv_cell: Vec<Real>,
+    dims: Vec<usize>,
+    periodic: Vec<bool>,
+    /// `cell_start[c]..cell_start[c + 1]` indexes `sorted` for cell `c`.
+    cell_start: Vec<u32>,
+    /// Particle indices ordered by cell (stable within a cell).
+    sorted: Vec<u32>,
+    particle_cell: Vec<u32>,
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// A grid over `domain` with cells of at least `support` along each axis.
+    /// Periodic axes are divided evenly so the cells tile the period.
+    pub fn new(domain: &Domain<D>, support: Real) -> Self {
+        let mut lo = vec![0.0; D];
+        let mut inv_cell = vec![0.0; D];
+        let mut dims = vec![1; D];
+        let mut periodic = vec![false; D];
+        for axis in 0..D {
+            let len = domain.hi[axis] - domain.lo[axis];
+            let n = ((len / support).floor() as usize).max(1);
+            lo[axis] = domain.lo[axis];
+            dims[axis] = n;
+            inv_cell[axis] = n as Real / len;
+            periodic[axis] = domain.is_periodic(axis);
+        }
+        Self {
+            lo,
+            inv_cell,
+            dims,
+            periodic,
+            ..Default::default()
+        }
+    }
+
+    pub fn cell_count(&self) -> usize {
+        self.dims.iter().product()
+    }
+
+    #[inline(always)]
+    fn coords(&self, x: &Vector<D>) -> [usize; D] {
+        let mut c = [0usize; D];
+        for axis in 0..D {
+            let f = ((x[axis] - self.lo[axis]) * self.inv_cell[axis]).floor();
+            // Particles a hair outside a bounded box share the edge cell; the
+            // driver stops runs whose particles really leave the domain.
+            c[axis] = (f.max(0.0) as usize).min(self.dims[axis] - 1);
+        }
+        c
+    }
+
+    #[inline(always)]
+    fn linear(&self, c: &[usize; D]) -> usize {
+        let mut idx = 0;
+        for axis in (0..D).rev() {
+            idx = idx * self.dims[axis] + c[axis];
+        }
+        idx
+    }
+
+    /// Bins the particles by cell with a counting sort.
+    pub fn bin(&mut self, x: &[Vector<D>]) {
+        let ncell = self.cell_count();
+        let mut cells = std::mem::take(&mut self.particle_cell);
+        cells.resize(x.len(), 0);
+        cells
+            .par_iter_mut()
+            .zip(x.par_iter())
+            .for_each(|(c, xi)| *c = self.linear(&self.coords(xi)) as u32);
+        self.particle_cell = cells;
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        for &c in &self.particle_cell {
+            self.cell_start[c as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        let mut next = self.cell_start.clone();
+        self.sorted.clear();
+        self.sorted.resize(x.len(), 0);
+        for (i, &c) in self.particle_cell.iter().enumerate() {
+            let slot = &mut next[c as usize];
+            self.sorted[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+    }
+
+    /// Particle indices ordered by cell: a permutation for re-sorting storage.
+    pub fn sorted_order(&self) -> &[u32] {
+        &self.sorted
+    }
+
+    /// Calls `visit(b)` for every particle in the 3^D cells around `x`, in a fixed order.
+    #[inline(always)]
+    pub fn for_each_candidate(&self, x: &Vector<D>, mut visit: impl FnMut(usize)) {
+        let centre = self.coords(x);
+        let stencil = 3usize.pow(D as u32);
+        'cells: for k in 0..stencil {
+            let mut code = k;
+            let mut c = [0usize; D];
+            for axis in 0..D {
+                let off = (code % 3) as isize - 1;
+                code /= 3;
+                let n = self.dims[axis] as isize;
+                let mut ci = centre[axis] as isize + off;
+                if ci < 0 || ci >= n {
+                    if !self.periodic[axis] {
+                        continue 'cells;
+                    }
+                    ci = ci.rem_euclid(n);
+                }
+                c[axis] = ci as usize;
+            }
+            // A periodic axis with fewer than 3 cells would revisit a cell.
+            if self.revisits(&centre, k) {
+                continue;
+            }
+            let cell = self.linear(&c);
+            let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
+            for &b in &self.sorted[range] {
+                visit(b as usize);
+            }
+        }
+    }
+
+    /// True when stencil entry `k` maps to the same cell as an earlier entry
+    /// (periodic axes of one or two cells).
+    #[inline(always)]
+    fn revisits(&self, _centre: &[usize; D], k: usize) -> bool {
+        let mut code = k;
+        for axis in 0..D {
+            let off = code % 3;
+            code /= 3;
+            if self.periodic[axis] {
+                let n = self.dims[axis];
+                // offsets 0,1,2 = -1,0,+1; with n == 1 only 0 (centre) is new,
+                // with n == 2 the +1 offset repeats the -1 offset.
+                if (n == 1 && off != 1) || (n == 2 && off == 2) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}
+
+/// The pairs within the kernel support, with W and grad factor F = W'(r)/r
+/// stored so that force loops do not re-evaluate the kernel.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    offsets: Vec<u32>,
+    /// Neighbour particle index b of each pair (a, b), self excluded.
+    pub index: Vec<u32>,
+    /// W(|r_ab|), 1/m^D.
+    pub w: Vec<Real>,
+    /// F(|r_ab|) with grad_a W_ab = r_ab F, 1/m^(D+2).
+    pub grad_factor: Vec<Real>,
+}
+
+const BLOCK: usize = 256;
+
+impl NeighbourList {
+    /// Rebuilds the list for positions `x` binned in `grid`.
+    pub fn build<K: KernelShape, const D: usize>(
+        &mut self,
+        grid: &CellGrid<D>,
+        domain: &Domain<D>,
+        kernel: &Kernel<K, D>,
+        x: &[Vector<D>],
+    ) {
+        let support2 = kernel.support() * kernel.support();
+        let blocks: Vec<(Vec<u32>, Vec<u32>, Vec<Real>, Vec<Real>)> = (0..x.len())
+            .into_par_iter()
+            .step_by(BLOCK)
+            .map(|start| {
+                let end = (start + BLOCK).min(x.len());
+                let mut counts = Vec::with_capacity(end - start);
+                let mut index = Vec::with_capacity((end - start) * 32);
+                let mut w = Vec::with_capacity((end - start) * 32);
+                let mut gf = Vec::with_capacity((end - start) * 32);
+                for a in start..end {
+                    let xa = &x[a];
+                    let before = index.len();
+                    grid.for_each_candidate(xa, |b| {
+                        if b == a {
+                            return;
+                        }
+                        let r2 = domain.displacement(xa, &x[b]).norm_squared();
+                        if r2 < support2 {
+                            let r = r2.sqrt();
+                            index.push(b as u32);
+                            w.push(kernel.w(r));
+                            gf.push(kernel.grad_factor(r));
+                        }
+                    });
+                    counts.push((index.len() - before) as u32);
+                }
+                (counts, index, w, gf)
+            })
+            .collect();
+        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
+        self.offsets.clear();
+        self.offsets.reserve(x.len() + 1);
+        self.offsets.push(0);
+        self.index.clear();
+        self.index.reserve(total);
+        self.w.clear();
+        self.w.reserve(total);
+        self.grad_factor.clear();
+        self.grad_factor.reserve(total);
+        let mut running = 0u32;
+        for (counts, index, w, gf) in blocks {
+            for c in counts {
+                running += c;
+                self.offsets.push(running);
+            }
+            self.index.extend_from_slice(&index);
+            self.w.extend_from_slice(&w);
+            self.grad_factor.extend_from_slice(&gf);
+        }
+    }
+
+    /// Number of particles the list was built for.
+    pub fn particles(&self) -> usize {
+        self.offsets.len().saturating_sub(1)
+    }
+
+    /// Total number of directed pairs.
+    pub fn pairs(&self) -> usize {
+        self.index.len()
+    }
+
+    /// Range into `index`, `w` and `grad_factor` of particle `a`'s neighbours.
+    #[inline(always)]
+    pub fn range(&self, a: usize) -> Range<usize> {
+        self.offsets[a] as usize..self.offsets[a + 1] as usize
+    }
+
+    /// Heap bytes held by the list.
+    pub fn heap_bytes(&self) -> usize {
+        self.offsets.capacity() * 4
+            + self.index.capacity() * 4
+            + (self.w.capacity() + self.grad_factor.capacity()) * 8
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::CubicSpline;
+    use proptest::prelude::*;
+
+    fn brute_force<const D: usize>(
+        domain: &Domain<D>,
+        support: Real,
+        x: &[Vector<D>],
+    ) -> Vec<Vec<usize>> {
+        (0..x.len())
+            .map(|a| {
+                let mut n: Vec<usize> = (0..x.len())
+                    .filter(|&b| b != a && domain.displacement(&x[a], &x[b]).norm() < support)
+                    .collect();
+                n.sort();
+                n
+            })
+            .collect()
+    }
+
+    fn cloud<const D: usize>(seed: u64, n: usize, domain: &Domain<D>) -> Vec<Vector<D>> {
+        // A small LCG: the test needs reproducible, not good, randomness.
+        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut next = move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as Real / (1u64 << 53) as Real
+        };
+        (0..n)
+            .map(|_| {
+                let mut v = Vector::<D>::zeros();
+                for axis in 0..D {
+                    v[axis] = domain.lo[axis] + next() * (domain.hi[axis] - domain.lo[axis]);
+                }
+                v
+            })
+            .collect()
+    }
+
+    fn check<const D: usize>(seed: u64, n: usize, h: Real, periodic: [bool; D]) {
+        let domain = Domain::<D>::new(
+            Vector::<D>::repeat(-0.3),
+            Vector::<D>::repeat(1.1),
+            periodic,
+        )
+        .unwrap();
+        let kernel = Kernel::<CubicSpline, D>::new(h);
+        let x = cloud(seed, n, &domain);
+        let mut grid = CellGrid::new(&domain, kernel.support());
+        grid.bin(&x);
+        let mut list = NeighbourList::default();
+        list.build(&grid, &domain, &kernel, &x);
+        let reference = brute_force(&domain, kernel.support(), &x);
+        for (a, expect) in reference.iter().enumerate() {
+            let mut got: Vec<usize> = list.index[list.range(a)].iter().map(|&b| b as usize).collect();
+            got.sort();
+            assert_eq!(&got, expect, "particle {a}");
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn search_equals_brute_force_2d(seed in 0u64..1000, n in 1usize..300, h in 0.02f64..0.3,
+                                        px in any::<bool>(), py in any::<bool>()) {
+            check::<2>(seed, n, h, [px, py]);
+        }
+
+        #[test]
+        fn search_equals_brute_force_3d(seed in 0u64..1000, n in 1usize..300, h in 0.05f64..0.3,
+                                        px in any::<bool>(), pz in any::<bool>()) {
+            check::<3>(seed, n, h, [px, false, pz]);
+        }
+    }
+
+    #[test]
+    fn list_is_deterministic_and_symmetric() {
+        let domain = Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), [true, true]).unwrap();
+        let kernel = Kernel::<CubicSpline, 2>::new(0.05);
+        let x = cloud(7, 2000, &domain);
+        let mut grid = CellGrid::new(&domain, kernel.support());
+        grid.bin(&x);
+        let mut a = NeighbourList::default();
+        let mut b = NeighbourList::default();
+        a.build(&grid, &domain, &kernel, &x);
+        b.build(&grid, &domain, &kernel, &x);
+        assert_eq!(a.index, b.index);
+        // (a, b) present implies (b, a) present with the same W.
+        for p in 0..x.len() {
+            for k in a.range(p) {
+                let q = a.index[k] as usize;
+                let back = a.range(q).find(|&m| a.index[m] as usize == p).expect("symmetric pair");
+                assert_eq!(a.w[k], a.w[back]);
+            }
+        }
+    }
+
+    #[test]
+    fn lattice_partition_of_unity() {
+        // Shepard sum m/rho W over a lattice = sum dx^D W. It is not exactly 1: the
+        // lattice sum is a quadrature of the kernel integral, with an error that
+        // depends on h/dx (M4 at h = 1.3 dx: 5e-5 in 2D, 2.7e-3 in 3D; Wendland C2
+        // at h = 2 dx: ~1e-3). A wrong sigma or a missed stencil cell errs by 10 %+.
+        fn sum<K: KernelShape, const D: usize>(ratio: Real) -> Real {
+            let dx = 0.1;
+            let n: usize = 20;
+            let domain = Domain::<D>::new(Vector::<D>::zeros(), Vector::<D>::repeat(n as Real * dx), [true; D]).unwrap();
+            let kernel = Kernel::<K, D>::new(ratio * dx);
+            let total = n.pow(D as u32);
+            let x: Vec<Vector<D>> = (0..total)
+                .map(|i| {
+                    let mut v = Vector::<D>::zeros();
+                    let mut code = i;
+                    for axis in 0..D {
+                        v[axis] = ((code % n) as Real + 0.5) * dx;
+                        code /= n;
+                    }
+                    v
+                })
+                .collect();
+            let mut grid = CellGrid::new(&domain, kernel.support());
+            grid.bin(&x);
+            let mut list = NeighbourList::default();
+            list.build(&grid, &domain, &kernel, &x);
+            let vol = dx.powi(D as i32);
+            let a = total / 2;
+            vol * (kernel.w(0.0) + list.range(a).map(|k| list.w[k]).sum::<Real>())
+        }
+        for (got, tol) in [
+            (sum::<CubicSpline, 2>(1.3), 1e-4),
+            (sum::<CubicSpline, 3>(1.3), 4e-3),
+            (sum::<CubicSpline, 2>(2.0), 1e-4),
+            (sum::<WendlandC2Alias, 2>(2.0), 2e-3),
+            (sum::<WendlandC2Alias, 3>(2.0), 2e-3),
+        ] {
+            assert!((got - 1.0).abs() < tol, "lattice sum {got}, tolerance {tol}");
+        }
+    }
+    type WendlandC2Alias = crate::WendlandC2;
+}
