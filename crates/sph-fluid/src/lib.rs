@@ -1,1 +1,38 @@
-//! placeholder
+//! A weakly-compressible SPH fluid (the paper's eq 3-5) with boundary-particle
+//! walls, periodic axes and an adaptive second-order integrator.
+//!
+//! Each equation is one small unit in its own file: `ContinuityEq3`,
+//! `PressureGradientEq4`, `ClearyViscosityEq4`, `TaitEos5`, `Gravity`,
+//! `AdamiWalls`. The seams the other physics crates plug into
+//! (`ForceContributor`, `ScalarTransport`, `DiscretePhase`) are in `seams`.
+
+pub mod continuity;
+pub mod diagnostics;
+pub mod eos;
+pub mod error;
+pub mod gravity;
+pub mod material;
+pub mod particles;
+pub mod pressure;
+pub mod seams;
+pub mod setup;
+pub mod system;
+pub mod timestep;
+pub mod viscosity;
+pub mod walls;
+
+pub use continuity::{ContinuityEq3, DensityDiffusion};
+pub use diagnostics::Diagnostics;
+pub use eos::TaitEos5;
+pub use error::FluidError;
+pub use gravity::Gravity;
+pub use material::Material;
+pub use particles::{ParticleKind, Particles, ScalarField};
+pub use pressure::PressureGradientEq4;
+pub use seams::{DiscretePhase, Exchange, FieldId, ForceContributor, PhaseError, ScalarTransport, StepContext};
+pub use system::{FluidConfig, FluidSystem, WallCondition};
+pub use timestep::{Limiter, TimeStepLimits};
+pub use viscosity::ClearyViscosityEq4;
+pub use walls::AdamiWalls;
+
+pub use sph_kernels::{Real, Vector};

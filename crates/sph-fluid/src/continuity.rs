@@ -1,0 +1,95 @@
+//! Continuity, paper eq 3: d(rho_a)/dt = sum_b m_b (v_a - v_b) . grad_a W_ab,
+//! with an optional density-diffusion term (delta-SPH) for smoother pressure.
+//!
+//! Boundary neighbours enter with their prescribed wall velocity, so a fluid
+//! particle approaching a wall compresses and is pushed back by pressure.
+
+use crate::{ParticleKind, Real, StepContext, Vector};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Density diffusion D_a added to eq 3, fluid-fluid pairs of one material:
+/// D_a = 2 delta h c0 sum_b (m_b/rho_b) psi_ab F_ab r_ab^2 / (r_ab^2 + eta^2),
+/// where grad_a W_ab = r_ab F_ab and psi_ab is the density difference
+/// rho_a - rho_b (Molteni & Colagrossi 2009) or that difference less its
+/// hydrostatic part (Fourtakas et al. 2019), which keeps a still, stratified
+/// bath from diffusing towards uniform density. Off by default: it smooths
+/// the pressure field at the cost of a small non-conservation of mass
+/// (the term is antisymmetric only in pairs with equal m/rho).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum DensityDiffusion {
+    #[default]
+    None,
+    MolteniColagrossi {
+        /// delta, dimensionless (0.1 is usual).
+        delta: Real,
+    },
+    Fourtakas {
+        delta: Real,
+    },
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ContinuityEq3 {
+    pub diffusion: DensityDiffusion,
+}
+
+impl ContinuityEq3 {
+    /// d(rho)/dt, kg/(m^3 s), for every fluid particle into `out` (boundary: 0).
+    pub fn density_rate<const D: usize>(&self, ctx: &StepContext<D>, out: &mut [Real]) {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let cfg = ctx.config;
+        let eta2 = cfg.eta2();
+        let (delta, hydrostatic) = match self.diffusion {
+            DensityDiffusion::None => (0.0, false),
+            DensityDiffusion::MolteniColagrossi { delta } => (delta, false),
+            DensityDiffusion::Fourtakas { delta } => (delta, true),
+        };
+        out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
+            *out_a = 0.0;
+            if p.kind[a] != ParticleKind::Fluid {
+                return;
+            }
+            let va = p.velocity[a];
+            let mut sum = 0.0;
+            let mut diffusion = 0.0;
+            let mat_a = &cfg.materials[p.material[a] as usize];
+            for k in nl.range(a) {
+                let b = nl.index[k] as usize;
+                let r = ctx.r_ab(a, b);
+                let vb = match p.kind[b] {
+                    ParticleKind::Fluid => p.velocity[b],
+                    ParticleKind::Boundary => p.wall_velocity[b],
+                };
+                sum += p.mass[b] * (va - vb).dot(&r) * nl.grad_factor[k];
+                if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a] {
+                    let mut psi = p.density[a] - p.density[b];
+                    if hydrostatic {
+                        psi += hydrostatic_density_difference(mat_a.density, mat_a.sound_speed, mat_a.gamma, &cfg.gravity, &r);
+                    }
+                    let r2 = r.norm_squared();
+                    diffusion += p.mass[b] / p.density[b] * psi * nl.grad_factor[k] * r2 / (r2 + eta2);
+                }
+            }
+            *out_a = sum + 2.0 * delta * cfg.smoothing_length * mat_a.sound_speed * diffusion;
+        });
+    }
+}
+
+/// rho_b^H - rho_a^H for a bath in hydrostatic balance under `g`: the
+/// pressure difference is p_b - p_a = -rho0 g . r_ab, mapped through eq 5.
+#[inline(always)]
+fn hydrostatic_density_difference<const D: usize>(
+    rho0: Real,
+    c0: Real,
+    gamma: Real,
+    g: &Vector<D>,
+    r_ab: &Vector<D>,
+) -> Real {
+    let p0 = rho0 * c0 * c0 / gamma;
+    let dp = -rho0 * g.dot(r_ab);
+    let base = (1.0 + dp / p0).max(0.0);
+    rho0 * (base.powf(1.0 / gamma) - 1.0)
+}

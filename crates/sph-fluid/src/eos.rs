@@ -1,0 +1,77 @@
+//! Tait equation of state, paper eq 5: P = P0 [(rho/rho0)^gamma - 1],
+//! P0 = rho0 c0^2 / gamma.
+
+use crate::{Material, Real};
+
+/// Eq 5 for one material.
+#[derive(Clone, Copy, Debug)]
+pub struct TaitEos5 {
+    rho0: Real,
+    /// P0 = rho0 c0^2 / gamma, Pa.
+    p0: Real,
+    gamma: Real,
+    /// gamma as an integer when it is one (powi is exact and fast).
+    gamma_int: Option<i32>,
+}
+
+impl TaitEos5 {
+    pub fn new(m: &Material) -> Self {
+        let gamma_int = (m.gamma.fract() == 0.0 && m.gamma.abs() < 32.0).then_some(m.gamma as i32);
+        Self {
+            rho0: m.density,
+            p0: m.density * m.sound_speed * m.sound_speed / m.gamma,
+            gamma: m.gamma,
+            gamma_int,
+        }
+    }
+
+    /// Pressure, Pa, at density `rho`, kg/m^3.
+    #[inline(always)]
+    pub fn pressure(&self, rho: Real) -> Real {
+        let ratio = rho / self.rho0;
+        let pow = match self.gamma_int {
+            Some(g) => ratio.powi(g),
+            None => ratio.powf(self.gamma),
+        };
+        self.p0 * (pow - 1.0)
+    }
+
+    /// Density at pressure `p` (inverse of eq 5), kg/m^3. Pressures below -P0
+    /// (beyond the EOS's cavitation limit) map to zero density.
+    #[inline(always)]
+    pub fn density(&self, p: Real) -> Real {
+        let base = 1.0 + p / self.p0;
+        if base <= 0.0 {
+            return 0.0;
+        }
+        self.rho0 * base.powf(1.0 / self.gamma)
+    }
+
+    pub fn reference_density(&self) -> Real {
+        self.rho0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn inverse_round_trips_and_matches_reference() {
+        // REFERENCE.md: slag rho0 = 2800, c0 = 31.3, H = 0.5 -> p = 13.73 kPa, rho/rho0 = 1.0049.
+        let m = Material {
+            name: "slag".into(),
+            density: 2800.0,
+            viscosity: 0.3,
+            sound_speed: 10.0 * (2.0f64 * 9.81 * 0.5).sqrt(),
+            gamma: 7.0,
+        };
+        let eos = TaitEos5::new(&m);
+        let p: Real = 2800.0 * 9.81 * 0.5;
+        assert!((p - 13734.0).abs() < 1.0);
+        let rho = eos.density(p);
+        assert!((rho / 2800.0 - 1.0049).abs() < 1e-4, "{}", rho / 2800.0);
+        assert!((eos.pressure(rho) - p).abs() < 1e-8 * p);
+        assert_eq!(eos.pressure(2800.0), 0.0);
+    }
+}

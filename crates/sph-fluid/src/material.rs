@@ -1,0 +1,25 @@
+//! Per-material constants, selected per particle by its material id.
+
+use crate::Real;
+use serde::{Deserialize, Serialize};
+
+/// A fluid (or wall) material of the weakly-compressible model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Material {
+    pub name: String,
+    /// Reference density rho0, kg/m^3.
+    pub density: Real,
+    /// Dynamic viscosity mu, Pa s.
+    pub viscosity: Real,
+    /// Numerical sound speed c0, m/s (>= 10x the largest flow speed: Mach <= 0.1).
+    pub sound_speed: Real,
+    /// Tait exponent gamma (7 for liquids, eq 5).
+    pub gamma: Real,
+}
+
+impl Material {
+    /// Kinematic viscosity nu = mu / rho0, m^2/s.
+    pub fn kinematic_viscosity(&self) -> Real {
+        self.viscosity / self.density
+    }
+}

@@ -1,0 +1,164 @@
+//! Structure-of-arrays particle storage. Every per-particle field is its own
+//! `Vec`, indexed by particle; a particle's kind and material select its
+//! properties from small tables.
+
+use crate::{Real, Vector};
+use serde::{Deserialize, Serialize};
+
+/// What a particle is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum ParticleKind {
+    /// Moves with the flow (eq 3-4).
+    Fluid = 0,
+    /// A wall particle: prescribed motion, pressure and no-slip velocity
+    /// extrapolated from the fluid (`AdamiWalls`).
+    Boundary = 1,
+}
+
+/// An optional scalar carried by every particle (enthalpy, gas volume, ...).
+/// Only scenes that use a model allocate its field.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScalarField {
+    pub name: String,
+    pub values: Vec<Real>,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Particles<const D: usize> {
+    /// Stable identity, unchanged by re-sorting.
+    pub id: Vec<u64>,
+    pub kind: Vec<ParticleKind>,
+    /// Index into the material table.
+    pub material: Vec<u16>,
+    /// kg
+    pub mass: Vec<Real>,
+    /// m
+    pub position: Vec<Vector<D>>,
+    /// m/s. For boundary particles: the extrapolated no-slip ghost velocity
+    /// used by the viscous term (2 v_wall - v_fluid), not their motion.
+    pub velocity: Vec<Vector<D>>,
+    /// kg/m^3
+    pub density: Vec<Real>,
+    /// Pa
+    pub pressure: Vec<Real>,
+    /// m/s: the prescribed velocity of boundary particles (zero for fluid).
+    pub wall_velocity: Vec<Vector<D>>,
+    /// Scalars added by optional models; empty for a pure-fluid scene.
+    pub scalars: Vec<ScalarField>,
+}
+
+impl<const D: usize> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.id.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.id.is_empty()
+    }
+
+    /// Appends one particle; pressure starts at zero, scalars at zero.
+    #[allow(clippy::too_many_arguments)]
+    pub fn push(
+        &mut self,
+        kind: ParticleKind,
+        material: u16,
+        mass: Real,
+        position: Vector<D>,
+        velocity: Vector<D>,
+        density: Real,
+        wall_velocity: Vector<D>,
+    ) {
+        self.id.push(self.id.len() as u64);
+        self.kind.push(kind);
+        self.material.push(material);
+        self.mass.push(mass);
+        self.position.push(position);
+        self.velocity.push(velocity);
+        self.density.push(density);
+        self.pressure.push(0.0);
+        self.wall_velocity.push(wall_velocity);
+        for s in &mut self.scalars {
+            s.values.push(0.0);
+        }
+    }
+
+    /// Adds a scalar field (zero-filled) and returns its index.
+    pub fn add_scalar(&mut self, name: &str) -> usize {
+        if let Some(i) = self.scalars.iter().position(|s| s.name == name) {
+            return i;
+        }
+        self.scalars.push(ScalarField {
+            name: name.to_owned(),
+            values: vec![0.0; self.len()],
+        });
+        self.scalars.len() - 1
+    }
+
+    pub fn scalar(&self, name: &str) -> Option<&[Real]> {
+        self.scalars.iter().find(|s| s.name == name).map(|s| s.values.as_slice())
+    }
+
+    pub fn is_fluid(&self, a: usize) -> bool {
+        self.kind[a] == ParticleKind::Fluid
+    }
+
+    /// Reorders every field so that new slot `i` holds old particle `order[i]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        debug_assert_eq!(order.len(), self.len());
+        permute_vec(&mut self.id, order);
+        permute_vec(&mut self.kind, order);
+        permute_vec(&mut self.material, order);
+        permute_vec(&mut self.mass, order);
+        permute_vec(&mut self.position, order);
+        permute_vec(&mut self.velocity, order);
+        permute_vec(&mut self.density, order);
+        permute_vec(&mut self.pressure, order);
+        permute_vec(&mut self.wall_velocity, order);
+        for s in &mut self.scalars {
+            permute_vec(&mut s.values, order);
+        }
+    }
+
+    /// Heap bytes held by the particle fields.
+    pub fn heap_bytes(&self) -> usize {
+        let v = std::mem::size_of::<Vector<D>>();
+        self.id.capacity() * 8
+            + self.kind.capacity()
+            + self.material.capacity() * 2
+            + (self.mass.capacity() + self.density.capacity() + self.pressure.capacity()) * 8
+            + (self.position.capacity() + self.velocity.capacity() + self.wall_velocity.capacity()) * v
+            + self.scalars.iter().map(|s| s.values.capacity() * 8).sum::<usize>()
+    }
+}
+
+/// new[i] = old[order[i]]
+pub fn permute_vec<T: Clone>(v: &mut Vec<T>, order: &[u32]) {
+    let permuted: Vec<T> = order.iter().map(|&i| v[i as usize].clone()).collect();
+    *v = permuted;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_keeps_every_particle_once() {
+        let mut p = Particles::<2>::default();
+        p.add_scalar("enthalpy");
+        for i in 0..10 {
+            let x = Vector::<2>::new(i as Real, 0.0);
+            p.push(ParticleKind::Fluid, 0, 1.0, x, x, 1000.0 + i as Real, Vector::<2>::zeros());
+        }
+        p.scalars[0].values.iter_mut().enumerate().for_each(|(i, v)| *v = i as Real);
+        let order: Vec<u32> = (0..10u32).rev().collect();
+        p.permute(&order);
+        assert_eq!(p.id, (0..10u64).rev().collect::<Vec<_>>());
+        for a in 0..10 {
+            let id = p.id[a] as Real;
+            assert_eq!(p.position[a][0], id);
+            assert_eq!(p.density[a], 1000.0 + id);
+            assert_eq!(p.scalars[0].values[a], id);
+        }
+    }
+}

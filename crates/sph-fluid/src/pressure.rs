@@ -1,0 +1,33 @@
+//! Pressure part of the momentum equation, paper eq 4:
+//! dv_a/dt = - sum_b m_b (P_a / rho_a^2 + P_b / rho_b^2) grad_a W_ab.
+//! The symmetric form conserves linear momentum pairwise.
+
+use crate::{ForceContributor, ParticleKind, StepContext, Vector};
+use rayon::prelude::*;
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PressureGradientEq4;
+
+impl<const D: usize> ForceContributor<D> for PressureGradientEq4 {
+    fn name(&self) -> &'static str {
+        "pressure"
+    }
+
+    fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
+            if p.kind[a] != ParticleKind::Fluid {
+                return;
+            }
+            let pa = p.pressure[a] / (p.density[a] * p.density[a]);
+            let mut sum = Vector::<D>::zeros();
+            for k in nl.range(a) {
+                let b = nl.index[k] as usize;
+                let pb = p.pressure[b] / (p.density[b] * p.density[b]);
+                sum += ctx.r_ab(a, b) * (p.mass[b] * (pa + pb) * nl.grad_factor[k]);
+            }
+            *acc_a -= sum;
+        });
+    }
+}

@@ -1,0 +1,91 @@
+//! The traits at the seams between the fluid core and the physics that plug
+//! into it (DESIGN.md). Contributors read a `StepContext` and write only their
+//! own output slots, so they compose by summation and run in parallel without
+//! locks.
+
+use crate::{FluidConfig, Particles, Real, Vector};
+use sph_kernels::{Domain, NeighbourList};
+
+/// Read-only view of the fluid at the point where rates are evaluated.
+pub struct StepContext<'a, const D: usize> {
+    pub particles: &'a Particles<D>,
+    pub neighbours: &'a NeighbourList,
+    pub config: &'a FluidConfig<D>,
+    /// Simulated time, s.
+    pub time: Real,
+    /// The step being taken, s.
+    pub dt: Real,
+}
+
+impl<const D: usize> StepContext<'_, D> {
+    pub fn domain(&self) -> &Domain<D> {
+        &self.config.domain
+    }
+
+    /// r_ab = r_a - r_b (minimum image on periodic axes), m.
+    #[inline(always)]
+    pub fn r_ab(&self, a: usize, b: usize) -> Vector<D> {
+        self.config
+            .domain
+            .displacement(&self.particles.position[a], &self.particles.position[b])
+    }
+
+    /// Smoothing length h, m.
+    pub fn h(&self) -> Real {
+        self.config.smoothing_length
+    }
+}
+
+/// Adds to particle accelerations dv/dt, m/s^2 (pressure, viscosity, gravity,
+/// gas buoyancy, bubble drag reaction, ...).
+pub trait ForceContributor<const D: usize>: Send + Sync {
+    fn name(&self) -> &'static str;
+    /// Adds this force's acceleration to `acc[a]` for the particles it acts on.
+    fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]);
+    /// The largest step this force alone is stable for, s.
+    fn max_stable_dt(&self, _ctx: &StepContext<D>) -> Option<Real> {
+        None
+    }
+}
+
+/// Names a scalar field carried on the particles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FieldId(pub &'static str);
+
+/// Evolves one scalar field carried by the particles (enthalpy, gas volume,
+/// dissolved gas): d(phi)/dt from neighbours, plus sources.
+pub trait ScalarTransport<const D: usize>: Send + Sync {
+    fn field(&self) -> FieldId;
+    /// d(phi)/dt per particle into `out` (zeroed by the caller).
+    fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]);
+    /// The largest explicit step this transport is stable for, s. A stiff
+    /// transport may sub-cycle or integrate itself implicitly instead.
+    fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real>;
+}
+
+/// What a discrete phase hands back to the fluid in one step.
+#[derive(Clone, Debug, Default)]
+pub struct Exchange<const D: usize> {
+    /// Extra acceleration on SPH particles, m/s^2 (empty when unused).
+    pub acceleration: Vec<Vector<D>>,
+    /// Sources per scalar field, (field, per-particle rate).
+    pub scalar_sources: Vec<(FieldId, Vec<Real>)>,
+}
+
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[error("{phase}: {reason}")]
+pub struct PhaseError {
+    pub phase: &'static str,
+    pub reason: String,
+}
+
+/// A Lagrangian phase with its own state and sub-steps (rigid pellets, DEM
+/// bubbles), coupled to the fluid through exchanged forces and sources.
+pub trait DiscretePhase<const D: usize>: Send + Sync {
+    fn name(&self) -> &'static str;
+    /// Writes this phase's forces and sources on the fluid into `out`.
+    fn exchange(&mut self, ctx: &StepContext<D>, out: &mut Exchange<D>);
+    /// Advances the phase's own state by `dt`, s.
+    fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError>;
+    fn max_stable_dt(&self) -> Option<Real>;
+}

@@ -1,0 +1,451 @@
+//! The fluid system and its integrator: kick-drift-kick leapfrog (velocity
+//! Verlet) with the density kicked alongside the velocity.
+//!
+//! One step of size dt from state n (rates a_n, D_n known):
+//!   v' = v_n + dt/2 a_n,  rho' = rho_n + dt/2 D_n,  x_{n+1} = x_n + dt v'
+//!   rates a_{n+1}, D_{n+1} at x_{n+1}, predicted v' + dt/2 a_n, rho' + dt/2 D_n
+//!   v_{n+1} = v' + dt/2 a_{n+1},  rho_{n+1} = rho' + dt/2 D_{n+1}
+//! One rate evaluation per step; second order in dt for the conservative
+//! (pressure, gravity) part. The state after a step (with its rates and the
+//! next dt) is all a checkpoint needs to continue bit for bit.
+
+use crate::timestep::{self, Limiter, TimeStepLimits};
+use crate::{
+    AdamiWalls, ContinuityEq3, DensityDiffusion, FluidError, ForceContributor, Material, ParticleKind, Particles,
+    Real, StepContext, TaitEos5, Vector, particles::permute_vec,
+};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sph_kernels::{CellGrid, Domain, Kernel, KernelKind, NeighbourList, with_kernel};
+
+/// How walls act on the flow tangentially.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallCondition {
+    /// Fluid at the wall moves with the wall (viscous term with ghost velocity).
+    #[default]
+    NoSlip,
+    /// No tangential stress from the wall (pressure only).
+    FreeSlip,
+}
+
+/// Everything that defines the fluid model of a run; fixed during the run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FluidConfig<const D: usize> {
+    pub kernel: KernelKind,
+    /// Initial particle spacing dx, m.
+    pub spacing: Real,
+    /// Smoothing length h, m.
+    pub smoothing_length: Real,
+    pub domain: Domain<D>,
+    /// m/s^2
+    pub gravity: Vector<D>,
+    pub materials: Vec<Material>,
+    pub limits: TimeStepLimits,
+    pub density_diffusion: DensityDiffusion,
+    pub wall_condition: WallCondition,
+    /// Cleary's viscous factor xi (eq 4); D + 2 by default.
+    pub viscous_factor: Real,
+    /// Re-sort particle storage by cell every this many steps (0: never).
+    pub resort_interval: u64,
+    /// Stop when a fluid particle's |rho/rho0 - 1| exceeds this.
+    pub max_density_deviation: Real,
+}
+
+impl<const D: usize> FluidConfig<D> {
+    /// eta^2 = 0.01 h^2, the singularity guard of the viscous and diffusion terms, m^2.
+    pub fn eta2(&self) -> Real {
+        0.01 * self.smoothing_length * self.smoothing_length
+    }
+
+    pub fn support(&self) -> Real {
+        2.0 * self.smoothing_length
+    }
+}
+
+/// Scratch that is derived from the state and rebuilt after a restart.
+#[derive(Clone, Debug, Default)]
+struct Work<const D: usize> {
+    grid: CellGrid<D>,
+    neighbours: NeighbourList,
+    v_half: Vec<Vector<D>>,
+    rho_half: Vec<Real>,
+    eos: Vec<TaitEos5>,
+    ready: bool,
+}
+
+/// The fluid's full state. Serialisable: a checkpoint is this plus the driver's own state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FluidSystem<const D: usize> {
+    pub config: FluidConfig<D>,
+    pub particles: Particles<D>,
+    /// dv/dt at the last evaluation, m/s^2.
+    pub acceleration: Vec<Vector<D>>,
+    /// d(rho)/dt at the last evaluation, kg/(m^3 s).
+    pub density_rate: Vec<Real>,
+    /// s
+    pub time: Real,
+    pub step: u64,
+    /// The next step's size, s.
+    pub dt: Real,
+    pub limiter: Limiter,
+    #[serde(skip)]
+    work: Work<D>,
+}
+
+impl<const D: usize> FluidSystem<D> {
+    /// Validates the set-up. Call `initialise` before stepping.
+    pub fn new(config: FluidConfig<D>, particles: Particles<D>) -> Result<Self, FluidError> {
+        config
+            .domain
+            .check_support(config.support())
+            .map_err(|e| FluidError::Setup(e.to_string()))?;
+        if config.materials.is_empty() {
+            return Err(FluidError::Setup("no materials".into()));
+        }
+        if let Some(a) = particles.material.iter().position(|&m| m as usize >= config.materials.len()) {
+            return Err(FluidError::Setup(format!(
+                "particle {} uses material {} but only {} are defined",
+                particles.id[a],
+                particles.material[a],
+                config.materials.len()
+            )));
+        }
+        let n = particles.len();
+        let mut s = Self {
+            config,
+            particles,
+            acceleration: vec![Vector::<D>::zeros(); n],
+            density_rate: vec![0.0; n],
+            time: 0.0,
+            step: 0,
+            dt: 0.0,
+            limiter: Limiter::Acoustic,
+            work: Work::default(),
+        };
+        s.ensure_work();
+        Ok(s)
+    }
+
+    /// The standard forces of eq 4: pressure, Cleary viscosity, gravity.
+    pub fn standard_forces(config: &FluidConfig<D>) -> Vec<Box<dyn ForceContributor<D>>> {
+        let mut forces: Vec<Box<dyn ForceContributor<D>>> = vec![Box::new(crate::PressureGradientEq4)];
+        if config.materials.iter().any(|m| m.viscosity > 0.0) {
+            forces.push(Box::new(crate::ClearyViscosityEq4 {
+                factor: config.viscous_factor,
+                walls_no_slip: config.wall_condition == WallCondition::NoSlip,
+            }));
+        }
+        if config.gravity.norm() > 0.0 {
+            forces.push(Box::new(crate::Gravity { g: config.gravity }));
+        }
+        forces
+    }
+
+    fn ensure_work(&mut self) {
+        if self.work.ready {
+            return;
+        }
+        self.work.eos = self.config.materials.iter().map(TaitEos5::new).collect();
+        self.work.grid = CellGrid::new(&self.config.domain, self.config.support());
+        self.work.ready = true;
+    }
+
+    /// Evaluates rates at the initial state and chooses the first step.
+    pub fn initialise(&mut self, forces: &[Box<dyn ForceContributor<D>>]) -> Result<(), FluidError> {
+        self.ensure_work();
+        self.update_pressure();
+        self.prepare();
+        self.compute_rates(forces);
+        self.choose_dt(forces, &[])
+    }
+
+    /// Fluid pressure from eq 5 at the current densities.
+    pub fn update_pressure(&mut self) {
+        let eos = &self.work.eos;
+        let p = &mut self.particles;
+        p.pressure
+            .par_iter_mut()
+            .zip(p.density.par_iter())
+            .zip(p.kind.par_iter().zip(p.material.par_iter()))
+            .for_each(|((pr, &rho), (&k, &m))| {
+                if k == ParticleKind::Fluid {
+                    *pr = eos[m as usize].pressure(rho);
+                }
+            });
+    }
+
+    /// First half kick and the drift; leaves the predicted velocity and density in place.
+    pub fn kick_drift(&mut self) {
+        self.ensure_work();
+        let dt = self.dt;
+        let half = 0.5 * dt;
+        let n = self.particles.len();
+        self.work.v_half.resize(n, Vector::<D>::zeros());
+        self.work.rho_half.resize(n, 0.0);
+        let domain = &self.config.domain;
+        let p = &mut self.particles;
+        let acc = &self.acceleration;
+        let drho = &self.density_rate;
+        (
+            &mut p.position,
+            &mut p.velocity,
+            &mut p.density,
+            &mut self.work.v_half,
+            &mut self.work.rho_half,
+        )
+            .into_par_iter()
+            .zip((&p.kind, &p.wall_velocity, acc, drho))
+            .for_each(|((x, v, rho, vh, rh), (&kind, vw, a, d))| match kind {
+                ParticleKind::Fluid => {
+                    *vh = *v + a * half;
+                    *rh = *rho + d * half;
+                    *x += *vh * dt;
+                    domain.wrap(x);
+                    *v = *vh + a * half;
+                    *rho = *rh + d * half;
+                }
+                ParticleKind::Boundary => {
+                    if vw.norm_squared() > 0.0 {
+                        *x += vw * dt;
+                        domain.wrap(x);
+                    }
+                }
+            });
+    }
+
+    /// Re-sorts when due, rebuilds the neighbour list, applies eq 5 and the walls.
+    pub fn prepare(&mut self) {
+        self.ensure_work();
+        let interval = self.config.resort_interval;
+        if interval > 0 && self.step % interval == 0 && self.step > 0 {
+            self.resort();
+        }
+        self.work.grid.bin(&self.particles.position);
+        let cfg = &self.config;
+        with_kernel!(cfg.kernel, K => {
+            let kernel = Kernel::<K, D>::new(cfg.smoothing_length);
+            self.work.neighbours.build(&self.work.grid, &cfg.domain, &kernel, &self.particles.position);
+        });
+        self.update_pressure();
+        let states = {
+            let ctx = self.context();
+            AdamiWalls.update(&ctx, &self.work.eos)
+        };
+        AdamiWalls::apply(&mut self.particles, &states);
+    }
+
+    /// Sorts storage by cell so neighbours sit close in memory.
+    fn resort(&mut self) {
+        self.work.grid.bin(&self.particles.position);
+        let order = self.work.grid.sorted_order().to_vec();
+        self.particles.permute(&order);
+        permute_vec(&mut self.acceleration, &order);
+        permute_vec(&mut self.density_rate, &order);
+        if self.work.v_half.len() == order.len() {
+            permute_vec(&mut self.work.v_half, &order);
+            permute_vec(&mut self.work.rho_half, &order);
+        }
+    }
+
+    /// The read-only view force contributors see.
+    pub fn context(&self) -> StepContext<'_, D> {
+        StepContext {
+            particles: &self.particles,
+            neighbours: &self.work.neighbours,
+            config: &self.config,
+            time: self.time,
+            dt: self.dt,
+        }
+    }
+
+    /// Density rate (eq 3) and accelerations (every contributor, summed in order).
+    pub fn compute_rates(&mut self, forces: &[Box<dyn ForceContributor<D>>]) {
+        let n = self.particles.len();
+        let mut acc = std::mem::take(&mut self.acceleration);
+        let mut drho = std::mem::take(&mut self.density_rate);
+        acc.clear();
+        acc.resize(n, Vector::<D>::zeros());
+        drho.resize(n, 0.0);
+        {
+            let ctx = self.context();
+            ContinuityEq3 {
+                diffusion: self.config.density_diffusion,
+            }
+            .density_rate(&ctx, &mut drho);
+            for f in forces {
+                f.add_accelerations(&ctx, &mut acc);
+            }
+        }
+        self.acceleration = acc;
+        self.density_rate = drho;
+    }
+
+    /// Adds an acceleration buffer (e.g. from a discrete phase) to the rates.
+    pub fn add_acceleration(&mut self, extra: &[Vector<D>]) {
+        self.acceleration
+            .par_iter_mut()
+            .zip(extra.par_iter())
+            .for_each(|(a, e)| *a += e);
+    }
+
+    /// Second half kick.
+    pub fn kick(&mut self) {
+        let half = 0.5 * self.dt;
+        let p = &mut self.particles;
+        (&mut p.velocity, &mut p.density)
+            .into_par_iter()
+            .zip((&p.kind, &self.work.v_half, &self.work.rho_half))
+            .zip((&self.acceleration, &self.density_rate))
+            .for_each(|(((v, rho), (&kind, vh, rh)), (a, d))| {
+                if kind == ParticleKind::Fluid {
+                    *v = vh + a * half;
+                    *rho = rh + d * half;
+                }
+            });
+        self.update_pressure();
+    }
+
+    /// Advances the clock, checks the state and chooses the next step.
+    /// `extra` carries other models' step limits (name, s).
+    pub fn finish_step(
+        &mut self,
+        forces: &[Box<dyn ForceContributor<D>>],
+        extra: &[(String, Real)],
+    ) -> Result<(), FluidError> {
+        self.time += self.dt;
+        self.step += 1;
+        self.check_state()?;
+        self.choose_dt(forces, extra)
+    }
+
+    /// One full step with the given forces.
+    pub fn step(&mut self, forces: &[Box<dyn ForceContributor<D>>]) -> Result<(), FluidError> {
+        self.kick_drift();
+        self.prepare();
+        self.compute_rates(forces);
+        self.kick();
+        self.finish_step(forces, &[])
+    }
+
+    fn choose_dt(&mut self, forces: &[Box<dyn ForceContributor<D>>], extra: &[(String, Real)]) -> Result<(), FluidError> {
+        let p = &self.particles;
+        let (v_max, a_max) = (0..p.len())
+            .into_par_iter()
+            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+            .map(|a| (p.velocity[a].norm(), self.acceleration[a].norm()))
+            .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
+        let c_max = self.config.materials.iter().map(|m| m.sound_speed).fold(0.0, Real::max);
+        let h = self.config.smoothing_length;
+        let lim = &self.config.limits;
+        let mut candidates = vec![
+            (Limiter::Acoustic, lim.cfl * h / (c_max + v_max)),
+            (Limiter::Ceiling, lim.dt_max),
+        ];
+        if a_max > 0.0 {
+            candidates.push((Limiter::Force, lim.force_number * (h / a_max).sqrt()));
+        }
+        {
+            let ctx = self.context();
+            for f in forces {
+                if let Some(dt) = f.max_stable_dt(&ctx) {
+                    candidates.push((Limiter::Other(f.name().to_owned()), dt));
+                }
+            }
+        }
+        for (name, dt) in extra {
+            candidates.push((Limiter::Other(name.clone()), *dt));
+        }
+        let (limiter, dt) = timestep::choose(candidates);
+        if !(dt >= lim.dt_min) {
+            return Err(FluidError::TimeStepBelowFloor {
+                dt,
+                floor: lim.dt_min,
+                limiter: match limiter {
+                    Limiter::Acoustic => "the acoustic (CFL) limit",
+                    Limiter::Force => "the force limit",
+                    Limiter::Ceiling => "the ceiling",
+                    Limiter::Other(_) => "a model's own limit (see diagnostics.csv dt_limiter)",
+                },
+                time: self.time,
+                step: self.step,
+            });
+        }
+        self.dt = dt;
+        self.limiter = limiter;
+        Ok(())
+    }
+
+    /// Stops on NaN, escaped particles or a density blow-up.
+    fn check_state(&self) -> Result<(), FluidError> {
+        let p = &self.particles;
+        let cfg = &self.config;
+        let bad = (0..p.len()).into_par_iter().find_first(|&a| {
+            if p.kind[a] != ParticleKind::Fluid {
+                return false;
+            }
+            let x = &p.position[a];
+            let rho0 = cfg.materials[p.material[a] as usize].density;
+            !(x.iter().all(|c| c.is_finite()) && p.velocity[a].iter().all(|c| c.is_finite()) && p.density[a].is_finite())
+                || !cfg.domain.contains(x)
+                || (p.density[a] / rho0 - 1.0).abs() > cfg.max_density_deviation
+        });
+        let Some(a) = bad else { return Ok(()) };
+        let (id, time, step) = (p.id[a], self.time, self.step);
+        let x = &p.position[a];
+        if !x.iter().all(|c| c.is_finite()) {
+            return Err(FluidError::NonFinite { id, field: "position", time, step });
+        }
+        if !p.velocity[a].iter().all(|c| c.is_finite()) {
+            return Err(FluidError::NonFinite { id, field: "velocity", time, step });
+        }
+        if !p.density[a].is_finite() {
+            return Err(FluidError::NonFinite { id, field: "density", time, step });
+        }
+        if !cfg.domain.contains(x) {
+            return Err(FluidError::LeftDomain {
+                id,
+                position: format!("{:?}", x.as_slice()),
+                time,
+                step,
+            });
+        }
+        let rho0 = cfg.materials[p.material[a] as usize].density;
+        Err(FluidError::DensityBlowUp {
+            id,
+            deviation: 100.0 * (p.density[a] / rho0 - 1.0).abs(),
+            time,
+            step,
+        })
+    }
+
+    /// The neighbour list of the last evaluation.
+    pub fn neighbours(&self) -> &NeighbourList {
+        &self.work.neighbours
+    }
+
+    /// Reference densities per material, kg/m^3.
+    pub fn reference_densities(&self) -> Vec<Real> {
+        self.config.materials.iter().map(|m| m.density).collect()
+    }
+
+    pub fn diagnostics(&self) -> crate::Diagnostics<D> {
+        crate::Diagnostics::measure(&self.particles, &self.reference_densities())
+    }
+
+    /// Heap bytes of state and scratch (for memory reports).
+    pub fn heap_bytes(&self) -> usize {
+        let v = std::mem::size_of::<Vector<D>>();
+        self.particles.heap_bytes()
+            + self.acceleration.capacity() * v
+            + self.density_rate.capacity() * 8
+            + self.work.neighbours.heap_bytes()
+            + self.work.v_half.capacity() * v
+            + self.work.rho_half.capacity() * 8
+    }
+
+    /// The domain the fluid lives in.
+    pub fn domain(&self) -> &Domain<D> {
+        &self.config.domain
+    }
+}

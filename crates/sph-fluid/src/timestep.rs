@@ -1,0 +1,65 @@
+//! Adaptive time step (Monaghan 1992; Morris et al. 1997):
+//! dt = min(C_cfl h / (c0 + |v|max), C_visc h^2 / nu, C_f sqrt(h / |a|max), phase limits),
+//! with a floor below which the run stops with a diagnosis.
+
+use crate::Real;
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TimeStepLimits {
+    /// Courant number on the sound speed (0.25).
+    pub cfl: Real,
+    /// Viscous diffusion number (0.125).
+    pub viscous_number: Real,
+    /// Force number (0.25).
+    pub force_number: Real,
+    /// Floor, s: a step below it stops the run.
+    pub dt_min: Real,
+    /// Ceiling, s.
+    pub dt_max: Real,
+}
+
+impl Default for TimeStepLimits {
+    fn default() -> Self {
+        Self {
+            cfl: 0.25,
+            viscous_number: 0.125,
+            force_number: 0.25,
+            dt_min: 1e-9,
+            dt_max: Real::INFINITY,
+        }
+    }
+}
+
+/// Which criterion set the step.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub enum Limiter {
+    #[default]
+    Acoustic,
+    Force,
+    Ceiling,
+    /// A contributor's or phase's own limit, by name.
+    Other(String),
+}
+
+impl Limiter {
+    pub fn name(&self) -> &str {
+        match self {
+            Limiter::Acoustic => "acoustic",
+            Limiter::Force => "force",
+            Limiter::Ceiling => "ceiling",
+            Limiter::Other(s) => s,
+        }
+    }
+}
+
+/// The smallest of the candidate steps and what set it.
+pub fn choose(candidates: impl IntoIterator<Item = (Limiter, Real)>) -> (Limiter, Real) {
+    let mut best = (Limiter::Ceiling, Real::INFINITY);
+    for (limiter, dt) in candidates {
+        if dt < best.1 {
+            best = (limiter, dt);
+        }
+    }
+    best
+}

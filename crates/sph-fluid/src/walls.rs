@@ -1,0 +1,82 @@
+//! Walls of boundary particles, after Adami, Hu & Adams (2012), J. Comput.
+//! Phys. 231:7057. Each wall particle w takes the pressure that keeps the
+//! fluid next to it in balance,
+//!   p_w = (sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf) / sum_f W_wf,
+//! its density from eq 5 inverted, and (no-slip) the ghost velocity
+//! 2 v_wall - sum_f v_f W_wf / sum_f W_wf for the viscous term.
+//! The pressure is clamped at zero so a wall repels but never pulls: fluid
+//! neither leaks through (pressure rises as it approaches) nor sticks.
+//! Walls must be at least `ceil(2h/dx)` particles thick so a fluid particle's
+//! kernel never reaches past them.
+
+use crate::{ParticleKind, Particles, Real, StepContext, TaitEos5, Vector};
+use rayon::prelude::*;
+
+#[derive(Clone, Copy, Debug, Default)]
+pub struct AdamiWalls;
+
+/// The extrapolated state of one wall particle.
+#[derive(Clone, Copy, Debug)]
+struct WallState<const D: usize> {
+    pressure: Real,
+    density: Real,
+    ghost_velocity: Vector<D>,
+}
+
+impl AdamiWalls {
+    /// Sets pressure, density and ghost velocity of every boundary particle
+    /// from its fluid neighbours. Needs the fluid pressures to be current.
+    pub fn update<const D: usize>(&self, ctx: &StepContext<D>, eos: &[TaitEos5]) -> Vec<(usize, [Real; 2], Vector<D>)> {
+        // Computed into a side list then applied, since the context is read-only.
+        let p: &Particles<D> = ctx.particles;
+        let nl = ctx.neighbours;
+        let g = ctx.config.gravity;
+        (0..p.len())
+            .into_par_iter()
+            .filter(|&w| p.kind[w] == ParticleKind::Boundary)
+            .map(|w| {
+                let mut sum_w = 0.0;
+                let mut sum_p = 0.0;
+                let mut sum_rho_r = Vector::<D>::zeros();
+                let mut sum_v = Vector::<D>::zeros();
+                for k in nl.range(w) {
+                    let f = nl.index[k] as usize;
+                    if p.kind[f] != ParticleKind::Fluid {
+                        continue;
+                    }
+                    let wk = nl.w[k];
+                    sum_w += wk;
+                    sum_p += p.pressure[f] * wk;
+                    sum_rho_r += ctx.r_ab(w, f) * (p.density[f] * wk);
+                    sum_v += p.velocity[f] * wk;
+                }
+                let eos_w = &eos[p.material[w] as usize];
+                let state = if sum_w > 0.0 {
+                    // Walls here move at constant velocity: a_w = 0.
+                    let pressure = ((sum_p + g.dot(&sum_rho_r)) / sum_w).max(0.0);
+                    WallState {
+                        pressure,
+                        density: eos_w.density(pressure),
+                        ghost_velocity: p.wall_velocity[w] * 2.0 - sum_v / sum_w,
+                    }
+                } else {
+                    WallState {
+                        pressure: 0.0,
+                        density: eos_w.reference_density(),
+                        ghost_velocity: p.wall_velocity[w],
+                    }
+                };
+                (w, [state.pressure, state.density], state.ghost_velocity)
+            })
+            .collect()
+    }
+
+    /// Writes an `update` result into the particles.
+    pub fn apply<const D: usize>(particles: &mut Particles<D>, states: &[(usize, [Real; 2], Vector<D>)]) {
+        for &(w, [pressure, density], ghost) in states {
+            particles.pressure[w] = pressure;
+            particles.density[w] = density;
+            particles.velocity[w] = ghost;
+        }
+    }
+}
