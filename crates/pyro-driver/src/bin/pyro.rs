@@ -1,0 +1,157 @@
+//! `pyro`: run, check and resume scenes; `pyro validate` runs the validation
+//! harness (`pyro-validate`, built by the validation crate); `pyro bench`
+//! measures throughput.
+
+use clap::{Parser, Subcommand};
+use pyro_driver::run::{self, RunOptions};
+use pyro_driver::scene::LoadedScene;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "pyro", version, about = "SPH simulator of pyrometallurgical baths")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene; outputs go to --out (default out/<scene name>).
+    Run {
+        scene: PathBuf,
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// No progress output.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Validate a scene file without running it.
+    Check { scene: PathBuf },
+    /// Continue a run from DIR/checkpoint.bin, writing into DIR.
+    Resume {
+        dir: PathBuf,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Run the validation cases (see `pyro validate --help`).
+    #[command(disable_help_flag = true)]
+    Validate {
+        #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+        args: Vec<String>,
+    },
+    /// Throughput benchmark (particle-steps per second, bytes per particle).
+    Bench {
+        /// Smaller sizes only (a quick look, not the report).
+        #[arg(long)]
+        quick: bool,
+        /// Steps per measurement.
+        #[arg(long, default_value_t = 40)]
+        steps: u64,
+    },
+    /// One benchmark measurement in this process (used by `pyro bench`).
+    #[command(hide = true)]
+    BenchCase {
+        #[arg(long)]
+        dim: usize,
+        #[arg(long)]
+        particles: usize,
+        #[arg(long)]
+        threads: usize,
+        #[arg(long)]
+        steps: u64,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run { scene, out, quiet } => {
+            let loaded = match LoadedScene::from_file(&scene) {
+                Ok(l) => l,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    return ExitCode::from(2);
+                }
+            };
+            let out = out.unwrap_or_else(|| run::default_out(&loaded));
+            let opts = RunOptions { out: out.clone(), progress: !quiet };
+            report(run::run_scene(&loaded, &opts), &out)
+        }
+        Command::Check { scene } => match LoadedScene::from_file(&scene) {
+            Ok(l) => {
+                println!("{}: ok ({}D scene `{}`)", scene.display(), l.scene.dimension, l.scene.name);
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+        },
+        Command::Resume { dir, quiet } => report(run::resume(&dir, !quiet), &dir),
+        Command::Validate { args } => validate(args),
+        Command::Bench { quick, steps } => match pyro_driver::bench::run_all(quick, steps) {
+            Ok(table) => {
+                println!("{table}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
+        Command::BenchCase { dim, particles, threads, steps } => {
+            match pyro_driver::bench::measure(dim, particles, threads, steps) {
+                Ok(m) => {
+                    println!("{}", serde_json::to_string(&m).unwrap_or_default());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+    }
+}
+
+fn report(result: Result<run::RunSummary, run::RunError>, out: &std::path::Path) -> ExitCode {
+    match result {
+        Ok(s) => {
+            println!(
+                "done: {} particles, {} steps to t = {:.4} s in {:.1} s wall; outputs in {}",
+                s.particles,
+                s.steps,
+                s.end_time,
+                s.wall_seconds,
+                out.display()
+            );
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(e.exit_code() as u8)
+        }
+    }
+}
+
+/// Runs `pyro-validate` from beside this executable (validation sits above
+/// the driver, so it is an external subcommand, like cargo's).
+fn validate(args: Vec<String>) -> ExitCode {
+    let exe = std::env::current_exe().ok();
+    let sibling = exe.as_ref().and_then(|e| e.parent()).map(|d| d.join("pyro-validate"));
+    let Some(path) = sibling.filter(|p| p.exists()) else {
+        eprintln!(
+            "error: `pyro validate` needs the `pyro-validate` binary beside `pyro`; build it with \
+             `cargo build --release -p validation` (or run `cargo run --release -p validation --bin pyro-validate -- ...`)"
+        );
+        return ExitCode::from(2);
+    };
+    match std::process::Command::new(&path).args(args).status() {
+        Ok(s) => ExitCode::from(s.code().unwrap_or(1).clamp(0, 255) as u8),
+        Err(e) => {
+            eprintln!("error: cannot start {}: {e}", path.display());
+            ExitCode::from(2)
+        }
+    }
+}

@@ -1,0 +1,152 @@
+//! Turns a validated scene into a `Composition`: particles, materials and
+//! exactly the models the scene names.
+
+use crate::composition::Composition;
+use crate::scene::{LoadedScene, SceneError};
+use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
+use sph_fluid::{FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector};
+use sph_kernels::Domain;
+
+fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
+    Vector::<D>::from_iterator(v.iter().copied())
+}
+
+/// The fluid configuration and particles of a scene.
+pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, SceneError> {
+    let sc = &s.scene;
+    assert_eq!(sc.dimension, D, "scene dimension dispatch");
+    let dx = sc.particles.spacing;
+    let h = sc.particles.smoothing_ratio * dx;
+    let support = 2.0 * h;
+    let materials: Vec<Material> = sc
+        .materials
+        .iter()
+        .map(|m| Material {
+            name: m.name.clone(),
+            density: m.density,
+            viscosity: m.viscosity,
+            sound_speed: m.sound_speed,
+            gamma: m.gamma,
+        })
+        .collect();
+    let mat_id = |name: &str| sc.materials.iter().position(|m| m.name == name).unwrap_or(0) as u16;
+    let eos: Vec<TaitEos5> = materials.iter().map(TaitEos5::new).collect();
+    let gravity = sc.physics.gravity.as_deref().map(vec_d::<D>).unwrap_or_else(Vector::<D>::zeros);
+    let periodic: [bool; D] = std::array::from_fn(|a| {
+        sc.domain.as_ref().and_then(|d| d.periodic.get(a).copied()).unwrap_or(false)
+    });
+    let layers = sc
+        .tank
+        .as_ref()
+        .and_then(|t| t.layers)
+        .unwrap_or_else(|| (support / dx - 1e-9).ceil() as usize);
+
+    let mut particles = Particles::<D>::default();
+    for b in &sc.fluid_blocks {
+        let (lo, hi) = (vec_d::<D>(&b.lo), vec_d::<D>(&b.hi));
+        let m = mat_id(&b.material);
+        let velocity = b.velocity.as_deref().map(vec_d::<D>).unwrap_or_else(Vector::<D>::zeros);
+        let hydro = (b.hydrostatic && gravity.norm() > 0.0).then(|| {
+            let up = -gravity / gravity.norm();
+            // The block's top along "up": the free surface the density is balanced against.
+            let corners = (0..1usize << D).map(|c| {
+                let x = Vector::<D>::from_fn(|a, _| if c & (1 << a) != 0 { hi[a] } else { lo[a] });
+                x.dot(&up)
+            });
+            (gravity, corners.fold(Real::NEG_INFINITY, Real::max))
+        });
+        add_fluid_block(&mut particles, &lo, &hi, dx, m, &eos[m as usize], velocity, hydro);
+    }
+    if let Some(t) = &sc.tank {
+        let m = t.material.as_deref().map(mat_id).unwrap_or(0);
+        let up_axis = (gravity.norm() > 0.0).then(|| gravity.iamax());
+        let open = if t.open_top { up_axis } else { None };
+        add_tank(
+            &mut particles,
+            &vec_d::<D>(&t.lo),
+            &vec_d::<D>(&t.hi),
+            dx,
+            layers,
+            periodic,
+            open,
+            m,
+            materials[m as usize].density,
+        );
+    }
+    for w in &sc.walls {
+        let m = w.material.as_deref().map(mat_id).unwrap_or(0);
+        let velocity = w.velocity.as_deref().map(vec_d::<D>).unwrap_or_else(Vector::<D>::zeros);
+        add_wall_block(
+            &mut particles,
+            &vec_d::<D>(&w.lo),
+            &vec_d::<D>(&w.hi),
+            dx,
+            m,
+            materials[m as usize].density,
+            velocity,
+        );
+    }
+    if particles.is_empty() {
+        return Err(s.invalid("fluid_block", "the blocks hold no particles at this spacing"));
+    }
+    // The domain: as given, or the particles' bounding box padded by a support
+    // (and, above an open tank, room for splashes of the fluid's height).
+    let domain = match &sc.domain {
+        Some(d) => Domain::new(vec_d::<D>(&d.lo), vec_d::<D>(&d.hi), periodic),
+        None => {
+            let mut lo = Vector::<D>::repeat(Real::INFINITY);
+            let mut hi = Vector::<D>::repeat(Real::NEG_INFINITY);
+            for x in &particles.position {
+                lo = lo.inf(x);
+                hi = hi.sup(x);
+            }
+            let pad = Vector::<D>::repeat(support + dx);
+            let mut hi = hi + pad;
+            if let Some(t) = &sc.tank
+                && t.open_top
+                && gravity.norm() > 0.0
+            {
+                let axis = gravity.iamax();
+                hi[axis] += hi[axis] - lo[axis];
+            }
+            Domain::new(lo - pad, hi, periodic)
+        }
+    }
+    .map_err(|e| s.invalid("domain", e.to_string()))?;
+    if let Some(a) = particles.position.iter().position(|x| !domain.contains(x)) {
+        return Err(s.invalid(
+            "domain",
+            format!("particle at {:?} (from the blocks, tank or walls) lies outside the domain", particles.position[a].as_slice()),
+        ));
+    }
+    let t = &sc.time;
+    let config = FluidConfig {
+        kernel: sc.particles.kernel,
+        spacing: dx,
+        smoothing_length: h,
+        domain,
+        gravity,
+        materials,
+        limits: TimeStepLimits {
+            cfl: t.cfl,
+            viscous_number: t.viscous_number,
+            force_number: t.force_number,
+            dt_min: t.dt_min,
+            dt_max: t.dt_max.unwrap_or(Real::INFINITY),
+        },
+        density_diffusion: sc.physics.density_diffusion,
+        wall_condition: sc.physics.wall_condition,
+        viscous_factor: sc.physics.viscous_factor.unwrap_or((D + 2) as Real),
+        resort_interval: sc.particles.resort_interval,
+        max_density_deviation: t.max_density_deviation,
+    };
+    FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))
+}
+
+/// The full composition of a scene: the fluid with the standard forces of
+/// eq 4, and nothing the scene does not name.
+pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, SceneError> {
+    let fluid = fluid_system::<D>(s)?;
+    let forces = FluidSystem::standard_forces(&fluid.config);
+    Ok(Composition::new(fluid, forces))
+}

@@ -1,0 +1,139 @@
+//! Checkpoints: the whole simulation state in bincode behind a header that
+//! names the format, the dimension, the payload length and a checksum, so a
+//! truncated, corrupted or foreign file is refused with a clear reason.
+//! Written atomically (temporary file, then rename).
+
+use serde::{Deserialize, Serialize};
+use sph_fluid::FluidSystem;
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8; 8] = b"PYROCKPT";
+const FORMAT: u32 = 1;
+const HEADER: usize = 8 + 4 + 4 + 8 + 8;
+
+/// Where the run's output schedule stood.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Schedule {
+    /// s
+    pub next_frame: f64,
+    pub frame_index: u64,
+    /// s
+    pub next_diagnostics: f64,
+    /// s
+    pub next_checkpoint: f64,
+    /// Wall seconds spent before this checkpoint.
+    pub wall_seconds: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Checkpoint<const D: usize> {
+    pub pyro_version: String,
+    pub scene_source: String,
+    pub scene_path: PathBuf,
+    pub fluid: FluidSystem<D>,
+    pub schedule: Schedule,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    #[error("cannot read checkpoint {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path} is not a pyro checkpoint (bad magic bytes)")]
+    Foreign { path: PathBuf },
+    #[error("{path}: checkpoint format {found} is not supported (this pyro reads format {FORMAT})")]
+    Format { path: PathBuf, found: u32 },
+    #[error("{path} is truncated: header promises {expected} payload bytes, file has {found}")]
+    Truncated { path: PathBuf, expected: u64, found: u64 },
+    #[error("{path} is corrupt: checksum mismatch")]
+    Corrupt { path: PathBuf },
+    #[error("{path} holds a {found}D state, expected {expected}D")]
+    Dimension { path: PathBuf, found: u32, expected: u32 },
+    #[error("{path}: cannot decode the state: {reason}")]
+    Decode { path: PathBuf, reason: String },
+}
+
+/// FNV-1a 64: a checksum against accidental damage, not an adversary.
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
+}
+
+pub fn encode<const D: usize>(c: &Checkpoint<D>) -> Vec<u8> {
+    let payload = bincode::serde::encode_to_vec(c, bincode::config::standard()).expect("checkpoint state serialises");
+    let mut out = Vec::with_capacity(HEADER + payload.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&FORMAT.to_le_bytes());
+    out.extend_from_slice(&(D as u32).to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&fnv1a(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    out
+}
+
+/// Writes atomically: a crash mid-write leaves the previous checkpoint intact.
+pub fn write<const D: usize>(path: &Path, c: &Checkpoint<D>) -> std::io::Result<()> {
+    let tmp = path.with_extension("bin.tmp");
+    std::fs::write(&tmp, encode(c))?;
+    std::fs::rename(&tmp, path)
+}
+
+/// Checks the header and returns the dimension of the stored state.
+pub fn dimension(path: &Path, bytes: &[u8]) -> Result<u32, CheckpointError> {
+    let p = || path.to_owned();
+    if bytes.len() < 8 || &bytes[..8] != MAGIC {
+        return Err(CheckpointError::Foreign { path: p() });
+    }
+    if bytes.len() < HEADER {
+        return Err(CheckpointError::Truncated {
+            path: p(),
+            expected: HEADER as u64,
+            found: bytes.len() as u64,
+        });
+    }
+    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap());
+    let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
+    let format = u32_at(8);
+    if format != FORMAT {
+        return Err(CheckpointError::Format { path: p(), found: format });
+    }
+    let len = u64_at(16);
+    let found = (bytes.len() - HEADER) as u64;
+    if found != len {
+        return Err(CheckpointError::Truncated { path: p(), expected: len, found });
+    }
+    if fnv1a(&bytes[HEADER..]) != u64_at(24) {
+        return Err(CheckpointError::Corrupt { path: p() });
+    }
+    Ok(u32_at(12))
+}
+
+pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>, CheckpointError> {
+    let dim = dimension(path, bytes)?;
+    if dim != D as u32 {
+        return Err(CheckpointError::Dimension {
+            path: path.to_owned(),
+            found: dim,
+            expected: D as u32,
+        });
+    }
+    let (c, used): (Checkpoint<D>, usize) =
+        bincode::serde::decode_from_slice(&bytes[HEADER..], bincode::config::standard()).map_err(|e| {
+            CheckpointError::Decode {
+                path: path.to_owned(),
+                reason: e.to_string(),
+            }
+        })?;
+    if used != bytes.len() - HEADER {
+        return Err(CheckpointError::Decode {
+            path: path.to_owned(),
+            reason: "trailing bytes after the state".into(),
+        });
+    }
+    Ok(c)
+}
+
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, CheckpointError> {
+    std::fs::read(path).map_err(|source| CheckpointError::Io {
+        path: path.to_owned(),
+        source,
+    })
+}

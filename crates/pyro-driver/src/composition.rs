@@ -1,0 +1,120 @@
+//! Operator splitting over a list of force contributors, scalar transports
+//! and discrete phases (DESIGN.md, "One step"). Only what a scene names is in
+//! the lists: a pure-fluid scene carries no scalar fields, transports or phases.
+
+use sph_fluid::{
+    DiscretePhase, Exchange, FluidError, FluidSystem, ForceContributor, PhaseError, Real, ScalarTransport,
+};
+
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+pub enum StepError {
+    #[error(transparent)]
+    Fluid(#[from] FluidError),
+    #[error(transparent)]
+    Phase(#[from] PhaseError),
+    #[error("scalar field `{0}` is missing from the particles")]
+    MissingField(&'static str),
+}
+
+/// A simulation assembled from parts. Build one from a scene
+/// (`build::composition`) or by hand from `sph-fluid` pieces.
+pub struct Composition<const D: usize> {
+    pub fluid: FluidSystem<D>,
+    pub forces: Vec<Box<dyn ForceContributor<D>>>,
+    pub transports: Vec<Box<dyn ScalarTransport<D>>>,
+    pub phases: Vec<Box<dyn DiscretePhase<D>>>,
+}
+
+impl<const D: usize> Composition<D> {
+    pub fn new(fluid: FluidSystem<D>, forces: Vec<Box<dyn ForceContributor<D>>>) -> Self {
+        Self {
+            fluid,
+            forces,
+            transports: Vec::new(),
+            phases: Vec::new(),
+        }
+    }
+
+    pub fn with_transport(mut self, t: Box<dyn ScalarTransport<D>>) -> Self {
+        self.fluid.particles.add_scalar(t.field().0);
+        self.transports.push(t);
+        self
+    }
+
+    pub fn with_phase(mut self, p: Box<dyn DiscretePhase<D>>) -> Self {
+        self.phases.push(p);
+        self
+    }
+
+    /// Names of every model this composition runs, in step order.
+    pub fn models(&self) -> Vec<String> {
+        let mut names = vec!["continuity".to_owned()];
+        names.extend(self.forces.iter().map(|f| f.name().to_owned()));
+        names.extend(self.transports.iter().map(|t| t.field().0.to_owned()));
+        names.extend(self.phases.iter().map(|p| p.name().to_owned()));
+        names
+    }
+
+    /// Evaluates the initial rates and the first step size.
+    pub fn initialise(&mut self) -> Result<(), StepError> {
+        self.fluid.initialise(&self.forces)?;
+        Ok(())
+    }
+
+    /// One step: fluid kick-drift, neighbours and walls, rates from every
+    /// force and phase exchange, the closing kick, then scalars and phases.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let dt = self.fluid.dt;
+        self.fluid.kick_drift();
+        self.fluid.prepare();
+        self.fluid.compute_rates(&self.forces);
+        let mut sources: Vec<(&'static str, Vec<Real>)> = Vec::new();
+        if !self.phases.is_empty() {
+            for phase in &mut self.phases {
+                let mut ex = Exchange::<D>::default();
+                phase.exchange(&self.fluid.context(), &mut ex);
+                if !ex.acceleration.is_empty() {
+                    self.fluid.add_acceleration(&ex.acceleration);
+                }
+                sources.extend(ex.scalar_sources.into_iter().map(|(f, v)| (f.0, v)));
+            }
+        }
+        // Scalars: explicit rates at the drifted state, applied after the kick.
+        let mut rates: Vec<(&'static str, Vec<Real>)> = Vec::with_capacity(self.transports.len());
+        for t in &self.transports {
+            let mut out = vec![0.0; self.fluid.particles.len()];
+            t.rate(&self.fluid.context(), &mut out);
+            rates.push((t.field().0, out));
+        }
+        self.fluid.kick();
+        for (field, rate) in rates.iter().chain(sources.iter()) {
+            let f = self
+                .fluid
+                .particles
+                .scalars
+                .iter_mut()
+                .find(|s| s.name == *field)
+                .ok_or(StepError::MissingField(field))?;
+            f.values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r);
+        }
+        for phase in &mut self.phases {
+            phase.advance(&self.fluid.context(), dt)?;
+        }
+        let mut extra: Vec<(String, Real)> = Vec::new();
+        {
+            let ctx = self.fluid.context();
+            for t in &self.transports {
+                if let Some(dt) = t.max_stable_dt(&ctx) {
+                    extra.push((t.field().0.to_owned(), dt));
+                }
+            }
+        }
+        for p in &self.phases {
+            if let Some(dt) = p.max_stable_dt() {
+                extra.push((p.name().to_owned(), dt));
+            }
+        }
+        self.fluid.finish_step(&self.forces, &extra)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,308 @@
+//! The scene file: TOML, SI units. Parsed strictly (an unknown key is an
+//! error), then validated for physical sense; every error names the key and
+//! the line. `docs/scenes.md` documents every key.
+
+use serde::{Deserialize, Serialize};
+use sph_fluid::DensityDiffusion;
+use sph_fluid::WallCondition;
+use sph_kernels::KernelKind;
+use std::path::{Path, PathBuf};
+
+/// A scene as written in the file (before dimension-specific building).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Used for the default output folder `out/<name>`.
+    pub name: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    #[serde(default)]
+    pub domain: Option<DomainSpec>,
+    pub particles: ParticleSpec,
+    #[serde(default)]
+    pub physics: PhysicsSpec,
+    pub time: TimeSpec,
+    #[serde(default)]
+    pub output: OutputSpec,
+    #[serde(default, rename = "material")]
+    pub materials: Vec<MaterialSpec>,
+    #[serde(default, rename = "fluid_block")]
+    pub fluid_blocks: Vec<FluidBlockSpec>,
+    #[serde(default)]
+    pub tank: Option<TankSpec>,
+    #[serde(default, rename = "wall")]
+    pub walls: Vec<WallSpec>,
+    #[serde(default, rename = "probe")]
+    pub probes: Vec<ProbeSpec>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// m
+    pub lo: Vec<f64>,
+    /// m
+    pub hi: Vec<f64>,
+    #[serde(default)]
+    pub periodic: Vec<bool>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Lattice spacing dx, m.
+    pub spacing: f64,
+    /// h / dx.
+    #[serde(default = "default_smoothing_ratio")]
+    pub smoothing_ratio: f64,
+    #[serde(default)]
+    pub kernel: KernelKind,
+    /// Re-sort storage by cell every this many steps (0: never).
+    #[serde(default = "default_resort")]
+    pub resort_interval: u64,
+}
+
+fn default_smoothing_ratio() -> f64 {
+    1.3
+}
+fn default_resort() -> u64 {
+    25
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsSpec {
+    /// m/s^2; zero when absent.
+    #[serde(default)]
+    pub gravity: Option<Vec<f64>>,
+    /// Cleary's xi; D + 2 when absent.
+    #[serde(default)]
+    pub viscous_factor: Option<f64>,
+    #[serde(default)]
+    pub wall_condition: WallCondition,
+    #[serde(default)]
+    pub density_diffusion: DensityDiffusion,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Simulated end time, s.
+    pub end: f64,
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    #[serde(default = "default_viscous_number")]
+    pub viscous_number: f64,
+    #[serde(default = "default_force_number")]
+    pub force_number: f64,
+    /// Floor on the step, s; below it the run stops with a diagnosis.
+    #[serde(default = "default_dt_min")]
+    pub dt_min: f64,
+    /// Ceiling on the step, s.
+    #[serde(default)]
+    pub dt_max: Option<f64>,
+    /// Stop when a fluid particle's |rho/rho0 - 1| exceeds this.
+    #[serde(default = "default_max_dev")]
+    pub max_density_deviation: f64,
+}
+
+fn default_cfl() -> f64 {
+    0.25
+}
+fn default_viscous_number() -> f64 {
+    0.125
+}
+fn default_force_number() -> f64 {
+    0.25
+}
+fn default_dt_min() -> f64 {
+    1e-9
+}
+fn default_max_dev() -> f64 {
+    0.2
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Simulated time between particle frames, s (0: first and last only).
+    #[serde(default = "default_frame_interval")]
+    pub interval: f64,
+    /// Simulated time between diagnostics rows, s (0: every step).
+    #[serde(default)]
+    pub diagnostics_interval: Option<f64>,
+    /// Simulated time between checkpoints, s (0: at the end only).
+    #[serde(default)]
+    pub checkpoint_interval: f64,
+    /// Write VTU frames (off for quick parameter sweeps).
+    #[serde(default = "yes")]
+    pub frames: bool,
+}
+
+fn default_frame_interval() -> f64 {
+    0.05
+}
+fn yes() -> bool {
+    true
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            interval: default_frame_interval(),
+            diagnostics_interval: None,
+            checkpoint_interval: 0.0,
+            frames: true,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialSpec {
+    pub name: String,
+    /// kg/m^3
+    pub density: f64,
+    /// Pa s
+    #[serde(default)]
+    pub viscosity: f64,
+    /// m/s
+    pub sound_speed: f64,
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+}
+
+fn default_gamma() -> f64 {
+    7.0
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBlockSpec {
+    pub material: String,
+    /// m
+    pub lo: Vec<f64>,
+    /// m
+    pub hi: Vec<f64>,
+    /// m/s
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// Start from hydrostatic density below the block's top (with gravity).
+    #[serde(default = "yes")]
+    pub hydrostatic: bool,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TankSpec {
+    /// Inner faces of the walls, m.
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    /// Wall thickness in particles; enough to cover the kernel support when absent.
+    #[serde(default)]
+    pub layers: Option<usize>,
+    #[serde(default = "yes")]
+    pub open_top: bool,
+    /// Material whose EOS the wall pressure uses; the first when absent.
+    #[serde(default)]
+    pub material: Option<String>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct WallSpec {
+    /// The solid box filled with boundary particles, m.
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    /// Prescribed constant velocity, m/s (moving walls, e.g. Couette).
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    #[serde(default)]
+    pub material: Option<String>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ProbeSpec {
+    /// Column name in diagnostics.csv.
+    pub name: String,
+    pub quantity: ProbeQuantity,
+    /// Where point quantities are interpolated, m.
+    #[serde(default)]
+    pub position: Option<Vec<f64>>,
+    /// Axis of `front` and velocity component probes (0 = x).
+    #[serde(default)]
+    pub axis: Option<usize>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ProbeQuantity {
+    /// Shepard-interpolated fluid pressure at `position`, Pa.
+    Pressure,
+    /// Shepard-interpolated density at `position`, kg/m^3.
+    Density,
+    /// Shepard-interpolated velocity component `axis` at `position`, m/s.
+    Velocity,
+    /// Largest fluid particle coordinate along `axis`, m (a surge front).
+    Front,
+}
+
+/// What is wrong with a scene, where.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read scene {path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: {message}")]
+    Parse { path: PathBuf, message: String },
+    #[error("{path}:{line}: `{key}`: {reason}", line = line.map(|l| l.to_string()).unwrap_or_else(|| "?".into()))]
+    Invalid {
+        path: PathBuf,
+        key: String,
+        line: Option<usize>,
+        reason: String,
+    },
+}
+
+/// A parsed scene with its source text (kept for error lines, run.json and checkpoints).
+#[derive(Clone, Debug)]
+pub struct LoadedScene {
+    pub scene: Scene,
+    pub source: String,
+    pub path: PathBuf,
+}
+
+impl LoadedScene {
+    pub fn from_file(path: &Path) -> Result<Self, SceneError> {
+        let source = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_str(&source, path)
+    }
+
+    /// Parses and validates `source`; `path` is only used in messages.
+    pub fn from_str(source: &str, path: &Path) -> Result<Self, SceneError> {
+        let scene: Scene = toml::from_str(source).map_err(|e| SceneError::Parse {
+            path: path.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        let loaded = Self {
+            scene,
+            source: source.to_owned(),
+            path: path.to_owned(),
+        };
+        crate::validate::validate(&loaded)?;
+        Ok(loaded)
+    }
+
+    /// An `Invalid` error at `key` (dotted path, `[i]` for array entries).
+    pub fn invalid(&self, key: &str, reason: impl Into<String>) -> SceneError {
+        SceneError::Invalid {
+            path: self.path.clone(),
+            key: key.to_owned(),
+            line: crate::validate::line_of(&self.source, key),
+            reason: reason.into(),
+        }
+    }
+}

@@ -1,0 +1,314 @@
+//! Physical validation of a parsed scene, and the line a key sits on.
+
+use crate::scene::{LoadedScene, ProbeQuantity, SceneError};
+use toml::de::{DeTable, DeValue};
+
+/// 1-based line of the dotted key path (`fluid_block[0].lo`), or of the
+/// deepest part of it that exists.
+pub fn line_of(source: &str, key: &str) -> Option<usize> {
+    let root = DeTable::parse(source).ok()?;
+    let mut span = root.span();
+    let mut table: Option<&DeTable> = Some(root.get_ref());
+    let mut array_value: Option<&DeValue> = None;
+    for part in key.split('.') {
+        let (name, index) = match part.find('[') {
+            Some(i) => (&part[..i], part[i + 1..].trim_end_matches(']').parse::<usize>().ok()),
+            None => (part, None),
+        };
+        let t = match (table, array_value) {
+            (Some(t), _) => t,
+            (None, Some(DeValue::Table(t))) => t,
+            _ => break,
+        };
+        let Some((k, v)) = t.iter().find(|(k, _)| k.get_ref().as_ref() == name) else {
+            break;
+        };
+        span = k.span();
+        table = None;
+        array_value = None;
+        match (v.get_ref(), index) {
+            (DeValue::Array(items), Some(i)) => {
+                let Some(item) = items.get(i) else { break };
+                span = item.span();
+                if let DeValue::Table(inner) = item.get_ref() {
+                    table = Some(inner);
+                }
+            }
+            (DeValue::Table(inner), None) => table = Some(inner),
+            (other, _) => array_value = Some(other),
+        }
+    }
+    Some(source[..span.start.min(source.len())].matches('\n').count() + 1)
+}
+
+fn finite_positive(s: &LoadedScene, key: &str, v: f64, what: &str) -> Result<(), SceneError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(s.invalid(key, format!("{what} must be a positive number, got {v}")))
+    }
+}
+
+fn vector(s: &LoadedScene, key: &str, v: &[f64]) -> Result<(), SceneError> {
+    let d = s.scene.dimension;
+    if v.len() != d {
+        return Err(s.invalid(key, format!("expected {d} components for a {d}D scene, got {}", v.len())));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(s.invalid(key, format!("component {x} is not finite")));
+    }
+    Ok(())
+}
+
+fn boxed(s: &LoadedScene, key: &str, lo: &[f64], hi: &[f64]) -> Result<(), SceneError> {
+    vector(s, &format!("{key}.lo"), lo)?;
+    vector(s, &format!("{key}.hi"), hi)?;
+    if let Some(a) = (0..lo.len()).find(|&a| hi[a] <= lo[a]) {
+        return Err(s.invalid(
+            &format!("{key}.hi"),
+            format!("upper corner must exceed lower corner on axis {a} ({} <= {})", hi[a], lo[a]),
+        ));
+    }
+    Ok(())
+}
+
+fn material_known(s: &LoadedScene, key: &str, name: &str) -> Result<(), SceneError> {
+    if s.scene.materials.iter().any(|m| m.name == name) {
+        Ok(())
+    } else {
+        let known: Vec<&str> = s.scene.materials.iter().map(|m| m.name.as_str()).collect();
+        Err(s.invalid(key, format!("unknown material `{name}`; defined: {known:?}")))
+    }
+}
+
+/// Every check that does not need the particles built.
+pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    if sc.dimension != 2 && sc.dimension != 3 {
+        return Err(s.invalid("dimension", format!("must be 2 or 3, got {}", sc.dimension)));
+    }
+    if sc.name.trim().is_empty() || sc.name.contains(['/', '\\']) {
+        return Err(s.invalid("name", "must be a non-empty name without path separators"));
+    }
+    let dx = sc.particles.spacing;
+    finite_positive(s, "particles.spacing", dx, "the particle spacing")?;
+    let ratio = sc.particles.smoothing_ratio;
+    if !(ratio.is_finite() && (1.0..=3.0).contains(&ratio)) {
+        return Err(s.invalid("particles.smoothing_ratio", format!("h/dx must lie in [1, 3], got {ratio}")));
+    }
+    if let Some(g) = &sc.physics.gravity {
+        vector(s, "physics.gravity", g)?;
+    }
+    if let Some(xi) = sc.physics.viscous_factor {
+        finite_positive(s, "physics.viscous_factor", xi, "the viscous factor")?;
+    }
+    match sc.physics.density_diffusion {
+        sph_fluid::DensityDiffusion::None => {}
+        sph_fluid::DensityDiffusion::MolteniColagrossi { delta } | sph_fluid::DensityDiffusion::Fourtakas { delta } => {
+            if !(delta.is_finite() && (0.0..=1.0).contains(&delta)) {
+                return Err(s.invalid("physics.density_diffusion.delta", format!("must lie in [0, 1], got {delta}")));
+            }
+        }
+    }
+    let t = &sc.time;
+    finite_positive(s, "time.end", t.end, "the end time")?;
+    finite_positive(s, "time.cfl", t.cfl, "the Courant number")?;
+    if t.cfl > 1.0 {
+        return Err(s.invalid("time.cfl", format!("a Courant number above 1 is unstable, got {}", t.cfl)));
+    }
+    finite_positive(s, "time.viscous_number", t.viscous_number, "the viscous number")?;
+    finite_positive(s, "time.force_number", t.force_number, "the force number")?;
+    finite_positive(s, "time.dt_min", t.dt_min, "the time-step floor")?;
+    if let Some(m) = t.dt_max {
+        finite_positive(s, "time.dt_max", m, "the time-step ceiling")?;
+        if m < t.dt_min {
+            return Err(s.invalid("time.dt_max", "the ceiling is below the floor `time.dt_min`"));
+        }
+    }
+    finite_positive(s, "time.max_density_deviation", t.max_density_deviation, "the density-deviation limit")?;
+    let o = &sc.output;
+    for (key, v) in [("output.interval", o.interval), ("output.checkpoint_interval", o.checkpoint_interval)] {
+        if !(v.is_finite() && v >= 0.0) {
+            return Err(s.invalid(key, format!("must be zero or a positive time in s, got {v}")));
+        }
+    }
+    if let Some(v) = o.diagnostics_interval
+        && !(v.is_finite() && v >= 0.0)
+    {
+        return Err(s.invalid("output.diagnostics_interval", format!("must be zero or positive, got {v}")));
+    }
+    if sc.materials.is_empty() {
+        return Err(s.invalid("material", "at least one [[material]] is required"));
+    }
+    for (i, m) in sc.materials.iter().enumerate() {
+        let k = |f: &str| format!("material[{i}].{f}");
+        finite_positive(s, &k("density"), m.density, "density")?;
+        finite_positive(s, &k("sound_speed"), m.sound_speed, "the sound speed")?;
+        finite_positive(s, &k("gamma"), m.gamma, "the Tait exponent")?;
+        if !(m.viscosity.is_finite() && m.viscosity >= 0.0) {
+            return Err(s.invalid(&k("viscosity"), format!("must be zero or positive (Pa s), got {}", m.viscosity)));
+        }
+        if sc.materials[..i].iter().any(|o| o.name == m.name) {
+            return Err(s.invalid(&k("name"), format!("material `{}` is defined twice", m.name)));
+        }
+    }
+    if sc.fluid_blocks.is_empty() {
+        return Err(s.invalid("fluid_block", "at least one [[fluid_block]] is required"));
+    }
+    for (i, b) in sc.fluid_blocks.iter().enumerate() {
+        let key = format!("fluid_block[{i}]");
+        boxed(s, &key, &b.lo, &b.hi)?;
+        material_known(s, &format!("{key}.material"), &b.material)?;
+        if let Some(v) = &b.velocity {
+            vector(s, &format!("{key}.velocity"), v)?;
+        }
+        if (0..sc.dimension).any(|a| b.hi[a] - b.lo[a] < dx) {
+            return Err(s.invalid(&format!("{key}.hi"), format!("the block is thinner than one particle spacing ({dx} m)")));
+        }
+    }
+    if let Some(tk) = &sc.tank {
+        boxed(s, "tank", &tk.lo, &tk.hi)?;
+        if let Some(m) = &tk.material {
+            material_known(s, "tank.material", m)?;
+        }
+        if tk.layers == Some(0) {
+            return Err(s.invalid("tank.layers", "a wall needs at least one layer"));
+        }
+        for (i, b) in sc.fluid_blocks.iter().enumerate() {
+            if (0..sc.dimension).any(|a| b.lo[a] < tk.lo[a] - 1e-12 || b.hi[a] > tk.hi[a] + 1e-12) {
+                return Err(s.invalid(&format!("fluid_block[{i}].lo"), "the fluid block reaches outside the tank"));
+            }
+        }
+    }
+    for (i, w) in sc.walls.iter().enumerate() {
+        let key = format!("wall[{i}]");
+        boxed(s, &key, &w.lo, &w.hi)?;
+        if let Some(v) = &w.velocity {
+            vector(s, &format!("{key}.velocity"), v)?;
+        }
+        if let Some(m) = &w.material {
+            material_known(s, &format!("{key}.material"), m)?;
+        }
+    }
+    let periodic_any = sc.domain.as_ref().is_some_and(|d| d.periodic.iter().any(|&p| p));
+    if let Some(d) = &sc.domain {
+        boxed(s, "domain", &d.lo, &d.hi)?;
+        if !d.periodic.is_empty() && d.periodic.len() != sc.dimension {
+            return Err(s.invalid("domain.periodic", format!("expected {} flags, got {}", sc.dimension, d.periodic.len())));
+        }
+        let support = 2.0 * ratio * dx;
+        for (a, &p) in d.periodic.iter().enumerate() {
+            if p && d.hi[a] - d.lo[a] < 3.0 * support {
+                return Err(s.invalid(
+                    "domain.hi",
+                    format!(
+                        "periodic axis {a} is {} m long; it must hold at least three kernel supports ({} m)",
+                        d.hi[a] - d.lo[a],
+                        3.0 * support
+                    ),
+                ));
+            }
+        }
+        for (i, b) in sc.fluid_blocks.iter().enumerate() {
+            if (0..sc.dimension).any(|a| b.lo[a] < d.lo[a] - 1e-12 || b.hi[a] > d.hi[a] + 1e-12) {
+                return Err(s.invalid(&format!("fluid_block[{i}].lo"), "the fluid block reaches outside the domain"));
+            }
+        }
+    } else if periodic_any {
+        unreachable!("periodic flags live in [domain]");
+    }
+    if sc.tank.is_none() && sc.walls.is_empty() && !periodic_any && sc.physics.gravity.as_ref().is_some_and(|g| g.iter().any(|&x| x != 0.0)) {
+        return Err(s.invalid("tank", "a scene with gravity needs a [tank], [[wall]]s or periodic axes to hold the fluid"));
+    }
+    for (i, p) in sc.probes.iter().enumerate() {
+        let key = format!("probe[{i}]");
+        match p.quantity {
+            ProbeQuantity::Front => {
+                if p.axis.is_none_or(|a| a >= sc.dimension) {
+                    return Err(s.invalid(&format!("{key}.axis"), "a `front` probe needs `axis` (0 = x)"));
+                }
+            }
+            q => {
+                let Some(pos) = &p.position else {
+                    return Err(s.invalid(&format!("{key}.position"), format!("a `{q:?}` probe needs `position`")));
+                };
+                vector(s, &format!("{key}.position"), pos)?;
+                if q == ProbeQuantity::Velocity && p.axis.is_none_or(|a| a >= sc.dimension) {
+                    return Err(s.invalid(&format!("{key}.axis"), "a `velocity` probe needs the component `axis`"));
+                }
+            }
+        }
+        if p.name.is_empty() || p.name.contains([',', '"', '\n']) {
+            return Err(s.invalid(&format!("{key}.name"), "a probe name must be non-empty with no commas or quotes"));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    const GOOD: &str = r#"
+name = "t"
+dimension = 2
+
+[particles]
+spacing = 0.01
+
+[time]
+end = 0.1
+
+[[material]]
+name = "water"
+density = 1000.0
+sound_speed = 20.0
+
+[[fluid_block]]
+material = "water"
+lo = [0.0, 0.0]
+hi = [0.1, 0.1]
+
+[tank]
+lo = [0.0, 0.0]
+hi = [0.3, 0.2]
+"#;
+
+    fn err(src: &str) -> String {
+        LoadedScene::from_str(src, Path::new("s.toml")).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn good_scene_loads() {
+        LoadedScene::from_str(GOOD, Path::new("s.toml")).unwrap();
+    }
+
+    #[test]
+    fn unknown_key_names_key_and_line() {
+        let e = err(&GOOD.replace("end = 0.1", "end = 0.1\nfinish = 2.0"));
+        assert!(e.contains("finish") && e.contains("line 11"), "{e}");
+    }
+
+    #[test]
+    fn negative_density_names_key_and_line() {
+        let e = err(&GOOD.replace("density = 1000.0", "density = -1000.0"));
+        assert!(e.contains("s.toml:15") && e.contains("material[0].density"), "{e}");
+    }
+
+    #[test]
+    fn wrong_vector_length_and_unknown_material() {
+        let e = err(&GOOD.replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1, 0.1]"));
+        assert!(e.contains("fluid_block[0].hi") && e.contains(":19"), "{e}");
+        let e = err(&GOOD.replace("material = \"water\"", "material = \"slag\""));
+        assert!(e.contains("unknown material `slag`") && e.contains(":17"), "{e}");
+    }
+
+    #[test]
+    fn missing_key_and_block_outside_tank() {
+        let e = err(&GOOD.replace("spacing = 0.01", ""));
+        assert!(e.contains("spacing"), "{e}");
+        let e = err(&GOOD.replace("hi = [0.3, 0.2]", "hi = [0.05, 0.2]"));
+        assert!(e.contains("outside the tank"), "{e}");
+    }
+}
