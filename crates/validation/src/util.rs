@@ -1,0 +1,54 @@
+//! Helpers shared by the cases: building a scene from TOML text, stepping to a time.
+
+use pyro_driver::Composition;
+use pyro_driver::build;
+use pyro_driver::scene::LoadedScene;
+use std::path::Path;
+
+/// Builds the composition of a scene given as TOML text.
+pub fn composition<const D: usize>(toml: &str, name: &str) -> Result<Composition<D>, String> {
+    let loaded = LoadedScene::from_str(toml, Path::new(name)).map_err(|e| e.to_string())?;
+    build::composition::<D>(&loaded).map_err(|e| e.to_string())
+}
+
+/// Steps until `t`, calling `each` after every step.
+pub fn run_until<const D: usize>(
+    sim: &mut Composition<D>,
+    t: f64,
+    mut each: impl FnMut(&Composition<D>),
+) -> Result<(), String> {
+    while sim.fluid.time < t {
+        sim.step().map_err(|e| e.to_string())?;
+        each(sim);
+    }
+    Ok(())
+}
+
+/// Linear interpolation in a monotone table (clamped at the ends).
+pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    if xs.is_empty() {
+        return f64::NAN;
+    }
+    if x <= xs[0] {
+        return ys[0];
+    }
+    for i in 1..xs.len() {
+        if x <= xs[i] {
+            let f = (x - xs[i - 1]) / (xs[i] - xs[i - 1]);
+            return ys[i - 1] + f * (ys[i] - ys[i - 1]);
+        }
+    }
+    ys[ys.len() - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn interp_is_linear_and_clamped() {
+        let (x, y) = ([0.0, 1.0, 3.0], [0.0, 2.0, 0.0]);
+        assert_eq!(super::interp(&x, &y, 0.5), 1.0);
+        assert_eq!(super::interp(&x, &y, 2.0), 1.0);
+        assert_eq!(super::interp(&x, &y, -1.0), 0.0);
+        assert_eq!(super::interp(&x, &y, 9.0), 0.0);
+    }
+}
