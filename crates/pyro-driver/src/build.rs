@@ -5,7 +5,7 @@ use crate::composition::Composition;
 use crate::scene::{LoadedScene, SceneError};
 use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
 use sph_fluid::{FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector};
-use sph_kernels::Domain;
+use sph_kernels::{Domain, with_kernel};
 
 fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
     Vector::<D>::from_iterator(v.iter().copied())
@@ -136,7 +136,11 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
         },
         density_diffusion: sc.physics.density_diffusion,
         wall_condition: sc.physics.wall_condition,
-        viscous_factor: sc.physics.viscous_factor.unwrap_or((D + 2) as Real),
+        viscous_factor: sc.physics.viscous_factor.unwrap_or_else(|| {
+            with_kernel!(sc.particles.kernel, K => {
+                sph_fluid::viscosity::lattice_viscous_factor::<K, D>(sc.particles.smoothing_ratio)
+            })
+        }),
         resort_interval: sc.particles.resort_interval,
         max_density_deviation: t.max_density_deviation,
     };

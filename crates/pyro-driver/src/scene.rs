@@ -75,7 +75,8 @@ pub struct PhysicsSpec {
     /// m/s^2; zero when absent.
     #[serde(default)]
     pub gravity: Option<Vec<f64>>,
-    /// Cleary's xi; D + 2 when absent.
+    /// Cleary's xi; when absent, calibrated on the lattice at this h/dx
+    /// (`sph_fluid::viscosity::lattice_viscous_factor`).
     #[serde(default)]
     pub viscous_factor: Option<f64>,
     #[serde(default)]
@@ -110,7 +111,7 @@ fn default_cfl() -> f64 {
     0.25
 }
 fn default_viscous_number() -> f64 {
-    0.125
+    sph_fluid::TimeStepLimits::default().viscous_number
 }
 fn default_force_number() -> f64 {
     0.25

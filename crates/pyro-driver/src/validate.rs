@@ -102,13 +102,9 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     if let Some(xi) = sc.physics.viscous_factor {
         finite_positive(s, "physics.viscous_factor", xi, "the viscous factor")?;
     }
-    match sc.physics.density_diffusion {
-        sph_fluid::DensityDiffusion::None => {}
-        sph_fluid::DensityDiffusion::MolteniColagrossi { delta } | sph_fluid::DensityDiffusion::Fourtakas { delta } => {
-            if !(delta.is_finite() && (0.0..=1.0).contains(&delta)) {
-                return Err(s.invalid("physics.density_diffusion.delta", format!("must lie in [0, 1], got {delta}")));
-            }
-        }
+    let delta = sc.physics.density_diffusion.delta;
+    if !(delta.is_finite() && (0.0..=1.0).contains(&delta)) {
+        return Err(s.invalid("physics.density_diffusion.delta", format!("must lie in [0, 1], got {delta}")));
     }
     let t = &sc.time;
     finite_positive(s, "time.end", t.end, "the end time")?;

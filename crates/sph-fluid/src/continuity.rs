@@ -17,17 +17,25 @@ use serde::{Deserialize, Serialize};
 /// the pressure field at the cost of a small non-conservation of mass
 /// (the term is antisymmetric only in pairs with equal m/rho).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum DensityDiffusion {
+#[serde(deny_unknown_fields)]
+pub struct DensityDiffusion {
+    pub kind: DiffusionKind,
+    /// delta, dimensionless (0.1 is usual).
+    #[serde(default = "default_delta")]
+    pub delta: Real,
+}
+
+fn default_delta() -> Real {
+    0.1
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DiffusionKind {
     #[default]
     None,
-    MolteniColagrossi {
-        /// delta, dimensionless (0.1 is usual).
-        delta: Real,
-    },
-    Fourtakas {
-        delta: Real,
-    },
+    MolteniColagrossi,
+    Fourtakas,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -42,10 +50,10 @@ impl ContinuityEq3 {
         let nl = ctx.neighbours;
         let cfg = ctx.config;
         let eta2 = cfg.eta2();
-        let (delta, hydrostatic) = match self.diffusion {
-            DensityDiffusion::None => (0.0, false),
-            DensityDiffusion::MolteniColagrossi { delta } => (delta, false),
-            DensityDiffusion::Fourtakas { delta } => (delta, true),
+        let (delta, hydrostatic) = match self.diffusion.kind {
+            DiffusionKind::None => (0.0, false),
+            DiffusionKind::MolteniColagrossi => (self.diffusion.delta, false),
+            DiffusionKind::Fourtakas => (self.diffusion.delta, true),
         };
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;

@@ -21,7 +21,7 @@ pub mod timestep;
 pub mod viscosity;
 pub mod walls;
 
-pub use continuity::{ContinuityEq3, DensityDiffusion};
+pub use continuity::{ContinuityEq3, DensityDiffusion, DiffusionKind};
 pub use diagnostics::Diagnostics;
 pub use eos::TaitEos5;
 pub use error::FluidError;

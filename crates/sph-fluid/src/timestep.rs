@@ -9,7 +9,13 @@ use serde::{Deserialize, Serialize};
 pub struct TimeStepLimits {
     /// Courant number on the sound speed (0.25).
     pub cfl: Real,
-    /// Viscous diffusion number (0.125).
+    /// Viscous diffusion number (0.0625). Morris et al.'s 0.125 assumes a
+    /// forward-Euler stability region (lambda dt <= 2). Our kick-drift-kick
+    /// evaluates viscosity at the predicted velocity v_n + dt a_n; for
+    /// dv/dt = -lambda v its amplification matrix [[1 - z/2, (1 - z)/2], [-z, -z]]
+    /// (z = lambda dt, state (v, dt a)) is stable only for z <= 1, so the
+    /// number is halved. Measured: Poiseuille at 10 particles across grows
+    /// unstable at 0.125 and is stable at 0.06.
     pub viscous_number: Real,
     /// Force number (0.25).
     pub force_number: Real,
@@ -23,7 +29,7 @@ impl Default for TimeStepLimits {
     fn default() -> Self {
         Self {
             cfl: 0.25,
-            viscous_number: 0.125,
+            viscous_number: 0.0625,
             force_number: 0.25,
             dt_min: 1e-9,
             dt_max: Real::INFINITY,

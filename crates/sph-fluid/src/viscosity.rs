@@ -7,6 +7,7 @@
 //! The pair term is antisymmetric, so momentum is conserved pairwise.
 
 use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
+use sph_kernels::{Kernel, KernelShape};
 use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug)]
@@ -63,6 +64,60 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
             .map(|m| m.kinematic_viscosity())
             .fold(0.0, Real::max);
         let h = ctx.h();
-        (nu > 0.0).then(|| ctx.config.limits.viscous_number * h * h / nu)
+        // The operator's effective viscosity scales with xi / (D + 2).
+        let nu_eff = nu * self.factor / (D + 2) as Real;
+        (nu > 0.0).then(|| ctx.config.limits.viscous_number * h * h / nu_eff)
+    }
+}
+
+/// The viscous factor xi that makes the discrete operator exact for simple
+/// shear u_x(y) on the initial square/cubic lattice at this h/dx.
+///
+/// For u = u(y) x, the pair sum of eq 4 gives
+/// a_x = -xi nu u'' sum_b V_b s_x^2 s_y^2 F(s) / (s^2 + eta^2),
+/// s = r_b - r_a, V_b = dx^D, F = W'(s)/s. In the continuum the sum is
+/// -1/(D + 2) (hence xi = D + 2); on a lattice it is a quadrature of that
+/// integral whose error does not shrink with dx at fixed h/dx. At h = 1.3 dx
+/// (cubic spline, 2D) it gives xi = 4.62: D + 2 = 4 makes the fluid 13 %
+/// too inviscid, which the Poiseuille and Couette cases measure; Cleary's
+/// 4.96333 is this calibration at a different h/dx.
+pub fn lattice_viscous_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
+    let kernel = Kernel::<K, D>::new(h_over_dx);
+    let reach = (kernel.support()).ceil() as i64;
+    let eta2 = 0.01 * h_over_dx * h_over_dx;
+    let side = (2 * reach + 1) as usize;
+    let mut sum = 0.0;
+    for code in 0..side.pow(D as u32) {
+        let mut s = Vector::<D>::zeros();
+        let mut c = code;
+        for a in 0..D {
+            s[a] = ((c % side) as i64 - reach) as Real;
+            c /= side;
+        }
+        let r2 = s.norm_squared();
+        let r = r2.sqrt();
+        if r == 0.0 || r >= kernel.support() {
+            continue;
+        }
+        sum += s[0] * s[0] * s[1] * s[1] * kernel.grad_factor(r) / (r2 + eta2);
+    }
+    -1.0 / sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sph_kernels::{CubicSpline, WendlandC2};
+
+    #[test]
+    fn lattice_factor_tends_to_continuum_value() {
+        // Near D + 2 at large h/dx (a fine quadrature; eta^2 = 0.01 h^2 adds ~1 %),
+        // and above it at the usual h = 1.3 dx (PHYSICS.md: ~4.6 in 2D).
+        let xi = lattice_viscous_factor::<CubicSpline, 2>(1.3);
+        assert!((4.4..4.8).contains(&xi), "{xi}");
+        let xi_fine = lattice_viscous_factor::<CubicSpline, 2>(3.0);
+        assert!((xi_fine - 4.0).abs() < 0.1, "{xi_fine}");
+        let xi3 = lattice_viscous_factor::<WendlandC2, 3>(3.0);
+        assert!((xi3 - 5.0).abs() < 0.15, "{xi3}");
     }
 }

@@ -23,7 +23,7 @@ fn config<const D: usize>(domain: Domain<D>, dx: Real, g: Vector<D>, mat: Materi
         gravity: g,
         materials: vec![mat],
         limits: TimeStepLimits::default(),
-        density_diffusion: DensityDiffusion::None,
+        density_diffusion: DensityDiffusion::default(),
         wall_condition: WallCondition::NoSlip,
         viscous_factor: (D + 2) as Real,
         resort_interval: 10,

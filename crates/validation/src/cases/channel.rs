@@ -2,8 +2,11 @@
 //! periodic along the channel, walls of boundary particles across it. The
 //! velocity profile is compared with the series solution at
 //! nu t / L^2 = 0.05, 0.1, 0.2, 0.5, 1 (L2 error relative to the profile's
-//! norm). Running Poiseuille also with Cleary's xi = 4.96333 settles which
-//! viscous factor is right (PHYSICS.md: the continuum value is D + 2 = 4).
+//! norm). The default viscous factor is the lattice calibration at this h/dx
+//! (4.62 at h = 1.3 dx); Poiseuille is also run with the continuum xi = D + 2
+//! = 4 and Cleary's 4.96333 to show which is right. Those two cases are
+//! informational (tolerance infinite, metric says so): they are the evidence
+//! for the default, not a requirement.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -24,6 +27,13 @@ pub const POISEUILLE_CLEARY_XI: Case = Case {
     order: true,
     full_only: false,
     run: |quick| run(Flow::Poiseuille, Some(4.96333), quick),
+};
+
+pub const POISEUILLE_CONTINUUM_XI: Case = Case {
+    name: "poiseuille_2d_xi_4",
+    order: true,
+    full_only: false,
+    run: |quick| run(Flow::Poiseuille, Some(4.0), quick),
 };
 
 pub const COUETTE: Case = Case {
@@ -79,8 +89,11 @@ fn exact(flow: Flow, y: f64, t: f64) -> f64 {
 fn scene(flow: Flow, dx: f64, xi: Option<f64>) -> String {
     let layers = 3.0 * dx;
     let lx = 10.0 * dx;
-    // c0 = 40 v_max keeps Mach <= 0.025; the step is viscous-limited anyway.
-    let c0 = 1e-3;
+    // c0 = 400 v_max. Mach alone would allow less, but the wall pressure
+    // (Adami) carries rho F . r_wf along the channel: rho c0^2 must dwarf
+    // rho F L (here 1e-1 against 2e-4 Pa) or the density varies by ~10 %.
+    // The step stays viscous-limited on every rung.
+    let c0 = 1e-2;
     let (gravity, top_velocity) = match flow {
         Flow::Poiseuille => (format!("[{F}, 0.0]"), "[0.0, 0.0]".to_owned()),
         Flow::Couette => ("[0.0, 0.0]".to_owned(), format!("[{V0}, 0.0]")),
@@ -131,6 +144,7 @@ velocity = {top_velocity}
 fn run(flow: Flow, xi: Option<f64>, quick: bool) -> Vec<Row> {
     let name = match (flow, xi) {
         (Flow::Poiseuille, None) => POISEUILLE.name,
+        (Flow::Poiseuille, Some(x)) if x == 4.0 => POISEUILLE_CONTINUUM_XI.name,
         (Flow::Poiseuille, Some(_)) => POISEUILLE_CLEARY_XI.name,
         (Flow::Couette, _) => COUETTE.name,
     };
@@ -174,15 +188,19 @@ fn run(flow: Flow, xi: Option<f64>, quick: bool) -> Vec<Row> {
                 centre.push(format!("{:.4}", mid.0 / mid.1.max(1) as f64 / scale));
             }
             let error = (num / den).sqrt();
+            let (metric, tolerance) = match xi {
+                None => (METRIC, TOLERANCE),
+                Some(_) => ("L2 rel. velocity error over 5 times (informational: xi comparison)", f64::INFINITY),
+            };
             row(
                 name,
                 dx,
                 sim.fluid.particles.len(),
                 sim.fluid.step,
                 started.elapsed().as_secs_f64(),
-                METRIC,
+                metric,
                 error,
-                TOLERANCE,
+                tolerance,
                 format!(
                     "{n} particles across; mid-channel v/v_ref at nu t/L^2 = 0.05..1: {}",
                     centre.join(" ")

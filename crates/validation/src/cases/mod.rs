@@ -16,6 +16,7 @@ pub fn all() -> Vec<Case> {
         hydrostatic::CASE_3D,
         channel::POISEUILLE,
         channel::POISEUILLE_CLEARY_XI,
+        channel::POISEUILLE_CONTINUUM_XI,
         channel::COUETTE,
         taylor_green::CASE,
         dam_break::CASE,
