@@ -1,1 +1,94 @@
-fn main() {}
+//! A small simulation built straight from `sph-kernels` and `sph-fluid`, no
+//! scene file and no CLI: a periodic box of fluid stirred by a user-defined
+//! force (a Kolmogorov forcing f = F sin(2 pi y / L) x), stepped with the
+//! standard forces plus the user's, printing the kinetic energy.
+//!
+//! Run: `cargo run --release -p pyro-driver --example custom_driver`
+
+use sph_fluid::setup::add_fluid_block;
+use sph_fluid::{
+    DensityDiffusion, FluidConfig, FluidSystem, ForceContributor, Material, ParticleKind, Particles, Real,
+    StepContext, TaitEos5, TimeStepLimits, Vector, WallCondition,
+};
+use sph_kernels::{Domain, KernelKind};
+
+/// The user's force: a steady sinusoidal body force along x, m/s^2.
+struct KolmogorovForcing {
+    amplitude: Real,
+    wavelength: Real,
+}
+
+impl ForceContributor<2> for KolmogorovForcing {
+    fn name(&self) -> &'static str {
+        "kolmogorov_forcing"
+    }
+
+    fn add_accelerations(&self, ctx: &StepContext<2>, acc: &mut [Vector<2>]) {
+        let p = ctx.particles;
+        for (a, acc_a) in acc.iter_mut().enumerate() {
+            if p.kind[a] == ParticleKind::Fluid {
+                let y = p.position[a][1];
+                acc_a[0] += self.amplitude * (2.0 * std::f64::consts::PI * y / self.wavelength).sin();
+            }
+        }
+    }
+}
+
+fn main() {
+    let (side, dx) = (1.0, 0.025);
+    let domain = Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(side), [true, true]).expect("valid box");
+    let water = Material {
+        name: "water".into(),
+        density: 1000.0,
+        viscosity: 10.0,
+        sound_speed: 10.0,
+        gamma: 7.0,
+        background_pressure: 0.0,
+    };
+    let config = FluidConfig {
+        kernel: KernelKind::CubicSpline,
+        spacing: dx,
+        smoothing_length: 1.3 * dx,
+        domain,
+        gravity: Vector::<2>::zeros(),
+        materials: vec![water.clone()],
+        limits: TimeStepLimits::default(),
+        density_diffusion: DensityDiffusion::default(),
+        wall_condition: WallCondition::NoSlip,
+        viscous_factor: sph_fluid::viscosity::lattice_viscous_factor::<sph_kernels::CubicSpline, 2>(1.3),
+        resort_interval: 25,
+        max_density_deviation: 0.1,
+    };
+    let mut particles = Particles::<2>::default();
+    let eos = TaitEos5::new(&water);
+    add_fluid_block(&mut particles, &Vector::<2>::zeros(), &Vector::<2>::repeat(side), dx, 0, &eos, Vector::<2>::zeros(), None);
+    let mut fluid = FluidSystem::new(config.clone(), particles).expect("valid set-up");
+    let mut forces = FluidSystem::standard_forces(&config);
+    forces.push(Box::new(KolmogorovForcing {
+        amplitude: 0.5,
+        wavelength: side,
+    }));
+    fluid.initialise(&forces).expect("initial rates");
+    // Steady laminar state: u(y) = F L^2 / (4 pi^2 nu) sin(2 pi y / L).
+    let nu = water.kinematic_viscosity();
+    let u_steady = 0.5 * side * side / (4.0 * std::f64::consts::PI.powi(2) * nu);
+    let mut next_print = 0.0;
+    while fluid.time < 2.0 {
+        if let Err(e) = fluid.step(&forces) {
+            eprintln!("stopped: {e}");
+            std::process::exit(1);
+        }
+        if fluid.time >= next_print {
+            let d = fluid.diagnostics();
+            println!("t = {:.3} s  dt = {:.2e} s  KE = {:.4e} J/m  max|v| = {:.4} m/s", fluid.time, fluid.dt, d.kinetic_energy, d.max_speed);
+            next_print += 0.25;
+        }
+    }
+    let d = fluid.diagnostics();
+    println!(
+        "max |v| = {:.4} m/s against the laminar steady amplitude {:.4} m/s ({:.1} % off)",
+        d.max_speed,
+        u_steady,
+        100.0 * (d.max_speed / u_steady - 1.0)
+    );
+}

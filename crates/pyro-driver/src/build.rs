@@ -27,6 +27,7 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             viscosity: m.viscosity,
             sound_speed: m.sound_speed,
             gamma: m.gamma,
+            background_pressure: m.background_pressure,
         })
         .collect();
     let mat_id = |name: &str| sc.materials.iter().position(|m| m.name == name).unwrap_or(0) as u16;

@@ -65,8 +65,9 @@ pub fn run_scene(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary, 
     }
 }
 
-/// Continues the run whose checkpoint is `dir/checkpoint.bin`, writing into `dir`.
-pub fn resume(dir: &Path, progress: bool) -> Result<RunSummary, RunError> {
+/// Continues the run whose checkpoint is `dir/checkpoint.bin`, writing into
+/// `dir`, to the scene's end time or to `end` (s) when given.
+pub fn resume(dir: &Path, progress: bool, end: Option<f64>) -> Result<RunSummary, RunError> {
     let path = dir.join("checkpoint.bin");
     let bytes = checkpoint::read_bytes(&path)?;
     let opts = RunOptions {
@@ -76,12 +77,12 @@ pub fn resume(dir: &Path, progress: bool) -> Result<RunSummary, RunError> {
     match checkpoint::dimension(&path, &bytes)? {
         2 => {
             let c = checkpoint::decode::<2>(&path, &bytes)?;
-            let loaded = LoadedScene::from_str(&c.scene_source, &c.scene_path)?;
+            let loaded = with_end(LoadedScene::from_str(&c.scene_source, &c.scene_path)?, end);
             run_dim::<2>(&loaded, &opts, Some(c))
         }
         3 => {
             let c = checkpoint::decode::<3>(&path, &bytes)?;
-            let loaded = LoadedScene::from_str(&c.scene_source, &c.scene_path)?;
+            let loaded = with_end(LoadedScene::from_str(&c.scene_source, &c.scene_path)?, end);
             run_dim::<3>(&loaded, &opts, Some(c))
         }
         d => Err(CheckpointError::Dimension {
@@ -91,6 +92,13 @@ pub fn resume(dir: &Path, progress: bool) -> Result<RunSummary, RunError> {
         }
         .into()),
     }
+}
+
+fn with_end(mut loaded: LoadedScene, end: Option<f64>) -> LoadedScene {
+    if let Some(t) = end {
+        loaded.scene.time.end = t;
+    }
+    loaded
 }
 
 fn diagnostics_columns<const D: usize>(loaded: &LoadedScene) -> Vec<String> {

@@ -171,6 +171,10 @@ pub struct MaterialSpec {
     pub sound_speed: f64,
     #[serde(default = "default_gamma")]
     pub gamma: f64,
+    /// Pa, added to eq 5 (0 for free surfaces; > 0 in closed boxes against
+    /// the tensile instability).
+    #[serde(default)]
+    pub background_pressure: f64,
 }
 
 fn default_gamma() -> f64 {

@@ -144,6 +144,9 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         if !(m.viscosity.is_finite() && m.viscosity >= 0.0) {
             return Err(s.invalid(&k("viscosity"), format!("must be zero or positive (Pa s), got {}", m.viscosity)));
         }
+        if !(m.background_pressure.is_finite() && m.background_pressure >= 0.0) {
+            return Err(s.invalid(&k("background_pressure"), format!("must be zero or positive (Pa), got {}", m.background_pressure)));
+        }
         if sc.materials[..i].iter().any(|o| o.name == m.name) {
             return Err(s.invalid(&k("name"), format!("material `{}` is defined twice", m.name)));
         }

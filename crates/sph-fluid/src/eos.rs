@@ -1,5 +1,5 @@
-//! Tait equation of state, paper eq 5: P = P0 [(rho/rho0)^gamma - 1],
-//! P0 = rho0 c0^2 / gamma.
+//! Tait equation of state, paper eq 5: P = P0 [(rho/rho0)^gamma - 1] + p_b,
+//! P0 = rho0 c0^2 / gamma, with an optional background pressure p_b (0 by default).
 
 use crate::{Material, Real};
 
@@ -10,6 +10,8 @@ pub struct TaitEos5 {
     /// P0 = rho0 c0^2 / gamma, Pa.
     p0: Real,
     gamma: Real,
+    /// Background pressure p_b, Pa.
+    background: Real,
     /// gamma as an integer when it is one (powi is exact and fast).
     gamma_int: Option<i32>,
 }
@@ -21,6 +23,7 @@ impl TaitEos5 {
             rho0: m.density,
             p0: m.density * m.sound_speed * m.sound_speed / m.gamma,
             gamma: m.gamma,
+            background: m.background_pressure,
             gamma_int,
         }
     }
@@ -33,18 +36,22 @@ impl TaitEos5 {
             Some(g) => ratio.powi(g),
             None => ratio.powf(self.gamma),
         };
-        self.p0 * (pow - 1.0)
+        self.p0 * (pow - 1.0) + self.background
     }
 
     /// Density at pressure `p` (inverse of eq 5), kg/m^3. Pressures below -P0
     /// (beyond the EOS's cavitation limit) map to zero density.
     #[inline(always)]
     pub fn density(&self, p: Real) -> Real {
-        let base = 1.0 + p / self.p0;
+        let base = 1.0 + (p - self.background) / self.p0;
         if base <= 0.0 {
             return 0.0;
         }
         self.rho0 * base.powf(1.0 / self.gamma)
+    }
+
+    pub fn background_pressure(&self) -> Real {
+        self.background
     }
 
     pub fn reference_density(&self) -> Real {
@@ -65,6 +72,7 @@ mod tests {
             viscosity: 0.3,
             sound_speed: 10.0 * (2.0f64 * 9.81 * 0.5).sqrt(),
             gamma: 7.0,
+            background_pressure: 0.0,
         };
         let eos = TaitEos5::new(&m);
         let p: Real = 2800.0 * 9.81 * 0.5;

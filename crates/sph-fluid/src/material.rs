@@ -15,6 +15,11 @@ pub struct Material {
     pub sound_speed: Real,
     /// Tait exponent gamma (7 for liquids, eq 5).
     pub gamma: Real,
+    /// Background pressure p_b added to eq 5, Pa. Zero for free-surface
+    /// flows; a positive p_b in a closed or periodic domain keeps pressures
+    /// positive and so suppresses the tensile instability (particle clumping).
+    #[serde(default)]
+    pub background_pressure: Real,
 }
 
 impl Material {

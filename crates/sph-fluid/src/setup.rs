@@ -44,7 +44,7 @@ pub fn add_fluid_block<const D: usize>(
                 let gn = g.norm();
                 let up = -g / gn;
                 let depth = (surface - x.dot(&up)).max(0.0);
-                eos.density(rho0 * gn * depth)
+                eos.density(eos.background_pressure() + rho0 * gn * depth)
             }
             None => rho0,
         };
@@ -130,6 +130,7 @@ mod tests {
             viscosity: 0.0,
             sound_speed: 10.0,
             gamma: 7.0,
+            background_pressure: 0.0,
         });
         let f = add_fluid_block(&mut q, &lo, &hi, 0.1, 0, &eos, Vector::<2>::zeros(), None);
         assert_eq!(f, 50);

@@ -53,7 +53,7 @@ impl AdamiWalls {
                 let eos_w = &eos[p.material[w] as usize];
                 let state = if sum_w > 0.0 {
                     // Walls here move at constant velocity: a_w = 0.
-                    let pressure = ((sum_p + g.dot(&sum_rho_r)) / sum_w).max(0.0);
+                    let pressure = ((sum_p + g.dot(&sum_rho_r)) / sum_w).max(eos_w.background_pressure());
                     WallState {
                         pressure,
                         density: eos_w.density(pressure),
@@ -61,7 +61,7 @@ impl AdamiWalls {
                     }
                 } else {
                     WallState {
-                        pressure: 0.0,
+                        pressure: eos_w.background_pressure(),
                         density: eos_w.reference_density(),
                         ghost_velocity: p.wall_velocity[w],
                     }

@@ -11,6 +11,7 @@ fn water(c0: Real, mu: Real) -> Material {
         viscosity: mu,
         sound_speed: c0,
         gamma: 7.0,
+        background_pressure: 0.0,
     }
 }
 

@@ -31,6 +31,9 @@ enum Command {
     /// Continue a run from DIR/checkpoint.bin, writing into DIR.
     Resume {
         dir: PathBuf,
+        /// Run to this simulated time, s, instead of the scene's end.
+        #[arg(long)]
+        end: Option<f64>,
         #[arg(long)]
         quiet: bool,
     },
@@ -88,7 +91,7 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        Command::Resume { dir, quiet } => report(run::resume(&dir, !quiet), &dir),
+        Command::Resume { dir, end, quiet } => report(run::resume(&dir, !quiet, end), &dir),
         Command::Validate { args } => validate(args),
         Command::Bench { quick, steps } => match pyro_driver::bench::run_all(quick, steps) {
             Ok(table) => {

@@ -1,0 +1,137 @@
+//! The driver end to end: scene errors, composition, outputs, resume.
+
+use pyro_driver::checkpoint;
+use pyro_driver::run::{self, RunOptions};
+use pyro_driver::scene::LoadedScene;
+use std::path::{Path, PathBuf};
+
+fn scene(end: f64) -> String {
+    format!(
+        r#"name = "small_dam"
+dimension = 2
+[particles]
+spacing = 0.02
+resort_interval = 25
+[physics]
+gravity = [0.0, -9.81]
+[time]
+end = {end}
+[output]
+interval = 0.02
+checkpoint_interval = 0.0
+[[material]]
+name = "water"
+density = 1000.0
+viscosity = 1.0e-3
+sound_speed = 30.0
+[[fluid_block]]
+material = "water"
+lo = [0.0, 0.0]
+hi = [0.1, 0.2]
+[tank]
+lo = [0.0, 0.0]
+hi = [0.4, 0.3]
+"#
+    )
+}
+
+fn temp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("pyro_driver_test_{}_{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn load(src: &str) -> LoadedScene {
+    LoadedScene::from_str(src, Path::new("small_dam.toml")).expect("valid scene")
+}
+
+#[test]
+fn pure_fluid_scene_builds_only_the_fluid() {
+    let sim = pyro_driver::build::composition::<2>(&load(&scene(0.1))).unwrap();
+    assert_eq!(sim.models(), ["continuity", "pressure", "viscosity", "gravity"]);
+    assert!(sim.fluid.particles.scalars.is_empty(), "no heat or gas fields allocated");
+    assert!(sim.transports.is_empty() && sim.phases.is_empty());
+}
+
+#[test]
+fn run_writes_outputs_and_resume_is_bit_for_bit() {
+    let (straight, split) = (temp("straight"), temp("split"));
+    let quiet = |out: &Path| RunOptions {
+        out: out.to_owned(),
+        progress: false,
+    };
+    let full = run::run_scene(&load(&scene(0.12)), &quiet(&straight)).unwrap();
+    for f in ["particles.pvd", "particles_00000.vtu", "diagnostics.csv", "run.json", "checkpoint.bin"] {
+        assert!(straight.join(f).exists(), "{f} written");
+    }
+    let csv = std::fs::read_to_string(straight.join("diagnostics.csv")).unwrap();
+    assert!(csv.starts_with("step,time,dt,dt_limiter,kinetic_energy,mass"));
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(straight.join("run.json")).unwrap()).unwrap();
+    assert_eq!(json["status"], "finished");
+    assert_eq!(json["steps"], full.steps);
+
+    // Stop at t = 0.05 (past several re-sorts and step-size changes), resume to 0.12.
+    let half = run::run_scene(&load(&scene(0.05)), &quiet(&split)).unwrap();
+    assert!(half.steps > 50 && half.steps < full.steps);
+    let resumed = run::resume(&split, false, Some(0.12)).unwrap();
+    assert_eq!(resumed.steps, full.steps);
+    let read = |d: &Path| {
+        let p = d.join("checkpoint.bin");
+        checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&straight), read(&split));
+    let bits = |c: &checkpoint::Checkpoint<2>| {
+        bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
+    };
+    assert!(bits(&a) == bits(&b), "resumed particle state differs from the uninterrupted run");
+    assert_eq!(a.fluid.dt.to_bits(), b.fluid.dt.to_bits());
+    // The diagnostics of the resumed run continue without duplicate or missing rows.
+    let rows = |d: &Path| std::fs::read_to_string(d.join("diagnostics.csv")).unwrap().lines().count();
+    assert_eq!(rows(&straight), rows(&split));
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
+}
+
+#[test]
+fn damaged_checkpoints_are_refused_clearly() {
+    let dir = temp("damaged");
+    run::run_scene(&load(&scene(0.01)), &RunOptions { out: dir.clone(), progress: false }).unwrap();
+    let path = dir.join("checkpoint.bin");
+    let bytes = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let e = run::resume(&dir, false, None).unwrap_err().to_string();
+    assert!(e.contains("truncated"), "{e}");
+    std::fs::write(&path, b"GIF89a not a checkpoint at all").unwrap();
+    let e = run::resume(&dir, false, None).unwrap_err().to_string();
+    assert!(e.contains("not a pyro checkpoint"), "{e}");
+    let mut flipped = bytes.clone();
+    let last = flipped.len() - 1;
+    flipped[last] ^= 0xff;
+    std::fs::write(&path, &flipped).unwrap();
+    let e = run::resume(&dir, false, None).unwrap_err().to_string();
+    assert!(e.contains("corrupt"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn cli_rejects_a_malformed_scene_with_exit_2_and_writes_nothing() {
+    let dir = temp("cli");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, scene(0.1).replace("density = 1000.0", "density = -5.0")).unwrap();
+    let out = dir.join("out");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_pyro"))
+        .args(["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(status.status.code(), Some(2));
+    let msg = String::from_utf8_lossy(&status.stderr);
+    assert!(msg.contains("material[0].density") && msg.contains("bad.toml:17"), "{msg}");
+    assert!(!out.exists(), "nothing written for a bad scene");
+    let check = std::process::Command::new(env!("CARGO_BIN_EXE_pyro"))
+        .args(["check", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(check.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&dir);
+}
