@@ -7,8 +7,8 @@
 
 use sph_fluid::setup::add_fluid_block;
 use sph_fluid::{
-    DensityDiffusion, FluidConfig, FluidSystem, ForceContributor, Material, ParticleKind, Particles, Real,
-    StepContext, TaitEos5, TimeStepLimits, Vector, WallCondition,
+    DensityDiffusion, FluidConfig, FluidSystem, ForceContributor, Material, ParticleKind,
+    Particles, Real, StepContext, TaitEos5, TimeStepLimits, Vector, WallCondition,
 };
 use sph_kernels::{Domain, KernelKind};
 
@@ -28,7 +28,8 @@ impl ForceContributor<2> for KolmogorovForcing {
         for (a, acc_a) in acc.iter_mut().enumerate() {
             if p.kind[a] == ParticleKind::Fluid {
                 let y = p.position[a][1];
-                acc_a[0] += self.amplitude * (2.0 * std::f64::consts::PI * y / self.wavelength).sin();
+                acc_a[0] +=
+                    self.amplitude * (2.0 * std::f64::consts::PI * y / self.wavelength).sin();
             }
         }
     }
@@ -36,7 +37,12 @@ impl ForceContributor<2> for KolmogorovForcing {
 
 fn main() {
     let (side, dx) = (1.0, 0.025);
-    let domain = Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(side), [true, true]).expect("valid box");
+    let domain = Domain::<2>::new(
+        Vector::<2>::zeros(),
+        Vector::<2>::repeat(side),
+        [true, true],
+    )
+    .expect("valid box");
     let water = Material {
         name: "water".into(),
         density: 1000.0,
@@ -55,13 +61,24 @@ fn main() {
         limits: TimeStepLimits::default(),
         density_diffusion: DensityDiffusion::default(),
         wall_condition: WallCondition::NoSlip,
-        viscous_factor: sph_fluid::viscosity::lattice_viscous_factor::<sph_kernels::CubicSpline, 2>(1.3),
+        viscous_factor: sph_fluid::viscosity::lattice_viscous_factor::<sph_kernels::CubicSpline, 2>(
+            1.3,
+        ),
         resort_interval: 25,
         max_density_deviation: 0.1,
     };
     let mut particles = Particles::<2>::default();
     let eos = TaitEos5::new(&water);
-    add_fluid_block(&mut particles, &Vector::<2>::zeros(), &Vector::<2>::repeat(side), dx, 0, &eos, Vector::<2>::zeros(), None);
+    add_fluid_block(
+        &mut particles,
+        &Vector::<2>::zeros(),
+        &Vector::<2>::repeat(side),
+        dx,
+        0,
+        &eos,
+        Vector::<2>::zeros(),
+        None,
+    );
     let mut fluid = FluidSystem::new(config.clone(), particles).expect("valid set-up");
     let mut forces = FluidSystem::standard_forces(&config);
     forces.push(Box::new(KolmogorovForcing {
@@ -80,7 +97,10 @@ fn main() {
         }
         if fluid.time >= next_print {
             let d = fluid.diagnostics();
-            println!("t = {:.3} s  dt = {:.2e} s  KE = {:.4e} J/m  max|v| = {:.4} m/s", fluid.time, fluid.dt, d.kinetic_energy, d.max_speed);
+            println!(
+                "t = {:.3} s  dt = {:.2e} s  KE = {:.4e} J/m  max|v| = {:.4} m/s",
+                fluid.time, fluid.dt, d.kinetic_energy, d.max_speed
+            );
             next_print += 0.25;
         }
     }

@@ -24,10 +24,18 @@ pub struct Measurement {
 pub fn dam_break_scene(dim: usize, particles: usize) -> String {
     let a: f64 = 0.25;
     // Fluid area a x 2a (x a in 3D) plus walls of 3 layers; solve for dx roughly.
-    let fluid_measure = if dim == 2 { 2.0 * a * a } else { 2.0 * a * a * a };
+    let fluid_measure = if dim == 2 {
+        2.0 * a * a
+    } else {
+        2.0 * a * a * a
+    };
     let dx = (fluid_measure / (0.6 * particles as f64)).powf(1.0 / dim as f64);
     let (lo, col, tank) = if dim == 2 {
-        ("[0.0, 0.0]".to_owned(), format!("[{a}, {}]", 2.0 * a), format!("[{}, {}]", 6.4 * a, 3.2 * a))
+        (
+            "[0.0, 0.0]".to_owned(),
+            format!("[{a}, {}]", 2.0 * a),
+            format!("[{}, {}]", 6.4 * a, 3.2 * a),
+        )
     } else {
         (
             "[0.0, 0.0, 0.0]".to_owned(),
@@ -35,7 +43,11 @@ pub fn dam_break_scene(dim: usize, particles: usize) -> String {
             format!("[{}, {}, {}]", 6.4 * a, 3.2 * a, a),
         )
     };
-    let g = if dim == 2 { "[0.0, -9.81]" } else { "[0.0, -9.81, 0.0]" };
+    let g = if dim == 2 {
+        "[0.0, -9.81]"
+    } else {
+        "[0.0, -9.81, 0.0]"
+    };
     format!(
         r#"name = "bench"
 dimension = {dim}
@@ -67,19 +79,29 @@ fn peak_rss() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
         .and_then(|s| {
-            s.lines()
-                .find(|l| l.starts_with("VmHWM:"))
-                .and_then(|l| l.split_whitespace().nth(1).and_then(|v| v.parse::<u64>().ok()))
+            s.lines().find(|l| l.starts_with("VmHWM:")).and_then(|l| {
+                l.split_whitespace()
+                    .nth(1)
+                    .and_then(|v| v.parse::<u64>().ok())
+            })
         })
         .map(|kb| kb * 1024)
         .unwrap_or(0)
 }
 
 /// One measurement in this process.
-pub fn measure(dim: usize, particles: usize, threads: usize, steps: u64) -> Result<Measurement, String> {
+pub fn measure(
+    dim: usize,
+    particles: usize,
+    threads: usize,
+    steps: u64,
+) -> Result<Measurement, String> {
     let src = dam_break_scene(dim, particles);
     let loaded = LoadedScene::from_str(&src, Path::new("bench.toml")).map_err(|e| e.to_string())?;
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| e.to_string())?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
     pool.install(|| {
         fn go<const D: usize>(l: &LoadedScene, steps: u64) -> Result<(usize, f64), String> {
             let mut sim = crate::build::composition::<D>(l).map_err(|e| e.to_string())?;
@@ -94,7 +116,11 @@ pub fn measure(dim: usize, particles: usize, threads: usize, steps: u64) -> Resu
             }
             Ok((sim.fluid.particles.len(), t0.elapsed().as_secs_f64()))
         }
-        let (n, seconds) = if dim == 2 { go::<2>(&loaded, steps)? } else { go::<3>(&loaded, steps)? };
+        let (n, seconds) = if dim == 2 {
+            go::<2>(&loaded, steps)?
+        } else {
+            go::<3>(&loaded, steps)?
+        };
         let rss = peak_rss();
         Ok(Measurement {
             dim,
@@ -115,7 +141,13 @@ pub fn run_all(quick: bool, steps: u64) -> Result<String, String> {
     let sizes: &[(usize, usize)] = if quick {
         &[(2, 5_000), (2, 50_000), (3, 100_000)]
     } else {
-        &[(2, 5_000), (2, 50_000), (2, 1_000_000), (3, 100_000), (3, 1_000_000)]
+        &[
+            (2, 5_000),
+            (2, 50_000),
+            (2, 1_000_000),
+            (3, 100_000),
+            (3, 1_000_000),
+        ]
     };
     let mut table = String::from(
         "| dim | particles | threads | steps | seconds | particle-steps/s | peak RSS (MB) | bytes/particle |\n|---|---|---|---|---|---|---|---|\n",
@@ -123,9 +155,19 @@ pub fn run_all(quick: bool, steps: u64) -> Result<String, String> {
     for &(dim, n) in sizes {
         for threads in [1, 2] {
             // Fewer steps on the largest sizes keep the run short; rates are per step.
-            let s = if n >= 1_000_000 { (steps / 4).max(5) } else { steps };
+            let s = if n >= 1_000_000 {
+                (steps / 4).max(5)
+            } else {
+                steps
+            };
             let out = std::process::Command::new(&exe)
-                .args(["bench-case", "--dim", &dim.to_string(), "--particles", &n.to_string()])
+                .args([
+                    "bench-case",
+                    "--dim",
+                    &dim.to_string(),
+                    "--particles",
+                    &n.to_string(),
+                ])
                 .args(["--threads", &threads.to_string(), "--steps", &s.to_string()])
                 .output()
                 .map_err(|e| e.to_string())?;
@@ -133,7 +175,10 @@ pub fn run_all(quick: bool, steps: u64) -> Result<String, String> {
                 return Err(String::from_utf8_lossy(&out.stderr).into_owned());
             }
             let m: Measurement = serde_json::from_slice(&out.stdout).map_err(|e| e.to_string())?;
-            eprintln!("{dim}D {} particles, {threads} thread(s): {:.3e} particle-steps/s", m.particles, m.particle_steps_per_second);
+            eprintln!(
+                "{dim}D {} particles, {threads} thread(s): {:.3e} particle-steps/s",
+                m.particles, m.particle_steps_per_second
+            );
             table.push_str(&format!(
                 "| {} | {} | {} | {} | {:.2} | {:.3e} | {:.0} | {:.0} |\n",
                 m.dim,

@@ -4,7 +4,9 @@
 use crate::composition::Composition;
 use crate::scene::{LoadedScene, SceneError};
 use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
-use sph_fluid::{FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector};
+use sph_fluid::{
+    FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector,
+};
 use sph_kernels::{Domain, with_kernel};
 
 fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
@@ -30,11 +32,24 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             background_pressure: m.background_pressure,
         })
         .collect();
-    let mat_id = |name: &str| sc.materials.iter().position(|m| m.name == name).unwrap_or(0) as u16;
+    let mat_id = |name: &str| {
+        sc.materials
+            .iter()
+            .position(|m| m.name == name)
+            .unwrap_or(0) as u16
+    };
     let eos: Vec<TaitEos5> = materials.iter().map(TaitEos5::new).collect();
-    let gravity = sc.physics.gravity.as_deref().map(vec_d::<D>).unwrap_or_else(Vector::<D>::zeros);
+    let gravity = sc
+        .physics
+        .gravity
+        .as_deref()
+        .map(vec_d::<D>)
+        .unwrap_or_else(Vector::<D>::zeros);
     let periodic: [bool; D] = std::array::from_fn(|a| {
-        sc.domain.as_ref().and_then(|d| d.periodic.get(a).copied()).unwrap_or(false)
+        sc.domain
+            .as_ref()
+            .and_then(|d| d.periodic.get(a).copied())
+            .unwrap_or(false)
     });
     let layers = sc
         .tank
@@ -46,7 +61,11 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
     for b in &sc.fluid_blocks {
         let (lo, hi) = (vec_d::<D>(&b.lo), vec_d::<D>(&b.hi));
         let m = mat_id(&b.material);
-        let velocity = b.velocity.as_deref().map(vec_d::<D>).unwrap_or_else(Vector::<D>::zeros);
+        let velocity = b
+            .velocity
+            .as_deref()
+            .map(vec_d::<D>)
+            .unwrap_or_else(Vector::<D>::zeros);
         let hydro = (b.hydrostatic && gravity.norm() > 0.0).then(|| {
             let up = -gravity / gravity.norm();
             // The block's top along "up": the free surface the density is balanced against.
@@ -56,7 +75,16 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             });
             (gravity, corners.fold(Real::NEG_INFINITY, Real::max))
         });
-        add_fluid_block(&mut particles, &lo, &hi, dx, m, &eos[m as usize], velocity, hydro);
+        add_fluid_block(
+            &mut particles,
+            &lo,
+            &hi,
+            dx,
+            m,
+            &eos[m as usize],
+            velocity,
+            hydro,
+        );
     }
     if let Some(t) = &sc.tank {
         let m = t.material.as_deref().map(mat_id).unwrap_or(0);
@@ -76,7 +104,11 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
     }
     for w in &sc.walls {
         let m = w.material.as_deref().map(mat_id).unwrap_or(0);
-        let velocity = w.velocity.as_deref().map(vec_d::<D>).unwrap_or_else(Vector::<D>::zeros);
+        let velocity = w
+            .velocity
+            .as_deref()
+            .map(vec_d::<D>)
+            .unwrap_or_else(Vector::<D>::zeros);
         add_wall_block(
             &mut particles,
             &vec_d::<D>(&w.lo),
@@ -88,7 +120,10 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
         );
     }
     if particles.is_empty() {
-        return Err(s.invalid("fluid_block", "the blocks hold no particles at this spacing"));
+        return Err(s.invalid(
+            "fluid_block",
+            "the blocks hold no particles at this spacing",
+        ));
     }
     // The domain: as given, or the particles' bounding box padded by a support
     // (and, above an open tank, room for splashes of the fluid's height).
@@ -117,7 +152,10 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
     if let Some(a) = particles.position.iter().position(|x| !domain.contains(x)) {
         return Err(s.invalid(
             "domain",
-            format!("particle at {:?} (from the blocks, tank or walls) lies outside the domain", particles.position[a].as_slice()),
+            format!(
+                "particle at {:?} (from the blocks, tank or walls) lies outside the domain",
+                particles.position[a].as_slice()
+            ),
         ));
     }
     let t = &sc.time;

@@ -37,28 +37,42 @@ pub struct Checkpoint<const D: usize> {
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     #[error("cannot read checkpoint {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path} is not a pyro checkpoint (bad magic bytes)")]
     Foreign { path: PathBuf },
     #[error("{path}: checkpoint format {found} is not supported (this pyro reads format {FORMAT})")]
     Format { path: PathBuf, found: u32 },
     #[error("{path} is truncated: header promises {expected} payload bytes, file has {found}")]
-    Truncated { path: PathBuf, expected: u64, found: u64 },
+    Truncated {
+        path: PathBuf,
+        expected: u64,
+        found: u64,
+    },
     #[error("{path} is corrupt: checksum mismatch")]
     Corrupt { path: PathBuf },
     #[error("{path} holds a {found}D state, expected {expected}D")]
-    Dimension { path: PathBuf, found: u32, expected: u32 },
+    Dimension {
+        path: PathBuf,
+        found: u32,
+        expected: u32,
+    },
     #[error("{path}: cannot decode the state: {reason}")]
     Decode { path: PathBuf, reason: String },
 }
 
 /// FNV-1a 64: a checksum against accidental damage, not an adversary.
 fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x100000001b3))
+    bytes.iter().fold(0xcbf29ce484222325u64, |h, &b| {
+        (h ^ b as u64).wrapping_mul(0x100000001b3)
+    })
 }
 
 pub fn encode<const D: usize>(c: &Checkpoint<D>) -> Vec<u8> {
-    let payload = bincode::serde::encode_to_vec(c, bincode::config::standard()).expect("checkpoint state serialises");
+    let payload = bincode::serde::encode_to_vec(c, bincode::config::standard())
+        .expect("checkpoint state serialises");
     let mut out = Vec::with_capacity(HEADER + payload.len());
     out.extend_from_slice(MAGIC);
     out.extend_from_slice(&FORMAT.to_le_bytes());
@@ -93,12 +107,19 @@ pub fn dimension(path: &Path, bytes: &[u8]) -> Result<u32, CheckpointError> {
     let u64_at = |i: usize| u64::from_le_bytes(bytes[i..i + 8].try_into().unwrap());
     let format = u32_at(8);
     if format != FORMAT {
-        return Err(CheckpointError::Format { path: p(), found: format });
+        return Err(CheckpointError::Format {
+            path: p(),
+            found: format,
+        });
     }
     let len = u64_at(16);
     let found = (bytes.len() - HEADER) as u64;
     if found != len {
-        return Err(CheckpointError::Truncated { path: p(), expected: len, found });
+        return Err(CheckpointError::Truncated {
+            path: p(),
+            expected: len,
+            found,
+        });
     }
     if fnv1a(&bytes[HEADER..]) != u64_at(24) {
         return Err(CheckpointError::Corrupt { path: p() });
@@ -116,12 +137,12 @@ pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>
         });
     }
     let (c, used): (Checkpoint<D>, usize) =
-        bincode::serde::decode_from_slice(&bytes[HEADER..], bincode::config::standard()).map_err(|e| {
-            CheckpointError::Decode {
+        bincode::serde::decode_from_slice(&bytes[HEADER..], bincode::config::standard()).map_err(
+            |e| CheckpointError::Decode {
                 path: path.to_owned(),
                 reason: e.to_string(),
-            }
-        })?;
+            },
+        )?;
     if used != bytes.len() - HEADER {
         return Err(CheckpointError::Decode {
             path: path.to_owned(),

@@ -3,7 +3,8 @@
 //! the lists: a pure-fluid scene carries no scalar fields, transports or phases.
 
 use sph_fluid::{
-    DiscretePhase, Exchange, FluidError, FluidSystem, ForceContributor, PhaseError, Real, ScalarTransport,
+    DiscretePhase, Exchange, FluidError, FluidSystem, ForceContributor, PhaseError, Real,
+    ScalarTransport,
 };
 
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -95,7 +96,10 @@ impl<const D: usize> Composition<D> {
                 .iter_mut()
                 .find(|s| s.name == *field)
                 .ok_or(StepError::MissingField(field))?;
-            f.values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r);
+            f.values
+                .iter_mut()
+                .zip(rate)
+                .for_each(|(v, r)| *v += dt * r);
         }
         for phase in &mut self.phases {
             phase.advance(&self.fluid.context(), dt)?;

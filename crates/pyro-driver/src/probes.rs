@@ -29,7 +29,11 @@ pub fn evaluate<const D: usize>(fluid: &FluidSystem<D>, probe: &ProbeSpec) -> Re
 }
 
 /// sum_f (m_f/rho_f) A_f W / sum_f (m_f/rho_f) W over fluid particles.
-pub fn shepard<const D: usize>(fluid: &FluidSystem<D>, at: &Vector<D>, field: impl Fn(usize) -> Real) -> Real {
+pub fn shepard<const D: usize>(
+    fluid: &FluidSystem<D>,
+    at: &Vector<D>,
+    field: impl Fn(usize) -> Real,
+) -> Real {
     let p = &fluid.particles;
     let cfg = &fluid.config;
     with_kernel!(cfg.kernel, K => {

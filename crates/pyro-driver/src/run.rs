@@ -17,7 +17,10 @@ pub enum RunError {
     #[error("run stopped: {0}")]
     Step(#[from] StepError),
     #[error("cannot write output {path}: {source}")]
-    Output { path: PathBuf, source: std::io::Error },
+    Output {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 }
 
 impl RunError {
@@ -146,6 +149,7 @@ fn diagnostics_row<const D: usize>(loaded: &LoadedScene, sim: &Composition<D>) -
     row
 }
 
+#[allow(clippy::too_many_arguments)]
 fn write_run_json(
     path: &Path,
     loaded: &LoadedScene,
@@ -156,7 +160,8 @@ fn write_run_json(
     status: &str,
     models: &[String],
 ) -> Result<(), RunError> {
-    let scene_echo: serde_json::Value = serde_json::to_value(&loaded.scene).unwrap_or(serde_json::Value::Null);
+    let scene_echo: serde_json::Value =
+        serde_json::to_value(&loaded.scene).unwrap_or(serde_json::Value::Null);
     let json = serde_json::json!({
         "pyro_version": env!("CARGO_PKG_VERSION"),
         "scene_path": loaded.path,
@@ -170,7 +175,11 @@ fn write_run_json(
         "status": status,
     });
     let tmp = path.with_extension("json.tmp");
-    std::fs::write(&tmp, serde_json::to_string_pretty(&json).unwrap_or_default()).map_err(io_at(path))?;
+    std::fs::write(
+        &tmp,
+        serde_json::to_string_pretty(&json).unwrap_or_default(),
+    )
+    .map_err(io_at(path))?;
     std::fs::rename(&tmp, path).map_err(io_at(path))
 }
 
@@ -206,7 +215,8 @@ fn run_dim<const D: usize>(
     let mut pvd = if fresh {
         PvdCollection::new(&pvd_path)
     } else {
-        let mut p = PvdCollection::load(&pvd_path).unwrap_or_else(|_| PvdCollection::new(&pvd_path));
+        let mut p =
+            PvdCollection::load(&pvd_path).unwrap_or_else(|_| PvdCollection::new(&pvd_path));
         p.retain_until(sim.fluid.time);
         p
     };
@@ -216,7 +226,16 @@ fn run_dim<const D: usize>(
     let particles = sim.fluid.particles.len();
     let started = Instant::now();
     let wall_before = schedule.wall_seconds;
-    write_run_json(&json_path, loaded, particles, sim.fluid.step, sim.fluid.time, wall_before, "running", &models)?;
+    write_run_json(
+        &json_path,
+        loaded,
+        particles,
+        sim.fluid.step,
+        sim.fluid.time,
+        wall_before,
+        "running",
+        &models,
+    )?;
 
     let frame_dt = sc.output.interval;
     let diag_dt = sc.output.diagnostics_interval.unwrap_or(frame_dt / 10.0);
@@ -224,37 +243,52 @@ fn run_dim<const D: usize>(
     let end = sc.time.end;
     let mut progress = crate::run::Progress::new(opts.progress, end, sim.fluid.time);
 
-    let save_checkpoint = |sim: &Composition<D>, schedule: &Schedule, wall: f64| -> Result<(), RunError> {
-        let mut s = schedule.clone();
-        s.wall_seconds = wall;
-        let c = Checkpoint {
-            pyro_version: env!("CARGO_PKG_VERSION").to_owned(),
-            scene_source: loaded.source.clone(),
-            scene_path: loaded.path.clone(),
-            fluid: sim.fluid.clone(),
-            schedule: s,
+    let save_checkpoint =
+        |sim: &Composition<D>, schedule: &Schedule, wall: f64| -> Result<(), RunError> {
+            let mut s = schedule.clone();
+            s.wall_seconds = wall;
+            let c = Checkpoint {
+                pyro_version: env!("CARGO_PKG_VERSION").to_owned(),
+                scene_source: loaded.source.clone(),
+                scene_path: loaded.path.clone(),
+                fluid: sim.fluid.clone(),
+                schedule: s,
+            };
+            checkpoint::write(&ckpt_path, &c).map_err(io_at(&ckpt_path))
         };
-        checkpoint::write(&ckpt_path, &c).map_err(io_at(&ckpt_path))
-    };
 
     let mut failure: Option<StepError> = None;
     loop {
         let t = sim.fluid.time;
         if t >= schedule.next_diagnostics - 1e-12 {
-            csv.row(&diagnostics_row(loaded, &sim)).map_err(io_at(&csv_path))?;
-            schedule.next_diagnostics = if diag_dt > 0.0 { t + diag_dt - (t % diag_dt) } else { t };
+            csv.row(&diagnostics_row(loaded, &sim))
+                .map_err(io_at(&csv_path))?;
+            schedule.next_diagnostics = if diag_dt > 0.0 {
+                t + diag_dt - (t % diag_dt)
+            } else {
+                t
+            };
         }
         let last = t >= end - 1e-12;
         if sc.output.frames && (t >= schedule.next_frame - 1e-12 || last) {
-            let name = output::write_frame(out, schedule.frame_index, &sim.fluid).map_err(io_at(out))?;
+            let name =
+                output::write_frame(out, schedule.frame_index, &sim.fluid).map_err(io_at(out))?;
             pvd.push(t, &name).map_err(io_at(&pvd_path))?;
             schedule.frame_index += 1;
-            schedule.next_frame = if frame_dt > 0.0 { (t / frame_dt).floor() * frame_dt + frame_dt } else { end };
+            schedule.next_frame = if frame_dt > 0.0 {
+                (t / frame_dt).floor() * frame_dt + frame_dt
+            } else {
+                end
+            };
         }
         if ckpt_dt > 0.0 && t >= schedule.next_checkpoint && !last && sim.fluid.step > 0 {
             schedule.next_checkpoint = (t / ckpt_dt).floor() * ckpt_dt + ckpt_dt;
             csv.flush().map_err(io_at(&csv_path))?;
-            save_checkpoint(&sim, &schedule, wall_before + started.elapsed().as_secs_f64())?;
+            save_checkpoint(
+                &sim,
+                &schedule,
+                wall_before + started.elapsed().as_secs_f64(),
+            )?;
         } else if schedule.next_checkpoint == 0.0 {
             schedule.next_checkpoint = ckpt_dt;
         }
@@ -278,11 +312,29 @@ fn run_dim<const D: usize>(
     };
     if let Some(e) = failure {
         // Keep what was written; the state that failed is not written out.
-        write_run_json(&json_path, loaded, particles, summary.steps, summary.end_time, wall, &format!("failed: {e}"), &models)?;
+        write_run_json(
+            &json_path,
+            loaded,
+            particles,
+            summary.steps,
+            summary.end_time,
+            wall,
+            &format!("failed: {e}"),
+            &models,
+        )?;
         return Err(e.into());
     }
     save_checkpoint(&sim, &schedule, wall)?;
-    write_run_json(&json_path, loaded, particles, summary.steps, summary.end_time, wall, "finished", &models)?;
+    write_run_json(
+        &json_path,
+        loaded,
+        particles,
+        summary.steps,
+        summary.end_time,
+        wall,
+        "finished",
+        &models,
+    )?;
     Ok(summary)
 }
 
@@ -324,9 +376,14 @@ impl Progress {
             return;
         }
         self.last_draw = Instant::now();
-        let frac = ((t - self.start_time) / (self.end - self.start_time).max(1e-300)).clamp(0.0, 1.0);
+        let frac =
+            ((t - self.start_time) / (self.end - self.start_time).max(1e-300)).clamp(0.0, 1.0);
         let wall = self.started.elapsed().as_secs_f64();
-        let msg = format!("t = {t:.4} / {:.4} s, step {step}, {:.0} steps/s", self.end, step as f64 / wall.max(1e-9));
+        let msg = format!(
+            "t = {t:.4} / {:.4} s, step {step}, {:.0} steps/s",
+            self.end,
+            step as f64 / wall.max(1e-9)
+        );
         match &self.bar {
             Some(b) => {
                 b.set_position((frac * 1000.0) as u64);
@@ -334,7 +391,11 @@ impl Progress {
             }
             None => {
                 if frac >= self.next_line {
-                    let eta = if frac > 0.0 { wall * (1.0 - frac) / frac } else { 0.0 };
+                    let eta = if frac > 0.0 {
+                        wall * (1.0 - frac) / frac
+                    } else {
+                        0.0
+                    };
                     eprintln!("[{:3.0} %] {msg}, ETA {eta:.0} s", frac * 100.0);
                     self.next_line = (frac * 10.0).floor() / 10.0 + 0.1;
                 }

@@ -257,7 +257,10 @@ pub enum ProbeQuantity {
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     #[error("cannot read scene {path}: {source}")]
-    Io { path: PathBuf, source: std::io::Error },
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("{path}: {message}")]
     Parse { path: PathBuf, message: String },
     #[error("{path}:{line}: `{key}`: {reason}", line = line.map(|l| l.to_string()).unwrap_or_else(|| "?".into()))]

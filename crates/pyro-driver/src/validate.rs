@@ -12,7 +12,10 @@ pub fn line_of(source: &str, key: &str) -> Option<usize> {
     let mut array_value: Option<&DeValue> = None;
     for part in key.split('.') {
         let (name, index) = match part.find('[') {
-            Some(i) => (&part[..i], part[i + 1..].trim_end_matches(']').parse::<usize>().ok()),
+            Some(i) => (
+                &part[..i],
+                part[i + 1..].trim_end_matches(']').parse::<usize>().ok(),
+            ),
             None => (part, None),
         };
         let t = match (table, array_value) {
@@ -52,7 +55,10 @@ fn finite_positive(s: &LoadedScene, key: &str, v: f64, what: &str) -> Result<(),
 fn vector(s: &LoadedScene, key: &str, v: &[f64]) -> Result<(), SceneError> {
     let d = s.scene.dimension;
     if v.len() != d {
-        return Err(s.invalid(key, format!("expected {d} components for a {d}D scene, got {}", v.len())));
+        return Err(s.invalid(
+            key,
+            format!("expected {d} components for a {d}D scene, got {}", v.len()),
+        ));
     }
     if let Some(x) = v.iter().find(|x| !x.is_finite()) {
         return Err(s.invalid(key, format!("component {x} is not finite")));
@@ -66,7 +72,10 @@ fn boxed(s: &LoadedScene, key: &str, lo: &[f64], hi: &[f64]) -> Result<(), Scene
     if let Some(a) = (0..lo.len()).find(|&a| hi[a] <= lo[a]) {
         return Err(s.invalid(
             &format!("{key}.hi"),
-            format!("upper corner must exceed lower corner on axis {a} ({} <= {})", hi[a], lo[a]),
+            format!(
+                "upper corner must exceed lower corner on axis {a} ({} <= {})",
+                hi[a], lo[a]
+            ),
         ));
     }
     Ok(())
@@ -77,7 +86,10 @@ fn material_known(s: &LoadedScene, key: &str, name: &str) -> Result<(), SceneErr
         Ok(())
     } else {
         let known: Vec<&str> = s.scene.materials.iter().map(|m| m.name.as_str()).collect();
-        Err(s.invalid(key, format!("unknown material `{name}`; defined: {known:?}")))
+        Err(s.invalid(
+            key,
+            format!("unknown material `{name}`; defined: {known:?}"),
+        ))
     }
 }
 
@@ -94,7 +106,10 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     finite_positive(s, "particles.spacing", dx, "the particle spacing")?;
     let ratio = sc.particles.smoothing_ratio;
     if !(ratio.is_finite() && (1.0..=3.0).contains(&ratio)) {
-        return Err(s.invalid("particles.smoothing_ratio", format!("h/dx must lie in [1, 3], got {ratio}")));
+        return Err(s.invalid(
+            "particles.smoothing_ratio",
+            format!("h/dx must lie in [1, 3], got {ratio}"),
+        ));
     }
     if let Some(g) = &sc.physics.gravity {
         vector(s, "physics.gravity", g)?;
@@ -104,34 +119,62 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     }
     let delta = sc.physics.density_diffusion.delta;
     if !(delta.is_finite() && (0.0..=1.0).contains(&delta)) {
-        return Err(s.invalid("physics.density_diffusion.delta", format!("must lie in [0, 1], got {delta}")));
+        return Err(s.invalid(
+            "physics.density_diffusion.delta",
+            format!("must lie in [0, 1], got {delta}"),
+        ));
     }
     let t = &sc.time;
     finite_positive(s, "time.end", t.end, "the end time")?;
     finite_positive(s, "time.cfl", t.cfl, "the Courant number")?;
     if t.cfl > 1.0 {
-        return Err(s.invalid("time.cfl", format!("a Courant number above 1 is unstable, got {}", t.cfl)));
+        return Err(s.invalid(
+            "time.cfl",
+            format!("a Courant number above 1 is unstable, got {}", t.cfl),
+        ));
     }
-    finite_positive(s, "time.viscous_number", t.viscous_number, "the viscous number")?;
+    finite_positive(
+        s,
+        "time.viscous_number",
+        t.viscous_number,
+        "the viscous number",
+    )?;
     finite_positive(s, "time.force_number", t.force_number, "the force number")?;
     finite_positive(s, "time.dt_min", t.dt_min, "the time-step floor")?;
     if let Some(m) = t.dt_max {
         finite_positive(s, "time.dt_max", m, "the time-step ceiling")?;
         if m < t.dt_min {
-            return Err(s.invalid("time.dt_max", "the ceiling is below the floor `time.dt_min`"));
+            return Err(s.invalid(
+                "time.dt_max",
+                "the ceiling is below the floor `time.dt_min`",
+            ));
         }
     }
-    finite_positive(s, "time.max_density_deviation", t.max_density_deviation, "the density-deviation limit")?;
+    finite_positive(
+        s,
+        "time.max_density_deviation",
+        t.max_density_deviation,
+        "the density-deviation limit",
+    )?;
     let o = &sc.output;
-    for (key, v) in [("output.interval", o.interval), ("output.checkpoint_interval", o.checkpoint_interval)] {
+    for (key, v) in [
+        ("output.interval", o.interval),
+        ("output.checkpoint_interval", o.checkpoint_interval),
+    ] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(s.invalid(key, format!("must be zero or a positive time in s, got {v}")));
+            return Err(s.invalid(
+                key,
+                format!("must be zero or a positive time in s, got {v}"),
+            ));
         }
     }
     if let Some(v) = o.diagnostics_interval
         && !(v.is_finite() && v >= 0.0)
     {
-        return Err(s.invalid("output.diagnostics_interval", format!("must be zero or positive, got {v}")));
+        return Err(s.invalid(
+            "output.diagnostics_interval",
+            format!("must be zero or positive, got {v}"),
+        ));
     }
     if sc.materials.is_empty() {
         return Err(s.invalid("material", "at least one [[material]] is required"));
@@ -142,13 +185,25 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         finite_positive(s, &k("sound_speed"), m.sound_speed, "the sound speed")?;
         finite_positive(s, &k("gamma"), m.gamma, "the Tait exponent")?;
         if !(m.viscosity.is_finite() && m.viscosity >= 0.0) {
-            return Err(s.invalid(&k("viscosity"), format!("must be zero or positive (Pa s), got {}", m.viscosity)));
+            return Err(s.invalid(
+                &k("viscosity"),
+                format!("must be zero or positive (Pa s), got {}", m.viscosity),
+            ));
         }
         if !(m.background_pressure.is_finite() && m.background_pressure >= 0.0) {
-            return Err(s.invalid(&k("background_pressure"), format!("must be zero or positive (Pa), got {}", m.background_pressure)));
+            return Err(s.invalid(
+                &k("background_pressure"),
+                format!(
+                    "must be zero or positive (Pa), got {}",
+                    m.background_pressure
+                ),
+            ));
         }
         if sc.materials[..i].iter().any(|o| o.name == m.name) {
-            return Err(s.invalid(&k("name"), format!("material `{}` is defined twice", m.name)));
+            return Err(s.invalid(
+                &k("name"),
+                format!("material `{}` is defined twice", m.name),
+            ));
         }
     }
     if sc.fluid_blocks.is_empty() {
@@ -162,7 +217,10 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             vector(s, &format!("{key}.velocity"), v)?;
         }
         if (0..sc.dimension).any(|a| b.hi[a] - b.lo[a] < dx) {
-            return Err(s.invalid(&format!("{key}.hi"), format!("the block is thinner than one particle spacing ({dx} m)")));
+            return Err(s.invalid(
+                &format!("{key}.hi"),
+                format!("the block is thinner than one particle spacing ({dx} m)"),
+            ));
         }
     }
     if let Some(tk) = &sc.tank {
@@ -175,7 +233,10 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         }
         for (i, b) in sc.fluid_blocks.iter().enumerate() {
             if (0..sc.dimension).any(|a| b.lo[a] < tk.lo[a] - 1e-12 || b.hi[a] > tk.hi[a] + 1e-12) {
-                return Err(s.invalid(&format!("fluid_block[{i}].lo"), "the fluid block reaches outside the tank"));
+                return Err(s.invalid(
+                    &format!("fluid_block[{i}].lo"),
+                    "the fluid block reaches outside the tank",
+                ));
             }
         }
     }
@@ -189,11 +250,17 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             material_known(s, &format!("{key}.material"), m)?;
         }
     }
-    let periodic_any = sc.domain.as_ref().is_some_and(|d| d.periodic.iter().any(|&p| p));
+    let periodic_any = sc
+        .domain
+        .as_ref()
+        .is_some_and(|d| d.periodic.iter().any(|&p| p));
     if let Some(d) = &sc.domain {
         boxed(s, "domain", &d.lo, &d.hi)?;
         if !d.periodic.is_empty() && d.periodic.len() != sc.dimension {
-            return Err(s.invalid("domain.periodic", format!("expected {} flags, got {}", sc.dimension, d.periodic.len())));
+            return Err(s.invalid(
+                "domain.periodic",
+                format!("expected {} flags, got {}", sc.dimension, d.periodic.len()),
+            ));
         }
         let support = 2.0 * ratio * dx;
         for (a, &p) in d.periodic.iter().enumerate() {
@@ -210,35 +277,61 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         }
         for (i, b) in sc.fluid_blocks.iter().enumerate() {
             if (0..sc.dimension).any(|a| b.lo[a] < d.lo[a] - 1e-12 || b.hi[a] > d.hi[a] + 1e-12) {
-                return Err(s.invalid(&format!("fluid_block[{i}].lo"), "the fluid block reaches outside the domain"));
+                return Err(s.invalid(
+                    &format!("fluid_block[{i}].lo"),
+                    "the fluid block reaches outside the domain",
+                ));
             }
         }
     } else if periodic_any {
         unreachable!("periodic flags live in [domain]");
     }
-    if sc.tank.is_none() && sc.walls.is_empty() && !periodic_any && sc.physics.gravity.as_ref().is_some_and(|g| g.iter().any(|&x| x != 0.0)) {
-        return Err(s.invalid("tank", "a scene with gravity needs a [tank], [[wall]]s or periodic axes to hold the fluid"));
+    if sc.tank.is_none()
+        && sc.walls.is_empty()
+        && !periodic_any
+        && sc
+            .physics
+            .gravity
+            .as_ref()
+            .is_some_and(|g| g.iter().any(|&x| x != 0.0))
+    {
+        return Err(s.invalid(
+            "tank",
+            "a scene with gravity needs a [tank], [[wall]]s or periodic axes to hold the fluid",
+        ));
     }
     for (i, p) in sc.probes.iter().enumerate() {
         let key = format!("probe[{i}]");
         match p.quantity {
             ProbeQuantity::Front => {
                 if p.axis.is_none_or(|a| a >= sc.dimension) {
-                    return Err(s.invalid(&format!("{key}.axis"), "a `front` probe needs `axis` (0 = x)"));
+                    return Err(s.invalid(
+                        &format!("{key}.axis"),
+                        "a `front` probe needs `axis` (0 = x)",
+                    ));
                 }
             }
             q => {
                 let Some(pos) = &p.position else {
-                    return Err(s.invalid(&format!("{key}.position"), format!("a `{q:?}` probe needs `position`")));
+                    return Err(s.invalid(
+                        &format!("{key}.position"),
+                        format!("a `{q:?}` probe needs `position`"),
+                    ));
                 };
                 vector(s, &format!("{key}.position"), pos)?;
                 if q == ProbeQuantity::Velocity && p.axis.is_none_or(|a| a >= sc.dimension) {
-                    return Err(s.invalid(&format!("{key}.axis"), "a `velocity` probe needs the component `axis`"));
+                    return Err(s.invalid(
+                        &format!("{key}.axis"),
+                        "a `velocity` probe needs the component `axis`",
+                    ));
                 }
             }
         }
         if p.name.is_empty() || p.name.contains([',', '"', '\n']) {
-            return Err(s.invalid(&format!("{key}.name"), "a probe name must be non-empty with no commas or quotes"));
+            return Err(s.invalid(
+                &format!("{key}.name"),
+                "a probe name must be non-empty with no commas or quotes",
+            ));
         }
     }
     Ok(())
@@ -275,7 +368,9 @@ hi = [0.3, 0.2]
 "#;
 
     fn err(src: &str) -> String {
-        LoadedScene::from_str(src, Path::new("s.toml")).unwrap_err().to_string()
+        LoadedScene::from_str(src, Path::new("s.toml"))
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
@@ -292,7 +387,10 @@ hi = [0.3, 0.2]
     #[test]
     fn negative_density_names_key_and_line() {
         let e = err(&GOOD.replace("density = 1000.0", "density = -1000.0"));
-        assert!(e.contains("s.toml:15") && e.contains("material[0].density"), "{e}");
+        assert!(
+            e.contains("s.toml:15") && e.contains("material[0].density"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -300,7 +398,10 @@ hi = [0.3, 0.2]
         let e = err(&GOOD.replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1, 0.1]"));
         assert!(e.contains("fluid_block[0].hi") && e.contains(":19"), "{e}");
         let e = err(&GOOD.replace("material = \"water\"", "material = \"slag\""));
-        assert!(e.contains("unknown material `slag`") && e.contains(":17"), "{e}");
+        assert!(
+            e.contains("unknown material `slag`") && e.contains(":17"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -48,8 +48,14 @@ fn load(src: &str) -> LoadedScene {
 #[test]
 fn pure_fluid_scene_builds_only_the_fluid() {
     let sim = pyro_driver::build::composition::<2>(&load(&scene(0.1))).unwrap();
-    assert_eq!(sim.models(), ["continuity", "pressure", "viscosity", "gravity"]);
-    assert!(sim.fluid.particles.scalars.is_empty(), "no heat or gas fields allocated");
+    assert_eq!(
+        sim.models(),
+        ["continuity", "pressure", "viscosity", "gravity"]
+    );
+    assert!(
+        sim.fluid.particles.scalars.is_empty(),
+        "no heat or gas fields allocated"
+    );
     assert!(sim.transports.is_empty() && sim.phases.is_empty());
 }
 
@@ -61,12 +67,19 @@ fn run_writes_outputs_and_resume_is_bit_for_bit() {
         progress: false,
     };
     let full = run::run_scene(&load(&scene(0.12)), &quiet(&straight)).unwrap();
-    for f in ["particles.pvd", "particles_00000.vtu", "diagnostics.csv", "run.json", "checkpoint.bin"] {
+    for f in [
+        "particles.pvd",
+        "particles_00000.vtu",
+        "diagnostics.csv",
+        "run.json",
+        "checkpoint.bin",
+    ] {
         assert!(straight.join(f).exists(), "{f} written");
     }
     let csv = std::fs::read_to_string(straight.join("diagnostics.csv")).unwrap();
     assert!(csv.starts_with("step,time,dt,dt_limiter,kinetic_energy,mass"));
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(straight.join("run.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(straight.join("run.json")).unwrap()).unwrap();
     assert_eq!(json["status"], "finished");
     assert_eq!(json["steps"], full.steps);
 
@@ -83,10 +96,18 @@ fn run_writes_outputs_and_resume_is_bit_for_bit() {
     let bits = |c: &checkpoint::Checkpoint<2>| {
         bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
     };
-    assert!(bits(&a) == bits(&b), "resumed particle state differs from the uninterrupted run");
+    assert!(
+        bits(&a) == bits(&b),
+        "resumed particle state differs from the uninterrupted run"
+    );
     assert_eq!(a.fluid.dt.to_bits(), b.fluid.dt.to_bits());
     // The diagnostics of the resumed run continue without duplicate or missing rows.
-    let rows = |d: &Path| std::fs::read_to_string(d.join("diagnostics.csv")).unwrap().lines().count();
+    let rows = |d: &Path| {
+        std::fs::read_to_string(d.join("diagnostics.csv"))
+            .unwrap()
+            .lines()
+            .count()
+    };
     assert_eq!(rows(&straight), rows(&split));
     let _ = std::fs::remove_dir_all(&straight);
     let _ = std::fs::remove_dir_all(&split);
@@ -95,7 +116,14 @@ fn run_writes_outputs_and_resume_is_bit_for_bit() {
 #[test]
 fn damaged_checkpoints_are_refused_clearly() {
     let dir = temp("damaged");
-    run::run_scene(&load(&scene(0.01)), &RunOptions { out: dir.clone(), progress: false }).unwrap();
+    run::run_scene(
+        &load(&scene(0.01)),
+        &RunOptions {
+            out: dir.clone(),
+            progress: false,
+        },
+    )
+    .unwrap();
     let path = dir.join("checkpoint.bin");
     let bytes = std::fs::read(&path).unwrap();
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
@@ -118,7 +146,11 @@ fn cli_rejects_a_malformed_scene_with_exit_2_and_writes_nothing() {
     let dir = temp("cli");
     std::fs::create_dir_all(&dir).unwrap();
     let bad = dir.join("bad.toml");
-    std::fs::write(&bad, scene(0.1).replace("density = 1000.0", "density = -5.0")).unwrap();
+    std::fs::write(
+        &bad,
+        scene(0.1).replace("density = 1000.0", "density = -5.0"),
+    )
+    .unwrap();
     let out = dir.join("out");
     let status = std::process::Command::new(env!("CARGO_BIN_EXE_pyro"))
         .args(["run", bad.to_str().unwrap(), "--out", out.to_str().unwrap()])
@@ -126,7 +158,10 @@ fn cli_rejects_a_malformed_scene_with_exit_2_and_writes_nothing() {
         .unwrap();
     assert_eq!(status.status.code(), Some(2));
     let msg = String::from_utf8_lossy(&status.stderr);
-    assert!(msg.contains("material[0].density") && msg.contains("bad.toml:17"), "{msg}");
+    assert!(
+        msg.contains("material[0].density") && msg.contains("bad.toml:17"),
+        "{msg}"
+    );
     assert!(!out.exists(), "nothing written for a bad scene");
     let check = std::process::Command::new(env!("CARGO_BIN_EXE_pyro"))
         .args(["check", bad.to_str().unwrap()])

@@ -72,13 +72,20 @@ impl ContinuityEq3 {
                     ParticleKind::Boundary => p.wall_velocity[b],
                 };
                 sum += p.mass[b] * (va - vb).dot(&r) * nl.grad_factor[k];
-                if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a] {
+                if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a]
+                {
                     let mut psi = p.density[a] - p.density[b];
                     if hydrostatic {
-                        psi += hydrostatic_density_difference(mat_a.density, mat_a.sound_speed, &cfg.gravity, &r);
+                        psi += hydrostatic_density_difference(
+                            mat_a.density,
+                            mat_a.sound_speed,
+                            &cfg.gravity,
+                            &r,
+                        );
                     }
                     let r2 = r.norm_squared();
-                    diffusion += p.mass[b] / p.density[b] * psi * nl.grad_factor[k] * r2 / (r2 + eta2);
+                    diffusion +=
+                        p.mass[b] / p.density[b] * psi * nl.grad_factor[k] * r2 / (r2 + eta2);
                 }
             }
             *out_a = sum + 2.0 * delta * cfg.smoothing_length * mat_a.sound_speed * diffusion;
@@ -91,6 +98,11 @@ impl ContinuityEq3 {
 /// linearised (d rho / d p = 1 / c0^2 at rho0). Across one kernel support the
 /// dropped term is O((rho0 g 2h / P0)^2), far below round-off of the density.
 #[inline(always)]
-fn hydrostatic_density_difference<const D: usize>(rho0: Real, c0: Real, g: &Vector<D>, r_ab: &Vector<D>) -> Real {
+fn hydrostatic_density_difference<const D: usize>(
+    rho0: Real,
+    c0: Real,
+    g: &Vector<D>,
+    r_ab: &Vector<D>,
+) -> Real {
     -rho0 * g.dot(r_ab) / (c0 * c0)
 }

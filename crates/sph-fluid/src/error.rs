@@ -15,7 +15,9 @@ pub enum FluidError {
         time: Real,
         step: u64,
     },
-    #[error("particle {id} has a non-finite {field} at t = {time:.6} s (step {step}): the run went unstable")]
+    #[error(
+        "particle {id} has a non-finite {field} at t = {time:.6} s (step {step}): the run went unstable"
+    )]
     NonFinite {
         id: u64,
         field: &'static str,

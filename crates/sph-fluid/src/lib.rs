@@ -29,7 +29,9 @@ pub use gravity::Gravity;
 pub use material::Material;
 pub use particles::{ParticleKind, Particles, ScalarField};
 pub use pressure::PressureGradientEq4;
-pub use seams::{DiscretePhase, Exchange, FieldId, ForceContributor, PhaseError, ScalarTransport, StepContext};
+pub use seams::{
+    DiscretePhase, Exchange, FieldId, ForceContributor, PhaseError, ScalarTransport, StepContext,
+};
 pub use system::{FluidConfig, FluidSystem, WallCondition};
 pub use timestep::{Limiter, TimeStepLimits};
 pub use viscosity::ClearyViscosityEq4;

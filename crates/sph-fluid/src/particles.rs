@@ -96,7 +96,10 @@ impl<const D: usize> Particles<D> {
     }
 
     pub fn scalar(&self, name: &str) -> Option<&[Real]> {
-        self.scalars.iter().find(|s| s.name == name).map(|s| s.values.as_slice())
+        self.scalars
+            .iter()
+            .find(|s| s.name == name)
+            .map(|s| s.values.as_slice())
     }
 
     pub fn is_fluid(&self, a: usize) -> bool {
@@ -127,8 +130,13 @@ impl<const D: usize> Particles<D> {
             + self.kind.capacity()
             + self.material.capacity() * 2
             + (self.mass.capacity() + self.density.capacity() + self.pressure.capacity()) * 8
-            + (self.position.capacity() + self.velocity.capacity() + self.wall_velocity.capacity()) * v
-            + self.scalars.iter().map(|s| s.values.capacity() * 8).sum::<usize>()
+            + (self.position.capacity() + self.velocity.capacity() + self.wall_velocity.capacity())
+                * v
+            + self
+                .scalars
+                .iter()
+                .map(|s| s.values.capacity() * 8)
+                .sum::<usize>()
     }
 }
 
@@ -148,9 +156,21 @@ mod tests {
         p.add_scalar("enthalpy");
         for i in 0..10 {
             let x = Vector::<2>::new(i as Real, 0.0);
-            p.push(ParticleKind::Fluid, 0, 1.0, x, x, 1000.0 + i as Real, Vector::<2>::zeros());
+            p.push(
+                ParticleKind::Fluid,
+                0,
+                1.0,
+                x,
+                x,
+                1000.0 + i as Real,
+                Vector::<2>::zeros(),
+            );
         }
-        p.scalars[0].values.iter_mut().enumerate().for_each(|(i, v)| *v = i as Real);
+        p.scalars[0]
+            .values
+            .iter_mut()
+            .enumerate()
+            .for_each(|(i, v)| *v = i as Real);
         let order: Vec<u32> = (0..10u32).rev().collect();
         p.permute(&order);
         assert_eq!(p.id, (0..10u64).rev().collect::<Vec<_>>());

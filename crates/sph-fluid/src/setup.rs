@@ -48,7 +48,15 @@ pub fn add_fluid_block<const D: usize>(
             }
             None => rho0,
         };
-        particles.push(ParticleKind::Fluid, material, mass, *x, velocity, rho, Vector::<D>::zeros());
+        particles.push(
+            ParticleKind::Fluid,
+            material,
+            mass,
+            *x,
+            velocity,
+            rho,
+            Vector::<D>::zeros(),
+        );
     }
     points.len()
 }
@@ -66,7 +74,15 @@ pub fn add_wall_block<const D: usize>(
     let mass = rho0 * dx.powi(D as i32);
     let points = lattice(lo, hi, dx);
     for x in &points {
-        particles.push(ParticleKind::Boundary, material, mass, *x, velocity, rho0, velocity);
+        particles.push(
+            ParticleKind::Boundary,
+            material,
+            mass,
+            *x,
+            velocity,
+            rho0,
+            velocity,
+        );
     }
     points.len()
 }
@@ -100,9 +116,19 @@ pub fn add_tank<const D: usize>(
     let mass = rho0 * dx.powi(D as i32);
     let mut added = 0;
     for x in lattice(&outer_lo, &outer_hi, dx) {
-        let inside = (0..D).all(|a| x[a] > lo[a] && x[a] < hi[a] || periodic[a] || (open_top == Some(a) && x[a] > lo[a]));
+        let inside = (0..D).all(|a| {
+            x[a] > lo[a] && x[a] < hi[a] || periodic[a] || (open_top == Some(a) && x[a] > lo[a])
+        });
         if !inside {
-            particles.push(ParticleKind::Boundary, material, mass, x, Vector::<D>::zeros(), rho0, Vector::<D>::zeros());
+            particles.push(
+                ParticleKind::Boundary,
+                material,
+                mass,
+                x,
+                Vector::<D>::zeros(),
+                rho0,
+                Vector::<D>::zeros(),
+            );
             added += 1;
         }
     }

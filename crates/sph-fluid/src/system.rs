@@ -11,8 +11,8 @@
 
 use crate::timestep::{self, Limiter, TimeStepLimits};
 use crate::{
-    AdamiWalls, ContinuityEq3, DensityDiffusion, FluidError, ForceContributor, Material, ParticleKind, Particles,
-    Real, StepContext, TaitEos5, Vector, particles::permute_vec,
+    AdamiWalls, ContinuityEq3, DensityDiffusion, FluidError, ForceContributor, Material,
+    ParticleKind, Particles, Real, StepContext, TaitEos5, Vector, particles::permute_vec,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -103,7 +103,11 @@ impl<const D: usize> FluidSystem<D> {
         if config.materials.is_empty() {
             return Err(FluidError::Setup("no materials".into()));
         }
-        if let Some(a) = particles.material.iter().position(|&m| m as usize >= config.materials.len()) {
+        if let Some(a) = particles
+            .material
+            .iter()
+            .position(|&m| m as usize >= config.materials.len())
+        {
             return Err(FluidError::Setup(format!(
                 "particle {} uses material {} but only {} are defined",
                 particles.id[a],
@@ -129,7 +133,8 @@ impl<const D: usize> FluidSystem<D> {
 
     /// The standard forces of eq 4: pressure, Cleary viscosity, gravity.
     pub fn standard_forces(config: &FluidConfig<D>) -> Vec<Box<dyn ForceContributor<D>>> {
-        let mut forces: Vec<Box<dyn ForceContributor<D>>> = vec![Box::new(crate::PressureGradientEq4)];
+        let mut forces: Vec<Box<dyn ForceContributor<D>>> =
+            vec![Box::new(crate::PressureGradientEq4)];
         if config.materials.iter().any(|m| m.viscosity > 0.0) {
             forces.push(Box::new(crate::ClearyViscosityEq4 {
                 factor: config.viscous_factor,
@@ -152,7 +157,10 @@ impl<const D: usize> FluidSystem<D> {
     }
 
     /// Evaluates rates at the initial state and chooses the first step.
-    pub fn initialise(&mut self, forces: &[Box<dyn ForceContributor<D>>]) -> Result<(), FluidError> {
+    pub fn initialise(
+        &mut self,
+        forces: &[Box<dyn ForceContributor<D>>],
+    ) -> Result<(), FluidError> {
         self.ensure_work();
         self.update_pressure();
         self.prepare();
@@ -218,7 +226,7 @@ impl<const D: usize> FluidSystem<D> {
     pub fn prepare(&mut self) {
         self.ensure_work();
         let interval = self.config.resort_interval;
-        if interval > 0 && self.step % interval == 0 && self.step > 0 {
+        if interval > 0 && self.step.is_multiple_of(interval) && self.step > 0 {
             self.resort();
         }
         self.work.grid.bin(&self.particles.position);
@@ -328,14 +336,23 @@ impl<const D: usize> FluidSystem<D> {
         self.finish_step(forces, &[])
     }
 
-    fn choose_dt(&mut self, forces: &[Box<dyn ForceContributor<D>>], extra: &[(String, Real)]) -> Result<(), FluidError> {
+    fn choose_dt(
+        &mut self,
+        forces: &[Box<dyn ForceContributor<D>>],
+        extra: &[(String, Real)],
+    ) -> Result<(), FluidError> {
         let p = &self.particles;
         let (v_max, a_max) = (0..p.len())
             .into_par_iter()
             .filter(|&a| p.kind[a] == ParticleKind::Fluid)
             .map(|a| (p.velocity[a].norm(), self.acceleration[a].norm()))
             .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
-        let c_max = self.config.materials.iter().map(|m| m.sound_speed).fold(0.0, Real::max);
+        let c_max = self
+            .config
+            .materials
+            .iter()
+            .map(|m| m.sound_speed)
+            .fold(0.0, Real::max);
         let h = self.config.smoothing_length;
         let lim = &self.config.limits;
         let mut candidates = vec![
@@ -357,7 +374,8 @@ impl<const D: usize> FluidSystem<D> {
             candidates.push((Limiter::Other(name.clone()), *dt));
         }
         let (limiter, dt) = timestep::choose(candidates);
-        if !(dt >= lim.dt_min) {
+        // NaN compares false: a NaN step also stops the run here.
+        if dt.is_nan() || dt < lim.dt_min {
             return Err(FluidError::TimeStepBelowFloor {
                 dt,
                 floor: lim.dt_min,
@@ -386,7 +404,10 @@ impl<const D: usize> FluidSystem<D> {
             }
             let x = &p.position[a];
             let rho0 = cfg.materials[p.material[a] as usize].density;
-            !(x.iter().all(|c| c.is_finite()) && p.velocity[a].iter().all(|c| c.is_finite()) && p.density[a].is_finite())
+            let finite = x.iter().all(|c| c.is_finite())
+                && p.velocity[a].iter().all(|c| c.is_finite())
+                && p.density[a].is_finite();
+            !finite
                 || !cfg.domain.contains(x)
                 || (p.density[a] / rho0 - 1.0).abs() > cfg.max_density_deviation
         });
@@ -394,13 +415,28 @@ impl<const D: usize> FluidSystem<D> {
         let (id, time, step) = (p.id[a], self.time, self.step);
         let x = &p.position[a];
         if !x.iter().all(|c| c.is_finite()) {
-            return Err(FluidError::NonFinite { id, field: "position", time, step });
+            return Err(FluidError::NonFinite {
+                id,
+                field: "position",
+                time,
+                step,
+            });
         }
         if !p.velocity[a].iter().all(|c| c.is_finite()) {
-            return Err(FluidError::NonFinite { id, field: "velocity", time, step });
+            return Err(FluidError::NonFinite {
+                id,
+                field: "velocity",
+                time,
+                step,
+            });
         }
         if !p.density[a].is_finite() {
-            return Err(FluidError::NonFinite { id, field: "density", time, step });
+            return Err(FluidError::NonFinite {
+                id,
+                field: "density",
+                time,
+                step,
+            });
         }
         if !cfg.domain.contains(x) {
             return Err(FluidError::LeftDomain {

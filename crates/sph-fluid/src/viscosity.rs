@@ -7,8 +7,8 @@
 //! The pair term is antisymmetric, so momentum is conserved pairwise.
 
 use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
-use sph_kernels::{Kernel, KernelShape};
 use rayon::prelude::*;
+use sph_kernels::{Kernel, KernelShape};
 
 #[derive(Clone, Copy, Debug)]
 pub struct ClearyViscosityEq4 {

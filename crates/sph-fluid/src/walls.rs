@@ -26,7 +26,11 @@ struct WallState<const D: usize> {
 impl AdamiWalls {
     /// Sets pressure, density and ghost velocity of every boundary particle
     /// from its fluid neighbours. Needs the fluid pressures to be current.
-    pub fn update<const D: usize>(&self, ctx: &StepContext<D>, eos: &[TaitEos5]) -> Vec<(usize, [Real; 2], Vector<D>)> {
+    pub fn update<const D: usize>(
+        &self,
+        ctx: &StepContext<D>,
+        eos: &[TaitEos5],
+    ) -> Vec<(usize, [Real; 2], Vector<D>)> {
         // Computed into a side list then applied, since the context is read-only.
         let p: &Particles<D> = ctx.particles;
         let nl = ctx.neighbours;
@@ -53,7 +57,8 @@ impl AdamiWalls {
                 let eos_w = &eos[p.material[w] as usize];
                 let state = if sum_w > 0.0 {
                     // Walls here move at constant velocity: a_w = 0.
-                    let pressure = ((sum_p + g.dot(&sum_rho_r)) / sum_w).max(eos_w.background_pressure());
+                    let pressure =
+                        ((sum_p + g.dot(&sum_rho_r)) / sum_w).max(eos_w.background_pressure());
                     WallState {
                         pressure,
                         density: eos_w.density(pressure),
@@ -72,7 +77,10 @@ impl AdamiWalls {
     }
 
     /// Writes an `update` result into the particles.
-    pub fn apply<const D: usize>(particles: &mut Particles<D>, states: &[(usize, [Real; 2], Vector<D>)]) {
+    pub fn apply<const D: usize>(
+        particles: &mut Particles<D>,
+        states: &[(usize, [Real; 2], Vector<D>)],
+    ) {
         for &(w, [pressure, density], ghost) in states {
             particles.pressure[w] = pressure;
             particles.density[w] = density;

@@ -15,7 +15,12 @@ fn water(c0: Real, mu: Real) -> Material {
     }
 }
 
-fn config<const D: usize>(domain: Domain<D>, dx: Real, g: Vector<D>, mat: Material) -> FluidConfig<D> {
+fn config<const D: usize>(
+    domain: Domain<D>,
+    dx: Real,
+    g: Vector<D>,
+    mat: Material,
+) -> FluidConfig<D> {
     FluidConfig {
         kernel: KernelKind::CubicSpline,
         spacing: dx,
@@ -35,11 +40,21 @@ fn config<const D: usize>(domain: Domain<D>, dx: Real, g: Vector<D>, mat: Materi
 #[test]
 fn periodic_box_conserves_momentum_to_round_off() {
     let dx = 0.05;
-    let domain = Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), [true, true]).unwrap();
+    let domain =
+        Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), [true, true]).unwrap();
     let cfg = config(domain, dx, Vector::<2>::zeros(), water(10.0, 1.0));
     let eos = TaitEos5::new(&cfg.materials[0]);
     let mut p = Particles::<2>::default();
-    add_fluid_block(&mut p, &Vector::<2>::zeros(), &Vector::<2>::repeat(1.0), dx, 0, &eos, Vector::<2>::zeros(), None);
+    add_fluid_block(
+        &mut p,
+        &Vector::<2>::zeros(),
+        &Vector::<2>::repeat(1.0),
+        dx,
+        0,
+        &eos,
+        Vector::<2>::zeros(),
+        None,
+    );
     // Deterministic pseudo-random velocities and densities.
     for a in 0..p.len() {
         let s = (a as Real * 12.9898).sin() * 43758.5453;
@@ -51,12 +66,22 @@ fn periodic_box_conserves_momentum_to_round_off() {
     let forces = FluidSystem::standard_forces(&cfg);
     fluid.initialise(&forces).unwrap();
     let p0 = fluid.diagnostics().momentum;
-    let scale: Real = fluid.particles.mass.iter().zip(&fluid.particles.velocity).map(|(m, v)| m * v.norm()).sum();
+    let scale: Real = fluid
+        .particles
+        .mass
+        .iter()
+        .zip(&fluid.particles.velocity)
+        .map(|(m, v)| m * v.norm())
+        .sum();
     for _ in 0..50 {
         fluid.step(&forces).unwrap();
     }
     let p1 = fluid.diagnostics().momentum;
-    assert!((p1 - p0).norm() < 1e-13 * scale, "momentum drift {:e} of scale {scale:e}", (p1 - p0).norm());
+    assert!(
+        (p1 - p0).norm() < 1e-13 * scale,
+        "momentum drift {:e} of scale {scale:e}",
+        (p1 - p0).norm()
+    );
 }
 
 #[test]
@@ -65,13 +90,37 @@ fn hydrostatic_tank_stays_put() {
     let (w, h): (Real, Real) = (0.2, 0.2);
     let g = Vector::<2>::new(0.0, -9.81);
     let c0 = 10.0 * (2.0 * 9.81 * h).sqrt();
-    let domain = Domain::<2>::new(Vector::<2>::new(-0.1, -0.1), Vector::<2>::new(w + 0.1, 0.4), [false, false]).unwrap();
+    let domain = Domain::<2>::new(
+        Vector::<2>::new(-0.1, -0.1),
+        Vector::<2>::new(w + 0.1, 0.4),
+        [false, false],
+    )
+    .unwrap();
     let cfg = config(domain, dx, g, water(c0, 1e-2));
     let eos = TaitEos5::new(&cfg.materials[0]);
     let mut p = Particles::<2>::default();
     let lo = Vector::<2>::zeros();
-    add_fluid_block(&mut p, &lo, &Vector::<2>::new(w, h), dx, 0, &eos, Vector::<2>::zeros(), Some((g, h)));
-    add_tank(&mut p, &lo, &Vector::<2>::new(w, 0.35), dx, 3, [false, false], Some(1), 0, 1000.0);
+    add_fluid_block(
+        &mut p,
+        &lo,
+        &Vector::<2>::new(w, h),
+        dx,
+        0,
+        &eos,
+        Vector::<2>::zeros(),
+        Some((g, h)),
+    );
+    add_tank(
+        &mut p,
+        &lo,
+        &Vector::<2>::new(w, 0.35),
+        dx,
+        3,
+        [false, false],
+        Some(1),
+        0,
+        1000.0,
+    );
     let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
     let forces = FluidSystem::standard_forces(&cfg);
     fluid.initialise(&forces).unwrap();
@@ -82,7 +131,11 @@ fn hydrostatic_tank_stays_put() {
     let mut bottom = vec![];
     for a in 0..p.len() {
         if p.kind[a] == ParticleKind::Fluid {
-            assert!(p.position[a][1] > 0.0, "fluid particle {} crossed the floor", p.id[a]);
+            assert!(
+                p.position[a][1] > 0.0,
+                "fluid particle {} crossed the floor",
+                p.id[a]
+            );
             if p.position[a][1] < dx {
                 bottom.push(p.pressure[a]);
             }
@@ -90,6 +143,9 @@ fn hydrostatic_tank_stays_put() {
     }
     let mean = bottom.iter().sum::<Real>() / bottom.len() as Real;
     let expect = 1000.0 * 9.81 * (h - 0.5 * dx);
-    assert!((mean / expect - 1.0).abs() < 0.05, "bottom-row pressure {mean} vs {expect}");
+    assert!(
+        (mean / expect - 1.0).abs() < 0.05,
+        "bottom-row pressure {mean} vs {expect}"
+    );
     assert!(fluid.diagnostics().max_speed < 0.05 * (9.81 * h).sqrt());
 }

@@ -232,10 +232,22 @@ mod tests {
         // C2 at the spline knots q = 1 and q = 2: f, f' and f'' continuous.
         let e = 1e-7;
         for q in [1.0, 2.0] {
-            assert!((K::f(q - e) - K::f(q + e)).abs() < 1e-6, "{} f at {q}", K::NAME);
-            assert!((K::df(q - e) - K::df(q + e)).abs() < 1e-6, "{} f' at {q}", K::NAME);
+            assert!(
+                (K::f(q - e) - K::f(q + e)).abs() < 1e-6,
+                "{} f at {q}",
+                K::NAME
+            );
+            assert!(
+                (K::df(q - e) - K::df(q + e)).abs() < 1e-6,
+                "{} f' at {q}",
+                K::NAME
+            );
             let d2 = |x: Real| (K::df(x + 1e-5) - K::df(x - 1e-5)) / 2e-5;
-            assert!((d2(q - 1e-4) - d2(q + 1e-4)).abs() < 1e-3, "{} f'' at {q}", K::NAME);
+            assert!(
+                (d2(q - 1e-4) - d2(q + 1e-4)).abs() < 1e-3,
+                "{} f'' at {q}",
+                K::NAME
+            );
         }
     }
 

@@ -176,6 +176,9 @@ pub struct NeighbourList {
 
 const BLOCK: usize = 256;
 
+/// One block's part of the list: (counts, index, w, grad_factor).
+type Block = (Vec<u32>, Vec<u32>, Vec<Real>, Vec<Real>);
+
 impl NeighbourList {
     /// Rebuilds the list for positions `x` binned in `grid`.
     pub fn build<K: KernelShape, const D: usize>(
@@ -186,7 +189,7 @@ impl NeighbourList {
         x: &[Vector<D>],
     ) {
         let support2 = kernel.support() * kernel.support();
-        let blocks: Vec<(Vec<u32>, Vec<u32>, Vec<Real>, Vec<Real>)> = (0..x.len())
+        let blocks: Vec<Block> = (0..x.len())
             .into_par_iter()
             .step_by(BLOCK)
             .map(|start| {
@@ -285,9 +288,13 @@ mod tests {
 
     fn cloud<const D: usize>(seed: u64, n: usize, domain: &Domain<D>) -> Vec<Vector<D>> {
         // A small LCG: the test needs reproducible, not good, randomness.
-        let mut s = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        let mut s = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         let mut next = move || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as Real / (1u64 << 53) as Real
         };
         (0..n)
@@ -316,7 +323,10 @@ mod tests {
         list.build(&grid, &domain, &kernel, &x);
         let reference = brute_force(&domain, kernel.support(), &x);
         for (a, expect) in reference.iter().enumerate() {
-            let mut got: Vec<usize> = list.index[list.range(a)].iter().map(|&b| b as usize).collect();
+            let mut got: Vec<usize> = list.index[list.range(a)]
+                .iter()
+                .map(|&b| b as usize)
+                .collect();
             got.sort();
             assert_eq!(&got, expect, "particle {a}");
         }
@@ -339,7 +349,8 @@ mod tests {
 
     #[test]
     fn list_is_deterministic_and_symmetric() {
-        let domain = Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), [true, true]).unwrap();
+        let domain =
+            Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), [true, true]).unwrap();
         let kernel = Kernel::<CubicSpline, 2>::new(0.05);
         let x = cloud(7, 2000, &domain);
         let mut grid = CellGrid::new(&domain, kernel.support());
@@ -353,7 +364,10 @@ mod tests {
         for p in 0..x.len() {
             for k in a.range(p) {
                 let q = a.index[k] as usize;
-                let back = a.range(q).find(|&m| a.index[m] as usize == p).expect("symmetric pair");
+                let back = a
+                    .range(q)
+                    .find(|&m| a.index[m] as usize == p)
+                    .expect("symmetric pair");
                 assert_eq!(a.w[k], a.w[back]);
             }
         }
@@ -368,7 +382,12 @@ mod tests {
         fn sum<K: KernelShape, const D: usize>(ratio: Real) -> Real {
             let dx = 0.1;
             let n: usize = 20;
-            let domain = Domain::<D>::new(Vector::<D>::zeros(), Vector::<D>::repeat(n as Real * dx), [true; D]).unwrap();
+            let domain = Domain::<D>::new(
+                Vector::<D>::zeros(),
+                Vector::<D>::repeat(n as Real * dx),
+                [true; D],
+            )
+            .unwrap();
             let kernel = Kernel::<K, D>::new(ratio * dx);
             let total = n.pow(D as u32);
             let x: Vec<Vector<D>> = (0..total)
@@ -397,7 +416,10 @@ mod tests {
             (sum::<WendlandC2Alias, 2>(2.0), 2e-3),
             (sum::<WendlandC2Alias, 3>(2.0), 2e-3),
         ] {
-            assert!((got - 1.0).abs() < tol, "lattice sum {got}, tolerance {tol}");
+            assert!(
+                (got - 1.0).abs() < tol,
+                "lattice sum {got}, tolerance {tol}"
+            );
         }
     }
     type WendlandC2Alias = crate::WendlandC2;

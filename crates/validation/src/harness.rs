@@ -18,10 +18,17 @@ pub struct Case {
 pub fn orders(cases: &[&Case], rows: &[Row]) -> Vec<(String, f64)> {
     let mut out = Vec::new();
     for c in cases.iter().filter(|c| c.order) {
-        let mut metrics: Vec<&str> = rows.iter().filter(|r| r.case == c.name).map(|r| r.metric.as_str()).collect();
+        let mut metrics: Vec<&str> = rows
+            .iter()
+            .filter(|r| r.case == c.name)
+            .map(|r| r.metric.as_str())
+            .collect();
         metrics.dedup();
         if let Some(m) = metrics.first() {
-            let pts: Vec<&Row> = rows.iter().filter(|r| r.case == c.name && r.metric == *m).collect();
+            let pts: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.case == c.name && r.metric == *m)
+                .collect();
             let dx: Vec<f64> = pts.iter().map(|r| r.dx).collect();
             let e: Vec<f64> = pts.iter().map(|r| r.error).collect();
             if let Some(o) = report::observed_order(&dx, &e) {
@@ -40,7 +47,11 @@ pub fn run_cases(selected: &[&Case], quick: bool, out_dir: &Path) -> std::io::Re
         if quick && case.full_only {
             continue;
         }
-        eprintln!("== {} ({})", case.name, if quick { "quick" } else { "full" });
+        eprintln!(
+            "== {} ({})",
+            case.name,
+            if quick { "quick" } else { "full" }
+        );
         let got = (case.run)(quick);
         for r in &got {
             eprintln!(

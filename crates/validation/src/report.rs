@@ -60,8 +60,9 @@ fn csv_field(s: &str) -> String {
 /// `orders` slice of (case, order)). RFC-4180 quoting for fields with comma/quote/newline. Creates parent dirs.
 pub fn write_csv(path: &Path, rows: &[Row], orders: &[(String, f64)]) -> io::Result<()> {
     ensure_parent(path)?;
-    let mut out =
-        String::from("case,resolution,dx,particles,steps,wall_s,error,metric,tolerance,passed,order,note\n");
+    let mut out = String::from(
+        "case,resolution,dx,particles,steps,wall_s,error,metric,tolerance,passed,order,note\n",
+    );
     for r in rows {
         // A non-finite order carries no information, so it is left empty like a missing one.
         let order = orders
@@ -187,7 +188,10 @@ pub fn write_error_vs_runtime_svg(path: &Path, rows: &[Row]) -> io::Result<()> {
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" version="1.1" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"#
     );
-    let _ = writeln!(s, r#"<rect x="0" y="0" width="{w}" height="{h}" fill="white"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<rect x="0" y="0" width="{w}" height="{h}" fill="white"/>"#
+    );
     // Label every `step`-th decade so very wide ranges stay legible.
     let step = |lo: i32, hi: i32| ((hi - lo) as f64 / 10.0).ceil().max(1.0) as i32;
     let (xs, ys) = (step(xlo, xhi), step(ylo, yhi));
@@ -195,23 +199,44 @@ pub fn write_error_vs_runtime_svg(path: &Path, rows: &[Row]) -> io::Result<()> {
     let txt = r#"font-family="sans-serif""#;
     for k in xlo..=xhi {
         let (x, yt, yl) = (sx(k as f64), yb + 6.0, yb + 20.0);
-        let _ = writeln!(s, r##"<line x1="{x:.2}" y1="{top}" x2="{x:.2}" y2="{yb}" stroke="#e0e0e0"/><line x1="{x:.2}" y1="{yb}" x2="{x:.2}" y2="{yt}" stroke="black"/>"##);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{x:.2}" y1="{top}" x2="{x:.2}" y2="{yb}" stroke="#e0e0e0"/><line x1="{x:.2}" y1="{yb}" x2="{x:.2}" y2="{yt}" stroke="black"/>"##
+        );
         if (k - xlo) % xs == 0 {
-            let _ = writeln!(s, r#"<text x="{x:.2}" y="{yl}" text-anchor="middle" {txt}>1e{k}</text>"#);
+            let _ = writeln!(
+                s,
+                r#"<text x="{x:.2}" y="{yl}" text-anchor="middle" {txt}>1e{k}</text>"#
+            );
         }
     }
     for k in ylo..=yhi {
         let (y, xt, xl) = (sy(k as f64), left - 6.0, left - 9.0);
-        let _ = writeln!(s, r##"<line x1="{left}" y1="{y:.2}" x2="{xr}" y2="{y:.2}" stroke="#e0e0e0"/><line x1="{xt}" y1="{y:.2}" x2="{left}" y2="{y:.2}" stroke="black"/>"##);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{left}" y1="{y:.2}" x2="{xr}" y2="{y:.2}" stroke="#e0e0e0"/><line x1="{xt}" y1="{y:.2}" x2="{left}" y2="{y:.2}" stroke="black"/>"##
+        );
         if (k - ylo) % ys == 0 {
             let yl = y + 4.0;
-            let _ = writeln!(s, r#"<text x="{xl}" y="{yl:.2}" text-anchor="end" {txt}>1e{k}</text>"#);
+            let _ = writeln!(
+                s,
+                r#"<text x="{xl}" y="{yl:.2}" text-anchor="end" {txt}>1e{k}</text>"#
+            );
         }
     }
-    let _ = writeln!(s, r#"<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#);
+    let _ = writeln!(
+        s,
+        r#"<rect x="{left}" y="{top}" width="{pw}" height="{ph}" fill="none" stroke="black"/>"#
+    );
     let (tx, ty, bx, by) = (20.0, top + ph / 2.0, left + pw / 2.0, h - 15.0);
-    let _ = writeln!(s, r#"<text x="{bx}" y="{by}" text-anchor="middle" {txt}>wall time (s)</text>"#);
-    let _ = writeln!(s, r#"<text x="{tx}" y="{ty}" text-anchor="middle" {txt} transform="rotate(-90 {tx} {ty})">error</text>"#);
+    let _ = writeln!(
+        s,
+        r#"<text x="{bx}" y="{by}" text-anchor="middle" {txt}>wall time (s)</text>"#
+    );
+    let _ = writeln!(
+        s,
+        r#"<text x="{tx}" y="{ty}" text-anchor="middle" {txt} transform="rotate(-90 {tx} {ty})">error</text>"#
+    );
 
     for (i, (name, pts)) in cases.iter().enumerate() {
         let col = COLOURS[i % COLOURS.len()];
@@ -219,15 +244,24 @@ pub fn write_error_vs_runtime_svg(path: &Path, rows: &[Row]) -> io::Result<()> {
             let xy: Vec<(f64, f64)> = pts.iter().map(|p| (sx(p.0), sy(p.1))).collect();
             let coords: Vec<String> = xy.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
             let pts_attr = coords.join(" ");
-            let _ = writeln!(s, r#"<polyline points="{pts_attr}" fill="none" stroke="{col}" stroke-width="1.5"/>"#);
+            let _ = writeln!(
+                s,
+                r#"<polyline points="{pts_attr}" fill="none" stroke="{col}" stroke-width="1.5"/>"#
+            );
             for (x, y) in xy {
-                let _ = writeln!(s, r#"<circle cx="{x:.2}" cy="{y:.2}" r="3.5" fill="{col}"/>"#);
+                let _ = writeln!(
+                    s,
+                    r#"<circle cx="{x:.2}" cy="{y:.2}" r="3.5" fill="{col}"/>"#
+                );
             }
         }
         // Legend entry; cases without plottable points are still listed so none silently vanish.
         let (lx, ly) = (xr + 15.0, top + 10.0 + 20.0 * i as f64);
         let (lx2, cx, tx, ty, name) = (lx + 24.0, lx + 12.0, lx + 30.0, ly + 4.0, xml_escape(name));
-        let _ = writeln!(s, r#"<line x1="{lx}" y1="{ly}" x2="{lx2}" y2="{ly}" stroke="{col}" stroke-width="1.5"/><circle cx="{cx}" cy="{ly}" r="3.5" fill="{col}"/><text x="{tx}" y="{ty}" {txt}>{name}</text>"#);
+        let _ = writeln!(
+            s,
+            r#"<line x1="{lx}" y1="{ly}" x2="{lx2}" y2="{ly}" stroke="{col}" stroke-width="1.5"/><circle cx="{cx}" cy="{ly}" r="3.5" fill="{col}"/><text x="{tx}" y="{ty}" {txt}>{name}</text>"#
+        );
     }
     s.push_str("</svg>\n");
     ensure_parent(path)?;
@@ -236,7 +270,16 @@ pub fn write_error_vs_runtime_svg(path: &Path, rows: &[Row]) -> io::Result<()> {
 
 /// A fixed-width text table of the rows for the terminal (case, resolution, particles, steps, wall_s, error, tolerance, PASS/FAIL).
 pub fn format_table(rows: &[Row]) -> String {
-    let header = ["case", "resolution", "particles", "steps", "wall_s", "error", "tolerance", "result"];
+    let header = [
+        "case",
+        "resolution",
+        "particles",
+        "steps",
+        "wall_s",
+        "error",
+        "tolerance",
+        "result",
+    ];
     // Text columns read best left-aligned, numbers right-aligned.
     let left_aligned = [true, true, false, false, false, false, false, true];
     let cells: Vec<[String; 8]> = rows
@@ -266,7 +309,11 @@ pub fn format_table(rows: &[Row]) -> String {
             .enumerate()
             .map(|(i, f)| {
                 let w = widths[i];
-                if left_aligned[i] { format!("{f:<w$}") } else { format!("{f:>w$}") }
+                if left_aligned[i] {
+                    format!("{f:<w$}")
+                } else {
+                    format!("{f:>w$}")
+                }
             })
             .collect();
         parts.join("  ").trim_end().to_string() + "\n"

@@ -9,7 +9,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "pyro", version, about = "SPH simulator of pyrometallurgical baths")]
+#[command(
+    name = "pyro",
+    version,
+    about = "SPH simulator of pyrometallurgical baths"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -78,12 +82,20 @@ fn main() -> ExitCode {
                 }
             };
             let out = out.unwrap_or_else(|| run::default_out(&loaded));
-            let opts = RunOptions { out: out.clone(), progress: !quiet };
+            let opts = RunOptions {
+                out: out.clone(),
+                progress: !quiet,
+            };
             report(run::run_scene(&loaded, &opts), &out)
         }
         Command::Check { scene } => match LoadedScene::from_file(&scene) {
             Ok(l) => {
-                println!("{}: ok ({}D scene `{}`)", scene.display(), l.scene.dimension, l.scene.name);
+                println!(
+                    "{}: ok ({}D scene `{}`)",
+                    scene.display(),
+                    l.scene.dimension,
+                    l.scene.name
+                );
                 ExitCode::SUCCESS
             }
             Err(e) => {
@@ -103,18 +115,21 @@ fn main() -> ExitCode {
                 ExitCode::from(1)
             }
         },
-        Command::BenchCase { dim, particles, threads, steps } => {
-            match pyro_driver::bench::measure(dim, particles, threads, steps) {
-                Ok(m) => {
-                    println!("{}", serde_json::to_string(&m).unwrap_or_default());
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(1)
-                }
+        Command::BenchCase {
+            dim,
+            particles,
+            threads,
+            steps,
+        } => match pyro_driver::bench::measure(dim, particles, threads, steps) {
+            Ok(m) => {
+                println!("{}", serde_json::to_string(&m).unwrap_or_default());
+                ExitCode::SUCCESS
             }
-        }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
     }
 }
 
@@ -142,7 +157,10 @@ fn report(result: Result<run::RunSummary, run::RunError>, out: &std::path::Path)
 /// the driver, so it is an external subcommand, like cargo's).
 fn validate(args: Vec<String>) -> ExitCode {
     let exe = std::env::current_exe().ok();
-    let sibling = exe.as_ref().and_then(|e| e.parent()).map(|d| d.join("pyro-validate"));
+    let sibling = exe
+        .as_ref()
+        .and_then(|e| e.parent())
+        .map(|d| d.join("pyro-validate"));
     let Some(path) = sibling.filter(|p| p.exists()) else {
         eprintln!(
             "error: `pyro validate` needs the `pyro-validate` binary beside `pyro`; build it with \

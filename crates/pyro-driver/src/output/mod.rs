@@ -8,9 +8,15 @@ use std::path::{Path, PathBuf};
 
 /// Writes frame `index` of `fluid` as `particles_<index>.vtu` in `dir`;
 /// returns the file name. Fields: velocity, density, pressure, material, kind, id.
-pub fn write_frame<const D: usize>(dir: &Path, index: u64, fluid: &FluidSystem<D>) -> std::io::Result<String> {
+pub fn write_frame<const D: usize>(
+    dir: &Path,
+    index: u64,
+    fluid: &FluidSystem<D>,
+) -> std::io::Result<String> {
     let p = &fluid.particles;
-    let pad = |v: &sph_fluid::Vector<D>| -> [f64; 3] { std::array::from_fn(|a| if a < D { v[a] } else { 0.0 }) };
+    let pad = |v: &sph_fluid::Vector<D>| -> [f64; 3] {
+        std::array::from_fn(|a| if a < D { v[a] } else { 0.0 })
+    };
     let positions: Vec<[f64; 3]> = p.position.iter().map(pad).collect();
     let velocity: Vec<[f64; 3]> = p.velocity.iter().map(pad).collect();
     let material: Vec<i32> = p.material.iter().map(|&m| m as i32).collect();

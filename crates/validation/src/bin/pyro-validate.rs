@@ -23,7 +23,15 @@ fn main() -> ExitCode {
             },
             "--list" => {
                 for c in &cases {
-                    println!("{}{}", c.name, if c.full_only { " (full ladder only)" } else { "" });
+                    println!(
+                        "{}{}",
+                        c.name,
+                        if c.full_only {
+                            " (full ladder only)"
+                        } else {
+                            ""
+                        }
+                    );
                 }
                 return ExitCode::SUCCESS;
             }
@@ -38,13 +46,18 @@ fn main() -> ExitCode {
             s => names.push(s.to_owned()),
         }
     }
-    if let Some(bad) = names.iter().find(|n| !cases.iter().any(|c| c.name == n.as_str())) {
+    if let Some(bad) = names
+        .iter()
+        .find(|n| !cases.iter().any(|c| c.name == n.as_str()))
+    {
         let known: Vec<&str> = cases.iter().map(|c| c.name).collect();
         eprintln!("error: unknown case `{bad}`; known: {}", known.join(", "));
         return ExitCode::from(2);
     }
-    let selected: Vec<&validation::Case> =
-        cases.iter().filter(|c| names.is_empty() || names.iter().any(|n| n == c.name)).collect();
+    let selected: Vec<&validation::Case> = cases
+        .iter()
+        .filter(|c| names.is_empty() || names.iter().any(|n| n == c.name))
+        .collect();
     match validation::run_cases(&selected, quick, &out) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),

@@ -6,8 +6,8 @@
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
-use pyro_driver::checkpoint::{self, Checkpoint, Schedule};
 use pyro_driver::Composition;
+use pyro_driver::checkpoint::{self, Checkpoint, Schedule};
 use std::f64::consts::PI;
 use std::path::Path;
 use std::time::Instant;
@@ -88,7 +88,13 @@ fn run(_quick: bool) -> Vec<Row> {
         let mut interrupted = make()?;
         let (n_total, n_split) = (400u64, 173u64);
         let mut wrapped = 0usize;
-        let x0: Vec<f64> = straight.fluid.particles.position.iter().map(|x| x[0]).collect();
+        let x0: Vec<f64> = straight
+            .fluid
+            .particles
+            .position
+            .iter()
+            .map(|x| x[0])
+            .collect();
         for _ in 0..n_split {
             interrupted.step().map_err(|e| e.to_string())?;
         }
@@ -101,7 +107,8 @@ fn run(_quick: bool) -> Vec<Row> {
             schedule: Schedule::default(),
         });
         drop(interrupted);
-        let restored = checkpoint::decode::<2>(Path::new("memory"), &bytes).map_err(|e| e.to_string())?;
+        let restored =
+            checkpoint::decode::<2>(Path::new("memory"), &bytes).map_err(|e| e.to_string())?;
         let forces = sph_fluid::FluidSystem::standard_forces(&restored.fluid.config);
         let mut resumed = Composition::new(restored.fluid, forces);
         for _ in n_split..n_total {
@@ -114,7 +121,11 @@ fn run(_quick: bool) -> Vec<Row> {
         let mut ids = straight.fluid.particles.id.clone();
         ids.sort_unstable();
         let n = ids.len();
-        let bad_ids = ids.iter().enumerate().filter(|&(i, &id)| id != i as u64).count();
+        let bad_ids = ids
+            .iter()
+            .enumerate()
+            .filter(|&(i, &id)| id != i as u64)
+            .count();
         // Particles that crossed the periodic x boundary at least once (drift 2 m/s over the run).
         for (i, &id) in straight.fluid.particles.id.iter().enumerate() {
             let x = straight.fluid.particles.position[i][0];
@@ -122,7 +133,12 @@ fn run(_quick: bool) -> Vec<Row> {
                 wrapped += 1;
             }
         }
-        Ok((bad_ids + differing_bits(&straight, &resumed), wrapped, straight.fluid.step, n))
+        Ok((
+            bad_ids + differing_bits(&straight, &resumed),
+            wrapped,
+            straight.fluid.step,
+            n,
+        ))
     })();
     match result {
         Ok((error, wrapped, steps, n)) => vec![row(
@@ -134,7 +150,9 @@ fn run(_quick: bool) -> Vec<Row> {
             METRIC,
             error as f64,
             0.0,
-            format!("{wrapped} of {n} particles are left of their start (wrapped); resort every 7 steps; checkpoint at step 173 of 400"),
+            format!(
+                "{wrapped} of {n} particles are left of their start (wrapped); resort every 7 steps; checkpoint at step 173 of 400"
+            ),
         )],
         Err(e) => vec![failed(CASE.name, dx, METRIC, 0.0, e)],
     }

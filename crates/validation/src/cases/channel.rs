@@ -79,7 +79,9 @@ fn exact(flow: Flow, y: f64, t: f64) -> f64 {
             Flow::Couette => {
                 let k = (n + 1) as f64;
                 let sign = if (n + 1) % 2 == 0 { 1.0 } else { -1.0 };
-                v += 2.0 * V0 * sign / (k * PI) * (k * PI * y / L).sin() * (-k * k * PI * PI * NU * t / (L * L)).exp();
+                v += 2.0 * V0 * sign / (k * PI)
+                    * (k * PI * y / L).sin()
+                    * (-k * k * PI * PI * NU * t / (L * L)).exp();
             }
         }
     }
@@ -98,7 +100,9 @@ fn scene(flow: Flow, dx: f64, xi: Option<f64>) -> String {
         Flow::Poiseuille => (format!("[{F}, 0.0]"), "[0.0, 0.0]".to_owned()),
         Flow::Couette => ("[0.0, 0.0]".to_owned(), format!("[{V0}, 0.0]")),
     };
-    let xi = xi.map(|x| format!("viscous_factor = {x}")).unwrap_or_default();
+    let xi = xi
+        .map(|x| format!("viscous_factor = {x}"))
+        .unwrap_or_default();
     format!(
         r#"name = "channel"
 dimension = 2
@@ -144,11 +148,15 @@ velocity = {top_velocity}
 fn run(flow: Flow, xi: Option<f64>, quick: bool) -> Vec<Row> {
     let name = match (flow, xi) {
         (Flow::Poiseuille, None) => POISEUILLE.name,
-        (Flow::Poiseuille, Some(x)) if x == 4.0 => POISEUILLE_CONTINUUM_XI.name,
+        (Flow::Poiseuille, Some(4.0)) => POISEUILLE_CONTINUUM_XI.name,
         (Flow::Poiseuille, Some(_)) => POISEUILLE_CLEARY_XI.name,
         (Flow::Couette, _) => COUETTE.name,
     };
-    let ladder: &[usize] = if quick { &[10, 20, 40] } else { &[10, 20, 40, 80] };
+    let ladder: &[usize] = if quick {
+        &[10, 20, 40]
+    } else {
+        &[10, 20, 40, 80]
+    };
     let samples = [0.05, 0.1, 0.2, 0.5, 1.0].map(|s| s * L * L / NU);
     ladder
         .iter()
@@ -190,7 +198,10 @@ fn run(flow: Flow, xi: Option<f64>, quick: bool) -> Vec<Row> {
             let error = (num / den).sqrt();
             let (metric, tolerance) = match xi {
                 None => (METRIC, TOLERANCE),
-                Some(_) => ("L2 rel. velocity error over 5 times (informational: xi comparison)", f64::INFINITY),
+                Some(_) => (
+                    "L2 rel. velocity error over 5 times (informational: xi comparison)",
+                    f64::INFINITY,
+                ),
             };
             row(
                 name,

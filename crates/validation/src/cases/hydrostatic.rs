@@ -27,7 +27,13 @@ const TOLERANCE: f64 = 0.02;
 
 fn scene(d: usize, dx: f64, depth: f64, width: f64) -> String {
     let c0 = 10.0 * (2.0 * 9.81 * depth).sqrt();
-    let v = |x: f64, y: f64, z: f64| if d == 2 { format!("[{x}, {y}]") } else { format!("[{x}, {y}, {z}]") };
+    let v = |x: f64, y: f64, z: f64| {
+        if d == 2 {
+            format!("[{x}, {y}]")
+        } else {
+            format!("[{x}, {y}, {z}]")
+        }
+    };
     format!(
         r#"name = "hydrostatic"
 dimension = {d}

@@ -78,6 +78,9 @@ hi = [1.0, 1.0]
         METRIC,
         error,
         TOLERANCE,
-        format!("P(0) = ({:.3e}, {:.3e}), P(end) = ({:.3e}, {:.3e}) kg m/s", p0[0], p0[1], p1[0], p1[1]),
+        format!(
+            "P(0) = ({:.3e}, {:.3e}), P(end) = ({:.3e}, {:.3e}) kg m/s",
+            p0[0], p0[1], p1[0], p1[1]
+        ),
     )]
 }

@@ -32,7 +32,10 @@ const RE: f64 = 100.0;
 fn exact(x: f64, y: f64, t: f64) -> (f64, f64) {
     let b = -8.0 * PI * PI / RE;
     let e = (b * t).exp();
-    (-e * (2.0 * PI * x).cos() * (2.0 * PI * y).sin(), e * (2.0 * PI * x).sin() * (2.0 * PI * y).cos())
+    (
+        -e * (2.0 * PI * x).cos() * (2.0 * PI * y).sin(),
+        e * (2.0 * PI * x).sin() * (2.0 * PI * y).cos(),
+    )
 }
 
 fn run(quick: bool) -> Vec<Row> {
@@ -82,7 +85,11 @@ hi = [1.0, 1.0]
                 p.velocity[a] = nalgebra::Vector2::new(u, v);
                 p.density[a] = eos.density(-250.0 * ((4.0 * PI * x).cos() + (4.0 * PI * y).cos()));
             }
-            if let Err(e) = sim.initialise().map_err(|e| e.to_string()).and_then(|_| util::run_until(&mut sim, 1.0, |_| {})) {
+            if let Err(e) = sim
+                .initialise()
+                .map_err(|e| e.to_string())
+                .and_then(|_| util::run_until(&mut sim, 1.0, |_| {}))
+            {
                 return failed(CASE.name, dx, METRIC, TOLERANCE, e);
             }
             let p = &sim.fluid.particles;
@@ -104,7 +111,10 @@ hi = [1.0, 1.0]
                 METRIC,
                 (num / den).sqrt(),
                 TOLERANCE,
-                format!("{n}^2 particles; KE/KE_exact at t = {t:.3} s: {:.4}", ke / ke_exact),
+                format!(
+                    "{n}^2 particles; KE/KE_exact at t = {t:.3} s: {:.4}",
+                    ke / ke_exact
+                ),
             )
         })
         .collect()

@@ -1,0 +1,19 @@
+//! `cargo test --release -p validation` runs the quick ladder, so CI runs
+//! the validation crate. In a debug build it skips itself: the cases take
+//! minutes unoptimised, and a plain `cargo test` must stay fast.
+
+#[test]
+fn quick_ladder_passes() {
+    if cfg!(debug_assertions) {
+        eprintln!("skipped in debug builds: run `cargo test --release -p validation`");
+        return;
+    }
+    let cases = validation::cases::all();
+    let selected: Vec<&validation::Case> = cases.iter().collect();
+    let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../validation-report");
+    let passed = validation::run_cases(&selected, true, &out).expect("report written");
+    assert!(
+        passed,
+        "a validation case missed its tolerance; see validation-report/report.csv"
+    );
+}
