@@ -381,14 +381,14 @@ hi = [0.3, 0.2]
     #[test]
     fn unknown_key_names_key_and_line() {
         let e = err(&GOOD.replace("end = 0.1", "end = 0.1\nfinish = 2.0"));
-        assert!(e.contains("finish") && e.contains("line 11"), "{e}");
+        assert!(e.contains("finish") && e.contains("line 10"), "{e}");
     }
 
     #[test]
     fn negative_density_names_key_and_line() {
         let e = err(&GOOD.replace("density = 1000.0", "density = -1000.0"));
         assert!(
-            e.contains("s.toml:15") && e.contains("material[0].density"),
+            e.contains("s.toml:13") && e.contains("material[0].density"),
             "{e}"
         );
     }

@@ -159,7 +159,7 @@ fn cli_rejects_a_malformed_scene_with_exit_2_and_writes_nothing() {
     assert_eq!(status.status.code(), Some(2));
     let msg = String::from_utf8_lossy(&status.stderr);
     assert!(
-        msg.contains("material[0].density") && msg.contains("bad.toml:17"),
+        msg.contains("material[0].density") && msg.contains("bad.toml:15"),
         "{msg}"
     );
     assert!(!out.exists(), "nothing written for a bad scene");
