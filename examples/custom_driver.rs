@@ -86,9 +86,10 @@ fn main() {
         wavelength: side,
     }));
     fluid.initialise(&forces).expect("initial rates");
-    // Steady laminar state: u(y) = F L^2 / (4 pi^2 nu) sin(2 pi y / L).
+    // Laminar start-up from rest: u(y, t) = F L^2 / (4 pi^2 nu) (1 - exp(-4 pi^2 nu t / L^2)) sin(2 pi y / L).
     let nu = water.kinematic_viscosity();
-    let u_steady = 0.5 * side * side / (4.0 * std::f64::consts::PI.powi(2) * nu);
+    let k2nu = 4.0 * std::f64::consts::PI.powi(2) * nu / (side * side);
+    let amplitude = |t: Real| 0.5 / k2nu * (1.0 - (-k2nu * t).exp());
     let mut next_print = 0.0;
     while fluid.time < 2.0 {
         if let Err(e) = fluid.step(&forces) {
@@ -105,10 +106,12 @@ fn main() {
         }
     }
     let d = fluid.diagnostics();
+    let exact = amplitude(fluid.time);
     println!(
-        "max |v| = {:.4} m/s against the laminar steady amplitude {:.4} m/s ({:.1} % off)",
+        "max |v| = {:.4} m/s against the laminar start-up amplitude {:.4} m/s at t = {:.3} s ({:+.1} %)",
         d.max_speed,
-        u_steady,
-        100.0 * (d.max_speed / u_steady - 1.0)
+        exact,
+        fluid.time,
+        100.0 * (d.max_speed / exact - 1.0)
     );
 }
