@@ -66,6 +66,8 @@ fn main() {
         ),
         resort_interval: 25,
         max_density_deviation: 0.1,
+        shifting: None,
+        viscous_operator: Default::default(),
     };
     let mut particles = Particles::<2>::default();
     let eos = TaitEos5::new(&water);

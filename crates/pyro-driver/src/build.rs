@@ -176,12 +176,16 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
         density_diffusion: sc.physics.density_diffusion,
         wall_condition: sc.physics.wall_condition,
         viscous_factor: sc.physics.viscous_factor.unwrap_or_else(|| {
-            with_kernel!(sc.particles.kernel, K => {
-                sph_fluid::viscosity::lattice_viscous_factor::<K, D>(sc.particles.smoothing_ratio)
+            let ratio = sc.particles.smoothing_ratio;
+            with_kernel!(sc.particles.kernel, K => match sc.physics.viscous_operator {
+                sph_fluid::ViscousOperator::Cleary => sph_fluid::viscosity::lattice_viscous_factor::<K, D>(ratio),
+                sph_fluid::ViscousOperator::Morris => sph_fluid::viscosity_morris::lattice_morris_factor::<K, D>(ratio),
             })
         }),
+        viscous_operator: sc.physics.viscous_operator,
         resort_interval: sc.particles.resort_interval,
         max_density_deviation: t.max_density_deviation,
+        shifting: sc.physics.shifting,
     };
     FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))
 }

@@ -88,6 +88,7 @@ impl<const D: usize> Composition<D> {
             rates.push((t.field().0, out));
         }
         self.fluid.kick();
+        self.fluid.shift();
         for (field, rate) in rates.iter().chain(sources.iter()) {
             let f = self
                 .fluid

@@ -80,9 +80,14 @@ pub struct PhysicsSpec {
     #[serde(default)]
     pub viscous_factor: Option<f64>,
     #[serde(default)]
+    pub viscous_operator: sph_fluid::ViscousOperator,
+    #[serde(default)]
     pub wall_condition: WallCondition,
     #[serde(default)]
     pub density_diffusion: DensityDiffusion,
+    /// Particle shifting (Lind et al. 2012); off when absent.
+    #[serde(default)]
+    pub shifting: Option<sph_fluid::ParticleShifting>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -124,6 +124,22 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             format!("must lie in [0, 1], got {delta}"),
         ));
     }
+    if let Some(sh) = &sc.physics.shifting {
+        finite_positive(
+            s,
+            "physics.shifting.coefficient",
+            sh.coefficient,
+            "the shifting coefficient",
+        )?;
+        if !(sh.free_surface_threshold.is_finite()
+            && (0.0..=1.0).contains(&sh.free_surface_threshold))
+        {
+            return Err(s.invalid(
+                "physics.shifting.free_surface_threshold",
+                "must lie in [0, 1]",
+            ));
+        }
+    }
     let t = &sc.time;
     finite_positive(s, "time.end", t.end, "the end time")?;
     finite_positive(s, "time.cfl", t.cfl, "the Courant number")?;

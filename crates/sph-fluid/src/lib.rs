@@ -16,9 +16,11 @@ pub mod particles;
 pub mod pressure;
 pub mod seams;
 pub mod setup;
+pub mod shifting;
 pub mod system;
 pub mod timestep;
 pub mod viscosity;
+pub mod viscosity_morris;
 pub mod walls;
 
 pub use continuity::{ContinuityEq3, DensityDiffusion, DiffusionKind};
@@ -32,9 +34,11 @@ pub use pressure::PressureGradientEq4;
 pub use seams::{
     DiscretePhase, Exchange, FieldId, ForceContributor, PhaseError, ScalarTransport, StepContext,
 };
-pub use system::{FluidConfig, FluidSystem, WallCondition};
+pub use shifting::ParticleShifting;
+pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};
 pub use timestep::{Limiter, TimeStepLimits};
 pub use viscosity::ClearyViscosityEq4;
+pub use viscosity_morris::MorrisViscosity;
 pub use walls::AdamiWalls;
 
 pub use sph_kernels::{Real, Vector};

@@ -29,6 +29,17 @@ pub enum WallCondition {
     FreeSlip,
 }
 
+/// Which discrete viscous operator eq 4 uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ViscousOperator {
+    /// Cleary's term, the paper's (`ClearyViscosityEq4`).
+    #[default]
+    Cleary,
+    /// Morris et al. (1997), isotropic on a lattice (`MorrisViscosity`).
+    Morris,
+}
+
 /// Everything that defines the fluid model of a run; fixed during the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FluidConfig<const D: usize> {
@@ -44,12 +55,17 @@ pub struct FluidConfig<const D: usize> {
     pub limits: TimeStepLimits,
     pub density_diffusion: DensityDiffusion,
     pub wall_condition: WallCondition,
-    /// Cleary's viscous factor xi (eq 4); D + 2 by default.
+    /// The viscous operator's factor: Cleary's xi (eq 4) or Morris's xi_M.
     pub viscous_factor: Real,
+    #[serde(default)]
+    pub viscous_operator: ViscousOperator,
     /// Re-sort particle storage by cell every this many steps (0: never).
     pub resort_interval: u64,
     /// Stop when a fluid particle's |rho/rho0 - 1| exceeds this.
     pub max_density_deviation: Real,
+    /// Particle shifting after each step (off when `None`).
+    #[serde(default)]
+    pub shifting: Option<crate::ParticleShifting>,
 }
 
 impl<const D: usize> FluidConfig<D> {
@@ -136,10 +152,18 @@ impl<const D: usize> FluidSystem<D> {
         let mut forces: Vec<Box<dyn ForceContributor<D>>> =
             vec![Box::new(crate::PressureGradientEq4)];
         if config.materials.iter().any(|m| m.viscosity > 0.0) {
-            forces.push(Box::new(crate::ClearyViscosityEq4 {
-                factor: config.viscous_factor,
-                walls_no_slip: config.wall_condition == WallCondition::NoSlip,
-            }));
+            let walls_no_slip = config.wall_condition == WallCondition::NoSlip;
+            let factor = config.viscous_factor;
+            forces.push(match config.viscous_operator {
+                ViscousOperator::Cleary => Box::new(crate::ClearyViscosityEq4 {
+                    factor,
+                    walls_no_slip,
+                }),
+                ViscousOperator::Morris => Box::new(crate::MorrisViscosity {
+                    factor,
+                    walls_no_slip,
+                }),
+            });
         }
         if config.gravity.norm() > 0.0 {
             forces.push(Box::new(crate::Gravity { g: config.gravity }));
@@ -297,6 +321,25 @@ impl<const D: usize> FluidSystem<D> {
             .for_each(|(a, e)| *a += e);
     }
 
+    /// Moves fluid particles by the shifting displacement, if enabled. Uses
+    /// the neighbour list of this step's evaluation (the positions are the same).
+    pub fn shift(&mut self) {
+        let Some(shifting) = self.config.shifting else {
+            return;
+        };
+        let self_weight = with_kernel!(self.config.kernel, K => Kernel::<K, D>::new(self.config.smoothing_length).w(0.0));
+        let shifts = shifting.displacements(&self.context(), self_weight);
+        let domain = &self.config.domain;
+        self.particles
+            .position
+            .par_iter_mut()
+            .zip(shifts.par_iter())
+            .for_each(|(x, s)| {
+                *x += s;
+                domain.wrap(x);
+            });
+    }
+
     /// Second half kick.
     pub fn kick(&mut self) {
         let half = 0.5 * self.dt;
@@ -333,6 +376,7 @@ impl<const D: usize> FluidSystem<D> {
         self.prepare();
         self.compute_rates(forces);
         self.kick();
+        self.shift();
         self.finish_step(forces, &[])
     }
 

@@ -34,6 +34,8 @@ fn config<const D: usize>(
         viscous_factor: (D + 2) as Real,
         resort_interval: 10,
         max_density_deviation: 0.2,
+        shifting: None,
+        viscous_operator: Default::default(),
     }
 }
 

@@ -19,6 +19,7 @@ pub fn all() -> Vec<Case> {
         channel::POISEUILLE_CONTINUUM_XI,
         channel::COUETTE,
         taylor_green::CASE,
+        taylor_green::CASE_CLEARY,
         dam_break::CASE,
         bookkeeping::CASE,
         momentum::CASE,

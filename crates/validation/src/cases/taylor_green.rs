@@ -3,11 +3,17 @@
 //! b = -8 pi^2 / Re. Error: L2 velocity error at t = 1 s against the exact
 //! field at the particles' positions, relative to the exact field's norm.
 //!
-//! KNOWN FAILURE, full ladder only: plain WCSPH (no particle shifting or
-//! transport-velocity correction) loses the vortex to particle disorder.
-//! Measured KE/KE_exact at t = 1: 0.17 (25^2), 0.033 (50^2) with no
-//! background pressure; 0.005 and 0.001 with p_b = P0. The cure is a
-//! shifting / transport-velocity scheme (Adami et al. 2013), not yet built.
+//! Plain WCSPH loses this vortex: measured with the cubic spline at
+//! h = 1.3 dx and Cleary viscosity, KE/KE_exact at t = 1 is 0.17 (25^2) and
+//! 0.033 (50^2). Two causes, two cures, both scene options:
+//! - particle disorder growing from the stagnation points: particle
+//!   shifting (`physics.shifting`, default A = 25);
+//! - Cleary's operator (eq 4) is anisotropic on a lattice (its fourth
+//!   moments miss isotropy by 21 % at h = 1.3 dx, 3 % at 2 dx), so it
+//!   diffuses the stretching part of this flow too fast: the Morris
+//!   operator is isotropic.
+//! The case runs Wendland C2 at h = 2 dx with Morris viscosity and shifting;
+//! the same with Cleary's operator is reported as an informational case.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -19,8 +25,15 @@ use std::time::Instant;
 pub const CASE: Case = Case {
     name: "taylor_green_2d",
     order: true,
-    full_only: true,
-    run,
+    full_only: false,
+    run: |quick| run(quick, "morris"),
+};
+
+pub const CASE_CLEARY: Case = Case {
+    name: "taylor_green_2d_cleary",
+    order: true,
+    full_only: false,
+    run: |quick| run(quick, "cleary"),
 };
 
 const METRIC: &str = "L2 rel. velocity error at t = 1 s";
@@ -38,7 +51,20 @@ fn exact(x: f64, y: f64, t: f64) -> (f64, f64) {
     )
 }
 
-fn run(quick: bool) -> Vec<Row> {
+fn run(quick: bool, operator: &str) -> Vec<Row> {
+    let name = if operator == "morris" {
+        CASE.name
+    } else {
+        CASE_CLEARY.name
+    };
+    let (metric, tolerance) = if operator == "morris" {
+        (METRIC, TOLERANCE)
+    } else {
+        (
+            "L2 rel. velocity error at t = 1 s (informational: Cleary operator)",
+            f64::INFINITY,
+        )
+    };
     let ladder: &[usize] = if quick { &[25, 50] } else { &[25, 50, 100] };
     ladder
         .iter()
@@ -54,6 +80,11 @@ hi = [1.0, 1.0]
 periodic = [true, true]
 [particles]
 spacing = {dx}
+smoothing_ratio = 2.0
+kernel = "wendland_c2"
+[physics]
+viscous_operator = "{operator}"
+shifting = {{ coefficient = 25.0 }}
 [time]
 end = 1.0
 [output]
@@ -73,7 +104,7 @@ hi = [1.0, 1.0]
             let started = Instant::now();
             let mut sim = match util::composition::<2>(&src, "taylor_green.toml") {
                 Ok(s) => s,
-                Err(e) => return failed(CASE.name, dx, METRIC, TOLERANCE, e),
+                Err(e) => return failed(name, dx, metric, tolerance, e),
             };
             // Exact initial velocity, and density from the exact pressure
             // p = -rho U^2/4 (cos 4 pi x + cos 4 pi y) so no acoustic start-up transient.
@@ -90,7 +121,7 @@ hi = [1.0, 1.0]
                 .map_err(|e| e.to_string())
                 .and_then(|_| util::run_until(&mut sim, 1.0, |_| {}))
             {
-                return failed(CASE.name, dx, METRIC, TOLERANCE, e);
+                return failed(name, dx, metric, tolerance, e);
             }
             let p = &sim.fluid.particles;
             let t = sim.fluid.time;
@@ -103,14 +134,14 @@ hi = [1.0, 1.0]
             let ke = sim.fluid.diagnostics().kinetic_energy;
             let ke_exact = 0.25 * 1000.0 * (-16.0 * PI * PI / RE * t).exp();
             row(
-                CASE.name,
+                name,
                 dx,
                 p.len(),
                 sim.fluid.step,
                 started.elapsed().as_secs_f64(),
-                METRIC,
+                metric,
                 (num / den).sqrt(),
-                TOLERANCE,
+                tolerance,
                 format!(
                     "{n}^2 particles; KE/KE_exact at t = {t:.3} s: {:.4}",
                     ke / ke_exact

@@ -1,0 +1,104 @@
+//! Morris, Fox & Zhu (1997) viscous term, an alternative to Cleary's eq 4:
+//! dv_a/dt += xi_M sum_b m_b (mu_a + mu_b) / (rho_a rho_b)
+//!            (r_ab . grad_a W_ab) / (r_ab^2 + eta^2) v_ab.
+//! It approximates nu lap(v) alone, with no grad(div v) part, so on a square
+//! or cubic lattice its discrete Laplacian is isotropic (the moment
+//! sum s_x^2 F is the same on every axis). Cleary's form needs the fourth
+//! moments sum s_x^4 F / s^2 = 3 sum s_x^2 s_y^2 F / s^2, which the lattice
+//! misses by 21 % at h = 1.3 dx (3 % at 2 dx): it diffuses stretching flows
+//! (Taylor-Green) faster than shear. The pair force is along v_ab, so linear
+//! momentum is conserved pairwise; angular momentum only approximately.
+
+use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
+use rayon::prelude::*;
+use sph_kernels::{Kernel, KernelShape};
+
+#[derive(Clone, Copy, Debug)]
+pub struct MorrisViscosity {
+    /// Lattice calibration xi_M (1 in the continuum).
+    pub factor: Real,
+    pub walls_no_slip: bool,
+}
+
+impl<const D: usize> ForceContributor<D> for MorrisViscosity {
+    fn name(&self) -> &'static str {
+        "viscosity"
+    }
+
+    fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let mats = &ctx.config.materials;
+        let eta2 = ctx.config.eta2();
+        acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
+            if p.kind[a] != ParticleKind::Fluid {
+                return;
+            }
+            let mu_a = mats[p.material[a] as usize].viscosity;
+            let mut sum = Vector::<D>::zeros();
+            for k in nl.range(a) {
+                let b = nl.index[k] as usize;
+                if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
+                    continue;
+                }
+                let mu_b = mats[p.material[b] as usize].viscosity;
+                let r2 = ctx.r_ab(a, b).norm_squared();
+                let s = p.mass[b] * (mu_a + mu_b) * r2 * nl.grad_factor[k]
+                    / (p.density[a] * p.density[b] * (r2 + eta2));
+                sum += (p.velocity[a] - p.velocity[b]) * s;
+            }
+            *acc_a += sum * self.factor;
+        });
+    }
+
+    fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
+        let nu = ctx
+            .config
+            .materials
+            .iter()
+            .map(|m| m.kinematic_viscosity())
+            .fold(0.0, Real::max);
+        let h = ctx.h();
+        (nu > 0.0).then(|| ctx.config.limits.viscous_number * h * h / (nu * self.factor))
+    }
+}
+
+/// xi_M making the Morris operator exact for u_x(y) on the initial lattice:
+/// a_x = xi_M nu u'' sum_b V_b s_y^2 F s^2 / (s^2 + eta^2) (dx = 1 units), so
+/// xi_M = -1 / that sum (the continuum sum is -1).
+pub fn lattice_morris_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
+    let kernel = Kernel::<K, D>::new(h_over_dx);
+    let reach = kernel.support().ceil() as i64;
+    let eta2 = 0.01 * h_over_dx * h_over_dx;
+    let side = (2 * reach + 1) as usize;
+    let mut sum = 0.0;
+    for code in 0..side.pow(D as u32) {
+        let mut s = Vector::<D>::zeros();
+        let mut c = code;
+        for a in 0..D {
+            s[a] = ((c % side) as i64 - reach) as Real;
+            c /= side;
+        }
+        let r2 = s.norm_squared();
+        let r = r2.sqrt();
+        if r == 0.0 || r >= kernel.support() {
+            continue;
+        }
+        sum += s[1] * s[1] * kernel.grad_factor(r) * r2 / (r2 + eta2);
+    }
+    -1.0 / sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sph_kernels::CubicSpline;
+
+    #[test]
+    fn morris_factor_is_near_one() {
+        let xi = lattice_morris_factor::<CubicSpline, 2>(1.3);
+        assert!((xi - 1.0).abs() < 0.1, "{xi}");
+        let xi3 = lattice_morris_factor::<CubicSpline, 3>(2.0);
+        assert!((xi3 - 1.0).abs() < 0.05, "{xi3}");
+    }
+}
