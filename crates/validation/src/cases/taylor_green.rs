@@ -12,6 +12,7 @@
 //!   moments miss isotropy by 21 % at h = 1.3 dx, 3 % at 2 dx), so it
 //!   diffuses the stretching part of this flow too fast: the Morris
 //!   operator is isotropic.
+//!
 //! The case runs Wendland C2 at h = 2 dx with Morris viscosity and shifting;
 //! the same with Cleary's operator is reported as an informational case.
 
