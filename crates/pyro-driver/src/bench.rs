@@ -23,13 +23,26 @@ pub struct Measurement {
 /// A dam-break scene (column a x 2a, tank 6.4a x 3.2a) scaled so it holds about `particles`.
 pub fn dam_break_scene(dim: usize, particles: usize) -> String {
     let a: f64 = 0.25;
-    // Fluid area a x 2a (x a in 3D) plus walls of 3 layers; solve for dx roughly.
-    let fluid_measure = if dim == 2 {
-        2.0 * a * a
-    } else {
-        2.0 * a * a * a
+    // Count as a function of u = a/dx: the fluid column (2 u^2 in 2D,
+    // 2 u^3 in 3D) plus 3-layer walls of the open tank (floor and two ends
+    // in 2D: 3 x 12.8 u; in 3D also the two long side walls: 3 x 54 u^2).
+    let count = |u: f64| {
+        if dim == 2 {
+            2.0 * u * u + 38.4 * u
+        } else {
+            2.0 * u * u * u + 161.0 * u * u
+        }
     };
-    let dx = (fluid_measure / (0.6 * particles as f64)).powf(1.0 / dim as f64);
+    let (mut lo, mut hi) = (1.0f64, 1e5f64);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if count(mid) < particles as f64 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    let dx = a / lo;
     let (lo, col, tank) = if dim == 2 {
         (
             "[0.0, 0.0]".to_owned(),

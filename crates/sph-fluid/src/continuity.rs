@@ -64,14 +64,15 @@ impl ContinuityEq3 {
             let mut sum = 0.0;
             let mut diffusion = 0.0;
             let mat_a = &cfg.materials[p.material[a] as usize];
-            for k in nl.range(a) {
-                let b = nl.index[k] as usize;
+            let pairs = nl.of(a);
+            for k in 0..pairs.len() {
+                let b = pairs.index[k] as usize;
                 let r = ctx.r_ab(a, b);
                 let vb = match p.kind[b] {
                     ParticleKind::Fluid => p.velocity[b],
                     ParticleKind::Boundary => p.wall_velocity[b],
                 };
-                sum += p.mass[b] * (va - vb).dot(&r) * nl.grad_factor[k];
+                sum += p.mass[b] * (va - vb).dot(&r) * pairs.grad_factor[k];
                 if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a]
                 {
                     let mut psi = p.density[a] - p.density[b];
@@ -85,7 +86,7 @@ impl ContinuityEq3 {
                     }
                     let r2 = r.norm_squared();
                     diffusion +=
-                        p.mass[b] / p.density[b] * psi * nl.grad_factor[k] * r2 / (r2 + eta2);
+                        p.mass[b] / p.density[b] * psi * pairs.grad_factor[k] * r2 / (r2 + eta2);
                 }
             }
             *out_a = sum + 2.0 * delta * cfg.smoothing_length * mat_a.sound_speed * diffusion;

@@ -22,10 +22,11 @@ impl<const D: usize> ForceContributor<D> for PressureGradientEq4 {
             }
             let pa = p.pressure[a] / (p.density[a] * p.density[a]);
             let mut sum = Vector::<D>::zeros();
-            for k in nl.range(a) {
-                let b = nl.index[k] as usize;
+            let pairs = nl.of(a);
+            for k in 0..pairs.len() {
+                let b = pairs.index[k] as usize;
                 let pb = p.pressure[b] / (p.density[b] * p.density[b]);
-                sum += ctx.r_ab(a, b) * (p.mass[b] * (pa + pb) * nl.grad_factor[k]);
+                sum += ctx.r_ab(a, b) * (p.mass[b] * (pa + pb) * pairs.grad_factor[k]);
             }
             *acc_a -= sum;
         });

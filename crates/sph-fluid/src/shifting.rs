@@ -64,11 +64,12 @@ impl ParticleShifting {
                 }
                 let mut grad = Vector::<D>::zeros();
                 let mut sum = p.mass[a] / p.density[a] * self_weight;
-                for k in nl.range(a) {
-                    let b = nl.index[k] as usize;
+                let pairs = nl.of(a);
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
                     let vol = p.mass[b] / p.density[b];
-                    grad += ctx.r_ab(a, b) * (vol * nl.grad_factor[k]);
-                    sum += vol * nl.w[k];
+                    grad += ctx.r_ab(a, b) * (vol * pairs.grad_factor[k]);
+                    sum += vol * pairs.w[k];
                 }
                 if sum < self.free_surface_threshold {
                     return Vector::<D>::zeros();

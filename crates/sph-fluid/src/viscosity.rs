@@ -34,8 +34,9 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
             }
             let mu_a = mats[p.material[a] as usize].viscosity;
             let mut sum = Vector::<D>::zeros();
-            for k in nl.range(a) {
-                let b = nl.index[k] as usize;
+            let pairs = nl.of(a);
+            for k in 0..pairs.len() {
+                let b = pairs.index[k] as usize;
                 if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
                     continue;
                 }
@@ -49,7 +50,7 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
                 let mu_pair = 4.0 * mu_a * mu_b / mu_sum;
                 let s = p.mass[b] * mu_pair * v_ab.dot(&r)
                     / (p.density[a] * p.density[b] * (r.norm_squared() + eta2));
-                sum += r * (s * nl.grad_factor[k]);
+                sum += r * (s * pairs.grad_factor[k]);
             }
             *acc_a += sum * self.factor;
         });

@@ -36,14 +36,15 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
             }
             let mu_a = mats[p.material[a] as usize].viscosity;
             let mut sum = Vector::<D>::zeros();
-            for k in nl.range(a) {
-                let b = nl.index[k] as usize;
+            let pairs = nl.of(a);
+            for k in 0..pairs.len() {
+                let b = pairs.index[k] as usize;
                 if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
                     continue;
                 }
                 let mu_b = mats[p.material[b] as usize].viscosity;
                 let r2 = ctx.r_ab(a, b).norm_squared();
-                let s = p.mass[b] * (mu_a + mu_b) * r2 * nl.grad_factor[k]
+                let s = p.mass[b] * (mu_a + mu_b) * r2 * pairs.grad_factor[k]
                     / (p.density[a] * p.density[b] * (r2 + eta2));
                 sum += (p.velocity[a] - p.velocity[b]) * s;
             }

@@ -43,12 +43,13 @@ impl AdamiWalls {
                 let mut sum_p = 0.0;
                 let mut sum_rho_r = Vector::<D>::zeros();
                 let mut sum_v = Vector::<D>::zeros();
-                for k in nl.range(w) {
-                    let f = nl.index[k] as usize;
+                let pairs = nl.of(w);
+                for k in 0..pairs.len() {
+                    let f = pairs.index[k] as usize;
                     if p.kind[f] != ParticleKind::Fluid {
                         continue;
                     }
-                    let wk = nl.w[k];
+                    let wk = pairs.w[k];
                     sum_w += wk;
                     sum_p += p.pressure[f] * wk;
                     sum_rho_r += ctx.r_ab(w, f) * (p.density[f] * wk);

@@ -10,7 +10,7 @@ pub mod neighbours;
 pub use dim::{Dim, Space};
 pub use domain::{Domain, DomainError};
 pub use kernel::{CubicSpline, Kernel, KernelKind, KernelShape, WendlandC2};
-pub use neighbours::{CellGrid, NeighbourList};
+pub use neighbours::{CellGrid, NeighbourList, Pairs};
 
 /// The project's floating-point type. Kept behind one alias so an `f32` build
 /// stays possible; validation and gamma = 7 pressures need `f64`.

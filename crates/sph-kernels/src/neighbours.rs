@@ -8,7 +8,6 @@
 
 use crate::{Domain, Kernel, KernelShape, Real, Vector};
 use rayon::prelude::*;
-use std::ops::Range;
 
 /// Uniform grid of cells no smaller than the kernel support.
 #[derive(Clone, Debug, Default)]
@@ -110,74 +109,112 @@ impl<const D: usize> CellGrid<D> {
     /// Calls `visit(b)` for every particle in the 3^D cells around `x`, in a fixed order.
     #[inline(always)]
     pub fn for_each_candidate(&self, x: &Vector<D>, mut visit: impl FnMut(usize)) {
+        self.for_each_candidate_run(x, |run| {
+            for &b in run {
+                visit(b as usize);
+            }
+        });
+    }
+
+    /// Calls `visit` with runs of particle indices covering the 3^D cells
+    /// around `x`: the cells adjacent along axis 0 are consecutive in the
+    /// cell order, so each row of the stencil is one contiguous run.
+    #[inline(always)]
+    pub fn for_each_candidate_run(&self, x: &Vector<D>, mut visit: impl FnMut(&[u32])) {
         let centre = self.coords(x);
-        let stencil = 3usize.pow(D as u32);
-        'cells: for k in 0..stencil {
+        let (rows, nrows) = self.axis0_runs(centre[0]);
+        let stencil = 3usize.pow(D as u32 - 1);
+        'rows: for k in 0..stencil {
             let mut code = k;
-            let mut c = [0usize; D];
-            for axis in 0..D {
-                let off = (code % 3) as isize - 1;
+            let mut c = centre;
+            for axis in 1..D {
+                let off = code % 3;
                 code /= 3;
                 let n = self.dims[axis] as isize;
-                let mut ci = centre[axis] as isize + off;
+                if self.periodic[axis] && ((n == 1 && off != 1) || (n == 2 && off == 2)) {
+                    // A periodic axis of one or two cells would revisit a cell.
+                    continue 'rows;
+                }
+                let mut ci = centre[axis] as isize + off as isize - 1;
                 if ci < 0 || ci >= n {
                     if !self.periodic[axis] {
-                        continue 'cells;
+                        continue 'rows;
                     }
                     ci = ci.rem_euclid(n);
                 }
                 c[axis] = ci as usize;
             }
-            // A periodic axis with fewer than 3 cells would revisit a cell.
-            if self.revisits(&centre, k) {
-                continue;
-            }
-            let cell = self.linear(&c);
-            let range = self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize;
-            for &b in &self.sorted[range] {
-                visit(b as usize);
+            for &(lo, hi) in &rows[..nrows] {
+                c[0] = lo;
+                let first = self.linear(&c);
+                let last = first + (hi - lo);
+                let run = self.cell_start[first] as usize..self.cell_start[last + 1] as usize;
+                visit(&self.sorted[run]);
             }
         }
     }
 
-    /// True when stencil entry `k` maps to the same cell as an earlier entry
-    /// (periodic axes of one or two cells).
+    /// The inclusive cell ranges along axis 0 around cell `c0`, each cell once.
     #[inline(always)]
-    fn revisits(&self, _centre: &[usize; D], k: usize) -> bool {
-        let mut code = k;
-        for axis in 0..D {
-            let off = code % 3;
-            code /= 3;
-            if self.periodic[axis] {
-                let n = self.dims[axis];
-                // offsets 0,1,2 = -1,0,+1; with n == 1 only 0 (centre) is new,
-                // with n == 2 the +1 offset repeats the -1 offset.
-                if (n == 1 && off != 1) || (n == 2 && off == 2) {
-                    return true;
-                }
+    fn axis0_runs(&self, c0: usize) -> ([(usize, usize); 2], usize) {
+        let n = self.dims[0];
+        if self.periodic[0] {
+            if n <= 3 {
+                ([(0, n - 1), (0, 0)], 1)
+            } else if c0 == 0 {
+                ([(n - 1, n - 1), (0, 1)], 2)
+            } else if c0 == n - 1 {
+                ([(n - 2, n - 1), (0, 0)], 2)
+            } else {
+                ([(c0 - 1, c0 + 1), (0, 0)], 1)
             }
+        } else {
+            ([(c0.saturating_sub(1), (c0 + 1).min(n - 1)), (0, 0)], 1)
         }
-        false
     }
 }
 
-/// The pairs within the kernel support, with W and grad factor F = W'(r)/r
-/// stored so that force loops do not re-evaluate the kernel.
+/// The pairs within the kernel support, with W and grad factor F = W'/r
+/// stored so that force loops do not re-evaluate the kernel. Stored in
+/// blocks of `BLOCK` consecutive particles, each filled by one task and kept
+/// between steps, so a rebuild neither allocates nor concatenates.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
+    blocks: Vec<PairBlock>,
+    particles: usize,
+}
+
+#[derive(Clone, Debug, Default)]
+struct PairBlock {
+    /// Local CSR offsets, one more than the block's particles.
     offsets: Vec<u32>,
+    index: Vec<u32>,
+    w: Vec<Real>,
+    grad_factor: Vec<Real>,
+}
+
+/// The neighbours of one particle: parallel slices.
+#[derive(Clone, Copy, Debug)]
+pub struct Pairs<'a> {
     /// Neighbour particle index b of each pair (a, b), self excluded.
-    pub index: Vec<u32>,
+    pub index: &'a [u32],
     /// W(|r_ab|), 1/m^D.
-    pub w: Vec<Real>,
+    pub w: &'a [Real],
     /// F(|r_ab|) with grad_a W_ab = r_ab F, 1/m^(D+2).
-    pub grad_factor: Vec<Real>,
+    pub grad_factor: &'a [Real],
+}
+
+impl Pairs<'_> {
+    pub fn len(&self) -> usize {
+        self.index.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.index.is_empty()
+    }
 }
 
 const BLOCK: usize = 256;
-
-/// One block's part of the list: (counts, index, w, grad_factor).
-type Block = (Vec<u32>, Vec<u32>, Vec<Real>, Vec<Real>);
 
 impl NeighbourList {
     /// Rebuilds the list for positions `x` binned in `grid`.
@@ -189,78 +226,74 @@ impl NeighbourList {
         x: &[Vector<D>],
     ) {
         let support2 = kernel.support() * kernel.support();
-        let blocks: Vec<Block> = (0..x.len())
-            .into_par_iter()
-            .step_by(BLOCK)
-            .map(|start| {
+        let nblocks = x.len().div_ceil(BLOCK);
+        self.blocks.resize_with(nblocks, Default::default);
+        self.particles = x.len();
+        self.blocks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(bi, blk)| {
+                let start = bi * BLOCK;
                 let end = (start + BLOCK).min(x.len());
-                let mut counts = Vec::with_capacity(end - start);
-                let mut index = Vec::with_capacity((end - start) * 32);
-                let mut w = Vec::with_capacity((end - start) * 32);
-                let mut gf = Vec::with_capacity((end - start) * 32);
-                for a in start..end {
-                    let xa = &x[a];
-                    let before = index.len();
-                    grid.for_each_candidate(xa, |b| {
-                        if b == a {
-                            return;
-                        }
-                        let r2 = domain.displacement(xa, &x[b]).norm_squared();
-                        if r2 < support2 {
-                            let r = r2.sqrt();
-                            index.push(b as u32);
-                            w.push(kernel.w(r));
-                            gf.push(kernel.grad_factor(r));
+                blk.offsets.clear();
+                blk.index.clear();
+                blk.w.clear();
+                blk.grad_factor.clear();
+                blk.offsets.push(0);
+                for (a, xa) in x.iter().enumerate().take(end).skip(start) {
+                    grid.for_each_candidate_run(xa, |run| {
+                        for &b in run {
+                            let b = b as usize;
+                            if b == a {
+                                continue;
+                            }
+                            let r2 = domain.displacement(xa, &x[b]).norm_squared();
+                            if r2 < support2 {
+                                let r = r2.sqrt();
+                                blk.index.push(b as u32);
+                                blk.w.push(kernel.w(r));
+                                blk.grad_factor.push(kernel.grad_factor(r));
+                            }
                         }
                     });
-                    counts.push((index.len() - before) as u32);
+                    blk.offsets.push(blk.index.len() as u32);
                 }
-                (counts, index, w, gf)
-            })
-            .collect();
-        let total: usize = blocks.iter().map(|b| b.1.len()).sum();
-        self.offsets.clear();
-        self.offsets.reserve(x.len() + 1);
-        self.offsets.push(0);
-        self.index.clear();
-        self.index.reserve(total);
-        self.w.clear();
-        self.w.reserve(total);
-        self.grad_factor.clear();
-        self.grad_factor.reserve(total);
-        let mut running = 0u32;
-        for (counts, index, w, gf) in blocks {
-            for c in counts {
-                running += c;
-                self.offsets.push(running);
-            }
-            self.index.extend_from_slice(&index);
-            self.w.extend_from_slice(&w);
-            self.grad_factor.extend_from_slice(&gf);
-        }
+            });
     }
 
     /// Number of particles the list was built for.
     pub fn particles(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
+        self.particles
     }
 
     /// Total number of directed pairs.
     pub fn pairs(&self) -> usize {
-        self.index.len()
+        self.blocks.iter().map(|b| b.index.len()).sum()
     }
 
-    /// Range into `index`, `w` and `grad_factor` of particle `a`'s neighbours.
+    /// Particle `a`'s neighbours.
     #[inline(always)]
-    pub fn range(&self, a: usize) -> Range<usize> {
-        self.offsets[a] as usize..self.offsets[a + 1] as usize
+    pub fn of(&self, a: usize) -> Pairs<'_> {
+        let blk = &self.blocks[a / BLOCK];
+        let local = a % BLOCK;
+        let range = blk.offsets[local] as usize..blk.offsets[local + 1] as usize;
+        Pairs {
+            index: &blk.index[range.clone()],
+            w: &blk.w[range.clone()],
+            grad_factor: &blk.grad_factor[range],
+        }
     }
 
     /// Heap bytes held by the list.
     pub fn heap_bytes(&self) -> usize {
-        self.offsets.capacity() * 4
-            + self.index.capacity() * 4
-            + (self.w.capacity() + self.grad_factor.capacity()) * 8
+        self.blocks
+            .iter()
+            .map(|b| {
+                b.offsets.capacity() * 4
+                    + b.index.capacity() * 4
+                    + (b.w.capacity() + b.grad_factor.capacity()) * 8
+            })
+            .sum()
     }
 }
 
@@ -323,10 +356,7 @@ mod tests {
         list.build(&grid, &domain, &kernel, &x);
         let reference = brute_force(&domain, kernel.support(), &x);
         for (a, expect) in reference.iter().enumerate() {
-            let mut got: Vec<usize> = list.index[list.range(a)]
-                .iter()
-                .map(|&b| b as usize)
-                .collect();
+            let mut got: Vec<usize> = list.of(a).index.iter().map(|&b| b as usize).collect();
             got.sort();
             assert_eq!(&got, expect, "particle {a}");
         }
@@ -359,16 +389,20 @@ mod tests {
         let mut b = NeighbourList::default();
         a.build(&grid, &domain, &kernel, &x);
         b.build(&grid, &domain, &kernel, &x);
-        assert_eq!(a.index, b.index);
+        for p in 0..x.len() {
+            assert_eq!(a.of(p).index, b.of(p).index);
+        }
         // (a, b) present implies (b, a) present with the same W.
         for p in 0..x.len() {
-            for k in a.range(p) {
-                let q = a.index[k] as usize;
-                let back = a
-                    .range(q)
-                    .find(|&m| a.index[m] as usize == p)
+            let n = a.of(p);
+            for k in 0..n.len() {
+                let back = a.of(n.index[k] as usize);
+                let m = back
+                    .index
+                    .iter()
+                    .position(|&m| m as usize == p)
                     .expect("symmetric pair");
-                assert_eq!(a.w[k], a.w[back]);
+                assert_eq!(n.w[k], back.w[m]);
             }
         }
     }
@@ -407,7 +441,7 @@ mod tests {
             list.build(&grid, &domain, &kernel, &x);
             let vol = dx.powi(D as i32);
             let a = total / 2;
-            vol * (kernel.w(0.0) + list.range(a).map(|k| list.w[k]).sum::<Real>())
+            vol * (kernel.w(0.0) + list.of(a).w.iter().sum::<Real>())
         }
         for (got, tol) in [
             (sum::<CubicSpline, 2>(1.3), 1e-4),

@@ -1,0 +1,70 @@
+//! Wall time per phase of a step on the benchmark dam break:
+//! `cargo run --release -p pyro-driver --example phase_timing -- PARTICLES DIM`.
+use std::time::Instant;
+fn main() {
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(50000);
+    let dim: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2);
+    let src = pyro_driver::bench::dam_break_scene(dim, n);
+    let l = pyro_driver::LoadedScene::from_str(&src, std::path::Path::new("b.toml")).unwrap();
+    if dim == 2 { go::<2>(&l) } else { go::<3>(&l) }
+}
+fn go<const D: usize>(l: &pyro_driver::LoadedScene) {
+    let mut sim = pyro_driver::build::composition::<D>(l).unwrap();
+    sim.initialise().unwrap();
+    let f = &mut sim.fluid;
+    let forces = &sim.forces;
+    let mut t = [0.0f64; 8];
+    let steps = 20;
+    for _ in 0..steps {
+        let c = Instant::now();
+        f.kick_drift();
+        t[0] += c.elapsed().as_secs_f64();
+        let c = Instant::now();
+        f.prepare();
+        t[1] += c.elapsed().as_secs_f64();
+        let c = Instant::now();
+        let mut drho = vec![0.0; f.particles.len()];
+        sph_fluid::ContinuityEq3 {
+            diffusion: f.config.density_diffusion,
+        }
+        .density_rate(&f.context(), &mut drho);
+        t[2] += c.elapsed().as_secs_f64();
+        let mut acc = vec![sph_fluid::Vector::<D>::zeros(); f.particles.len()];
+        for (i, force) in forces.iter().enumerate() {
+            let c = Instant::now();
+            force.add_accelerations(&f.context(), &mut acc);
+            t[3 + i.min(2)] += c.elapsed().as_secs_f64();
+        }
+        let c = Instant::now();
+        f.compute_rates(forces);
+        t[6] += c.elapsed().as_secs_f64();
+        let c = Instant::now();
+        f.kick();
+        f.finish_step(forces, &[]).unwrap();
+        t[7] += c.elapsed().as_secs_f64();
+    }
+    let names = [
+        "kick_drift",
+        "prepare(bin+list+eos+walls)",
+        "continuity",
+        "pressure",
+        "viscosity",
+        "gravity",
+        "compute_rates(all)",
+        "kick+finish",
+    ];
+    println!(
+        "{} particles, {} pairs/particle",
+        f.particles.len(),
+        f.neighbours().pairs() as f64 / f.particles.len() as f64
+    );
+    for (n, x) in names.iter().zip(t) {
+        println!("{n:>30}: {:.2} ms/step", 1e3 * x / steps as f64);
+    }
+}
