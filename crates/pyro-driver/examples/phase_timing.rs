@@ -1,5 +1,5 @@
 //! Wall time per phase of a step on the benchmark dam break:
-//! `cargo run --release -p pyro-driver --example phase_timing -- PARTICLES DIM`.
+//! `cargo run --release -p pyro-driver --example phase_timing -- PARTICLES DIM [SCENE.toml]`.
 use std::time::Instant;
 fn main() {
     let n: usize = std::env::args()
@@ -10,13 +10,27 @@ fn main() {
         .nth(2)
         .and_then(|s| s.parse().ok())
         .unwrap_or(2);
-    let src = pyro_driver::bench::dam_break_scene(dim, n);
-    let l = pyro_driver::LoadedScene::from_str(&src, std::path::Path::new("b.toml")).unwrap();
+    // A third argument names a scene file to time instead of the bench scene.
+    let l = match std::env::args().nth(3) {
+        Some(path) => pyro_driver::LoadedScene::from_file(std::path::Path::new(&path)).unwrap(),
+        None => {
+            let src = pyro_driver::bench::dam_break_scene(dim, n);
+            pyro_driver::LoadedScene::from_str(&src, std::path::Path::new("b.toml")).unwrap()
+        }
+    };
     if dim == 2 { go::<2>(&l) } else { go::<3>(&l) }
 }
 fn go<const D: usize>(l: &pyro_driver::LoadedScene) {
     let mut sim = pyro_driver::build::composition::<D>(l).unwrap();
     sim.initialise().unwrap();
+    // A fourth argument: steps to run before timing (a developed flow).
+    let warm: usize = std::env::args()
+        .nth(4)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    for _ in 0..warm {
+        sim.step().unwrap();
+    }
     let f = &mut sim.fluid;
     let forces = &sim.forces;
     let mut t = [0.0f64; 8];

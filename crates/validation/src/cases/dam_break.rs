@@ -47,6 +47,7 @@ gravity = [0.0, -9.81]
 density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
 [time]
 end = 0.34
+cfl = 0.4
 [output]
 frames = false
 [[material]]
