@@ -16,8 +16,19 @@ pub const CASE: Case = Case {
     name: "dam_break_2d",
     order: false,
     full_only: false,
-    run,
+    run: |quick| run::<2>(quick),
 };
+
+/// The same column across a tank 0.2 m deep (walls front and back), full ladder only.
+pub const CASE_3D: Case = Case {
+    name: "dam_break_3d",
+    order: false,
+    full_only: true,
+    run: |quick| run::<3>(quick),
+};
+
+/// Tank depth of the 3D case, m.
+const DEPTH_3D: f64 = 0.2;
 
 const T_EXP: [f64; 14] = [
     0.0, 0.41, 0.84, 1.19, 1.43, 1.63, 1.82, 1.97, 2.20, 2.32, 2.50, 2.64, 2.82, 2.96,
@@ -36,14 +47,21 @@ const TOL_SELF: f64 = 0.10;
 const TOL_DENSITY: f64 = 0.01;
 const TOL_MACH: f64 = 0.1;
 
-pub fn scene(dx: f64) -> String {
+pub fn scene(dim: usize, dx: f64) -> String {
+    let v = |x: f64, y: f64, z: f64| {
+        if dim == 2 {
+            format!("[{x}, {y}]")
+        } else {
+            format!("[{x}, {y}, {z}]")
+        }
+    };
     format!(
         r#"name = "dam_break"
-dimension = 2
+dimension = {dim}
 [particles]
 spacing = {dx}
 [physics]
-gravity = [0.0, -9.81]
+gravity = {g}
 density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
 [time]
 end = 0.34
@@ -57,13 +75,16 @@ viscosity = 1.0e-3
 sound_speed = 45.0
 [[fluid_block]]
 material = "water"
-lo = [0.0, 0.0]
-hi = [{A}, {h}]
+lo = {lo}
+hi = {column}
 [tank]
-lo = [0.0, 0.0]
-hi = [1.6, 0.8]
+lo = {lo}
+hi = {tank}
 "#,
-        h = 2.0 * A
+        g = v(0.0, -9.81, 0.0),
+        lo = v(0.0, 0.0, 0.0),
+        column = v(A, 2.0 * A, DEPTH_3D),
+        tank = v(1.6, 0.8, DEPTH_3D),
     )
 }
 
@@ -78,12 +99,12 @@ struct Front {
     c0: f64,
 }
 
-fn simulate(dx: f64) -> Result<Front, String> {
+fn simulate<const D: usize>(dx: f64) -> Result<Front, String> {
     let started = Instant::now();
-    let mut sim = util::composition::<2>(&scene(dx), "dam_break.toml")?;
+    let mut sim = util::composition::<D>(&scene(D, dx), "dam_break.toml")?;
     sim.initialise().map_err(|e| e.to_string())?;
     let time_scale = (2.0 * 9.81 / A).sqrt();
-    let front = |s: &pyro_driver::Composition<2>| {
+    let front = |s: &pyro_driver::Composition<D>| {
         let p = &s.fluid.particles;
         let x = (0..p.len())
             .filter(|&a| p.kind[a] == ParticleKind::Fluid)
@@ -126,21 +147,22 @@ fn mean_abs(f: &Front, shift: f64) -> f64 {
         / n
 }
 
-fn run(quick: bool) -> Vec<Row> {
+fn run<const D: usize>(quick: bool) -> Vec<Row> {
+    let name = if D == 2 { CASE.name } else { CASE_3D.name };
     // From 25 particles across the column up. At dx = 0.02 (12 across) the
     // front is 0.11 from the finest on average (measured), past TOL_SELF.
-    let ladder: &[f64] = if quick {
-        &[0.01, 0.005]
-    } else {
-        &[0.01, 0.005, 0.0025]
+    let ladder: &[f64] = match (D, quick) {
+        (2, true) => &[0.01, 0.005],
+        (2, false) => &[0.01, 0.005, 0.0025],
+        _ => &[0.02, 0.01],
     };
     let mut fronts = Vec::new();
     let mut rows = Vec::new();
     for &dx in ladder {
-        match simulate(dx) {
+        match simulate::<D>(dx) {
             Ok(f) => fronts.push((dx, f)),
             Err(e) => rows.push(failed(
-                CASE.name,
+                name,
                 dx,
                 "mean |dZ*| vs Martin & Moyce, unshifted",
                 TOL_UNSHIFTED,
@@ -162,7 +184,7 @@ fn run(quick: bool) -> Vec<Row> {
         );
         let mk = |metric: &str, error: f64, tol: f64| {
             row(
-                CASE.name,
+                name,
                 *dx,
                 f.particles,
                 f.steps,

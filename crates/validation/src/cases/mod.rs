@@ -21,6 +21,7 @@ pub fn all() -> Vec<Case> {
         taylor_green::CASE,
         taylor_green::CASE_CLEARY,
         dam_break::CASE,
+        dam_break::CASE_3D,
         bookkeeping::CASE,
         momentum::CASE,
     ]
