@@ -97,6 +97,8 @@ struct Front {
     max_speed: f64,
     max_density_deviation: f64,
     c0: f64,
+    /// Most fluid particles found outside the tank's walls at any check.
+    leaked: usize,
 }
 
 fn simulate<const D: usize>(dx: f64) -> Result<Front, String> {
@@ -121,12 +123,22 @@ fn simulate<const D: usize>(dx: f64) -> Result<Front, String> {
         max_speed: 0.0,
         max_density_deviation: 0.0,
         c0: sim.fluid.config.materials[0].sound_speed,
+        leaked: 0,
     };
     let end = 3.0 / time_scale;
     util::run_until(&mut sim, end, |s| {
         f.t_star.push(s.fluid.time * time_scale);
         f.z_star.push(front(s));
         if s.fluid.step % 10 == 0 {
+            let p = &s.fluid.particles;
+            let outside = (0..p.len())
+                .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+                .filter(|&a| {
+                    let x = &p.position[a];
+                    x[0] < 0.0 || x[0] > 1.6 || x[1] < 0.0 || (D == 3 && (x[2] < 0.0 || x[2] > DEPTH_3D))
+                })
+                .count();
+            f.leaked = f.leaked.max(outside);
             let d = s.fluid.diagnostics();
             f.max_speed = f.max_speed.max(d.max_speed);
             f.max_density_deviation = f.max_density_deviation.max(d.max_density_deviation);
