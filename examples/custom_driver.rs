@@ -67,6 +67,7 @@ fn main() {
         resort_interval: 25,
         max_density_deviation: 0.1,
         shifting: None,
+        flow: true,
         viscous_operator: Default::default(),
     };
     let mut particles = Particles::<2>::default();

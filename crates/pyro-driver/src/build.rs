@@ -3,9 +3,11 @@
 
 use crate::composition::Composition;
 use crate::scene::{LoadedScene, SceneError};
+use sph_fluid::heat::{ConductionEq7, ENTHALPY, TEMPERATURE, ThermalMaterial};
 use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
 use sph_fluid::{
-    FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector,
+    FluidConfig, FluidSystem, Material, ParticleKind, Particles, Real, TaitEos5, TimeStepLimits,
+    Vector,
 };
 use sph_kernels::{Domain, with_kernel};
 
@@ -15,6 +17,14 @@ fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
 
 /// The fluid configuration and particles of a scene.
 pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, SceneError> {
+    fluid_and_temperatures::<D>(s).map(|(f, _)| f)
+}
+
+/// The fluid and each particle's initial (or held) temperature, K: NaN for
+/// insulated walls and for scenes without heat.
+fn fluid_and_temperatures<const D: usize>(
+    s: &LoadedScene,
+) -> Result<(FluidSystem<D>, Vec<Real>), SceneError> {
     let sc = &s.scene;
     assert_eq!(sc.dimension, D, "scene dimension dispatch");
     let dx = sc.particles.spacing;
@@ -58,6 +68,10 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
         .unwrap_or_else(|| (support / dx - 1e-9).ceil() as usize);
 
     let mut particles = Particles::<D>::default();
+    let mut temperature: Vec<Real> = Vec::new();
+    let mut tag = |n: usize, t: Option<Real>| {
+        temperature.extend(std::iter::repeat_n(t.unwrap_or(Real::NAN), n))
+    };
     for b in &sc.fluid_blocks {
         let (lo, hi) = (vec_d::<D>(&b.lo), vec_d::<D>(&b.hi));
         let m = mat_id(&b.material);
@@ -75,7 +89,7 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             });
             (gravity, corners.fold(Real::NEG_INFINITY, Real::max))
         });
-        add_fluid_block(
+        let n = add_fluid_block(
             &mut particles,
             &lo,
             &hi,
@@ -85,12 +99,13 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             velocity,
             hydro,
         );
+        tag(n, b.temperature);
     }
     if let Some(t) = &sc.tank {
         let m = t.material.as_deref().map(mat_id).unwrap_or(0);
         let up_axis = (gravity.norm() > 0.0).then(|| gravity.iamax());
         let open = if t.open_top { up_axis } else { None };
-        add_tank(
+        let n = add_tank(
             &mut particles,
             &vec_d::<D>(&t.lo),
             &vec_d::<D>(&t.hi),
@@ -101,6 +116,7 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             m,
             materials[m as usize].density,
         );
+        tag(n, t.temperature);
     }
     for w in &sc.walls {
         let m = w.material.as_deref().map(mat_id).unwrap_or(0);
@@ -109,7 +125,7 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             .as_deref()
             .map(vec_d::<D>)
             .unwrap_or_else(Vector::<D>::zeros);
-        add_wall_block(
+        let n = add_wall_block(
             &mut particles,
             &vec_d::<D>(&w.lo),
             &vec_d::<D>(&w.hi),
@@ -118,6 +134,7 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
             materials[m as usize].density,
             velocity,
         );
+        tag(n, w.temperature);
     }
     if particles.is_empty() {
         return Err(s.invalid(
@@ -186,14 +203,57 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
         resort_interval: sc.particles.resort_interval,
         max_density_deviation: t.max_density_deviation,
         shifting: sc.physics.shifting,
+        flow: sc.physics.flow,
     };
-    FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))
+    let fluid =
+        FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))?;
+    Ok((fluid, temperature))
+}
+
+/// The thermal materials of a validated scene with [heat].
+fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
+    s.scene
+        .materials
+        .iter()
+        .map(|m| ThermalMaterial {
+            conductivity: m
+                .conductivity
+                .as_ref()
+                .map(|p| p.nodes())
+                .unwrap_or_default(),
+            heat_capacity: m
+                .heat_capacity
+                .as_ref()
+                .map(|p| p.nodes())
+                .unwrap_or_default(),
+            latent_heat: m.latent_heat,
+            solidus: m.solidus.unwrap_or(0.0),
+            liquidus: m.liquidus.unwrap_or(0.0),
+        })
+        .collect()
 }
 
 /// The full composition of a scene: the fluid with the standard forces of
 /// eq 4, and nothing the scene does not name.
 pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, SceneError> {
-    let fluid = fluid_system::<D>(s)?;
+    let (mut fluid, temperature) = fluid_and_temperatures::<D>(s)?;
     let forces = FluidSystem::standard_forces(&fluid.config);
-    Ok(Composition::new(fluid, forces))
+    let Some(heat) = &s.scene.heat else {
+        return Ok(Composition::new(fluid, forces));
+    };
+    let conduction = ConductionEq7::new(thermal_materials(s), heat.eta_factor, heat.sub_cycle);
+    let p = &mut fluid.particles;
+    let ti = p.add_scalar(TEMPERATURE);
+    p.scalars[ti].values.copy_from_slice(&temperature);
+    let hi = p.add_scalar(ENTHALPY.0);
+    let enthalpy: Vec<Real> = temperature
+        .iter()
+        .enumerate()
+        .map(|(a, &t)| match p.kind[a] {
+            ParticleKind::Boundary => 0.0,
+            _ => conduction.curve(p.material[a] as usize).enthalpy(t),
+        })
+        .collect();
+    p.scalars[hi].values = enthalpy;
+    Ok(Composition::new(fluid, forces).with_transport(Box::new(conduction)))
 }

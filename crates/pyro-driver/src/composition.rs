@@ -24,6 +24,8 @@ pub struct Composition<const D: usize> {
     pub forces: Vec<Box<dyn ForceContributor<D>>>,
     pub transports: Vec<Box<dyn ScalarTransport<D>>>,
     pub phases: Vec<Box<dyn DiscretePhase<D>>>,
+    /// Sub-steps the stiffest transport took in the last step (1: none).
+    pub last_substeps: usize,
 }
 
 impl<const D: usize> Composition<D> {
@@ -33,11 +35,13 @@ impl<const D: usize> Composition<D> {
             forces,
             transports: Vec::new(),
             phases: Vec::new(),
+            last_substeps: 0,
         }
     }
 
     pub fn with_transport(mut self, t: Box<dyn ScalarTransport<D>>) -> Self {
         self.fluid.particles.add_scalar(t.field().0);
+        t.update_derived(&mut self.fluid.particles);
         self.transports.push(t);
         self
     }
@@ -58,38 +62,74 @@ impl<const D: usize> Composition<D> {
 
     /// Evaluates the initial rates and the first step size.
     pub fn initialise(&mut self) -> Result<(), StepError> {
+        for t in &self.transports {
+            t.update_derived(&mut self.fluid.particles);
+        }
         self.fluid.initialise(&self.forces)?;
+        let extra = self.model_limits();
+        self.fluid.choose_step(&self.forces, &extra)?;
         Ok(())
     }
 
-    /// One step: fluid kick-drift, neighbours and walls, rates from every
-    /// force and phase exchange, the closing kick, then scalars and phases.
-    pub fn step(&mut self) -> Result<(), StepError> {
-        let dt = self.fluid.dt;
-        self.fluid.kick_drift();
-        self.fluid.prepare();
-        self.fluid.compute_rates(&self.forces);
-        let mut sources: Vec<(&'static str, Vec<Real>)> = Vec::new();
-        if !self.phases.is_empty() {
-            for phase in &mut self.phases {
-                let mut ex = Exchange::<D>::default();
-                phase.exchange(&self.fluid.context(), &mut ex);
-                if !ex.acceleration.is_empty() {
-                    self.fluid.add_acceleration(&ex.acceleration);
-                }
-                sources.extend(ex.scalar_sources.into_iter().map(|(f, v)| (f.0, v)));
+    /// Step limits of the transports and phases, (name, s).
+    fn model_limits(&self) -> Vec<(String, Real)> {
+        let mut extra: Vec<(String, Real)> = Vec::new();
+        let ctx = self.fluid.context();
+        for t in &self.transports {
+            if let Some(dt) = t.max_stable_dt(&ctx) {
+                extra.push((t.field().0.to_owned(), dt));
             }
         }
-        // Scalars: explicit rates at the drifted state, applied after the kick.
-        let mut rates: Vec<(&'static str, Vec<Real>)> = Vec::with_capacity(self.transports.len());
-        for t in &self.transports {
-            let mut out = vec![0.0; self.fluid.particles.len()];
-            t.rate(&self.fluid.context(), &mut out);
-            rates.push((t.field().0, out));
+        for p in &self.phases {
+            if let Some(dt) = p.max_stable_dt() {
+                extra.push((p.name().to_owned(), dt));
+            }
         }
-        self.fluid.kick();
-        self.fluid.shift();
-        for (field, rate) in rates.iter().chain(sources.iter()) {
+        extra
+    }
+
+    /// One step: fluid kick-drift, neighbours and walls, rates from every
+    /// force and phase exchange, the closing kick, then the scalars (each
+    /// integrating itself over the step, sub-cycling if stiff) and phases.
+    /// With the flow switched off (`FluidConfig::flow`), only the scalars
+    /// and phases advance, on the particles' fixed positions.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let dt = self.fluid.dt;
+        let flow = self.fluid.config.flow;
+        if flow {
+            self.fluid.kick_drift();
+            self.fluid.prepare();
+            self.fluid.compute_rates(&self.forces);
+        }
+        let mut sources: Vec<(&'static str, Vec<Real>)> = Vec::new();
+        for phase in &mut self.phases {
+            let mut ex = Exchange::<D>::default();
+            phase.exchange(&self.fluid.context(), &mut ex);
+            if flow && !ex.acceleration.is_empty() {
+                self.fluid.add_acceleration(&ex.acceleration);
+            }
+            sources.extend(ex.scalar_sources.into_iter().map(|(f, v)| (f.0, v)));
+        }
+        if flow {
+            self.fluid.kick();
+            self.fluid.shift();
+        }
+        let mut substeps = 0;
+        for t in &self.transports {
+            let field = t.field().0;
+            let i = self
+                .fluid
+                .particles
+                .scalars
+                .iter()
+                .position(|s| s.name == field)
+                .ok_or(StepError::MissingField(field))?;
+            let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
+            substeps = substeps.max(t.integrate(&self.fluid.context(), &mut values, dt));
+            self.fluid.particles.scalars[i].values = values;
+        }
+        self.last_substeps = substeps;
+        for (field, rate) in &sources {
             let f = self
                 .fluid
                 .particles
@@ -102,23 +142,13 @@ impl<const D: usize> Composition<D> {
                 .zip(rate)
                 .for_each(|(v, r)| *v += dt * r);
         }
+        for t in &self.transports {
+            t.update_derived(&mut self.fluid.particles);
+        }
         for phase in &mut self.phases {
             phase.advance(&self.fluid.context(), dt)?;
         }
-        let mut extra: Vec<(String, Real)> = Vec::new();
-        {
-            let ctx = self.fluid.context();
-            for t in &self.transports {
-                if let Some(dt) = t.max_stable_dt(&ctx) {
-                    extra.push((t.field().0.to_owned(), dt));
-                }
-            }
-        }
-        for p in &self.phases {
-            if let Some(dt) = p.max_stable_dt() {
-                extra.push((p.name().to_owned(), dt));
-            }
-        }
+        let extra = self.model_limits();
         self.fluid.finish_step(&self.forces, &extra)?;
         Ok(())
     }

@@ -122,6 +122,11 @@ fn diagnostics_columns<const D: usize>(loaded: &LoadedScene) -> Vec<String> {
     for a in 0..D {
         c.push(format!("momentum_{}", ["x", "y", "z"][a]));
     }
+    if loaded.scene.heat.is_some() {
+        c.push("thermal_energy".into());
+        c.push("frozen_mass".into());
+        c.push("conduction_substeps".into());
+    }
     c.extend(loaded.scene.probes.iter().map(|p| p.name.clone()));
     c
 }
@@ -143,10 +148,43 @@ fn diagnostics_row<const D: usize>(loaded: &LoadedScene, sim: &Composition<D>) -
     for a in 0..D {
         row.push(num(d.momentum[a]));
     }
+    if loaded.scene.heat.is_some() {
+        let (energy, frozen) = thermal_totals(loaded, f);
+        row.push(num(energy));
+        row.push(num(frozen));
+        row.push(sim.last_substeps.to_string());
+    }
     for p in &loaded.scene.probes {
         row.push(num(probes::evaluate(f, p)));
     }
     row
+}
+
+/// Total enthalpy sum m H over non-wall particles, J (per metre in 2D), and
+/// the frozen mass sum m f_s over fluid of materials with a latent heat, kg.
+pub fn thermal_totals<const D: usize>(
+    loaded: &LoadedScene,
+    f: &sph_fluid::FluidSystem<D>,
+) -> (f64, f64) {
+    let p = &f.particles;
+    let (Some(h), Some(fs)) = (
+        p.scalar(sph_fluid::heat::ENTHALPY.0),
+        p.scalar(sph_fluid::heat::SOLID_FRACTION),
+    ) else {
+        return (0.0, 0.0);
+    };
+    let mut energy = 0.0;
+    let mut frozen = 0.0;
+    for a in 0..p.len() {
+        if p.kind[a] == sph_fluid::ParticleKind::Boundary {
+            continue;
+        }
+        energy += p.mass[a] * h[a];
+        if loaded.scene.materials[p.material[a] as usize].latent_heat > 0.0 {
+            frozen += p.mass[a] * fs[a];
+        }
+    }
+    (energy, frozen)
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -34,6 +34,41 @@ pub struct Scene {
     pub walls: Vec<WallSpec>,
     #[serde(default, rename = "probe")]
     pub probes: Vec<ProbeSpec>,
+    /// Heat transfer (eq 7-8); off when absent.
+    #[serde(default)]
+    pub heat: Option<HeatSpec>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct HeatSpec {
+    /// eta = eta_factor h in eq 7's denominator (0.1: eta^2 = 0.01 h^2).
+    #[serde(default = "default_eta_factor")]
+    pub eta_factor: f64,
+    /// Sub-cycle conduction when its explicit limit is below the flow step.
+    #[serde(default = "yes")]
+    pub sub_cycle: bool,
+}
+
+fn default_eta_factor() -> f64 {
+    0.1
+}
+
+/// A property constant in temperature, or `[[T, value], ...]` with T ascending, linear between.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Property {
+    Constant(f64),
+    Table(Vec<[f64; 2]>),
+}
+
+impl Property {
+    pub fn nodes(&self) -> Vec<(f64, f64)> {
+        match self {
+            Property::Constant(v) => vec![(0.0, *v)],
+            Property::Table(t) => t.iter().map(|&[a, b]| (a, b)).collect(),
+        }
+    }
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -62,6 +97,20 @@ pub struct ParticleSpec {
     pub resort_interval: u64,
 }
 
+impl Default for PhysicsSpec {
+    fn default() -> Self {
+        Self {
+            gravity: None,
+            viscous_factor: None,
+            viscous_operator: Default::default(),
+            wall_condition: Default::default(),
+            density_diffusion: Default::default(),
+            shifting: None,
+            flow: true,
+        }
+    }
+}
+
 fn default_smoothing_ratio() -> f64 {
     1.3
 }
@@ -69,7 +118,7 @@ fn default_resort() -> u64 {
     25
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Default)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsSpec {
     /// m/s^2; zero when absent.
@@ -88,6 +137,9 @@ pub struct PhysicsSpec {
     /// Particle shifting (Lind et al. 2012); off when absent.
     #[serde(default)]
     pub shifting: Option<sph_fluid::ParticleShifting>,
+    /// Solve the flow; false for conduction-only scenes (needs `time.dt_max`).
+    #[serde(default = "yes")]
+    pub flow: bool,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -176,6 +228,21 @@ pub struct MaterialSpec {
     pub sound_speed: f64,
     #[serde(default = "default_gamma")]
     pub gamma: f64,
+    /// W/(m K); required with [heat].
+    #[serde(default)]
+    pub conductivity: Option<Property>,
+    /// J/(kg K); required with [heat].
+    #[serde(default)]
+    pub heat_capacity: Option<Property>,
+    /// J/kg.
+    #[serde(default)]
+    pub latent_heat: f64,
+    /// K; required when latent_heat > 0.
+    #[serde(default)]
+    pub solidus: Option<f64>,
+    /// K; required when latent_heat > 0.
+    #[serde(default)]
+    pub liquidus: Option<f64>,
     /// Pa, added to eq 5 (0 for free surfaces; > 0 in closed boxes against
     /// the tensile instability).
     #[serde(default)]
@@ -200,6 +267,9 @@ pub struct FluidBlockSpec {
     /// Start from hydrostatic density below the block's top (with gravity).
     #[serde(default = "yes")]
     pub hydrostatic: bool,
+    /// Initial temperature, K; required with [heat].
+    #[serde(default)]
+    pub temperature: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -216,6 +286,9 @@ pub struct TankSpec {
     /// Material whose EOS the wall pressure uses; the first when absent.
     #[serde(default)]
     pub material: Option<String>,
+    /// Walls held at this temperature, K; insulated when absent.
+    #[serde(default)]
+    pub temperature: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -229,6 +302,9 @@ pub struct WallSpec {
     pub velocity: Option<Vec<f64>>,
     #[serde(default)]
     pub material: Option<String>,
+    /// Held at this temperature, K; insulated when absent.
+    #[serde(default)]
+    pub temperature: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

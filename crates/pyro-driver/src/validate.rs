@@ -266,6 +266,13 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             material_known(s, &format!("{key}.material"), m)?;
         }
     }
+    validate_heat(s)?;
+    if !sc.physics.flow && sc.time.dt_max.is_none() {
+        return Err(s.invalid(
+            "time.dt_max",
+            "a scene with `physics.flow = false` needs `time.dt_max` (the step, s)",
+        ));
+    }
     let periodic_any = sc
         .domain
         .as_ref()
@@ -347,6 +354,128 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             return Err(s.invalid(
                 &format!("{key}.name"),
                 "a probe name must be non-empty with no commas or quotes",
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn property(
+    s: &LoadedScene,
+    key: &str,
+    p: &crate::scene::Property,
+    what: &str,
+) -> Result<(), SceneError> {
+    let nodes = p.nodes();
+    if nodes.is_empty() {
+        return Err(s.invalid(key, format!("{what}: the table is empty")));
+    }
+    for (i, &(t, v)) in nodes.iter().enumerate() {
+        if !(v.is_finite() && v > 0.0 && t.is_finite() && t >= 0.0) {
+            return Err(s.invalid(
+                key,
+                format!("{what} must be positive at a temperature >= 0 K, got {v} at {t} K"),
+            ));
+        }
+        if i > 0 && t <= nodes[i - 1].0 {
+            return Err(s.invalid(
+                key,
+                format!(
+                    "{what} table temperatures must increase ({t} K after {} K)",
+                    nodes[i - 1].0
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Heat keys: required together, physical, and absent without [heat].
+fn validate_heat(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    let Some(h) = &sc.heat else {
+        for (i, b) in sc.fluid_blocks.iter().enumerate() {
+            if b.temperature.is_some() {
+                return Err(s.invalid(
+                    &format!("fluid_block[{i}].temperature"),
+                    "a temperature needs a [heat] section",
+                ));
+            }
+        }
+        return Ok(());
+    };
+    finite_positive(s, "heat.eta_factor", h.eta_factor, "eta_factor")?;
+    for (i, m) in sc.materials.iter().enumerate() {
+        let k = |f: &str| format!("material[{i}].{f}");
+        let Some(kc) = &m.conductivity else {
+            return Err(s.invalid(
+                &format!("material[{i}]"),
+                "with [heat], every material needs `conductivity` (W/(m K))",
+            ));
+        };
+        property(s, &k("conductivity"), kc, "conductivity")?;
+        let Some(cp) = &m.heat_capacity else {
+            return Err(s.invalid(
+                &format!("material[{i}]"),
+                "with [heat], every material needs `heat_capacity` (J/(kg K))",
+            ));
+        };
+        property(s, &k("heat_capacity"), cp, "heat capacity")?;
+        if !(m.latent_heat.is_finite() && m.latent_heat >= 0.0) {
+            return Err(s.invalid(
+                &k("latent_heat"),
+                format!("must be zero or positive (J/kg), got {}", m.latent_heat),
+            ));
+        }
+        if m.latent_heat > 0.0 {
+            let (Some(ts), Some(tl)) = (m.solidus, m.liquidus) else {
+                return Err(s.invalid(
+                    &k("latent_heat"),
+                    "a latent heat needs `solidus` and `liquidus` (K)",
+                ));
+            };
+            if !(ts.is_finite() && ts > 0.0 && tl.is_finite() && tl >= ts) {
+                return Err(s.invalid(
+                    &k("liquidus"),
+                    format!("need 0 < solidus <= liquidus, got {ts} and {tl}"),
+                ));
+            }
+        }
+    }
+    for (i, b) in sc.fluid_blocks.iter().enumerate() {
+        match b.temperature {
+            Some(t) if t.is_finite() && t > 0.0 => {}
+            Some(t) => {
+                return Err(s.invalid(
+                    &format!("fluid_block[{i}].temperature"),
+                    format!("must be a positive temperature in K, got {t}"),
+                ));
+            }
+            None => {
+                return Err(s.invalid(
+                    &format!("fluid_block[{i}]"),
+                    "with [heat], every fluid block needs `temperature` (K)",
+                ));
+            }
+        }
+    }
+    let walls = sc
+        .tank
+        .iter()
+        .map(|t| ("tank.temperature".to_owned(), t.temperature));
+    let walls = walls.chain(
+        sc.walls
+            .iter()
+            .enumerate()
+            .map(|(i, w)| (format!("wall[{i}].temperature"), w.temperature)),
+    );
+    for (key, t) in walls {
+        if let Some(t) = t
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(s.invalid(
+                &key,
+                format!("must be a positive temperature in K, got {t}"),
             ));
         }
     }

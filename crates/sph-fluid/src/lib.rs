@@ -11,6 +11,7 @@ pub mod diagnostics;
 pub mod eos;
 pub mod error;
 pub mod gravity;
+pub mod heat;
 pub mod material;
 pub mod particles;
 pub mod pressure;

@@ -61,6 +61,17 @@ pub trait ScalarTransport<const D: usize>: Send + Sync {
     /// The largest explicit step this transport is stable for, s. A stiff
     /// transport may sub-cycle or integrate itself implicitly instead.
     fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real>;
+    /// Advances `values` (this transport's field, taken out of the
+    /// particles) by `dt`; returns the number of sub-steps taken. The default
+    /// is one explicit Euler step with `rate`.
+    fn integrate(&self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
+        let mut rate = vec![0.0; values.len()];
+        self.rate(ctx, &mut rate);
+        values.iter_mut().zip(&rate).for_each(|(v, r)| *v += dt * r);
+        1
+    }
+    /// Refreshes fields derived from this one (temperature from enthalpy, ...).
+    fn update_derived(&self, _particles: &mut Particles<D>) {}
 }
 
 /// What a discrete phase hands back to the fluid in one step.

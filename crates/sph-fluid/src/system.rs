@@ -66,6 +66,15 @@ pub struct FluidConfig<const D: usize> {
     /// Particle shifting after each step (off when `None`).
     #[serde(default)]
     pub shifting: Option<crate::ParticleShifting>,
+    /// Solve the flow. Off: particles stay where they are and only scalar
+    /// transports (conduction) advance; the step is then set by `dt_max` and
+    /// the models' own limits.
+    #[serde(default = "yes")]
+    pub flow: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl<const D: usize> FluidConfig<D> {
@@ -380,6 +389,15 @@ impl<const D: usize> FluidSystem<D> {
         self.finish_step(forces, &[])
     }
 
+    /// Chooses the next step from the flow's limits and `extra` (other models'), s.
+    pub fn choose_step(
+        &mut self,
+        forces: &[Box<dyn ForceContributor<D>>],
+        extra: &[(String, Real)],
+    ) -> Result<(), FluidError> {
+        self.choose_dt(forces, extra)
+    }
+
     fn choose_dt(
         &mut self,
         forces: &[Box<dyn ForceContributor<D>>],
@@ -399,14 +417,14 @@ impl<const D: usize> FluidSystem<D> {
             .fold(0.0, Real::max);
         let h = self.config.smoothing_length;
         let lim = &self.config.limits;
-        let mut candidates = vec![
-            (Limiter::Acoustic, lim.cfl * h / (c_max + v_max)),
-            (Limiter::Ceiling, lim.dt_max),
-        ];
-        if a_max > 0.0 {
+        let mut candidates = vec![(Limiter::Ceiling, lim.dt_max)];
+        if self.config.flow {
+            candidates.push((Limiter::Acoustic, lim.cfl * h / (c_max + v_max)));
+        }
+        if a_max > 0.0 && self.config.flow {
             candidates.push((Limiter::Force, lim.force_number * (h / a_max).sqrt()));
         }
-        {
+        if self.config.flow {
             let ctx = self.context();
             for f in forces {
                 if let Some(dt) = f.max_stable_dt(&ctx) {
@@ -418,6 +436,11 @@ impl<const D: usize> FluidSystem<D> {
             candidates.push((Limiter::Other(name.clone()), *dt));
         }
         let (limiter, dt) = timestep::choose(candidates);
+        if dt.is_infinite() {
+            return Err(FluidError::Setup(
+                "no limit sets the time step: with the flow off, give `time.dt_max`".into(),
+            ));
+        }
         // NaN compares false: a NaN step also stops the run here.
         if dt.is_nan() || dt < lim.dt_min {
             return Err(FluidError::TimeStepBelowFloor {

@@ -135,7 +135,10 @@ fn simulate<const D: usize>(dx: f64) -> Result<Front, String> {
                 .filter(|&a| p.kind[a] == ParticleKind::Fluid)
                 .filter(|&a| {
                     let x = &p.position[a];
-                    x[0] < 0.0 || x[0] > 1.6 || x[1] < 0.0 || (D == 3 && (x[2] < 0.0 || x[2] > DEPTH_3D))
+                    x[0] < 0.0
+                        || x[0] > 1.6
+                        || x[1] < 0.0
+                        || (D == 3 && (x[2] < 0.0 || x[2] > DEPTH_3D))
                 })
                 .count();
             f.leaked = f.leaked.max(outside);

@@ -3,8 +3,12 @@
 pub mod bookkeeping;
 pub mod channel;
 pub mod dam_break;
+pub mod heat_energy;
+pub mod heat_slabs;
+pub mod heat_uniform;
 pub mod hydrostatic;
 pub mod momentum;
+pub mod stefan;
 pub mod taylor_green;
 
 use crate::harness::Case;
@@ -24,5 +28,12 @@ pub fn all() -> Vec<Case> {
         dam_break::CASE_3D,
         bookkeeping::CASE,
         momentum::CASE,
+        heat_slabs::CASE_K10,
+        heat_slabs::CASE_K1000,
+        heat_uniform::CASE,
+        heat_uniform::CASE_ETA,
+        stefan::CASE_ST01,
+        stefan::CASE_ST1,
+        heat_energy::CASE,
     ]
 }

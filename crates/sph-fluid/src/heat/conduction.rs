@@ -1,0 +1,181 @@
+//! Heat conduction, paper eq 7 (Cleary & Monaghan 1999):
+//! dH_a/dt = sum_b 4 m_b k_a k_b / (rho_a rho_b (k_a + k_b)) T_ab
+//!           (r_ab . grad_a W_ab) / (r_ab^2 + eta^2),
+//! with the enthalpy H per unit mass evolved and T recovered from it per
+//! material (`EnthalpyCurve`). The harmonic-mean conductivity keeps the flux
+//! continuous across materials of very different k. The pair term is
+//! antisymmetric in m_a dH_a, so total enthalpy changes only through walls
+//! held at a temperature: insulated walls (the default) take no part.
+//!
+//! The explicit limit is dt <= 0.1 rho c h^2 / k. Where it falls below the
+//! flow step, `integrate` sub-cycles conduction on the frozen particle
+//! positions instead of shortening the flow step.
+
+use super::enthalpy::{EnthalpyCurve, ThermalMaterial, table};
+use crate::{FieldId, ParticleKind, Particles, Real, ScalarTransport, StepContext};
+use rayon::prelude::*;
+
+pub const ENTHALPY: FieldId = FieldId("enthalpy");
+pub const TEMPERATURE: &str = "temperature";
+pub const SOLID_FRACTION: &str = "solid_fraction";
+
+/// Eq 7 on the enthalpy field.
+#[derive(Clone, Debug)]
+pub struct ConductionEq7 {
+    /// Per material (indexed like the fluid's material table).
+    pub materials: Vec<ThermalMaterial>,
+    curves: Vec<EnthalpyCurve>,
+    /// eta = eta_factor h in the denominator (0.1: eta^2 = 0.01 h^2).
+    pub eta_factor: Real,
+    /// Sub-cycle when the conduction limit is below the flow step; else the
+    /// conduction limit joins the flow step's minimum.
+    pub sub_cycle: bool,
+    /// Coefficient of the explicit limit (0.1).
+    pub diffusion_number: Real,
+}
+
+impl ConductionEq7 {
+    pub fn new(materials: Vec<ThermalMaterial>, eta_factor: Real, sub_cycle: bool) -> Self {
+        let curves = materials.iter().map(EnthalpyCurve::new).collect();
+        Self {
+            materials,
+            curves,
+            eta_factor,
+            sub_cycle,
+            diffusion_number: 0.1,
+        }
+    }
+
+    /// The H(T) curve of material `m`.
+    pub fn curve(&self, m: usize) -> &EnthalpyCurve {
+        &self.curves[m]
+    }
+
+    /// Temperature of every particle: from H for evolved particles, the
+    /// fixed value (or NaN: insulated) for walls.
+    fn temperatures<const D: usize>(&self, p: &Particles<D>, enthalpy: &[Real]) -> Vec<Real> {
+        let walls = p.scalar(TEMPERATURE);
+        (0..p.len())
+            .into_par_iter()
+            .map(|a| match p.kind[a] {
+                ParticleKind::Boundary => walls.map_or(Real::NAN, |t| t[a]),
+                _ => {
+                    self.curves[p.material[a] as usize]
+                        .temperature(enthalpy[a])
+                        .0
+                }
+            })
+            .collect()
+    }
+
+    /// dH/dt into `out` for enthalpies `h`, J/(kg s).
+    fn rate_of<const D: usize>(&self, ctx: &StepContext<D>, h: &[Real], out: &mut [Real]) {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let t = self.temperatures(p, h);
+        let eta2 = (self.eta_factor * ctx.h()).powi(2);
+        let k_of = |a: usize| table(&self.materials[p.material[a] as usize].conductivity, t[a]);
+        out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
+            *out_a = 0.0;
+            if p.kind[a] == ParticleKind::Boundary {
+                return;
+            }
+            let ka = k_of(a);
+            let mut sum = 0.0;
+            let pairs = nl.of(a);
+            for k in 0..pairs.len() {
+                let b = pairs.index[k] as usize;
+                if t[b].is_nan() {
+                    continue;
+                }
+                let kb = k_of(b);
+                if ka + kb <= 0.0 {
+                    continue;
+                }
+                let r2 = ctx.r_ab(a, b).norm_squared();
+                sum += p.mass[b] * 4.0 * ka * kb / (p.density[b] * (ka + kb))
+                    * (t[a] - t[b])
+                    * pairs.grad_factor[k]
+                    * r2
+                    / (r2 + eta2);
+            }
+            *out_a = sum / p.density[a];
+        });
+    }
+
+    /// The explicit conduction limit 0.1 rho c h^2 / k over the materials present, s.
+    pub fn explicit_limit<const D: usize>(&self, ctx: &StepContext<D>) -> Real {
+        let h = ctx.h();
+        self.materials
+            .iter()
+            .zip(&ctx.config.materials)
+            .map(|(m, fluid)| {
+                let c_min = m
+                    .heat_capacity
+                    .iter()
+                    .map(|&(_, c)| c)
+                    .fold(Real::INFINITY, Real::min);
+                let k_max = m.conductivity.iter().map(|&(_, k)| k).fold(0.0, Real::max);
+                if k_max > 0.0 {
+                    self.diffusion_number * fluid.density * c_min * h * h / k_max
+                } else {
+                    Real::INFINITY
+                }
+            })
+            .fold(Real::INFINITY, Real::min)
+    }
+}
+
+impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
+    fn field(&self) -> FieldId {
+        ENTHALPY
+    }
+
+    fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
+        let h = ctx.particles.scalar(ENTHALPY.0).unwrap_or(&[]);
+        self.rate_of(ctx, h, out);
+    }
+
+    fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
+        (!self.sub_cycle).then(|| self.explicit_limit(ctx))
+    }
+
+    fn integrate(&self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
+        let limit = self.explicit_limit(ctx);
+        let n = if self.sub_cycle {
+            (dt / limit).ceil().max(1.0) as usize
+        } else {
+            1
+        };
+        let sub = dt / n as Real;
+        let mut rate = vec![0.0; values.len()];
+        for _ in 0..n {
+            self.rate_of(ctx, values, &mut rate);
+            values
+                .par_iter_mut()
+                .zip(rate.par_iter())
+                .for_each(|(v, r)| *v += sub * r);
+        }
+        n
+    }
+
+    fn update_derived(&self, particles: &mut Particles<D>) {
+        let Some(hi) = particles.scalars.iter().position(|s| s.name == ENTHALPY.0) else {
+            return;
+        };
+        let ti = particles.add_scalar(TEMPERATURE);
+        let fi = particles.add_scalar(SOLID_FRACTION);
+        let derived: Vec<(Real, Real)> = (0..particles.len())
+            .into_par_iter()
+            .map(|a| match particles.kind[a] {
+                ParticleKind::Boundary => (particles.scalars[ti].values[a], 0.0),
+                _ => self.curves[particles.material[a] as usize]
+                    .temperature(particles.scalars[hi].values[a]),
+            })
+            .collect();
+        for (a, (t, fs)) in derived.into_iter().enumerate() {
+            particles.scalars[ti].values[a] = t;
+            particles.scalars[fi].values[a] = fs;
+        }
+    }
+}

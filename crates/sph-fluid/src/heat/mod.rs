@@ -1,0 +1,8 @@
+//! Heat transfer with latent heat (paper eq 7-8): enthalpy per unit mass is
+//! evolved, temperature and solid fraction are recovered from it.
+
+pub mod conduction;
+pub mod enthalpy;
+
+pub use conduction::{ConductionEq7, ENTHALPY, SOLID_FRACTION, TEMPERATURE};
+pub use enthalpy::{EnthalpyCurve, ThermalMaterial};
