@@ -17,14 +17,14 @@ fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
 
 /// The fluid configuration and particles of a scene.
 pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, SceneError> {
-    fluid_and_temperatures::<D>(s).map(|(f, _)| f)
+    fluid_and_temperatures::<D>(s).map(|(f, _, _)| f)
 }
 
-/// The fluid and each particle's initial (or held) temperature, K: NaN for
-/// insulated walls and for scenes without heat.
-fn fluid_and_temperatures<const D: usize>(
-    s: &LoadedScene,
-) -> Result<(FluidSystem<D>, Vec<Real>), SceneError> {
+/// The fluid, each particle's initial (or held) temperature, K (NaN for
+/// insulated walls and scenes without heat), and whether its enthalpy evolves.
+type FluidAndThermal<const D: usize> = (FluidSystem<D>, Vec<Real>, Vec<bool>);
+
+fn fluid_and_temperatures<const D: usize>(s: &LoadedScene) -> Result<FluidAndThermal<D>, SceneError> {
     let sc = &s.scene;
     assert_eq!(sc.dimension, D, "scene dimension dispatch");
     let dx = sc.particles.spacing;
@@ -49,6 +49,16 @@ fn fluid_and_temperatures<const D: usize>(
             .unwrap_or(0) as u16
     };
     let eos: Vec<TaitEos5> = materials.iter().map(TaitEos5::new).collect();
+    // Walls carry the flow mass of the bath they hold (the tank's material,
+    // else the first fluid block's), whatever solid they are made of.
+    let bath = sc
+        .tank
+        .as_ref()
+        .and_then(|t| t.material.as_deref())
+        .or(sc.fluid_blocks.first().map(|b| b.material.as_str()))
+        .map(mat_id)
+        .unwrap_or(0);
+    let wall_rho0 = materials[bath as usize].density;
     let gravity = sc
         .physics
         .gravity
@@ -69,8 +79,10 @@ fn fluid_and_temperatures<const D: usize>(
 
     let mut particles = Particles::<D>::default();
     let mut temperature: Vec<Real> = Vec::new();
-    let mut tag = |n: usize, t: Option<Real>| {
-        temperature.extend(std::iter::repeat_n(t.unwrap_or(Real::NAN), n))
+    let mut conducting: Vec<bool> = Vec::new();
+    let mut tag = |n: usize, t: Option<Real>, c: bool| {
+        temperature.extend(std::iter::repeat_n(t.unwrap_or(Real::NAN), n));
+        conducting.extend(std::iter::repeat_n(c, n));
     };
     for b in &sc.fluid_blocks {
         let (lo, hi) = (vec_d::<D>(&b.lo), vec_d::<D>(&b.hi));
@@ -99,7 +111,7 @@ fn fluid_and_temperatures<const D: usize>(
             velocity,
             hydro,
         );
-        tag(n, b.temperature);
+        tag(n, b.temperature, true);
     }
     if let Some(t) = &sc.tank {
         let m = t.material.as_deref().map(mat_id).unwrap_or(0);
@@ -114,9 +126,9 @@ fn fluid_and_temperatures<const D: usize>(
             periodic,
             open,
             m,
-            materials[m as usize].density,
+            wall_rho0,
         );
-        tag(n, t.temperature);
+        tag(n, t.temperature, t.conducting);
     }
     for w in &sc.walls {
         let m = w.material.as_deref().map(mat_id).unwrap_or(0);
@@ -131,10 +143,10 @@ fn fluid_and_temperatures<const D: usize>(
             &vec_d::<D>(&w.hi),
             dx,
             m,
-            materials[m as usize].density,
+            wall_rho0,
             velocity,
         );
-        tag(n, w.temperature);
+        tag(n, w.temperature, w.conducting);
     }
     if particles.is_empty() {
         return Err(s.invalid(
@@ -207,8 +219,12 @@ fn fluid_and_temperatures<const D: usize>(
     };
     let fluid =
         FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))?;
-    Ok((fluid, temperature))
+    Ok((fluid, temperature, conducting))
 }
+
+/// mu(solid) / mu(melt) when a scene gives none: enough for a frozen shell
+/// to act as a near-rigid layer (the 1e4-1e6 of the stiffness).
+pub const DEFAULT_SOLID_VISCOSITY_RATIO: Real = 1e5;
 
 /// The thermal materials of a validated scene with [heat].
 fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
@@ -229,6 +245,9 @@ fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
             latent_heat: m.latent_heat,
             solidus: m.solidus.unwrap_or(0.0),
             liquidus: m.liquidus.unwrap_or(0.0),
+            solid_viscosity_ratio: m
+                .solid_viscosity_ratio
+                .unwrap_or(if m.latent_heat > 0.0 { DEFAULT_SOLID_VISCOSITY_RATIO } else { 1.0 }),
         })
         .collect()
 }
@@ -236,12 +255,13 @@ fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
 /// The full composition of a scene: the fluid with the standard forces of
 /// eq 4, and nothing the scene does not name.
 pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, SceneError> {
-    let (mut fluid, temperature) = fluid_and_temperatures::<D>(s)?;
+    let (mut fluid, temperature, conducting) = fluid_and_temperatures::<D>(s)?;
     let forces = FluidSystem::standard_forces(&fluid.config);
     let Some(heat) = &s.scene.heat else {
         return Ok(Composition::new(fluid, forces));
     };
-    let conduction = ConductionEq7::new(thermal_materials(s), heat.eta_factor, heat.sub_cycle);
+    let melt_viscosity = s.scene.materials.iter().map(|m| m.viscosity).collect();
+    let conduction = ConductionEq7::new(thermal_materials(s), melt_viscosity, heat.eta_factor, heat.sub_cycle);
     let p = &mut fluid.particles;
     let ti = p.add_scalar(TEMPERATURE);
     p.scalars[ti].values.copy_from_slice(&temperature);
@@ -249,8 +269,8 @@ pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, Sc
     let enthalpy: Vec<Real> = temperature
         .iter()
         .enumerate()
-        .map(|(a, &t)| match p.kind[a] {
-            ParticleKind::Boundary => 0.0,
+        .map(|(a, &t)| match (p.kind[a], conducting[a]) {
+            (ParticleKind::Boundary, false) => Real::NAN,
             _ => conduction.curve(p.material[a] as usize).enthalpy(t),
         })
         .collect();

@@ -112,6 +112,7 @@ impl<const D: usize> Composition<D> {
         }
         if flow {
             self.fluid.kick();
+            self.fluid.stiff_updates(&self.forces);
             self.fluid.shift();
         }
         let mut substeps = 0;

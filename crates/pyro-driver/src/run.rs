@@ -126,6 +126,8 @@ fn diagnostics_columns<const D: usize>(loaded: &LoadedScene) -> Vec<String> {
         c.push("thermal_energy".into());
         c.push("frozen_mass".into());
         c.push("conduction_substeps".into());
+        c.push("stiff_viscous_particles".into());
+        c.push("explicit_viscous_steps".into());
     }
     c.extend(loaded.scene.probes.iter().map(|p| p.name.clone()));
     c
@@ -153,6 +155,8 @@ fn diagnostics_row<const D: usize>(loaded: &LoadedScene, sim: &Composition<D>) -
         row.push(num(energy));
         row.push(num(frozen));
         row.push(sim.last_substeps.to_string());
+        row.push(f.stiff_particles.to_string());
+        row.push(num(f.explicit_viscous_steps));
     }
     for p in &loaded.scene.probes {
         row.push(num(probes::evaluate(f, p)));
@@ -160,7 +164,8 @@ fn diagnostics_row<const D: usize>(loaded: &LoadedScene, sim: &Composition<D>) -
     row
 }
 
-/// Total enthalpy sum m H over non-wall particles, J (per metre in 2D), and
+/// Total enthalpy sum m H over particles whose enthalpy evolves (fluid and
+/// conducting solids), J (per metre in 2D), and
 /// the frozen mass sum m f_s over fluid of materials with a latent heat, kg.
 pub fn thermal_totals<const D: usize>(
     loaded: &LoadedScene,
@@ -176,11 +181,12 @@ pub fn thermal_totals<const D: usize>(
     let mut energy = 0.0;
     let mut frozen = 0.0;
     for a in 0..p.len() {
-        if p.kind[a] == sph_fluid::ParticleKind::Boundary {
+        // Walls held at a temperature or insulated carry no evolving enthalpy.
+        if !h[a].is_finite() {
             continue;
         }
-        energy += p.mass[a] * h[a];
-        if loaded.scene.materials[p.material[a] as usize].latent_heat > 0.0 {
+        energy += sph_fluid::heat::thermal_mass(p, &f.config.materials, f.config.spacing, a) * h[a];
+        if p.kind[a] == sph_fluid::ParticleKind::Fluid && loaded.scene.materials[p.material[a] as usize].latent_heat > 0.0 {
             frozen += p.mass[a] * fs[a];
         }
     }

@@ -243,6 +243,10 @@ pub struct MaterialSpec {
     /// K; required when latent_heat > 0.
     #[serde(default)]
     pub liquidus: Option<f64>,
+    /// mu(fully solid) / mu(melt) of the law mu = mu_melt R^{f_s}; 1e5 by
+    /// default for materials with a latent heat.
+    #[serde(default)]
+    pub solid_viscosity_ratio: Option<f64>,
     /// Pa, added to eq 5 (0 for free surfaces; > 0 in closed boxes against
     /// the tensile instability).
     #[serde(default)]
@@ -286,9 +290,13 @@ pub struct TankSpec {
     /// Material whose EOS the wall pressure uses; the first when absent.
     #[serde(default)]
     pub material: Option<String>,
-    /// Walls held at this temperature, K; insulated when absent.
+    /// Walls held at this temperature, K (or starting at it, with
+    /// `conducting`); insulated when absent.
     #[serde(default)]
     pub temperature: Option<f64>,
+    /// The walls are a solid that conducts and heats up (needs `temperature`).
+    #[serde(default)]
+    pub conducting: bool,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -302,9 +310,13 @@ pub struct WallSpec {
     pub velocity: Option<Vec<f64>>,
     #[serde(default)]
     pub material: Option<String>,
-    /// Held at this temperature, K; insulated when absent.
+    /// Held at this temperature, K (or starting at it, with `conducting`);
+    /// insulated when absent.
     #[serde(default)]
     pub temperature: Option<f64>,
+    /// A solid block that conducts and heats up, e.g. a fixed cold pellet (needs `temperature`).
+    #[serde(default)]
+    pub conducting: bool,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

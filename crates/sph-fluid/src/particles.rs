@@ -123,6 +123,22 @@ impl<const D: usize> Particles<D> {
         }
     }
 
+    /// Keeps only the particles at `keep` (in that order) and renumbers ids 0..n.
+    pub fn select(&mut self, keep: &[u32]) {
+        self.id = (0..keep.len() as u64).collect();
+        permute_vec(&mut self.kind, keep);
+        permute_vec(&mut self.material, keep);
+        permute_vec(&mut self.mass, keep);
+        permute_vec(&mut self.position, keep);
+        permute_vec(&mut self.velocity, keep);
+        permute_vec(&mut self.density, keep);
+        permute_vec(&mut self.pressure, keep);
+        permute_vec(&mut self.wall_velocity, keep);
+        for s in &mut self.scalars {
+            permute_vec(&mut s.values, keep);
+        }
+    }
+
     /// Heap bytes held by the particle fields.
     pub fn heap_bytes(&self) -> usize {
         let v = std::mem::size_of::<Vector<D>>();

@@ -34,6 +34,52 @@ impl<const D: usize> StepContext<'_, D> {
     pub fn h(&self) -> Real {
         self.config.smoothing_length
     }
+
+    /// Per-particle dynamic viscosity: the `viscosity` field when a model
+    /// sets one (solidification), else the material's.
+    pub fn viscosities(&self) -> Viscosities<'_> {
+        Viscosities {
+            field: self.particles.scalar(VISCOSITY_FIELD),
+            materials: &self.config.materials,
+            material: &self.particles.material,
+        }
+    }
+}
+
+/// Name of the optional per-particle viscosity field, Pa s.
+pub const VISCOSITY_FIELD: &str = "viscosity";
+
+/// See `StepContext::viscosities`.
+#[derive(Clone, Copy)]
+pub struct Viscosities<'a> {
+    field: Option<&'a [Real]>,
+    materials: &'a [crate::Material],
+    material: &'a [u16],
+}
+
+impl Viscosities<'_> {
+    /// Pa s
+    #[inline(always)]
+    pub fn get(&self, a: usize) -> Real {
+        match self.field {
+            Some(f) => f[a],
+            None => self.materials[self.material[a] as usize].viscosity,
+        }
+    }
+
+    /// True when a model raised some particle's viscosity above its material's.
+    pub fn varies(&self) -> bool {
+        self.field.is_some()
+    }
+}
+
+/// What a stiff force integrated implicitly this step.
+#[derive(Clone, Debug, Default)]
+pub struct StiffUpdate<const D: usize> {
+    /// (particle, new velocity) for the particles updated implicitly.
+    pub velocities: Vec<(usize, Vector<D>)>,
+    /// The explicit limit this force would impose with every particle explicit, s.
+    pub explicit_limit: Option<Real>,
 }
 
 /// Adds to particle accelerations dv/dt, m/s^2 (pressure, viscosity, gravity,
@@ -45,6 +91,12 @@ pub trait ForceContributor<const D: usize>: Send + Sync {
     /// The largest step this force alone is stable for, s.
     fn max_stable_dt(&self, _ctx: &StepContext<D>) -> Option<Real> {
         None
+    }
+    /// For a force that is stiff on some particles: their velocity update
+    /// over `ctx.dt`, done implicitly after the kick (and left out of
+    /// `add_accelerations`). The default has none.
+    fn stiff_update(&self, _ctx: &StepContext<D>) -> StiffUpdate<D> {
+        StiffUpdate::default()
     }
 }
 

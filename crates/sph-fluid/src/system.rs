@@ -114,6 +114,12 @@ pub struct FluidSystem<const D: usize> {
     /// The next step's size, s.
     pub dt: Real,
     pub limiter: Limiter,
+    /// Particles whose viscous update was implicit in the last step.
+    #[serde(default)]
+    pub stiff_particles: usize,
+    /// Steps the explicit viscous limit of every particle would have taken so far.
+    #[serde(default)]
+    pub explicit_viscous_steps: Real,
     #[serde(skip)]
     work: Work<D>,
 }
@@ -150,6 +156,8 @@ impl<const D: usize> FluidSystem<D> {
             step: 0,
             dt: 0.0,
             limiter: Limiter::Acoustic,
+            stiff_particles: 0,
+            explicit_viscous_steps: 0.0,
             work: Work::default(),
         };
         s.ensure_work();
@@ -349,6 +357,28 @@ impl<const D: usize> FluidSystem<D> {
             });
     }
 
+    /// Implicit updates of stiff forces (after the kick); returns how many
+    /// particles were updated and the explicit limit they would have set, s.
+    pub fn stiff_updates(&mut self, forces: &[Box<dyn ForceContributor<D>>]) -> (usize, Option<Real>) {
+        let mut count = 0;
+        let mut limit: Option<Real> = None;
+        for f in forces {
+            let update = f.stiff_update(&self.context());
+            count += update.velocities.len();
+            if let Some(l) = update.explicit_limit {
+                limit = Some(limit.map_or(l, |x: Real| x.min(l)));
+            }
+            for (a, v) in update.velocities {
+                self.particles.velocity[a] = v;
+            }
+        }
+        self.stiff_particles = count;
+        if let Some(l) = limit {
+            self.explicit_viscous_steps += self.dt / l;
+        }
+        (count, limit)
+    }
+
     /// Second half kick.
     pub fn kick(&mut self) {
         let half = 0.5 * self.dt;
@@ -385,6 +415,7 @@ impl<const D: usize> FluidSystem<D> {
         self.prepare();
         self.compute_rates(forces);
         self.kick();
+        self.stiff_updates(forces);
         self.shift();
         self.finish_step(forces, &[])
     }

@@ -5,8 +5,21 @@
 //! with eta^2 = 0.01 h^2. The continuum-consistent factor is xi = D + 2
 //! (PHYSICS.md); Cleary's 4.96333 (2D) is a lattice calibration.
 //! The pair term is antisymmetric, so momentum is conserved pairwise.
+//!
+//! Stiff particles: where a model raises a particle's viscosity (a
+//! solidifying bath, 1e4-1e6 times the melt's) so far that the explicit
+//! limit C h^2 / nu_a falls below the step, that particle's own viscous
+//! update is point-implicit instead: with a_a = -sum_b C_ab (v_a - v_b),
+//! C_ab = -m_b xi mu_ab F_ab r_ab r_ab^T / (rho_a rho_b (r^2 + eta^2)) >= 0,
+//! it solves (I + dt sum_b C_ab) v_a' = v_a + dt sum_b C_ab v_b with the
+//! neighbours' velocities of the kick. A Jacobi-type update of a diagonally
+//! dominant operator: stable for any dt, exact for the rigid motions it
+//! should leave alone, first order for the stiff modes it damps. The
+//! neighbours keep their explicit term, whose pair viscosity
+//! 4 mu_a mu_b / (mu_a + mu_b) <= 4 min(mu_a, mu_b) stays bounded by theirs.
 
-use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
+use crate::{ForceContributor, ParticleKind, Real, StepContext, StiffUpdate, Vector};
+use nalgebra::SMatrix;
 use rayon::prelude::*;
 use sph_kernels::{Kernel, KernelShape};
 
@@ -26,13 +39,17 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
         let p = ctx.particles;
         let nl = ctx.neighbours;
-        let mats = &ctx.config.materials;
+        let mu = ctx.viscosities();
         let eta2 = ctx.config.eta2();
+        let stiff_nu = self.stiff_threshold::<D>(ctx);
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
             if p.kind[a] != ParticleKind::Fluid {
                 return;
             }
-            let mu_a = mats[p.material[a] as usize].viscosity;
+            let mu_a = mu.get(a);
+            if mu_a / p.density[a] > stiff_nu {
+                return;
+            }
             let mut sum = Vector::<D>::zeros();
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
@@ -40,7 +57,8 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
                 if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
                     continue;
                 }
-                let mu_b = mats[p.material[b] as usize].viscosity;
+                // A no-slip wall has no viscosity of its own: the fluid's acts.
+                let mu_b = if p.kind[b] == ParticleKind::Boundary { mu_a } else { mu.get(b) };
                 let mu_sum = mu_a + mu_b;
                 if mu_sum <= 0.0 {
                     continue;
@@ -68,6 +86,88 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
         // The operator's effective viscosity scales with xi / (D + 2).
         let nu_eff = nu * self.factor / (D + 2) as Real;
         (nu > 0.0).then(|| ctx.config.limits.viscous_number * h * h / nu_eff)
+    }
+
+    fn stiff_update(&self, ctx: &StepContext<D>) -> StiffUpdate<D> {
+        let mu = ctx.viscosities();
+        if !mu.varies() {
+            return StiffUpdate::default();
+        }
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let eta2 = ctx.config.eta2();
+        let dt = ctx.dt;
+        let stiff_nu = self.stiff_threshold::<D>(ctx);
+        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
+        let nu_max = (0..p.len()).into_par_iter().filter(|&a| fluid(a)).map(|a| mu.get(a) / p.density[a]).reduce(|| 0.0, Real::max);
+        let h = ctx.h();
+        let explicit_limit =
+            (nu_max > 0.0).then(|| ctx.config.limits.viscous_number * h * h / (nu_max * self.factor / (D + 2) as Real));
+        let velocities = (0..p.len())
+            .into_par_iter()
+            .filter(|&a| fluid(a) && mu.get(a) / p.density[a] > stiff_nu)
+            .map(|a| {
+                let mu_a = mu.get(a);
+                let mut lhs = SMatrix::<Real, D, D>::identity();
+                let mut rhs = p.velocity[a];
+                let pairs = nl.of(a);
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
+                    if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
+                        continue;
+                    }
+                    // A no-slip wall has no viscosity of its own: the fluid's acts.
+                let mu_b = if p.kind[b] == ParticleKind::Boundary { mu_a } else { mu.get(b) };
+                    if mu_a + mu_b <= 0.0 {
+                        continue;
+                    }
+                    let r = ctx.r_ab(a, b);
+                    let c = -p.mass[b] * self.factor * 4.0 * mu_a * mu_b / (mu_a + mu_b) * pairs.grad_factor[k]
+                        / (p.density[a] * p.density[b] * (r.norm_squared() + eta2));
+                    let cab = r * r.transpose() * (c * dt);
+                    lhs += cab;
+                    rhs += cab * p.velocity[b];
+                }
+                let v = solve_spd(lhs, rhs);
+                (a, v)
+            })
+            .collect();
+        StiffUpdate { velocities, explicit_limit }
+    }
+}
+
+/// Solves m x = b for a symmetric positive-definite D x D matrix (here
+/// I + a positive semi-definite sum) by Gaussian elimination without
+/// pivoting, which SPD matrices do not need.
+fn solve_spd<const D: usize>(mut m: SMatrix<Real, D, D>, mut b: Vector<D>) -> Vector<D> {
+    for k in 0..D {
+        for i in k + 1..D {
+            let f = m[(i, k)] / m[(k, k)];
+            for j in k..D {
+                m[(i, j)] -= f * m[(k, j)];
+            }
+            b[i] -= f * b[k];
+        }
+    }
+    let mut x = Vector::<D>::zeros();
+    for i in (0..D).rev() {
+        let mut s = b[i];
+        for j in i + 1..D {
+            s -= m[(i, j)] * x[j];
+        }
+        x[i] = s / m[(i, i)];
+    }
+    x
+}
+
+impl ClearyViscosityEq4 {
+    /// Kinematic viscosity above which a particle is stiff at this step, m^2/s.
+    fn stiff_threshold<const D: usize>(&self, ctx: &StepContext<D>) -> Real {
+        if ctx.dt <= 0.0 {
+            return Real::INFINITY;
+        }
+        let h = ctx.h();
+        ctx.config.limits.viscous_number * h * h / (ctx.dt * self.factor / (D + 2) as Real)
     }
 }
 
@@ -109,6 +209,14 @@ pub fn lattice_viscous_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -
 mod tests {
     use super::*;
     use sph_kernels::{CubicSpline, WendlandC2};
+
+    #[test]
+    fn spd_solve_matches_product() {
+        let m = SMatrix::<Real, 3, 3>::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
+        let x = Vector::<3>::new(1.0, -2.0, 0.5);
+        let got = solve_spd(m, m * x);
+        assert!((got - x).norm() < 1e-14);
+    }
 
     #[test]
     fn lattice_factor_tends_to_continuum_value() {

@@ -8,6 +8,8 @@
 //! misses by 21 % at h = 1.3 dx (3 % at 2 dx): it diffuses stretching flows
 //! (Taylor-Green) faster than shear. The pair force is along v_ab, so linear
 //! momentum is conserved pairwise; angular momentum only approximately.
+//! It has no implicit treatment of stiff (solidifying) particles yet: use
+//! Cleary's operator for freezing scenes.
 
 use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
 use rayon::prelude::*;
@@ -28,13 +30,13 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
         let p = ctx.particles;
         let nl = ctx.neighbours;
-        let mats = &ctx.config.materials;
+        let mu = ctx.viscosities();
         let eta2 = ctx.config.eta2();
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
             if p.kind[a] != ParticleKind::Fluid {
                 return;
             }
-            let mu_a = mats[p.material[a] as usize].viscosity;
+            let mu_a = mu.get(a);
             let mut sum = Vector::<D>::zeros();
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
@@ -42,7 +44,8 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
                 if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
                     continue;
                 }
-                let mu_b = mats[p.material[b] as usize].viscosity;
+                // A no-slip wall has no viscosity of its own: the fluid's acts.
+                let mu_b = if p.kind[b] == ParticleKind::Boundary { mu_a } else { mu.get(b) };
                 let r2 = ctx.r_ab(a, b).norm_squared();
                 let s = p.mass[b] * (mu_a + mu_b) * r2 * pairs.grad_factor[k]
                     / (p.density[a] * p.density[b] * (r2 + eta2));

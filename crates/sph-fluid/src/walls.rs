@@ -7,7 +7,10 @@
 //! The pressure is clamped at zero so a wall repels but never pulls: fluid
 //! neither leaks through (pressure rises as it approaches) nor sticks.
 //! Walls must be at least `ceil(2h/dx)` particles thick so a fluid particle's
-//! kernel never reaches past them.
+//! kernel never reaches past them. A wall's flow mass is the bath's
+//! rho0 dx^D and its EOS that of the fluid next to it, whatever solid it is
+//! made of; the solid's own density and thermal properties only enter heat
+//! conduction.
 
 use crate::{ParticleKind, Particles, Real, StepContext, TaitEos5, Vector};
 use rayon::prelude::*;
@@ -43,19 +46,24 @@ impl AdamiWalls {
                 let mut sum_p = 0.0;
                 let mut sum_rho_r = Vector::<D>::zeros();
                 let mut sum_v = Vector::<D>::zeros();
+                // The wall takes the EOS of the fluid it holds (its first fluid
+                // neighbour's): a wall of another material (a solid block)
+                // must still balance the bath's pressure.
+                let mut fluid_material: Option<u16> = None;
                 let pairs = nl.of(w);
                 for k in 0..pairs.len() {
                     let f = pairs.index[k] as usize;
                     if p.kind[f] != ParticleKind::Fluid {
                         continue;
                     }
+                    fluid_material.get_or_insert(p.material[f]);
                     let wk = pairs.w[k];
                     sum_w += wk;
                     sum_p += p.pressure[f] * wk;
                     sum_rho_r += ctx.r_ab(w, f) * (p.density[f] * wk);
                     sum_v += p.velocity[f] * wk;
                 }
-                let eos_w = &eos[p.material[w] as usize];
+                let eos_w = &eos[fluid_material.unwrap_or(p.material[w]) as usize];
                 let state = if sum_w > 0.0 {
                     // Walls here move at constant velocity: a_w = 0.
                     let pressure =

@@ -7,12 +7,23 @@
 //! antisymmetric in m_a dH_a, so total enthalpy changes only through walls
 //! held at a temperature: insulated walls (the default) take no part.
 //!
+//! Walls: insulated ones (temperature NaN) take no part; walls held at a
+//! temperature (enthalpy NaN, temperature set) exchange heat but keep their
+//! temperature; conducting solids (enthalpy finite: a cold block standing
+//! in the bath) evolve their enthalpy like the fluid, so they heat up and
+//! the ledger counts them.
+//!
+//! Solidification feeds back on the flow: `update_derived` sets each
+//! particle's viscosity to mu_melt R^{f_s} (R = `solid_viscosity_ratio`,
+//! log-linear: 1e5 gives 316x at half solid and a near-rigid shell at f_s = 1);
+//! the viscous force treats the particles this makes stiff implicitly.
+//!
 //! The explicit limit is dt <= 0.1 rho c h^2 / k. Where it falls below the
 //! flow step, `integrate` sub-cycles conduction on the frozen particle
 //! positions instead of shortening the flow step.
 
 use super::enthalpy::{EnthalpyCurve, ThermalMaterial, table};
-use crate::{FieldId, ParticleKind, Particles, Real, ScalarTransport, StepContext};
+use crate::{FieldId, ParticleKind, Particles, Real, ScalarTransport, StepContext, VISCOSITY_FIELD};
 use rayon::prelude::*;
 
 pub const ENTHALPY: FieldId = FieldId("enthalpy");
@@ -32,10 +43,12 @@ pub struct ConductionEq7 {
     pub sub_cycle: bool,
     /// Coefficient of the explicit limit (0.1).
     pub diffusion_number: Real,
+    /// Melt viscosity per material, Pa s (the base of the solidification law).
+    pub melt_viscosity: Vec<Real>,
 }
 
 impl ConductionEq7 {
-    pub fn new(materials: Vec<ThermalMaterial>, eta_factor: Real, sub_cycle: bool) -> Self {
+    pub fn new(materials: Vec<ThermalMaterial>, melt_viscosity: Vec<Real>, eta_factor: Real, sub_cycle: bool) -> Self {
         let curves = materials.iter().map(EnthalpyCurve::new).collect();
         Self {
             materials,
@@ -43,7 +56,13 @@ impl ConductionEq7 {
             eta_factor,
             sub_cycle,
             diffusion_number: 0.1,
+            melt_viscosity,
         }
+    }
+
+    /// Whether any material's viscosity depends on its solid fraction.
+    fn solidification_viscosity(&self) -> bool {
+        self.materials.iter().any(|m| m.latent_heat > 0.0 && m.solid_viscosity_ratio != 1.0)
     }
 
     /// The H(T) curve of material `m`.
@@ -77,7 +96,7 @@ impl ConductionEq7 {
         let k_of = |a: usize| table(&self.materials[p.material[a] as usize].conductivity, t[a]);
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;
-            if p.kind[a] == ParticleKind::Boundary {
+            if !h[a].is_finite() {
                 return;
             }
             let ka = k_of(a);
@@ -89,17 +108,18 @@ impl ConductionEq7 {
                     continue;
                 }
                 let kb = k_of(b);
+                // Volumes m/rho: the bath's flow mass and density for walls too.
                 if ka + kb <= 0.0 {
                     continue;
                 }
                 let r2 = ctx.r_ab(a, b).norm_squared();
-                sum += p.mass[b] * 4.0 * ka * kb / (p.density[b] * (ka + kb))
+                sum += volume(ctx, b) * 4.0 * ka * kb / (ka + kb)
                     * (t[a] - t[b])
                     * pairs.grad_factor[k]
                     * r2
                     / (r2 + eta2);
             }
-            *out_a = sum / p.density[a];
+            *out_a = sum / thermal_density(ctx, a);
         });
     }
 
@@ -123,6 +143,39 @@ impl ConductionEq7 {
                 }
             })
             .fold(Real::INFINITY, Real::min)
+    }
+}
+
+/// A particle's volume in eq 7, m^D: m/rho for fluid, the lattice cell
+/// dx^D for walls (fixed, so a conducting solid's heat capacity is too).
+#[inline(always)]
+pub fn volume<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
+    let p = ctx.particles;
+    match p.kind[a] {
+        ParticleKind::Boundary => ctx.config.spacing.powi(D as i32),
+        _ => p.mass[a] / p.density[a],
+    }
+}
+
+/// The density that holds a particle's heat, kg/m^3: the SPH density for
+/// fluid, the solid's own reference density for a conducting wall (whose
+/// SPH density is the bath's, for the flow). With the volumes of `volume`
+/// the pair term V_a V_b K_ab T_ab F_ab is symmetric, so the ledger
+/// sum_a rho_th,a V_a H_a is conserved to round-off.
+#[inline(always)]
+pub fn thermal_density<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
+    let p = ctx.particles;
+    match p.kind[a] {
+        ParticleKind::Boundary => ctx.config.materials[p.material[a] as usize].density,
+        _ => p.density[a],
+    }
+}
+
+/// Mass holding particle a's heat, kg (per metre in 2D): rho_th,a V_a.
+pub fn thermal_mass<const D: usize>(p: &Particles<D>, materials: &[crate::Material], spacing: Real, a: usize) -> Real {
+    match p.kind[a] {
+        ParticleKind::Boundary => materials[p.material[a] as usize].density * spacing.powi(D as i32),
+        _ => p.mass[a],
     }
 }
 
@@ -167,15 +220,26 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
         let fi = particles.add_scalar(SOLID_FRACTION);
         let derived: Vec<(Real, Real)> = (0..particles.len())
             .into_par_iter()
-            .map(|a| match particles.kind[a] {
-                ParticleKind::Boundary => (particles.scalars[ti].values[a], 0.0),
-                _ => self.curves[particles.material[a] as usize]
-                    .temperature(particles.scalars[hi].values[a]),
+            .map(|a| {
+                let h = particles.scalars[hi].values[a];
+                if h.is_finite() {
+                    self.curves[particles.material[a] as usize].temperature(h)
+                } else {
+                    (particles.scalars[ti].values[a], 0.0)
+                }
             })
             .collect();
-        for (a, (t, fs)) in derived.into_iter().enumerate() {
+        for (a, &(t, fs)) in derived.iter().enumerate() {
             particles.scalars[ti].values[a] = t;
             particles.scalars[fi].values[a] = fs;
+        }
+        if self.solidification_viscosity() {
+            let vi = particles.add_scalar(VISCOSITY_FIELD);
+            for (a, &(_, fs)) in derived.iter().enumerate() {
+                let m = particles.material[a] as usize;
+                let ratio = self.materials[m].solid_viscosity_ratio;
+                particles.scalars[vi].values[a] = self.melt_viscosity[m] * ratio.powf(fs);
+            }
         }
     }
 }

@@ -22,6 +22,14 @@ pub struct ThermalMaterial {
     pub solidus: Real,
     /// Liquidus temperature, K (>= solidus).
     pub liquidus: Real,
+    /// mu(f_s = 1) / mu(f_s = 0) of the solidification viscosity law
+    /// mu = mu_melt R^{f_s} (1: viscosity independent of f_s).
+    #[serde(default = "one")]
+    pub solid_viscosity_ratio: Real,
+}
+
+fn one() -> Real {
+    1.0
 }
 
 /// Linear interpolation in `(T, value)` nodes, constant beyond the ends.
@@ -208,6 +216,7 @@ mod tests {
             latent_heat: 4e5,
             solidus: 1550.0,
             liquidus: 1650.0,
+            solid_viscosity_ratio: 1e5,
         }
     }
 
@@ -219,6 +228,7 @@ mod tests {
             latent_heat: 0.0,
             solidus: 0.0,
             liquidus: 0.0,
+            solid_viscosity_ratio: 1.0,
         };
         let c = EnthalpyCurve::new(&m);
         assert!((c.enthalpy(1000.0) - 241.0 * 1000.0).abs() < 1e-9);
@@ -244,6 +254,7 @@ mod tests {
             latent_heat: 4e5,
             solidus: 1000.0,
             liquidus: 1000.0,
+            solid_viscosity_ratio: 1.0,
         };
         let c = EnthalpyCurve::new(&m);
         let h_solid = 1000.0 * 1000.0;

@@ -4,5 +4,5 @@
 pub mod conduction;
 pub mod enthalpy;
 
-pub use conduction::{ConductionEq7, ENTHALPY, SOLID_FRACTION, TEMPERATURE};
+pub use conduction::{ConductionEq7, ENTHALPY, SOLID_FRACTION, TEMPERATURE, thermal_density, thermal_mass};
 pub use enthalpy::{EnthalpyCurve, ThermalMaterial};

@@ -3,6 +3,7 @@
 pub mod bookkeeping;
 pub mod channel;
 pub mod dam_break;
+pub mod frozen_shell;
 pub mod heat_energy;
 pub mod heat_slabs;
 pub mod heat_uniform;
@@ -35,5 +36,6 @@ pub fn all() -> Vec<Case> {
         stefan::CASE_ST01,
         stefan::CASE_ST1,
         heat_energy::CASE,
+        frozen_shell::CASE,
     ]
 }
