@@ -24,7 +24,9 @@ pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, S
 /// insulated walls and scenes without heat), and whether its enthalpy evolves.
 type FluidAndThermal<const D: usize> = (FluidSystem<D>, Vec<Real>, Vec<bool>);
 
-fn fluid_and_temperatures<const D: usize>(s: &LoadedScene) -> Result<FluidAndThermal<D>, SceneError> {
+fn fluid_and_temperatures<const D: usize>(
+    s: &LoadedScene,
+) -> Result<FluidAndThermal<D>, SceneError> {
     let sc = &s.scene;
     assert_eq!(sc.dimension, D, "scene dimension dispatch");
     let dx = sc.particles.spacing;
@@ -245,9 +247,11 @@ fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
             latent_heat: m.latent_heat,
             solidus: m.solidus.unwrap_or(0.0),
             liquidus: m.liquidus.unwrap_or(0.0),
-            solid_viscosity_ratio: m
-                .solid_viscosity_ratio
-                .unwrap_or(if m.latent_heat > 0.0 { DEFAULT_SOLID_VISCOSITY_RATIO } else { 1.0 }),
+            solid_viscosity_ratio: m.solid_viscosity_ratio.unwrap_or(if m.latent_heat > 0.0 {
+                DEFAULT_SOLID_VISCOSITY_RATIO
+            } else {
+                1.0
+            }),
         })
         .collect()
 }
@@ -261,7 +265,12 @@ pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, Sc
         return Ok(Composition::new(fluid, forces));
     };
     let melt_viscosity = s.scene.materials.iter().map(|m| m.viscosity).collect();
-    let conduction = ConductionEq7::new(thermal_materials(s), melt_viscosity, heat.eta_factor, heat.sub_cycle);
+    let conduction = ConductionEq7::new(
+        thermal_materials(s),
+        melt_viscosity,
+        heat.eta_factor,
+        heat.sub_cycle,
+    );
     let p = &mut fluid.particles;
     let ti = p.add_scalar(TEMPERATURE);
     p.scalars[ti].values.copy_from_slice(&temperature);

@@ -186,7 +186,9 @@ pub fn thermal_totals<const D: usize>(
             continue;
         }
         energy += sph_fluid::heat::thermal_mass(p, &f.config.materials, f.config.spacing, a) * h[a];
-        if p.kind[a] == sph_fluid::ParticleKind::Fluid && loaded.scene.materials[p.material[a] as usize].latent_heat > 0.0 {
+        if p.kind[a] == sph_fluid::ParticleKind::Fluid
+            && loaded.scene.materials[p.material[a] as usize].latent_heat > 0.0
+        {
             frozen += p.mass[a] * fs[a];
         }
     }

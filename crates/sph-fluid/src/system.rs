@@ -359,7 +359,10 @@ impl<const D: usize> FluidSystem<D> {
 
     /// Implicit updates of stiff forces (after the kick); returns how many
     /// particles were updated and the explicit limit they would have set, s.
-    pub fn stiff_updates(&mut self, forces: &[Box<dyn ForceContributor<D>>]) -> (usize, Option<Real>) {
+    pub fn stiff_updates(
+        &mut self,
+        forces: &[Box<dyn ForceContributor<D>>],
+    ) -> (usize, Option<Real>) {
         let mut count = 0;
         let mut limit: Option<Real> = None;
         for f in forces {

@@ -58,7 +58,11 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
                     continue;
                 }
                 // A no-slip wall has no viscosity of its own: the fluid's acts.
-                let mu_b = if p.kind[b] == ParticleKind::Boundary { mu_a } else { mu.get(b) };
+                let mu_b = if p.kind[b] == ParticleKind::Boundary {
+                    mu_a
+                } else {
+                    mu.get(b)
+                };
                 let mu_sum = mu_a + mu_b;
                 if mu_sum <= 0.0 {
                     continue;
@@ -99,10 +103,15 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
         let dt = ctx.dt;
         let stiff_nu = self.stiff_threshold::<D>(ctx);
         let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
-        let nu_max = (0..p.len()).into_par_iter().filter(|&a| fluid(a)).map(|a| mu.get(a) / p.density[a]).reduce(|| 0.0, Real::max);
+        let nu_max = (0..p.len())
+            .into_par_iter()
+            .filter(|&a| fluid(a))
+            .map(|a| mu.get(a) / p.density[a])
+            .reduce(|| 0.0, Real::max);
         let h = ctx.h();
-        let explicit_limit =
-            (nu_max > 0.0).then(|| ctx.config.limits.viscous_number * h * h / (nu_max * self.factor / (D + 2) as Real));
+        let explicit_limit = (nu_max > 0.0).then(|| {
+            ctx.config.limits.viscous_number * h * h / (nu_max * self.factor / (D + 2) as Real)
+        });
         let velocities = (0..p.len())
             .into_par_iter()
             .filter(|&a| fluid(a) && mu.get(a) / p.density[a] > stiff_nu)
@@ -117,12 +126,17 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
                         continue;
                     }
                     // A no-slip wall has no viscosity of its own: the fluid's acts.
-                let mu_b = if p.kind[b] == ParticleKind::Boundary { mu_a } else { mu.get(b) };
+                    let mu_b = if p.kind[b] == ParticleKind::Boundary {
+                        mu_a
+                    } else {
+                        mu.get(b)
+                    };
                     if mu_a + mu_b <= 0.0 {
                         continue;
                     }
                     let r = ctx.r_ab(a, b);
-                    let c = -p.mass[b] * self.factor * 4.0 * mu_a * mu_b / (mu_a + mu_b) * pairs.grad_factor[k]
+                    let c = -p.mass[b] * self.factor * 4.0 * mu_a * mu_b / (mu_a + mu_b)
+                        * pairs.grad_factor[k]
                         / (p.density[a] * p.density[b] * (r.norm_squared() + eta2));
                     let cab = r * r.transpose() * (c * dt);
                     lhs += cab;
@@ -132,7 +146,10 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
                 (a, v)
             })
             .collect();
-        StiffUpdate { velocities, explicit_limit }
+        StiffUpdate {
+            velocities,
+            explicit_limit,
+        }
     }
 }
 

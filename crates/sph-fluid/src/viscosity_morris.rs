@@ -45,7 +45,11 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
                     continue;
                 }
                 // A no-slip wall has no viscosity of its own: the fluid's acts.
-                let mu_b = if p.kind[b] == ParticleKind::Boundary { mu_a } else { mu.get(b) };
+                let mu_b = if p.kind[b] == ParticleKind::Boundary {
+                    mu_a
+                } else {
+                    mu.get(b)
+                };
                 let r2 = ctx.r_ab(a, b).norm_squared();
                 let s = p.mass[b] * (mu_a + mu_b) * r2 * pairs.grad_factor[k]
                     / (p.density[a] * p.density[b] * (r2 + eta2));

@@ -23,7 +23,9 @@
 //! positions instead of shortening the flow step.
 
 use super::enthalpy::{EnthalpyCurve, ThermalMaterial, table};
-use crate::{FieldId, ParticleKind, Particles, Real, ScalarTransport, StepContext, VISCOSITY_FIELD};
+use crate::{
+    FieldId, ParticleKind, Particles, Real, ScalarTransport, StepContext, VISCOSITY_FIELD,
+};
 use rayon::prelude::*;
 
 pub const ENTHALPY: FieldId = FieldId("enthalpy");
@@ -48,7 +50,12 @@ pub struct ConductionEq7 {
 }
 
 impl ConductionEq7 {
-    pub fn new(materials: Vec<ThermalMaterial>, melt_viscosity: Vec<Real>, eta_factor: Real, sub_cycle: bool) -> Self {
+    pub fn new(
+        materials: Vec<ThermalMaterial>,
+        melt_viscosity: Vec<Real>,
+        eta_factor: Real,
+        sub_cycle: bool,
+    ) -> Self {
         let curves = materials.iter().map(EnthalpyCurve::new).collect();
         Self {
             materials,
@@ -62,7 +69,9 @@ impl ConductionEq7 {
 
     /// Whether any material's viscosity depends on its solid fraction.
     fn solidification_viscosity(&self) -> bool {
-        self.materials.iter().any(|m| m.latent_heat > 0.0 && m.solid_viscosity_ratio != 1.0)
+        self.materials
+            .iter()
+            .any(|m| m.latent_heat > 0.0 && m.solid_viscosity_ratio != 1.0)
     }
 
     /// The H(T) curve of material `m`.
@@ -172,9 +181,16 @@ pub fn thermal_density<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
 }
 
 /// Mass holding particle a's heat, kg (per metre in 2D): rho_th,a V_a.
-pub fn thermal_mass<const D: usize>(p: &Particles<D>, materials: &[crate::Material], spacing: Real, a: usize) -> Real {
+pub fn thermal_mass<const D: usize>(
+    p: &Particles<D>,
+    materials: &[crate::Material],
+    spacing: Real,
+    a: usize,
+) -> Real {
     match p.kind[a] {
-        ParticleKind::Boundary => materials[p.material[a] as usize].density * spacing.powi(D as i32),
+        ParticleKind::Boundary => {
+            materials[p.material[a] as usize].density * spacing.powi(D as i32)
+        }
         _ => p.mass[a],
     }
 }

@@ -36,7 +36,10 @@ fn run(_quick: bool) -> Vec<Row> {
     let totals = |s: &pyro_driver::Composition<2>| {
         let f = &s.fluid;
         let p = &f.particles;
-        let (h, fs) = (p.scalar(ENTHALPY.0).unwrap_or(&[]), p.scalar(SOLID_FRACTION).unwrap_or(&[]));
+        let (h, fs) = (
+            p.scalar(ENTHALPY.0).unwrap_or(&[]),
+            p.scalar(SOLID_FRACTION).unwrap_or(&[]),
+        );
         let (mut e, mut scale, mut frozen) = (0.0, 0.0, 0.0);
         for a in 0..p.len() {
             if h[a].is_finite() {
@@ -71,14 +74,58 @@ fn run(_quick: bool) -> Vec<Row> {
         "peak frozen mass {peak:.4} kg/m, {frozen_end:.2e} at t = {:.2} s; {steps} steps against {:.3e} for explicit viscosity ({ratio:.0}x); up to {peak_stiff} particles implicit",
         sim.fluid.time, sim.fluid.explicit_viscous_steps
     );
-    let remelt = if peak > 0.0 { frozen_end / peak } else { f64::INFINITY };
+    let remelt = if peak > 0.0 {
+        frozen_end / peak
+    } else {
+        f64::INFINITY
+    };
     vec![
         // Remelted: at most 0.1 % of the peak shell left.
-        row(CASE.name, dx, n, steps, wall, metric_remelt, remelt, 1e-3, note.clone()),
+        row(
+            CASE.name,
+            dx,
+            n,
+            steps,
+            wall,
+            metric_remelt,
+            remelt,
+            1e-3,
+            note.clone(),
+        ),
         // A shell worth the name formed: more than 10 % of the blocks' own mass (0.0595 kg/m).
-        row(CASE.name, dx, n, steps, wall, "0.0595 kg/m / peak frozen mass", 0.0595 / peak.max(1e-300), 10.0, note.clone()),
+        row(
+            CASE.name,
+            dx,
+            n,
+            steps,
+            wall,
+            "0.0595 kg/m / peak frozen mass",
+            0.0595 / peak.max(1e-300),
+            10.0,
+            note.clone(),
+        ),
         // The step is not collapsed: >= 100x fewer steps than explicit viscosity.
-        row(CASE.name, dx, n, steps, wall, "100 / (explicit-viscous steps / steps taken)", 100.0 / ratio, 1.0, note.clone()),
-        row(CASE.name, dx, n, steps, wall, "|E(t) - E(0)| / sum thermal mass |H|", (e1 - e0).abs() / scale, 1e-12, note),
+        row(
+            CASE.name,
+            dx,
+            n,
+            steps,
+            wall,
+            "100 / (explicit-viscous steps / steps taken)",
+            100.0 / ratio,
+            1.0,
+            note.clone(),
+        ),
+        row(
+            CASE.name,
+            dx,
+            n,
+            steps,
+            wall,
+            "|E(t) - E(0)| / sum thermal mass |H|",
+            (e1 - e0).abs() / scale,
+            1e-12,
+            note,
+        ),
     ]
 }
