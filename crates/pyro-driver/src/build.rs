@@ -17,12 +17,12 @@ fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
 
 /// The fluid configuration and particles of a scene.
 pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, SceneError> {
-    fluid_and_temperatures::<D>(s).map(|(f, _, _)| f)
+    fluid_and_temperatures::<D>(s).map(|(f, ..)| f)
 }
 
 /// The fluid, each particle's initial (or held) temperature, K (NaN for
 /// insulated walls and scenes without heat), and whether its enthalpy evolves.
-type FluidAndThermal<const D: usize> = (FluidSystem<D>, Vec<Real>, Vec<bool>);
+type FluidAndThermal<const D: usize> = (FluidSystem<D>, Vec<Real>, Vec<bool>, Vec<Real>);
 
 fn fluid_and_temperatures<const D: usize>(
     s: &LoadedScene,
@@ -82,9 +82,11 @@ fn fluid_and_temperatures<const D: usize>(
     let mut particles = Particles::<D>::default();
     let mut temperature: Vec<Real> = Vec::new();
     let mut conducting: Vec<bool> = Vec::new();
-    let mut tag = |n: usize, t: Option<Real>, c: bool| {
+    let mut flux: Vec<Real> = Vec::new();
+    let mut tag = |n: usize, t: Option<Real>, c: bool, q: Option<Real>| {
         temperature.extend(std::iter::repeat_n(t.unwrap_or(Real::NAN), n));
         conducting.extend(std::iter::repeat_n(c, n));
+        flux.extend(std::iter::repeat_n(q.unwrap_or(0.0), n));
     };
     for b in &sc.fluid_blocks {
         let (lo, hi) = (vec_d::<D>(&b.lo), vec_d::<D>(&b.hi));
@@ -113,7 +115,7 @@ fn fluid_and_temperatures<const D: usize>(
             velocity,
             hydro,
         );
-        tag(n, b.temperature, true);
+        tag(n, b.temperature, true, None);
     }
     if let Some(t) = &sc.tank {
         let m = t.material.as_deref().map(mat_id).unwrap_or(0);
@@ -130,7 +132,7 @@ fn fluid_and_temperatures<const D: usize>(
             m,
             wall_rho0,
         );
-        tag(n, t.temperature, t.conducting);
+        tag(n, t.temperature, t.conducting, None);
     }
     for w in &sc.walls {
         let m = w.material.as_deref().map(mat_id).unwrap_or(0);
@@ -148,7 +150,7 @@ fn fluid_and_temperatures<const D: usize>(
             wall_rho0,
             velocity,
         );
-        tag(n, w.temperature, w.conducting);
+        tag(n, w.temperature, w.conducting, w.heat_flux);
     }
     if particles.is_empty() {
         return Err(s.invalid(
@@ -221,7 +223,7 @@ fn fluid_and_temperatures<const D: usize>(
     };
     let fluid =
         FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))?;
-    Ok((fluid, temperature, conducting))
+    Ok((fluid, temperature, conducting, flux))
 }
 
 /// mu(solid) / mu(melt) when a scene gives none: enough for a frozen shell
@@ -259,18 +261,19 @@ fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
 /// The full composition of a scene: the fluid with the standard forces of
 /// eq 4, and nothing the scene does not name.
 pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, SceneError> {
-    let (mut fluid, temperature, conducting) = fluid_and_temperatures::<D>(s)?;
+    let (mut fluid, temperature, conducting, flux) = fluid_and_temperatures::<D>(s)?;
     let forces = FluidSystem::standard_forces(&fluid.config);
     let Some(heat) = &s.scene.heat else {
         return Ok(Composition::new(fluid, forces));
     };
     let melt_viscosity = s.scene.materials.iter().map(|m| m.viscosity).collect();
-    let conduction = ConductionEq7::new(
+    let mut conduction = ConductionEq7::new(
         thermal_materials(s),
         melt_viscosity,
         heat.eta_factor,
         heat.sub_cycle,
     );
+    conduction.viscous_heating = heat.viscous_heating;
     let p = &mut fluid.particles;
     let ti = p.add_scalar(TEMPERATURE);
     p.scalars[ti].values.copy_from_slice(&temperature);
@@ -284,5 +287,9 @@ pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, Sc
         })
         .collect();
     p.scalars[hi].values = enthalpy;
+    if flux.iter().any(|&q| q != 0.0) {
+        let fi = p.add_scalar(sph_fluid::heat::WALL_HEAT_FLUX);
+        p.scalars[fi].values = flux;
+    }
     Ok(Composition::new(fluid, forces).with_transport(Box::new(conduction)))
 }

@@ -48,6 +48,9 @@ pub struct HeatSpec {
     /// Sub-cycle conduction when its explicit limit is below the flow step.
     #[serde(default = "yes")]
     pub sub_cycle: bool,
+    /// Heat the fluid by the viscous dissipation of eq 4's viscous term.
+    #[serde(default)]
+    pub viscous_heating: bool,
 }
 
 fn default_eta_factor() -> f64 {
@@ -317,6 +320,9 @@ pub struct WallSpec {
     /// A solid block that conducts and heats up, e.g. a fixed cold pellet (needs `temperature`).
     #[serde(default)]
     pub conducting: bool,
+    /// Prescribed heat flux into the fluid, W/m^2 (otherwise insulated; not with `temperature`).
+    #[serde(default)]
+    pub heat_flux: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

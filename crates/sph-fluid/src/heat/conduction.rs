@@ -31,6 +31,8 @@ use rayon::prelude::*;
 pub const ENTHALPY: FieldId = FieldId("enthalpy");
 pub const TEMPERATURE: &str = "temperature";
 pub const SOLID_FRACTION: &str = "solid_fraction";
+/// Prescribed heat flux into the fluid of wall particles, W/m^2 (absent or 0: none).
+pub const WALL_HEAT_FLUX: &str = "wall_heat_flux";
 
 /// Eq 7 on the enthalpy field.
 #[derive(Clone, Debug)]
@@ -47,6 +49,10 @@ pub struct ConductionEq7 {
     pub diffusion_number: Real,
     /// Melt viscosity per material, Pa s (the base of the solidification law).
     pub melt_viscosity: Vec<Real>,
+    /// Add the viscous dissipation of Cleary's term to dH/dt (Monaghan 2005):
+    /// Phi_a = -1/2 sum_b m_b xi mu_ab (v_ab . r_ab)^2 F_ab / (rho_a rho_b (r^2 + eta^2)) >= 0,
+    /// exactly the kinetic energy the viscous pair force removes.
+    pub viscous_heating: bool,
 }
 
 impl ConductionEq7 {
@@ -64,6 +70,7 @@ impl ConductionEq7 {
             sub_cycle,
             diffusion_number: 0.1,
             melt_viscosity,
+            viscous_heating: false,
         }
     }
 
@@ -103,6 +110,7 @@ impl ConductionEq7 {
         let t = self.temperatures(p, h);
         let eta2 = (self.eta_factor * ctx.h()).powi(2);
         let k_of = |a: usize| table(&self.materials[p.material[a] as usize].conductivity, t[a]);
+        let flux = p.scalar(WALL_HEAT_FLUX);
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;
             if !h[a].is_finite() {
@@ -129,6 +137,12 @@ impl ConductionEq7 {
                     / (r2 + eta2);
             }
             *out_a = sum / thermal_density(ctx, a);
+            if let Some(q) = flux {
+                *out_a += wall_flux_heating(ctx, q, a) / p.mass[a];
+            }
+            if self.viscous_heating && p.kind[a] == ParticleKind::Fluid {
+                *out_a += viscous_dissipation(ctx, a);
+            }
         });
     }
 
@@ -153,6 +167,53 @@ impl ConductionEq7 {
             })
             .fold(Real::INFINITY, Real::min)
     }
+}
+
+/// Power a prescribed-flux wall delivers to fluid particle a, W (per metre
+/// in 2D): Q_a = 2 V_a |sum_w q_w V_w grad_a W_aw|. Summed over the fluid,
+/// sum_w V_w grad W_aw is a smoothed surface delta whose normal integral is
+/// 1/2 at a flat wall (the wall holds half of a surface particle's kernel),
+/// hence the 2: the total is q A to the lattice quadrature error.
+fn wall_flux_heating<const D: usize>(ctx: &StepContext<D>, q: &[Real], a: usize) -> Real {
+    let p = ctx.particles;
+    if p.kind[a] != ParticleKind::Fluid {
+        return 0.0;
+    }
+    let pairs = ctx.neighbours.of(a);
+    let mut g = crate::Vector::<D>::zeros();
+    for k in 0..pairs.len() {
+        let b = pairs.index[k] as usize;
+        if p.kind[b] == ParticleKind::Boundary && q[b] != 0.0 && q[b].is_finite() {
+            g += ctx.r_ab(a, b) * (q[b] * volume(ctx, b) * pairs.grad_factor[k]);
+        }
+    }
+    2.0 * volume(ctx, a) * g.norm()
+}
+
+/// Heating of particle a by Cleary's viscous term, J/(kg s).
+fn viscous_dissipation<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
+    let p = ctx.particles;
+    let mu = ctx.viscosities();
+    let eta2 = ctx.config.eta2();
+    let pairs = ctx.neighbours.of(a);
+    let mu_a = mu.get(a);
+    let mut sum = 0.0;
+    for k in 0..pairs.len() {
+        let b = pairs.index[k] as usize;
+        let mu_b = if p.kind[b] == ParticleKind::Boundary {
+            mu_a
+        } else {
+            mu.get(b)
+        };
+        if mu_a + mu_b <= 0.0 {
+            continue;
+        }
+        let r = ctx.r_ab(a, b);
+        let vr = (p.velocity[a] - p.velocity[b]).dot(&r);
+        sum += p.mass[b] * 4.0 * mu_a * mu_b / (mu_a + mu_b) * vr * vr * pairs.grad_factor[k]
+            / (p.density[a] * p.density[b] * (r.norm_squared() + eta2));
+    }
+    -0.5 * ctx.config.viscous_factor * sum
 }
 
 /// A particle's volume in eq 7, m^D: m/rho for fluid, the lattice cell

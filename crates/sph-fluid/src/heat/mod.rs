@@ -5,6 +5,7 @@ pub mod conduction;
 pub mod enthalpy;
 
 pub use conduction::{
-    ConductionEq7, ENTHALPY, SOLID_FRACTION, TEMPERATURE, thermal_density, thermal_mass,
+    ConductionEq7, ENTHALPY, SOLID_FRACTION, TEMPERATURE, WALL_HEAT_FLUX, thermal_density,
+    thermal_mass,
 };
 pub use enthalpy::{EnthalpyCurve, ThermalMaterial};

@@ -5,12 +5,14 @@ pub mod channel;
 pub mod dam_break;
 pub mod frozen_shell;
 pub mod heat_energy;
+pub mod heat_flux;
 pub mod heat_slabs;
 pub mod heat_uniform;
 pub mod hydrostatic;
 pub mod momentum;
 pub mod stefan;
 pub mod taylor_green;
+pub mod viscous_heating;
 
 use crate::harness::Case;
 
@@ -36,6 +38,8 @@ pub fn all() -> Vec<Case> {
         stefan::CASE_ST01,
         stefan::CASE_ST1,
         heat_energy::CASE,
+        heat_flux::CASE,
         frozen_shell::CASE,
+        viscous_heating::CASE,
     ]
 }
