@@ -1,6 +1,6 @@
 //! A prescribed heat flux q into a semi-infinite solid (Carslaw & Jaeger
-//! 2.9): T = T0 + (2 q / k) [sqrt(alpha t / pi) exp(-x^2 / (4 alpha t))
-//! - x/2 erfc(x / (2 sqrt(alpha t)))]. Quasi-1D, conduction only, the flux
+//! 2.9): T = T0 + (2 q / k) [sqrt(alpha t / pi) exp(-x^2 / (4 alpha t)) minus
+//! (x / 2) erfc(x / (2 sqrt(alpha t)))]. Quasi-1D, conduction only, the flux
 //! wall at x < 0. Checks the energy delivered against q A t and the
 //! temperature profile.
 
