@@ -47,7 +47,7 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
                 return;
             }
             let mu_a = mu.get(a);
-            if mu_a / p.density[a] > stiff_nu {
+            if self.is_stiff(ctx, mu_a, a, stiff_nu) {
                 return;
             }
             let mut sum = Vector::<D>::zeros();
@@ -114,7 +114,7 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
         });
         let velocities = (0..p.len())
             .into_par_iter()
-            .filter(|&a| fluid(a) && mu.get(a) / p.density[a] > stiff_nu)
+            .filter(|&a| fluid(a) && self.is_stiff(ctx, mu.get(a), a, stiff_nu))
             .map(|a| {
                 let mu_a = mu.get(a);
                 let mut lhs = SMatrix::<Real, D, D>::identity();
@@ -178,6 +178,22 @@ fn solve_spd<const D: usize>(mut m: SMatrix<Real, D, D>, mut b: Vector<D>) -> Ve
 }
 
 impl ClearyViscosityEq4 {
+    /// Only where a model raised the viscosity (a `viscosity` field) can a
+    /// particle be stiff: the step always honours the materials' own
+    /// viscosities. Measured with rho0, as the step limit is, so a melt
+    /// particle at the limit is never misread as stiff.
+    #[inline(always)]
+    fn is_stiff<const D: usize>(
+        &self,
+        ctx: &StepContext<D>,
+        mu_a: Real,
+        a: usize,
+        stiff_nu: Real,
+    ) -> bool {
+        ctx.viscosities().varies()
+            && mu_a / ctx.config.materials[ctx.particles.material[a] as usize].density > stiff_nu
+    }
+
     /// Kinematic viscosity above which a particle is stiff at this step, m^2/s.
     fn stiff_threshold<const D: usize>(&self, ctx: &StepContext<D>) -> Real {
         if ctx.dt <= 0.0 {
