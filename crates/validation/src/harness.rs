@@ -74,7 +74,17 @@ pub fn run_cases(selected: &[&Case], quick: bool, out_dir: &Path) -> std::io::Re
         println!("observed order of convergence, {case}: {o:.2}");
     }
     report::write_csv(&out_dir.join("report.csv"), &rows, &orders)?;
-    report::write_error_vs_runtime_svg(&out_dir.join("error_vs_runtime.svg"), &rows)?;
+    // The plot shows each case's primary (first) metric, so one line is one measure.
+    let primary: Vec<Row> = rows
+        .iter()
+        .filter(|r| {
+            rows.iter()
+                .find(|q| q.case == r.case)
+                .is_some_and(|first| first.metric == r.metric)
+        })
+        .cloned()
+        .collect();
+    report::write_error_vs_runtime_svg(&out_dir.join("error_vs_runtime.svg"), &primary)?;
     let passed = rows.iter().filter(|r| r.passed).count();
     let failed = rows.len() - passed;
     println!("validation: {passed} passed, {failed} failed");

@@ -158,8 +158,14 @@ pub fn write_error_vs_runtime_svg(path: &Path, rows: &[Row]) -> io::Result<()> {
         "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
         "#bcbd22", "#17becf",
     ];
-    let (w, h) = (760.0, 480.0);
-    let (left, right, top, bottom) = (80.0, 200.0, 30.0, 60.0);
+    let ncases = rows
+        .iter()
+        .map(|r| r.case.as_str())
+        .collect::<std::collections::BTreeSet<_>>()
+        .len();
+    // Tall enough for one legend line per case.
+    let (w, h) = (820.0, f64::max(480.0, 80.0 + 20.0 * ncases as f64));
+    let (left, right, top, bottom) = (80.0, 260.0, 30.0, 60.0);
     let (pw, ph) = (w - left - right, h - top - bottom);
 
     // Group by case in first-appearance order, keeping each case's row order.
@@ -240,13 +246,19 @@ pub fn write_error_vs_runtime_svg(path: &Path, rows: &[Row]) -> io::Result<()> {
 
     for (i, (name, pts)) in cases.iter().enumerate() {
         let col = COLOURS[i % COLOURS.len()];
+        // Past the palette, dash the lines so no two cases look alike.
+        let dash = match i / COLOURS.len() {
+            0 => "",
+            1 => r#" stroke-dasharray="6,3""#,
+            _ => r#" stroke-dasharray="2,2""#,
+        };
         if !pts.is_empty() {
             let xy: Vec<(f64, f64)> = pts.iter().map(|p| (sx(p.0), sy(p.1))).collect();
             let coords: Vec<String> = xy.iter().map(|(x, y)| format!("{x:.2},{y:.2}")).collect();
             let pts_attr = coords.join(" ");
             let _ = writeln!(
                 s,
-                r#"<polyline points="{pts_attr}" fill="none" stroke="{col}" stroke-width="1.5"/>"#
+                r#"<polyline points="{pts_attr}" fill="none" stroke="{col}" stroke-width="1.5"{dash}/>"#
             );
             for (x, y) in xy {
                 let _ = writeln!(
@@ -260,7 +272,7 @@ pub fn write_error_vs_runtime_svg(path: &Path, rows: &[Row]) -> io::Result<()> {
         let (lx2, cx, tx, ty, name) = (lx + 24.0, lx + 12.0, lx + 30.0, ly + 4.0, xml_escape(name));
         let _ = writeln!(
             s,
-            r#"<line x1="{lx}" y1="{ly}" x2="{lx2}" y2="{ly}" stroke="{col}" stroke-width="1.5"/><circle cx="{cx}" cy="{ly}" r="3.5" fill="{col}"/><text x="{tx}" y="{ty}" {txt}>{name}</text>"#
+            r#"<line x1="{lx}" y1="{ly}" x2="{lx2}" y2="{ly}" stroke="{col}" stroke-width="1.5"{dash}/><circle cx="{cx}" cy="{ly}" r="3.5" fill="{col}"/><text x="{tx}" y="{ty}" {txt}>{name}</text>"#
         );
     }
     s.push_str("</svg>\n");
