@@ -258,6 +258,31 @@ fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
         .collect()
 }
 
+/// The models a scene names, for a fluid whose particles already carry
+/// their fields (a checkpoint): the standard forces and the transports.
+pub fn reattach<const D: usize>(s: &LoadedScene, fluid: FluidSystem<D>) -> Composition<D> {
+    let forces = FluidSystem::standard_forces(&fluid.config);
+    let sim = Composition::new(fluid, forces);
+    match conduction_of(s) {
+        Some(c) => sim.with_transport(Box::new(c)),
+        None => sim,
+    }
+}
+
+/// Eq 7 as the scene configures it, or None without [heat].
+fn conduction_of(s: &LoadedScene) -> Option<ConductionEq7> {
+    let heat = s.scene.heat.as_ref()?;
+    let melt_viscosity = s.scene.materials.iter().map(|m| m.viscosity).collect();
+    let mut conduction = ConductionEq7::new(
+        thermal_materials(s),
+        melt_viscosity,
+        heat.eta_factor,
+        heat.sub_cycle,
+    );
+    conduction.viscous_heating = heat.viscous_heating;
+    Some(conduction)
+}
+
 /// The full composition of a scene: the fluid with the standard forces of
 /// eq 4, and nothing the scene does not name.
 pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, SceneError> {

@@ -23,6 +23,9 @@ pub struct Schedule {
     pub next_checkpoint: f64,
     /// Wall seconds spent before this checkpoint.
     pub wall_seconds: f64,
+    /// The step of the last diagnostics row (none yet: `None`).
+    #[serde(default)]
+    pub last_row_step: Option<u64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize)]

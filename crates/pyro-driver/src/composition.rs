@@ -100,6 +100,8 @@ impl<const D: usize> Composition<D> {
             self.fluid.kick_drift();
             self.fluid.prepare();
             self.fluid.compute_rates(&self.forces);
+        } else {
+            self.fluid.ensure_neighbours();
         }
         let mut sources: Vec<(&'static str, Vec<Real>)> = Vec::new();
         for phase in &mut self.phases {

@@ -237,10 +237,7 @@ fn run_dim<const D: usize>(
     let sc = &loaded.scene;
     let out = &opts.out;
     let (mut sim, mut schedule) = match resumed {
-        Some(c) => {
-            let forces = sph_fluid::FluidSystem::standard_forces(&c.fluid.config);
-            (Composition::new(c.fluid, forces), c.schedule)
-        }
+        Some(c) => (build::reattach::<D>(loaded, c.fluid), c.schedule),
         None => {
             let mut sim = build::composition::<D>(loaded)?;
             sim.initialise()?;

@@ -462,20 +462,52 @@ fn validate_heat(s: &LoadedScene) -> Result<(), SceneError> {
     let walls = sc
         .tank
         .iter()
-        .map(|t| ("tank.temperature".to_owned(), t.temperature));
-    let walls = walls.chain(
-        sc.walls
-            .iter()
-            .enumerate()
-            .map(|(i, w)| (format!("wall[{i}].temperature"), w.temperature)),
-    );
-    for (key, t) in walls {
+        .map(|t| ("tank".to_owned(), t.temperature, t.conducting, None));
+    let walls = walls.chain(sc.walls.iter().enumerate().map(|(i, w)| {
+        (
+            format!("wall[{i}]"),
+            w.temperature,
+            w.conducting,
+            w.heat_flux,
+        )
+    }));
+    for (key, t, conducting, flux) in walls {
         if let Some(t) = t
             && !(t.is_finite() && t > 0.0)
         {
             return Err(s.invalid(
-                &key,
+                &format!("{key}.temperature"),
                 format!("must be a positive temperature in K, got {t}"),
+            ));
+        }
+        if conducting && t.is_none() {
+            return Err(s.invalid(
+                &format!("{key}.conducting"),
+                "a conducting solid needs its initial `temperature` (K)",
+            ));
+        }
+        if let Some(q) = flux {
+            if !q.is_finite() {
+                return Err(s.invalid(
+                    &format!("{key}.heat_flux"),
+                    format!("must be finite (W/m^2), got {q}"),
+                ));
+            }
+            if t.is_some() {
+                return Err(s.invalid(
+                    &format!("{key}.heat_flux"),
+                    "a wall has either `temperature` or `heat_flux`, not both",
+                ));
+            }
+        }
+    }
+    for (i, m) in sc.materials.iter().enumerate() {
+        if let Some(r) = m.solid_viscosity_ratio
+            && !(r.is_finite() && r >= 1.0)
+        {
+            return Err(s.invalid(
+                &format!("material[{i}].solid_viscosity_ratio"),
+                format!("must be >= 1, got {r}"),
             ));
         }
     }
@@ -547,6 +579,27 @@ hi = [0.3, 0.2]
             e.contains("unknown material `slag`") && e.contains(":17"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn heat_walls_are_checked() {
+        let heat = GOOD
+            .replace(
+                "sound_speed = 20.0",
+                "sound_speed = 20.0\nconductivity = 1.0\nheat_capacity = 1.0",
+            )
+            .replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ntemperature = 300.0")
+            + "\n[heat]\n";
+        LoadedScene::from_str(&heat, Path::new("s.toml")).unwrap();
+        let e =
+            err(&(heat.clone()
+                + "\n[[wall]]\nlo = [0.2, 0.0]\nhi = [0.25, 0.05]\nconducting = true\n"));
+        assert!(e.contains("wall[0].conducting"), "{e}");
+        let e = err(&(heat.clone()
+            + "\n[[wall]]\nlo = [0.2, 0.0]\nhi = [0.25, 0.05]\ntemperature = 300.0\nheat_flux = 5.0\n"));
+        assert!(e.contains("wall[0].heat_flux"), "{e}");
+        let e = err(&GOOD.replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ntemperature = 300.0"));
+        assert!(e.contains("needs a [heat] section"), "{e}");
     }
 
     #[test]

@@ -170,3 +170,89 @@ fn cli_rejects_a_malformed_scene_with_exit_2_and_writes_nothing() {
     assert_eq!(check.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+fn heat_scene(end: f64, flow: bool) -> String {
+    let physics = if flow {
+        "gravity = [0.0, -9.81]"
+    } else {
+        "flow = false"
+    };
+    format!(
+        r#"name = "hot_dam"
+dimension = 2
+[particles]
+spacing = 0.02
+resort_interval = 25
+[physics]
+{physics}
+[heat]
+[time]
+end = {end}
+dt_max = 2.0e-3
+[output]
+interval = 0.02
+[[material]]
+name = "slag"
+density = 2800.0
+viscosity = 0.3
+sound_speed = 30.0
+conductivity = 1.5
+heat_capacity = 1200.0
+latent_heat = 4.0e5
+solidus = 1500.0
+liquidus = 1600.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.1, 0.2]
+temperature = 1650.0
+[[wall]]
+lo = [0.2, 0.0]
+hi = [0.26, 0.06]
+temperature = 300.0
+conducting = true
+[tank]
+lo = [0.0, 0.0]
+hi = [0.4, 0.3]
+"#
+    )
+}
+
+/// Resume with [heat], with and without flow: the enthalpy, temperature and
+/// solid-fraction fields continue bit for bit, and the thermal columns too.
+#[test]
+fn heat_runs_resume_bit_for_bit() {
+    for flow in [true, false] {
+        let tag = if flow { "heat_flow" } else { "heat_noflow" };
+        let (straight, split) = (temp(&format!("{tag}_a")), temp(&format!("{tag}_b")));
+        let quiet = |out: &Path| RunOptions {
+            out: out.to_owned(),
+            progress: false,
+        };
+        let load_heat = |end: f64| {
+            LoadedScene::from_str(&heat_scene(end, flow), Path::new("hot.toml")).unwrap()
+        };
+        let full = run::run_scene(&load_heat(0.1), &quiet(&straight)).unwrap();
+        run::run_scene(&load_heat(0.04), &quiet(&split)).unwrap();
+        let resumed = run::resume(&split, false, Some(0.1)).unwrap();
+        assert_eq!(resumed.steps, full.steps, "flow = {flow}");
+        let read = |d: &Path| {
+            let p = d.join("checkpoint.bin");
+            checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
+        };
+        let bits = |c: &checkpoint::Checkpoint<2>| {
+            bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
+        };
+        let (a, b) = (read(&straight), read(&split));
+        assert!(a.fluid.particles.scalar("enthalpy").is_some());
+        assert!(bits(&a) == bits(&b), "flow = {flow}: resumed state differs");
+        let csv = |d: &Path| std::fs::read_to_string(d.join("diagnostics.csv")).unwrap();
+        assert_eq!(
+            csv(&straight),
+            csv(&split),
+            "flow = {flow}: diagnostics differ"
+        );
+        let _ = std::fs::remove_dir_all(&straight);
+        let _ = std::fs::remove_dir_all(&split);
+    }
+}

@@ -35,6 +35,23 @@ impl<const D: usize> StepContext<'_, D> {
         self.config.smoothing_length
     }
 
+    /// The materials that fluid particles are made of (not wall-only ones).
+    pub fn fluid_materials(&self) -> impl Iterator<Item = &crate::Material> {
+        let p = self.particles;
+        let mut used = vec![false; self.config.materials.len()];
+        for a in 0..p.len() {
+            if p.kind[a] == crate::ParticleKind::Fluid {
+                used[p.material[a] as usize] = true;
+            }
+        }
+        self.config
+            .materials
+            .iter()
+            .zip(used)
+            .filter(|(_, u)| *u)
+            .map(|(m, _)| m)
+    }
+
     /// Per-particle dynamic viscosity: the `viscosity` field when a model
     /// sets one (solidification), else the material's.
     pub fn viscosities(&self) -> Viscosities<'_> {

@@ -284,6 +284,21 @@ impl<const D: usize> FluidSystem<D> {
         AdamiWalls::apply(&mut self.particles, &states);
     }
 
+    /// Builds the neighbour list if it is missing (a state restored from a
+    /// checkpoint with the flow off, where `prepare` never runs). Never re-sorts.
+    pub fn ensure_neighbours(&mut self) {
+        self.ensure_work();
+        if self.work.neighbours.particles() == self.particles.len() {
+            return;
+        }
+        self.work.grid.bin(&self.particles.position);
+        let cfg = &self.config;
+        with_kernel!(cfg.kernel, K => {
+            let kernel = Kernel::<K, D>::new(cfg.smoothing_length);
+            self.work.neighbours.build(&self.work.grid, &cfg.domain, &kernel, &self.particles.position);
+        });
+    }
+
     /// Sorts storage by cell so neighbours sit close in memory.
     fn resort(&mut self) {
         self.work.grid.bin(&self.particles.position);
@@ -443,10 +458,11 @@ impl<const D: usize> FluidSystem<D> {
             .filter(|&a| p.kind[a] == ParticleKind::Fluid)
             .map(|a| (p.velocity[a].norm(), self.acceleration[a].norm()))
             .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
+        // Only the materials of fluid particles: a wall material's (a steel
+        // tank's) own sound speed does not set the fluid's step.
         let c_max = self
-            .config
-            .materials
-            .iter()
+            .context()
+            .fluid_materials()
             .map(|m| m.sound_speed)
             .fold(0.0, Real::max);
         let h = self.config.smoothing_length;

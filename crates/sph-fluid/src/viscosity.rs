@@ -81,9 +81,7 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
     fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
         // Morris et al. (1997): dt <= 0.125 h^2 / nu.
         let nu = ctx
-            .config
-            .materials
-            .iter()
+            .fluid_materials()
             .map(|m| m.kinematic_viscosity())
             .fold(0.0, Real::max);
         let h = ctx.h();

@@ -61,9 +61,7 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
 
     fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
         let nu = ctx
-            .config
-            .materials
-            .iter()
+            .fluid_materials()
             .map(|m| m.kinematic_viscosity())
             .fold(0.0, Real::max);
         let h = ctx.h();

@@ -92,12 +92,15 @@ impl ConductionEq7 {
         let walls = p.scalar(TEMPERATURE);
         (0..p.len())
             .into_par_iter()
-            .map(|a| match p.kind[a] {
-                ParticleKind::Boundary => walls.map_or(Real::NAN, |t| t[a]),
-                _ => {
+            .map(|a| {
+                // Evolving enthalpy (fluid, conducting solids): T from H, so a
+                // sub-cycled solid's temperature follows its enthalpy.
+                if enthalpy[a].is_finite() {
                     self.curves[p.material[a] as usize]
                         .temperature(enthalpy[a])
                         .0
+                } else {
+                    walls.map_or(Real::NAN, |t| t[a])
                 }
             })
             .collect()
@@ -190,28 +193,42 @@ fn wall_flux_heating<const D: usize>(ctx: &StepContext<D>, q: &[Real], a: usize)
     2.0 * volume(ctx, a) * g.norm()
 }
 
-/// Heating of particle a by Cleary's viscous term, J/(kg s).
+/// Heating of particle a by the viscous term in use, J/(kg s): minus the
+/// work of the viscous pair forces, shared equally by the pair. Cleary:
+/// -1/2 sum_b m_b xi mu_ab (v_ab . r_ab)^2 F / (rho_a rho_b (r^2 + eta^2));
+/// Morris: -1/2 sum_b m_b xi_M (mu_a + mu_b) |v_ab|^2 r^2 F / (rho_a rho_b (r^2 + eta^2)).
+/// Free-slip walls exert no viscous force, so they heat nothing. (Particles
+/// under the implicit stiff update are heated by the explicit formula: an
+/// approximation of what the implicit step removes.)
 fn viscous_dissipation<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
     let p = ctx.particles;
     let mu = ctx.viscosities();
     let eta2 = ctx.config.eta2();
     let pairs = ctx.neighbours.of(a);
     let mu_a = mu.get(a);
+    let free_slip = ctx.config.wall_condition == crate::WallCondition::FreeSlip;
+    let morris = ctx.config.viscous_operator == crate::ViscousOperator::Morris;
     let mut sum = 0.0;
     for k in 0..pairs.len() {
         let b = pairs.index[k] as usize;
-        let mu_b = if p.kind[b] == ParticleKind::Boundary {
-            mu_a
-        } else {
-            mu.get(b)
-        };
+        let wall = p.kind[b] == ParticleKind::Boundary;
+        if wall && free_slip {
+            continue;
+        }
+        let mu_b = if wall { mu_a } else { mu.get(b) };
         if mu_a + mu_b <= 0.0 {
             continue;
         }
         let r = ctx.r_ab(a, b);
-        let vr = (p.velocity[a] - p.velocity[b]).dot(&r);
-        sum += p.mass[b] * 4.0 * mu_a * mu_b / (mu_a + mu_b) * vr * vr * pairs.grad_factor[k]
-            / (p.density[a] * p.density[b] * (r.norm_squared() + eta2));
+        let r2 = r.norm_squared();
+        let v = p.velocity[a] - p.velocity[b];
+        let work = if morris {
+            (mu_a + mu_b) * v.norm_squared() * r2
+        } else {
+            4.0 * mu_a * mu_b / (mu_a + mu_b) * v.dot(&r).powi(2)
+        };
+        sum +=
+            p.mass[b] * work * pairs.grad_factor[k] / (p.density[a] * p.density[b] * (r2 + eta2));
     }
     -0.5 * ctx.config.viscous_factor * sum
 }
