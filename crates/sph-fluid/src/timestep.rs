@@ -59,13 +59,30 @@ impl Limiter {
     }
 }
 
-/// The smallest of the candidate steps and what set it.
+/// The smallest of the candidate steps and what set it. A NaN candidate
+/// wins at once, so the caller's floor check stops the run on it.
 pub fn choose(candidates: impl IntoIterator<Item = (Limiter, Real)>) -> (Limiter, Real) {
     let mut best = (Limiter::Ceiling, Real::INFINITY);
     for (limiter, dt) in candidates {
+        if dt.is_nan() {
+            return (limiter, dt);
+        }
         if dt < best.1 {
             best = (limiter, dt);
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smallest_wins_and_nan_is_not_ignored() {
+        let (l, dt) = choose([(Limiter::Acoustic, 2.0), (Limiter::Force, 1.0)]);
+        assert_eq!((l, dt), (Limiter::Force, 1.0));
+        let (_, dt) = choose([(Limiter::Acoustic, 2.0), (Limiter::Force, Real::NAN)]);
+        assert!(dt.is_nan());
+    }
 }
