@@ -21,7 +21,7 @@
 use crate::{ForceContributor, ParticleKind, Real, StepContext, StiffUpdate, Vector};
 use nalgebra::SMatrix;
 use rayon::prelude::*;
-use sph_kernels::{Kernel, KernelShape};
+use sph_kernels::KernelShape;
 
 #[derive(Clone, Copy, Debug)]
 pub struct ClearyViscosityEq4 {
@@ -214,26 +214,10 @@ impl ClearyViscosityEq4 {
 /// too inviscid, which the Poiseuille and Couette cases measure; Cleary's
 /// 4.96333 is this calibration at a different h/dx.
 pub fn lattice_viscous_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
-    let kernel = Kernel::<K, D>::new(h_over_dx);
-    let reach = (kernel.support()).ceil() as i64;
     let eta2 = 0.01 * h_over_dx * h_over_dx;
-    let side = (2 * reach + 1) as usize;
-    let mut sum = 0.0;
-    for code in 0..side.pow(D as u32) {
-        let mut s = Vector::<D>::zeros();
-        let mut c = code;
-        for a in 0..D {
-            s[a] = ((c % side) as i64 - reach) as Real;
-            c /= side;
-        }
-        let r2 = s.norm_squared();
-        let r = r2.sqrt();
-        if r == 0.0 || r >= kernel.support() {
-            continue;
-        }
-        sum += s[0] * s[0] * s[1] * s[1] * kernel.grad_factor(r) / (r2 + eta2);
-    }
-    -1.0 / sum
+    -1.0 / sph_kernels::lattice_sum::<K, D>(h_over_dx, |s, f| {
+        s[0] * s[0] * s[1] * s[1] * f / (s.norm_squared() + eta2)
+    })
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@
 
 use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
 use rayon::prelude::*;
-use sph_kernels::{Kernel, KernelShape};
+use sph_kernels::KernelShape;
 
 #[derive(Clone, Copy, Debug)]
 pub struct MorrisViscosity {
@@ -73,26 +73,11 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
 /// a_x = xi_M nu u'' sum_b V_b s_y^2 F s^2 / (s^2 + eta^2) (dx = 1 units), so
 /// xi_M = -1 / that sum (the continuum sum is -1).
 pub fn lattice_morris_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
-    let kernel = Kernel::<K, D>::new(h_over_dx);
-    let reach = kernel.support().ceil() as i64;
     let eta2 = 0.01 * h_over_dx * h_over_dx;
-    let side = (2 * reach + 1) as usize;
-    let mut sum = 0.0;
-    for code in 0..side.pow(D as u32) {
-        let mut s = Vector::<D>::zeros();
-        let mut c = code;
-        for a in 0..D {
-            s[a] = ((c % side) as i64 - reach) as Real;
-            c /= side;
-        }
+    -1.0 / sph_kernels::lattice_sum::<K, D>(h_over_dx, |s, f| {
         let r2 = s.norm_squared();
-        let r = r2.sqrt();
-        if r == 0.0 || r >= kernel.support() {
-            continue;
-        }
-        sum += s[1] * s[1] * kernel.grad_factor(r) * r2 / (r2 + eta2);
-    }
-    -1.0 / sum
+        s[1] * s[1] * f * r2 / (r2 + eta2)
+    })
 }
 
 #[cfg(test)]

@@ -193,6 +193,32 @@ impl<K: KernelShape, const D: usize> Kernel<K, D> {
     }
 }
 
+/// sum over the unit lattice offsets s != 0 within the support of
+/// `term(s, F(|s|))`, with the kernel at h = `h_over_dx` in units of dx: the
+/// discrete moments that calibrate operators to the lattice.
+pub fn lattice_sum<K: KernelShape, const D: usize>(
+    h_over_dx: Real,
+    term: impl Fn(&Vector<D>, Real) -> Real,
+) -> Real {
+    let kernel = Kernel::<K, D>::new(h_over_dx);
+    let reach = kernel.support().ceil() as i64;
+    let side = (2 * reach + 1) as usize;
+    let mut sum = 0.0;
+    for code in 0..side.pow(D as u32) {
+        let mut s = Vector::<D>::zeros();
+        let mut c = code;
+        for a in 0..D {
+            s[a] = ((c % side) as i64 - reach) as Real;
+            c /= side;
+        }
+        let r = s.norm();
+        if r > 0.0 && r < kernel.support() {
+            sum += term(&s, kernel.grad_factor(r));
+        }
+    }
+    sum
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

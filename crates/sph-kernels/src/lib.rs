@@ -9,7 +9,7 @@ pub mod neighbours;
 
 pub use dim::{Dim, Space};
 pub use domain::{Domain, DomainError};
-pub use kernel::{CubicSpline, Kernel, KernelKind, KernelShape, WendlandC2};
+pub use kernel::{CubicSpline, Kernel, KernelKind, KernelShape, WendlandC2, lattice_sum};
 pub use neighbours::{CellGrid, NeighbourList, Pairs};
 
 /// The project's floating-point type. Kept behind one alias so an `f32` build
