@@ -24,6 +24,24 @@ pub fn run_until<const D: usize>(
     Ok(())
 }
 
+/// The head of a quasi-1D conduction-only scene (2D, periodic across with a
+/// width of 8 dx, flow off, heat on, step `dt_max`) spanning x in
+/// [x_lo, x_hi]; the case appends its materials, blocks and walls.
+pub fn conduction_strip(
+    name: &str,
+    x_lo: f64,
+    x_hi: f64,
+    dx: f64,
+    t_end: f64,
+    dt_max: f64,
+) -> String {
+    format!(
+        "name = \"{name}\"\ndimension = 2\n[domain]\nlo = [{x_lo}, 0.0]\nhi = [{x_hi}, {ly}]\nperiodic = [false, true]\n\
+         [particles]\nspacing = {dx}\n[physics]\nflow = false\n[heat]\n[time]\nend = {t_end}\ndt_max = {dt_max}\n",
+        ly = 8.0 * dx
+    )
+}
+
 /// Linear interpolation in a monotone table (clamped at the ends).
 pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     if xs.is_empty() {

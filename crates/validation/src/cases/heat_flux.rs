@@ -37,22 +37,9 @@ fn run(quick: bool) -> Vec<Row> {
     let mut rows = Vec::new();
     for &dx in ladder {
         let ly = 8.0 * dx;
-        let src = format!(
-            r#"name = "flux"
-dimension = 2
-[domain]
-lo = [{wlo}, 0.0]
-hi = [1.0, {ly}]
-periodic = [false, true]
-[particles]
-spacing = {dx}
-[physics]
-flow = false
-[heat]
-[time]
-end = {T_END}
-dt_max = {dt}
-[[material]]
+        let src = util::conduction_strip("flux", -3.0 * dx, 1.0, dx, T_END, T_END / 20.0)
+            + &format!(
+                r#"[[material]]
 name = "m"
 density = 1.0
 sound_speed = 1.0
@@ -68,9 +55,8 @@ lo = [{wlo}, 0.0]
 hi = [0.0, {ly}]
 heat_flux = {Q}
 "#,
-            wlo = -3.0 * dx,
-            dt = T_END / 20.0
-        );
+                wlo = -3.0 * dx,
+            );
         let started = Instant::now();
         let mut sim = match util::composition::<2>(&src, "flux.toml") {
             Ok(s) => s,

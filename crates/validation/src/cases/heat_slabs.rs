@@ -84,22 +84,9 @@ pub fn erf(x: f64) -> f64 {
 
 fn scene(dx: f64, k2: f64, rho_c2: f64) -> String {
     let ly = 8.0 * dx;
-    format!(
-        r#"name = "slabs"
-dimension = 2
-[domain]
-lo = [-0.5, 0.0]
-hi = [1.5, {ly}]
-periodic = [false, true]
-[particles]
-spacing = {dx}
-[physics]
-flow = false
-[heat]
-[time]
-end = {T_END}
-dt_max = {dt}
-[[material]]
+    util::conduction_strip("slabs", -0.5, 1.5, dx, T_END, T_END / 20.0)
+        + &format!(
+            r#"[[material]]
 name = "slab1"
 density = 1.0
 sound_speed = 1.0
@@ -121,9 +108,8 @@ material = "slab2"
 lo = [0.0, 0.0]
 hi = [1.5, {ly}]
 temperature = {T2}
-"#,
-        dt = T_END / 20.0
-    )
+"#
+        )
 }
 
 fn run(quick: bool, k2: f64, rho_c2: f64) -> Vec<Row> {

@@ -69,22 +69,9 @@ fn run(quick: bool, st: f64, lambda: f64) -> Vec<Row> {
     let mut rows = Vec::new();
     for &dx in ladder {
         let ly = 8.0 * dx;
-        let src = format!(
-            r#"name = "stefan"
-dimension = 2
-[domain]
-lo = [{wlo}, 0.0]
-hi = [1.5, {ly}]
-periodic = [false, true]
-[particles]
-spacing = {dx}
-[physics]
-flow = false
-[heat]
-[time]
-end = {t_end}
-dt_max = {dt}
-[[material]]
+        let src = util::conduction_strip("stefan", -3.0 * dx, 1.5, dx, t_end, t_end / 40.0)
+            + &format!(
+                r#"[[material]]
 name = "pcm"
 density = 1.0
 sound_speed = 1.0
@@ -103,9 +90,8 @@ lo = [{wlo}, 0.0]
 hi = [0.0, {ly}]
 temperature = {TW}
 "#,
-            wlo = -3.0 * dx,
-            dt = t_end / 40.0
-        );
+                wlo = -3.0 * dx,
+            );
         let started = Instant::now();
         let mut sim = match util::composition::<2>(&src, "stefan.toml") {
             Ok(s) => s,
