@@ -98,6 +98,10 @@ impl<const D: usize> Composition<D> {
         let flow = self.fluid.config.flow;
         if flow {
             self.fluid.kick_drift();
+            let domain = self.fluid.config.domain.clone();
+            for phase in &mut self.phases {
+                phase.drift(&mut self.fluid.particles, &domain, dt);
+            }
             self.fluid.prepare();
             self.fluid.compute_rates(&self.forces);
         } else {
@@ -106,7 +110,7 @@ impl<const D: usize> Composition<D> {
         let mut sources: Vec<(&'static str, Vec<Real>)> = Vec::new();
         for phase in &mut self.phases {
             let mut ex = Exchange::<D>::default();
-            phase.exchange(&self.fluid.context(), &mut ex);
+            phase.exchange(&self.fluid.context(), &self.fluid.acceleration, &mut ex);
             if flow && !ex.acceleration.is_empty() {
                 self.fluid.add_acceleration(&ex.acceleration);
             }

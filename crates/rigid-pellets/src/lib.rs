@@ -1,1 +1,21 @@
-//! Rigid reactive pellets: parry shapes sampled into SPH particles, Newton-Euler motion, contacts and surface reaction (filled by a later issue).
+//! Reactive pellets as rigid assemblies of SPH particles (PHYSICS.md,
+//! "Reactive pellets"): parry shapes sampled on the bath's lattice
+//! (`geometry`, `sampling`), Newton-Euler motion (`body`, `dim`), soft
+//! contacts on the particles (`contact`), and the `DiscretePhase` that
+//! couples them to the fluid (`phase`). No drag law: buoyancy and drag come
+//! from the pressure and viscous forces on the pellets' particles.
+
+pub mod body;
+pub mod contact;
+pub mod dim;
+pub mod geometry;
+pub mod packing;
+pub mod phase;
+pub mod sampling;
+
+pub use body::RigidBody;
+pub use contact::SoftContact;
+pub use dim::RigidDim;
+pub use geometry::{CompoundPart, GeometryError, MassProperties, ShapeDim, ShapeSpec, parse_obj};
+pub use packing::{PelletSpec, PlacedPellet, place_pellet, random_packing};
+pub use phase::PelletPhase;

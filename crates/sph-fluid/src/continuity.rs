@@ -70,7 +70,7 @@ impl ContinuityEq3 {
                 let r = ctx.r_ab(a, b);
                 let vb = match p.kind[b] {
                     ParticleKind::Fluid => p.velocity[b],
-                    ParticleKind::Boundary => p.wall_velocity[b],
+                    ParticleKind::Boundary | ParticleKind::Rigid => p.wall_velocity[b],
                 };
                 sum += p.mass[b] * (va - vb).dot(&r) * pairs.grad_factor[k];
                 if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a]

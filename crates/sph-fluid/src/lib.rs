@@ -33,8 +33,8 @@ pub use material::Material;
 pub use particles::{ParticleKind, Particles, ScalarField};
 pub use pressure::PressureGradientEq4;
 pub use seams::{
-    DiscretePhase, Exchange, FieldId, ForceContributor, PhaseError, ScalarTransport, StepContext,
-    StiffUpdate, VISCOSITY_FIELD, Viscosities,
+    DiscretePhase, Exchange, FieldId, ForceContributor, PhaseError, PhaseTable, ScalarTransport,
+    StepContext, StiffUpdate, VISCOSITY_FIELD, Viscosities,
 };
 pub use shifting::ParticleShifting;
 pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};

@@ -14,6 +14,20 @@ pub enum ParticleKind {
     /// A wall particle: prescribed motion, pressure and no-slip velocity
     /// extrapolated from the fluid (`AdamiWalls`).
     Boundary = 1,
+    /// A particle of a rigid body (a pellet): a wall to the flow like
+    /// `Boundary`, but placed by its body's phase each step rather than
+    /// drifted, and the force the fluid exerts on it is evaluated (the
+    /// pressure and viscous terms over its fluid neighbours) so the body can
+    /// sum it into its net force and torque.
+    Rigid = 2,
+}
+
+impl ParticleKind {
+    /// A wall to the flow: a boundary or a rigid-body particle.
+    #[inline(always)]
+    pub fn is_solid(self) -> bool {
+        !matches!(self, ParticleKind::Fluid)
+    }
 }
 
 /// An optional scalar carried by every particle (enthalpy, gas volume, ...).

@@ -159,13 +159,46 @@ pub struct PhaseError {
     pub reason: String,
 }
 
+/// One row per member of a phase (a pellet, a bubble), for a CSV table.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PhaseTable {
+    /// Column names, with units in brackets (`x [m]`).
+    pub columns: Vec<String>,
+    pub rows: Vec<Vec<Real>>,
+}
+
 /// A Lagrangian phase with its own state and sub-steps (rigid pellets, DEM
 /// bubbles), coupled to the fluid through exchanged forces and sources.
+///
+/// Order within a step of size dt (`Composition::step`): the fluid's first
+/// half kick and drift, then `drift` (a phase that owns SPH particles places
+/// them), the neighbour search and the rates (the fluid's force on the
+/// phase's particles included), `exchange`, the fluid's closing kick and the
+/// scalars, then `advance`.
 pub trait DiscretePhase<const D: usize>: Send + Sync {
     fn name(&self) -> &'static str;
-    /// Writes this phase's forces and sources on the fluid into `out`.
-    fn exchange(&mut self, ctx: &StepContext<D>, out: &mut Exchange<D>);
-    /// Advances the phase's own state by `dt`, s.
+    /// First half of the step for a phase that carries SPH particles: move
+    /// its own state to the end of the step and place its particles (their
+    /// positions and `wall_velocity`) there. The default owns no particles.
+    fn drift(&mut self, _particles: &mut Particles<D>, _domain: &Domain<D>, _dt: Real) {}
+    /// Reads the rates at the new positions (`acceleration`: dv/dt of every
+    /// SPH particle, m/s^2, the fluid's force on rigid-body particles
+    /// included) and writes this phase's forces and sources on the fluid
+    /// into `out`.
+    fn exchange(&mut self, ctx: &StepContext<D>, acceleration: &[Vector<D>], out: &mut Exchange<D>);
+    /// Completes the phase's step of size `dt`, s.
     fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError>;
     fn max_stable_dt(&self) -> Option<Real>;
+    /// The phase's evolving state, for a checkpoint (empty: stateless).
+    fn save_state(&self) -> Vec<u8> {
+        Vec::new()
+    }
+    /// Restores what `save_state` wrote.
+    fn load_state(&mut self, _bytes: &[u8]) -> Result<(), PhaseError> {
+        Ok(())
+    }
+    /// Per-member records for output (`pellets.csv`); `None`: none.
+    fn table(&self, _ctx: &StepContext<D>) -> Option<PhaseTable> {
+        None
+    }
 }

@@ -254,6 +254,8 @@ impl<const D: usize> FluidSystem<D> {
                     *v = *vh + a * half;
                     *rho = *rh + d * half;
                 }
+                // Rigid particles are placed by their body's phase.
+                ParticleKind::Rigid => {}
                 ParticleKind::Boundary => {
                     if vw.norm_squared() > 0.0 {
                         *x += vw * dt;

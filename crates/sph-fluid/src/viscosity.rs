@@ -5,6 +5,9 @@
 //! with eta^2 = 0.01 h^2. The continuum-consistent factor is xi = D + 2
 //! (PHYSICS.md); Cleary's 4.96333 (2D) is a lattice calibration.
 //! The pair term is antisymmetric, so momentum is conserved pairwise.
+//! A wall or rigid-body particle has no viscosity of its own: a pair with
+//! one takes the fluid's (mu_ab = 2 mu_fluid). Rigid-body particles get the
+//! pair sum over their fluid neighbours (the reaction on the body).
 //!
 //! Stiff particles: where a model raises a particle's viscosity (a
 //! solidifying bath, 1e4-1e6 times the melt's) so far that the explicit
@@ -31,6 +34,37 @@ pub struct ClearyViscosityEq4 {
     pub walls_no_slip: bool,
 }
 
+/// The viscosities (mu_a, mu_b) of pair a-b, Pa s, or `None` when the pair
+/// exerts no viscous force: a wall or rigid particle takes its fluid
+/// partner's viscosity; free-slip solids and solid-solid pairs take no part.
+/// `rigid`: a is a rigid-body particle summing the reaction on it.
+#[inline(always)]
+pub(crate) fn pair_viscosities<const D: usize>(
+    p: &crate::Particles<D>,
+    mu: &crate::Viscosities,
+    walls_no_slip: bool,
+    a: usize,
+    b: usize,
+    rigid: bool,
+) -> Option<(Real, Real)> {
+    let b_solid = p.kind[b].is_solid();
+    if rigid {
+        if b_solid {
+            return None;
+        }
+        let mu_b = mu.get(b);
+        return Some((mu_b, mu_b));
+    }
+    if b_solid {
+        if !walls_no_slip {
+            return None;
+        }
+        let mu_a = mu.get(a);
+        return Some((mu_a, mu_a));
+    }
+    Some((mu.get(a), mu.get(b)))
+}
+
 impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
     fn name(&self) -> &'static str {
         "viscosity"
@@ -43,25 +77,22 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
         let eta2 = ctx.config.eta2();
         let stiff_nu = self.stiff_threshold::<D>(ctx);
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            if p.kind[a] != ParticleKind::Fluid {
-                return;
-            }
+            let rigid = match p.kind[a] {
+                ParticleKind::Fluid => false,
+                ParticleKind::Rigid if self.walls_no_slip => true,
+                _ => return,
+            };
             let mu_a = mu.get(a);
-            if self.is_stiff(ctx, mu_a, a, stiff_nu) {
+            if !rigid && self.is_stiff(ctx, mu_a, a, stiff_nu) {
                 return;
             }
             let mut sum = Vector::<D>::zeros();
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
                 let b = pairs.index[k] as usize;
-                if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
+                let Some((mu_a, mu_b)) = pair_viscosities(p, &mu, self.walls_no_slip, a, b, rigid)
+                else {
                     continue;
-                }
-                // A no-slip wall has no viscosity of its own: the fluid's acts.
-                let mu_b = if p.kind[b] == ParticleKind::Boundary {
-                    mu_a
-                } else {
-                    mu.get(b)
                 };
                 let mu_sum = mu_a + mu_b;
                 if mu_sum <= 0.0 {
@@ -120,14 +151,9 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
                 let pairs = nl.of(a);
                 for k in 0..pairs.len() {
                     let b = pairs.index[k] as usize;
-                    if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
+                    let Some((_, mu_b)) = pair_viscosities(p, &mu, self.walls_no_slip, a, b, false)
+                    else {
                         continue;
-                    }
-                    // A no-slip wall has no viscosity of its own: the fluid's acts.
-                    let mu_b = if p.kind[b] == ParticleKind::Boundary {
-                        mu_a
-                    } else {
-                        mu.get(b)
                     };
                     if mu_a + mu_b <= 0.0 {
                         continue;

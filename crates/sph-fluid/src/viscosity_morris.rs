@@ -33,22 +33,20 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
         let mu = ctx.viscosities();
         let eta2 = ctx.config.eta2();
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            if p.kind[a] != ParticleKind::Fluid {
-                return;
-            }
-            let mu_a = mu.get(a);
+            let rigid = match p.kind[a] {
+                ParticleKind::Fluid => false,
+                ParticleKind::Rigid if self.walls_no_slip => true,
+                _ => return,
+            };
             let mut sum = Vector::<D>::zeros();
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
                 let b = pairs.index[k] as usize;
-                if !self.walls_no_slip && p.kind[b] == ParticleKind::Boundary {
+                // Walls and rigid particles take the fluid's viscosity.
+                let Some((mu_a, mu_b)) =
+                    crate::viscosity::pair_viscosities(p, &mu, self.walls_no_slip, a, b, rigid)
+                else {
                     continue;
-                }
-                // A no-slip wall has no viscosity of its own: the fluid's acts.
-                let mu_b = if p.kind[b] == ParticleKind::Boundary {
-                    mu_a
-                } else {
-                    mu.get(b)
                 };
                 let r2 = ctx.r_ab(a, b).norm_squared();
                 let s = p.mass[b] * (mu_a + mu_b) * r2 * pairs.grad_factor[k]

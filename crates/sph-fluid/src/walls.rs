@@ -40,7 +40,7 @@ impl AdamiWalls {
         let g = ctx.config.gravity;
         (0..p.len())
             .into_par_iter()
-            .filter(|&w| p.kind[w] == ParticleKind::Boundary)
+            .filter(|&w| p.kind[w].is_solid())
             .map(|w| {
                 let mut sum_w = 0.0;
                 let mut sum_p = 0.0;

@@ -186,7 +186,7 @@ fn wall_flux_heating<const D: usize>(ctx: &StepContext<D>, q: &[Real], a: usize)
     let mut g = crate::Vector::<D>::zeros();
     for k in 0..pairs.len() {
         let b = pairs.index[k] as usize;
-        if p.kind[b] == ParticleKind::Boundary && q[b] != 0.0 && q[b].is_finite() {
+        if p.kind[b].is_solid() && q[b] != 0.0 && q[b].is_finite() {
             g += ctx.r_ab(a, b) * (q[b] * volume(ctx, b) * pairs.grad_factor[k]);
         }
     }
@@ -211,7 +211,7 @@ fn viscous_dissipation<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
     let mut sum = 0.0;
     for k in 0..pairs.len() {
         let b = pairs.index[k] as usize;
-        let wall = p.kind[b] == ParticleKind::Boundary;
+        let wall = p.kind[b].is_solid();
         if wall && free_slip {
             continue;
         }
@@ -239,7 +239,7 @@ fn viscous_dissipation<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
 pub fn volume<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
     let p = ctx.particles;
     match p.kind[a] {
-        ParticleKind::Boundary => ctx.config.spacing.powi(D as i32),
+        ParticleKind::Boundary | ParticleKind::Rigid => ctx.config.spacing.powi(D as i32),
         _ => p.mass[a] / p.density[a],
     }
 }
@@ -253,7 +253,9 @@ pub fn volume<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
 pub fn thermal_density<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
     let p = ctx.particles;
     match p.kind[a] {
-        ParticleKind::Boundary => ctx.config.materials[p.material[a] as usize].density,
+        ParticleKind::Boundary | ParticleKind::Rigid => {
+            ctx.config.materials[p.material[a] as usize].density
+        }
         _ => p.density[a],
     }
 }
@@ -266,7 +268,7 @@ pub fn thermal_mass<const D: usize>(
     a: usize,
 ) -> Real {
     match p.kind[a] {
-        ParticleKind::Boundary => {
+        ParticleKind::Boundary | ParticleKind::Rigid => {
             materials[p.material[a] as usize].density * spacing.powi(D as i32)
         }
         _ => p.mass[a],

@@ -1,0 +1,195 @@
+//! One rigid body: Newton-Euler motion in kick-drift-kick form, matching
+//! the fluid's integrator (system.rs). With force F and torque tau at the
+//! start and end of a step of size dt:
+//!   V' = V + dt/2 F/M,  L' = L + dt/2 tau,  X += dt V',  q drifts at L'
+//!   (forces at the new positions)  V += dt/2 F/M,  L += dt/2 tau.
+//! The angular momentum L is kept in the world frame, so with no torque it
+//! is conserved exactly and the 3D body precesses by the drift alone
+//! (`RigidDim::drift_orientation`).
+
+use crate::RigidDim;
+use serde::{Deserialize, Serialize};
+use sph_fluid::{Real, Vector};
+use sph_kernels::Space;
+
+type Ori<const D: usize> = <Space<D> as RigidDim<D>>::Orientation;
+type Ang<const D: usize> = <Space<D> as RigidDim<D>>::Angular;
+type Inertia<const D: usize> = <Space<D> as RigidDim<D>>::Inertia;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct RigidBody<const D: usize>
+where
+    Space<D>: RigidDim<D>,
+{
+    /// kg (per metre in 2D)
+    pub mass: Real,
+    /// About the centre of mass, body frame, kg m^2 (per metre in 2D).
+    pub inertia: Inertia<D>,
+    /// Centre of mass, m.
+    pub position: Vector<D>,
+    pub orientation: Ori<D>,
+    /// m/s
+    pub velocity: Vector<D>,
+    /// World frame, kg m^2/s (per metre in 2D).
+    pub angular_momentum: Ang<D>,
+    /// Net force at the last evaluation, N (per metre in 2D).
+    pub force: Vector<D>,
+    /// Net torque about the centre of mass at the last evaluation, N m.
+    pub torque: Ang<D>,
+    /// The part of `force` from the fluid (pressure and viscous), N.
+    pub fluid_force: Vector<D>,
+    /// The part of `force` from contacts, N.
+    pub contact_force: Vector<D>,
+    /// Body-frame offsets of its particles from the centre of mass, m.
+    pub offsets: Vec<Vector<D>>,
+    /// Stable ids of its SPH particles, in the order of `offsets`.
+    pub particle_ids: Vec<u64>,
+}
+
+impl<const D: usize> RigidBody<D>
+where
+    Space<D>: RigidDim<D>,
+{
+    pub fn angular_velocity(&self) -> Ang<D> {
+        <Space<D>>::angular_velocity(&self.orientation, &self.inertia, &self.angular_momentum)
+    }
+
+    /// First half kick and drift (see the module comment).
+    pub fn kick_drift(&mut self, dt: Real) {
+        self.half_kick(dt);
+        self.position += self.velocity * dt;
+        self.orientation = <Space<D>>::drift_orientation(
+            &self.orientation,
+            &self.inertia,
+            &self.angular_momentum,
+            dt,
+        );
+    }
+
+    /// V += dt/2 F/M, L += dt/2 tau.
+    pub fn half_kick(&mut self, dt: Real) {
+        self.velocity += self.force * (0.5 * dt / self.mass);
+        self.angular_momentum = self.angular_momentum + self.torque * (0.5 * dt);
+    }
+
+    /// World-frame offset of particle k from the centre of mass, m.
+    pub fn arm(&self, k: usize) -> Vector<D> {
+        <Space<D>>::rotate(&self.orientation, &self.offsets[k])
+    }
+
+    /// Kinetic energy, J (per metre in 2D).
+    pub fn kinetic_energy(&self) -> Real {
+        0.5 * self.mass * self.velocity.norm_squared()
+            + <Space<D>>::rotational_energy(&self.angular_velocity(), &self.angular_momentum)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+
+    fn free_body_3d(inertia: Matrix3<Real>, omega: Vector3<Real>) -> RigidBody<3> {
+        let q = UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.3));
+        RigidBody {
+            mass: 2.0,
+            inertia,
+            position: Vector::<3>::new(0.1, 0.2, 0.3),
+            orientation: q,
+            velocity: Vector::<3>::new(0.5, -0.25, 0.125),
+            angular_momentum: <Space<3>>::angular_momentum(&q, &inertia, &omega),
+            force: Vector::<3>::zeros(),
+            torque: Vector3::zeros(),
+            fluid_force: Vector::<3>::zeros(),
+            contact_force: Vector::<3>::zeros(),
+            offsets: vec![],
+            particle_ids: vec![],
+        }
+    }
+
+    /// A symmetric top (I1 = I2 = A, I3 = C) with no torque: its symmetry
+    /// axis precesses about the fixed L at the rate |L| / A (Landau &
+    /// Lifshitz, Mechanics, section 33), while L and the energy stay constant.
+    #[test]
+    fn torque_free_symmetric_top_precesses_at_l_over_a() {
+        let (a, c) = (2.0, 5.0);
+        let inertia = Matrix3::from_diagonal(&Vector3::new(a, a, c));
+        let mut body = free_body_3d(inertia, Vector3::new(1.0, 0.0, 3.0));
+        let l0 = body.angular_momentum;
+        let e0 = body.kinetic_energy();
+        let axis0 = body.orientation * Vector3::z();
+        let x0 = body.position;
+        let t_end = 2.0;
+        let mut errors = Vec::new();
+        for steps in [200usize, 400] {
+            let mut b = body.clone();
+            let dt = t_end / steps as Real;
+            for _ in 0..steps {
+                b.kick_drift(dt);
+                b.half_kick(dt);
+            }
+            let rate = l0.norm() / a;
+            let expect = UnitQuaternion::from_scaled_axis(l0.normalize() * rate * t_end) * axis0;
+            errors.push((b.orientation * Vector3::z() - expect).norm());
+            assert!((b.angular_momentum - l0).norm() < 1e-14 * l0.norm());
+            assert!((b.kinetic_energy() / e0 - 1.0).abs() < 1e-3);
+            assert!((b.position - x0 - b.velocity * t_end).norm() < 1e-13);
+            if steps == 400 {
+                body = b;
+            }
+        }
+        // Second order: halving dt quarters the error (within 20 %).
+        let ratio = errors[0] / errors[1];
+        assert!(errors[1] < 1e-3 && (ratio - 4.0).abs() < 0.8, "{errors:?}");
+        let _ = body;
+    }
+
+    /// A general (non-diagonal) inertia: L conserved exactly, |q| = 1.
+    #[test]
+    fn asymmetric_body_keeps_momentum_and_unit_quaternion() {
+        let inertia = Matrix3::new(3.0, 0.4, 0.1, 0.4, 2.0, -0.2, 0.1, -0.2, 1.0);
+        let mut b = free_body_3d(inertia, Vector3::new(0.3, 2.0, -1.0));
+        let l0 = b.angular_momentum;
+        let e0 = b.kinetic_energy();
+        for _ in 0..5000 {
+            b.kick_drift(1e-3);
+            b.half_kick(1e-3);
+        }
+        assert!((b.angular_momentum - l0).norm() < 1e-13);
+        assert!((b.orientation.norm() - 1.0).abs() < 1e-12);
+        assert!(
+            (b.kinetic_energy() / e0 - 1.0).abs() < 1e-3,
+            "{}",
+            b.kinetic_energy() / e0
+        );
+    }
+
+    #[test]
+    fn body_under_constant_force_is_exact() {
+        // Kick-drift-kick integrates constant acceleration exactly.
+        let mut b: RigidBody<2> = RigidBody {
+            mass: 4.0,
+            inertia: 1.0,
+            position: Vector::<2>::zeros(),
+            orientation: 0.0,
+            velocity: Vector::<2>::new(1.0, 0.0),
+            angular_momentum: 0.5,
+            force: Vector::<2>::new(0.0, -8.0),
+            torque: 0.0,
+            fluid_force: Vector::<2>::zeros(),
+            contact_force: Vector::<2>::zeros(),
+            offsets: vec![Vector::<2>::new(0.1, 0.0)],
+            particle_ids: vec![0],
+        };
+        for _ in 0..100 {
+            b.kick_drift(0.01);
+            b.half_kick(0.01);
+        }
+        assert!((b.position - Vector::<2>::new(1.0, -1.0)).norm() < 1e-12);
+        assert!((b.orientation - 0.5).abs() < 1e-12);
+        assert!(
+            (b.arm(0) - Vector::<2>::new(0.1 * 0.5f64.cos(), 0.1 * 0.5f64.sin())).norm() < 1e-15
+        );
+    }
+}

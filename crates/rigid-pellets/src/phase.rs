@@ -1,0 +1,387 @@
+//! The pellets as a `DiscretePhase`: each step their bodies drift and place
+//! their particles, read the fluid's force on them (the pressure and viscous
+//! terms evaluated on their particles: `ParticleKind::Rigid`), add weight
+//! and contacts, and kick (body.rs).
+//!
+//! Buoyancy with no drag law: a pellet particle is, to the fluid, a wall
+//! particle (Adami et al. 2012) of the bath's flow mass rho_f dx^D, whose
+//! pressure is extrapolated from the fluid including the hydrostatic
+//! gradient. In a hydrostatic bath that extrapolation is exact for the
+//! linear pressure field, so each pellet particle has the pressure and
+//! density a bath particle would have there, the fluid around it stays in
+//! balance, and the pressure forces on the pellet's particles sum to
+//! -rho_f V g with V = N dx^D, the sampled volume: exactly the weight of the
+//! displaced bath. The body's own weight uses its real density over the same
+//! volume, so a neutrally buoyant pellet feels no net force at all. (Treating
+//! pellet particles as fluid of density 1860 in a bath of 5860 instead would
+//! put the density ratio into the symmetric pressure term, whose pair force
+//! then scales as rho_a/rho_b + rho_b/rho_a: 3.5 instead of 2 at this ratio.)
+
+use crate::{RigidBody, RigidDim, SoftContact};
+use serde::{Deserialize, Serialize};
+use sph_fluid::heat::conduction::TEMPERATURE;
+use sph_fluid::{
+    DiscretePhase, Exchange, ParticleKind, Particles, PhaseError, PhaseTable, Real, StepContext,
+    Vector,
+};
+use sph_kernels::{Domain, Space};
+
+type Ang<const D: usize> = <Space<D> as RigidDim<D>>::Angular;
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct PelletPhase<const D: usize>
+where
+    Space<D>: RigidDim<D>,
+{
+    pub bodies: Vec<RigidBody<D>>,
+    /// m/s^2
+    pub gravity: Vector<D>,
+    pub contact: SoftContact,
+    /// Lattice spacing, m.
+    pub spacing: Real,
+    /// (body, particle within body) by particle id; u32::MAX: not a pellet's.
+    #[serde(skip)]
+    lookup: Vec<(u32, u32)>,
+    /// Current storage index of every body particle (refreshed each use).
+    #[serde(skip)]
+    index: Vec<Vec<usize>>,
+}
+
+impl<const D: usize> PelletPhase<D>
+where
+    Space<D>: RigidDim<D>,
+{
+    /// `restitution`: of pellet-pellet and pellet-wall contacts.
+    pub fn new(
+        bodies: Vec<RigidBody<D>>,
+        gravity: Vector<D>,
+        spacing: Real,
+        restitution: Real,
+    ) -> Self {
+        let masses: Vec<Real> = bodies.iter().map(|b| b.mass).collect();
+        let counts: Vec<usize> = bodies.iter().map(|b| b.offsets.len()).collect();
+        let contact =
+            SoftContact::for_bodies::<D>(spacing, &masses, &counts, gravity.norm(), restitution);
+        let mut s = Self {
+            bodies,
+            gravity,
+            contact,
+            spacing,
+            lookup: Vec::new(),
+            index: Vec::new(),
+        };
+        s.build_lookup();
+        s
+    }
+
+    fn build_lookup(&mut self) {
+        let max_id = self
+            .bodies
+            .iter()
+            .flat_map(|b| b.particle_ids.iter().copied())
+            .max()
+            .map_or(0, |m| m as usize + 1);
+        self.lookup = vec![(u32::MAX, u32::MAX); max_id];
+        for (bi, b) in self.bodies.iter().enumerate() {
+            for (k, &id) in b.particle_ids.iter().enumerate() {
+                self.lookup[id as usize] = (bi as u32, k as u32);
+            }
+        }
+        self.index = self
+            .bodies
+            .iter()
+            .map(|b| vec![usize::MAX; b.offsets.len()])
+            .collect();
+    }
+
+    /// Body of the particle at storage index `a`, if it is a pellet's.
+    fn body_of(&self, p: &Particles<D>, a: usize) -> Option<usize> {
+        if p.kind[a] != ParticleKind::Rigid {
+            return None;
+        }
+        self.lookup
+            .get(p.id[a] as usize)
+            .and_then(|&(b, _)| (b != u32::MAX).then_some(b as usize))
+    }
+
+    /// Finds every body particle's storage index (storage is re-sorted by
+    /// the fluid from time to time).
+    fn refresh(&mut self, p: &Particles<D>) -> Result<(), PhaseError> {
+        if self.lookup.is_empty() {
+            self.build_lookup();
+        }
+        for idx in &mut self.index {
+            idx.fill(usize::MAX);
+        }
+        for a in 0..p.len() {
+            if p.kind[a] != ParticleKind::Rigid {
+                continue;
+            }
+            if let Some(&(b, k)) = self.lookup.get(p.id[a] as usize)
+                && b != u32::MAX
+            {
+                self.index[b as usize][k as usize] = a;
+            }
+        }
+        for (bi, idx) in self.index.iter().enumerate() {
+            if let Some(k) = idx.iter().position(|&a| a == usize::MAX) {
+                return Err(PhaseError {
+                    phase: "pellets",
+                    reason: format!(
+                        "pellet {} lost its particle id {} from the particle set",
+                        bi + 1,
+                        self.bodies[bi].particle_ids[k]
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Velocity of the body's material point at world offset `arm`, m/s,
+    /// with the body's velocity and angular velocity predicted to the end of
+    /// the step (as the fluid's rates see its own).
+    fn place(&self, bi: usize, dt: Real, p: &mut Particles<D>, domain: &Domain<D>) {
+        let b = &self.bodies[bi];
+        let v = b.velocity + b.force * (0.5 * dt / b.mass);
+        let l = b.angular_momentum + b.torque * (0.5 * dt);
+        let w = <Space<D>>::angular_velocity(&b.orientation, &b.inertia, &l);
+        for (k, &a) in self.index[bi].iter().enumerate() {
+            let arm = b.arm(k);
+            let mut x = b.position + arm;
+            domain.wrap(&mut x);
+            p.position[a] = x;
+            p.wall_velocity[a] = v + <Space<D>>::cross(&w, &arm);
+            p.velocity[a] = p.wall_velocity[a];
+        }
+    }
+
+    /// Places every particle at its body's current pose (at set-up and
+    /// after a restart), with the bodies' current velocities.
+    pub fn place_all(
+        &mut self,
+        p: &mut Particles<D>,
+        domain: &Domain<D>,
+    ) -> Result<(), PhaseError> {
+        self.refresh(p)?;
+        for bi in 0..self.bodies.len() {
+            self.place(bi, 0.0, p, domain);
+        }
+        Ok(())
+    }
+
+    /// Force from the fluid, force from contacts (N) and their torque about
+    /// the centre of mass (N m) on body `bi`.
+    fn loads_with_torque(
+        &self,
+        bi: usize,
+        ctx: &StepContext<D>,
+        acc: &[Vector<D>],
+    ) -> (Vector<D>, Vector<D>, Ang<D>) {
+        let p = ctx.particles;
+        let b = &self.bodies[bi];
+        let domain = ctx.domain();
+        let mut fluid = Vector::<D>::zeros();
+        let mut contact = Vector::<D>::zeros();
+        let mut torque: Ang<D> = <Space<D>>::zero_angular();
+        for &a in &self.index[bi] {
+            let arm = domain.displacement(&p.position[a], &b.position);
+            // m_a times the pressure and viscous rates over fluid neighbours:
+            // minus what this particle gives the fluid.
+            let f = acc[a] * p.mass[a];
+            let mut fc = Vector::<D>::zeros();
+            let pairs = ctx.neighbours.of(a);
+            for k in 0..pairs.len() {
+                let o = pairs.index[k] as usize;
+                let other_solid = match p.kind[o] {
+                    ParticleKind::Fluid => false,
+                    ParticleKind::Boundary => true,
+                    ParticleKind::Rigid => self.body_of(p, o) != Some(bi),
+                };
+                if other_solid {
+                    let v_ab = p.wall_velocity[a] - p.wall_velocity[o];
+                    fc += self.contact.pair_force(&ctx.r_ab(a, o), &v_ab);
+                }
+            }
+            fluid += f;
+            contact += fc;
+            torque = torque + <Space<D>>::moment(&arm, &(f + fc));
+        }
+        (fluid, contact, torque)
+    }
+}
+
+impl<const D: usize> DiscretePhase<D> for PelletPhase<D>
+where
+    Space<D>: RigidDim<D>,
+{
+    fn name(&self) -> &'static str {
+        "pellets"
+    }
+
+    fn drift(&mut self, p: &mut Particles<D>, domain: &Domain<D>, dt: Real) {
+        // A lost particle is reported by `exchange`, which can fail.
+        if self.refresh(p).is_err() {
+            return;
+        }
+        for bi in 0..self.bodies.len() {
+            let b = &mut self.bodies[bi];
+            b.kick_drift(dt);
+            domain.wrap(&mut b.position);
+            self.place(bi, dt, p, domain);
+        }
+    }
+
+    fn exchange(&mut self, ctx: &StepContext<D>, acc: &[Vector<D>], _out: &mut Exchange<D>) {
+        if self.refresh(ctx.particles).is_err() {
+            return;
+        }
+        for bi in 0..self.bodies.len() {
+            let (fluid, contact, torque) = self.loads_with_torque(bi, ctx, acc);
+            let b = &mut self.bodies[bi];
+            b.fluid_force = fluid;
+            b.contact_force = contact;
+            b.force = fluid + contact + self.gravity * b.mass;
+            b.torque = torque;
+        }
+    }
+
+    fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError> {
+        self.refresh(ctx.particles)?;
+        for (bi, b) in self.bodies.iter_mut().enumerate() {
+            b.half_kick(dt);
+            let ok = b.position.iter().all(|x| x.is_finite())
+                && b.velocity.iter().all(|x| x.is_finite())
+                && <Space<D>>::angular_norm(&b.angular_momentum).is_finite();
+            if !ok {
+                return Err(PhaseError {
+                    phase: "pellets",
+                    reason: format!(
+                        "pellet {} has a non-finite state at t = {:.6} s (force {:?})",
+                        bi + 1,
+                        ctx.time,
+                        b.force.as_slice()
+                    ),
+                });
+            }
+            if !ctx.domain().contains(&b.position) {
+                return Err(PhaseError {
+                    phase: "pellets",
+                    reason: format!(
+                        "pellet {} left the domain at t = {:.6} s, centre {:?} m",
+                        bi + 1,
+                        ctx.time,
+                        b.position.as_slice()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn max_stable_dt(&self) -> Option<Real> {
+        let mut dt = self.contact.max_dt;
+        // A body turns by at most 0.05 rad per step (the drift's accuracy).
+        for b in &self.bodies {
+            let w = <Space<D>>::angular_norm(&b.angular_velocity());
+            if w > 0.0 {
+                dt = dt.min(0.05 / w);
+            }
+        }
+        dt.is_finite().then_some(dt)
+    }
+
+    fn save_state(&self) -> Vec<u8> {
+        bincode::serde::encode_to_vec(&self.bodies, bincode::config::standard()).unwrap_or_default()
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), PhaseError> {
+        let (bodies, _): (Vec<RigidBody<D>>, usize) =
+            bincode::serde::decode_from_slice(bytes, bincode::config::standard()).map_err(|e| {
+                PhaseError {
+                    phase: "pellets",
+                    reason: format!("checkpoint state unreadable: {e}"),
+                }
+            })?;
+        if bodies.len() != self.bodies.len()
+            || bodies
+                .iter()
+                .zip(&self.bodies)
+                .any(|(a, b)| a.particle_ids != b.particle_ids)
+        {
+            return Err(PhaseError {
+                phase: "pellets",
+                reason: format!(
+                    "the checkpoint has {} pellets whose particles do not match the scene's {}",
+                    bodies.len(),
+                    self.bodies.len()
+                ),
+            });
+        }
+        self.bodies = bodies;
+        self.build_lookup();
+        Ok(())
+    }
+
+    fn table(&self, ctx: &StepContext<D>) -> Option<PhaseTable> {
+        let axes = ["x", "y", "z"];
+        let mut columns = vec!["pellet".to_owned()];
+        columns.extend(axes[..D].iter().map(|a| format!("{a} [m]")));
+        columns.extend(
+            <Space<D>>::orientation_names()
+                .iter()
+                .map(|s| s.to_string()),
+        );
+        columns.extend(axes[..D].iter().map(|a| format!("v{a} [m/s]")));
+        let n_ang = <Space<D>>::angular_components(&<Space<D>>::zero_angular()).len();
+        if n_ang == 1 {
+            columns.push("omega [rad/s]".into());
+        } else {
+            columns.extend(axes.iter().map(|a| format!("omega_{a} [rad/s]")));
+        }
+        columns.extend(axes[..D].iter().map(|a| format!("fluid_force_{a} [N]")));
+        columns.push("contact_force [N]".into());
+        let temperature = ctx.particles.scalar(TEMPERATURE);
+        if temperature.is_some() {
+            columns.push("mean_temperature [K]".into());
+        }
+        let mut index = self.index.clone();
+        // Indices as of the context's storage order.
+        for idx in &mut index {
+            idx.fill(usize::MAX);
+        }
+        let p = ctx.particles;
+        for a in 0..p.len() {
+            if let Some(bi) = self.body_of(p, a) {
+                let k = self.lookup[p.id[a] as usize].1 as usize;
+                index[bi][k] = a;
+            }
+        }
+        let rows = self
+            .bodies
+            .iter()
+            .enumerate()
+            .map(|(bi, b)| {
+                let mut row = vec![(bi + 1) as Real];
+                row.extend(b.position.iter());
+                row.extend(<Space<D>>::orientation_components(&b.orientation));
+                row.extend(b.velocity.iter());
+                row.extend(<Space<D>>::angular_components(&b.angular_velocity()));
+                row.extend(b.fluid_force.iter());
+                row.push(b.contact_force.norm());
+                if let Some(t) = temperature {
+                    let idx = &index[bi];
+                    let sum: Real = idx
+                        .iter()
+                        .filter(|&&a| a != usize::MAX)
+                        .map(|&a| t[a])
+                        .sum();
+                    row.push(sum / idx.len().max(1) as Real);
+                }
+                row
+            })
+            .collect();
+        Some(PhaseTable { columns, rows })
+    }
+}
