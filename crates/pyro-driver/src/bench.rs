@@ -116,7 +116,10 @@ pub fn measure(
         .build()
         .map_err(|e| e.to_string())?;
     pool.install(|| {
-        fn go<const D: usize>(l: &LoadedScene, steps: u64) -> Result<(usize, f64), String> {
+        fn go<const D: usize>(l: &LoadedScene, steps: u64) -> Result<(usize, f64), String>
+        where
+            sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+        {
             let mut sim = crate::build::composition::<D>(l).map_err(|e| e.to_string())?;
             sim.initialise().map_err(|e| e.to_string())?;
             // Warm-up: first steps allocate scratch.

@@ -3,30 +3,42 @@
 
 use crate::composition::Composition;
 use crate::scene::{LoadedScene, SceneError};
+use rigid_pellets::ShapeDim;
 use sph_fluid::heat::{ConductionEq7, ENTHALPY, TEMPERATURE, ThermalMaterial};
 use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
 use sph_fluid::{
     FluidConfig, FluidSystem, Material, ParticleKind, Particles, Real, TaitEos5, TimeStepLimits,
     Vector,
 };
-use sph_kernels::{Domain, with_kernel};
+use sph_kernels::{Domain, Space, with_kernel};
 
 fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
     Vector::<D>::from_iterator(v.iter().copied())
 }
 
 /// The fluid configuration and particles of a scene.
-pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, SceneError> {
+pub fn fluid_system<const D: usize>(s: &LoadedScene) -> Result<FluidSystem<D>, SceneError>
+where
+    Space<D>: ShapeDim<D>,
+{
     fluid_and_temperatures::<D>(s).map(|(f, ..)| f)
 }
 
 /// The fluid, each particle's initial (or held) temperature, K (NaN for
-/// insulated walls and scenes without heat), and whether its enthalpy evolves.
-type FluidAndThermal<const D: usize> = (FluidSystem<D>, Vec<Real>, Vec<bool>, Vec<Real>);
+/// insulated walls and scenes without heat), whether its enthalpy evolves,
+/// the prescribed wall heat flux, and the pellets' bodies.
+type FluidAndThermal<const D: usize> = (
+    FluidSystem<D>,
+    Vec<Real>,
+    Vec<bool>,
+    Vec<Real>,
+    Vec<rigid_pellets::RigidBody<D>>,
+);
 
-fn fluid_and_temperatures<const D: usize>(
-    s: &LoadedScene,
-) -> Result<FluidAndThermal<D>, SceneError> {
+fn fluid_and_temperatures<const D: usize>(s: &LoadedScene) -> Result<FluidAndThermal<D>, SceneError>
+where
+    Space<D>: ShapeDim<D>,
+{
     let sc = &s.scene;
     assert_eq!(sc.dimension, D, "scene dimension dispatch");
     let dx = sc.particles.spacing;
@@ -152,6 +164,34 @@ fn fluid_and_temperatures<const D: usize>(
         );
         tag(n, w.temperature, w.conducting, w.heat_flux);
     }
+    // Pellets displace the bath on the first fluid block's lattice.
+    let origin = sc
+        .fluid_blocks
+        .first()
+        .map(|b| vec_d::<D>(&b.lo))
+        .unwrap_or_else(Vector::<D>::zeros);
+    let placed = crate::pellets::add_pellets::<D>(
+        s,
+        &mut particles,
+        &origin,
+        wall_rho0 * dx.powi(D as i32),
+        wall_rho0,
+    )?;
+    let keep = |v: &mut Vec<_>| {
+        let old = std::mem::take(v);
+        *v = placed.kept.iter().map(|&i| old[i as usize]).collect();
+    };
+    keep(&mut temperature);
+    keep(&mut flux);
+    let old = std::mem::take(&mut conducting);
+    conducting = placed.kept.iter().map(|&i| old[i as usize]).collect();
+    for &(n, t) in &placed.added {
+        // Pellets carry their own enthalpy: they heat up in the bath.
+        temperature.extend(std::iter::repeat_n(t.unwrap_or(Real::NAN), n));
+        conducting.extend(std::iter::repeat_n(true, n));
+        flux.extend(std::iter::repeat_n(0.0, n));
+    }
+    let bodies = placed.bodies;
     if particles.is_empty() {
         return Err(s.invalid(
             "fluid_block",
@@ -223,7 +263,7 @@ fn fluid_and_temperatures<const D: usize>(
     };
     let fluid =
         FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))?;
-    Ok((fluid, temperature, conducting, flux))
+    Ok((fluid, temperature, conducting, flux, bodies))
 }
 
 /// mu(solid) / mu(melt) when a scene gives none: enough for a frozen shell
@@ -259,14 +299,36 @@ fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
 }
 
 /// The models a scene names, for a fluid whose particles already carry
-/// their fields (a checkpoint): the standard forces and the transports.
-pub fn reattach<const D: usize>(s: &LoadedScene, fluid: FluidSystem<D>) -> Composition<D> {
+/// their fields (a checkpoint): the standard forces, the transports, and
+/// the phases restored from their saved states (name, bytes).
+pub fn reattach<const D: usize>(
+    s: &LoadedScene,
+    fluid: FluidSystem<D>,
+    phases: &[(String, Vec<u8>)],
+) -> Result<Composition<D>, String>
+where
+    Space<D>: ShapeDim<D>,
+{
     let forces = FluidSystem::standard_forces(&fluid.config);
-    let sim = Composition::new(fluid, forces);
-    match conduction_of(s) {
-        Some(c) => sim.with_transport(Box::new(c)),
-        None => sim,
+    let mut sim = Composition::new(fluid, forces);
+    if let Some(c) = conduction_of(s) {
+        sim = sim.with_transport(Box::new(c));
     }
+    let has_pellets = !s.scene.pellets.is_empty() || !s.scene.pellet_packings.is_empty();
+    let saved = phases.iter().find(|(name, _)| name == "pellets");
+    match (has_pellets, saved) {
+        (true, Some((_, bytes))) => {
+            let phase =
+                rigid_pellets::PelletPhase::<D>::from_state(bytes).map_err(|e| e.to_string())?;
+            sim = sim.with_phase(Box::new(phase));
+        }
+        (true, None) => return Err("the scene has pellets but the checkpoint holds none".into()),
+        (false, Some(_)) => {
+            return Err("the checkpoint holds pellets the scene does not have".into());
+        }
+        (false, None) => {}
+    }
+    Ok(sim)
 }
 
 /// Eq 7 as the scene configures it, or None without [heat].
@@ -285,36 +347,73 @@ fn conduction_of(s: &LoadedScene) -> Option<ConductionEq7> {
 
 /// The full composition of a scene: the fluid with the standard forces of
 /// eq 4, and nothing the scene does not name.
-pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, SceneError> {
-    let (mut fluid, temperature, conducting, flux) = fluid_and_temperatures::<D>(s)?;
+pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, SceneError>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let (mut fluid, temperature, conducting, flux, bodies) = fluid_and_temperatures::<D>(s)?;
     let forces = FluidSystem::standard_forces(&fluid.config);
-    let Some(heat) = &s.scene.heat else {
-        return Ok(Composition::new(fluid, forces));
+    let gravity = fluid.config.gravity;
+    let mut sim = match conduction_of(s) {
+        None => Composition::new(fluid, forces),
+        Some(conduction) => {
+            let p = &mut fluid.particles;
+            let ti = p.add_scalar(TEMPERATURE);
+            p.scalars[ti].values.copy_from_slice(&temperature);
+            let hi = p.add_scalar(ENTHALPY.0);
+            let enthalpy: Vec<Real> = temperature
+                .iter()
+                .enumerate()
+                .map(|(a, &t)| match (p.kind[a], conducting[a]) {
+                    (ParticleKind::Boundary, false) => Real::NAN,
+                    _ => conduction.curve(p.material[a] as usize).enthalpy(t),
+                })
+                .collect();
+            p.scalars[hi].values = enthalpy;
+            if flux.iter().any(|&q| q != 0.0) {
+                let fi = p.add_scalar(sph_fluid::heat::WALL_HEAT_FLUX);
+                p.scalars[fi].values = flux;
+            }
+            Composition::new(fluid, forces).with_transport(Box::new(conduction))
+        }
     };
-    let melt_viscosity = s.scene.materials.iter().map(|m| m.viscosity).collect();
-    let mut conduction = ConductionEq7::new(
-        thermal_materials(s),
-        melt_viscosity,
-        heat.eta_factor,
-        heat.sub_cycle,
-    );
-    conduction.viscous_heating = heat.viscous_heating;
-    let p = &mut fluid.particles;
-    let ti = p.add_scalar(TEMPERATURE);
-    p.scalars[ti].values.copy_from_slice(&temperature);
-    let hi = p.add_scalar(ENTHALPY.0);
-    let enthalpy: Vec<Real> = temperature
-        .iter()
-        .enumerate()
-        .map(|(a, &t)| match (p.kind[a], conducting[a]) {
-            (ParticleKind::Boundary, false) => Real::NAN,
-            _ => conduction.curve(p.material[a] as usize).enthalpy(t),
-        })
-        .collect();
-    p.scalars[hi].values = enthalpy;
-    if flux.iter().any(|&q| q != 0.0) {
-        let fi = p.add_scalar(sph_fluid::heat::WALL_HEAT_FLUX);
-        p.scalars[fi].values = flux;
+    if !bodies.is_empty() {
+        let p = &mut sim.fluid.particles;
+        let bi = p.add_scalar(crate::pellets::BODY_FIELD);
+        for (k, b) in bodies.iter().enumerate() {
+            for &id in &b.particle_ids {
+                p.scalars[bi].values[id as usize] = (k + 1) as Real;
+            }
+        }
+        sim = sim.with_phase(Box::new(crate::pellets::phase(s, bodies, gravity)));
     }
-    Ok(Composition::new(fluid, forces).with_transport(Box::new(conduction)))
+    Ok(sim)
+}
+
+/// Builds the scene's particles and models without running them (`pyro
+/// check`): a one-line summary, or the first error (a pellet overlapping a
+/// wall, a shape parry refuses, ...).
+pub fn summary(s: &LoadedScene) -> Result<String, SceneError> {
+    fn go<const D: usize>(s: &LoadedScene) -> Result<String, SceneError>
+    where
+        Space<D>: ShapeDim<D>,
+    {
+        let sim = composition::<D>(s)?;
+        let p = &sim.fluid.particles;
+        let count = |k: ParticleKind| p.kind.iter().filter(|&&x| x == k).count();
+        Ok(format!(
+            "{} particles: {} fluid, {} wall, {} in {} pellet(s); models: {}",
+            p.len(),
+            count(ParticleKind::Fluid),
+            count(ParticleKind::Boundary),
+            count(ParticleKind::Rigid),
+            p.scalar(crate::pellets::BODY_FIELD)
+                .map_or(0, |b| b.iter().fold(0.0, |m: Real, &x| m.max(x)) as usize),
+            sim.models().join(", ")
+        ))
+    }
+    match s.scene.dimension {
+        2 => go::<2>(s),
+        _ => go::<3>(s),
+    }
 }

@@ -8,7 +8,8 @@ use sph_fluid::FluidSystem;
 use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"PYROCKPT";
-const FORMAT: u32 = 1;
+// 2: discrete phases' states (pellets) added.
+const FORMAT: u32 = 2;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.
@@ -34,6 +35,8 @@ pub struct Checkpoint<const D: usize> {
     pub scene_source: String,
     pub scene_path: PathBuf,
     pub fluid: FluidSystem<D>,
+    /// Each discrete phase's `save_state`, by name.
+    pub phases: Vec<(String, Vec<u8>)>,
     pub schedule: Schedule,
 }
 

@@ -66,6 +66,11 @@ impl<const D: usize> Composition<D> {
             t.update_derived(&mut self.fluid.particles);
         }
         self.fluid.initialise(&self.forces)?;
+        // The phases read the initial rates, so their first half kick has them.
+        for phase in &mut self.phases {
+            let mut ex = Exchange::<D>::default();
+            phase.exchange(&self.fluid.context(), &self.fluid.acceleration, &mut ex);
+        }
         let extra = self.model_limits();
         self.fluid.choose_step(&self.forces, &extra)?;
         Ok(())

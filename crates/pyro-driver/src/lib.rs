@@ -7,6 +7,7 @@ pub mod build;
 pub mod checkpoint;
 pub mod composition;
 pub mod output;
+pub mod pellets;
 pub mod probes;
 pub mod run;
 pub mod scene;

@@ -5,6 +5,8 @@ use crate::composition::{Composition, StepError};
 use crate::output::{self, DiagnosticsCsv, num, vtu::PvdCollection};
 use crate::scene::{LoadedScene, SceneError};
 use crate::{build, probes};
+use rigid_pellets::ShapeDim;
+use sph_kernels::Space;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -233,11 +235,22 @@ fn run_dim<const D: usize>(
     loaded: &LoadedScene,
     opts: &RunOptions,
     resumed: Option<Checkpoint<D>>,
-) -> Result<RunSummary, RunError> {
+) -> Result<RunSummary, RunError>
+where
+    Space<D>: ShapeDim<D>,
+{
     let sc = &loaded.scene;
     let out = &opts.out;
     let (mut sim, mut schedule) = match resumed {
-        Some(c) => (build::reattach::<D>(loaded, c.fluid), c.schedule),
+        Some(c) => {
+            let sim = build::reattach::<D>(loaded, c.fluid, &c.phases).map_err(|reason| {
+                CheckpointError::Decode {
+                    path: opts.out.join("checkpoint.bin"),
+                    reason,
+                }
+            })?;
+            (sim, c.schedule)
+        }
         None => {
             let mut sim = build::composition::<D>(loaded)?;
             sim.initialise()?;
@@ -262,6 +275,31 @@ fn run_dim<const D: usize>(
             PvdCollection::load(&pvd_path).unwrap_or_else(|_| PvdCollection::new(&pvd_path));
         p.retain_until(sim.fluid.time);
         p
+    };
+    // One CSV per phase with a table (pellets.csv), rows at the frame times.
+    let mut tables: Vec<(DiagnosticsCsv, PathBuf)> = Vec::new();
+    for phase in &sim.phases {
+        if let Some(table) = phase.table(&sim.fluid.context()) {
+            let path = out.join(format!("{}.csv", phase.name()));
+            let mut columns = vec!["step".to_owned(), "time [s]".to_owned()];
+            columns.extend(table.columns);
+            let csv = if fresh {
+                DiagnosticsCsv::create(&path, &columns)
+            } else {
+                DiagnosticsCsv::resume(&path, &columns, sim.fluid.step)
+            }
+            .map_err(io_at(&path))?;
+            tables.push((csv, path));
+        }
+    }
+    let snapshot_dir = out.join("snapshots");
+    if sc.output.snapshots.is_some() {
+        std::fs::create_dir_all(&snapshot_dir).map_err(io_at(&snapshot_dir))?;
+    }
+    let default_snapshot_field = if sc.heat.is_some() {
+        "temperature"
+    } else {
+        "speed"
     };
     let json_path = out.join("run.json");
     let ckpt_path = out.join("checkpoint.bin");
@@ -295,6 +333,11 @@ fn run_dim<const D: usize>(
                 scene_source: loaded.source.clone(),
                 scene_path: loaded.path.clone(),
                 fluid: sim.fluid.clone(),
+                phases: sim
+                    .phases
+                    .iter()
+                    .map(|p| (p.name().to_owned(), p.save_state()))
+                    .collect(),
                 schedule: s,
             };
             checkpoint::write(&ckpt_path, &c).map_err(io_at(&ckpt_path))
@@ -313,10 +356,31 @@ fn run_dim<const D: usize>(
             };
         }
         let last = t >= end - 1e-12;
-        if sc.output.frames && (t >= schedule.next_frame - 1e-12 || last) {
-            let name =
-                output::write_frame(out, schedule.frame_index, &sim.fluid).map_err(io_at(out))?;
-            pvd.push(t, &name).map_err(io_at(&pvd_path))?;
+        let outputs = sc.output.frames || sc.output.snapshots.is_some() || !tables.is_empty();
+        if outputs && (t >= schedule.next_frame - 1e-12 || last) {
+            if sc.output.frames {
+                let name = output::write_frame(out, schedule.frame_index, &sim.fluid)
+                    .map_err(io_at(out))?;
+                pvd.push(t, &name).map_err(io_at(&pvd_path))?;
+            }
+            if let Some(spec) = &sc.output.snapshots {
+                let path = snapshot_dir.join(format!("frame_{:05}.png", schedule.frame_index));
+                output::write_snapshot(&path, &sim.fluid, spec, default_snapshot_field).map_err(
+                    |e| RunError::Output {
+                        path: path.clone(),
+                        source: std::io::Error::other(e),
+                    },
+                )?;
+            }
+            for (phase, (csv, path)) in sim.phases.iter().zip(tables.iter_mut()) {
+                if let Some(table) = phase.table(&sim.fluid.context()) {
+                    for row in &table.rows {
+                        let mut cells = vec![sim.fluid.step.to_string(), num(t)];
+                        cells.extend(row.iter().map(|&x| num(x)));
+                        csv.row(&cells).map_err(io_at(path))?;
+                    }
+                }
+            }
             schedule.frame_index += 1;
             schedule.next_frame = if frame_dt > 0.0 {
                 (t / frame_dt).floor() * frame_dt + frame_dt
@@ -327,6 +391,9 @@ fn run_dim<const D: usize>(
         if ckpt_dt > 0.0 && t >= schedule.next_checkpoint && !last && sim.fluid.step > 0 {
             schedule.next_checkpoint = (t / ckpt_dt).floor() * ckpt_dt + ckpt_dt;
             csv.flush().map_err(io_at(&csv_path))?;
+            for (t, path) in &mut tables {
+                t.flush().map_err(io_at(path))?;
+            }
             save_checkpoint(
                 &sim,
                 &schedule,
@@ -346,6 +413,9 @@ fn run_dim<const D: usize>(
     }
     progress.finish();
     csv.flush().map_err(io_at(&csv_path))?;
+    for (t, path) in &mut tables {
+        t.flush().map_err(io_at(path))?;
+    }
     let wall = wall_before + started.elapsed().as_secs_f64();
     let summary = RunSummary {
         particles,

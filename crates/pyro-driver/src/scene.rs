@@ -37,6 +37,124 @@ pub struct Scene {
     /// Heat transfer (eq 7-8); off when absent.
     #[serde(default)]
     pub heat: Option<HeatSpec>,
+    #[serde(default, rename = "pellet")]
+    pub pellets: Vec<PelletSceneSpec>,
+    #[serde(default, rename = "pellet_packing")]
+    pub pellet_packings: Vec<PelletPackingSpec>,
+    #[serde(default, rename = "pellets")]
+    pub pellet_settings: Option<PelletSettings>,
+}
+
+/// A pellet shape as a scene writes it: `shape = { kind = "ball", radius = 0.01 }`.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ShapeKeys {
+    pub kind: ShapeKind,
+    /// ball, m
+    #[serde(default)]
+    pub radius: Option<f64>,
+    /// cuboid, m
+    #[serde(default)]
+    pub half_extents: Option<Vec<f64>>,
+    /// polygon (2D) / polyhedron (3D): points whose convex hull is the shape, m
+    #[serde(default)]
+    pub vertices: Option<Vec<Vec<f64>>>,
+    /// mesh (3D): a Wavefront OBJ file, relative to the scene file
+    #[serde(default)]
+    pub file: Option<String>,
+    /// mesh: multiplies the OBJ coordinates (e.g. 0.001 for a file in mm)
+    #[serde(default)]
+    pub scale: Option<f64>,
+    /// compound: the parts, each a shape with `offset` and `rotation_deg`
+    #[serde(default)]
+    pub parts: Option<Vec<ShapeKeys>>,
+    /// compound part: where the part's origin sits in the pellet frame, m
+    #[serde(default)]
+    pub offset: Option<Vec<f64>>,
+    /// compound part: its rotation, degrees (2D: an angle; 3D: a rotation vector)
+    #[serde(default)]
+    pub rotation_deg: Option<Angular>,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeKind {
+    Ball,
+    Cuboid,
+    Polygon,
+    Polyhedron,
+    Mesh,
+    Compound,
+}
+
+/// An angle (2D) or a rotation/angular-velocity vector (3D).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Angular {
+    Scalar(f64),
+    Vector(Vec<f64>),
+}
+
+impl Angular {
+    pub fn components(&self) -> Vec<f64> {
+        match self {
+            Angular::Scalar(x) => vec![*x],
+            Angular::Vector(v) => v.clone(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PelletSceneSpec {
+    pub shape: ShapeKeys,
+    /// Where the shape's origin goes (a ball's or cuboid's centre), m.
+    pub position: Vec<f64>,
+    /// degrees: an angle in 2D, a rotation vector (axis times angle) in 3D
+    #[serde(default)]
+    pub rotation_deg: Option<Angular>,
+    /// m/s
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+    /// rad/s: a number in 2D, a vector in 3D
+    #[serde(default)]
+    pub angular_velocity: Option<Angular>,
+    pub material: String,
+    /// K (with [heat])
+    #[serde(default)]
+    pub temperature: Option<f64>,
+}
+
+/// `count` pellets of one shape placed at random in a region, without overlap.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PelletPackingSpec {
+    pub shape: ShapeKeys,
+    pub count: usize,
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    #[serde(default)]
+    pub seed: u64,
+    /// Smallest surface gap between the pellets' bounding balls, m (default 1 spacing).
+    #[serde(default)]
+    pub gap: Option<f64>,
+    #[serde(default)]
+    pub random_rotation: bool,
+    pub material: String,
+    #[serde(default)]
+    pub temperature: Option<f64>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct PelletSettings {
+    /// Coefficient of restitution of pellet-pellet and pellet-wall contacts.
+    #[serde(default = "default_restitution")]
+    pub restitution: f64,
+}
+
+fn default_restitution() -> f64 {
+    0.5
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -198,6 +316,37 @@ pub struct OutputSpec {
     /// Write VTU frames (off for quick parameter sweeps).
     #[serde(default = "yes")]
     pub frames: bool,
+    /// PNG pictures at every frame time (none unless given).
+    #[serde(default)]
+    pub snapshots: Option<SnapshotSpec>,
+}
+
+/// `[output.snapshots]`: PNG pictures of the particles coloured by a field.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SnapshotSpec {
+    /// A particle field: `temperature` (default with [heat]), `speed`
+    /// (default otherwise), `pressure`, `density`, `kind`, `material`,
+    /// `body`, or any scalar field the run carries.
+    #[serde(default)]
+    pub field: Option<String>,
+    /// Colour-scale limits [min, max]; default: the first picture's range.
+    #[serde(default)]
+    pub range: Option<[f64; 2]>,
+    /// `blue_red` (default) or `inferno`.
+    #[serde(default)]
+    pub colormap: Option<String>,
+    /// Width of the picture's plot area, pixels.
+    #[serde(default = "default_snapshot_width")]
+    pub width: u32,
+    /// 3D: the axis looked along (default 1, y); particles within one
+    /// spacing of the mid-plane across it are drawn.
+    #[serde(default)]
+    pub view_axis: Option<usize>,
+}
+
+fn default_snapshot_width() -> u32 {
+    900
 }
 
 fn default_frame_interval() -> f64 {
@@ -214,6 +363,7 @@ impl Default for OutputSpec {
             diagnostics_interval: None,
             checkpoint_interval: 0.0,
             frames: true,
+            snapshots: None,
         }
     }
 }

@@ -357,6 +357,88 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             ));
         }
     }
+    validate_pellets(s)?;
+    validate_snapshots(s)
+}
+
+/// Pellet keys that need no geometry (shapes and overlaps are checked when
+/// the particles are built, also by `pyro check`).
+fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    let temperature = |key: &str, t: Option<f64>| -> Result<(), SceneError> {
+        match (t, sc.heat.is_some()) {
+            (Some(t), _) => finite_positive(s, key, t, "a temperature"),
+            (None, true) => {
+                Err(s.invalid(key, "with [heat], every pellet needs a `temperature` (K)"))
+            }
+            (None, false) => Ok(()),
+        }
+    };
+    for (i, p) in sc.pellets.iter().enumerate() {
+        let key = format!("pellet[{i}]");
+        vector(s, &format!("{key}.position"), &p.position)?;
+        if let Some(v) = &p.velocity {
+            vector(s, &format!("{key}.velocity"), v)?;
+        }
+        material_known(s, &format!("{key}.material"), &p.material)?;
+        temperature(&format!("{key}.temperature"), p.temperature)?;
+    }
+    for (i, p) in sc.pellet_packings.iter().enumerate() {
+        let key = format!("pellet_packing[{i}]");
+        boxed(s, &key, &p.lo, &p.hi)?;
+        if p.count == 0 {
+            return Err(s.invalid(&format!("{key}.count"), "must be at least 1"));
+        }
+        if let Some(g) = p.gap
+            && !(g.is_finite() && g >= 0.0)
+        {
+            return Err(s.invalid(&format!("{key}.gap"), format!("must be >= 0, got {g}")));
+        }
+        material_known(s, &format!("{key}.material"), &p.material)?;
+        temperature(&format!("{key}.temperature"), p.temperature)?;
+    }
+    if let Some(set) = &sc.pellet_settings {
+        let e = set.restitution;
+        if !(e.is_finite() && e > 0.0 && e <= 1.0) {
+            return Err(s.invalid(
+                "pellets.restitution",
+                format!("must lie in (0, 1], got {e}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn validate_snapshots(s: &LoadedScene) -> Result<(), SceneError> {
+    let Some(snap) = &s.scene.output.snapshots else {
+        return Ok(());
+    };
+    if let Some(c) = &snap.colormap {
+        c.parse::<crate::output::snapshot::Colormap>()
+            .map_err(|e| s.invalid("output.snapshots.colormap", e.to_string()))?;
+    }
+    if snap.width == 0 || snap.width > 8192 {
+        return Err(s.invalid(
+            "output.snapshots.width",
+            format!("must lie in 1..=8192 pixels, got {}", snap.width),
+        ));
+    }
+    if let Some([a, b]) = snap.range
+        && !(a.is_finite() && b.is_finite() && a < b)
+    {
+        return Err(s.invalid(
+            "output.snapshots.range",
+            format!("needs finite min < max, got [{a}, {b}]"),
+        ));
+    }
+    if let Some(a) = snap.view_axis
+        && (s.scene.dimension != 3 || a > 2)
+    {
+        return Err(s.invalid("output.snapshots.view_axis", "a 3D scene's axis: 0, 1 or 2"));
+    }
+    if s.scene.heat.is_none() && snap.field.as_deref() == Some("temperature") {
+        return Err(s.invalid("output.snapshots.field", "`temperature` needs [heat]"));
+    }
     Ok(())
 }
 

@@ -75,6 +75,19 @@ where
         s
     }
 
+    /// The phase as `save_state` wrote it (a checkpoint).
+    pub fn from_state(bytes: &[u8]) -> Result<Self, PhaseError> {
+        let (mut phase, _): (Self, usize) =
+            bincode::serde::decode_from_slice(bytes, bincode::config::standard()).map_err(|e| {
+                PhaseError {
+                    phase: "pellets",
+                    reason: format!("checkpoint state unreadable: {e}"),
+                }
+            })?;
+        phase.build_lookup();
+        Ok(phase)
+    }
+
     fn build_lookup(&mut self) {
         let max_id = self
             .bodies
@@ -293,34 +306,28 @@ where
     }
 
     fn save_state(&self) -> Vec<u8> {
-        bincode::serde::encode_to_vec(&self.bodies, bincode::config::standard()).unwrap_or_default()
+        bincode::serde::encode_to_vec(self, bincode::config::standard()).unwrap_or_default()
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), PhaseError> {
-        let (bodies, _): (Vec<RigidBody<D>>, usize) =
-            bincode::serde::decode_from_slice(bytes, bincode::config::standard()).map_err(|e| {
-                PhaseError {
-                    phase: "pellets",
-                    reason: format!("checkpoint state unreadable: {e}"),
-                }
-            })?;
-        if bodies.len() != self.bodies.len()
-            || bodies
+        let restored = Self::from_state(bytes)?;
+        let same = restored.bodies.len() == self.bodies.len()
+            && restored
+                .bodies
                 .iter()
                 .zip(&self.bodies)
-                .any(|(a, b)| a.particle_ids != b.particle_ids)
-        {
+                .all(|(a, b)| a.particle_ids == b.particle_ids);
+        if !same {
             return Err(PhaseError {
                 phase: "pellets",
                 reason: format!(
-                    "the checkpoint has {} pellets whose particles do not match the scene's {}",
-                    bodies.len(),
+                    "the checkpoint has {} pellets whose particles do not match these {}",
+                    restored.bodies.len(),
                     self.bodies.len()
                 ),
             });
         }
-        self.bodies = bodies;
-        self.build_lookup();
+        *self = restored;
         Ok(())
     }
 

@@ -88,10 +88,12 @@ fn main() -> ExitCode {
             };
             report(run::run_scene(&loaded, &opts), &out)
         }
-        Command::Check { scene } => match LoadedScene::from_file(&scene) {
-            Ok(l) => {
+        Command::Check { scene } => match LoadedScene::from_file(&scene)
+            .and_then(|l| pyro_driver::build::summary(&l).map(|s| (l, s)))
+        {
+            Ok((l, summary)) => {
                 println!(
-                    "{}: ok ({}D scene `{}`)",
+                    "{}: ok ({}D scene `{}`: {summary})",
                     scene.display(),
                     l.scene.dimension,
                     l.scene.name

@@ -1,5 +1,6 @@
 //! Files a run writes: VTU frames with a PVD index, diagnostics.csv, run.json.
 
+pub mod snapshot;
 pub mod vtu;
 
 use sph_fluid::{FluidSystem, Real};
@@ -94,4 +95,119 @@ impl DiagnosticsCsv {
 /// Formats a number for CSV with full round-trip precision.
 pub fn num(x: Real) -> String {
     format!("{x:e}")
+}
+
+/// Draws `fluid` as a PNG picture coloured by `spec.field` into `path`
+/// (3D: the mid-plane slab across `spec.view_axis`, one spacing thick).
+pub fn write_snapshot<const D: usize>(
+    path: &Path,
+    fluid: &FluidSystem<D>,
+    spec: &crate::scene::SnapshotSpec,
+    default_field: &str,
+) -> Result<(), String> {
+    let p = &fluid.particles;
+    let dx = fluid.config.spacing;
+    let field = spec.field.as_deref().unwrap_or(default_field);
+    let values = snapshot_values(fluid, field)?;
+    let (u, v, slab): (usize, usize, Option<usize>) = if D == 2 {
+        (0, 1, None)
+    } else {
+        let a = spec.view_axis.unwrap_or(1);
+        let mut rest = (0..3).filter(|&k| k != a);
+        (rest.next().unwrap_or(0), rest.next().unwrap_or(2), Some(a))
+    };
+    let mut chosen: Vec<usize> = (0..p.len()).collect();
+    if let Some(a) = slab {
+        let (lo, hi) = (fluid.config.domain.lo[a], fluid.config.domain.hi[a]);
+        let centre = 0.5 * (lo + hi);
+        let nearest = chosen
+            .iter()
+            .map(|&i| (p.position[i][a] - centre).abs())
+            .fold(Real::INFINITY, Real::min);
+        chosen.retain(|&i| (p.position[i][a] - centre).abs() <= nearest + 0.5 * dx);
+    }
+    // Pellets on top of the bath and walls.
+    chosen.sort_by_key(|&i| p.kind[i] == sph_fluid::ParticleKind::Rigid);
+    let points: Vec<[f64; 2]> = chosen
+        .iter()
+        .map(|&i| [p.position[i][u], p.position[i][v]])
+        .collect();
+    let vals: Vec<f64> = chosen.iter().map(|&i| values[i]).collect();
+    let (mut lo, mut hi) = ([Real::INFINITY; 2], [Real::NEG_INFINITY; 2]);
+    for x in &points {
+        for k in 0..2 {
+            lo[k] = lo[k].min(x[k] - dx);
+            hi[k] = hi[k].max(x[k] + dx);
+        }
+    }
+    let range = match spec.range {
+        Some([a, b]) => (a, b),
+        None => vals
+            .iter()
+            .filter(|x| x.is_finite())
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            }),
+    };
+    let range = if range.0.is_finite() {
+        range
+    } else {
+        (0.0, 1.0)
+    };
+    let label = match field {
+        "temperature" => "temperature (K)".to_owned(),
+        "pressure" => "pressure (Pa)".to_owned(),
+        "density" => "density (kg/m^3)".to_owned(),
+        "speed" => "speed (m/s)".to_owned(),
+        other => other.to_owned(),
+    };
+    let title = format!("{label}   t = {:.3} s", fluid.time);
+    let colormap = spec
+        .colormap
+        .as_deref()
+        .unwrap_or("blue_red")
+        .parse::<snapshot::Colormap>()
+        .map_err(|e| e.to_string())?;
+    let picture = snapshot::Snapshot {
+        points: &points,
+        values: &vals,
+        order: None,
+        lo,
+        hi,
+        particle_size: 1.25 * dx,
+        range,
+        colormap,
+        title: &title,
+        label: &label,
+        width_px: spec.width,
+    };
+    snapshot::write_png(path, &picture).map_err(|e| e.to_string())
+}
+
+/// Per-particle values of a snapshot field (NaN: no value, drawn grey).
+fn snapshot_values<const D: usize>(
+    fluid: &FluidSystem<D>,
+    field: &str,
+) -> Result<Vec<Real>, String> {
+    let p = &fluid.particles;
+    Ok(match field {
+        "speed" => (0..p.len())
+            .map(|a| match p.kind[a] {
+                sph_fluid::ParticleKind::Fluid => p.velocity[a].norm(),
+                _ => p.wall_velocity[a].norm(),
+            })
+            .collect(),
+        "pressure" => p.pressure.clone(),
+        "density" => p.density.clone(),
+        "kind" => p.kind.iter().map(|&k| k as u8 as Real).collect(),
+        "material" => p.material.iter().map(|&m| m as Real).collect(),
+        name => p.scalar(name).map(|v| v.to_vec()).ok_or_else(|| {
+            let mut known: Vec<&str> = vec!["speed", "pressure", "density", "kind", "material"];
+            known.extend(p.scalars.iter().map(|s| s.name.as_str()));
+            format!(
+                "snapshot field `{name}` is not carried by this run (known: {})",
+                known.join(", ")
+            )
+        })?,
+    })
 }

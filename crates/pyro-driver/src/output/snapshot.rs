@@ -1,0 +1,1030 @@
+//! Render 2D particle snapshots to PNG, in the style of SPH paper figures.
+//!
+//! Each particle is a filled disc coloured by a scalar field; a colour bar with
+//! tick labels and a title are drawn with a built-in bitmap font, because the
+//! machines this runs on have no system fonts.
+
+use std::ffi::OsString;
+use std::fmt;
+use std::fs;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+use std::str::FromStr;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+type Rgb = [u8; 3];
+
+const WHITE: Rgb = [255, 255, 255];
+const INK: Rgb = [30, 30, 30];
+/// Colour of particles whose value is NaN ("no value").
+const NAN_GREY: Rgb = [160, 160, 160];
+/// Largest plot side in pixels; keeps memory bounded (8192² RGB ≈ 200 MB).
+const MAX_DIM: i64 = 8192;
+const N_TICKS: usize = 5;
+
+/// Colour map used to turn a scalar value into a colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Colormap {
+    /// Blue (minimum) → cyan → green → yellow → red (maximum), like "jet".
+    #[default]
+    BlueRed,
+    /// Dark purple/black (minimum) → red → orange → pale yellow (maximum);
+    /// a piecewise-linear approximation of the perceptual "inferno" map.
+    Inferno,
+}
+
+const BLUE_RED_STOPS: &[(f64, Rgb)] = &[
+    (0.0, [0, 0, 150]),
+    (0.13, [0, 0, 255]),
+    (0.36, [0, 255, 255]),
+    (0.5, [0, 255, 0]),
+    (0.64, [255, 255, 0]),
+    (0.87, [255, 0, 0]),
+    (1.0, [160, 0, 0]),
+];
+
+const INFERNO_STOPS: &[(f64, Rgb)] = &[
+    (0.0, [0, 0, 4]),
+    (0.1, [22, 11, 57]),
+    (0.2, [66, 10, 104]),
+    (0.3, [106, 23, 110]),
+    (0.4, [147, 38, 103]),
+    (0.5, [188, 55, 84]),
+    (0.6, [221, 81, 58]),
+    (0.7, [243, 120, 25]),
+    (0.8, [252, 165, 10]),
+    (0.9, [246, 215, 70]),
+    (1.0, [252, 255, 164]),
+];
+
+impl Colormap {
+    const NAMES: &'static str = "blue_red, inferno";
+
+    /// Colour at normalised position `t` in [0, 1] (clamped); NaN gives grey.
+    pub fn colour(self, t: f64) -> [u8; 3] {
+        if t.is_nan() {
+            return NAN_GREY;
+        }
+        let stops = match self {
+            Colormap::BlueRed => BLUE_RED_STOPS,
+            Colormap::Inferno => INFERNO_STOPS,
+        };
+        let t = t.clamp(0.0, 1.0);
+        for w in stops.windows(2) {
+            let ((t0, c0), (t1, c1)) = (w[0], w[1]);
+            if t <= t1 {
+                let f = (t - t0) / (t1 - t0);
+                let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
+                return [mix(c0[0], c1[0]), mix(c0[1], c1[1]), mix(c0[2], c1[2])];
+            }
+        }
+        stops[stops.len() - 1].1
+    }
+}
+
+impl FromStr for Colormap {
+    type Err = SnapshotError;
+    /// Parses "blue_red" or "inferno" (case-insensitive).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "blue_red" => Ok(Colormap::BlueRed),
+            "inferno" => Ok(Colormap::Inferno),
+            _ => Err(SnapshotError::UnknownColormap(s.to_string())),
+        }
+    }
+}
+
+impl fmt::Display for Colormap {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Colormap::BlueRed => "blue_red",
+            Colormap::Inferno => "inferno",
+        })
+    }
+}
+
+/// Everything needed to render one snapshot image.
+#[derive(Debug, Clone, Copy)]
+pub struct Snapshot<'a> {
+    /// Particle centres in world units (m), already projected to 2D
+    /// (x horizontal, y vertical, y up). Non-finite positions are skipped.
+    pub points: &'a [[f64; 2]],
+    /// One value per point (same units as `range`); NaN means "no value" and
+    /// is drawn in a neutral grey.
+    pub values: &'a [f64],
+    /// Optional draw order (indices into `points`), drawn first to last;
+    /// `None` draws in the given order. Out-of-bounds indices are skipped.
+    pub order: Option<&'a [usize]>,
+    /// Lower-left corner of the world-space box to show (m).
+    pub lo: [f64; 2],
+    /// Upper-right corner of the world-space box to show (m).
+    pub hi: [f64; 2],
+    /// Particle diameter in world units (m); drawn at least 1 px.
+    pub particle_size: f64,
+    /// Colour-scale range (min, max) in the units of `values`; values outside
+    /// are clamped. `min == max` is widened to a tiny range around it.
+    pub range: (f64, f64),
+    /// Colour map for `values`.
+    pub colormap: Colormap,
+    /// Title drawn above the image, e.g. "temperature (K)  t = 0.500 s".
+    pub title: &'a str,
+    /// Colour bar label, drawn above the bar, e.g. "temperature (K)".
+    pub label: &'a str,
+    /// Width of the plot area in pixels (1..=8192). The image is wider
+    /// (colour bar and margins); the plot height follows the box aspect ratio.
+    pub width_px: u32,
+}
+
+/// Errors from [`render`], [`write_png`] and parsing a [`Colormap`].
+#[derive(Debug)]
+pub enum SnapshotError {
+    /// `points` and `values` have different lengths.
+    LengthMismatch { points: usize, values: usize },
+    /// The box is empty, inverted or non-finite along `axis` (0 = x, 1 = y).
+    InvalidBox { axis: usize, lo: f64, hi: f64 },
+    /// A colour range bound (or their difference) is not finite.
+    RangeNotFinite { min: f64, max: f64 },
+    /// Colour range has `min > max`.
+    RangeInverted { min: f64, max: f64 },
+    /// Plot width is 0 or larger than 8192 px.
+    InvalidWidth(u32),
+    /// Particle size is negative or not finite.
+    InvalidParticleSize(f64),
+    /// Colour map name not recognised.
+    UnknownColormap(String),
+    /// Writing the output file failed.
+    Io { path: PathBuf, source: io::Error },
+    /// The PNG encoder failed.
+    Encode(png::EncodingError),
+}
+
+impl fmt::Display for SnapshotError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use SnapshotError::*;
+        match self {
+            LengthMismatch { points, values } => write!(
+                f,
+                "snapshot has {points} points but {values} values; they must match"
+            ),
+            InvalidBox { axis, lo, hi } => {
+                let ax = if *axis == 0 { 'x' } else { 'y' };
+                write!(
+                    f,
+                    "plot box is empty, inverted or not finite along {ax}: lo = {lo}, hi = {hi}"
+                )
+            }
+            RangeNotFinite { min, max } => {
+                let which = if !min.is_finite() {
+                    "min is not finite"
+                } else if !max.is_finite() {
+                    "max is not finite"
+                } else {
+                    "max - min overflows"
+                };
+                write!(f, "colour range {which}: min = {min}, max = {max}")
+            }
+            RangeInverted { min, max } => {
+                write!(f, "colour range is inverted: min = {min} > max = {max}")
+            }
+            InvalidWidth(w) => write!(f, "plot width {w} px is invalid; must be 1..={MAX_DIM}"),
+            InvalidParticleSize(d) => {
+                write!(f, "particle size {d} m is invalid; must be finite and >= 0")
+            }
+            UnknownColormap(name) => write!(
+                f,
+                "unknown colormap '{name}'; valid names: {}",
+                Colormap::NAMES
+            ),
+            Io { path, source } => write!(f, "cannot write '{}': {source}", path.display()),
+            Encode(e) => write!(f, "PNG encoding failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SnapshotError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SnapshotError::Io { source, .. } => Some(source),
+            SnapshotError::Encode(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+impl From<png::EncodingError> for SnapshotError {
+    fn from(e: png::EncodingError) -> Self {
+        SnapshotError::Encode(e)
+    }
+}
+
+/// Render the snapshot and return the bytes of an RGB8 PNG file.
+pub fn render(s: &Snapshot) -> Result<Vec<u8>, SnapshotError> {
+    let (vmin, vmax, degenerate) = validate(s)?;
+    let lay = layout(s, vmin, vmax, degenerate);
+    let mut c = Canvas::new(lay.img_w, lay.img_h);
+    draw_particles(&mut c, s, &lay.plot, vmin, vmax);
+    c.frame(&lay.plot, lay.scale, INK);
+    draw_colour_bar(&mut c, &lay, s.colormap);
+    draw_text(&mut c, s.title, lay.title_pos, lay.scale, INK);
+    draw_text(&mut c, s.label, lay.label_pos, lay.scale, INK);
+    encode(&c)
+}
+
+/// Render the snapshot and write it to `path` atomically: the PNG goes to a
+/// temporary file in the same directory first and is then renamed over
+/// `path`, so readers never see a half-written image.
+pub fn write_png(path: &Path, s: &Snapshot) -> Result<(), SnapshotError> {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let bytes = render(s)?;
+    let io_err = |source| SnapshotError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let name = path.file_name().ok_or_else(|| {
+        io_err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "path has no file name",
+        ))
+    })?;
+    // Unique per process and call so concurrent writers never share a temp file.
+    let mut tmp_name = OsString::from(".");
+    tmp_name.push(name);
+    tmp_name.push(format!(
+        ".{}.{}.tmp",
+        std::process::id(),
+        COUNTER.fetch_add(1, Ordering::Relaxed)
+    ));
+    let tmp = path.with_file_name(tmp_name);
+    let result = (|| {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(&bytes)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = fs::remove_file(&tmp);
+        io_err(e)
+    })
+}
+
+/// Checks the inputs; returns the effective colour range and whether it was
+/// widened from `min == max`.
+fn validate(s: &Snapshot) -> Result<(f64, f64, bool), SnapshotError> {
+    if s.points.len() != s.values.len() {
+        return Err(SnapshotError::LengthMismatch {
+            points: s.points.len(),
+            values: s.values.len(),
+        });
+    }
+    for axis in 0..2 {
+        let (lo, hi) = (s.lo[axis], s.hi[axis]);
+        let size = hi - lo;
+        // Written positively so NaN fails every comparison and is rejected.
+        let ok = lo.is_finite() && hi.is_finite() && size > 0.0 && size.is_finite();
+        if !ok {
+            return Err(SnapshotError::InvalidBox { axis, lo, hi });
+        }
+    }
+    if s.width_px == 0 || i64::from(s.width_px) > MAX_DIM {
+        return Err(SnapshotError::InvalidWidth(s.width_px));
+    }
+    if !s.particle_size.is_finite() || s.particle_size < 0.0 {
+        return Err(SnapshotError::InvalidParticleSize(s.particle_size));
+    }
+    let (min, max) = s.range;
+    if !min.is_finite() || !max.is_finite() || !(max - min).is_finite() {
+        return Err(SnapshotError::RangeNotFinite { min, max });
+    }
+    if min > max {
+        return Err(SnapshotError::RangeInverted { min, max });
+    }
+    if min == max {
+        let h = if min == 0.0 { 1e-9 } else { min.abs() * 1e-9 };
+        return Ok((min - h, max + h, true));
+    }
+    Ok((min, max, false))
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Rect {
+    x: i64,
+    y: i64,
+    w: i64,
+    h: i64,
+}
+
+/// Pixel geometry of the whole image; computed before drawing so tests can
+/// check the promised dimensions.
+#[derive(Debug)]
+struct Layout {
+    scale: i64,
+    img_w: i64,
+    img_h: i64,
+    plot: Rect,
+    bar: Rect,
+    title_pos: (i64, i64),
+    label_pos: (i64, i64),
+    /// Pixel row and text of each colour bar tick.
+    ticks: Vec<(i64, String)>,
+    tick_x: i64,
+}
+
+/// Plot area size in px: height from the box aspect ratio, capped at
+/// `MAX_DIM` by shrinking the width.
+fn plot_size(width_px: u32, lo: [f64; 2], hi: [f64; 2]) -> (i64, i64) {
+    let aspect = (hi[1] - lo[1]) / (hi[0] - lo[0]);
+    let w = f64::from(width_px);
+    let h = w * aspect;
+    if h > MAX_DIM as f64 {
+        let w = (MAX_DIM as f64 / aspect).round().clamp(1.0, w);
+        (w as i64, MAX_DIM)
+    } else {
+        (i64::from(width_px), h.round().max(1.0) as i64)
+    }
+}
+
+fn layout(s: &Snapshot, vmin: f64, vmax: f64, degenerate: bool) -> Layout {
+    let scale = if s.width_px >= 600 { 2 } else { 1 };
+    let pad = 8 * scale;
+    let line = (GLYPH_ROWS + 2) as i64 * scale; // two rows of descender
+    let fr = scale; // frame thickness
+    let (pw, ph) = plot_size(s.width_px, s.lo, s.hi);
+
+    let title_y = pad;
+    let label_y = title_y + line + pad / 2;
+    let plot = Rect {
+        x: pad + fr,
+        y: label_y + line + pad / 2 + fr,
+        w: pw,
+        h: ph,
+    };
+    // Enough height for five tick labels even when the plot is very flat.
+    let bar_h = ph.max(12 * GLYPH_ROWS as i64 * scale);
+    let bar = Rect {
+        x: plot.x + pw + fr + 14 * scale + fr,
+        y: plot.y,
+        w: 16 * scale,
+        h: bar_h,
+    };
+    // Tick mark is 4 px long; the gap after it stops it reading as a minus sign.
+    let tick_x = bar.x + bar.w + fr + 8 * scale;
+
+    let ticks: Vec<(i64, String)> = if degenerate {
+        // All ticks would read the same number; show it once in the middle.
+        let v = 0.5 * (vmin + vmax);
+        let step = if v == 0.0 { 1.0 } else { v.abs() * 1e-3 };
+        let label = format_ticks(&[v], step).pop().unwrap_or_default();
+        vec![(bar.y + (bar.h - 1) / 2, label)]
+    } else {
+        let step = (vmax - vmin) / (N_TICKS - 1) as f64;
+        let vals: Vec<f64> = (0..N_TICKS)
+            .map(|k| {
+                let v = if k == N_TICKS - 1 {
+                    vmax
+                } else {
+                    vmin + step * k as f64
+                };
+                // Rounding noise near zero would otherwise print as "-0.00".
+                if v.abs() < step * 1e-9 { 0.0 } else { v }
+            })
+            .collect();
+        let labels = format_ticks(&vals, step);
+        labels
+            .into_iter()
+            .enumerate()
+            .map(|(k, l)| {
+                let t = k as f64 / (N_TICKS - 1) as f64;
+                (bar.y + ((1.0 - t) * (bar.h - 1) as f64).round() as i64, l)
+            })
+            .collect()
+    };
+    let tick_w = ticks
+        .iter()
+        .map(|(_, l)| text_width(l, scale))
+        .max()
+        .unwrap_or(0);
+    let title_w = text_width(s.title, scale);
+    let img_w = (tick_x + tick_w)
+        .max(bar.x + text_width(s.label, scale))
+        .max(pad + title_w)
+        + pad;
+    let img_h = plot.y + ph.max(bar_h) + fr + pad;
+    // Centre over the plot, but keep a long title fully inside the image.
+    let title_x = (plot.x + pw / 2 - title_w / 2).clamp(pad, (img_w - pad - title_w).max(pad));
+    Layout {
+        scale,
+        img_w,
+        img_h,
+        plot,
+        bar,
+        title_pos: (title_x, title_y),
+        label_pos: (bar.x, label_y),
+        ticks,
+        tick_x,
+    }
+}
+
+/// Compact tick labels: fixed-point for ordinary magnitudes, exponent form for
+/// very small/large ones, with the fewest digits that keep every label within
+/// 5 % of a tick step of its true value.
+fn format_ticks(vals: &[f64], step: f64) -> Vec<String> {
+    let mag = vals.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let tol = 0.05 * step.abs();
+    let exp_form = mag != 0.0 && !(1e-2..1e5).contains(&mag);
+    let fmt = |v: f64, p: usize| -> String {
+        let v = v + 0.0; // turn -0.0 into 0.0
+        match (exp_form, v == 0.0) {
+            (true, true) => "0".to_string(),
+            (true, false) => format!("{v:.p$e}"),
+            (false, _) => format!("{v:.p$}"),
+        }
+    };
+    let max_p = if exp_form { 4 } else { 6 };
+    let mut labels = Vec::new();
+    for p in 0..=max_p {
+        labels = vals.iter().map(|&v| fmt(v, p)).collect();
+        let accurate = vals
+            .iter()
+            .zip(&labels)
+            .all(|(&v, l)| l.parse::<f64>().is_ok_and(|x| (x - v).abs() <= tol));
+        if accurate {
+            break;
+        }
+    }
+    labels
+}
+
+/// RGB8 pixel buffer with clipped drawing primitives.
+struct Canvas {
+    w: i64,
+    h: i64,
+    buf: Vec<u8>,
+}
+
+impl Canvas {
+    fn new(w: i64, h: i64) -> Self {
+        Canvas {
+            w,
+            h,
+            buf: WHITE.repeat((w * h) as usize),
+        }
+    }
+
+    /// Fill `[x0, x1) × [y0, y1)`, clipped to the image.
+    fn fill(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, c: Rgb) {
+        let (x0, x1) = (x0.max(0), x1.min(self.w));
+        let (y0, y1) = (y0.max(0), y1.min(self.h));
+        for y in y0..y1 {
+            let row = (y * self.w) as usize * 3;
+            for px in
+                self.buf[row + x0 as usize * 3..row + x1.max(x0) as usize * 3].chunks_exact_mut(3)
+            {
+                px.copy_from_slice(&c);
+            }
+        }
+    }
+
+    /// Frame of thickness `t` drawn just outside `r`, so `r` stays untouched.
+    fn frame(&mut self, r: &Rect, t: i64, c: Rgb) {
+        let (x0, y0, x1, y1) = (r.x - t, r.y - t, r.x + r.w + t, r.y + r.h + t);
+        self.fill(x0, y0, x1, r.y, c);
+        self.fill(x0, r.y + r.h, x1, y1, c);
+        self.fill(x0, r.y, r.x, r.y + r.h, c);
+        self.fill(r.x + r.w, r.y, x1, r.y + r.h, c);
+    }
+}
+
+fn draw_particles(c: &mut Canvas, s: &Snapshot, plot: &Rect, vmin: f64, vmax: f64) {
+    let sx = plot.w as f64 / (s.hi[0] - s.lo[0]);
+    let sy = plot.h as f64 / (s.hi[1] - s.lo[1]);
+    // Aspect is preserved up to rounding, so one radius serves both axes.
+    let r = 0.5 * s.particle_size * sx;
+    let r2 = r * r;
+    let span = vmax - vmin;
+    let (px0, py0, px1, py1) = (plot.x, plot.y, plot.x + plot.w, plot.y + plot.h);
+    let mut draw = |i: usize| {
+        let (Some(p), Some(&v)) = (s.points.get(i), s.values.get(i)) else {
+            return;
+        };
+        let cx = plot.x as f64 + (p[0] - s.lo[0]) * sx;
+        let cy = plot.y as f64 + (s.hi[1] - p[1]) * sy;
+        if !cx.is_finite() || !cy.is_finite() {
+            return;
+        }
+        let col = s.colormap.colour((v - vmin) / span);
+        // `as` saturates, so far-away points just end up with empty ranges.
+        let x0 = ((cx - r).floor() as i64).max(px0);
+        let x1 = ((cx + r).ceil() as i64).min(px1);
+        let y0 = ((cy - r).floor() as i64).max(py0);
+        let y1 = ((cy + r).ceil() as i64).min(py1);
+        for y in y0..y1 {
+            let dy = y as f64 + 0.5 - cy;
+            let row = (y * c.w) as usize;
+            for x in x0..x1 {
+                let dx = x as f64 + 0.5 - cx;
+                if dx * dx + dy * dy <= r2 {
+                    let k = (row + x as usize) * 3;
+                    c.buf[k..k + 3].copy_from_slice(&col);
+                }
+            }
+        }
+        // Guarantees the promised minimum of one pixel for tiny particles.
+        let (ix, iy) = (cx.floor() as i64, cy.floor() as i64);
+        if (px0..px1).contains(&ix) && (py0..py1).contains(&iy) {
+            let k = ((iy * c.w + ix) * 3) as usize;
+            c.buf[k..k + 3].copy_from_slice(&col);
+        }
+    };
+    match s.order {
+        Some(order) => order.iter().for_each(|&i| draw(i)),
+        None => (0..s.points.len()).for_each(draw),
+    }
+}
+
+fn draw_colour_bar(c: &mut Canvas, lay: &Layout, cmap: Colormap) {
+    let b = &lay.bar;
+    // Bottom row is exactly the min colour and top row exactly the max.
+    let denom = (b.h - 1).max(1) as f64;
+    for j in 0..b.h {
+        let col = cmap.colour((b.h - 1 - j) as f64 / denom);
+        c.fill(b.x, b.y + j, b.x + b.w, b.y + j + 1, col);
+    }
+    c.frame(b, lay.scale, INK);
+    let s = lay.scale;
+    let cap = GLYPH_ROWS as i64 * s;
+    for (y, label) in &lay.ticks {
+        let x0 = b.x + b.w + s;
+        c.fill(x0, y - s / 2, x0 + 4 * s, y - s / 2 + s, INK);
+        draw_text(c, label, (lay.tick_x, y - cap / 2), s, INK);
+    }
+}
+
+fn encode(c: &Canvas) -> Result<Vec<u8>, SnapshotError> {
+    let mut out = Vec::new();
+    let mut enc = png::Encoder::new(&mut out, c.w as u32, c.h as u32);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header()?;
+    w.write_image_data(&c.buf)?;
+    w.finish()?;
+    Ok(out)
+}
+
+const GLYPH_ROWS: usize = 7;
+/// Horizontal advance per character, in font pixels (5 columns + 1 gap).
+const ADVANCE: i64 = 6;
+
+/// Longer text is cut off, so a runaway string cannot blow up the image size.
+const MAX_TEXT_CHARS: usize = 200;
+
+/// Text width in px.
+fn text_width(text: &str, scale: i64) -> i64 {
+    let n = text.chars().count().min(MAX_TEXT_CHARS) as i64;
+    (n * ADVANCE - 1).max(0) * scale
+}
+
+/// Draw `text` with its top-left corner at `pos`; rows past the cap height
+/// are used by descenders.
+fn draw_text(c: &mut Canvas, text: &str, pos: (i64, i64), scale: i64, col: Rgb) {
+    for (i, ch) in text.chars().take(MAX_TEXT_CHARS).enumerate() {
+        let (rows, drop) = glyph(ch);
+        let gx = pos.0 + i as i64 * ADVANCE * scale;
+        for (r, bits) in rows.iter().enumerate() {
+            let gy = pos.1 + (r as i64 + drop) * scale;
+            for k in 0..5 {
+                if bits & (0b10000 >> k) != 0 {
+                    let x = gx + k * scale;
+                    c.fill(x, gy, x + scale, gy + scale, col);
+                }
+            }
+        }
+    }
+}
+
+/// Glyph bitmap and its downward shift in font rows (descenders).
+/// Unknown characters are drawn as '?'.
+fn glyph(ch: char) -> ([u8; GLYPH_ROWS], i64) {
+    let rows = FONT
+        .iter()
+        .find(|(c, _)| *c == ch)
+        .or_else(|| FONT.iter().find(|(c, _)| *c == '?'))
+        .map_or([0; GLYPH_ROWS], |(_, g)| *g);
+    let drop = match ch {
+        'g' | 'p' | 'q' | 'y' | ',' => 2,
+        'j' => 1,
+        _ => 0,
+    };
+    (rows, drop)
+}
+
+/// 5×7 bitmap font: one byte per row, bit 4 is the leftmost column.
+/// Hand-drawn for this module.
+#[rustfmt::skip]
+const FONT: &[(char, [u8; GLYPH_ROWS])] = &[
+    (' ', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000]),
+    ('0', [0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110]),
+    ('1', [0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110]),
+    ('2', [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111]),
+    ('3', [0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110]),
+    ('4', [0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010]),
+    ('5', [0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110]),
+    ('6', [0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110]),
+    ('7', [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000]),
+    ('8', [0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110]),
+    ('9', [0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100]),
+    ('A', [0b01110, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001]),
+    ('B', [0b11110, 0b10001, 0b10001, 0b11110, 0b10001, 0b10001, 0b11110]),
+    ('C', [0b01110, 0b10001, 0b10000, 0b10000, 0b10000, 0b10001, 0b01110]),
+    ('D', [0b11100, 0b10010, 0b10001, 0b10001, 0b10001, 0b10010, 0b11100]),
+    ('E', [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b11111]),
+    ('F', [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b10000]),
+    ('G', [0b01110, 0b10001, 0b10000, 0b10111, 0b10001, 0b10001, 0b01111]),
+    ('H', [0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001]),
+    ('I', [0b01110, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110]),
+    ('J', [0b00111, 0b00010, 0b00010, 0b00010, 0b00010, 0b10010, 0b01100]),
+    ('K', [0b10001, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010, 0b10001]),
+    ('L', [0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b11111]),
+    ('M', [0b10001, 0b11011, 0b10101, 0b10101, 0b10001, 0b10001, 0b10001]),
+    ('N', [0b10001, 0b10001, 0b11001, 0b10101, 0b10011, 0b10001, 0b10001]),
+    ('O', [0b01110, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110]),
+    ('P', [0b11110, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000, 0b10000]),
+    ('Q', [0b01110, 0b10001, 0b10001, 0b10001, 0b10101, 0b10010, 0b01101]),
+    ('R', [0b11110, 0b10001, 0b10001, 0b11110, 0b10100, 0b10010, 0b10001]),
+    ('S', [0b01111, 0b10000, 0b10000, 0b01110, 0b00001, 0b00001, 0b11110]),
+    ('T', [0b11111, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100]),
+    ('U', [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110]),
+    ('V', [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100]),
+    ('W', [0b10001, 0b10001, 0b10001, 0b10101, 0b10101, 0b10101, 0b01010]),
+    ('X', [0b10001, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b10001]),
+    ('Y', [0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100, 0b00100]),
+    ('Z', [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b11111]),
+    ('a', [0b00000, 0b00000, 0b01110, 0b00001, 0b01111, 0b10001, 0b01111]),
+    ('b', [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b11110]),
+    ('c', [0b00000, 0b00000, 0b01110, 0b10000, 0b10000, 0b10001, 0b01110]),
+    ('d', [0b00001, 0b00001, 0b01101, 0b10011, 0b10001, 0b10001, 0b01111]),
+    ('e', [0b00000, 0b00000, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110]),
+    ('f', [0b00110, 0b01001, 0b01000, 0b11100, 0b01000, 0b01000, 0b01000]),
+    // g, j, p, q, y and ',' are shifted down by `glyph` to form descenders.
+    ('g', [0b01111, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110]),
+    ('h', [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001]),
+    ('i', [0b00100, 0b00000, 0b01100, 0b00100, 0b00100, 0b00100, 0b01110]),
+    ('j', [0b00010, 0b00000, 0b00110, 0b00010, 0b00010, 0b10010, 0b01100]),
+    ('k', [0b10000, 0b10000, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010]),
+    ('l', [0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110]),
+    ('m', [0b00000, 0b00000, 0b11010, 0b10101, 0b10101, 0b10001, 0b10001]),
+    ('n', [0b00000, 0b00000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001]),
+    ('o', [0b00000, 0b00000, 0b01110, 0b10001, 0b10001, 0b10001, 0b01110]),
+    ('p', [0b11110, 0b10001, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000]),
+    ('q', [0b01111, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b00001]),
+    ('r', [0b00000, 0b00000, 0b10110, 0b11001, 0b10000, 0b10000, 0b10000]),
+    ('s', [0b00000, 0b00000, 0b01111, 0b10000, 0b01110, 0b00001, 0b11110]),
+    ('t', [0b01000, 0b01000, 0b11100, 0b01000, 0b01000, 0b01001, 0b00110]),
+    ('u', [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b10011, 0b01101]),
+    ('v', [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100]),
+    ('w', [0b00000, 0b00000, 0b10001, 0b10001, 0b10101, 0b10101, 0b01010]),
+    ('x', [0b00000, 0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001]),
+    ('y', [0b10001, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110]),
+    ('z', [0b00000, 0b00000, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111]),
+    ('.', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100]),
+    (',', [0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b00100, 0b01000]),
+    ('-', [0b00000, 0b00000, 0b00000, 0b01110, 0b00000, 0b00000, 0b00000]),
+    ('+', [0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000]),
+    ('_', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b11111]),
+    ('=', [0b00000, 0b00000, 0b11111, 0b00000, 0b11111, 0b00000, 0b00000]),
+    ('(', [0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010]),
+    (')', [0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000]),
+    ('/', [0b00001, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b10000]),
+    (':', [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b01100, 0b00000]),
+    ('%', [0b11000, 0b11001, 0b00010, 0b00100, 0b01000, 0b10011, 0b00011]),
+    ('[', [0b01110, 0b01000, 0b01000, 0b01000, 0b01000, 0b01000, 0b01110]),
+    (']', [0b01110, 0b00010, 0b00010, 0b00010, 0b00010, 0b00010, 0b01110]),
+    ('^', [0b00100, 0b01010, 0b10001, 0b00000, 0b00000, 0b00000, 0b00000]),
+    ('?', [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b00000, 0b00100]),
+];
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn snap<'a>(points: &'a [[f64; 2]], values: &'a [f64]) -> Snapshot<'a> {
+        Snapshot {
+            points,
+            values,
+            order: None,
+            lo: [0.0, 0.0],
+            hi: [0.3, 0.2],
+            particle_size: 0.01,
+            range: (0.0, 1.0),
+            colormap: Colormap::BlueRed,
+            title: "test",
+            label: "value",
+            width_px: 300,
+        }
+    }
+
+    /// Decoded image: width, height, RGB bytes.
+    fn decode(bytes: &[u8]) -> (i64, i64, Vec<u8>) {
+        let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+        let mut reader = dec.read_info().expect("valid png header");
+        let mut buf = vec![0; reader.output_buffer_size().expect("buffer size")];
+        let info = reader.next_frame(&mut buf).expect("valid png frame");
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        assert_eq!(info.bit_depth, png::BitDepth::Eight);
+        buf.truncate(info.buffer_size());
+        (i64::from(info.width), i64::from(info.height), buf)
+    }
+
+    fn pixel(img: &(i64, i64, Vec<u8>), x: i64, y: i64) -> Rgb {
+        let k = ((y * img.0 + x) * 3) as usize;
+        [img.2[k], img.2[k + 1], img.2[k + 2]]
+    }
+
+    fn layout_of(s: &Snapshot) -> Layout {
+        let (a, b, d) = validate(s).expect("valid snapshot");
+        layout(s, a, b, d)
+    }
+
+    fn centre_pixel(value: f64) -> Rgb {
+        let (p, v) = ([[0.15, 0.1]], [value]);
+        let s = snap(&p, &v);
+        let lay = layout_of(&s);
+        let img = decode(&render(&s).expect("render"));
+        pixel(
+            &img,
+            lay.plot.x + lay.plot.w / 2,
+            lay.plot.y + lay.plot.h / 2,
+        )
+    }
+
+    #[test]
+    fn dimensions_match_layout() {
+        for (w, hi) in [(300, [0.3, 0.2]), (1000, [0.3, 0.2]), (1000, [0.01, 1.0])] {
+            let mut s = snap(&[], &[]);
+            s.width_px = w;
+            s.hi = hi;
+            let lay = layout_of(&s);
+            let img = decode(&render(&s).expect("render"));
+            assert_eq!((img.0, img.1), (lay.img_w, lay.img_h));
+            let aspect = hi[1] / hi[0];
+            if f64::from(w) * aspect <= MAX_DIM as f64 {
+                assert_eq!(lay.plot.w, i64::from(w));
+                assert_eq!(lay.plot.h, (f64::from(w) * aspect).round() as i64);
+            } else {
+                assert_eq!(lay.plot.h, MAX_DIM);
+                assert_eq!(lay.plot.w, (MAX_DIM as f64 / aspect).round() as i64);
+            }
+            assert!(lay.bar.x > lay.plot.x + lay.plot.w);
+            assert!(lay.img_w > lay.bar.x + lay.bar.w);
+            assert_eq!(lay.scale, if w >= 600 { 2 } else { 1 });
+        }
+    }
+
+    #[test]
+    fn max_is_red_min_is_blue() {
+        let [r, g, b] = centre_pixel(1.0);
+        assert!(r > 120 && g < 60 && b < 60, "max colour {r},{g},{b}");
+        let [r, g, b] = centre_pixel(0.0);
+        assert!(b > 120 && r < 60 && g < 60, "min colour {r},{g},{b}");
+        // Clamping: far outside the range gives the end colours.
+        assert_eq!(centre_pixel(1e9), centre_pixel(1.0));
+        assert_eq!(centre_pixel(-1e9), centre_pixel(0.0));
+    }
+
+    #[test]
+    fn nan_value_is_grey() {
+        assert_eq!(centre_pixel(f64::NAN), NAN_GREY);
+    }
+
+    #[test]
+    fn colour_bar_ends() {
+        for cmap in [Colormap::BlueRed, Colormap::Inferno] {
+            let mut s = snap(&[], &[]);
+            s.colormap = cmap;
+            let lay = layout_of(&s);
+            let img = decode(&render(&s).expect("render"));
+            let x = lay.bar.x + lay.bar.w / 2;
+            assert_eq!(pixel(&img, x, lay.bar.y + lay.bar.h - 1), cmap.colour(0.0));
+            assert_eq!(pixel(&img, x, lay.bar.y), cmap.colour(1.0));
+        }
+    }
+
+    #[test]
+    fn glyphs_complete_non_empty_and_distinct() {
+        let required =
+            "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz.,-+_=()/:%[]^ ";
+        for ch in required.chars() {
+            assert!(FONT.iter().any(|(c, _)| *c == ch), "missing glyph {ch:?}");
+        }
+        for (i, (c, g)) in FONT.iter().enumerate() {
+            assert!(g.iter().all(|row| row & !0b11111 == 0), "{c:?} too wide");
+            if *c != ' ' {
+                assert!(g.iter().any(|&row| row != 0), "{c:?} is empty");
+            }
+            for (c2, g2) in &FONT[i + 1..] {
+                assert_ne!(c, c2, "duplicate entry");
+                assert_ne!(g, g2, "{c:?} and {c2:?} look the same");
+            }
+        }
+    }
+
+    #[test]
+    fn invalid_inputs_are_errors() {
+        let (p, v) = ([[0.1, 0.1]; 2], [0.5; 3]);
+        let e = render(&snap(&p, &v)).unwrap_err();
+        assert!(matches!(
+            e,
+            SnapshotError::LengthMismatch {
+                points: 2,
+                values: 3
+            }
+        ));
+        assert!(e.to_string().contains('2') && e.to_string().contains('3'));
+
+        let mut s = snap(&[], &[]);
+        s.range = (1.0, 0.0);
+        assert!(matches!(
+            render(&s),
+            Err(SnapshotError::RangeInverted { .. })
+        ));
+        s.range = (0.0, f64::INFINITY);
+        let e = render(&s).unwrap_err();
+        assert!(e.to_string().contains("max is not finite"), "{e}");
+        s.range = (0.0, 1.0);
+
+        for w in [0, 8193] {
+            s.width_px = w;
+            assert!(matches!(render(&s), Err(SnapshotError::InvalidWidth(_))));
+        }
+        s.width_px = 300;
+        s.hi = [0.0, 0.2];
+        assert!(matches!(
+            render(&s),
+            Err(SnapshotError::InvalidBox { axis: 0, .. })
+        ));
+        s.hi = [0.3, f64::NAN];
+        assert!(matches!(
+            render(&s),
+            Err(SnapshotError::InvalidBox { axis: 1, .. })
+        ));
+        s.hi = [0.3, 0.2];
+        s.particle_size = f64::NAN;
+        assert!(matches!(
+            render(&s),
+            Err(SnapshotError::InvalidParticleSize(_))
+        ));
+    }
+
+    #[test]
+    fn hostile_points_do_not_panic() {
+        let p = [
+            [f64::NAN, 0.1],
+            [0.1, f64::INFINITY],
+            [-1e300, 1e300],
+            [5.0, -5.0],
+            [0.299_999, 0.0],
+            [0.15, 0.1],
+        ];
+        let v = [0.5, 0.5, 0.5, 0.5, f64::NEG_INFINITY, f64::NAN];
+        let mut s = snap(&p, &v);
+        s.order = Some(&[5, 4, 99, 0, 1, 2, 3, usize::MAX]);
+        assert!(render(&s).is_ok());
+        s.range = (2.0, 2.0);
+        s.particle_size = 0.0;
+        assert!(render(&s).is_ok());
+        s.width_px = 1;
+        assert!(render(&s).is_ok());
+        // A NaN point must not leave a mark anywhere in the plot.
+        let (p, v) = ([[f64::NAN, f64::NAN]], [1.0]);
+        let s = snap(&p, &v);
+        let lay = layout_of(&s);
+        let img = decode(&render(&s).expect("render"));
+        for y in lay.plot.y..lay.plot.y + lay.plot.h {
+            for x in lay.plot.x..lay.plot.x + lay.plot.w {
+                assert_eq!(pixel(&img, x, y), WHITE);
+            }
+        }
+    }
+
+    #[test]
+    fn tick_formats() {
+        let labels = |lo: f64, hi: f64| {
+            let vals: Vec<f64> = (0..5).map(|k| lo + (hi - lo) * k as f64 / 4.0).collect();
+            format_ticks(&vals, (hi - lo) / 4.0)
+        };
+        assert_eq!(
+            labels(298.0, 1773.0),
+            ["298", "667", "1036", "1404", "1773"]
+        );
+        assert_eq!(labels(0.0, 1.0), ["0.00", "0.25", "0.50", "0.75", "1.00"]);
+        assert_eq!(labels(0.0, 10.0), ["0.0", "2.5", "5.0", "7.5", "10.0"]);
+        assert_eq!(labels(0.0, 1.5e-3)[4], "1.50e-3");
+        assert_eq!(labels(0.0, 2e6), ["0", "5.0e5", "1.0e6", "1.5e6", "2.0e6"]);
+        assert_eq!(labels(-1.0, 1.0), ["-1.0", "-0.5", "0.0", "0.5", "1.0"]);
+    }
+
+    #[test]
+    fn colormap_names() {
+        assert_eq!("blue_red".parse::<Colormap>().ok(), Some(Colormap::BlueRed));
+        assert_eq!("Inferno".parse::<Colormap>().ok(), Some(Colormap::Inferno));
+        let e = "viridis".parse::<Colormap>().unwrap_err().to_string();
+        assert!(e.contains("blue_red") && e.contains("inferno"), "{e}");
+        for c in [Colormap::BlueRed, Colormap::Inferno] {
+            assert_eq!(c.to_string().parse::<Colormap>().ok(), Some(c));
+        }
+    }
+
+    /// Smooth test field on a jittered lattice filling a 0.3 × 0.2 m box.
+    fn test_field(n: usize) -> (Vec<[f64; 2]>, Vec<f64>, f64) {
+        let dx = (0.3 * 0.2 / n as f64).sqrt();
+        let (nx, ny) = ((0.3 / dx) as usize, (0.2 / dx) as usize);
+        let mut seed = 12345u64;
+        let mut jitter = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.3 * dx
+        };
+        let mut pts = Vec::with_capacity(nx * ny);
+        let mut vals = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let x = (i as f64 + 0.5) * dx + jitter();
+                let y = (j as f64 + 0.5) * dx + jitter();
+                let hot = (-((x - 0.1).powi(2) + (y - 0.08).powi(2)) / 0.002).exp();
+                let wave = 0.15 * (x * 40.0).sin() * (y * 25.0).cos();
+                pts.push([x, y]);
+                vals.push(298.0 + 1475.0 * (0.85 * hot + 0.15 + wave).clamp(0.0, 1.0));
+            }
+        }
+        (pts, vals, dx)
+    }
+
+    #[test]
+    fn write_example_png() {
+        let (pts, vals, dx) = test_field(20_000);
+        let mut order: Vec<usize> = (0..pts.len()).collect();
+        order.sort_by(|&a, &b| vals[a].total_cmp(&vals[b]));
+        let s = Snapshot {
+            order: Some(&order),
+            // Slight overlap hides the lattice gaps, as SPH figures usually do.
+            particle_size: 1.25 * dx,
+            range: (298.0, 1773.0),
+            title: "temperature (K)  t = 1.250 s",
+            label: "temperature (K)",
+            width_px: 900,
+            ..snap(&pts, &vals)
+        };
+        let dir = std::env::temp_dir().join(format!("pyro-snapshot-{}", std::process::id()));
+        fs::create_dir_all(&dir).expect("temp dir");
+        let path = dir.join("example.png");
+        write_png(&path, &s).expect("write example");
+        let bytes = fs::read(&path).expect("read back");
+        let lay = layout_of(&s);
+        let img = decode(&bytes);
+        assert_eq!((img.0, img.1), (lay.img_w, lay.img_h));
+        // No temp files left beside the output.
+        let dir = fs::read_dir(&dir).expect("list dir");
+        assert!(
+            dir.flatten()
+                .all(|e| !e.file_name().to_string_lossy().ends_with(".tmp"))
+        );
+        let e = write_png(Path::new("/nonexistent-dir/x.png"), &s).unwrap_err();
+        assert!(e.to_string().contains("/nonexistent-dir/x.png"), "{e}");
+    }
+
+    /// All glyphs at 4x, for eyeballing the font: writes glyphs.png.
+    #[test]
+    fn write_glyph_sheet() {
+        let lines = [
+            "0123456789 .,-+_=()/:%[]^?",
+            "ABCDEFGHIJKLMNOPQRSTUVWXYZ",
+            "abcdefghijklmnopqrstuvwxyz",
+            "jumping quickly, 1.5e-3 [Pa] = 42%",
+        ];
+        let mut c = Canvas::new(900, 260);
+        for (i, l) in lines.iter().enumerate() {
+            draw_text(&mut c, l, (10, 10 + 60 * i as i64), 4, INK);
+        }
+        let path = std::env::temp_dir().join(format!("pyro-glyphs-{}.png", std::process::id()));
+        fs::write(path, encode(&c).expect("encode")).expect("write glyphs");
+    }
+
+    /// Run with `cargo test --release -- --ignored --nocapture render_speed`.
+    #[test]
+    #[ignore]
+    fn render_speed() {
+        let (pts, vals, dx) = test_field(100_000);
+        let s = Snapshot {
+            particle_size: dx,
+            range: (298.0, 1773.0),
+            width_px: 1200,
+            ..snap(&pts, &vals)
+        };
+        let t = std::time::Instant::now();
+        let n = 5;
+        for _ in 0..n {
+            render(&s).expect("render");
+        }
+        println!("{} points: {:?} per render", pts.len(), t.elapsed() / n);
+    }
+}

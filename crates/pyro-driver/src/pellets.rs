@@ -1,0 +1,421 @@
+//! The scene's pellets: shapes from `[[pellet]]` and `[[pellet_packing]]`
+//! turned into rigid bodies whose particles join the particle set (the
+//! bath's particles they cover removed), and the pellet phase that moves them.
+
+use crate::scene::{LoadedScene, PelletSceneSpec, SceneError, ShapeKeys, ShapeKind};
+use rigid_pellets::{
+    CompoundPart, PelletPhase, PelletSpec, PlacedPellet, RigidBody, ShapeDim, ShapeSpec, parse_obj,
+    place_pellet, random_packing,
+};
+use sph_fluid::{ParticleKind, Particles, Real, Vector};
+use sph_kernels::Space;
+
+/// Per-particle field holding the pellet number (1, 2, ...; 0: not a pellet).
+pub const BODY_FIELD: &str = "body";
+
+fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
+    Vector::<D>::from_iterator(v.iter().copied())
+}
+
+fn deg(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| x.to_radians()).collect()
+}
+
+/// The shape a scene describes under `key` (for messages).
+pub fn shape_spec(
+    s: &LoadedScene,
+    keys: &ShapeKeys,
+    key: &str,
+    dim: usize,
+) -> Result<ShapeSpec, SceneError> {
+    let need = |name: &str| {
+        s.invalid(
+            &format!("{key}.{name}"),
+            format!("a {:?} needs `{name}`", keys.kind).to_lowercase(),
+        )
+    };
+    let stray = |name: &str, present: bool| -> Result<(), SceneError> {
+        if present {
+            Err(s.invalid(
+                &format!("{key}.{name}"),
+                format!("`{name}` does not apply to a {:?}", keys.kind).to_lowercase(),
+            ))
+        } else {
+            Ok(())
+        }
+    };
+    use ShapeKind::*;
+    stray("radius", keys.radius.is_some() && keys.kind != Ball)?;
+    stray(
+        "half_extents",
+        keys.half_extents.is_some() && keys.kind != Cuboid,
+    )?;
+    stray(
+        "vertices",
+        keys.vertices.is_some() && !matches!(keys.kind, Polygon | Polyhedron),
+    )?;
+    stray("file", keys.file.is_some() && keys.kind != Mesh)?;
+    stray("scale", keys.scale.is_some() && keys.kind != Mesh)?;
+    stray("parts", keys.parts.is_some() && keys.kind != Compound)?;
+    match (keys.kind, dim) {
+        (Polygon | Mesh, 3) if keys.kind == Polygon => {
+            return Err(s.invalid(
+                &format!("{key}.kind"),
+                "a polygon is 2D: use `polyhedron` in 3D",
+            ));
+        }
+        (Polyhedron | Mesh, 2) => {
+            return Err(s.invalid(
+                &format!("{key}.kind"),
+                format!("a {:?} is 3D: use `polygon` or `compound` in 2D", keys.kind)
+                    .to_lowercase(),
+            ));
+        }
+        _ => {}
+    }
+    Ok(match keys.kind {
+        Ball => ShapeSpec::Ball {
+            radius: keys.radius.ok_or_else(|| need("radius"))?,
+        },
+        Cuboid => ShapeSpec::Cuboid {
+            half_extents: keys
+                .half_extents
+                .clone()
+                .ok_or_else(|| need("half_extents"))?,
+        },
+        Polygon | Polyhedron => ShapeSpec::Convex {
+            vertices: keys.vertices.clone().ok_or_else(|| need("vertices"))?,
+        },
+        Mesh => {
+            let file = keys.file.as_ref().ok_or_else(|| need("file"))?;
+            let path = s
+                .path
+                .parent()
+                .unwrap_or(std::path::Path::new("."))
+                .join(file);
+            let text = std::fs::read_to_string(&path).map_err(|e| {
+                s.invalid(
+                    &format!("{key}.file"),
+                    format!("cannot read {}: {e}", path.display()),
+                )
+            })?;
+            let (mut vertices, triangles) = parse_obj(&text).map_err(|e| {
+                s.invalid(&format!("{key}.file"), format!("{}: {e}", path.display()))
+            })?;
+            let scale = keys.scale.unwrap_or(1.0);
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(s.invalid(
+                    &format!("{key}.scale"),
+                    format!("must be positive, got {scale}"),
+                ));
+            }
+            for v in &mut vertices {
+                v.iter_mut().for_each(|x| *x *= scale);
+            }
+            ShapeSpec::Mesh {
+                vertices,
+                triangles,
+            }
+        }
+        Compound => {
+            let parts = keys.parts.as_ref().ok_or_else(|| need("parts"))?;
+            let mut out = Vec::with_capacity(parts.len());
+            for (i, part) in parts.iter().enumerate() {
+                let pkey = format!("{key}.parts[{i}]");
+                let rotation = part
+                    .rotation_deg
+                    .as_ref()
+                    .map(|r| deg(&r.components()))
+                    .unwrap_or_else(|| vec![0.0; if dim == 2 { 1 } else { 3 }]);
+                out.push(CompoundPart {
+                    offset: part.offset.clone().unwrap_or_else(|| vec![0.0; dim]),
+                    rotation,
+                    shape: shape_spec(s, part, &pkey, dim)?,
+                });
+            }
+            ShapeSpec::Compound { parts: out }
+        }
+    })
+}
+
+/// One pellet to place: its description, material and temperature.
+struct Wanted<const D: usize> {
+    spec: PelletSpec<D>,
+    material: u16,
+    temperature: Option<Real>,
+    key: String,
+}
+
+fn wanted<const D: usize>(s: &LoadedScene) -> Result<Vec<Wanted<D>>, SceneError>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let sc = &s.scene;
+    let mat = |name: &str| {
+        sc.materials
+            .iter()
+            .position(|m| m.name == name)
+            .unwrap_or(0) as u16
+    };
+    let density = |m: u16| sc.materials[m as usize].density;
+    let zero_rot = || vec![0.0; if D == 2 { 1 } else { 3 }];
+    let mut out = Vec::new();
+    for (i, p) in sc.pellets.iter().enumerate() {
+        let key = format!("pellet[{i}]");
+        out.push(one::<D>(
+            s,
+            p,
+            &key,
+            mat(&p.material),
+            density(mat(&p.material)),
+        )?);
+    }
+    for (i, pk) in sc.pellet_packings.iter().enumerate() {
+        let key = format!("pellet_packing[{i}]");
+        let shape = shape_spec(s, &pk.shape, &format!("{key}.shape"), D)?;
+        let built = <Space<D>>::build(&shape)
+            .map_err(|e| s.invalid(&format!("{key}.shape"), e.to_string()))?;
+        // The bounding ball about the shape's origin bounds it in any rotation.
+        let (lo, hi) = <Space<D>>::local_bounds(&built);
+        let radius = (0..1usize << D)
+            .map(|c| {
+                Vector::<D>::from_fn(|a, _| if c & (1 << a) != 0 { hi[a] } else { lo[a] }).norm()
+            })
+            .fold(0.0, Real::max);
+        let gap = pk.gap.unwrap_or(sc.particles.spacing);
+        let places = random_packing::<D>(
+            pk.count,
+            radius,
+            gap,
+            &vec_d::<D>(&pk.lo),
+            &vec_d::<D>(&pk.hi),
+            pk.seed,
+            pk.random_rotation,
+        )
+        .map_err(|e| s.invalid(&format!("{key}.count"), e.to_string()))?;
+        let m = mat(&pk.material);
+        for (x, rotation) in places {
+            out.push(Wanted {
+                spec: PelletSpec {
+                    shape: shape.clone(),
+                    position: x,
+                    rotation: if pk.random_rotation {
+                        rotation
+                    } else {
+                        zero_rot()
+                    },
+                    velocity: Vector::<D>::zeros(),
+                    angular_velocity: zero_rot(),
+                    density: density(m),
+                },
+                material: m,
+                temperature: pk.temperature,
+                key: key.clone(),
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn one<const D: usize>(
+    s: &LoadedScene,
+    p: &PelletSceneSpec,
+    key: &str,
+    material: u16,
+    density: Real,
+) -> Result<Wanted<D>, SceneError>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let n_ang = if D == 2 { 1 } else { 3 };
+    let rotation = p
+        .rotation_deg
+        .as_ref()
+        .map(|r| deg(&r.components()))
+        .unwrap_or_else(|| vec![0.0; n_ang]);
+    let omega = p
+        .angular_velocity
+        .as_ref()
+        .map(|r| r.components())
+        .unwrap_or_else(|| vec![0.0; n_ang]);
+    for (name, v) in [("rotation_deg", &rotation), ("angular_velocity", &omega)] {
+        if v.len() != n_ang {
+            return Err(s.invalid(
+                &format!("{key}.{name}"),
+                if D == 2 {
+                    format!("in 2D `{name}` is one number")
+                } else {
+                    format!("in 3D `{name}` is a vector of 3")
+                },
+            ));
+        }
+    }
+    Ok(Wanted {
+        spec: PelletSpec {
+            shape: shape_spec(s, &p.shape, &format!("{key}.shape"), D)?,
+            position: vec_d::<D>(&p.position),
+            rotation,
+            velocity: p
+                .velocity
+                .as_deref()
+                .map(vec_d::<D>)
+                .unwrap_or_else(Vector::<D>::zeros),
+            angular_velocity: omega,
+            density,
+        },
+        material,
+        temperature: p.temperature,
+        key: key.to_owned(),
+    })
+}
+
+/// What placing the pellets produced.
+pub struct Placed<const D: usize>
+where
+    Space<D>: ShapeDim<D>,
+{
+    pub bodies: Vec<RigidBody<D>>,
+    /// Per pellet: (lattice mass / parry's exact mass - 1).
+    pub mass_errors: Vec<Real>,
+    /// The particles kept (indices before placement), in order.
+    pub kept: Vec<u32>,
+    /// Per pellet, in the order appended: (particles, temperature, K).
+    pub added: Vec<(usize, Option<Real>)>,
+}
+
+/// Adds the scene's pellets to `particles`: samples each on the lattice
+/// through `lattice_origin` (sites at origin + (i + 1/2) dx), removes the
+/// fluid particles closer than 0.9 dx to a pellet particle (on an aligned
+/// lattice: exactly those it covers), refuses pellets that overlap a wall
+/// or each other, and appends the pellet particles (kind `Rigid`, the bath's
+/// flow mass `bath_mass`, their material). `Placed::kept` and
+/// `Placed::added` let the caller keep per-particle tags in step.
+pub fn add_pellets<const D: usize>(
+    s: &LoadedScene,
+    particles: &mut Particles<D>,
+    lattice_origin: &Vector<D>,
+    bath_mass: Real,
+    bath_density: Real,
+) -> Result<Placed<D>, SceneError>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let dx = s.scene.particles.spacing;
+    let wanted = wanted::<D>(s)?;
+    if wanted.is_empty() {
+        return Ok(Placed {
+            bodies: vec![],
+            mass_errors: vec![],
+            kept: (0..particles.len() as u32).collect(),
+            added: vec![],
+        });
+    }
+    let mut placed: Vec<(PlacedPellet<D>, &Wanted<D>)> = Vec::with_capacity(wanted.len());
+    for w in &wanted {
+        let p = place_pellet::<D>(&w.spec, dx, lattice_origin)
+            .map_err(|e| s.invalid(&w.key, e.to_string()))?;
+        placed.push((p, w));
+    }
+    // Overlaps: with walls (any particle of a wall within one spacing) and
+    // with earlier pellets.
+    let near = |a: &[Vector<D>], b: &[Vector<D>], d: Real| -> bool {
+        let (lo, hi) = bounds(b);
+        a.iter().any(|x| {
+            (0..D).all(|k| x[k] > lo[k] - d && x[k] < hi[k] + d)
+                && b.iter().any(|y| (x - y).norm() < d)
+        })
+    };
+    let walls: Vec<Vector<D>> = (0..particles.len())
+        .filter(|&a| particles.kind[a].is_solid())
+        .map(|a| particles.position[a])
+        .collect();
+    for (i, (p, w)) in placed.iter().enumerate() {
+        if near(&p.positions, &walls, 0.99 * dx) {
+            return Err(s.invalid(
+                &w.key,
+                format!("pellet {} overlaps a wall or the tank", i + 1),
+            ));
+        }
+        for (j, (q, _)) in placed[..i].iter().enumerate() {
+            if near(&p.positions, &q.positions, 0.99 * dx) {
+                return Err(s.invalid(
+                    &w.key,
+                    format!("pellet {} overlaps pellet {}", i + 1, j + 1),
+                ));
+            }
+        }
+    }
+    let mut remove = vec![false; particles.len()];
+    for (p, _) in &placed {
+        let (lo, hi) = bounds(&p.positions);
+        for a in 0..particles.len() {
+            if particles.kind[a] != ParticleKind::Fluid {
+                continue;
+            }
+            let x = &particles.position[a];
+            if (0..D).all(|k| x[k] > lo[k] - dx && x[k] < hi[k] + dx)
+                && p.positions.iter().any(|y| (x - y).norm() < 0.9 * dx)
+            {
+                remove[a] = true;
+            }
+        }
+    }
+    let keep: Vec<u32> = (0..particles.len() as u32)
+        .filter(|&a| !remove[a as usize])
+        .collect();
+    particles.select(&keep);
+    let mut added = Vec::with_capacity(placed.len());
+    let mut bodies = Vec::with_capacity(placed.len());
+    let mut mass_errors = Vec::with_capacity(placed.len());
+    for (p, w) in placed {
+        let mut body = p.body;
+        for (x, v) in p.positions.iter().zip(&p.velocities) {
+            body.particle_ids.push(particles.len() as u64);
+            particles.push(
+                ParticleKind::Rigid,
+                w.material,
+                bath_mass,
+                *x,
+                *v,
+                bath_density,
+                *v,
+            );
+        }
+        added.push((body.particle_ids.len(), w.temperature));
+        mass_errors.push(p.sampled.lattice.mass / p.sampled.exact.mass - 1.0);
+        bodies.push(body);
+    }
+    Ok(Placed {
+        bodies,
+        mass_errors,
+        kept: keep,
+        added,
+    })
+}
+
+fn bounds<const D: usize>(x: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
+    x.iter().fold(
+        (
+            Vector::<D>::repeat(Real::INFINITY),
+            Vector::<D>::repeat(Real::NEG_INFINITY),
+        ),
+        |(lo, hi), y| (lo.inf(y), hi.sup(y)),
+    )
+}
+
+/// The pellet phase of a scene with pellets.
+pub fn phase<const D: usize>(
+    s: &LoadedScene,
+    bodies: Vec<RigidBody<D>>,
+    gravity: Vector<D>,
+) -> PelletPhase<D>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let restitution = s
+        .scene
+        .pellet_settings
+        .as_ref()
+        .map_or(0.5, |p| p.restitution);
+    PelletPhase::new(bodies, gravity, s.scene.particles.spacing, restitution)
+}
