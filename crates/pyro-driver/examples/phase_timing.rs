@@ -20,7 +20,10 @@ fn main() {
     };
     if dim == 2 { go::<2>(&l) } else { go::<3>(&l) }
 }
-fn go<const D: usize>(l: &pyro_driver::LoadedScene) {
+fn go<const D: usize>(l: &pyro_driver::LoadedScene)
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
     let mut sim = pyro_driver::build::composition::<D>(l).unwrap();
     sim.initialise().unwrap();
     // A fourth argument: steps to run before timing (a developed flow).

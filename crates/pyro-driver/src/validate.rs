@@ -222,8 +222,11 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             ));
         }
     }
-    if sc.fluid_blocks.is_empty() {
-        return Err(s.invalid("fluid_block", "at least one [[fluid_block]] is required"));
+    if sc.fluid_blocks.is_empty() && sc.pellets.is_empty() && sc.pellet_packings.is_empty() {
+        return Err(s.invalid(
+            "fluid_block",
+            "at least one [[fluid_block]] (or, for a scene of pellets alone, a [[pellet]]) is required",
+        ));
     }
     for (i, b) in sc.fluid_blocks.iter().enumerate() {
         let key = format!("fluid_block[{i}]");

@@ -40,6 +40,10 @@ where
     pub contact: SoftContact,
     /// Lattice spacing, m.
     pub spacing: Real,
+    /// Whether some pellet particle had another solid's particle within the
+    /// kernel support at the last evaluation (the contact limit applies).
+    #[serde(default)]
+    pub near_contact: bool,
     /// (body, particle within body) by particle id; u32::MAX: not a pellet's.
     #[serde(skip)]
     lookup: Vec<(u32, u32)>,
@@ -68,6 +72,7 @@ where
             gravity,
             contact,
             spacing,
+            near_contact: false,
             lookup: Vec::new(),
             index: Vec::new(),
         };
@@ -250,6 +255,17 @@ where
         if self.refresh(ctx.particles).is_err() {
             return;
         }
+        let p = ctx.particles;
+        self.near_contact = self.index.iter().enumerate().any(|(bi, idx)| {
+            idx.iter().any(|&a| {
+                let pairs = ctx.neighbours.of(a);
+                (0..pairs.len()).any(|k| {
+                    let o = pairs.index[k] as usize;
+                    p.kind[o] == ParticleKind::Boundary
+                        || (p.kind[o] == ParticleKind::Rigid && self.body_of(p, o) != Some(bi))
+                })
+            })
+        });
         for bi in 0..self.bodies.len() {
             let (fluid, contact, torque) = self.loads_with_torque(bi, ctx, acc);
             let b = &mut self.bodies[bi];
@@ -294,7 +310,14 @@ where
     }
 
     fn max_stable_dt(&self) -> Option<Real> {
-        let mut dt = self.contact.max_dt;
+        // Contacts need their step only once solids are within a kernel
+        // support of each other (no solid crosses 2h - dx in one step under
+        // the acoustic limit).
+        let mut dt = if self.near_contact {
+            self.contact.max_dt
+        } else {
+            Real::INFINITY
+        };
         // A body turns by at most 0.05 rad per step (the drift's accuracy).
         for b in &self.bodies {
             let w = <Space<D>>::angular_norm(&b.angular_velocity());

@@ -6,7 +6,10 @@ use pyro_driver::scene::LoadedScene;
 use std::path::Path;
 
 /// Builds the composition of a scene given as TOML text.
-pub fn composition<const D: usize>(toml: &str, name: &str) -> Result<Composition<D>, String> {
+pub fn composition<const D: usize>(toml: &str, name: &str) -> Result<Composition<D>, String>
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
     let loaded = LoadedScene::from_str(toml, Path::new(name)).map_err(|e| e.to_string())?;
     build::composition::<D>(&loaded).map_err(|e| e.to_string())
 }
@@ -69,4 +72,69 @@ mod tests {
         assert_eq!(super::interp(&x, &y, -1.0), 0.0);
         assert_eq!(super::interp(&x, &y, 9.0), 0.0);
     }
+}
+
+/// A 2D open tank of `width` holding a still bath of `depth` (density
+/// `rho_f`, viscosity `mu`, sound speed `c0`) and one pellet of density
+/// `rho_p` given by `pellet` (the body of a `[[pellet]]` table, material
+/// and all but `material`). Fourtakas density diffusion (still baths need
+/// it on long runs).
+#[allow(clippy::too_many_arguments)]
+pub fn pellet_tank_2d(
+    name: &str,
+    dx: f64,
+    width: f64,
+    depth: f64,
+    (rho_f, mu, c0): (f64, f64, f64),
+    rho_p: f64,
+    pellet: &str,
+    t_end: f64,
+) -> String {
+    format!(
+        r#"name = "{name}"
+dimension = 2
+[particles]
+spacing = {dx}
+[physics]
+gravity = [0.0, -9.81]
+density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
+[time]
+end = {t_end}
+cfl = 0.4
+[[material]]
+name = "bath"
+density = {rho_f}
+viscosity = {mu}
+sound_speed = {c0}
+[[material]]
+name = "pellet"
+density = {rho_p}
+sound_speed = {c0}
+[[fluid_block]]
+material = "bath"
+lo = [0.0, 0.0]
+hi = [{width}, {depth}]
+[tank]
+lo = [0.0, 0.0]
+hi = [{width}, {tank}]
+[[pellet]]
+material = "pellet"
+{pellet}
+"#,
+        tank = 1.4 * depth
+    )
+}
+
+/// The pellet body of a composition (its first phase), cloned.
+pub fn pellet_body<const D: usize>(
+    sim: &Composition<D>,
+    k: usize,
+) -> Option<rigid_pellets::RigidBody<D>>
+where
+    sph_kernels::Space<D>: rigid_pellets::RigidDim<D>,
+{
+    let phase = sim.phases.first()?;
+    rigid_pellets::PelletPhase::<D>::from_state(&phase.save_state())
+        .ok()
+        .and_then(|p| p.bodies.get(k).cloned())
 }

@@ -104,6 +104,7 @@ fn run(_quick: bool) -> Vec<Row> {
             scene_source: scene(dx),
             scene_path: "bookkeeping.toml".into(),
             fluid: interrupted.fluid.clone(),
+            phases: Vec::new(),
             schedule: Schedule::default(),
         });
         drop(interrupted);

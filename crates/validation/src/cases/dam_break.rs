@@ -101,7 +101,10 @@ struct Front {
     leaked: usize,
 }
 
-fn simulate<const D: usize>(dx: f64) -> Result<Front, String> {
+fn simulate<const D: usize>(dx: f64) -> Result<Front, String>
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
     let started = Instant::now();
     let mut sim = util::composition::<D>(&scene(D, dx), "dam_break.toml")?;
     sim.initialise().map_err(|e| e.to_string())?;
@@ -162,7 +165,10 @@ fn mean_abs(f: &Front, shift: f64) -> f64 {
         / n
 }
 
-fn run<const D: usize>(quick: bool) -> Vec<Row> {
+fn run<const D: usize>(quick: bool) -> Vec<Row>
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
     let name = if D == 2 { CASE.name } else { CASE_3D.name };
     // From 25 particles across the column up. At dx = 0.02 (12 across) the
     // front is 0.11 from the finest on average (measured), past TOL_SELF.

@@ -65,7 +65,10 @@ hi = {top}
     )
 }
 
-fn run<const D: usize>(quick: bool) -> Vec<Row> {
+fn run<const D: usize>(quick: bool) -> Vec<Row>
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
     let name = if D == 2 { CASE_2D.name } else { CASE_3D.name };
     let depth = 0.2;
     let width = if D == 2 { 0.2 } else { 0.1 };

@@ -10,6 +10,9 @@ pub mod heat_slabs;
 pub mod heat_uniform;
 pub mod hydrostatic;
 pub mod momentum;
+pub mod pellet_float;
+pub mod pellet_free;
+pub mod pellet_neutral;
 pub mod stefan;
 pub mod taylor_green;
 pub mod viscous_heating;
@@ -41,5 +44,10 @@ pub fn all() -> Vec<Case> {
         heat_flux::CASE,
         frozen_shell::CASE,
         viscous_heating::CASE,
+        pellet_free::CASE,
+        pellet_neutral::CASE,
+        pellet_neutral::CASE_MOMENTUM,
+        pellet_float::CASE_FLOAT,
+        pellet_float::CASE_RISE,
     ]
 }
