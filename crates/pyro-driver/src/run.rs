@@ -130,6 +130,8 @@ fn diagnostics_columns<const D: usize>(loaded: &LoadedScene) -> Vec<String> {
         c.push("conduction_substeps".into());
         c.push("stiff_viscous_particles".into());
         c.push("explicit_viscous_steps".into());
+        c.push("fluid_temperature_min".into());
+        c.push("fluid_temperature_max".into());
     }
     c.extend(loaded.scene.probes.iter().map(|p| p.name.clone()));
     c
@@ -159,6 +161,18 @@ fn diagnostics_row<const D: usize>(loaded: &LoadedScene, sim: &Composition<D>) -
         row.push(sim.last_substeps.to_string());
         row.push(f.stiff_particles.to_string());
         row.push(num(f.explicit_viscous_steps));
+        let p = &f.particles;
+        let (lo, hi) = p
+            .scalar(sph_fluid::heat::TEMPERATURE)
+            .map_or((f64::NAN, f64::NAN), |t| {
+                (0..p.len())
+                    .filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Fluid)
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), a| {
+                        (lo.min(t[a]), hi.max(t[a]))
+                    })
+            });
+        row.push(num(lo));
+        row.push(num(hi));
     }
     for p in &loaded.scene.probes {
         row.push(num(probes::evaluate(f, p)));

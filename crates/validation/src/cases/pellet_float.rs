@@ -81,7 +81,7 @@ fn run_float(_quick: bool) -> Vec<Row> {
             }
             let p = &sim.fluid.particles;
             // Free surface: the top fluid particle (+ dx/2) in the columns
-            // more than 2 pellet widths from the pellet.
+            // more than 4 dx beside the pellet.
             let Some(b) = util::pellet_body(sim, 0) else {
                 return;
             };
@@ -91,7 +91,7 @@ fn run_float(_quick: bool) -> Vec<Row> {
                 let x = p.position[a];
                 match p.kind[a] {
                     sph_fluid::ParticleKind::Fluid
-                        if (x[0] - b.position[0]).abs() > 4.0 * half_w =>
+                        if (x[0] - b.position[0]).abs() > half_w + 4.0 * dx =>
                     {
                         top = top.max(x[1]);
                     }
