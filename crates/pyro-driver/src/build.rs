@@ -54,6 +54,7 @@ where
             sound_speed: m.sound_speed,
             gamma: m.gamma,
             background_pressure: m.background_pressure,
+            cavitation_pressure: m.cavitation_pressure,
         })
         .collect();
     let mat_id = |name: &str| {
@@ -63,13 +64,15 @@ where
             .unwrap_or(0) as u16
     };
     let eos: Vec<TaitEos5> = materials.iter().map(TaitEos5::new).collect();
-    // Walls carry the flow mass of the bath they hold (the tank's material,
-    // else the first fluid block's), whatever solid they are made of.
+    // Walls and pellets carry the flow mass of the bath they hold (the first
+    // fluid block's material), whatever solid they are made of: a steel
+    // tank's particles weighing 7800 dx^D would press on the bath (and
+    // buoy a pellet) 33 % harder than the bath's own particles.
     let bath = sc
-        .tank
-        .as_ref()
-        .and_then(|t| t.material.as_deref())
-        .or(sc.fluid_blocks.first().map(|b| b.material.as_str()))
+        .fluid_blocks
+        .first()
+        .map(|b| b.material.as_str())
+        .or(sc.tank.as_ref().and_then(|t| t.material.as_deref()))
         .map(mat_id)
         .unwrap_or(0);
     let wall_rho0 = materials[bath as usize].density;

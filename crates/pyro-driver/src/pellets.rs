@@ -316,8 +316,8 @@ where
             .map_err(|e| s.invalid(&w.key, e.to_string()))?;
         placed.push((p, w));
     }
-    // Overlaps: with walls (any particle of a wall within one spacing) and
-    // with earlier pellets.
+    // Overlaps: with walls and earlier pellets, closer than the contact
+    // distance 2 dx between particles (the contacts would start pushed in).
     let near = |a: &[Vector<D>], b: &[Vector<D>], d: Real| -> bool {
         let (lo, hi) = bounds(b);
         a.iter().any(|x| {
@@ -330,14 +330,14 @@ where
         .map(|a| particles.position[a])
         .collect();
     for (i, (p, w)) in placed.iter().enumerate() {
-        if near(&p.positions, &walls, 0.99 * dx) {
+        if near(&p.positions, &walls, 1.99 * dx) {
             return Err(s.invalid(
                 &w.key,
                 format!("pellet {} overlaps a wall or the tank", i + 1),
             ));
         }
         for (j, (q, _)) in placed[..i].iter().enumerate() {
-            if near(&p.positions, &q.positions, 0.99 * dx) {
+            if near(&p.positions, &q.positions, 1.99 * dx) {
                 return Err(s.invalid(
                     &w.key,
                     format!("pellet {} overlaps pellet {}", i + 1, j + 1),

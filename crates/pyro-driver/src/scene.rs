@@ -404,6 +404,9 @@ pub struct MaterialSpec {
     /// the tensile instability).
     #[serde(default)]
     pub background_pressure: f64,
+    /// Pa: the lowest pressure the liquid sustains (absent: any tension).
+    #[serde(default)]
+    pub cavitation_pressure: Option<f64>,
 }
 
 fn default_gamma() -> f64 {

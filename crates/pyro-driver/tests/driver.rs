@@ -1,5 +1,6 @@
 //! The driver end to end: scene errors, composition, outputs, resume.
 
+use pyro_driver::build;
 use pyro_driver::checkpoint;
 use pyro_driver::run::{self, RunOptions};
 use pyro_driver::scene::LoadedScene;
@@ -255,4 +256,141 @@ fn heat_runs_resume_bit_for_bit() {
         let _ = std::fs::remove_dir_all(&straight);
         let _ = std::fs::remove_dir_all(&split);
     }
+}
+
+fn pellet_scene(end: f64, extra: &str) -> String {
+    format!(
+        r#"name = "pellets"
+dimension = 2
+[particles]
+spacing = 0.01
+[physics]
+gravity = [0.0, -9.81]
+[heat]
+[time]
+end = {end}
+cfl = 0.4
+[output]
+interval = 0.02
+[output.snapshots]
+width = 200
+[[material]]
+name = "bath"
+density = 3000.0
+viscosity = 0.5
+sound_speed = 10.0
+conductivity = 10.0
+heat_capacity = 1000.0
+[[material]]
+name = "pellet"
+density = 1500.0
+sound_speed = 10.0
+conductivity = 5.0
+heat_capacity = 1500.0
+[[fluid_block]]
+material = "bath"
+lo = [0.0, 0.0]
+hi = [0.3, 0.2]
+temperature = 1700.0
+[tank]
+lo = [0.0, 0.0]
+hi = [0.3, 0.3]
+[[pellet]]
+shape = {{ kind = "cuboid", half_extents = [0.03, 0.02] }}
+position = [0.1, 0.08]
+rotation_deg = 15.0
+material = "pellet"
+temperature = 300.0
+[[pellet_packing]]
+shape = {{ kind = "ball", radius = 0.02 }}
+count = 2
+lo = [0.15, 0.02]
+hi = [0.29, 0.15]
+seed = 3
+material = "pellet"
+temperature = 300.0
+{extra}
+"#
+    )
+}
+
+/// A run with pellets writes pellets.csv and PNG snapshots, and resumes
+/// bit for bit (the pellets' state travels in the checkpoint).
+#[test]
+fn pellet_runs_write_tables_and_resume_bit_for_bit() {
+    let (straight, split) = (temp("pellets_a"), temp("pellets_b"));
+    let quiet = |out: &Path| RunOptions {
+        out: out.to_owned(),
+        progress: false,
+    };
+    let load_p =
+        |end: f64| LoadedScene::from_str(&pellet_scene(end, ""), Path::new("p.toml")).unwrap();
+    let full = run::run_scene(&load_p(0.06), &quiet(&straight)).unwrap();
+    run::run_scene(&load_p(0.03), &quiet(&split)).unwrap();
+    let resumed = run::resume(&split, false, Some(0.06)).unwrap();
+    assert_eq!(resumed.steps, full.steps);
+    let read = |d: &Path| {
+        let p = d.join("checkpoint.bin");
+        checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&straight), read(&split));
+    let bits = |c: &checkpoint::Checkpoint<2>| {
+        bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
+    };
+    assert!(bits(&a) == bits(&b), "resumed particle state differs");
+    assert_eq!(a.phases, b.phases, "resumed pellet state differs");
+    let table = |d: &Path| std::fs::read_to_string(d.join("pellets.csv")).unwrap();
+    assert_eq!(table(&straight), table(&split));
+    let t = table(&straight);
+    let header = t.lines().next().unwrap();
+    assert!(
+        header.contains("mean_temperature [K]") && header.contains("omega [rad/s]"),
+        "{header}"
+    );
+    // 3 pellets x 4 output times (0, 0.02, 0.04, 0.06).
+    assert_eq!(t.lines().count(), 1 + 3 * 4, "{t}");
+    let png = std::fs::read(straight.join("snapshots/frame_00003.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    // The pellets heat up: the last mean temperature exceeds the first.
+    let temps: Vec<f64> = t
+        .lines()
+        .skip(1)
+        .filter(|l| l.split(',').nth(2) == Some("1e0"))
+        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(temps.last().unwrap() > &(temps[0] + 1.0), "{temps:?}");
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
+}
+
+#[test]
+fn pellet_scene_errors_name_the_key_and_line() {
+    let bad = |extra: &str| {
+        build::summary(
+            &LoadedScene::from_str(&pellet_scene(0.1, extra), Path::new("p.toml"))
+                .unwrap_or_else(|e| panic!("{e}")),
+        )
+        .err()
+        .map(|e| e.to_string())
+    };
+    // Overlapping the first pellet.
+    let e = bad("[[pellet]]\nshape = { kind = \"ball\", radius = 0.02 }\nposition = [0.1, 0.08]\nmaterial = \"pellet\"\ntemperature = 300.0\n").unwrap();
+    assert!(
+        e.contains("overlaps pellet 1") && e.contains("p.toml:"),
+        "{e}"
+    );
+    // Into the tank wall.
+    let e = bad("[[pellet]]\nshape = { kind = \"ball\", radius = 0.02 }\nposition = [0.01, 0.1]\nmaterial = \"pellet\"\ntemperature = 300.0\n").unwrap();
+    assert!(e.contains("overlaps a wall"), "{e}");
+    // A 3D shape in 2D, and a missing radius.
+    let e = bad("[[pellet]]\nshape = { kind = \"mesh\", file = \"x.obj\" }\nposition = [0.2, 0.1]\nmaterial = \"pellet\"\ntemperature = 300.0\n").unwrap();
+    assert!(e.contains("is 3D"), "{e}");
+    let e = bad("[[pellet]]\nshape = { kind = \"ball\" }\nposition = [0.2, 0.1]\nmaterial = \"pellet\"\ntemperature = 300.0\n").unwrap();
+    assert!(e.contains("needs `radius`"), "{e}");
+    // Unknown keys are refused at parse time, with the line.
+    let e = LoadedScene::from_str(&pellet_scene(0.1, "[[pellet]]\nshape = { kind = \"ball\", radius = 0.01, colour = 1 }\nposition = [0.2, 0.1]\nmaterial = \"pellet\"\n"), Path::new("p.toml")).unwrap_err().to_string();
+    assert!(e.contains("colour") && e.contains("p.toml:"), "{e}");
+    // A missing temperature with [heat].
+    let e = LoadedScene::from_str(&pellet_scene(0.1, "[[pellet]]\nshape = { kind = \"ball\", radius = 0.01 }\nposition = [0.2, 0.1]\nmaterial = \"pellet\"\n"), Path::new("p.toml")).unwrap_err().to_string();
+    assert!(e.contains("temperature"), "{e}");
 }

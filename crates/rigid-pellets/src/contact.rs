@@ -1,12 +1,15 @@
 //! Soft contact between pellets, and between pellets and walls, on the SPH
 //! particles themselves: a pair of particles of two different solids (two
-//! pellets, or a pellet and a wall) closer than the lattice spacing dx
-//! pushes apart with a linear spring-dashpot along the line of centres,
-//!   f_a = [k (dx - r) - c (v_ab . n)] n,  n = r_ab / r,
-//! so the sampled volumes (each particle a cell of side dx) touch but do not
-//! overlap more than the spring allows. The pair force is antisymmetric
-//! (momentum conserving) and central. No tangential friction: the bath's
-//! viscosity acts tangentially between close surfaces.
+//! pellets, or a pellet and a wall) closer than d = 2 dx pushes apart with
+//! a linear spring-dashpot along the line of centres,
+//!   f_a = [k (d - r) - c (v_ab . n)] n,  n = r_ab / r,
+//! so the sampled volumes (each particle a cell of side dx) stay a film of
+//! one bath particle apart: the thinnest film the bath can resolve. (With
+//! d = dx the last bath particle between two closing pellets is crushed
+//! between two walls: measured, it is shot out at 1.5 m/s and the run stops
+//! on its density.) The pair force is antisymmetric (momentum conserving)
+//! and central. No tangential friction: the bath's viscosity acts
+//! tangentially between close surfaces.
 //!
 //! Stiffness: k = 50 M_max |g| / dx per pair, so the heaviest pellet resting
 //! on a single pair compresses it by 2 % of dx, and piles of a few pellets
@@ -47,6 +50,7 @@ impl SoftContact {
             .iter()
             .map(|&n| (n as Real).powf((D as Real - 1.0) / D as Real))
             .fold(1.0, Real::max);
+        let distance = 2.0 * dx;
         let stiffness = 50.0 * m_max * g.max(1.0) / dx;
         let m_pair = m_min / n_face;
         let ln_e = restitution.clamp(1e-6, 1.0).ln();
@@ -56,7 +60,7 @@ impl SoftContact {
         // omega^2 = n_face k / M_min; a twentieth of its period (2 pi / omega).
         let omega = (n_face * stiffness / m_min).sqrt();
         Self {
-            distance: dx,
+            distance,
             stiffness,
             damping,
             max_dt: if omega.is_finite() && omega > 0.0 {
@@ -96,7 +100,7 @@ mod tests {
         assert!((fa + fb).norm() < 1e-12 * fa.norm());
         assert!(fa.dot(&r) > 0.0);
         assert_eq!(
-            c.pair_force(&Vector::<2>::new(0.011, 0.0), &v),
+            c.pair_force(&Vector::<2>::new(0.021, 0.0), &v),
             Vector::<2>::zeros()
         );
     }
@@ -108,7 +112,7 @@ mod tests {
         let e = 0.5;
         let c = SoftContact::for_bodies::<2>(0.01, &[1.0], &[1], 9.81, e);
         let m = 1.0;
-        let (mut x, mut v) = (0.0101, -0.2);
+        let (mut x, mut v) = (0.0201, -0.2);
         let dt = 1e-6;
         let mut a = c.pair_force(&Vector::<2>::new(0.0, x), &Vector::<2>::new(0.0, v))[1] / m;
         for _ in 0..200_000 {
@@ -116,7 +120,7 @@ mod tests {
             x += dt * v;
             a = c.pair_force(&Vector::<2>::new(0.0, x), &Vector::<2>::new(0.0, v))[1] / m;
             v += 0.5 * dt * a;
-            if x > 0.0102 {
+            if x > 0.0202 {
                 break;
             }
         }

@@ -165,13 +165,21 @@ where
         let v = b.velocity + b.force * (0.5 * dt / b.mass);
         let l = b.angular_momentum + b.torque * (0.5 * dt);
         let w = <Space<D>>::angular_velocity(&b.orientation, &b.inertia, &l);
+        // Rigid acceleration of a material point: A + alpha x r + w x (w x r),
+        // with alpha = I_world^-1 tau (the gyroscopic -w x L part left out:
+        // second order in the slow spin of a pellet).
+        let acc = b.force / b.mass;
+        let alpha = <Space<D>>::angular_velocity(&b.orientation, &b.inertia, &b.torque);
         for (k, &a) in self.index[bi].iter().enumerate() {
             let arm = b.arm(k);
             let mut x = b.position + arm;
             domain.wrap(&mut x);
             p.position[a] = x;
-            p.wall_velocity[a] = v + <Space<D>>::cross(&w, &arm);
+            let spin = <Space<D>>::cross(&w, &arm);
+            p.wall_velocity[a] = v + spin;
             p.velocity[a] = p.wall_velocity[a];
+            p.wall_acceleration[a] =
+                acc + <Space<D>>::cross(&alpha, &arm) + <Space<D>>::cross(&w, &spin);
         }
     }
 

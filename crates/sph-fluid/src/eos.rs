@@ -1,5 +1,6 @@
 //! Tait equation of state, paper eq 5: P = P0 [(rho/rho0)^gamma - 1] + p_b,
-//! P0 = rho0 c0^2 / gamma, with an optional background pressure p_b (0 by default).
+//! P0 = rho0 c0^2 / gamma, with an optional background pressure p_b (0 by
+//! default) and an optional floor, the material's cavitation pressure.
 
 use crate::{Material, Real};
 
@@ -14,6 +15,8 @@ pub struct TaitEos5 {
     background: Real,
     /// gamma as an integer when it is one (powi is exact and fast).
     gamma_int: Option<i32>,
+    /// Lowest pressure, Pa (-inf: unlimited tension).
+    floor: Real,
 }
 
 impl TaitEos5 {
@@ -25,6 +28,7 @@ impl TaitEos5 {
             gamma: m.gamma,
             background: m.background_pressure,
             gamma_int,
+            floor: m.cavitation_pressure.unwrap_or(Real::NEG_INFINITY),
         }
     }
 
@@ -36,7 +40,7 @@ impl TaitEos5 {
             Some(g) => ratio.powi(g),
             None => ratio.powf(self.gamma),
         };
-        self.p0 * (pow - 1.0) + self.background
+        (self.p0 * (pow - 1.0) + self.background).max(self.floor)
     }
 
     /// Density at pressure `p` (inverse of eq 5), kg/m^3. Pressures below -P0
@@ -73,6 +77,7 @@ mod tests {
             sound_speed: 10.0 * (2.0f64 * 9.81 * 0.5).sqrt(),
             gamma: 7.0,
             background_pressure: 0.0,
+            cavitation_pressure: None,
         };
         let eos = TaitEos5::new(&m);
         let p: Real = 2800.0 * 9.81 * 0.5;

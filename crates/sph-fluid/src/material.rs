@@ -20,6 +20,12 @@ pub struct Material {
     /// positive and so suppresses the tensile instability (particle clumping).
     #[serde(default)]
     pub background_pressure: Real,
+    /// The lowest pressure the liquid sustains, Pa (`None`: any tension).
+    /// At 0, a free-surface bath has no tension at all: no clumping of
+    /// particles stretched apart (the tensile instability), at the cost of
+    /// a slightly looser free surface.
+    #[serde(default)]
+    pub cavitation_pressure: Option<Real>,
 }
 
 impl Material {

@@ -58,6 +58,10 @@ pub struct Particles<const D: usize> {
     pub pressure: Vec<Real>,
     /// m/s: the prescribed velocity of boundary particles (zero for fluid).
     pub wall_velocity: Vec<Vector<D>>,
+    /// m/s^2: the acceleration of boundary and rigid particles (zero for
+    /// walls at constant velocity; set each step by a rigid body's phase),
+    /// for the wall-pressure extrapolation (`AdamiWalls`).
+    pub wall_acceleration: Vec<Vector<D>>,
     /// Scalars added by optional models; empty for a pure-fluid scene.
     pub scalars: Vec<ScalarField>,
 }
@@ -92,6 +96,7 @@ impl<const D: usize> Particles<D> {
         self.density.push(density);
         self.pressure.push(0.0);
         self.wall_velocity.push(wall_velocity);
+        self.wall_acceleration.push(Vector::<D>::zeros());
         for s in &mut self.scalars {
             s.values.push(0.0);
         }
@@ -132,6 +137,7 @@ impl<const D: usize> Particles<D> {
         permute_vec(&mut self.density, order);
         permute_vec(&mut self.pressure, order);
         permute_vec(&mut self.wall_velocity, order);
+        permute_vec(&mut self.wall_acceleration, order);
         for s in &mut self.scalars {
             permute_vec(&mut s.values, order);
         }
@@ -148,6 +154,7 @@ impl<const D: usize> Particles<D> {
         permute_vec(&mut self.density, keep);
         permute_vec(&mut self.pressure, keep);
         permute_vec(&mut self.wall_velocity, keep);
+        permute_vec(&mut self.wall_acceleration, keep);
         for s in &mut self.scalars {
             permute_vec(&mut s.values, keep);
         }
@@ -160,7 +167,10 @@ impl<const D: usize> Particles<D> {
             + self.kind.capacity()
             + self.material.capacity() * 2
             + (self.mass.capacity() + self.density.capacity() + self.pressure.capacity()) * 8
-            + (self.position.capacity() + self.velocity.capacity() + self.wall_velocity.capacity())
+            + (self.position.capacity()
+                + self.velocity.capacity()
+                + self.wall_velocity.capacity()
+                + self.wall_acceleration.capacity())
                 * v
             + self
                 .scalars

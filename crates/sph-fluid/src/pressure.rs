@@ -5,6 +5,12 @@
 //! Rigid-body particles get the same sum over their fluid neighbours only:
 //! m_b times it is exactly minus what the fluid receives from b, so the body
 //! feels the reaction of the force it exerts (buoyancy and form drag).
+//!
+//! Walls never pull: the wall's pressure is clamped at >= 0 (`AdamiWalls`),
+//! and in a fluid-wall pair so is the fluid's. A fluid particle under
+//! tension (a drop left on a pellet above the surface, rho < rho0) would
+//! otherwise be sucked into the wall: measured, it sinks to 0.45 dx of the
+//! pellet's particles and the run stops on its density.
 
 use crate::{ForceContributor, ParticleKind, StepContext, Vector};
 use rayon::prelude::*;
@@ -31,10 +37,19 @@ impl<const D: usize> ForceContributor<D> for PressureGradientEq4 {
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
                 let b = pairs.index[k] as usize;
-                if rigid && p.kind[b] != ParticleKind::Fluid {
+                let b_solid = p.kind[b].is_solid();
+                if rigid && b_solid {
                     continue;
                 }
                 let pb = p.pressure[b] / (p.density[b] * p.density[b]);
+                // A fluid-solid pair has no tension (see the module comment).
+                let (pa, pb) = if rigid {
+                    (pa, pb.max(0.0))
+                } else if b_solid {
+                    (pa.max(0.0), pb)
+                } else {
+                    (pa, pb)
+                };
                 sum += ctx.r_ab(a, b) * (p.mass[b] * (pa + pb) * pairs.grad_factor[k]);
             }
             *acc_a -= sum;

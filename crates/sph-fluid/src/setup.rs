@@ -157,6 +157,7 @@ mod tests {
             sound_speed: 10.0,
             gamma: 7.0,
             background_pressure: 0.0,
+            cavitation_pressure: None,
         });
         let f = add_fluid_block(&mut q, &lo, &hi, 0.1, 0, &eos, Vector::<2>::zeros(), None);
         assert_eq!(f, 50);

@@ -522,13 +522,17 @@ impl<const D: usize> FluidSystem<D> {
                 return false;
             }
             let x = &p.position[a];
-            let rho0 = cfg.materials[p.material[a] as usize].density;
+            let m = &cfg.materials[p.material[a] as usize];
             let finite = x.iter().all(|c| c.is_finite())
                 && p.velocity[a].iter().all(|c| c.is_finite())
                 && p.density[a].is_finite();
+            let deviation = p.density[a] / m.density - 1.0;
+            // Under a cavitation floor an expanded particle (a splash) is at
+            // the floor pressure, not a failing compressible model.
+            let expanded_ok = m.cavitation_pressure.is_some() && deviation < 0.0;
             !finite
                 || !cfg.domain.contains(x)
-                || (p.density[a] / rho0 - 1.0).abs() > cfg.max_density_deviation
+                || (deviation.abs() > cfg.max_density_deviation && !expanded_ok)
         });
         let Some(a) = bad else { return Ok(()) };
         let (id, time, step) = (p.id[a], self.time, self.step);

@@ -1,6 +1,6 @@
 //! Walls of boundary particles, after Adami, Hu & Adams (2012), J. Comput.
-//! Phys. 231:7057. Each wall particle w takes the pressure that keeps the
-//! fluid next to it in balance,
+//! Phys. 231:7057. Each wall particle w (a boundary or rigid-body particle)
+//! takes the pressure that keeps the fluid next to it in balance,
 //!   p_w = (sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf) / sum_f W_wf,
 //! its density from eq 5 inverted, and (no-slip) the ghost velocity
 //! 2 v_wall - sum_f v_f W_wf / sum_f W_wf for the viscous term.
@@ -65,9 +65,11 @@ impl AdamiWalls {
                 }
                 let eos_w = &eos[fluid_material.unwrap_or(p.material[w]) as usize];
                 let state = if sum_w > 0.0 {
-                    // Walls here move at constant velocity: a_w = 0.
-                    let pressure =
-                        ((sum_p + g.dot(&sum_rho_r)) / sum_w).max(eos_w.background_pressure());
+                    // (g - a_w): an accelerating wall (a rigid pellet) presses
+                    // on the fluid as if gravity were g - a_w in its frame.
+                    let g_rel = g - p.wall_acceleration[w];
+                    let pressure = ((sum_p + g_rel.dot(&sum_rho_r)) / sum_w)
+                        .max(eos_w.background_pressure());
                     WallState {
                         pressure,
                         density: eos_w.density(pressure),

@@ -12,6 +12,7 @@ fn water(c0: Real, mu: Real) -> Material {
         sound_speed: c0,
         gamma: 7.0,
         background_pressure: 0.0,
+        cavitation_pressure: None,
     }
 }
 
