@@ -50,6 +50,7 @@ fn main() {
         sound_speed: 10.0,
         gamma: 7.0,
         background_pressure: 0.0,
+        cavitation_pressure: None,
     };
     let config = FluidConfig {
         kernel: KernelKind::CubicSpline,

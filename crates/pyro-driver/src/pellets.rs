@@ -348,15 +348,13 @@ where
     let mut remove = vec![false; particles.len()];
     for (p, _) in &placed {
         let (lo, hi) = bounds(&p.positions);
-        for a in 0..particles.len() {
-            if particles.kind[a] != ParticleKind::Fluid {
-                continue;
-            }
-            let x = &particles.position[a];
-            if (0..D).all(|k| x[k] > lo[k] - dx && x[k] < hi[k] + dx)
+        let fluid = particles.kind.iter().zip(&particles.position);
+        for (gone, (kind, x)) in remove.iter_mut().zip(fluid) {
+            if *kind == ParticleKind::Fluid
+                && (0..D).all(|k| x[k] > lo[k] - dx && x[k] < hi[k] + dx)
                 && p.positions.iter().any(|y| (x - y).norm() < 0.9 * dx)
             {
-                remove[a] = true;
+                *gone = true;
             }
         }
     }

@@ -352,10 +352,13 @@ fn check_closed_mesh(vertices: usize, triangles: &[[u32; 3]]) -> Result<(), Geom
     Ok(())
 }
 
+/// Vertices (m) and triangles (vertex indices from 0) of a mesh.
+pub type ObjMesh = (Vec<[Real; 3]>, Vec<[u32; 3]>);
+
 /// Vertices and triangles of a Wavefront OBJ text: `v x y z` and `f i j k
 /// ...` lines (polygons fanned into triangles, `i/t/n` forms and negative
 /// indices accepted); other lines are ignored.
-pub fn parse_obj(text: &str) -> Result<(Vec<[Real; 3]>, Vec<[u32; 3]>), GeometryError> {
+pub fn parse_obj(text: &str) -> Result<ObjMesh, GeometryError> {
     let mut vertices = Vec::new();
     let mut triangles = Vec::new();
     for (i, line) in text.lines().enumerate() {

@@ -221,7 +221,7 @@ mod tests {
         for x in &p.positions {
             for a in 0..2 {
                 let f = (x[a] / dx - 0.5).rem_euclid(1.0);
-                assert!(f < 1e-9 || f > 1.0 - 1e-9, "{x:?}");
+                assert!(!(1e-9..=1.0 - 1e-9).contains(&f), "{x:?}");
             }
         }
     }

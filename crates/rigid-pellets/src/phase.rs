@@ -63,10 +63,8 @@ where
         spacing: Real,
         restitution: Real,
     ) -> Self {
-        let masses: Vec<Real> = bodies.iter().map(|b| b.mass).collect();
         let counts: Vec<usize> = bodies.iter().map(|b| b.offsets.len()).collect();
-        let contact =
-            SoftContact::for_bodies::<D>(spacing, &masses, &counts, gravity.norm(), restitution);
+        let contact = SoftContact::for_bodies::<D>(spacing, &counts, gravity.norm(), restitution);
         let mut s = Self {
             bodies,
             gravity,
@@ -220,15 +218,17 @@ where
             let pairs = ctx.neighbours.of(a);
             for k in 0..pairs.len() {
                 let o = pairs.index[k] as usize;
-                let other_solid = match p.kind[o] {
-                    ParticleKind::Fluid => false,
-                    ParticleKind::Boundary => true,
-                    ParticleKind::Rigid => self.body_of(p, o) != Some(bi),
+                // The lighter body of the pair sets the spring (a wall: this one).
+                let pair_mass = match p.kind[o] {
+                    ParticleKind::Fluid => continue,
+                    ParticleKind::Boundary => b.mass,
+                    ParticleKind::Rigid => match self.body_of(p, o) {
+                        Some(other) if other != bi => b.mass.min(self.bodies[other].mass),
+                        _ => continue,
+                    },
                 };
-                if other_solid {
-                    let v_ab = p.wall_velocity[a] - p.wall_velocity[o];
-                    fc += self.contact.pair_force(&ctx.r_ab(a, o), &v_ab);
-                }
+                let v_ab = p.wall_velocity[a] - p.wall_velocity[o];
+                fc += self.contact.pair_force(&ctx.r_ab(a, o), &v_ab, pair_mass);
             }
             fluid += f;
             contact += fc;

@@ -68,8 +68,8 @@ impl AdamiWalls {
                     // (g - a_w): an accelerating wall (a rigid pellet) presses
                     // on the fluid as if gravity were g - a_w in its frame.
                     let g_rel = g - p.wall_acceleration[w];
-                    let pressure = ((sum_p + g_rel.dot(&sum_rho_r)) / sum_w)
-                        .max(eos_w.background_pressure());
+                    let pressure =
+                        ((sum_p + g_rel.dot(&sum_rho_r)) / sum_w).max(eos_w.background_pressure());
                     WallState {
                         pressure,
                         density: eos_w.density(pressure),

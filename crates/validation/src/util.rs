@@ -62,18 +62,6 @@ pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     ys[ys.len() - 1]
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn interp_is_linear_and_clamped() {
-        let (x, y) = ([0.0, 1.0, 3.0], [0.0, 2.0, 0.0]);
-        assert_eq!(super::interp(&x, &y, 0.5), 1.0);
-        assert_eq!(super::interp(&x, &y, 2.0), 1.0);
-        assert_eq!(super::interp(&x, &y, -1.0), 0.0);
-        assert_eq!(super::interp(&x, &y, 9.0), 0.0);
-    }
-}
-
 /// A 2D open tank of `width` holding a still bath of `depth` (density
 /// `rho_f`, viscosity `mu`, sound speed `c0`) and one pellet of density
 /// `rho_p` given by `pellet` (the body of a `[[pellet]]` table, material
@@ -137,4 +125,16 @@ where
     rigid_pellets::PelletPhase::<D>::from_state(&phase.save_state())
         .ok()
         .and_then(|p| p.bodies.get(k).cloned())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn interp_is_linear_and_clamped() {
+        let (x, y) = ([0.0, 1.0, 3.0], [0.0, 2.0, 0.0]);
+        assert_eq!(super::interp(&x, &y, 0.5), 1.0);
+        assert_eq!(super::interp(&x, &y, 2.0), 1.0);
+        assert_eq!(super::interp(&x, &y, -1.0), 0.0);
+        assert_eq!(super::interp(&x, &y, 9.0), 0.0);
+    }
 }

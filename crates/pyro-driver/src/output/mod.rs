@@ -98,7 +98,7 @@ pub fn num(x: Real) -> String {
 }
 
 /// Draws `fluid` as a PNG picture coloured by `spec.field` into `path`
-/// (3D: the mid-plane slab across `spec.view_axis`, one spacing thick).
+/// (3D: the mid-plane slab across `spec.view_axis`, 1.5 spacings thick).
 pub fn write_snapshot<const D: usize>(
     path: &Path,
     fluid: &FluidSystem<D>,
@@ -124,9 +124,12 @@ pub fn write_snapshot<const D: usize>(
             .iter()
             .map(|&i| (p.position[i][a] - centre).abs())
             .fold(Real::INFINITY, Real::min);
-        chosen.retain(|&i| (p.position[i][a] - centre).abs() <= nearest + 0.5 * dx);
+        // 1.5 dx thick: a disordered bath still fills the picture.
+        chosen.retain(|&i| (p.position[i][a] - centre).abs() <= nearest + 0.75 * dx);
+        // Far side first, so the nearer particles are drawn over them.
+        chosen.sort_by(|&i, &j| p.position[j][a].total_cmp(&p.position[i][a]));
     }
-    // Pellets on top of the bath and walls.
+    // Pellets on top of the bath and walls (a stable sort keeps the depth order).
     chosen.sort_by_key(|&i| p.kind[i] == sph_fluid::ParticleKind::Rigid);
     let points: Vec<[f64; 2]> = chosen
         .iter()
