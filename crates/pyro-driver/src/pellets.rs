@@ -28,17 +28,13 @@ pub fn shape_spec(
     key: &str,
     dim: usize,
 ) -> Result<ShapeSpec, SceneError> {
-    let need = |name: &str| {
-        s.invalid(
-            &format!("{key}.{name}"),
-            format!("a {:?} needs `{name}`", keys.kind).to_lowercase(),
-        )
-    };
+    let kind = format!("{:?}", keys.kind).to_lowercase();
+    let need = |name: &str| s.invalid(&format!("{key}.{name}"), format!("a {kind} needs `{name}`"));
     let stray = |name: &str, present: bool| -> Result<(), SceneError> {
         if present {
             Err(s.invalid(
                 &format!("{key}.{name}"),
-                format!("`{name}` does not apply to a {:?}", keys.kind).to_lowercase(),
+                format!("`{name}` does not apply to a {kind}"),
             ))
         } else {
             Ok(())
@@ -67,8 +63,7 @@ pub fn shape_spec(
         (Polyhedron | Mesh, 2) => {
             return Err(s.invalid(
                 &format!("{key}.kind"),
-                format!("a {:?} is 3D: use `polygon` or `compound` in 2D", keys.kind)
-                    .to_lowercase(),
+                format!("a {kind} is 3D: use `polygon` or `compound` in 2D"),
             ));
         }
         _ => {}
