@@ -404,14 +404,25 @@ pub fn summary(s: &LoadedScene) -> Result<String, SceneError> {
         let sim = composition::<D>(s)?;
         let p = &sim.fluid.particles;
         let count = |k: ParticleKind| p.kind.iter().filter(|&&x| x == k).count();
+        let bodies = sim
+            .phases
+            .iter()
+            .find_map(|ph| rigid_pellets::PelletPhase::<D>::from_state(&ph.save_state()).ok())
+            .map(|ph| ph.bodies)
+            .unwrap_or_default();
+        let mass_check = bodies
+            .iter()
+            .map(|b| (b.mass / b.exact_mass - 1.0).abs())
+            .fold(None, |m: Option<Real>, e| Some(m.map_or(e, |m| m.max(e))))
+            .map(|e| format!(" (sampled mass within {:.2} % of parry's exact)", 100.0 * e))
+            .unwrap_or_default();
         Ok(format!(
-            "{} particles: {} fluid, {} wall, {} in {} pellet(s); models: {}",
+            "{} particles: {} fluid, {} wall, {} in {} pellet(s){mass_check}; models: {}",
             p.len(),
             count(ParticleKind::Fluid),
             count(ParticleKind::Boundary),
             count(ParticleKind::Rigid),
-            p.scalar(crate::pellets::BODY_FIELD)
-                .map_or(0, |b| b.iter().fold(0.0, |m: Real, &x| m.max(x)) as usize),
+            bodies.len(),
             sim.models().join(", ")
         ))
     }

@@ -270,8 +270,6 @@ where
     Space<D>: ShapeDim<D>,
 {
     pub bodies: Vec<RigidBody<D>>,
-    /// Per pellet: (lattice mass / parry's exact mass - 1).
-    pub mass_errors: Vec<Real>,
     /// The particles kept (indices before placement), in order.
     pub kept: Vec<u32>,
     /// Per pellet, in the order appended: (particles, temperature, K).
@@ -300,7 +298,6 @@ where
     if wanted.is_empty() {
         return Ok(Placed {
             bodies: vec![],
-            mass_errors: vec![],
             kept: (0..particles.len() as u32).collect(),
             added: vec![],
         });
@@ -359,7 +356,6 @@ where
     particles.select(&keep);
     let mut added = Vec::with_capacity(placed.len());
     let mut bodies = Vec::with_capacity(placed.len());
-    let mut mass_errors = Vec::with_capacity(placed.len());
     for (p, w) in placed {
         let mut body = p.body;
         for (x, v) in p.positions.iter().zip(&p.velocities) {
@@ -375,12 +371,10 @@ where
             );
         }
         added.push((body.particle_ids.len(), w.temperature));
-        mass_errors.push(p.sampled.lattice.mass / p.sampled.exact.mass - 1.0);
         bodies.push(body);
     }
     Ok(Placed {
         bodies,
-        mass_errors,
         kept: keep,
         added,
     })

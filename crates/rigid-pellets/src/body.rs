@@ -22,8 +22,11 @@ pub struct RigidBody<const D: usize>
 where
     Space<D>: RigidDim<D>,
 {
-    /// kg (per metre in 2D)
+    /// kg (per metre in 2D): that of the sampled particles.
     pub mass: Real,
+    /// parry's mass of the exact shape at the same density, kg (a check on
+    /// the sampling; not used by the dynamics).
+    pub exact_mass: Real,
     /// About the centre of mass, body frame, kg m^2 (per metre in 2D).
     pub inertia: Inertia<D>,
     /// Centre of mass, m.
@@ -94,6 +97,7 @@ mod tests {
         let q = UnitQuaternion::from_scaled_axis(Vector3::new(0.2, -0.1, 0.3));
         RigidBody {
             mass: 2.0,
+            exact_mass: 2.0,
             inertia,
             position: Vector::<3>::new(0.1, 0.2, 0.3),
             orientation: q,
@@ -170,6 +174,7 @@ mod tests {
         // Kick-drift-kick integrates constant acceleration exactly.
         let mut b: RigidBody<2> = RigidBody {
             mass: 4.0,
+            exact_mass: 4.0,
             inertia: 1.0,
             position: Vector::<2>::zeros(),
             orientation: 0.0,

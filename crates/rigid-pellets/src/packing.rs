@@ -87,6 +87,7 @@ where
     let inertia = sampled.lattice.inertia;
     let body = RigidBody {
         mass: sampled.lattice.mass,
+        exact_mass: sampled.exact.mass,
         inertia,
         position: centre,
         orientation,

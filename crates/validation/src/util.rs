@@ -65,8 +65,8 @@ pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 /// A 2D open tank of `width` holding a still bath of `depth` (density
 /// `rho_f`, viscosity `mu`, sound speed `c0`) and one pellet of density
 /// `rho_p` given by `pellet` (the body of a `[[pellet]]` table, material
-/// and all but `material`). Fourtakas density diffusion (still baths need
-/// it on long runs).
+/// and all but `material`), at h/dx = `smoothing_ratio`. Fourtakas density
+/// diffusion (still baths need it on long runs).
 #[allow(clippy::too_many_arguments)]
 pub fn pellet_tank_2d(
     name: &str,
@@ -77,12 +77,14 @@ pub fn pellet_tank_2d(
     rho_p: f64,
     pellet: &str,
     t_end: f64,
+    smoothing_ratio: f64,
 ) -> String {
     format!(
         r#"name = "{name}"
 dimension = 2
 [particles]
 spacing = {dx}
+smoothing_ratio = {smoothing_ratio}
 [physics]
 gravity = [0.0, -9.81]
 density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}

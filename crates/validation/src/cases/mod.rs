@@ -13,6 +13,7 @@ pub mod momentum;
 pub mod pellet_float;
 pub mod pellet_free;
 pub mod pellet_neutral;
+pub mod pellet_pile;
 pub mod stefan;
 pub mod taylor_green;
 pub mod viscous_heating;
@@ -49,5 +50,6 @@ pub fn all() -> Vec<Case> {
         pellet_neutral::CASE_MOMENTUM,
         pellet_float::CASE_FLOAT,
         pellet_float::CASE_RISE,
+        pellet_pile::CASE,
     ]
 }

@@ -44,6 +44,7 @@ fn run(_quick: bool) -> Vec<Row> {
         5860.0,
         "shape = { kind = \"ball\", radius = 0.0125 }\nposition = [0.06, 0.05]",
         1.0,
+        1.3,
     );
     let started = Instant::now();
     let mut sim = match util::composition::<2>(&src, "pellet_neutral.toml") {
