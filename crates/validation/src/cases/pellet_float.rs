@@ -196,7 +196,9 @@ fn rise(
     let started = Instant::now();
     let mut sim = util::composition::<2>(&src, "pellet_rise.toml")?;
     sim.initialise().map_err(|e| e.to_string())?;
-    let (mut from, mut to): (Option<(f64, f64)>, Option<(f64, f64)>) = (None, None);
+    // (y, t) where the centre first passed y_from and y_to.
+    let mut from: Option<(f64, f64)> = None;
+    let mut to: Option<(f64, f64)> = None;
     let mut sway: f64 = 0.0;
     util::run_until(&mut sim, t_end, |sim| {
         if let Some(b) = util::pellet_body(sim, 0) {
@@ -301,7 +303,7 @@ fn run_rise(quick: bool) -> Vec<Row> {
         6.0,
         (rf2, rp2, mu2, 14.0),
         (0.12, 0.2),
-        (0.035, 0.045),
+        (0.031, 0.036),
         0.55,
         1.3,
     ) {
