@@ -8,11 +8,12 @@
 //! over the last 0.3 s; tolerance dx / H (the criterion).
 //!
 //! Rising: a light disc (the paper's pellet, D = 20 mm, rho 1860 in a bath
-//! of 5860, mu 0.5 Pa s) released from rest near the floor, its speed
+//! of 5860, mu 0.5 Pa s) released from rest near the floor of a tank 20 D
+//! wide (at 10 D the walls slow it by 7 %, measured at D/dx = 8), its speed
 //! averaged while its centre rises from 0.12 to 0.22 m of a 0.3 m bath (past
 //! its acceleration, a few diameters short of the surface), at three
-//! resolutions (self-convergence) and against the drag balance of a
-//! circular cylinder,
+//! resolutions (self-convergence) and against the drag balance of an
+//! unbounded circular cylinder,
 //! (rho_f - rho_p) g pi D^2 / 4 = 1/2 rho_f U^2 D C_D(Re), with White's
 //! correlation C_D = 1 + 10 Re^(-2/3) (1 < Re < 2e5), within 25 %.
 
@@ -200,8 +201,11 @@ fn rise(
     let mut from: Option<(f64, f64)> = None;
     let mut to: Option<(f64, f64)> = None;
     let mut sway: f64 = 0.0;
-    util::run_until(&mut sim, t_end, |sim| {
-        if let Some(b) = util::pellet_body(sim, 0) {
+    // Until the centre has passed y_to (the pellet then breaks the surface,
+    // whose splash is no business of this case) or t_end.
+    while to.is_none() && sim.fluid.time < t_end {
+        sim.step().map_err(|e| e.to_string())?;
+        if let Some(b) = util::pellet_body(&sim, 0) {
             let (y, t) = (b.position[1], sim.fluid.time);
             if y >= y_from && from.is_none() {
                 from = Some((y, t));
@@ -211,7 +215,7 @@ fn rise(
             }
             sway = sway.max((b.position[0] - 0.5 * width).abs());
         }
-    })?;
+    }
     let (Some((y0, t0)), Some((y1, t1))) = (from, to) else {
         let y = util::pellet_body(&sim, 0).map_or(f64::NAN, |b| b.position[1]);
         return Err(format!(
@@ -257,7 +261,7 @@ fn run_rise(quick: bool) -> Vec<Row> {
             d,
             n,
             (rho_f, rho_p, mu, 18.0),
-            (0.2, 0.3),
+            (0.4, 0.3),
             (0.12, 0.22),
             0.9,
             SMOOTHING,
