@@ -106,6 +106,37 @@ fn components<const N: usize>(v: &[Real], what: &str) -> Result<[Real; N], Geome
         .map_err(|_| invalid(format!("{what} needs {N} components, got {}", v.len())))
 }
 
+/// The (pose, shape) list of a compound, in either dimension: at least one
+/// part, and no part a compound or a mesh (parry's compounds take neither).
+fn compound_parts<S, P>(
+    parts: &[CompoundPart],
+    build: impl Fn(&ShapeSpec) -> Result<S, GeometryError>,
+    pose: impl Fn(&CompoundPart) -> Result<P, GeometryError>,
+) -> Result<Vec<(P, S)>, GeometryError> {
+    if parts.is_empty() {
+        return Err(invalid("a compound needs at least one part"));
+    }
+    parts
+        .iter()
+        .enumerate()
+        .map(|(i, part)| {
+            let context = |e: GeometryError| invalid(format!("compound part {}: {e}", i + 1));
+            if matches!(
+                part.shape,
+                ShapeSpec::Compound { .. } | ShapeSpec::Mesh { .. }
+            ) {
+                return Err(context(invalid(
+                    "parts are balls, cuboids or convex shapes",
+                )));
+            }
+            Ok((
+                pose(part).map_err(context)?,
+                build(&part.shape).map_err(context)?,
+            ))
+        })
+        .collect()
+}
+
 impl ShapeDim<2> for Space<2> {
     type Shape = p2::shape::SharedShape;
 
@@ -137,26 +168,11 @@ impl ShapeDim<2> for Space<2> {
                 "a triangle mesh is a 3D shape; in 2D use a convex polygon or a compound",
             )),
             ShapeSpec::Compound { parts } => {
-                if parts.is_empty() {
-                    return Err(invalid("a compound needs at least one part"));
-                }
-                let mut out = Vec::with_capacity(parts.len());
-                for (i, part) in parts.iter().enumerate() {
-                    if matches!(
-                        part.shape,
-                        ShapeSpec::Compound { .. } | ShapeSpec::Mesh { .. }
-                    ) {
-                        return Err(invalid(format!(
-                            "compound part {}: parts are balls, cuboids or convex shapes",
-                            i + 1
-                        )));
-                    }
+                let out = compound_parts(parts, Self::build, |part| {
                     let [x, y] = components::<2>(&part.offset, "a part's offset")?;
                     let [angle] = components::<1>(&part.rotation, "a part's rotation")?;
-                    let shape = Self::build(&part.shape)
-                        .map_err(|e| invalid(format!("compound part {}: {e}", i + 1)))?;
-                    out.push((p2::math::Pose::new(V::new(x, y), angle), shape));
-                }
+                    Ok(p2::math::Pose::new(V::new(x, y), angle))
+                })?;
                 Ok(p2::shape::SharedShape::compound(out))
             }
         }
@@ -253,29 +269,11 @@ impl ShapeDim<3> for Space<3> {
                 Ok(mesh)
             }
             ShapeSpec::Compound { parts } => {
-                if parts.is_empty() {
-                    return Err(invalid("a compound needs at least one part"));
-                }
-                let mut out = Vec::with_capacity(parts.len());
-                for (i, part) in parts.iter().enumerate() {
-                    if matches!(
-                        part.shape,
-                        ShapeSpec::Compound { .. } | ShapeSpec::Mesh { .. }
-                    ) {
-                        return Err(invalid(format!(
-                            "compound part {}: parts are balls, cuboids or convex shapes",
-                            i + 1
-                        )));
-                    }
+                let out = compound_parts(parts, Self::build, |part| {
                     let [x, y, z] = components::<3>(&part.offset, "a part's offset")?;
                     let [rx, ry, rz] = components::<3>(&part.rotation, "a part's rotation")?;
-                    let shape = Self::build(&part.shape)
-                        .map_err(|e| invalid(format!("compound part {}: {e}", i + 1)))?;
-                    out.push((
-                        p3::math::Pose::new(V::new(x, y, z), V::new(rx, ry, rz)),
-                        shape,
-                    ));
-                }
+                    Ok(p3::math::Pose::new(V::new(x, y, z), V::new(rx, ry, rz)))
+                })?;
                 Ok(p3::shape::SharedShape::compound(out))
             }
         }
@@ -488,6 +486,20 @@ f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
                 vertices: vec![vec![0.0, 0.0], vec![1.0, 0.0], vec![2.0, 0.0]],
             },
             ShapeSpec::Compound { parts: vec![] },
+            ShapeSpec::Compound {
+                parts: vec![CompoundPart {
+                    offset: vec![0.0, 0.0],
+                    rotation: vec![0.0],
+                    shape: ShapeSpec::Compound { parts: vec![] },
+                }],
+            },
+            ShapeSpec::Compound {
+                parts: vec![CompoundPart {
+                    offset: vec![0.0],
+                    rotation: vec![0.0],
+                    shape: ShapeSpec::Ball { radius: 1.0 },
+                }],
+            },
         ];
         for s in &bad {
             assert!(<Space<2> as ShapeDim<2>>::build(s).is_err(), "{s:?}");

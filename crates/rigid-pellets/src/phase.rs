@@ -50,6 +50,9 @@ where
     /// Current storage index of every body particle (refreshed each use).
     #[serde(skip)]
     index: Vec<Vec<usize>>,
+    /// A particle found missing in `drift` or `exchange`, for `advance` to report.
+    #[serde(skip)]
+    lost: Option<PhaseError>,
 }
 
 impl<const D: usize> PelletPhase<D>
@@ -73,6 +76,7 @@ where
             near_contact: false,
             lookup: Vec::new(),
             index: Vec::new(),
+            lost: None,
         };
         s.build_lookup();
         s
@@ -127,19 +131,18 @@ where
         if self.lookup.is_empty() {
             self.build_lookup();
         }
-        for idx in &mut self.index {
-            idx.fill(usize::MAX);
+        // Storage changes only when the fluid re-sorts: a check over the
+        // pellets' own particles spares the scan of every particle.
+        let current = self.bodies.iter().zip(&self.index).all(|(b, idx)| {
+            idx.len() == b.particle_ids.len()
+                && idx.iter().zip(&b.particle_ids).all(|(&a, &id)| {
+                    a < p.len() && p.kind[a] == ParticleKind::Rigid && p.id[a] == id
+                })
+        });
+        if current {
+            return Ok(());
         }
-        for a in 0..p.len() {
-            if p.kind[a] != ParticleKind::Rigid {
-                continue;
-            }
-            if let Some(&(b, k)) = self.lookup.get(p.id[a] as usize)
-                && b != u32::MAX
-            {
-                self.index[b as usize][k as usize] = a;
-            }
-        }
+        self.index = self.scan(p);
         for (bi, idx) in self.index.iter().enumerate() {
             if let Some(k) = idx.iter().position(|&a| a == usize::MAX) {
                 return Err(PhaseError {
@@ -153,6 +156,26 @@ where
             }
         }
         Ok(())
+    }
+
+    /// Storage index of every body particle in `p` (usize::MAX: missing).
+    fn scan(&self, p: &Particles<D>) -> Vec<Vec<usize>> {
+        let mut index: Vec<Vec<usize>> = self
+            .bodies
+            .iter()
+            .map(|b| vec![usize::MAX; b.offsets.len()])
+            .collect();
+        for a in 0..p.len() {
+            if p.kind[a] != ParticleKind::Rigid {
+                continue;
+            }
+            if let Some(&(b, k)) = self.lookup.get(p.id[a] as usize)
+                && b != u32::MAX
+            {
+                index[b as usize][k as usize] = a;
+            }
+        }
+        index
     }
 
     /// Velocity of the body's material point at world offset `arm`, m/s,
@@ -195,20 +218,22 @@ where
         Ok(())
     }
 
-    /// Force from the fluid, force from contacts (N) and their torque about
-    /// the centre of mass (N m) on body `bi`.
+    /// Force from the fluid, force from contacts (N), their torque about
+    /// the centre of mass (N m) on body `bi`, and whether another solid's
+    /// particle is within a kernel support of one of its particles.
     fn loads_with_torque(
         &self,
         bi: usize,
         ctx: &StepContext<D>,
         acc: &[Vector<D>],
-    ) -> (Vector<D>, Vector<D>, Ang<D>) {
+    ) -> (Vector<D>, Vector<D>, Ang<D>, bool) {
         let p = ctx.particles;
         let b = &self.bodies[bi];
         let domain = ctx.domain();
         let mut fluid = Vector::<D>::zeros();
         let mut contact = Vector::<D>::zeros();
         let mut torque: Ang<D> = <Space<D>>::zero_angular();
+        let mut near = false;
         for &a in &self.index[bi] {
             let arm = domain.displacement(&p.position[a], &b.position);
             // m_a times the pressure and viscous rates over fluid neighbours:
@@ -227,6 +252,7 @@ where
                         _ => continue,
                     },
                 };
+                near = true;
                 let v_ab = p.wall_velocity[a] - p.wall_velocity[o];
                 fc += self.contact.pair_force(&ctx.r_ab(a, o), &v_ab, pair_mass);
             }
@@ -234,7 +260,7 @@ where
             contact += fc;
             torque = torque + <Space<D>>::moment(&arm, &(f + fc));
         }
-        (fluid, contact, torque)
+        (fluid, contact, torque, near)
     }
 }
 
@@ -247,8 +273,9 @@ where
     }
 
     fn drift(&mut self, p: &mut Particles<D>, domain: &Domain<D>, dt: Real) {
-        // A lost particle is reported by `exchange`, which can fail.
-        if self.refresh(p).is_err() {
+        // A lost particle is reported by `advance`, which can fail.
+        if let Err(e) = self.refresh(p) {
+            self.lost = Some(e);
             return;
         }
         for bi in 0..self.bodies.len() {
@@ -260,22 +287,14 @@ where
     }
 
     fn exchange(&mut self, ctx: &StepContext<D>, acc: &[Vector<D>], _out: &mut Exchange<D>) {
-        if self.refresh(ctx.particles).is_err() {
+        if let Err(e) = self.refresh(ctx.particles) {
+            self.lost = Some(e);
             return;
         }
-        let p = ctx.particles;
-        self.near_contact = self.index.iter().enumerate().any(|(bi, idx)| {
-            idx.iter().any(|&a| {
-                let pairs = ctx.neighbours.of(a);
-                (0..pairs.len()).any(|k| {
-                    let o = pairs.index[k] as usize;
-                    p.kind[o] == ParticleKind::Boundary
-                        || (p.kind[o] == ParticleKind::Rigid && self.body_of(p, o) != Some(bi))
-                })
-            })
-        });
+        self.near_contact = false;
         for bi in 0..self.bodies.len() {
-            let (fluid, contact, torque) = self.loads_with_torque(bi, ctx, acc);
+            let (fluid, contact, torque, near) = self.loads_with_torque(bi, ctx, acc);
+            self.near_contact |= near;
             let b = &mut self.bodies[bi];
             b.fluid_force = fluid;
             b.contact_force = contact;
@@ -285,7 +304,9 @@ where
     }
 
     fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError> {
-        self.refresh(ctx.particles)?;
+        if let Some(e) = self.lost.take() {
+            return Err(e);
+        }
         for (bi, b) in self.bodies.iter_mut().enumerate() {
             b.half_kick(dt);
             let ok = b.position.iter().all(|x| x.is_finite())
@@ -384,18 +405,8 @@ where
         if temperature.is_some() {
             columns.push("mean_temperature [K]".into());
         }
-        let mut index = self.index.clone();
         // Indices as of the context's storage order.
-        for idx in &mut index {
-            idx.fill(usize::MAX);
-        }
-        let p = ctx.particles;
-        for a in 0..p.len() {
-            if let Some(bi) = self.body_of(p, a) {
-                let k = self.lookup[p.id[a] as usize].1 as usize;
-                index[bi][k] = a;
-            }
-        }
+        let index = self.scan(ctx.particles);
         let rows = self
             .bodies
             .iter()
