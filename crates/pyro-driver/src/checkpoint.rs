@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 2: discrete phases' states (pellets) added.
-const FORMAT: u32 = 2;
+// 3: scalar transports' states (the gas ledger) added.
+const FORMAT: u32 = 3;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.
@@ -37,6 +38,9 @@ pub struct Checkpoint<const D: usize> {
     pub fluid: FluidSystem<D>,
     /// Each discrete phase's `save_state`, by name.
     pub phases: Vec<(String, Vec<u8>)>,
+    /// Each scalar transport's `save_state`, by field name.
+    #[serde(default)]
+    pub transports: Vec<(String, Vec<u8>)>,
     pub schedule: Schedule,
 }
 

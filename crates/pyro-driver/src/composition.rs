@@ -76,6 +76,19 @@ impl<const D: usize> Composition<D> {
         Ok(())
     }
 
+    /// The transports' and phases' named totals (ledgers), in model order.
+    pub fn model_diagnostics(&self) -> Vec<(String, Real)> {
+        let ctx = self.fluid.context();
+        let mut out = Vec::new();
+        for t in &self.transports {
+            out.extend(t.diagnostics(&ctx));
+        }
+        for p in &self.phases {
+            out.extend(p.diagnostics(&ctx));
+        }
+        out
+    }
+
     /// Step limits of the transports and phases, (name, s).
     fn model_limits(&self) -> Vec<(String, Real)> {
         let mut extra: Vec<(String, Real)> = Vec::new();
@@ -127,32 +140,26 @@ impl<const D: usize> Composition<D> {
             self.fluid.shift();
         }
         let mut substeps = 0;
-        for t in &self.transports {
+        for t in &mut self.transports {
             let field = t.field().0;
-            let i = self
-                .fluid
-                .particles
-                .scalars
-                .iter()
-                .position(|s| s.name == field)
-                .ok_or(StepError::MissingField(field))?;
+            let i = field_index(&self.fluid, field)?;
             let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
             substeps = substeps.max(t.integrate(&self.fluid.context(), &mut values, dt));
             self.fluid.particles.scalars[i].values = values;
         }
         self.last_substeps = substeps;
         for (field, rate) in &sources {
-            let f = self
-                .fluid
-                .particles
-                .scalars
-                .iter_mut()
-                .find(|s| s.name == *field)
-                .ok_or(StepError::MissingField(field))?;
-            f.values
-                .iter_mut()
-                .zip(rate)
-                .for_each(|(v, r)| *v += dt * r);
+            let i = field_index(&self.fluid, field)?;
+            let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
+            match self.transports.iter_mut().find(|t| t.field().0 == *field) {
+                // The field's own transport takes them (a bounded field spills).
+                Some(t) => t.accept_sources(&self.fluid.context(), &mut values, rate, dt),
+                None => values
+                    .iter_mut()
+                    .zip(rate)
+                    .for_each(|(v, r)| *v += dt * r),
+            }
+            self.fluid.particles.scalars[i].values = values;
         }
         for t in &self.transports {
             t.update_derived(&mut self.fluid.particles);
@@ -164,4 +171,13 @@ impl<const D: usize> Composition<D> {
         self.fluid.finish_step(&self.forces, &extra)?;
         Ok(())
     }
+}
+
+fn field_index<const D: usize>(fluid: &FluidSystem<D>, field: &'static str) -> Result<usize, StepError> {
+    fluid
+        .particles
+        .scalars
+        .iter()
+        .position(|s| s.name == field)
+        .ok_or(StepError::MissingField(field))
 }

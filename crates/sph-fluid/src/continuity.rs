@@ -55,6 +55,10 @@ impl ContinuityEq3 {
             DiffusionKind::MolteniColagrossi => (self.diffusion.delta, false),
             DiffusionKind::Fourtakas => (self.diffusion.delta, true),
         };
+        // With gas, diffusion smooths the liquid's density rho/(1 - eps),
+        // not the mixture's, which must differ between gassy and clear bath.
+        let eps = p.scalar(crate::GAS_FRACTION_FIELD);
+        let liquid = |a: usize| crate::liquid_density(p.density[a], eps, a);
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;
             if p.kind[a] != ParticleKind::Fluid {
@@ -75,7 +79,7 @@ impl ContinuityEq3 {
                 sum += p.mass[b] * (va - vb).dot(&r) * pairs.grad_factor[k];
                 if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a]
                 {
-                    let mut psi = p.density[a] - p.density[b];
+                    let mut psi = liquid(a) - liquid(b);
                     if hydrostatic {
                         psi += hydrostatic_density_difference(
                             mat_a.density,
@@ -89,7 +93,9 @@ impl ContinuityEq3 {
                         p.mass[b] / p.density[b] * psi * pairs.grad_factor[k] * r2 / (r2 + eta2);
                 }
             }
-            *out_a = sum + 2.0 * delta * cfg.smoothing_length * mat_a.sound_speed * diffusion;
+            let to_mixture = eps.map_or(1.0, |e| 1.0 - e[a]);
+            *out_a = sum
+                + 2.0 * delta * cfg.smoothing_length * mat_a.sound_speed * diffusion * to_mixture;
         });
     }
 }

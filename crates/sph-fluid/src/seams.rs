@@ -66,6 +66,25 @@ impl<const D: usize> StepContext<'_, D> {
 /// Name of the optional per-particle viscosity field, Pa s.
 pub const VISCOSITY_FIELD: &str = "viscosity";
 
+/// Gas carried by each bath particle, mol (per metre in 2D): the conserved
+/// field of the continuum gas model, and where a reaction puts its gas.
+pub const GAS_MOLES_FIELD: &str = "gas_moles";
+
+/// Gas volume fraction eps of each bath particle, derived from
+/// `GAS_MOLES_FIELD`. When present, the equation of state acts on the
+/// liquid's own density rho/(1 - eps) (eq 10: the bath swells with its gas).
+pub const GAS_FRACTION_FIELD: &str = "gas_fraction";
+
+/// The liquid density rho/(1 - eps) of particle a, kg/m^3, given the
+/// optional gas-fraction field.
+#[inline(always)]
+pub fn liquid_density(density: Real, gas_fraction: Option<&[Real]>, a: usize) -> Real {
+    match gas_fraction {
+        Some(eps) => density / (1.0 - eps[a]),
+        None => density,
+    }
+}
+
 /// See `StepContext::viscosities`.
 #[derive(Clone, Copy)]
 pub struct Viscosities<'a> {
@@ -133,14 +152,33 @@ pub trait ScalarTransport<const D: usize>: Send + Sync {
     /// Advances `values` (this transport's field, taken out of the
     /// particles) by `dt`; returns the number of sub-steps taken. The default
     /// is one explicit Euler step with `rate`.
-    fn integrate(&self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
+    fn integrate(&mut self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
         let mut rate = vec![0.0; values.len()];
         self.rate(ctx, &mut rate);
         values.iter_mut().zip(&rate).for_each(|(v, r)| *v += dt * r);
         1
     }
+    /// Adds the sources other models hand this field (`Exchange`), per
+    /// particle `rate` over `dt`. The default adds them as they come; a
+    /// bounded field may pass on what a full particle cannot take.
+    fn accept_sources(&mut self, ctx: &StepContext<D>, values: &mut [Real], rate: &[Real], dt: Real) {
+        let _ = ctx;
+        values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r);
+    }
     /// Refreshes fields derived from this one (temperature from enthalpy, ...).
     fn update_derived(&self, _particles: &mut Particles<D>) {}
+    /// Named totals for `diagnostics.csv` (a ledger), evaluated on request.
+    fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        Vec::new()
+    }
+    /// The transport's own evolving state (accumulated totals), for a checkpoint.
+    fn save_state(&self) -> Vec<u8> {
+        Vec::new()
+    }
+    /// Restores what `save_state` wrote.
+    fn load_state(&mut self, _bytes: &[u8]) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// What a discrete phase hands back to the fluid in one step.
@@ -200,5 +238,9 @@ pub trait DiscretePhase<const D: usize>: Send + Sync {
     /// Per-member records for output (`pellets.csv`); `None`: none.
     fn table(&self, _ctx: &StepContext<D>) -> Option<PhaseTable> {
         None
+    }
+    /// Named totals for `diagnostics.csv`, evaluated on request.
+    fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        Vec::new()
     }
 }

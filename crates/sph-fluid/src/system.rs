@@ -209,17 +209,26 @@ impl<const D: usize> FluidSystem<D> {
         self.choose_dt(forces, &[])
     }
 
-    /// Fluid pressure from eq 5 at the current densities.
+    /// Fluid pressure from eq 5 at the current densities; with a gas
+    /// fraction eps on the particles, eq 5 acts on the liquid's own density
+    /// rho/(1 - eps), so a gassy particle expands until its liquid is back
+    /// at the bath's pressure (eq 10: the bath swells).
     pub fn update_pressure(&mut self) {
         let eos = &self.work.eos;
         let p = &mut self.particles;
+        let eps = p
+            .scalars
+            .iter()
+            .find(|s| s.name == crate::GAS_FRACTION_FIELD)
+            .map(|s| s.values.as_slice());
         p.pressure
             .par_iter_mut()
+            .enumerate()
             .zip(p.density.par_iter())
             .zip(p.kind.par_iter().zip(p.material.par_iter()))
-            .for_each(|((pr, &rho), (&k, &m))| {
+            .for_each(|(((a, pr), &rho), (&k, &m))| {
                 if k == ParticleKind::Fluid {
-                    *pr = eos[m as usize].pressure(rho);
+                    *pr = eos[m as usize].pressure(crate::liquid_density(rho, eps, a));
                 }
             });
     }
@@ -517,6 +526,7 @@ impl<const D: usize> FluidSystem<D> {
     fn check_state(&self) -> Result<(), FluidError> {
         let p = &self.particles;
         let cfg = &self.config;
+        let eps = p.scalar(crate::GAS_FRACTION_FIELD);
         let bad = (0..p.len()).into_par_iter().find_first(|&a| {
             if p.kind[a] != ParticleKind::Fluid {
                 return false;
@@ -526,7 +536,7 @@ impl<const D: usize> FluidSystem<D> {
             let finite = x.iter().all(|c| c.is_finite())
                 && p.velocity[a].iter().all(|c| c.is_finite())
                 && p.density[a].is_finite();
-            let deviation = p.density[a] / m.density - 1.0;
+            let deviation = crate::liquid_density(p.density[a], eps, a) / m.density - 1.0;
             // Under a cavitation floor an expanded particle (a splash) is at
             // the floor pressure, not a failing compressible model.
             let expanded_ok = m.cavitation_pressure.is_some() && deviation < 0.0;
@@ -572,7 +582,7 @@ impl<const D: usize> FluidSystem<D> {
         let rho0 = cfg.materials[p.material[a] as usize].density;
         Err(FluidError::DensityBlowUp {
             id,
-            deviation: 100.0 * (p.density[a] / rho0 - 1.0).abs(),
+            deviation: 100.0 * (crate::liquid_density(p.density[a], eps, a) / rho0 - 1.0).abs(),
             time,
             step,
         })

@@ -289,7 +289,7 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
         (!self.sub_cycle).then(|| self.explicit_limit(ctx))
     }
 
-    fn integrate(&self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
+    fn integrate(&mut self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
         let limit = self.explicit_limit(ctx);
         let n = if self.sub_cycle {
             (dt / limit).ceil().max(1.0) as usize

@@ -1,0 +1,575 @@
+//! Gas transport on the bath particles (PHYSICS.md, "Continuum gas"): a
+//! `ScalarTransport` of the gas moles n_a per particle.
+//!
+//! The gas moves relative to the liquid with the slip u (closure.rs). With
+//! the molar concentration chi_a = n_a / V_a (V_a = m_a / rho_a, the
+//! particle's mixture volume), eq 9 in conservative form is
+//! d n_a/dt = -V_a div(chi u)_a, written pairwise as
+//!
+//!   Q_ab = 2 V_a V_b chi_up s_ab,   s_ab = u_ab . grad_a W_ab / kappa,
+//!
+//! the moles a hands b per second (u_ab the pair's mean slip; chi_up the
+//! donor's concentration: first-order upwind). Q_ba = -Q_ab exactly, so the
+//! total changes only by sources and venting, to round-off, however the
+//! bath moves. kappa = (1/D) sum_s |s|^2 |F(s)| dx^D over the lattice is
+//! the pair sum's lattice factor: with it the flux through any lattice
+//! plane is exactly chi u A (the continuum value of the sum is 1). The
+//! upwinding is the small stabilising diffusion the issue asks for, of
+//! order u h / 2.
+//!
+//! Venting: at a free-surface particle (surface.rs) the missing neighbours
+//! act as gas-free sinks downstream: the particle vents
+//! 2 n_a max(0, u_a . m_a) with m_a = -sum_b V_b grad_a W_ab / kappa. For
+//! uniform gas rising through a flat surface that is exactly what the
+//! particle receives from below, so the vent rate is chi u A.
+//!
+//! Bounds: a donor never gives more than it holds (its outflows scale
+//! down), and a receiver never fills past eps_max (inflows to it scale
+//! down, and the gas stays with its donors): gas is held, never deleted.
+//! The explicit update is monotone for dt k_a <= 1 with k_a the
+//! particle's outflow coefficient; the transport sub-cycles to keep
+//! dt k_a <= 1/2 instead of limiting the flow step (a weak drag or a fast
+//! source cannot collapse it).
+
+use crate::ideal_gas::{molar_volume, volume_fraction};
+use crate::surface::{DEFAULT_SURFACE_THRESHOLD, is_free_surface};
+use crate::{DragClosure, FixedSource};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sph_fluid::heat::conduction::TEMPERATURE;
+use sph_fluid::{
+    FieldId, GAS_FRACTION_FIELD, GAS_MOLES_FIELD, Material, ParticleKind, Particles, Real,
+    ScalarTransport, StepContext, Vector,
+};
+use sph_kernels::{Kernel, KernelKind, KernelShape, lattice_sum, with_kernel};
+
+/// The gas ledger, mol (per metre in 2D): each total accumulated on its own.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GasLedger {
+    /// Sum of every source (reactions, fixed sources) over time.
+    pub generated: Real,
+    /// Sum of every particle's venting over time.
+    pub vented: Real,
+}
+
+/// Per-particle state of one transport evaluation (fluid particles only).
+struct Local<const D: usize> {
+    /// Mixture volume m/rho, m^3.
+    volume: Vec<Real>,
+    /// Slip velocity, m/s.
+    slip: Vec<Vector<D>>,
+    /// m_a (1/m) where the particle is at the free surface and venting is on, else 0.
+    vent_direction: Vec<Vector<D>>,
+    /// Moles that fill the particle to eps_max.
+    capacity: Vec<Real>,
+}
+
+pub struct GasTransport<const D: usize> {
+    pub closure: Box<dyn DragClosure<D>>,
+    /// Pressure above the bath, Pa; the gas's absolute pressure is this plus the bath's gauge pressure.
+    pub ambient_pressure: Real,
+    /// Gas temperature where the particles carry none (no [heat]), K.
+    pub temperature: Real,
+    /// Largest gas fraction a particle takes in (0 < eps_max < 1).
+    pub max_fraction: Real,
+    /// Gas reaching the free surface leaves the bath (off: a closed lid).
+    pub vent: bool,
+    pub surface_threshold: Real,
+    pub sources: Vec<FixedSource<D>>,
+    pub ledger: GasLedger,
+    /// Sub-steps of the last transport step.
+    pub last_substeps: usize,
+    /// Reference density and background pressure by material id.
+    reference_density: Vec<Real>,
+    background_pressure: Vec<Real>,
+    /// kappa (module docs), 1.
+    kappa: Real,
+    /// W(0) at the run's smoothing length, 1/m^D.
+    w_self: Real,
+}
+
+impl<const D: usize> GasTransport<D> {
+    pub fn new(
+        closure: Box<dyn DragClosure<D>>,
+        materials: &[Material],
+        kernel: KernelKind,
+        spacing: Real,
+        smoothing_length: Real,
+    ) -> Self {
+        let ratio = smoothing_length / spacing;
+        let (kappa, w_self) = with_kernel!(kernel, K => (
+            lattice_flux_factor::<K, D>(ratio),
+            Kernel::<K, D>::new(smoothing_length).w(0.0),
+        ));
+        Self {
+            closure,
+            ambient_pressure: 101_325.0,
+            temperature: 1773.0,
+            max_fraction: 0.6,
+            vent: true,
+            surface_threshold: DEFAULT_SURFACE_THRESHOLD,
+            sources: Vec::new(),
+            ledger: GasLedger::default(),
+            last_substeps: 0,
+            reference_density: materials.iter().map(|m| m.density).collect(),
+            background_pressure: materials.iter().map(|m| m.background_pressure).collect(),
+            kappa,
+            w_self,
+        }
+    }
+
+    /// Absolute gas pressure at particle a, Pa (kept above a tenth of the
+    /// ambient: a splash under tension does not make the gas infinite).
+    #[inline(always)]
+    fn gas_pressure(&self, p: &Particles<D>, a: usize) -> Real {
+        let gauge = p.pressure[a] - self.background_pressure[p.material[a] as usize];
+        (self.ambient_pressure + gauge).max(0.1 * self.ambient_pressure)
+    }
+
+    /// Molar volume of the gas at particle a, m^3/mol.
+    #[inline(always)]
+    pub fn molar_volume_at(&self, p: &Particles<D>, temperature: Option<&[Real]>, a: usize) -> Real {
+        let t = temperature.map_or(self.temperature, |t| t[a]);
+        molar_volume(t, self.gas_pressure(p, a))
+    }
+
+    /// Liquid volume m / rho0 of particle a, m^3.
+    #[inline(always)]
+    fn liquid_volume(&self, p: &Particles<D>, a: usize) -> Real {
+        p.mass[a] / self.reference_density[p.material[a] as usize]
+    }
+
+    /// eps of every particle (0 off the bath) from the moles `n`.
+    pub fn fractions(&self, p: &Particles<D>, n: &[Real]) -> Vec<Real> {
+        let temperature = p.scalar(TEMPERATURE);
+        (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                if p.kind[a] != ParticleKind::Fluid {
+                    return 0.0;
+                }
+                let vg = n[a] * self.molar_volume_at(p, temperature, a);
+                volume_fraction(vg, self.liquid_volume(p, a))
+            })
+            .collect()
+    }
+
+    /// Moles that fill particle a to eps_max.
+    fn capacity(&self, p: &Particles<D>, temperature: Option<&[Real]>, a: usize) -> Real {
+        let e = self.max_fraction;
+        e / (1.0 - e) * self.liquid_volume(p, a) / self.molar_volume_at(p, temperature, a)
+    }
+
+    /// Slip, vent directions and capacities at the current state.
+    fn local(&self, ctx: &StepContext<D>, eps: &[Real]) -> Local<D> {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let g = ctx.config.gravity;
+        let kappa = self.kappa;
+        let needs_gradient = self.closure.needs_pressure_gradient();
+        let temperature = p.scalar(TEMPERATURE);
+        let volume: Vec<Real> = (0..p.len()).map(|a| p.mass[a] / p.density[a]).collect();
+        let shepard: Vec<Real> = (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                if p.kind[a] != ParticleKind::Fluid {
+                    return 1.0;
+                }
+                let pairs = nl.of(a);
+                let mut s = volume[a] * self.w_self;
+                for k in 0..pairs.len() {
+                    s += volume[pairs.index[k] as usize] * pairs.w[k];
+                }
+                s
+            })
+            .collect();
+        let per: Vec<(Vector<D>, Vector<D>, Real)> = (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                let zero = Vector::<D>::zeros();
+                if p.kind[a] != ParticleKind::Fluid {
+                    return (zero, zero, 0.0);
+                }
+                let pairs = nl.of(a);
+                // The band within a support of the surface vents: the rows
+                // below the top one also lose pairs to the empty side.
+                let mut near_surface = is_free_surface(shepard[a], self.surface_threshold);
+                let mut missing = zero;
+                let mut moment = nalgebra::SMatrix::<Real, D, D>::zeros();
+                let mut diff = zero;
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
+                    let r = ctx.r_ab(a, b);
+                    let grad = r * pairs.grad_factor[k];
+                    near_surface |= p.kind[b] == ParticleKind::Fluid
+                        && is_free_surface(shepard[b], self.surface_threshold);
+                    missing -= grad * volume[b];
+                    if needs_gradient {
+                        // L = sum V_b (r_b - r_a) (x) grad_a W_ab; g = sum V_b (p_b - p_a) grad_a W_ab.
+                        moment -= (r * grad.transpose()) * volume[b];
+                        diff += grad * (volume[b] * (p.pressure[b] - p.pressure[a]));
+                    }
+                }
+                let grad_p = if needs_gradient {
+                    // First-order consistent (exact for a linear pressure,
+                    // also at the free surface); plain where L degenerates.
+                    // (A half support at a flat surface doubles |L^-1|; a
+                    // splash of a few particles makes it blow up.)
+                    let ceiling = 5.0 * (D as Real).sqrt() / kappa;
+                    match moment.try_inverse() {
+                        Some(inv) if inv.norm() < ceiling => inv.transpose() * diff,
+                        _ => diff / kappa,
+                    }
+                } else {
+                    zero
+                };
+                let slip = self.closure.slip_velocity(&grad_p, &g, eps[a]);
+                let vent = if self.vent && near_surface {
+                    missing / kappa
+                } else {
+                    zero
+                };
+                (slip, vent, self.capacity(p, temperature, a))
+            })
+            .collect();
+        Local {
+            volume,
+            slip: per.iter().map(|x| x.0).collect(),
+            vent_direction: per.iter().map(|x| x.1).collect(),
+            capacity: per.iter().map(|x| x.2).collect(),
+        }
+    }
+
+    /// One explicit sub-step of size dt of the limited upwind fluxes; returns
+    /// the moles vented.
+    fn flux_step(&self, ctx: &StepContext<D>, loc: &Local<D>, n: &mut [Real], dt: Real) -> Real {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let inv_kappa = 1.0 / self.kappa;
+        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
+        // s_ab for the k-th pair of a (fluid-fluid only).
+        let s_ab = |a: usize, k: usize, b: usize| -> Real {
+            let r = ctx.r_ab(a, b);
+            let u = (loc.slip[a] + loc.slip[b]) * 0.5;
+            u.dot(&r) * (pairs_factor(nl, a, k) * inv_kappa)
+        };
+        let chi = |a: usize| n[a] / loc.volume[a];
+        let vent_rate = |a: usize| 2.0 * n[a] * loc.slip[a].dot(&loc.vent_direction[a]).max(0.0);
+        // Raw outflow of each donor and the factor that keeps it within its moles.
+        let donor: Vec<Real> = (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                if !fluid(a) || n[a] <= 0.0 {
+                    return 0.0;
+                }
+                let pairs = nl.of(a);
+                let mut out = vent_rate(a);
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
+                    if fluid(b) {
+                        let s = s_ab(a, k, b);
+                        if s > 0.0 {
+                            out += 2.0 * (loc.volume[a] * loc.volume[b]) * chi(a) * s;
+                        }
+                    }
+                }
+                if out * dt > n[a] {
+                    n[a] / (out * dt)
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        // Inflow of each receiver after the donor factors, and the factor
+        // that keeps it below eps_max.
+        let receiver: Vec<Real> = (0..p.len())
+            .into_par_iter()
+            .map(|b| {
+                if !fluid(b) {
+                    return 0.0;
+                }
+                let pairs = nl.of(b);
+                let mut inflow = 0.0;
+                for k in 0..pairs.len() {
+                    let a = pairs.index[k] as usize;
+                    if fluid(a) {
+                        // s_ab = -s_ba: a gives to b when s_ba < 0.
+                        let s = -s_ab(b, k, a);
+                        if s > 0.0 {
+                            inflow += donor[a] * 2.0 * (loc.volume[a] * loc.volume[b]) * chi(a) * s;
+                        }
+                    }
+                }
+                let room = (loc.capacity[b] - n[b]).max(0.0);
+                if inflow * dt > room {
+                    room / (inflow * dt)
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        let changes: Vec<(Real, Real)> = (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                if !fluid(a) {
+                    return (0.0, 0.0);
+                }
+                let pairs = nl.of(a);
+                let mut change = 0.0;
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
+                    if !fluid(b) {
+                        continue;
+                    }
+                    let s = s_ab(a, k, b);
+                    let vv = 2.0 * (loc.volume[a] * loc.volume[b]);
+                    if s > 0.0 {
+                        change -= donor[a] * receiver[b] * vv * chi(a) * s;
+                    } else if s < 0.0 {
+                        change += donor[b] * receiver[a] * vv * chi(b) * (-s);
+                    }
+                }
+                let vented = donor[a] * vent_rate(a) * dt;
+                (change * dt - vented, vented)
+            })
+            .collect();
+        let mut vented = 0.0;
+        for (a, (dn, v)) in changes.into_iter().enumerate() {
+            // Round-off can leave -1e-30 in an emptied donor.
+            n[a] = (n[a] + dn).max(0.0);
+            vented += v;
+        }
+        vented
+    }
+
+    /// The largest outflow coefficient k_a = outflow / n_a, 1/s.
+    fn max_outflow_rate(&self, ctx: &StepContext<D>, loc: &Local<D>) -> Real {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let inv_kappa = 1.0 / self.kappa;
+        (0..p.len())
+            .into_par_iter()
+            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+            .map(|a| {
+                let pairs = nl.of(a);
+                let mut k_a = 2.0 * loc.slip[a].dot(&loc.vent_direction[a]).max(0.0);
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
+                    if p.kind[b] == ParticleKind::Fluid {
+                        let r = ctx.r_ab(a, b);
+                        let u = (loc.slip[a] + loc.slip[b]) * 0.5;
+                        let s = u.dot(&r) * pairs.grad_factor[k] * inv_kappa;
+                        k_a += 2.0 * loc.volume[b] * s.max(0.0);
+                    }
+                }
+                k_a
+            })
+            .reduce(|| 0.0, Real::max)
+    }
+
+    /// Moves gas out of particles over eps_max into bath neighbours with
+    /// room, in proportion to W_ab times the room; what finds no room stays
+    /// (held). Conservative: each pair's transfer is computed once.
+    fn spill(&self, ctx: &StepContext<D>, n: &mut [Real]) {
+        let p = ctx.particles;
+        let temperature = p.scalar(TEMPERATURE);
+        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
+        let cap: Vec<Real> = (0..p.len())
+            .map(|a| if fluid(a) { self.capacity(p, temperature, a) } else { 0.0 })
+            .collect();
+        if !(0..p.len()).any(|a| fluid(a) && n[a] > cap[a]) {
+            return;
+        }
+        let nl = ctx.neighbours;
+        let excess: Vec<Real> = (0..p.len()).map(|a| (n[a] - cap[a]).max(0.0)).collect();
+        let room: Vec<Real> = (0..p.len())
+            .map(|a| if fluid(a) { (cap[a] - n[a]).max(0.0) } else { 0.0 })
+            .collect();
+        // Offer o_ab = excess_a W_ab room_b / sum_c W_ac room_c.
+        let weight: Vec<Real> = (0..p.len())
+            .map(|a| {
+                if excess[a] <= 0.0 {
+                    return 0.0;
+                }
+                let pairs = nl.of(a);
+                let total: Real = (0..pairs.len())
+                    .map(|k| pairs.w[k] * room[pairs.index[k] as usize])
+                    .sum();
+                if total > 0.0 { excess[a] / total } else { 0.0 }
+            })
+            .collect();
+        let offer = |a: usize, k: usize, b: usize| weight[a] * nl.of(a).w[k] * room[b];
+        // Each receiver takes the fraction of its offers that fits.
+        let take: Vec<Real> = (0..p.len())
+            .map(|b| {
+                if room[b] <= 0.0 {
+                    return 0.0;
+                }
+                let pairs = nl.of(b);
+                let mut offered = 0.0;
+                for k in 0..pairs.len() {
+                    let a = pairs.index[k] as usize;
+                    if weight[a] > 0.0 {
+                        offered += weight[a] * pairs.w[k] * room[b];
+                    }
+                }
+                if offered > room[b] { room[b] / offered } else { 1.0 }
+            })
+            .collect();
+        let delta: Vec<Real> = (0..p.len())
+            .map(|a| {
+                let pairs = nl.of(a);
+                let mut d = 0.0;
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
+                    if weight[a] > 0.0 && room[b] > 0.0 {
+                        d -= offer(a, k, b) * take[b];
+                    }
+                    if weight[b] > 0.0 && room[a] > 0.0 {
+                        // W_ab = W_ba: the offer b makes to a.
+                        d += weight[b] * pairs.w[k] * room[a] * take[a];
+                    }
+                }
+                d
+            })
+            .collect();
+        n.iter_mut().zip(delta).for_each(|(v, d)| *v = (*v + d).max(0.0));
+    }
+
+    /// Sum of the moles over the bath particles.
+    pub fn in_bath(p: &Particles<D>, n: &[Real]) -> Real {
+        (0..p.len())
+            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+            .map(|a| n[a])
+            .sum()
+    }
+}
+
+#[inline(always)]
+fn pairs_factor(nl: &sph_kernels::NeighbourList, a: usize, k: usize) -> Real {
+    nl.of(a).grad_factor[k]
+}
+
+/// kappa = (1/D) sum_s |s|^2 |F(|s|)| over the unit lattice (dx = 1).
+pub fn lattice_flux_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
+    -lattice_sum::<K, D>(h_over_dx, |s, f| s.norm_squared() * f) / D as Real
+}
+
+impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
+    fn field(&self) -> FieldId {
+        FieldId(GAS_MOLES_FIELD)
+    }
+
+    fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
+        // The instantaneous rate with no limiting (for inspection; the step uses `integrate`).
+        let p = ctx.particles;
+        let Some(n) = p.scalar(GAS_MOLES_FIELD) else {
+            return;
+        };
+        let mut m = n.to_vec();
+        let eps = self.fractions(p, n);
+        let loc = self.local(ctx, &eps);
+        let dt = 1e-12;
+        self.flux_step(ctx, &loc, &mut m, dt);
+        for a in 0..p.len() {
+            out[a] = (m[a] - n[a]) / dt;
+        }
+    }
+
+    fn max_stable_dt(&self, _ctx: &StepContext<D>) -> Option<Real> {
+        // Sub-cycles instead (module docs).
+        None
+    }
+
+    fn integrate(&mut self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
+        let p = ctx.particles;
+        let eps = self.fractions(p, values);
+        let loc = self.local(ctx, &eps);
+        let k_max = self.max_outflow_rate(ctx, &loc);
+        // dt k <= 1/2 per sub-step; capped so a splash with a wild pressure
+        // gradient cannot stall the run (the donor limit keeps it bounded).
+        let substeps = ((2.0 * dt * k_max).ceil() as usize).clamp(1, 64);
+        let sub = dt / substeps as Real;
+        for _ in 0..substeps {
+            self.ledger.vented += self.flux_step(ctx, &loc, values, sub);
+        }
+        // Fixed sources, then a spill of what overfills.
+        if !self.sources.is_empty() {
+            let mut rate = vec![0.0; p.len()];
+            let mut placed = 0.0;
+            for s in &self.sources {
+                placed += s.add_rates(p, ctx.time, &mut rate);
+            }
+            values.iter_mut().zip(&rate).for_each(|(v, r)| *v += dt * r);
+            self.ledger.generated += dt * placed;
+            self.spill(ctx, values);
+        }
+        self.last_substeps = substeps;
+        substeps
+    }
+
+    fn accept_sources(&mut self, ctx: &StepContext<D>, values: &mut [Real], rate: &[Real], dt: Real) {
+        let p = ctx.particles;
+        let mut total = 0.0;
+        for a in 0..p.len() {
+            if p.kind[a] == ParticleKind::Fluid {
+                values[a] += dt * rate[a];
+                total += dt * rate[a];
+            }
+        }
+        self.ledger.generated += total;
+        self.spill(ctx, values);
+    }
+
+    fn update_derived(&self, particles: &mut Particles<D>) {
+        let Some(n) = particles.scalar(GAS_MOLES_FIELD) else {
+            return;
+        };
+        let eps = self.fractions(particles, n);
+        let i = particles.add_scalar(GAS_FRACTION_FIELD);
+        particles.scalars[i].values = eps;
+    }
+
+    fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        let p = ctx.particles;
+        let n = p.scalar(GAS_MOLES_FIELD).unwrap_or(&[]);
+        let temperature = p.scalar(TEMPERATURE);
+        let in_bath = Self::in_bath(p, n);
+        let mut volume = 0.0;
+        let mut eps_max: Real = 0.0;
+        let eps = p.scalar(GAS_FRACTION_FIELD);
+        for a in 0..p.len() {
+            if p.kind[a] == ParticleKind::Fluid {
+                volume += n[a] * self.molar_volume_at(p, temperature, a);
+                if let Some(e) = eps {
+                    eps_max = eps_max.max(e[a]);
+                }
+            }
+        }
+        let l = self.ledger;
+        vec![
+            ("gas_generated [mol]".into(), l.generated),
+            ("gas_in_bath [mol]".into(), in_bath),
+            ("gas_vented [mol]".into(), l.vented),
+            (
+                "gas_ledger_error [mol]".into(),
+                l.generated - in_bath - l.vented,
+            ),
+            ("gas_volume [m^3]".into(), volume),
+            ("gas_fraction_max".into(), eps_max),
+            ("gas_substeps".into(), self.last_substeps as Real),
+        ]
+    }
+
+    fn save_state(&self) -> Vec<u8> {
+        bincode::serde::encode_to_vec(self.ledger, bincode::config::standard()).unwrap_or_default()
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let (ledger, _): (GasLedger, usize) =
+            bincode::serde::decode_from_slice(bytes, bincode::config::standard())
+                .map_err(|e| format!("gas ledger unreadable: {e}"))?;
+        self.ledger = ledger;
+        Ok(())
+    }
+}
