@@ -23,6 +23,15 @@
 //! uniform gas rising through a flat surface that is exactly what the
 //! particle receives from below, so the vent rate is chi u A.
 //!
+//! The slip is relaxed in time: a bath particle's slip follows the
+//! closure's value at its pressure gradient with a relaxation time tau
+//! (default 0.01 s). A weakly-compressible bath's pressure gradient carries
+//! acoustic noise several times rho g (delta p ~ rho c delta v over h, with
+//! periods ~ 2h/c ~ 0.5 ms); over tau the noise averages out while the
+//! flow's own changes (tens of ms) pass. Without it the noisy slip diffuses
+//! a plume's gas and vents it ~3x faster than the slip speed allows
+//! (measured: residence time 0.038 s against 0.09 s with a constant slip).
+//!
 //! Bounds: a donor never gives more than it holds (its outflows scale
 //! down), and a receiver never fills past eps_max (inflows to it scale
 //! down, and the gas stays with its donors): gas is held, never deleted.
@@ -77,6 +86,10 @@ pub struct GasTransport<const D: usize> {
     pub surface_threshold: Real,
     pub sources: Vec<FixedSource<D>>,
     pub ledger: GasLedger,
+    /// tau of the slip's relaxation, s (0: the instantaneous slip).
+    pub slip_relaxation_time: Real,
+    /// The relaxed slip by particle id, m/s.
+    relaxed_slip: Vec<Vector<D>>,
     /// Sub-steps of the last transport step.
     pub last_substeps: usize,
     /// Reference density and background pressure by material id.
@@ -110,6 +123,8 @@ impl<const D: usize> GasTransport<D> {
             surface_threshold: DEFAULT_SURFACE_THRESHOLD,
             sources: Vec::new(),
             ledger: GasLedger::default(),
+            slip_relaxation_time: 0.01,
+            relaxed_slip: Vec::new(),
             last_substeps: 0,
             reference_density: materials.iter().map(|m| m.density).collect(),
             background_pressure: materials.iter().map(|m| m.background_pressure).collect(),
@@ -210,7 +225,14 @@ impl<const D: usize> GasTransport<D> {
                         diff += grad * (volume[b] * (p.pressure[b] - p.pressure[a]));
                     }
                 }
-                let grad_p = if needs_gradient {
+                let grad_p = if needs_gradient && near_surface {
+                    // In the surface band the SPH gradient is unreliable
+                    // (truncated support, pressures at the cavitation
+                    // floor): it read near zero there and the gas piled up
+                    // under the surface. The band is in hydrostatic
+                    // balance with its own weight: grad P = rho g.
+                    g * p.density[a]
+                } else if needs_gradient {
                     // First-order consistent (exact for a linear pressure,
                     // also at the free surface); plain where L degenerates.
                     // (A half support at a flat surface doubles |L^-1|; a
@@ -436,6 +458,33 @@ impl<const D: usize> GasTransport<D> {
         n.iter_mut().zip(delta).for_each(|(v, d)| *v = (*v + d).max(0.0));
     }
 
+    /// Relaxes each particle's slip toward `slip` (the closure's value now)
+    /// over tau, and puts the relaxed value in its place. A particle seen
+    /// for the first time starts from the closure's hydrostatic slip.
+    fn relax_slip(&mut self, ctx: &StepContext<D>, slip: &mut [Vector<D>], dt: Real) {
+        if self.slip_relaxation_time <= 0.0 {
+            return;
+        }
+        let p = ctx.particles;
+        let g = ctx.config.gravity;
+        let max_id = p.id.iter().copied().max().map_or(0, |m| m as usize + 1);
+        if self.relaxed_slip.len() < max_id {
+            self.relaxed_slip.resize(max_id, Vector::<D>::repeat(Real::NAN));
+        }
+        let alpha = 1.0 - (-dt / self.slip_relaxation_time).exp();
+        for a in 0..p.len() {
+            if p.kind[a] != ParticleKind::Fluid {
+                continue;
+            }
+            let r = &mut self.relaxed_slip[p.id[a] as usize];
+            if r[0].is_nan() {
+                *r = self.closure.slip_velocity(&(g * p.density[a]), &g, 0.0);
+            }
+            *r += (slip[a] - *r) * alpha;
+            slip[a] = *r;
+        }
+    }
+
     /// Sum of the moles over the bath particles.
     pub fn in_bath(p: &Particles<D>, n: &[Real]) -> Real {
         (0..p.len())
@@ -484,7 +533,8 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
     fn integrate(&mut self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
         let p = ctx.particles;
         let eps = self.fractions(p, values);
-        let loc = self.local(ctx, &eps);
+        let mut loc = self.local(ctx, &eps);
+        self.relax_slip(ctx, &mut loc.slip, dt);
         let k_max = self.max_outflow_rate(ctx, &loc);
         // dt k <= 1/2 per sub-step; capped so a splash with a wild pressure
         // gradient cannot stall the run (the donor limit keeps it bounded).
@@ -562,14 +612,16 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
     }
 
     fn save_state(&self) -> Vec<u8> {
-        bincode::serde::encode_to_vec(self.ledger, bincode::config::standard()).unwrap_or_default()
+        let state = (self.ledger, &self.relaxed_slip);
+        bincode::serde::encode_to_vec(state, bincode::config::standard()).unwrap_or_default()
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let (ledger, _): (GasLedger, usize) =
+        let ((ledger, slip), _): ((GasLedger, Vec<Vector<D>>), usize) =
             bincode::serde::decode_from_slice(bytes, bincode::config::standard())
-                .map_err(|e| format!("gas ledger unreadable: {e}"))?;
+                .map_err(|e| format!("gas state unreadable: {e}"))?;
         self.ledger = ledger;
+        self.relaxed_slip = slip;
         Ok(())
     }
 }

@@ -26,13 +26,15 @@ where
 
 /// The fluid, each particle's initial (or held) temperature, K (NaN for
 /// insulated walls and scenes without heat), whether its enthalpy evolves,
-/// the prescribed wall heat flux, and the pellets' bodies.
+/// the prescribed wall heat flux, the pellets' bodies, and each particle's
+/// initial gas fraction.
 type FluidAndThermal<const D: usize> = (
     FluidSystem<D>,
     Vec<Real>,
     Vec<bool>,
     Vec<Real>,
     Vec<rigid_pellets::RigidBody<D>>,
+    Vec<Real>,
 );
 
 fn fluid_and_temperatures<const D: usize>(s: &LoadedScene) -> Result<FluidAndThermal<D>, SceneError>
@@ -98,10 +100,12 @@ where
     let mut temperature: Vec<Real> = Vec::new();
     let mut conducting: Vec<bool> = Vec::new();
     let mut flux: Vec<Real> = Vec::new();
-    let mut tag = |n: usize, t: Option<Real>, c: bool, q: Option<Real>| {
+    let mut gas_fraction: Vec<Real> = Vec::new();
+    let mut tag = |n: usize, t: Option<Real>, c: bool, q: Option<Real>, eps: Real| {
         temperature.extend(std::iter::repeat_n(t.unwrap_or(Real::NAN), n));
         conducting.extend(std::iter::repeat_n(c, n));
         flux.extend(std::iter::repeat_n(q.unwrap_or(0.0), n));
+        gas_fraction.extend(std::iter::repeat_n(eps, n));
     };
     for b in &sc.fluid_blocks {
         let (lo, hi) = (vec_d::<D>(&b.lo), vec_d::<D>(&b.hi));
@@ -130,7 +134,18 @@ where
             velocity,
             hydro,
         );
-        tag(n, b.temperature, true, None);
+        // A gassy block is a mixture: each particle's liquid mass and
+        // density are (1 - eps0) of the pure liquid's in the same volume,
+        // so its liquid is at the bath's pressure and the level holds the gas.
+        let eps0 = b.gas_fraction.unwrap_or(0.0);
+        if eps0 > 0.0 {
+            let from = particles.len() - n;
+            for a in from..particles.len() {
+                particles.mass[a] *= 1.0 - eps0;
+                particles.density[a] *= 1.0 - eps0;
+            }
+        }
+        tag(n, b.temperature, true, None, eps0);
     }
     if let Some(t) = &sc.tank {
         let m = t.material.as_deref().map(mat_id).unwrap_or(0);
@@ -147,7 +162,7 @@ where
             m,
             wall_rho0,
         );
-        tag(n, t.temperature, t.conducting, None);
+        tag(n, t.temperature, t.conducting, None, 0.0);
     }
     for w in &sc.walls {
         let m = w.material.as_deref().map(mat_id).unwrap_or(0);
@@ -165,7 +180,7 @@ where
             wall_rho0,
             velocity,
         );
-        tag(n, w.temperature, w.conducting, w.heat_flux);
+        tag(n, w.temperature, w.conducting, w.heat_flux, 0.0);
     }
     // Pellets displace the bath on the first fluid block's lattice.
     let origin = sc
@@ -186,6 +201,7 @@ where
     };
     keep(&mut temperature);
     keep(&mut flux);
+    keep(&mut gas_fraction);
     let old = std::mem::take(&mut conducting);
     conducting = placed.kept.iter().map(|&i| old[i as usize]).collect();
     for &(n, t) in &placed.added {
@@ -193,6 +209,7 @@ where
         temperature.extend(std::iter::repeat_n(t.unwrap_or(Real::NAN), n));
         conducting.extend(std::iter::repeat_n(true, n));
         flux.extend(std::iter::repeat_n(0.0, n));
+        gas_fraction.extend(std::iter::repeat_n(0.0, n));
     }
     let bodies = placed.bodies;
     if particles.is_empty() {
@@ -266,7 +283,7 @@ where
     };
     let fluid =
         FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))?;
-    Ok((fluid, temperature, conducting, flux, bodies))
+    Ok((fluid, temperature, conducting, flux, bodies, gas_fraction))
 }
 
 /// mu(solid) / mu(melt) when a scene gives none: enough for a frozen shell
@@ -302,20 +319,33 @@ fn thermal_materials(s: &LoadedScene) -> Vec<ThermalMaterial> {
 }
 
 /// The models a scene names, for a fluid whose particles already carry
-/// their fields (a checkpoint): the standard forces, the transports, and
+/// their fields (a checkpoint): the standard forces, the transports and
 /// the phases restored from their saved states (name, bytes).
 pub fn reattach<const D: usize>(
     s: &LoadedScene,
     fluid: FluidSystem<D>,
     phases: &[(String, Vec<u8>)],
+    transports: &[(String, Vec<u8>)],
 ) -> Result<Composition<D>, String>
 where
     Space<D>: ShapeDim<D>,
 {
     let forces = FluidSystem::standard_forces(&fluid.config);
+    let gas = gas_of::<D>(s, &fluid.config);
     let mut sim = Composition::new(fluid, forces);
     if let Some(c) = conduction_of(s) {
         sim = sim.with_transport(Box::new(c));
+    }
+    if let Some(g) = gas {
+        if sim.fluid.particles.scalar(sph_fluid::GAS_MOLES_FIELD).is_none() {
+            return Err("the scene has [gas] but the checkpoint's particles carry no gas".into());
+        }
+        sim = sim.with_transport(Box::new(g));
+    }
+    for t in &mut sim.transports {
+        if let Some((_, bytes)) = transports.iter().find(|(name, _)| name == t.field().0) {
+            t.load_state(bytes)?;
+        }
     }
     let has_pellets = !s.scene.pellets.is_empty() || !s.scene.pellet_packings.is_empty();
     let saved = phases.iter().find(|(name, _)| name == "pellets");
@@ -332,6 +362,98 @@ where
         (false, None) => {}
     }
     Ok(sim)
+}
+
+/// The continuum gas transport as the scene configures it, or None without [gas].
+fn gas_of<const D: usize>(s: &LoadedScene, config: &FluidConfig<D>) -> Option<gas_continuum::GasTransport<D>> {
+    use crate::scene::SlipClosureKind;
+    let spec = s.scene.gas.as_ref()?;
+    let bath = s
+        .scene
+        .fluid_blocks
+        .first()
+        .and_then(|b| config.materials.iter().find(|m| m.name == b.material))
+        .map_or(config.materials[0].density, |m| m.density);
+    let g = config.gravity.norm();
+    let closure: Box<dyn gas_continuum::DragClosure<D>> = match spec.closure {
+        SlipClosureKind::DragBalance => Box::new(gas_continuum::LinearDrag {
+            coefficient: spec
+                .drag_coefficient
+                .unwrap_or(bath * g / spec.rise_speed),
+        }),
+        SlipClosureKind::ConstantSlip => Box::new(gas_continuum::ConstantSlip {
+            speed: spec.rise_speed,
+        }),
+    };
+    let mut t = gas_continuum::GasTransport::new(
+        closure,
+        &config.materials,
+        config.kernel,
+        config.spacing,
+        config.smoothing_length,
+    );
+    t.ambient_pressure = spec.ambient_pressure;
+    t.temperature = spec.temperature.unwrap_or(Real::NAN);
+    t.max_fraction = spec.max_fraction;
+    t.vent = spec.vent;
+    t.surface_threshold = spec.surface_threshold;
+    t.slip_relaxation_time = spec.slip_relaxation_time;
+    t.sources = s
+        .scene
+        .gas_sources
+        .iter()
+        .map(|src| gas_continuum::FixedSource {
+            lo: vec_d::<D>(&src.lo),
+            hi: vec_d::<D>(&src.hi),
+            rate: src.rate,
+            start: src.start,
+            end: src.end.unwrap_or(Real::INFINITY),
+        })
+        .collect();
+    Some(t)
+}
+
+/// The pellets' reaction as the scene gives it (a preset overridden key by key).
+fn reaction_of(s: &LoadedScene) -> Option<rigid_pellets::Reaction> {
+    use crate::scene::RateLawKind;
+    use rigid_pellets::{RateLaw, Reaction};
+    let r = s.scene.reaction.as_ref()?;
+    let mut out = match r.preset {
+        Some(crate::scene::ReactionPreset::Carbothermic) => Reaction::carbothermic(),
+        None => Reaction {
+            law: RateLaw::FirstOrder { rate_constant: 0.0 },
+            enthalpy: 0.0,
+            gas_yield: 1.0,
+            reactant_density: 0.0,
+        },
+    };
+    let (a0, e0) = match out.law {
+        RateLaw::Arrhenius {
+            pre_exponential,
+            activation_energy,
+        } => (pre_exponential, activation_energy),
+        _ => (0.0, 0.0),
+    };
+    let law = r.law.unwrap_or(RateLawKind::Arrhenius);
+    out.law = match law {
+        RateLawKind::Arrhenius => RateLaw::Arrhenius {
+            pre_exponential: r.pre_exponential.unwrap_or(a0),
+            activation_energy: r.activation_energy.unwrap_or(e0),
+        },
+        RateLawKind::FirstOrder => RateLaw::FirstOrder {
+            rate_constant: r.rate_constant.unwrap_or(0.0),
+        },
+    };
+    if let Some(h) = r.enthalpy {
+        out.enthalpy = h;
+    }
+    if let Some(y) = r.gas_yield {
+        out.gas_yield = y;
+    }
+    if let Some(n) = r.reactant_density {
+        out.reactant_density = n;
+    }
+    Some(out)
 }
 
 /// Eq 7 as the scene configures it, or None without [heat].
@@ -354,7 +476,8 @@ pub fn composition<const D: usize>(s: &LoadedScene) -> Result<Composition<D>, Sc
 where
     Space<D>: ShapeDim<D>,
 {
-    let (mut fluid, temperature, conducting, flux, bodies) = fluid_and_temperatures::<D>(s)?;
+    let (mut fluid, temperature, conducting, flux, bodies, gas_fraction) =
+        fluid_and_temperatures::<D>(s)?;
     let forces = FluidSystem::standard_forces(&fluid.config);
     let gravity = fluid.config.gravity;
     let mut sim = match conduction_of(s) {
@@ -380,6 +503,31 @@ where
             Composition::new(fluid, forces).with_transport(Box::new(conduction))
         }
     };
+    if let Some(gas) = gas_of::<D>(s, &sim.fluid.config) {
+        // Initial moles from each block's gas fraction, at the particle's
+        // hydrostatic pressure and temperature.
+        let eos: Vec<TaitEos5> = sim.fluid.config.materials.iter().map(TaitEos5::new).collect();
+        let p = &mut sim.fluid.particles;
+        let t_field = p.scalar(TEMPERATURE).map(|t| t.to_vec());
+        let moles: Vec<Real> = (0..p.len())
+            .map(|a| {
+                let eps = gas_fraction[a];
+                if p.kind[a] != ParticleKind::Fluid || eps <= 0.0 {
+                    return 0.0;
+                }
+                let m = p.material[a] as usize;
+                let rho_l = p.density[a] / (1.0 - eps);
+                let gauge = eos[m].pressure(rho_l) - sim.fluid.config.materials[m].background_pressure;
+                let t = t_field.as_ref().map_or(gas.temperature, |t| t[a]);
+                let vm = gas_continuum::ideal_gas::molar_volume(t, (gas.ambient_pressure + gauge).max(0.1 * gas.ambient_pressure));
+                let vl = p.mass[a] / sim.fluid.config.materials[m].density;
+                gas_continuum::ideal_gas::moles_for_fraction(eps, vl, vm)
+            })
+            .collect();
+        let gi = p.add_scalar(sph_fluid::GAS_MOLES_FIELD);
+        p.scalars[gi].values = moles;
+        sim = sim.with_transport(Box::new(gas));
+    }
     if !bodies.is_empty() {
         let p = &mut sim.fluid.particles;
         let bi = p.add_scalar(crate::pellets::BODY_FIELD);
@@ -388,7 +536,21 @@ where
                 p.scalars[bi].values[id as usize] = (k + 1) as Real;
             }
         }
-        sim = sim.with_phase(Box::new(crate::pellets::phase(s, bodies, gravity)));
+        let mut phase = crate::pellets::phase(s, bodies, gravity);
+        if let Some(reaction) = reaction_of(s) {
+            let names = s.scene.reaction.as_ref().and_then(|r| r.materials.clone());
+            let reactive: Vec<bool> = phase
+                .bodies
+                .iter()
+                .map(|b| {
+                    let m = &s.scene.materials[p.material[b.particle_ids[0] as usize] as usize].name;
+                    names.as_ref().is_none_or(|ns| ns.contains(m))
+                })
+                .collect();
+            let ratio = s.scene.particles.smoothing_ratio;
+            phase = with_kernel!(s.scene.particles.kernel, K => phase.with_reaction::<K>(reaction, reactive, ratio));
+        }
+        sim = sim.with_phase(Box::new(phase));
     }
     Ok(sim)
 }

@@ -177,6 +177,7 @@ fn diagnostics_row<const D: usize>(loaded: &LoadedScene, sim: &Composition<D>) -
     for p in &loaded.scene.probes {
         row.push(num(probes::evaluate(f, p)));
     }
+    row.extend(sim.model_diagnostics().into_iter().map(|(_, v)| num(v)));
     row
 }
 
@@ -257,7 +258,7 @@ where
     let out = &opts.out;
     let (mut sim, mut schedule) = match resumed {
         Some(c) => {
-            let sim = build::reattach::<D>(loaded, c.fluid, &c.phases).map_err(|reason| {
+            let sim = build::reattach::<D>(loaded, c.fluid, &c.phases, &c.transports).map_err(|reason| {
                 CheckpointError::Decode {
                     path: opts.out.join("checkpoint.bin"),
                     reason,
@@ -273,7 +274,8 @@ where
     };
     let fresh = sim.fluid.step == 0;
     std::fs::create_dir_all(out).map_err(io_at(out))?;
-    let columns = diagnostics_columns::<D>(loaded);
+    let mut columns = diagnostics_columns::<D>(loaded);
+    columns.extend(sim.model_diagnostics().into_iter().map(|(name, _)| name));
     let csv_path = out.join("diagnostics.csv");
     let mut csv = if fresh {
         DiagnosticsCsv::create(&csv_path, &columns)
@@ -310,7 +312,9 @@ where
     if sc.output.snapshots.is_some() {
         std::fs::create_dir_all(&snapshot_dir).map_err(io_at(&snapshot_dir))?;
     }
-    let default_snapshot_field = if sc.heat.is_some() {
+    let default_snapshot_field = if sc.gas.is_some() {
+        sph_fluid::GAS_FRACTION_FIELD
+    } else if sc.heat.is_some() {
         "temperature"
     } else {
         "speed"
@@ -351,6 +355,11 @@ where
                     .phases
                     .iter()
                     .map(|p| (p.name().to_owned(), p.save_state()))
+                    .collect(),
+                transports: sim
+                    .transports
+                    .iter()
+                    .map(|t| (t.field().0.to_owned(), t.save_state()))
                     .collect(),
                 schedule: s,
             };

@@ -43,6 +43,134 @@ pub struct Scene {
     pub pellet_packings: Vec<PelletPackingSpec>,
     #[serde(default, rename = "pellets")]
     pub pellet_settings: Option<PelletSettings>,
+    /// The continuum gas model (eq 9-12); off when absent.
+    #[serde(default)]
+    pub gas: Option<GasSpec>,
+    #[serde(default, rename = "gas_source")]
+    pub gas_sources: Vec<GasSourceSpec>,
+    /// The pellets' surface reaction; off when absent.
+    #[serde(default)]
+    pub reaction: Option<ReactionSpec>,
+}
+
+/// How the gas's slip relative to the liquid is closed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SlipClosureKind {
+    /// Eq 11: v_slip = -grad P / H.
+    #[default]
+    DragBalance,
+    /// A fixed speed against gravity.
+    ConstantSlip,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GasSpec {
+    #[serde(default)]
+    pub closure: SlipClosureKind,
+    /// m/s: the slip in a still bath (sets H = rho g / rise_speed for the drag balance).
+    #[serde(default = "default_rise_speed")]
+    pub rise_speed: f64,
+    /// H, kg/(m^3 s): overrides `rise_speed` for the drag balance.
+    #[serde(default)]
+    pub drag_coefficient: Option<f64>,
+    /// Pa above the bath.
+    #[serde(default = "default_ambient_pressure")]
+    pub ambient_pressure: f64,
+    /// K: the gas temperature without [heat].
+    #[serde(default)]
+    pub temperature: Option<f64>,
+    /// Largest gas fraction a particle takes in.
+    #[serde(default = "default_max_fraction")]
+    pub max_fraction: f64,
+    /// Gas at the free surface leaves the bath.
+    #[serde(default = "yes")]
+    pub vent: bool,
+    /// Kernel sum below which a particle is at the free surface.
+    #[serde(default = "default_surface_threshold")]
+    pub surface_threshold: f64,
+    /// s: the slip follows the drag balance with this lag, filtering the
+    /// bath's acoustic pressure noise (0: instantaneous).
+    #[serde(default = "default_slip_relaxation")]
+    pub slip_relaxation_time: f64,
+}
+
+fn default_slip_relaxation() -> f64 {
+    0.01
+}
+
+fn default_rise_speed() -> f64 {
+    1.0
+}
+fn default_ambient_pressure() -> f64 {
+    101_325.0
+}
+fn default_max_fraction() -> f64 {
+    0.6
+}
+fn default_surface_threshold() -> f64 {
+    gas_continuum::surface::DEFAULT_SURFACE_THRESHOLD
+}
+
+/// Gas injected into the bath particles inside a box.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GasSourceSpec {
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    /// mol/s (per metre in 2D)
+    pub rate: f64,
+    /// s
+    #[serde(default)]
+    pub start: f64,
+    #[serde(default)]
+    pub end: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReactionPreset {
+    /// FeO + C -> Fe + CO (REFERENCE.md).
+    Carbothermic,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RateLawKind {
+    Arrhenius,
+    FirstOrder,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ReactionSpec {
+    /// Start from a preset's values; the keys below override them.
+    #[serde(default)]
+    pub preset: Option<ReactionPreset>,
+    #[serde(default)]
+    pub law: Option<RateLawKind>,
+    /// A, mol/(m^2 s) (arrhenius)
+    #[serde(default)]
+    pub pre_exponential: Option<f64>,
+    /// E, J/mol (arrhenius)
+    #[serde(default)]
+    pub activation_energy: Option<f64>,
+    /// k, 1/s (first_order)
+    #[serde(default)]
+    pub rate_constant: Option<f64>,
+    /// J per mol of reactant, positive when endothermic.
+    #[serde(default)]
+    pub enthalpy: Option<f64>,
+    /// mol of gas per mol of reactant.
+    #[serde(default)]
+    pub gas_yield: Option<f64>,
+    /// mol of reactant per m^3 of pellet.
+    #[serde(default)]
+    pub reactant_density: Option<f64>,
+    /// Pellet materials that react (default: every pellet's).
+    #[serde(default)]
+    pub materials: Option<Vec<String>>,
 }
 
 /// A pellet shape as a scene writes it: `shape = { kind = "ball", radius = 0.01 }`.
@@ -430,6 +558,9 @@ pub struct FluidBlockSpec {
     /// Initial temperature, K; required with [heat].
     #[serde(default)]
     pub temperature: Option<f64>,
+    /// Initial gas volume fraction (with [gas]): the block is a mixture.
+    #[serde(default)]
+    pub gas_fraction: Option<f64>,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

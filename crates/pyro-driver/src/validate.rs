@@ -361,7 +361,162 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         }
     }
     validate_pellets(s)?;
+    validate_gas(s)?;
+    validate_reaction(s)?;
     validate_snapshots(s)
+}
+
+fn in_open_unit(s: &LoadedScene, key: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v > 0.0 && v < 1.0 {
+        Ok(())
+    } else {
+        Err(s.invalid(key, format!("must lie strictly between 0 and 1, got {v}")))
+    }
+}
+
+/// [gas], [[gas_source]] and the blocks' `gas_fraction`.
+fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    let Some(gas) = &sc.gas else {
+        if !sc.gas_sources.is_empty() {
+            return Err(s.invalid("gas_source", "a [[gas_source]] needs the [gas] model"));
+        }
+        if let Some(i) = sc.fluid_blocks.iter().position(|b| b.gas_fraction.is_some()) {
+            return Err(s.invalid(
+                &format!("fluid_block[{i}].gas_fraction"),
+                "an initial gas fraction needs the [gas] model",
+            ));
+        }
+        return Ok(());
+    };
+    finite_positive(s, "gas.rise_speed", gas.rise_speed, "the rise speed (m/s)")?;
+    if let Some(h) = gas.drag_coefficient {
+        finite_positive(s, "gas.drag_coefficient", h, "H (kg/(m^3 s))")?;
+    }
+    finite_positive(s, "gas.ambient_pressure", gas.ambient_pressure, "the ambient pressure (Pa)")?;
+    match (gas.temperature, sc.heat.is_some()) {
+        (Some(t), _) => finite_positive(s, "gas.temperature", t, "a temperature (K)")?,
+        (None, false) => {
+            return Err(s.invalid(
+                "gas.temperature",
+                "without [heat], the gas needs a `temperature` (K) to turn moles into volume",
+            ));
+        }
+        (None, true) => {}
+    }
+    in_open_unit(s, "gas.max_fraction", gas.max_fraction)?;
+    in_open_unit(s, "gas.surface_threshold", gas.surface_threshold)?;
+    if !(gas.slip_relaxation_time.is_finite() && gas.slip_relaxation_time >= 0.0) {
+        return Err(s.invalid(
+            "gas.slip_relaxation_time",
+            format!("must be >= 0 s, got {}", gas.slip_relaxation_time),
+        ));
+    }
+    let g = sc.physics.gravity.as_deref().unwrap_or(&[]);
+    if !g.iter().any(|&x| x != 0.0) {
+        return Err(s.invalid(
+            "physics.gravity",
+            "the gas model needs gravity: the gas slips upward against it",
+        ));
+    }
+    if sc.physics.shifting.is_some() {
+        return Err(s.invalid(
+            "physics.shifting",
+            "particle shifting would pack gassy (swollen) particles back to the liquid's spacing; it cannot run with [gas]",
+        ));
+    }
+    for (i, b) in sc.fluid_blocks.iter().enumerate() {
+        if let Some(e) = b.gas_fraction
+            && !(e.is_finite() && (0.0..gas.max_fraction).contains(&e))
+        {
+            return Err(s.invalid(
+                &format!("fluid_block[{i}].gas_fraction"),
+                format!("must lie in [0, gas.max_fraction = {}), got {e}", gas.max_fraction),
+            ));
+        }
+    }
+    for (i, src) in sc.gas_sources.iter().enumerate() {
+        let key = format!("gas_source[{i}]");
+        boxed(s, &key, &src.lo, &src.hi)?;
+        if !(src.rate.is_finite() && src.rate >= 0.0) {
+            return Err(s.invalid(&format!("{key}.rate"), format!("must be >= 0 mol/s, got {}", src.rate)));
+        }
+        if !(src.start.is_finite() && src.start >= 0.0) {
+            return Err(s.invalid(&format!("{key}.start"), format!("must be >= 0 s, got {}", src.start)));
+        }
+        if let Some(e) = src.end
+            && !(e > src.start)
+        {
+            return Err(s.invalid(&format!("{key}.end"), format!("must exceed start ({}), got {e}", src.start)));
+        }
+    }
+    Ok(())
+}
+
+/// [reaction]: a rate law with its constants, on pellets that exist.
+fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
+    use crate::scene::RateLawKind;
+    let sc = &s.scene;
+    let Some(r) = &sc.reaction else {
+        return Ok(());
+    };
+    if sc.pellets.is_empty() && sc.pellet_packings.is_empty() {
+        return Err(s.invalid("reaction", "a [reaction] needs pellets ([[pellet]] or [[pellet_packing]])"));
+    }
+    let law = match (r.law, r.preset) {
+        (Some(l), _) => l,
+        (None, Some(_)) => RateLawKind::Arrhenius,
+        (None, None) => {
+            return Err(s.invalid("reaction.law", "give `law` (arrhenius or first_order) or a `preset`"));
+        }
+    };
+    let preset = r.preset.is_some();
+    match law {
+        RateLawKind::Arrhenius => {
+            if r.rate_constant.is_some() {
+                return Err(s.invalid("reaction.rate_constant", "an arrhenius law takes pre_exponential and activation_energy, not rate_constant"));
+            }
+            for (key, v) in [("pre_exponential", r.pre_exponential), ("activation_energy", r.activation_energy)] {
+                match v {
+                    Some(v) => finite_positive(s, &format!("reaction.{key}"), v, key)?,
+                    None if !preset => {
+                        return Err(s.invalid(&format!("reaction.{key}"), format!("an arrhenius law needs `{key}`")));
+                    }
+                    None => {}
+                }
+            }
+            if sc.heat.is_none() {
+                return Err(s.invalid("reaction", "an arrhenius rate needs the pellets' temperature: add [heat]"));
+            }
+        }
+        RateLawKind::FirstOrder => match r.rate_constant {
+            Some(k) => finite_positive(s, "reaction.rate_constant", k, "the rate constant (1/s)")?,
+            None => return Err(s.invalid("reaction.rate_constant", "a first_order law needs `rate_constant` (1/s)")),
+        },
+    }
+    if let Some(h) = r.enthalpy
+        && !h.is_finite()
+    {
+        return Err(s.invalid("reaction.enthalpy", "must be finite (J/mol)"));
+    }
+    if let Some(y) = r.gas_yield
+        && !(y.is_finite() && y >= 0.0)
+    {
+        return Err(s.invalid("reaction.gas_yield", format!("must be >= 0, got {y}")));
+    }
+    match r.reactant_density {
+        Some(n) => finite_positive(s, "reaction.reactant_density", n, "the reactant density (mol/m^3)")?,
+        None if !preset => {
+            return Err(s.invalid("reaction.reactant_density", "needs `reactant_density` (mol/m^3) without a preset"));
+        }
+        None => {}
+    }
+    if let Some(ms) = &r.materials {
+        for (i, m) in ms.iter().enumerate() {
+            material_known(s, &format!("reaction.materials[{i}]"), m)?;
+        }
+    }
+    Ok(())
 }
 
 /// Pellet keys that need no geometry (shapes and overlaps are checked when
@@ -441,6 +596,9 @@ fn validate_snapshots(s: &LoadedScene) -> Result<(), SceneError> {
     }
     if s.scene.heat.is_none() && snap.field.as_deref() == Some("temperature") {
         return Err(s.invalid("output.snapshots.field", "`temperature` needs [heat]"));
+    }
+    if s.scene.gas.is_none() && snap.field.as_deref() == Some("gas_fraction") {
+        return Err(s.invalid("output.snapshots.field", "`gas_fraction` needs [gas]"));
     }
     Ok(())
 }

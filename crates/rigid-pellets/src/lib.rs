@@ -11,6 +11,7 @@ pub mod dim;
 pub mod geometry;
 pub mod packing;
 pub mod phase;
+pub mod reaction;
 pub mod sampling;
 
 pub use body::RigidBody;
@@ -19,3 +20,4 @@ pub use dim::RigidDim;
 pub use geometry::{CompoundPart, GeometryError, MassProperties, ShapeDim, ShapeSpec, parse_obj};
 pub use packing::{PelletSpec, PlacedPellet, place_pellet, random_packing};
 pub use phase::PelletPhase;
+pub use reaction::{PelletReaction, RateLaw, Reaction};

@@ -44,6 +44,12 @@ where
     /// kernel support at the last evaluation (the contact limit applies).
     #[serde(default)]
     pub near_contact: bool,
+    /// The surface reaction, if the scene has one (reaction.rs).
+    #[serde(default)]
+    pub reaction: Option<crate::PelletReaction>,
+    /// Per body: body-local particles within the lattice's first shell.
+    #[serde(skip)]
+    adjacency: Vec<Vec<Vec<u32>>>,
     /// (body, particle within body) by particle id; u32::MAX: not a pellet's.
     #[serde(skip)]
     lookup: Vec<(u32, u32)>,
@@ -74,6 +80,8 @@ where
             contact,
             spacing,
             near_contact: false,
+            reaction: None,
+            adjacency: Vec::new(),
             lookup: Vec::new(),
             index: Vec::new(),
             lost: None,
@@ -113,6 +121,28 @@ where
             .iter()
             .map(|b| vec![usize::MAX; b.offsets.len()])
             .collect();
+        if self.reaction.is_some() {
+            self.adjacency = self
+                .bodies
+                .iter()
+                .map(|b| crate::reaction::lattice_adjacency(&b.offsets, self.spacing))
+                .collect();
+        }
+    }
+
+    /// Adds a surface reaction to every pellet whose entry in `reactive` is true.
+    pub fn with_reaction<K: sph_kernels::KernelShape>(
+        mut self,
+        reaction: crate::Reaction,
+        reactive: Vec<bool>,
+        h_over_dx: Real,
+    ) -> Self {
+        let counts: Vec<usize> = self.bodies.iter().map(|b| b.offsets.len()).collect();
+        let flat = crate::reaction::flat_face_colour_gradient::<K, D>(h_over_dx) / self.spacing;
+        let cell = self.spacing.powi(D as i32);
+        self.reaction = Some(crate::PelletReaction::new(reaction, reactive, &counts, cell, flat));
+        self.build_lookup();
+        self
     }
 
     /// Body of the particle at storage index `a`, if it is a pellet's.
@@ -286,7 +316,7 @@ where
         }
     }
 
-    fn exchange(&mut self, ctx: &StepContext<D>, acc: &[Vector<D>], _out: &mut Exchange<D>) {
+    fn exchange(&mut self, ctx: &StepContext<D>, acc: &[Vector<D>], out: &mut Exchange<D>) {
         if let Err(e) = self.refresh(ctx.particles) {
             self.lost = Some(e);
             return;
@@ -301,11 +331,15 @@ where
             b.force = fluid + contact + self.gravity * b.mass;
             b.torque = torque;
         }
+        self.react(ctx, out);
     }
 
     fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError> {
         if let Some(e) = self.lost.take() {
             return Err(e);
+        }
+        if let Some(r) = &mut self.reaction {
+            r.advance(dt);
         }
         for (bi, b) in self.bodies.iter_mut().enumerate() {
             b.half_kick(dt);
@@ -405,6 +439,11 @@ where
         if temperature.is_some() {
             columns.push("mean_temperature [K]".into());
         }
+        if self.reaction.is_some() {
+            columns.push("gas_rate [mol/s]".into());
+            columns.push("gas_generated [mol]".into());
+            columns.push("reacted_fraction".into());
+        }
         // Indices as of the context's storage order.
         let index = self.scan(ctx.particles);
         let rows = self
@@ -428,9 +467,68 @@ where
                         .sum();
                     row.push(sum / idx.len().max(1) as Real);
                 }
+                if let Some(r) = &self.reaction {
+                    row.push(r.gas_rate[bi]);
+                    row.push(r.gas_generated[bi]);
+                    row.push(r.reacted_fraction(bi));
+                }
                 row
             })
             .collect();
         Some(PhaseTable { columns, rows })
+    }
+
+    fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        match &self.reaction {
+            Some(r) => vec![(
+                "reaction_gas [mol]".into(),
+                r.gas_generated.iter().sum(),
+            )],
+            None => Vec::new(),
+        }
+    }
+}
+
+impl<const D: usize> PelletPhase<D>
+where
+    Space<D>: RigidDim<D>,
+{
+    /// The reaction's rates at the current state and its sources (heat
+    /// sink on the pellets' particles, gas on the bath beside them): the
+    /// gas is only counted when the scene carries no gas field.
+    fn react(&mut self, ctx: &StepContext<D>, out: &mut Exchange<D>) {
+        let Some(reaction) = &mut self.reaction else {
+            return;
+        };
+        let p = ctx.particles;
+        let n = p.len();
+        let mut heat = p.scalar(crate::reaction::HEAT_FIELD.0).map(|_| vec![0.0; n]);
+        let mut gas = p.scalar(crate::reaction::GAS_FIELD.0).map(|_| vec![0.0; n]);
+        let lookup = &self.lookup;
+        for bi in 0..self.bodies.len() {
+            let local_of = |a: usize| -> Option<usize> {
+                if p.kind[a] != ParticleKind::Rigid {
+                    return None;
+                }
+                lookup
+                    .get(p.id[a] as usize)
+                    .and_then(|&(b, k)| (b as usize == bi).then_some(k as usize))
+            };
+            reaction.evaluate(
+                bi,
+                ctx,
+                &self.index[bi],
+                &self.adjacency[bi],
+                local_of,
+                heat.as_deref_mut(),
+                gas.as_deref_mut(),
+            );
+        }
+        if let Some(h) = heat {
+            out.scalar_sources.push((crate::reaction::HEAT_FIELD, h));
+        }
+        if let Some(g) = gas {
+            out.scalar_sources.push((crate::reaction::GAS_FIELD, g));
+        }
     }
 }

@@ -145,6 +145,8 @@ pub fn write_snapshot<const D: usize>(
     }
     let range = match spec.range {
         Some([a, b]) => (a, b),
+        // The paper's plume pictures: 0 to 25 % gas.
+        None if field == sph_fluid::GAS_FRACTION_FIELD => (0.0, 0.25),
         None => vals
             .iter()
             .filter(|x| x.is_finite())
@@ -162,6 +164,7 @@ pub fn write_snapshot<const D: usize>(
         "pressure" => "pressure (Pa)".to_owned(),
         "density" => "density (kg/m^3)".to_owned(),
         "speed" => "speed (m/s)".to_owned(),
+        "gas_fraction" => "gas fraction".to_owned(),
         other => other.to_owned(),
     };
     let title = format!("{label}   t = {:.3} s", fluid.time);
@@ -204,6 +207,13 @@ fn snapshot_values<const D: usize>(
         "density" => p.density.clone(),
         "kind" => p.kind.iter().map(|&k| k as u8 as Real).collect(),
         "material" => p.material.iter().map(|&m| m as Real).collect(),
+        // Walls and pellets hold no gas: grey, so the plumes stand out.
+        sph_fluid::GAS_FRACTION_FIELD if p.scalar(sph_fluid::GAS_FRACTION_FIELD).is_some() => {
+            let eps = p.scalar(sph_fluid::GAS_FRACTION_FIELD).unwrap_or(&[]);
+            (0..p.len())
+                .map(|a| if p.is_fluid(a) { eps[a] } else { Real::NAN })
+                .collect()
+        }
         name => p.scalar(name).map(|v| v.to_vec()).ok_or_else(|| {
             let mut known: Vec<&str> = vec!["speed", "pressure", "density", "kind", "material"];
             known.extend(p.scalars.iter().map(|s| s.name.as_str()));

@@ -105,6 +105,7 @@ fn run(_quick: bool) -> Vec<Row> {
             scene_path: "bookkeeping.toml".into(),
             fluid: interrupted.fluid.clone(),
             phases: Vec::new(),
+            transports: Vec::new(),
             schedule: Schedule::default(),
         });
         drop(interrupted);

@@ -1,0 +1,368 @@
+//! The pellets' surface reaction (PHYSICS.md, "Reactive pellets"): each
+//! pellet particle holds reactant (mol); particles on the wetted surface
+//! react at a rate set by their own temperature, take the reaction's
+//! enthalpy out of their own heat (endothermic), and hand the gas they make
+//! to the bath particles next to them.
+//!
+//! Shrinking core: a particle whose reactant is spent stays in the pellet
+//! as inert, porous product (mass and inertia unchanged: the pellet's
+//! density is taken as constant through the reaction). The particle
+//! beneath it, now exposed, reacts: "exposed" means next to bath, or next
+//! to spent particles connected through spent ones to a wetted spent
+//! particle. Gas from a front below the surface leaves through the product
+//! layer into the bath around the pellet's wetted particles.
+//!
+//! Reacting area of a surface particle: the colour gradient of the exposed
+//! medium, |sum_b V_b grad W_kb| over exposed neighbours b, scaled so that
+//! a flat lattice face gives dx^(D-1) per surface particle. A corner,
+//! exposed on two sides, gets more area and, being hotter, reacts first:
+//! the uneven gas release that spins pellets.
+
+use serde::{Deserialize, Serialize};
+use sph_fluid::heat::conduction::{ENTHALPY, TEMPERATURE, thermal_mass};
+use sph_fluid::{FieldId, GAS_MOLES_FIELD, ParticleKind, Real, StepContext, Vector};
+use sph_kernels::{KernelShape, lattice_sum};
+
+/// Molar gas constant, J/(mol K).
+const R: Real = 8.314_462_618;
+
+/// How fast a reacting particle consumes its reactant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum RateLaw {
+    /// r = A exp(-E / (R T)) mol per m^2 of wetted surface per s, with T
+    /// the particle's temperature, K; A in mol/(m^2 s), E in J/mol.
+    Arrhenius {
+        pre_exponential: Real,
+        activation_energy: Real,
+    },
+    /// dn/dt = -k n on every particle of the pellet, wetted or not
+    /// (isothermal; the source-term test of REFERENCE.md). k in 1/s.
+    FirstOrder { rate_constant: Real },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Reaction {
+    pub law: RateLaw,
+    /// J per mol of reactant (positive: endothermic, a heat sink).
+    pub enthalpy: Real,
+    /// mol of gas per mol of reactant.
+    pub gas_yield: Real,
+    /// Reactant per unit pellet volume, mol/m^3.
+    pub reactant_density: Real,
+}
+
+impl Reaction {
+    /// FeO + C -> Fe + CO (REFERENCE.md): Sugata's A = 1.73e5 mol/(m^2 s),
+    /// E = 166 kJ/mol (2.2 mol/(m^2 s) at 1773 K), +161 kJ/mol, one CO per
+    /// FeO. The reactant density, 1.2e4 mol/m^3, is our assumption: a
+    /// pellet of 1860 kg/m^3 about half FeO (72 g/mol) by mass.
+    pub fn carbothermic() -> Self {
+        Self {
+            law: RateLaw::Arrhenius {
+                pre_exponential: 1.73e5,
+                activation_energy: 166e3,
+            },
+            enthalpy: 161e3,
+            gas_yield: 1.0,
+            reactant_density: 1.2e4,
+        }
+    }
+
+    /// Surface rate at temperature `t`, mol/(m^2 s) (Arrhenius only).
+    pub fn surface_rate(&self, t: Real) -> Real {
+        match self.law {
+            RateLaw::Arrhenius {
+                pre_exponential,
+                activation_energy,
+            } if t > 0.0 => pre_exponential * (-activation_energy / (R * t)).exp(),
+            _ => 0.0,
+        }
+    }
+}
+
+/// |sum_b V_b grad W| at a particle on a flat lattice face with the other
+/// medium filling the half-space beyond it, in units of 1/dx (dx = 1).
+pub fn flat_face_colour_gradient<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
+    -lattice_sum::<K, D>(h_over_dx, |s, f| if s[D - 1] > 0.5 { s[D - 1] * f } else { 0.0 })
+}
+
+/// The reaction's state per pellet, and its rates at the last exchange.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PelletReaction {
+    pub reaction: Reaction,
+    /// Per pellet: whether it reacts (its material's choice).
+    pub reactive: Vec<bool>,
+    /// Reactant left per pellet particle, mol (per metre in 2D).
+    pub inventory: Vec<Vec<Real>>,
+    /// Reactant each pellet started with, mol.
+    pub initial: Vec<Real>,
+    /// Gas each pellet has made, mol.
+    pub gas_generated: Vec<Real>,
+    /// Gas rate of each pellet over the last step, mol/s.
+    pub gas_rate: Vec<Real>,
+    /// The flat-face colour gradient (see `flat_face_colour_gradient`), 1/m.
+    pub flat_gradient: Real,
+    /// Reactant consumption per particle in the step being taken, mol/s.
+    #[serde(skip)]
+    pub rates: Vec<Vec<Real>>,
+}
+
+impl PelletReaction {
+    /// `counts`: particles per pellet; `cell`: the particle volume dx^D;
+    /// `flat_gradient` in 1/m.
+    pub fn new(reaction: Reaction, reactive: Vec<bool>, counts: &[usize], cell: Real, flat_gradient: Real) -> Self {
+        let inventory: Vec<Vec<Real>> = counts
+            .iter()
+            .zip(&reactive)
+            .map(|(&n, &r)| vec![if r { reaction.reactant_density * cell } else { 0.0 }; n])
+            .collect();
+        let initial = inventory.iter().map(|v| v.iter().sum()).collect();
+        Self {
+            reaction,
+            reactive,
+            initial,
+            gas_generated: vec![0.0; counts.len()],
+            gas_rate: vec![0.0; counts.len()],
+            rates: counts.iter().map(|&n| vec![0.0; n]).collect(),
+            inventory,
+            flat_gradient,
+        }
+    }
+
+    /// Fraction of pellet `bi`'s reactant consumed.
+    pub fn reacted_fraction(&self, bi: usize) -> Real {
+        let left: Real = self.inventory[bi].iter().sum();
+        if self.initial[bi] > 0.0 {
+            1.0 - left / self.initial[bi]
+        } else {
+            0.0
+        }
+    }
+
+    /// The rates of pellet `bi` at the current state (storage indices
+    /// `index`, lattice `adjacency` within the body, `local_of`: the
+    /// body-local index of a storage index if it is this body's), and its sources:
+    /// enthalpy (J/(kg s)) on its own particles and gas (mol/s) on bath
+    /// particles, added into `heat` and `gas` when present.
+    pub fn evaluate<const D: usize>(
+        &mut self,
+        bi: usize,
+        ctx: &StepContext<D>,
+        index: &[usize],
+        adjacency: &[Vec<u32>],
+        local_of: impl Fn(usize) -> Option<usize>,
+        heat: Option<&mut [Real]>,
+        gas: Option<&mut [Real]>,
+    ) {
+        // (Rates are not checkpointed: a restored state has none yet.)
+        self.rates.resize(self.inventory.len(), Vec::new());
+        let rates = &mut self.rates[bi];
+        rates.resize(index.len(), 0.0);
+        rates.iter_mut().for_each(|r| *r = 0.0);
+        if !self.reactive[bi] {
+            return;
+        }
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let dx = ctx.config.spacing;
+        let dt = ctx.dt;
+        let near = 1.5 * dx;
+        let inventory = &self.inventory[bi];
+        let spent = |k: usize| inventory[k] <= 0.0;
+        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
+        // Wetted: bath within the lattice's first shell.
+        let wetted: Vec<bool> = index
+            .iter()
+            .map(|&a| {
+                let pairs = nl.of(a);
+                (0..pairs.len()).any(|k| {
+                    let b = pairs.index[k] as usize;
+                    fluid(b) && ctx.r_ab(a, b).norm() < near
+                })
+            })
+            .collect();
+        if !wetted.iter().any(|&w| w) {
+            return; // out of the bath: nothing reacts, nowhere for gas to go
+        }
+        // Spent particles open to the bath through spent ones (flood fill).
+        let mut open = vec![false; index.len()];
+        let mut stack: Vec<usize> = (0..index.len()).filter(|&k| spent(k) && wetted[k]).collect();
+        for &k in &stack {
+            open[k] = true;
+        }
+        while let Some(k) = stack.pop() {
+            for &j in &adjacency[k] {
+                let j = j as usize;
+                if spent(j) && !open[j] {
+                    open[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        let exposed = |b: usize| fluid(b) || (p.kind[b] == ParticleKind::Rigid && local_of(b).is_some_and(|j| open[j]));
+        let cell = dx.powi(D as i32);
+        match self.reaction.law {
+            RateLaw::FirstOrder { rate_constant } => {
+                // Exact over the step: n (1 - e^{-k dt}) / dt.
+                let f = if dt > 0.0 { (1.0 - (-rate_constant * dt).exp()) / dt } else { rate_constant };
+                for (k, r) in rates.iter_mut().enumerate() {
+                    *r = inventory[k] * f;
+                }
+            }
+            RateLaw::Arrhenius { .. } => {
+                let temperature = p.scalar(TEMPERATURE);
+                for (k, &a) in index.iter().enumerate() {
+                    if spent(k) {
+                        continue;
+                    }
+                    let pairs = nl.of(a);
+                    let mut colour = Vector::<D>::zeros();
+                    let mut surface = false;
+                    for m in 0..pairs.len() {
+                        let b = pairs.index[m] as usize;
+                        if !exposed(b) {
+                            continue;
+                        }
+                        let r = ctx.r_ab(a, b);
+                        surface |= r.norm() < near;
+                        // grad_a W_ab = F r_ab; the exposed medium's volume is a cell.
+                        colour += r * (pairs.grad_factor[m] * cell);
+                    }
+                    if !surface {
+                        continue;
+                    }
+                    let area = colour.norm() / self.flat_gradient * dx.powi(D as i32 - 1);
+                    let t = temperature.map_or(0.0, |t| t[a]);
+                    let r = self.reaction.surface_rate(t) * area;
+                    // Never more than is left.
+                    *rates.get_mut(k).unwrap() = if dt > 0.0 { r.min(inventory[k] / dt) } else { r };
+                }
+            }
+        }
+        // Heat sink on the reacting particles.
+        if let Some(heat) = heat {
+            let materials = &ctx.config.materials;
+            for (k, &a) in index.iter().enumerate() {
+                if rates[k] > 0.0 {
+                    heat[a] -= self.reaction.enthalpy * rates[k] / thermal_mass(p, materials, dx, a);
+                }
+            }
+        }
+        // Gas to the bath beside each reacting particle, weighted by W;
+        // from a front with no bath in reach, to the bath around the
+        // pellet's wetted particles.
+        if let Some(gas) = gas {
+            let mut pooled = 0.0;
+            for (k, &a) in index.iter().enumerate() {
+                let made = rates[k] * self.reaction.gas_yield;
+                if made <= 0.0 {
+                    continue;
+                }
+                let pairs = nl.of(a);
+                let total: Real = (0..pairs.len())
+                    .filter(|&m| fluid(pairs.index[m] as usize))
+                    .map(|m| pairs.w[m])
+                    .sum();
+                if total > 0.0 {
+                    for m in 0..pairs.len() {
+                        let b = pairs.index[m] as usize;
+                        if fluid(b) {
+                            gas[b] += made * pairs.w[m] / total;
+                        }
+                    }
+                } else {
+                    pooled += made;
+                }
+            }
+            if pooled > 0.0 {
+                let mut targets: Vec<(usize, Real)> = Vec::new();
+                for (k, &a) in index.iter().enumerate() {
+                    if !wetted[k] {
+                        continue;
+                    }
+                    let pairs = nl.of(a);
+                    for m in 0..pairs.len() {
+                        let b = pairs.index[m] as usize;
+                        if fluid(b) {
+                            targets.push((b, pairs.w[m]));
+                        }
+                    }
+                }
+                let total: Real = targets.iter().map(|t| t.1).sum();
+                for (b, w) in targets {
+                    gas[b] += pooled * w / total;
+                }
+            }
+        }
+    }
+
+    /// Consumes the rates of the last `evaluate` over `dt`.
+    pub fn advance(&mut self, dt: Real) {
+        for bi in 0..self.inventory.len() {
+            let mut consumed = 0.0;
+            let Some(rates) = self.rates.get(bi) else {
+                continue;
+            };
+            for (n, &r) in self.inventory[bi].iter_mut().zip(rates) {
+                let c = (r * dt).min(*n);
+                *n -= c;
+                consumed += c;
+            }
+            self.gas_generated[bi] += consumed * self.reaction.gas_yield;
+            self.gas_rate[bi] = if dt > 0.0 { consumed * self.reaction.gas_yield / dt } else { 0.0 };
+        }
+    }
+}
+
+/// Field ids the reaction writes sources to.
+pub const HEAT_FIELD: FieldId = ENTHALPY;
+pub const GAS_FIELD: FieldId = FieldId(GAS_MOLES_FIELD);
+
+/// Pairs of body-local particles within 1.5 dx of each other (the
+/// lattice's first shell), from the body-frame offsets.
+pub fn lattice_adjacency<const D: usize>(offsets: &[Vector<D>], dx: Real) -> Vec<Vec<u32>> {
+    let near2 = (1.5 * dx) * (1.5 * dx);
+    (0..offsets.len())
+        .map(|k| {
+            (0..offsets.len())
+                .filter(|&j| j != k && (offsets[j] - offsets[k]).norm_squared() < near2)
+                .map(|j| j as u32)
+                .collect()
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sph_kernels::CubicSpline;
+
+    #[test]
+    fn carbothermic_rate_at_bath_temperature() {
+        // REFERENCE.md: ~2.2 mol/(m^2 s) at 1773 K.
+        let r = Reaction::carbothermic().surface_rate(1773.0);
+        assert!((r - 2.2).abs() < 0.1, "{r}");
+        // Cold pellets do not react.
+        assert!(Reaction::carbothermic().surface_rate(298.0) < 1e-20);
+    }
+
+    #[test]
+    fn flat_face_gradient_is_about_one_over_dx() {
+        // The continuum value: the jump of the colour across the face, 1/dx
+        // spread ... integrates to 1 over the normal; per particle ~ 1/dx.
+        let g = flat_face_colour_gradient::<CubicSpline, 2>(1.3);
+        assert!(g > 0.2 && g < 1.0, "{g}");
+    }
+
+    #[test]
+    fn consumption_never_exceeds_inventory() {
+        let mut pr = PelletReaction::new(Reaction::carbothermic(), vec![true], &[3], 1e-6, 1.0);
+        pr.rates[0] = vec![1.0, 0.0, 1e3];
+        let n0 = pr.inventory[0][0];
+        pr.advance(1e-3);
+        assert!((pr.inventory[0][0] - (n0 - 1e-3)).abs() < 1e-18);
+        assert_eq!(pr.inventory[0][2], 0.0);
+        assert!((pr.gas_generated[0] - (1e-3 + n0)).abs() < 1e-15);
+        assert!(pr.reacted_fraction(0) > 0.0);
+    }
+}
