@@ -32,6 +32,16 @@
 //! a plume's gas and vents it ~3x faster than the slip speed allows
 //! (measured: residence time 0.038 s against 0.09 s with a constant slip).
 //!
+//! Swelling lag: the gas fraction the equation of state sees
+//! (`GAS_FRACTION_FIELD`) follows the moles' own fraction at a bounded
+//! rate, |d eps/dt| <= `swelling_rate` (default 10/s). A weakly-compressible
+//! particle cannot expand faster than its sound speed allows: filling it
+//! from 0 to eps_max within a step raised its pressure by c^2 rho eps
+//! (~1e6 Pa in slag) and blew the bath apart beside a reacting pellet.
+//! Expanding at d eps/dt costs an overpressure ~ rho c h d eps/dt, which at
+//! 10/s stays below the hydrostatic head of a 0.1 m bath. The moles (and
+//! the ledger) are not lagged, only the bath's volume response.
+//!
 //! Bounds: a donor never gives more than it holds (its outflows scale
 //! down), and a receiver never fills past eps_max (inflows to it scale
 //! down, and the gas stays with its donors): gas is held, never deleted.
@@ -71,6 +81,22 @@ struct Local<const D: usize> {
     vent_direction: Vec<Vector<D>>,
     /// Moles that fill the particle to eps_max.
     capacity: Vec<Real>,
+    /// Unit vector toward the walls and pellets within the support (0: none).
+    solid_direction: Vec<Vector<D>>,
+}
+
+impl<const D: usize> Local<D> {
+    /// Gas cannot enter a wall or pellet: beside one, the slip into it is
+    /// removed and the gas slides along the surface (round a pellet,
+    /// instead of piling up beneath it).
+    fn slide_along_solids(&mut self) {
+        for (u, n) in self.slip.iter_mut().zip(&self.solid_direction) {
+            let into = u.dot(n);
+            if into > 0.0 {
+                *u -= n * into;
+            }
+        }
+    }
 }
 
 pub struct GasTransport<const D: usize> {
@@ -90,6 +116,10 @@ pub struct GasTransport<const D: usize> {
     pub slip_relaxation_time: Real,
     /// The relaxed slip by particle id, m/s.
     relaxed_slip: Vec<Vector<D>>,
+    /// Largest |d eps/dt| of the swelling, 1/s (infinite: no lag).
+    pub swelling_rate: Real,
+    /// The gas fraction the equation of state sees, by particle id.
+    swelling: Vec<Real>,
     /// Sub-steps of the last transport step.
     pub last_substeps: usize,
     /// Reference density and background pressure by material id.
@@ -125,6 +155,8 @@ impl<const D: usize> GasTransport<D> {
             ledger: GasLedger::default(),
             slip_relaxation_time: 0.01,
             relaxed_slip: Vec::new(),
+            swelling_rate: 10.0,
+            swelling: Vec::new(),
             last_substeps: 0,
             reference_density: materials.iter().map(|m| m.density).collect(),
             background_pressure: materials.iter().map(|m| m.background_pressure).collect(),
@@ -154,7 +186,10 @@ impl<const D: usize> GasTransport<D> {
         p.mass[a] / self.reference_density[p.material[a] as usize]
     }
 
-    /// eps of every particle (0 off the bath) from the moles `n`.
+    /// eps of every particle (0 off the bath) from the moles `n`, at most
+    /// eps_max: moles beyond a particle's capacity (a source into a full
+    /// particle with no bath around to spill to) are held in it, counted in
+    /// the ledger and passed on by the fluxes, but do not swell it further.
     pub fn fractions(&self, p: &Particles<D>, n: &[Real]) -> Vec<Real> {
         let temperature = p.scalar(TEMPERATURE);
         (0..p.len())
@@ -164,7 +199,7 @@ impl<const D: usize> GasTransport<D> {
                     return 0.0;
                 }
                 let vg = n[a] * self.molar_volume_at(p, temperature, a);
-                volume_fraction(vg, self.liquid_volume(p, a))
+                volume_fraction(vg, self.liquid_volume(p, a)).min(self.max_fraction)
             })
             .collect()
     }
@@ -198,18 +233,19 @@ impl<const D: usize> GasTransport<D> {
                 s
             })
             .collect();
-        let per: Vec<(Vector<D>, Vector<D>, Real)> = (0..p.len())
+        let per: Vec<(Vector<D>, Vector<D>, Real, Vector<D>)> = (0..p.len())
             .into_par_iter()
             .map(|a| {
                 let zero = Vector::<D>::zeros();
                 if p.kind[a] != ParticleKind::Fluid {
-                    return (zero, zero, 0.0);
+                    return (zero, zero, 0.0, zero);
                 }
                 let pairs = nl.of(a);
                 // The band within a support of the surface vents: the rows
                 // below the top one also lose pairs to the empty side.
                 let mut near_surface = is_free_surface(shepard[a], self.surface_threshold);
                 let mut missing = zero;
+                let mut towards_solid = zero;
                 let mut moment = nalgebra::SMatrix::<Real, D, D>::zeros();
                 let mut diff = zero;
                 for k in 0..pairs.len() {
@@ -219,6 +255,9 @@ impl<const D: usize> GasTransport<D> {
                     near_surface |= p.kind[b] == ParticleKind::Fluid
                         && is_free_surface(shepard[b], self.surface_threshold);
                     missing -= grad * volume[b];
+                    if p.kind[b].is_solid() {
+                        towards_solid += grad * volume[b];
+                    }
                     if needs_gradient {
                         // L = sum V_b (r_b - r_a) (x) grad_a W_ab; g = sum V_b (p_b - p_a) grad_a W_ab.
                         moment -= (r * grad.transpose()) * volume[b];
@@ -246,12 +285,14 @@ impl<const D: usize> GasTransport<D> {
                     zero
                 };
                 let slip = self.closure.slip_velocity(&grad_p, &g, eps[a]);
+                let norm = towards_solid.norm();
+                let solid = if norm > 0.0 { towards_solid / norm } else { zero };
                 let vent = if self.vent && near_surface {
                     missing / kappa
                 } else {
                     zero
                 };
-                (slip, vent, self.capacity(p, temperature, a))
+                (slip, vent, self.capacity(p, temperature, a), solid)
             })
             .collect();
         Local {
@@ -259,6 +300,7 @@ impl<const D: usize> GasTransport<D> {
             slip: per.iter().map(|x| x.0).collect(),
             vent_direction: per.iter().map(|x| x.1).collect(),
             capacity: per.iter().map(|x| x.2).collect(),
+            solid_direction: per.iter().map(|x| x.3).collect(),
         }
     }
 
@@ -485,6 +527,29 @@ impl<const D: usize> GasTransport<D> {
         }
     }
 
+    /// Moves each particle's swelling toward the fraction of its moles `n`,
+    /// by at most `swelling_rate` dt (module docs).
+    fn advance_swelling(&mut self, p: &Particles<D>, n: &[Real], dt: Real) {
+        if !self.swelling_rate.is_finite() {
+            self.swelling.clear();
+            return;
+        }
+        let target = self.fractions(p, n);
+        let max_id = p.id.iter().copied().max().map_or(0, |m| m as usize + 1);
+        if self.swelling.len() < max_id {
+            self.swelling.resize(max_id, Real::NAN);
+        }
+        let current = p.scalar(GAS_FRACTION_FIELD);
+        let step = self.swelling_rate * dt;
+        for a in 0..p.len() {
+            let s = &mut self.swelling[p.id[a] as usize];
+            if s.is_nan() {
+                *s = current.map_or(target[a], |c| c[a]);
+            }
+            *s += (target[a] - *s).clamp(-step, step);
+        }
+    }
+
     /// Sum of the moles over the bath particles.
     pub fn in_bath(p: &Particles<D>, n: &[Real]) -> Real {
         (0..p.len())
@@ -517,7 +582,8 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         };
         let mut m = n.to_vec();
         let eps = self.fractions(p, n);
-        let loc = self.local(ctx, &eps);
+        let mut loc = self.local(ctx, &eps);
+        loc.slide_along_solids();
         let dt = 1e-12;
         self.flux_step(ctx, &loc, &mut m, dt);
         for a in 0..p.len() {
@@ -535,6 +601,7 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         let eps = self.fractions(p, values);
         let mut loc = self.local(ctx, &eps);
         self.relax_slip(ctx, &mut loc.slip, dt);
+        loc.slide_along_solids();
         let k_max = self.max_outflow_rate(ctx, &loc);
         // dt k <= 1/2 per sub-step; capped so a splash with a wild pressure
         // gradient cannot stall the run (the donor limit keeps it bounded).
@@ -554,6 +621,7 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
             self.ledger.generated += dt * placed;
             self.spill(ctx, values);
         }
+        self.advance_swelling(p, values, dt);
         self.last_substeps = substeps;
         substeps
     }
@@ -569,13 +637,23 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         }
         self.ledger.generated += total;
         self.spill(ctx, values);
+        // (The swelling already advanced this step; the next step's catches up.)
     }
 
     fn update_derived(&self, particles: &mut Particles<D>) {
         let Some(n) = particles.scalar(GAS_MOLES_FIELD) else {
             return;
         };
-        let eps = self.fractions(particles, n);
+        let mut eps = self.fractions(particles, n);
+        if !self.swelling.is_empty() {
+            for a in 0..particles.len() {
+                if let Some(&e) = self.swelling.get(particles.id[a] as usize)
+                    && e.is_finite()
+                {
+                    eps[a] = e;
+                }
+            }
+        }
         let i = particles.add_scalar(GAS_FRACTION_FIELD);
         particles.scalars[i].values = eps;
     }
@@ -586,11 +664,13 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         let temperature = p.scalar(TEMPERATURE);
         let in_bath = Self::in_bath(p, n);
         let mut volume = 0.0;
+        let mut held = 0.0;
         let mut eps_max: Real = 0.0;
         let eps = p.scalar(GAS_FRACTION_FIELD);
         for a in 0..p.len() {
             if p.kind[a] == ParticleKind::Fluid {
                 volume += n[a] * self.molar_volume_at(p, temperature, a);
+                held += (n[a] - self.capacity(p, temperature, a)).max(0.0);
                 if let Some(e) = eps {
                     eps_max = eps_max.max(e[a]);
                 }
@@ -607,21 +687,24 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
             ),
             ("gas_volume [m^3]".into(), volume),
             ("gas_fraction_max".into(), eps_max),
+            ("gas_held [mol]".into(), held),
             ("gas_substeps".into(), self.last_substeps as Real),
         ]
     }
 
     fn save_state(&self) -> Vec<u8> {
-        let state = (self.ledger, &self.relaxed_slip);
+        let state = (self.ledger, &self.relaxed_slip, &self.swelling);
         bincode::serde::encode_to_vec(state, bincode::config::standard()).unwrap_or_default()
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let ((ledger, slip), _): ((GasLedger, Vec<Vector<D>>), usize) =
+        type State<const D: usize> = (GasLedger, Vec<Vector<D>>, Vec<Real>);
+        let ((ledger, slip, swelling), _): (State<D>, usize) =
             bincode::serde::decode_from_slice(bytes, bincode::config::standard())
                 .map_err(|e| format!("gas state unreadable: {e}"))?;
         self.ledger = ledger;
         self.relaxed_slip = slip;
+        self.swelling = swelling;
         Ok(())
     }
 }

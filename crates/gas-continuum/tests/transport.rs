@@ -181,10 +181,11 @@ proptest! {
         t.integrate(&ctx, &mut n, dt);
         let after: Real = n.iter().sum();
         prop_assert!((after - before).abs() <= 1e-13 * before, "{before:e} -> {after:e}");
-        let eps = t.fractions(p, &n);
+        // (fractions() clamps at eps_max: check the moles against the capacity.)
+        let cap = |a: usize| moles_for_fraction(0.3, p.mass[a] / 2800.0, molar_volume(1773.0, 101_325.0 + p.pressure[a]));
         for a in 0..p.len() {
             prop_assert!(n[a] >= 0.0);
-            prop_assert!(eps[a] <= 0.3 + 1e-9, "eps {} at {a}", eps[a]);
+            prop_assert!(n[a] <= cap(a) * (1.0 + 1e-9), "over capacity at {a}: {} > {}", n[a], cap(a));
         }
     }
 
@@ -211,10 +212,9 @@ proptest! {
         prop_assert!((t.ledger.generated - rate[target]).abs() <= 1e-15 * rate[target].max(1e-30));
         // A single spill pass reaches one kernel support; a huge source can
         // stay partly held in its particle, but nowhere else is over.
-        let eps = t.fractions(p, &n);
         for a in 0..p.len() {
-            if a != target {
-                prop_assert!(eps[a] <= 0.25 + 1e-9, "eps {} at {a}", eps[a]);
+            if a != target && p.kind[a] == ParticleKind::Fluid {
+                prop_assert!(n[a] <= cap(a) * (1.0 + 1e-9), "over capacity at {a}");
             }
         }
     }

@@ -94,6 +94,13 @@ pub struct GasSpec {
     /// bath's acoustic pressure noise (0: instantaneous).
     #[serde(default = "default_slip_relaxation")]
     pub slip_relaxation_time: f64,
+    /// 1/s: the fastest the bath's volume follows its gas fraction.
+    #[serde(default = "default_swelling_rate")]
+    pub swelling_rate: f64,
+}
+
+fn default_swelling_rate() -> f64 {
+    10.0
 }
 
 fn default_slip_relaxation() -> f64 {

@@ -406,6 +406,7 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
     }
     in_open_unit(s, "gas.max_fraction", gas.max_fraction)?;
     in_open_unit(s, "gas.surface_threshold", gas.surface_threshold)?;
+    finite_positive(s, "gas.swelling_rate", gas.swelling_rate, "the swelling rate (1/s)")?;
     if !(gas.slip_relaxation_time.is_finite() && gas.slip_relaxation_time >= 0.0) {
         return Err(s.invalid(
             "gas.slip_relaxation_time",
