@@ -9,13 +9,15 @@
 //!   Q_ab = 2 V_a V_b chi_up s_ab,   s_ab = u_ab . grad_a W_ab / kappa,
 //!
 //! the moles a hands b per second (u_ab the pair's mean slip; chi_up the
-//! donor's concentration: first-order upwind). Q_ba = -Q_ab exactly, so the
+//! donor's concentration reconstructed to the pair's midpoint, limited to
+//! lie between the two particles' values: second-order upwind). Q_ba = -Q_ab exactly, so the
 //! total changes only by sources and venting, to round-off, however the
 //! bath moves. kappa = (1/D) sum_s |s|^2 |F(s)| dx^D over the lattice is
 //! the pair sum's lattice factor: with it the flux through any lattice
 //! plane is exactly chi u A (the continuum value of the sum is 1). The
-//! upwinding is the small stabilising diffusion the issue asks for, of
-//! order u h / 2.
+//! limiter is the small stabilising diffusion the issue asks for: it acts
+//! only at fronts and extrema, where it falls back to first-order upwind
+//! (diffusivity ~ u h / 2).
 //!
 //! Venting: at a free-surface particle (surface.rs) the missing neighbours
 //! act as gas-free sinks downstream: the particle vents
@@ -148,7 +150,7 @@ impl<const D: usize> GasTransport<D> {
             closure,
             ambient_pressure: 101_325.0,
             temperature: 1773.0,
-            max_fraction: 0.6,
+            max_fraction: 0.3,
             vent: true,
             surface_threshold: DEFAULT_SURFACE_THRESHOLD,
             sources: Vec::new(),
@@ -318,6 +320,34 @@ impl<const D: usize> GasTransport<D> {
             u.dot(&r) * (pairs_factor(nl, a, k) * inv_kappa)
         };
         let chi = |a: usize| n[a] / loc.volume[a];
+        // Second-order upwind: the donor's concentration extrapolated to the
+        // pair's midpoint with its gradient, kept between the two values
+        // (a limited linear reconstruction). First-order upwinding smeared
+        // the Kynch front over ~sqrt(u h t) and missed the vented curve by
+        // 7 % at t = D / u_s.
+        let grad: Vec<Vector<D>> = (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                let mut g = Vector::<D>::zeros();
+                if fluid(a) {
+                    let pairs = nl.of(a);
+                    for k in 0..pairs.len() {
+                        let b = pairs.index[k] as usize;
+                        if fluid(b) {
+                            let w = ctx.r_ab(a, b) * (pairs.grad_factor[k] * inv_kappa);
+                            g += w * (loc.volume[b] * (chi(b) - chi(a)));
+                        }
+                    }
+                }
+                g
+            })
+            .collect();
+        let face = |up: usize, down: usize| -> Real {
+            let (cu, cd) = (chi(up), chi(down));
+            // r_down - r_up = -r_(up, down)
+            let d = -ctx.r_ab(up, down);
+            (cu + 0.5 * grad[up].dot(&d)).clamp(cu.min(cd), cu.max(cd))
+        };
         let vent_rate = |a: usize| 2.0 * n[a] * loc.slip[a].dot(&loc.vent_direction[a]).max(0.0);
         // Raw outflow of each donor and the factor that keeps it within its moles.
         let donor: Vec<Real> = (0..p.len())
@@ -333,7 +363,7 @@ impl<const D: usize> GasTransport<D> {
                     if fluid(b) {
                         let s = s_ab(a, k, b);
                         if s > 0.0 {
-                            out += 2.0 * (loc.volume[a] * loc.volume[b]) * chi(a) * s;
+                            out += 2.0 * (loc.volume[a] * loc.volume[b]) * face(a, b) * s;
                         }
                     }
                 }
@@ -360,7 +390,7 @@ impl<const D: usize> GasTransport<D> {
                         // s_ab = -s_ba: a gives to b when s_ba < 0.
                         let s = -s_ab(b, k, a);
                         if s > 0.0 {
-                            inflow += donor[a] * 2.0 * (loc.volume[a] * loc.volume[b]) * chi(a) * s;
+                            inflow += donor[a] * 2.0 * (loc.volume[a] * loc.volume[b]) * face(a, b) * s;
                         }
                     }
                 }
@@ -388,9 +418,9 @@ impl<const D: usize> GasTransport<D> {
                     let s = s_ab(a, k, b);
                     let vv = 2.0 * (loc.volume[a] * loc.volume[b]);
                     if s > 0.0 {
-                        change -= donor[a] * receiver[b] * vv * chi(a) * s;
+                        change -= donor[a] * receiver[b] * vv * face(a, b) * s;
                     } else if s < 0.0 {
-                        change += donor[b] * receiver[a] * vv * chi(b) * (-s);
+                        change += donor[b] * receiver[a] * vv * face(b, a) * (-s);
                     }
                 }
                 let vented = donor[a] * vent_rate(a) * dt;

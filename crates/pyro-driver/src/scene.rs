@@ -81,7 +81,9 @@ pub struct GasSpec {
     /// K: the gas temperature without [heat].
     #[serde(default)]
     pub temperature: Option<f64>,
-    /// Largest gas fraction a particle takes in.
+    /// Largest gas fraction a particle takes in (0.3: beyond it a bubbly
+    /// bath turns churn-turbulent, and a weakly-compressible particle would
+    /// have to swell past 1.4x its liquid volume).
     #[serde(default = "default_max_fraction")]
     pub max_fraction: f64,
     /// Gas at the free surface leaves the bath.
@@ -114,7 +116,7 @@ fn default_ambient_pressure() -> f64 {
     101_325.0
 }
 fn default_max_fraction() -> f64 {
-    0.6
+    0.3
 }
 fn default_surface_threshold() -> f64 {
     gas_continuum::surface::DEFAULT_SURFACE_THRESHOLD

@@ -166,19 +166,18 @@ impl PelletReaction {
         let nl = ctx.neighbours;
         let dx = ctx.config.spacing;
         let dt = ctx.dt;
-        let near = 1.5 * dx;
+        // Lattice sites within 1.5 dx: 8 in 2D, 18 in 3D.
+        let full_shell = if D == 2 { 8 } else { 18 };
         let inventory = &self.inventory[bi];
         let spent = |k: usize| inventory[k] <= 0.0;
         let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
-        // Wetted: bath within the lattice's first shell.
+        // Wetted: bath within the kernel support. (Not the first shell: a
+        // gassy bath swells and stands off ~1.6 dx from the pellet.)
         let wetted: Vec<bool> = index
             .iter()
             .map(|&a| {
                 let pairs = nl.of(a);
-                (0..pairs.len()).any(|k| {
-                    let b = pairs.index[k] as usize;
-                    fluid(b) && ctx.r_ab(a, b).norm() < near
-                })
+                (0..pairs.len()).any(|k| fluid(pairs.index[k] as usize))
             })
             .collect();
         if !wetted.iter().any(|&w| w) {
@@ -215,21 +214,21 @@ impl PelletReaction {
                     if spent(k) {
                         continue;
                     }
-                    let pairs = nl.of(a);
-                    let mut colour = Vector::<D>::zeros();
-                    let mut surface = false;
-                    for m in 0..pairs.len() {
-                        let b = pairs.index[m] as usize;
-                        if !exposed(b) {
-                            continue;
-                        }
-                        let r = ctx.r_ab(a, b);
-                        surface |= r.norm() < near;
-                        // grad_a W_ab = F r_ab; the exposed medium's volume is a cell.
-                        colour += r * (pairs.grad_factor[m] * cell);
-                    }
+                    // On the pellet's surface: a first-shell lattice site
+                    // around it is outside the pellet, or open product.
+                    let surface = adjacency[k].len() < full_shell
+                        || adjacency[k].iter().any(|&j| open[j as usize]);
                     if !surface {
                         continue;
+                    }
+                    let pairs = nl.of(a);
+                    let mut colour = Vector::<D>::zeros();
+                    for m in 0..pairs.len() {
+                        let b = pairs.index[m] as usize;
+                        if exposed(b) {
+                            // grad_a W_ab = F r_ab; the exposed medium's volume is a cell.
+                            colour += ctx.r_ab(a, b) * (pairs.grad_factor[m] * cell);
+                        }
                     }
                     let area = colour.norm() / self.flat_gradient * dx.powi(D as i32 - 1);
                     let t = temperature.map_or(0.0, |t| t[a]);

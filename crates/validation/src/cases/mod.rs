@@ -4,6 +4,8 @@ pub mod bookkeeping;
 pub mod channel;
 pub mod dam_break;
 pub mod frozen_shell;
+pub mod gas_reaction;
+pub mod gas_transport;
 pub mod heat_energy;
 pub mod heat_flux;
 pub mod heat_slabs;
@@ -51,5 +53,10 @@ pub fn all() -> Vec<Case> {
         pellet_float::CASE_FLOAT,
         pellet_float::CASE_RISE,
         pellet_pile::CASE,
+        gas_transport::CASE_CLOSED,
+        gas_transport::CASE_KYNCH,
+        gas_transport::CASE_LEVEL,
+        gas_reaction::CASE_FIRST_ORDER,
+        gas_reaction::CASE_PLUME,
     ]
 }

@@ -1,0 +1,198 @@
+//! The pellets' reaction as a source term, and the plume it drives.
+//!
+//! - Isothermal first order (REFERENCE.md "source-term test"): a pellet
+//!   whose reactant reacts uniformly at dn/dt = -k n has reacted
+//!   X = 1 - exp(-k t), and the gas it has made is n0 X; the gas ledger
+//!   closes: generated = in bath + vented.
+//! - A plume from a fixed source lifts a neutrally buoyant pellet above it
+//!   by at least half its diameter within 1 s; with the gas off, the same
+//!   pellet moves less than 0.5 dx.
+
+use crate::cases::gas_transport::total;
+use crate::harness::{Case, failed, row};
+use crate::report::Row;
+use crate::util;
+use std::time::Instant;
+
+pub const CASE_FIRST_ORDER: Case = Case {
+    name: "reaction_first_order_2d",
+    order: false,
+    full_only: false,
+    run: run_first_order,
+};
+
+pub const CASE_PLUME: Case = Case {
+    name: "gas_plume_lifts_pellet_2d",
+    order: false,
+    full_only: false,
+    run: run_plume,
+};
+
+const METRIC_X: &str = "max over outputs |X - (1 - e^-kt)| / (1 - e^-kt)";
+/// The issue's criterion.
+const TOLERANCE_X: f64 = 0.01;
+const METRIC_GAS: &str = "max(|G - n0 X| / G, |G - N_bath - N_vented| / G), gas";
+/// Round-off of the summed sources.
+const TOLERANCE_GAS: f64 = 1e-10;
+
+fn run_first_order(_quick: bool) -> Vec<Row> {
+    let dx = 0.0025;
+    let k = 2.0;
+    let mut src = util::pellet_tank_2d(
+        "reaction_first_order",
+        dx,
+        0.1,
+        0.08,
+        (5860.0, 0.5, 15.0),
+        5860.0,
+        "shape = { kind = \"ball\", radius = 0.01 }\nposition = [0.05, 0.04]",
+        1.0,
+        1.3,
+    );
+    src.push_str(&format!(
+        "[gas]\ntemperature = 1773.0\n[reaction]\nlaw = \"first_order\"\nrate_constant = {k}\n\
+         reactant_density = 1.2e4\nenthalpy = 0.0\ngas_yield = 1.0\n"
+    ));
+    let started = Instant::now();
+    let fail = |why: String| {
+        vec![
+            failed(CASE_FIRST_ORDER.name, dx, METRIC_X, TOLERANCE_X, why.clone()),
+            failed("reaction_gas_ledger_2d", dx, METRIC_GAS, TOLERANCE_GAS, why),
+        ]
+    };
+    let mut sim = match util::composition::<2>(&src, "reaction_first_order.toml") {
+        Ok(s) => s,
+        Err(e) => return fail(e),
+    };
+    if let Err(e) = sim.initialise() {
+        return fail(e.to_string());
+    }
+    let reacted = |s: &pyro_driver::Composition<2>| -> (f64, f64) {
+        let phase = s.phases.first().map(|p| p.save_state()).unwrap_or_default();
+        rigid_pellets::PelletPhase::<2>::from_state(&phase)
+            .ok()
+            .and_then(|p| p.reaction)
+            .map_or((f64::NAN, f64::NAN), |r| (r.reacted_fraction(0), r.initial[0]))
+    };
+    let mut next = 0.1;
+    let mut worst_x: f64 = 0.0;
+    let mut samples = Vec::new();
+    let r = util::run_until(&mut sim, 1.0, |s| {
+        if s.fluid.time >= next {
+            let exact = 1.0 - (-k * s.fluid.time).exp();
+            let got = reacted(s).0;
+            samples.push(format!("{:.2}:{got:.4}/{exact:.4}", s.fluid.time));
+            worst_x = worst_x.max((got - exact).abs() / exact);
+            next += 0.1;
+        }
+    });
+    if let Err(e) = r {
+        return fail(e);
+    }
+    let (x, n0) = reacted(&sim);
+    let generated = total(&sim, "gas_generated");
+    let in_bath = total(&sim, "gas_in_bath");
+    let vented = total(&sim, "gas_vented");
+    let e_made = (generated - n0 * x).abs() / generated;
+    let e_ledger = (generated - in_bath - vented).abs() / generated;
+    let wall = started.elapsed().as_secs_f64();
+    let n = sim.fluid.particles.len();
+    vec![
+        row(
+            CASE_FIRST_ORDER.name,
+            dx,
+            n,
+            sim.fluid.step,
+            wall,
+            METRIC_X,
+            worst_x,
+            TOLERANCE_X,
+            format!(
+                "ball D = 8 dx, neutral, every particle dn/dt = -{k} n (isothermal), outputs every 0.1 s to 1 s; \
+                 X(1 s) = {x:.6} against {:.6}; t:X/exact {}",
+                1.0 - (-k as f64).exp(),
+                samples.join(" ")
+            ),
+        ),
+        row(
+            "reaction_gas_ledger_2d",
+            dx,
+            n,
+            sim.fluid.step,
+            wall,
+            METRIC_GAS,
+            e_made.max(e_ledger),
+            TOLERANCE_GAS,
+            format!(
+                "generated {generated:.6e} mol/m, n0 X {:.6e}, in bath {in_bath:.4e} + vented {vented:.4e}; \
+                 |G - n0 X|/G = {e_made:.1e}, ledger {e_ledger:.1e}",
+                n0 * x
+            ),
+        ),
+    ]
+}
+
+const METRIC_PLUME: &str = "(D/2) / lift with the plume; control: drift / (0.5 dx)";
+/// Both ratios must stay under 1: lift >= D/2 with gas, drift < 0.5 dx without.
+const TOLERANCE_PLUME: f64 = 1.0;
+
+fn run_plume(_quick: bool) -> Vec<Row> {
+    let dx = 0.0025;
+    let diameter = 0.02;
+    let t_end = 1.0;
+    let base = util::pellet_tank_2d(
+        "gas_plume",
+        dx,
+        0.2,
+        0.12,
+        (5860.0, 0.5, 15.0),
+        5860.0,
+        "shape = { kind = \"ball\", radius = 0.01 }\nposition = [0.1, 0.05]",
+        t_end,
+        2.0,
+    );
+    // 0.02 mol/(s m) over a 2 cm strip of the floor, 2.5 cm below the
+    // pellet: a plume of ~10-15 % gas.
+    let gas = "[gas]\ntemperature = 1773.0\n[[gas_source]]\nlo = [0.09, 0.0]\nhi = [0.11, 0.01]\nrate = 0.02\n";
+    let run = |src: &str| -> Result<(f64, usize, u64), String> {
+        let mut sim = util::composition::<2>(src, "gas_plume.toml")?;
+        sim.initialise().map_err(|e| e.to_string())?;
+        let b0 = util::pellet_body(&sim, 0).ok_or("no pellet")?;
+        util::run_until(&mut sim, t_end, |_| {})?;
+        let b = util::pellet_body(&sim, 0).ok_or("no pellet")?;
+        Ok((
+            (b.position - b0.position)[1],
+            sim.fluid.particles.len(),
+            sim.fluid.step,
+        ))
+    };
+    let started = Instant::now();
+    let with_gas = run(&format!("{base}{gas}"));
+    let without = run(&base);
+    match (with_gas, without) {
+        (Ok((lift, n, steps)), Ok((drift, _, _))) => {
+            let ratio = (0.5 * diameter / lift.max(1e-30)).max(drift.abs() / (0.5 * dx));
+            vec![row(
+                CASE_PLUME.name,
+                dx,
+                n,
+                steps,
+                started.elapsed().as_secs_f64(),
+                METRIC_PLUME,
+                if lift > 0.0 { ratio } else { f64::INFINITY },
+                TOLERANCE_PLUME,
+                format!(
+                    "neutral ball D = 20 mm (8 dx, h = 2 dx) 25 mm above a 0.02 mol/(s m) source in a 0.12 m slag \
+                     bath (5860, 0.5 Pa s): lifted {:.1} mm in {t_end} s (criterion >= 10 mm); gas off: moved \
+                     {:.3} dx (criterion < 0.5)",
+                    1e3 * lift,
+                    drift / dx
+                ),
+            )]
+        }
+        (a, b) => {
+            let why = format!("{:?} / {:?}", a.err(), b.err());
+            vec![failed(CASE_PLUME.name, dx, METRIC_PLUME, TOLERANCE_PLUME, why)]
+        }
+    }
+}
