@@ -25,6 +25,16 @@
 //! uniform gas rising through a flat surface that is exactly what the
 //! particle receives from below, so the vent rate is chi u A.
 //!
+//! Which pressure gradient: by default the closure gets the mixture's own
+//! hydrostatic gradient rho g, so the drag balance gives the gas a slip
+//! (rho / rho_l) rho_l g / H, hindered by (1 - eps) in gassy bath. With
+//! `sph_pressure_gradient` it gets the SPH gradient of the bath's
+//! pressure instead. That is eq 11 literally, but in the paper's scene it
+//! ran away: where gas gathered under the surface the bath swelled, its
+//! pressure fell to the cavitation floor, the gradient and so the slip
+//! vanished, and more gas gathered (a blob at eps_max with p = 0 under a
+//! clear layer, measured at 1.5 s). The surface band always uses rho g.
+//!
 //! The slip is relaxed in time: a bath particle's slip follows the
 //! closure's value at its pressure gradient with a relaxation time tau
 //! (default 0.01 s). A weakly-compressible bath's pressure gradient carries
@@ -114,6 +124,9 @@ pub struct GasTransport<const D: usize> {
     pub surface_threshold: Real,
     pub sources: Vec<FixedSource<D>>,
     pub ledger: GasLedger,
+    /// Feed the closure the SPH pressure gradient (else the mixture's
+    /// hydrostatic rho g: see `GasTransport::new`).
+    pub sph_pressure_gradient: bool,
     /// tau of the slip's relaxation, s (0: the instantaneous slip).
     pub slip_relaxation_time: Real,
     /// The relaxed slip by particle id, m/s.
@@ -122,8 +135,14 @@ pub struct GasTransport<const D: usize> {
     pub swelling_rate: Real,
     /// The gas fraction the equation of state sees, by particle id.
     swelling: Vec<Real>,
-    /// Sub-steps of the last transport step.
+    /// Sub-steps of the last transport step (0: it waited for its clock).
     pub last_substeps: usize,
+    /// Run the transport on its own, longer clock (module docs).
+    pub multirate: bool,
+    /// Flow time accumulated since the transport last ran, s.
+    pending: Real,
+    /// The largest outflow coefficient at the last evaluation, 1/s.
+    k_max: Real,
     /// Reference density and background pressure by material id.
     reference_density: Vec<Real>,
     background_pressure: Vec<Real>,
@@ -155,11 +174,15 @@ impl<const D: usize> GasTransport<D> {
             surface_threshold: DEFAULT_SURFACE_THRESHOLD,
             sources: Vec::new(),
             ledger: GasLedger::default(),
+            sph_pressure_gradient: false,
             slip_relaxation_time: 0.01,
             relaxed_slip: Vec::new(),
             swelling_rate: 10.0,
             swelling: Vec::new(),
             last_substeps: 0,
+            multirate: true,
+            pending: 0.0,
+            k_max: 0.0,
             reference_density: materials.iter().map(|m| m.density).collect(),
             background_pressure: materials.iter().map(|m| m.background_pressure).collect(),
             kappa,
@@ -266,7 +289,7 @@ impl<const D: usize> GasTransport<D> {
                         diff += grad * (volume[b] * (p.pressure[b] - p.pressure[a]));
                     }
                 }
-                let grad_p = if needs_gradient && near_surface {
+                let grad_p = if needs_gradient && (near_surface || !self.sph_pressure_gradient) {
                     // In the surface band the SPH gradient is unreliable
                     // (truncated support, pressures at the cavitation
                     // floor): it read near zero there and the gas piled up
@@ -307,19 +330,15 @@ impl<const D: usize> GasTransport<D> {
     }
 
     /// One explicit sub-step of size dt of the limited upwind fluxes; returns
-    /// the moles vented.
-    fn flux_step(&self, ctx: &StepContext<D>, loc: &Local<D>, n: &mut [Real], dt: Real) -> Real {
+    /// the moles vented and the largest outflow coefficient k_a (1/s, the
+    /// outflow per mole held at a uniform concentration).
+    fn flux_step(&self, ctx: &StepContext<D>, loc: &Local<D>, n: &mut [Real], dt: Real) -> (Real, Real) {
         let p = ctx.particles;
         let nl = ctx.neighbours;
         let inv_kappa = 1.0 / self.kappa;
         let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
-        // s_ab for the k-th pair of a (fluid-fluid only).
-        let s_ab = |a: usize, k: usize, b: usize| -> Real {
-            let r = ctx.r_ab(a, b);
-            let u = (loc.slip[a] + loc.slip[b]) * 0.5;
-            u.dot(&r) * (pairs_factor(nl, a, k) * inv_kappa)
-        };
         let chi = |a: usize| n[a] / loc.volume[a];
+        let vent_coefficient = |a: usize| 2.0 * loc.slip[a].dot(&loc.vent_direction[a]).max(0.0);
         // Second-order upwind: the donor's concentration extrapolated to the
         // pair's midpoint with its gradient, kept between the two values
         // (a limited linear reconstruction). First-order upwinding smeared
@@ -342,66 +361,61 @@ impl<const D: usize> GasTransport<D> {
                 g
             })
             .collect();
-        let face = |up: usize, down: usize| -> Real {
-            let (cu, cd) = (chi(up), chi(down));
-            // r_down - r_up = -r_(up, down)
-            let d = -ctx.r_ab(up, down);
-            (cu + 0.5 * grad[up].dot(&d)).clamp(cu.min(cd), cu.max(cd))
+        // Pair a-b (k-th of a): s_ab and the flux it carries, moles/s from
+        // a to b (negative: b to a). Antisymmetric bit for bit: r_ba = -r_ab.
+        let pair_flux = |a: usize, k: usize, b: usize| -> (Real, Real) {
+            let r = ctx.r_ab(a, b);
+            let u = (loc.slip[a] + loc.slip[b]) * 0.5;
+            let s = u.dot(&r) * (nl.of(a).grad_factor[k] * inv_kappa);
+            let vv = 2.0 * (loc.volume[a] * loc.volume[b]);
+            let q = if s > 0.0 {
+                let (cu, cd) = (chi(a), chi(b));
+                let face = (cu - 0.5 * grad[a].dot(&r)).clamp(cu.min(cd), cu.max(cd));
+                vv * face * s
+            } else if s < 0.0 {
+                let (cu, cd) = (chi(b), chi(a));
+                // r_a - r_b from b's side is +r: the midpoint lies along it.
+                let face = (cu + 0.5 * grad[b].dot(&r)).clamp(cu.min(cd), cu.max(cd));
+                vv * face * s
+            } else {
+                0.0
+            };
+            (s, q)
         };
-        let vent_rate = |a: usize| 2.0 * n[a] * loc.slip[a].dot(&loc.vent_direction[a]).max(0.0);
-        // Raw outflow of each donor and the factor that keeps it within its moles.
-        let donor: Vec<Real> = (0..p.len())
+        // Raw outflow and inflow of every particle: the donor factor keeps
+        // the outflow within the moles held, the receiver factor the inflow
+        // within the room left (raw inflow bounds the limited one).
+        let factors: Vec<(Real, Real, Real)> = (0..p.len())
             .into_par_iter()
             .map(|a| {
-                if !fluid(a) || n[a] <= 0.0 {
-                    return 0.0;
+                if !fluid(a) {
+                    return (0.0, 0.0, 0.0);
                 }
                 let pairs = nl.of(a);
-                let mut out = vent_rate(a);
+                let mut out = n[a] * vent_coefficient(a);
+                let mut inflow = 0.0;
+                let mut k_a = vent_coefficient(a);
                 for k in 0..pairs.len() {
                     let b = pairs.index[k] as usize;
-                    if fluid(b) {
-                        let s = s_ab(a, k, b);
-                        if s > 0.0 {
-                            out += 2.0 * (loc.volume[a] * loc.volume[b]) * face(a, b) * s;
-                        }
+                    if !fluid(b) {
+                        continue;
                     }
+                    let (s, q) = pair_flux(a, k, b);
+                    if q > 0.0 {
+                        out += q;
+                    } else {
+                        inflow -= q;
+                    }
+                    k_a += 2.0 * loc.volume[b] * s.max(0.0);
                 }
-                if out * dt > n[a] {
-                    n[a] / (out * dt)
-                } else {
-                    1.0
-                }
+                let donor = if out * dt > n[a] { n[a] / (out * dt) } else { 1.0 };
+                let room = (loc.capacity[a] - n[a]).max(0.0);
+                let receiver = if inflow * dt > room { room / (inflow * dt) } else { 1.0 };
+                (donor, receiver, k_a)
             })
             .collect();
-        // Inflow of each receiver after the donor factors, and the factor
-        // that keeps it below eps_max.
-        let receiver: Vec<Real> = (0..p.len())
-            .into_par_iter()
-            .map(|b| {
-                if !fluid(b) {
-                    return 0.0;
-                }
-                let pairs = nl.of(b);
-                let mut inflow = 0.0;
-                for k in 0..pairs.len() {
-                    let a = pairs.index[k] as usize;
-                    if fluid(a) {
-                        // s_ab = -s_ba: a gives to b when s_ba < 0.
-                        let s = -s_ab(b, k, a);
-                        if s > 0.0 {
-                            inflow += donor[a] * 2.0 * (loc.volume[a] * loc.volume[b]) * face(a, b) * s;
-                        }
-                    }
-                }
-                let room = (loc.capacity[b] - n[b]).max(0.0);
-                if inflow * dt > room {
-                    room / (inflow * dt)
-                } else {
-                    1.0
-                }
-            })
-            .collect();
+        let donor = |a: usize| factors[a].0;
+        let receiver = |a: usize| factors[a].1;
         let changes: Vec<(Real, Real)> = (0..p.len())
             .into_par_iter()
             .map(|a| {
@@ -415,50 +429,25 @@ impl<const D: usize> GasTransport<D> {
                     if !fluid(b) {
                         continue;
                     }
-                    let s = s_ab(a, k, b);
-                    let vv = 2.0 * (loc.volume[a] * loc.volume[b]);
-                    if s > 0.0 {
-                        change -= donor[a] * receiver[b] * vv * face(a, b) * s;
-                    } else if s < 0.0 {
-                        change += donor[b] * receiver[a] * vv * face(b, a) * (-s);
+                    let (_, q) = pair_flux(a, k, b);
+                    if q > 0.0 {
+                        change -= donor(a) * receiver(b) * q;
+                    } else if q < 0.0 {
+                        change -= donor(b) * receiver(a) * q;
                     }
                 }
-                let vented = donor[a] * vent_rate(a) * dt;
+                let vented = donor(a) * n[a] * vent_coefficient(a) * dt;
                 (change * dt - vented, vented)
             })
             .collect();
+        let k_max = factors.iter().map(|f| f.2).fold(0.0, Real::max);
         let mut vented = 0.0;
         for (a, (dn, v)) in changes.into_iter().enumerate() {
             // Round-off can leave -1e-30 in an emptied donor.
             n[a] = (n[a] + dn).max(0.0);
             vented += v;
         }
-        vented
-    }
-
-    /// The largest outflow coefficient k_a = outflow / n_a, 1/s.
-    fn max_outflow_rate(&self, ctx: &StepContext<D>, loc: &Local<D>) -> Real {
-        let p = ctx.particles;
-        let nl = ctx.neighbours;
-        let inv_kappa = 1.0 / self.kappa;
-        (0..p.len())
-            .into_par_iter()
-            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
-            .map(|a| {
-                let pairs = nl.of(a);
-                let mut k_a = 2.0 * loc.slip[a].dot(&loc.vent_direction[a]).max(0.0);
-                for k in 0..pairs.len() {
-                    let b = pairs.index[k] as usize;
-                    if p.kind[b] == ParticleKind::Fluid {
-                        let r = ctx.r_ab(a, b);
-                        let u = (loc.slip[a] + loc.slip[b]) * 0.5;
-                        let s = u.dot(&r) * pairs.grad_factor[k] * inv_kappa;
-                        k_a += 2.0 * loc.volume[b] * s.max(0.0);
-                    }
-                }
-                k_a
-            })
-            .reduce(|| 0.0, Real::max)
+        (vented, k_max)
     }
 
     /// Moves gas out of particles over eps_max into bath neighbours with
@@ -589,11 +578,6 @@ impl<const D: usize> GasTransport<D> {
     }
 }
 
-#[inline(always)]
-fn pairs_factor(nl: &sph_kernels::NeighbourList, a: usize, k: usize) -> Real {
-    nl.of(a).grad_factor[k]
-}
-
 /// kappa = (1/D) sum_s |s|^2 |F(|s|)| over the unit lattice (dx = 1).
 pub fn lattice_flux_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
     -lattice_sum::<K, D>(h_over_dx, |s, f| s.norm_squared() * f) / D as Real
@@ -615,7 +599,7 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         let mut loc = self.local(ctx, &eps);
         loc.slide_along_solids();
         let dt = 1e-12;
-        self.flux_step(ctx, &loc, &mut m, dt);
+        let _ = self.flux_step(ctx, &loc, &mut m, dt);
         for a in 0..p.len() {
             out[a] = (m[a] - n[a]) / dt;
         }
@@ -628,17 +612,29 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
 
     fn integrate(&mut self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
         let p = ctx.particles;
-        let eps = self.fractions(p, values);
-        let mut loc = self.local(ctx, &eps);
-        self.relax_slip(ctx, &mut loc.slip, dt);
-        loc.slide_along_solids();
-        let k_max = self.max_outflow_rate(ctx, &loc);
-        // dt k <= 1/2 per sub-step; capped so a splash with a wild pressure
-        // gradient cannot stall the run (the donor limit keeps it bounded).
-        let substeps = ((2.0 * dt * k_max).ceil() as usize).clamp(1, 64);
-        let sub = dt / substeps as Real;
-        for _ in 0..substeps {
-            self.ledger.vented += self.flux_step(ctx, &loc, values, sub);
+        // The gas's own clock: the slip moves gas ~u dt / h = 1/40 of a
+        // kernel per flow step, so the transport runs once its accumulated
+        // step reaches 1/4 of its outflow limit 1/k_max (of the last
+        // evaluation), not every flow step.
+        self.pending += dt;
+        let due = self.k_max <= 0.0 || self.pending * self.k_max >= 0.25 || !self.multirate;
+        let mut substeps = 0;
+        if due {
+            let step = std::mem::take(&mut self.pending);
+            let eps = self.fractions(p, values);
+            let mut loc = self.local(ctx, &eps);
+            self.relax_slip(ctx, &mut loc.slip, step);
+            loc.slide_along_solids();
+            // dt k <= 1/2 per sub-step (k from the last evaluation); capped
+            // so a splash with a wild pressure gradient cannot stall the run
+            // (the donor limit keeps it bounded).
+            substeps = ((2.0 * step * self.k_max).ceil() as usize).clamp(1, 64);
+            let sub = step / substeps as Real;
+            for _ in 0..substeps {
+                let (vented, k_max) = self.flux_step(ctx, &loc, values, sub);
+                self.ledger.vented += vented;
+                self.k_max = k_max;
+            }
         }
         // Fixed sources, then a spill of what overfills.
         if !self.sources.is_empty() {

@@ -89,6 +89,8 @@ fn hydrostatic_slip_rises_at_the_drag_balance_speed() {
     let fluid = bath(0.3, 0.2, false);
     let ctx = fluid.context();
     let mut t = transport(&fluid, Box::new(LinearDrag::for_rise_speed(2800.0, 9.81, 0.5)));
+    // The SPH gradient of the hydrostatic bath (first-order consistent).
+    t.sph_pressure_gradient = true;
     let p = &fluid.particles;
     let centre = Vector::<2>::new(0.155, 0.095);
     let a0 = (0..p.len())

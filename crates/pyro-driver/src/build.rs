@@ -398,6 +398,7 @@ fn gas_of<const D: usize>(s: &LoadedScene, config: &FluidConfig<D>) -> Option<ga
     t.vent = spec.vent;
     t.surface_threshold = spec.surface_threshold;
     t.slip_relaxation_time = spec.slip_relaxation_time;
+    t.sph_pressure_gradient = spec.pressure_gradient == crate::scene::PressureGradientKind::Sph;
     t.swelling_rate = spec.swelling_rate;
     t.sources = s
         .scene

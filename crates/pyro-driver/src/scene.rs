@@ -53,6 +53,15 @@ pub struct Scene {
     pub reaction: Option<ReactionSpec>,
 }
 
+/// Which pressure gradient eq 11 sees.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureGradientKind {
+    #[default]
+    Hydrostatic,
+    Sph,
+}
+
 /// How the gas's slip relative to the liquid is closed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -72,6 +81,10 @@ pub struct GasSpec {
     /// m/s: the slip in a still bath (sets H = rho g / rise_speed for the drag balance).
     #[serde(default = "default_rise_speed")]
     pub rise_speed: f64,
+    /// The drag balance's pressure gradient: the mixture's hydrostatic
+    /// rho g (default) or the bath's SPH pressure gradient.
+    #[serde(default)]
+    pub pressure_gradient: PressureGradientKind,
     /// H, kg/(m^3 s): overrides `rise_speed` for the drag balance.
     #[serde(default)]
     pub drag_coefficient: Option<f64>,
