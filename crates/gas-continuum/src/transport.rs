@@ -200,7 +200,12 @@ impl<const D: usize> GasTransport<D> {
 
     /// Molar volume of the gas at particle a, m^3/mol.
     #[inline(always)]
-    pub fn molar_volume_at(&self, p: &Particles<D>, temperature: Option<&[Real]>, a: usize) -> Real {
+    pub fn molar_volume_at(
+        &self,
+        p: &Particles<D>,
+        temperature: Option<&[Real]>,
+        a: usize,
+    ) -> Real {
         let t = temperature.map_or(self.temperature, |t| t[a]);
         molar_volume(t, self.gas_pressure(p, a))
     }
@@ -311,7 +316,11 @@ impl<const D: usize> GasTransport<D> {
                 };
                 let slip = self.closure.slip_velocity(&grad_p, &g, eps[a]);
                 let norm = towards_solid.norm();
-                let solid = if norm > 0.0 { towards_solid / norm } else { zero };
+                let solid = if norm > 0.0 {
+                    towards_solid / norm
+                } else {
+                    zero
+                };
                 let vent = if self.vent && near_surface {
                     missing / kappa
                 } else {
@@ -332,7 +341,13 @@ impl<const D: usize> GasTransport<D> {
     /// One explicit sub-step of size dt of the limited upwind fluxes; returns
     /// the moles vented and the largest outflow coefficient k_a (1/s, the
     /// outflow per mole held at a uniform concentration).
-    fn flux_step(&self, ctx: &StepContext<D>, loc: &Local<D>, n: &mut [Real], dt: Real) -> (Real, Real) {
+    fn flux_step(
+        &self,
+        ctx: &StepContext<D>,
+        loc: &Local<D>,
+        n: &mut [Real],
+        dt: Real,
+    ) -> (Real, Real) {
         let p = ctx.particles;
         let nl = ctx.neighbours;
         let inv_kappa = 1.0 / self.kappa;
@@ -408,9 +423,17 @@ impl<const D: usize> GasTransport<D> {
                     }
                     k_a += 2.0 * loc.volume[b] * s.max(0.0);
                 }
-                let donor = if out * dt > n[a] { n[a] / (out * dt) } else { 1.0 };
+                let donor = if out * dt > n[a] {
+                    n[a] / (out * dt)
+                } else {
+                    1.0
+                };
                 let room = (loc.capacity[a] - n[a]).max(0.0);
-                let receiver = if inflow * dt > room { room / (inflow * dt) } else { 1.0 };
+                let receiver = if inflow * dt > room {
+                    room / (inflow * dt)
+                } else {
+                    1.0
+                };
                 (donor, receiver, k_a)
             })
             .collect();
@@ -458,7 +481,13 @@ impl<const D: usize> GasTransport<D> {
         let temperature = p.scalar(TEMPERATURE);
         let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
         let cap: Vec<Real> = (0..p.len())
-            .map(|a| if fluid(a) { self.capacity(p, temperature, a) } else { 0.0 })
+            .map(|a| {
+                if fluid(a) {
+                    self.capacity(p, temperature, a)
+                } else {
+                    0.0
+                }
+            })
             .collect();
         if !(0..p.len()).any(|a| fluid(a) && n[a] > cap[a]) {
             return;
@@ -466,7 +495,13 @@ impl<const D: usize> GasTransport<D> {
         let nl = ctx.neighbours;
         let excess: Vec<Real> = (0..p.len()).map(|a| (n[a] - cap[a]).max(0.0)).collect();
         let room: Vec<Real> = (0..p.len())
-            .map(|a| if fluid(a) { (cap[a] - n[a]).max(0.0) } else { 0.0 })
+            .map(|a| {
+                if fluid(a) {
+                    (cap[a] - n[a]).max(0.0)
+                } else {
+                    0.0
+                }
+            })
             .collect();
         // Offer o_ab = excess_a W_ab room_b / sum_c W_ac room_c.
         let weight: Vec<Real> = (0..p.len())
@@ -496,7 +531,11 @@ impl<const D: usize> GasTransport<D> {
                         offered += weight[a] * pairs.w[k] * room[b];
                     }
                 }
-                if offered > room[b] { room[b] / offered } else { 1.0 }
+                if offered > room[b] {
+                    room[b] / offered
+                } else {
+                    1.0
+                }
             })
             .collect();
         let delta: Vec<Real> = (0..p.len())
@@ -516,7 +555,9 @@ impl<const D: usize> GasTransport<D> {
                 d
             })
             .collect();
-        n.iter_mut().zip(delta).for_each(|(v, d)| *v = (*v + d).max(0.0));
+        n.iter_mut()
+            .zip(delta)
+            .for_each(|(v, d)| *v = (*v + d).max(0.0));
     }
 
     /// Relaxes each particle's slip toward `slip` (the closure's value now)
@@ -530,7 +571,8 @@ impl<const D: usize> GasTransport<D> {
         let g = ctx.config.gravity;
         let max_id = p.id.iter().copied().max().map_or(0, |m| m as usize + 1);
         if self.relaxed_slip.len() < max_id {
-            self.relaxed_slip.resize(max_id, Vector::<D>::repeat(Real::NAN));
+            self.relaxed_slip
+                .resize(max_id, Vector::<D>::repeat(Real::NAN));
         }
         let alpha = 1.0 - (-dt / self.slip_relaxation_time).exp();
         for a in 0..p.len() {
@@ -652,7 +694,13 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         substeps
     }
 
-    fn accept_sources(&mut self, ctx: &StepContext<D>, values: &mut [Real], rate: &[Real], dt: Real) {
+    fn accept_sources(
+        &mut self,
+        ctx: &StepContext<D>,
+        values: &mut [Real],
+        rate: &[Real],
+        dt: Real,
+    ) {
         let p = ctx.particles;
         let mut total = 0.0;
         for a in 0..p.len() {

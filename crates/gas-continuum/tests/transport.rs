@@ -31,12 +31,35 @@ fn bath(w: Real, depth: Real, closed: bool) -> FluidSystem<2> {
     let mut p = Particles::<2>::default();
     let lo = Vector::<2>::zeros();
     let hi = Vector::<2>::new(w, depth);
-    add_fluid_block(&mut p, &lo, &hi, DX, 0, &eos, Vector::<2>::zeros(), Some((g, depth)));
+    add_fluid_block(
+        &mut p,
+        &lo,
+        &hi,
+        DX,
+        0,
+        &eos,
+        Vector::<2>::zeros(),
+        Some((g, depth)),
+    );
     let open = (!closed).then_some(1);
     // Walls rise above the bath (as in a real tank): gas must not vent
     // sideways over a wall top level with the surface.
-    let top = if closed { hi } else { Vector::<2>::new(w, depth + 0.05) };
-    add_tank(&mut p, &lo, &top, DX, 3, [false, false], open, 0, mat.density);
+    let top = if closed {
+        hi
+    } else {
+        Vector::<2>::new(w, depth + 0.05)
+    };
+    add_tank(
+        &mut p,
+        &lo,
+        &top,
+        DX,
+        3,
+        [false, false],
+        open,
+        0,
+        mat.density,
+    );
     let domain = Domain::<2>::new(
         Vector::<2>::new(-0.1, -0.1),
         Vector::<2>::new(w + 0.1, depth + 0.2),
@@ -66,9 +89,18 @@ fn bath(w: Real, depth: Real, closed: bool) -> FluidSystem<2> {
     fluid
 }
 
-fn transport(fluid: &FluidSystem<2>, closure: Box<dyn gas_continuum::DragClosure<2>>) -> GasTransport<2> {
+fn transport(
+    fluid: &FluidSystem<2>,
+    closure: Box<dyn gas_continuum::DragClosure<2>>,
+) -> GasTransport<2> {
     let c = &fluid.config;
-    GasTransport::new(closure, &c.materials, c.kernel, c.spacing, c.smoothing_length)
+    GasTransport::new(
+        closure,
+        &c.materials,
+        c.kernel,
+        c.spacing,
+        c.smoothing_length,
+    )
 }
 
 #[test]
@@ -88,7 +120,10 @@ fn hydrostatic_slip_rises_at_the_drag_balance_speed() {
     // on the lattice) and not sideways.
     let fluid = bath(0.3, 0.2, false);
     let ctx = fluid.context();
-    let mut t = transport(&fluid, Box::new(LinearDrag::for_rise_speed(2800.0, 9.81, 0.5)));
+    let mut t = transport(
+        &fluid,
+        Box::new(LinearDrag::for_rise_speed(2800.0, 9.81, 0.5)),
+    );
     // The SPH gradient of the hydrostatic bath (first-order consistent).
     t.sph_pressure_gradient = true;
     let p = &fluid.particles;
@@ -112,7 +147,11 @@ fn hydrostatic_slip_rises_at_the_drag_balance_speed() {
     let rise = c / 1e-3;
     assert!(rise[0].abs() < 1e-9, "sideways {:?}", rise);
     // The hydrostatic lattice is compressed by rho g z / (rho c^2) ~ 0.3 %.
-    assert!((rise[1] / (0.5 * dt) - 1.0).abs() < 0.01, "rise {:e}", rise[1]);
+    assert!(
+        (rise[1] / (0.5 * dt) - 1.0).abs() < 0.01,
+        "rise {:e}",
+        rise[1]
+    );
 }
 
 #[test]
@@ -144,7 +183,12 @@ fn uniform_gas_is_steady_inside_and_vents_at_eps_u_a() {
     let surface_molar = molar_volume(1773.0, 101_325.0);
     let expected = eps0 / (1.0 - eps0) * 1.0 * 0.3 / surface_molar * dt;
     let err = (t.ledger.vented / expected - 1.0).abs();
-    assert!(err < 0.025, "vented {:e} expected {:e} ({err})", t.ledger.vented, expected);
+    assert!(
+        err < 0.025,
+        "vented {:e} expected {:e} ({err})",
+        t.ledger.vented,
+        expected
+    );
     // Deep particles are unchanged to the depth-driven gradient of moles
     // (hydrostatic pressure compresses the gas below): bounded by u dt / H grad.
     let total0: Real = n.iter().sum();
@@ -153,7 +197,9 @@ fn uniform_gas_is_steady_inside_and_vents_at_eps_u_a() {
 }
 
 fn pseudo(a: usize, salt: Real) -> Real {
-    ((a as Real * 12.9898 + salt).sin() * 43758.5453).fract().abs()
+    ((a as Real * 12.9898 + salt).sin() * 43758.5453)
+        .fract()
+        .abs()
 }
 
 proptest! {
@@ -221,5 +267,3 @@ proptest! {
         }
     }
 }
-
-

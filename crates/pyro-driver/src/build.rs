@@ -337,7 +337,12 @@ where
         sim = sim.with_transport(Box::new(c));
     }
     if let Some(g) = gas {
-        if sim.fluid.particles.scalar(sph_fluid::GAS_MOLES_FIELD).is_none() {
+        if sim
+            .fluid
+            .particles
+            .scalar(sph_fluid::GAS_MOLES_FIELD)
+            .is_none()
+        {
             return Err("the scene has [gas] but the checkpoint's particles carry no gas".into());
         }
         sim = sim.with_transport(Box::new(g));
@@ -365,7 +370,10 @@ where
 }
 
 /// The continuum gas transport as the scene configures it, or None without [gas].
-fn gas_of<const D: usize>(s: &LoadedScene, config: &FluidConfig<D>) -> Option<gas_continuum::GasTransport<D>> {
+fn gas_of<const D: usize>(
+    s: &LoadedScene,
+    config: &FluidConfig<D>,
+) -> Option<gas_continuum::GasTransport<D>> {
     use crate::scene::SlipClosureKind;
     let spec = s.scene.gas.as_ref()?;
     let bath = s
@@ -377,9 +385,7 @@ fn gas_of<const D: usize>(s: &LoadedScene, config: &FluidConfig<D>) -> Option<ga
     let g = config.gravity.norm();
     let closure: Box<dyn gas_continuum::DragClosure<D>> = match spec.closure {
         SlipClosureKind::DragBalance => Box::new(gas_continuum::LinearDrag {
-            coefficient: spec
-                .drag_coefficient
-                .unwrap_or(bath * g / spec.rise_speed),
+            coefficient: spec.drag_coefficient.unwrap_or(bath * g / spec.rise_speed),
         }),
         SlipClosureKind::ConstantSlip => Box::new(gas_continuum::ConstantSlip {
             speed: spec.rise_speed,
@@ -508,7 +514,13 @@ where
     if let Some(gas) = gas_of::<D>(s, &sim.fluid.config) {
         // Initial moles from each block's gas fraction, at the particle's
         // hydrostatic pressure and temperature.
-        let eos: Vec<TaitEos5> = sim.fluid.config.materials.iter().map(TaitEos5::new).collect();
+        let eos: Vec<TaitEos5> = sim
+            .fluid
+            .config
+            .materials
+            .iter()
+            .map(TaitEos5::new)
+            .collect();
         let p = &mut sim.fluid.particles;
         let t_field = p.scalar(TEMPERATURE).map(|t| t.to_vec());
         let moles: Vec<Real> = (0..p.len())
@@ -519,9 +531,13 @@ where
                 }
                 let m = p.material[a] as usize;
                 let rho_l = p.density[a] / (1.0 - eps);
-                let gauge = eos[m].pressure(rho_l) - sim.fluid.config.materials[m].background_pressure;
+                let gauge =
+                    eos[m].pressure(rho_l) - sim.fluid.config.materials[m].background_pressure;
                 let t = t_field.as_ref().map_or(gas.temperature, |t| t[a]);
-                let vm = gas_continuum::ideal_gas::molar_volume(t, (gas.ambient_pressure + gauge).max(0.1 * gas.ambient_pressure));
+                let vm = gas_continuum::ideal_gas::molar_volume(
+                    t,
+                    (gas.ambient_pressure + gauge).max(0.1 * gas.ambient_pressure),
+                );
                 let vl = p.mass[a] / sim.fluid.config.materials[m].density;
                 gas_continuum::ideal_gas::moles_for_fraction(eps, vl, vm)
             })
@@ -545,7 +561,8 @@ where
                 .bodies
                 .iter()
                 .map(|b| {
-                    let m = &s.scene.materials[p.material[b.particle_ids[0] as usize] as usize].name;
+                    let m =
+                        &s.scene.materials[p.material[b.particle_ids[0] as usize] as usize].name;
                     names.as_ref().is_none_or(|ns| ns.contains(m))
                 })
                 .collect();

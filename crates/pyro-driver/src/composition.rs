@@ -154,10 +154,7 @@ impl<const D: usize> Composition<D> {
             match self.transports.iter_mut().find(|t| t.field().0 == *field) {
                 // The field's own transport takes them (a bounded field spills).
                 Some(t) => t.accept_sources(&self.fluid.context(), &mut values, rate, dt),
-                None => values
-                    .iter_mut()
-                    .zip(rate)
-                    .for_each(|(v, r)| *v += dt * r),
+                None => values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r),
             }
             self.fluid.particles.scalars[i].values = values;
         }
@@ -173,7 +170,10 @@ impl<const D: usize> Composition<D> {
     }
 }
 
-fn field_index<const D: usize>(fluid: &FluidSystem<D>, field: &'static str) -> Result<usize, StepError> {
+fn field_index<const D: usize>(
+    fluid: &FluidSystem<D>,
+    field: &'static str,
+) -> Result<usize, StepError> {
     fluid
         .particles
         .scalars

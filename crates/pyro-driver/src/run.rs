@@ -258,12 +258,12 @@ where
     let out = &opts.out;
     let (mut sim, mut schedule) = match resumed {
         Some(c) => {
-            let sim = build::reattach::<D>(loaded, c.fluid, &c.phases, &c.transports).map_err(|reason| {
-                CheckpointError::Decode {
+            let sim = build::reattach::<D>(loaded, c.fluid, &c.phases, &c.transports).map_err(
+                |reason| CheckpointError::Decode {
                     path: opts.out.join("checkpoint.bin"),
                     reason,
-                }
-            })?;
+                },
+            )?;
             (sim, c.schedule)
         }
         None => {

@@ -381,7 +381,11 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         if !sc.gas_sources.is_empty() {
             return Err(s.invalid("gas_source", "a [[gas_source]] needs the [gas] model"));
         }
-        if let Some(i) = sc.fluid_blocks.iter().position(|b| b.gas_fraction.is_some()) {
+        if let Some(i) = sc
+            .fluid_blocks
+            .iter()
+            .position(|b| b.gas_fraction.is_some())
+        {
             return Err(s.invalid(
                 &format!("fluid_block[{i}].gas_fraction"),
                 "an initial gas fraction needs the [gas] model",
@@ -393,7 +397,12 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
     if let Some(h) = gas.drag_coefficient {
         finite_positive(s, "gas.drag_coefficient", h, "H (kg/(m^3 s))")?;
     }
-    finite_positive(s, "gas.ambient_pressure", gas.ambient_pressure, "the ambient pressure (Pa)")?;
+    finite_positive(
+        s,
+        "gas.ambient_pressure",
+        gas.ambient_pressure,
+        "the ambient pressure (Pa)",
+    )?;
     match (gas.temperature, sc.heat.is_some()) {
         (Some(t), _) => finite_positive(s, "gas.temperature", t, "a temperature (K)")?,
         (None, false) => {
@@ -406,7 +415,12 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
     }
     in_open_unit(s, "gas.max_fraction", gas.max_fraction)?;
     in_open_unit(s, "gas.surface_threshold", gas.surface_threshold)?;
-    finite_positive(s, "gas.swelling_rate", gas.swelling_rate, "the swelling rate (1/s)")?;
+    finite_positive(
+        s,
+        "gas.swelling_rate",
+        gas.swelling_rate,
+        "the swelling rate (1/s)",
+    )?;
     if !(gas.slip_relaxation_time.is_finite() && gas.slip_relaxation_time >= 0.0) {
         return Err(s.invalid(
             "gas.slip_relaxation_time",
@@ -432,7 +446,10 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         {
             return Err(s.invalid(
                 &format!("fluid_block[{i}].gas_fraction"),
-                format!("must lie in [0, gas.max_fraction = {}), got {e}", gas.max_fraction),
+                format!(
+                    "must lie in [0, gas.max_fraction = {}), got {e}",
+                    gas.max_fraction
+                ),
             ));
         }
     }
@@ -440,15 +457,24 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         let key = format!("gas_source[{i}]");
         boxed(s, &key, &src.lo, &src.hi)?;
         if !(src.rate.is_finite() && src.rate >= 0.0) {
-            return Err(s.invalid(&format!("{key}.rate"), format!("must be >= 0 mol/s, got {}", src.rate)));
+            return Err(s.invalid(
+                &format!("{key}.rate"),
+                format!("must be >= 0 mol/s, got {}", src.rate),
+            ));
         }
         if !(src.start.is_finite() && src.start >= 0.0) {
-            return Err(s.invalid(&format!("{key}.start"), format!("must be >= 0 s, got {}", src.start)));
+            return Err(s.invalid(
+                &format!("{key}.start"),
+                format!("must be >= 0 s, got {}", src.start),
+            ));
         }
         if let Some(e) = src.end
             && !(e > src.start)
         {
-            return Err(s.invalid(&format!("{key}.end"), format!("must exceed start ({}), got {e}", src.start)));
+            return Err(s.invalid(
+                &format!("{key}.end"),
+                format!("must exceed start ({}), got {e}", src.start),
+            ));
         }
     }
     Ok(())
@@ -462,13 +488,19 @@ fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
         return Ok(());
     };
     if sc.pellets.is_empty() && sc.pellet_packings.is_empty() {
-        return Err(s.invalid("reaction", "a [reaction] needs pellets ([[pellet]] or [[pellet_packing]])"));
+        return Err(s.invalid(
+            "reaction",
+            "a [reaction] needs pellets ([[pellet]] or [[pellet_packing]])",
+        ));
     }
     let law = match (r.law, r.preset) {
         (Some(l), _) => l,
         (None, Some(_)) => RateLawKind::Arrhenius,
         (None, None) => {
-            return Err(s.invalid("reaction.law", "give `law` (arrhenius or first_order) or a `preset`"));
+            return Err(s.invalid(
+                "reaction.law",
+                "give `law` (arrhenius or first_order) or a `preset`",
+            ));
         }
     };
     let preset = r.preset.is_some();
@@ -477,22 +509,36 @@ fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
             if r.rate_constant.is_some() {
                 return Err(s.invalid("reaction.rate_constant", "an arrhenius law takes pre_exponential and activation_energy, not rate_constant"));
             }
-            for (key, v) in [("pre_exponential", r.pre_exponential), ("activation_energy", r.activation_energy)] {
+            for (key, v) in [
+                ("pre_exponential", r.pre_exponential),
+                ("activation_energy", r.activation_energy),
+            ] {
                 match v {
                     Some(v) => finite_positive(s, &format!("reaction.{key}"), v, key)?,
                     None if !preset => {
-                        return Err(s.invalid(&format!("reaction.{key}"), format!("an arrhenius law needs `{key}`")));
+                        return Err(s.invalid(
+                            &format!("reaction.{key}"),
+                            format!("an arrhenius law needs `{key}`"),
+                        ));
                     }
                     None => {}
                 }
             }
             if sc.heat.is_none() {
-                return Err(s.invalid("reaction", "an arrhenius rate needs the pellets' temperature: add [heat]"));
+                return Err(s.invalid(
+                    "reaction",
+                    "an arrhenius rate needs the pellets' temperature: add [heat]",
+                ));
             }
         }
         RateLawKind::FirstOrder => match r.rate_constant {
             Some(k) => finite_positive(s, "reaction.rate_constant", k, "the rate constant (1/s)")?,
-            None => return Err(s.invalid("reaction.rate_constant", "a first_order law needs `rate_constant` (1/s)")),
+            None => {
+                return Err(s.invalid(
+                    "reaction.rate_constant",
+                    "a first_order law needs `rate_constant` (1/s)",
+                ));
+            }
         },
     }
     if let Some(h) = r.enthalpy
@@ -506,9 +552,17 @@ fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
         return Err(s.invalid("reaction.gas_yield", format!("must be >= 0, got {y}")));
     }
     match r.reactant_density {
-        Some(n) => finite_positive(s, "reaction.reactant_density", n, "the reactant density (mol/m^3)")?,
+        Some(n) => finite_positive(
+            s,
+            "reaction.reactant_density",
+            n,
+            "the reactant density (mol/m^3)",
+        )?,
         None if !preset => {
-            return Err(s.invalid("reaction.reactant_density", "needs `reactant_density` (mol/m^3) without a preset"));
+            return Err(s.invalid(
+                "reaction.reactant_density",
+                "needs `reactant_density` (mol/m^3) without a preset",
+            ));
         }
         None => {}
     }

@@ -140,7 +140,9 @@ where
         let counts: Vec<usize> = self.bodies.iter().map(|b| b.offsets.len()).collect();
         let flat = crate::reaction::flat_face_colour_gradient::<K, D>(h_over_dx) / self.spacing;
         let cell = self.spacing.powi(D as i32);
-        self.reaction = Some(crate::PelletReaction::new(reaction, reactive, &counts, cell, flat));
+        self.reaction = Some(crate::PelletReaction::new(
+            reaction, reactive, &counts, cell, flat,
+        ));
         self.build_lookup();
         self
     }
@@ -480,10 +482,7 @@ where
 
     fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
         match &self.reaction {
-            Some(r) => vec![(
-                "reaction_gas [mol]".into(),
-                r.gas_generated.iter().sum(),
-            )],
+            Some(r) => vec![("reaction_gas [mol]".into(), r.gas_generated.iter().sum())],
             None => Vec::new(),
         }
     }
@@ -502,7 +501,9 @@ where
         };
         let p = ctx.particles;
         let n = p.len();
-        let mut heat = p.scalar(crate::reaction::HEAT_FIELD.0).map(|_| vec![0.0; n]);
+        let mut heat = p
+            .scalar(crate::reaction::HEAT_FIELD.0)
+            .map(|_| vec![0.0; n]);
         let mut gas = p.scalar(crate::reaction::GAS_FIELD.0).map(|_| vec![0.0; n]);
         let lookup = &self.lookup;
         for bi in 0..self.bodies.len() {

@@ -83,7 +83,10 @@ impl Reaction {
 /// |sum_b V_b grad W| at a particle on a flat lattice face with the other
 /// medium filling the half-space beyond it, in units of 1/dx (dx = 1).
 pub fn flat_face_colour_gradient<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
-    -lattice_sum::<K, D>(h_over_dx, |s, f| if s[D - 1] > 0.5 { s[D - 1] * f } else { 0.0 })
+    -lattice_sum::<K, D>(
+        h_over_dx,
+        |s, f| if s[D - 1] > 0.5 { s[D - 1] * f } else { 0.0 },
+    )
 }
 
 /// The reaction's state per pellet, and its rates at the last exchange.
@@ -110,11 +113,26 @@ pub struct PelletReaction {
 impl PelletReaction {
     /// `counts`: particles per pellet; `cell`: the particle volume dx^D;
     /// `flat_gradient` in 1/m.
-    pub fn new(reaction: Reaction, reactive: Vec<bool>, counts: &[usize], cell: Real, flat_gradient: Real) -> Self {
+    pub fn new(
+        reaction: Reaction,
+        reactive: Vec<bool>,
+        counts: &[usize],
+        cell: Real,
+        flat_gradient: Real,
+    ) -> Self {
         let inventory: Vec<Vec<Real>> = counts
             .iter()
             .zip(&reactive)
-            .map(|(&n, &r)| vec![if r { reaction.reactant_density * cell } else { 0.0 }; n])
+            .map(|(&n, &r)| {
+                vec![
+                    if r {
+                        reaction.reactant_density * cell
+                    } else {
+                        0.0
+                    };
+                    n
+                ]
+            })
             .collect();
         let initial = inventory.iter().map(|v| v.iter().sum()).collect();
         Self {
@@ -185,7 +203,9 @@ impl PelletReaction {
         }
         // Spent particles open to the bath through spent ones (flood fill).
         let mut open = vec![false; index.len()];
-        let mut stack: Vec<usize> = (0..index.len()).filter(|&k| spent(k) && wetted[k]).collect();
+        let mut stack: Vec<usize> = (0..index.len())
+            .filter(|&k| spent(k) && wetted[k])
+            .collect();
         for &k in &stack {
             open[k] = true;
         }
@@ -198,12 +218,18 @@ impl PelletReaction {
                 }
             }
         }
-        let exposed = |b: usize| fluid(b) || (p.kind[b] == ParticleKind::Rigid && local_of(b).is_some_and(|j| open[j]));
+        let exposed = |b: usize| {
+            fluid(b) || (p.kind[b] == ParticleKind::Rigid && local_of(b).is_some_and(|j| open[j]))
+        };
         let cell = dx.powi(D as i32);
         match self.reaction.law {
             RateLaw::FirstOrder { rate_constant } => {
                 // Exact over the step: n (1 - e^{-k dt}) / dt.
-                let f = if dt > 0.0 { (1.0 - (-rate_constant * dt).exp()) / dt } else { rate_constant };
+                let f = if dt > 0.0 {
+                    (1.0 - (-rate_constant * dt).exp()) / dt
+                } else {
+                    rate_constant
+                };
                 for (k, r) in rates.iter_mut().enumerate() {
                     *r = inventory[k] * f;
                 }
@@ -234,7 +260,11 @@ impl PelletReaction {
                     let t = temperature.map_or(0.0, |t| t[a]);
                     let r = self.reaction.surface_rate(t) * area;
                     // Never more than is left.
-                    *rates.get_mut(k).unwrap() = if dt > 0.0 { r.min(inventory[k] / dt) } else { r };
+                    *rates.get_mut(k).unwrap() = if dt > 0.0 {
+                        r.min(inventory[k] / dt)
+                    } else {
+                        r
+                    };
                 }
             }
         }
@@ -243,7 +273,8 @@ impl PelletReaction {
             let materials = &ctx.config.materials;
             for (k, &a) in index.iter().enumerate() {
                 if rates[k] > 0.0 {
-                    heat[a] -= self.reaction.enthalpy * rates[k] / thermal_mass(p, materials, dx, a);
+                    heat[a] -=
+                        self.reaction.enthalpy * rates[k] / thermal_mass(p, materials, dx, a);
                 }
             }
         }
@@ -308,7 +339,11 @@ impl PelletReaction {
                 consumed += c;
             }
             self.gas_generated[bi] += consumed * self.reaction.gas_yield;
-            self.gas_rate[bi] = if dt > 0.0 { consumed * self.reaction.gas_yield / dt } else { 0.0 };
+            self.gas_rate[bi] = if dt > 0.0 {
+                consumed * self.reaction.gas_yield / dt
+            } else {
+                0.0
+            };
         }
     }
 }

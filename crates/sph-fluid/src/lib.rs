@@ -33,9 +33,9 @@ pub use material::Material;
 pub use particles::{ParticleKind, Particles, ScalarField};
 pub use pressure::PressureGradientEq4;
 pub use seams::{
-    DiscretePhase, Exchange, FieldId, ForceContributor, PhaseError, PhaseTable, ScalarTransport,
-    GAS_FRACTION_FIELD, GAS_MOLES_FIELD, StepContext, StiffUpdate, VISCOSITY_FIELD, Viscosities,
-    liquid_density,
+    DiscretePhase, Exchange, FieldId, ForceContributor, GAS_FRACTION_FIELD, GAS_MOLES_FIELD,
+    PhaseError, PhaseTable, ScalarTransport, StepContext, StiffUpdate, VISCOSITY_FIELD,
+    Viscosities, liquid_density,
 };
 pub use shifting::ParticleShifting;
 pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};

@@ -161,7 +161,13 @@ pub trait ScalarTransport<const D: usize>: Send + Sync {
     /// Adds the sources other models hand this field (`Exchange`), per
     /// particle `rate` over `dt`. The default adds them as they come; a
     /// bounded field may pass on what a full particle cannot take.
-    fn accept_sources(&mut self, ctx: &StepContext<D>, values: &mut [Real], rate: &[Real], dt: Real) {
+    fn accept_sources(
+        &mut self,
+        ctx: &StepContext<D>,
+        values: &mut [Real],
+        rate: &[Real],
+        dt: Real,
+    ) {
         let _ = ctx;
         values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r);
     }

@@ -56,7 +56,13 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
     let started = Instant::now();
     let fail = |why: String| {
         vec![
-            failed(CASE_FIRST_ORDER.name, dx, METRIC_X, TOLERANCE_X, why.clone()),
+            failed(
+                CASE_FIRST_ORDER.name,
+                dx,
+                METRIC_X,
+                TOLERANCE_X,
+                why.clone(),
+            ),
             failed("reaction_gas_ledger_2d", dx, METRIC_GAS, TOLERANCE_GAS, why),
         ]
     };
@@ -72,7 +78,9 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
         rigid_pellets::PelletPhase::<2>::from_state(&phase)
             .ok()
             .and_then(|p| p.reaction)
-            .map_or((f64::NAN, f64::NAN), |r| (r.reacted_fraction(0), r.initial[0]))
+            .map_or((f64::NAN, f64::NAN), |r| {
+                (r.reacted_fraction(0), r.initial[0])
+            })
     };
     let mut next = 0.1;
     let mut worst_x: f64 = 0.0;
@@ -192,7 +200,13 @@ fn run_plume(_quick: bool) -> Vec<Row> {
         }
         (a, b) => {
             let why = format!("{:?} / {:?}", a.err(), b.err());
-            vec![failed(CASE_PLUME.name, dx, METRIC_PLUME, TOLERANCE_PLUME, why)]
+            vec![failed(
+                CASE_PLUME.name,
+                dx,
+                METRIC_PLUME,
+                TOLERANCE_PLUME,
+                why,
+            )]
         }
     }
 }

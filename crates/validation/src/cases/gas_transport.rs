@@ -86,10 +86,24 @@ open_top = false
     let started = Instant::now();
     let mut sim = match util::composition::<2>(&src, "gas_closed_box.toml") {
         Ok(s) => s,
-        Err(e) => return vec![failed(CASE_CLOSED.name, dx, METRIC_CLOSED, TOLERANCE_CLOSED, e)],
+        Err(e) => {
+            return vec![failed(
+                CASE_CLOSED.name,
+                dx,
+                METRIC_CLOSED,
+                TOLERANCE_CLOSED,
+                e,
+            )];
+        }
     };
     if let Err(e) = sim.initialise() {
-        return vec![failed(CASE_CLOSED.name, dx, METRIC_CLOSED, TOLERANCE_CLOSED, e.to_string())];
+        return vec![failed(
+            CASE_CLOSED.name,
+            dx,
+            METRIC_CLOSED,
+            TOLERANCE_CLOSED,
+            e.to_string(),
+        )];
     }
     let n0 = total(&sim, "gas_in_bath");
     let mut worst: f64 = 0.0;
@@ -99,7 +113,13 @@ open_top = false
         max_speed = max_speed.max(s.fluid.diagnostics().max_speed);
     });
     if let Err(e) = r {
-        return vec![failed(CASE_CLOSED.name, dx, METRIC_CLOSED, TOLERANCE_CLOSED, e)];
+        return vec![failed(
+            CASE_CLOSED.name,
+            dx,
+            METRIC_CLOSED,
+            TOLERANCE_CLOSED,
+            e,
+        )];
     }
     vec![row(
         CASE_CLOSED.name,
@@ -165,10 +185,24 @@ hi = [{width}, 0.15]
     let started = Instant::now();
     let mut sim = match util::composition::<2>(&src, "gas_kynch.toml") {
         Ok(s) => s,
-        Err(e) => return vec![failed(CASE_KYNCH.name, dx, METRIC_KYNCH, TOLERANCE_KYNCH, e)],
+        Err(e) => {
+            return vec![failed(
+                CASE_KYNCH.name,
+                dx,
+                METRIC_KYNCH,
+                TOLERANCE_KYNCH,
+                e,
+            )];
+        }
     };
     if let Err(e) = sim.initialise() {
-        return vec![failed(CASE_KYNCH.name, dx, METRIC_KYNCH, TOLERANCE_KYNCH, e.to_string())];
+        return vec![failed(
+            CASE_KYNCH.name,
+            dx,
+            METRIC_KYNCH,
+            TOLERANCE_KYNCH,
+            e.to_string(),
+        )];
     }
     // In moles: all N0 leaves by D / u_s, at a constant rate (the gas's
     // molar volume is the same everywhere to 3e-4).
@@ -193,7 +227,13 @@ hi = [{width}, 0.15]
         }
     });
     if let Err(e) = r {
-        return vec![failed(CASE_KYNCH.name, dx, METRIC_KYNCH, TOLERANCE_KYNCH, e)];
+        return vec![failed(
+            CASE_KYNCH.name,
+            dx,
+            METRIC_KYNCH,
+            TOLERANCE_KYNCH,
+            e,
+        )];
     }
     let curve: Vec<String> = samples
         .iter()
@@ -286,7 +326,8 @@ hi = [{width}, 0.15]
     // settling with it off (the top row moves ~0.1 dx as a WCSPH bath
     // settles, a few per cent of the rise).
     let run = |rate: f64| -> Result<(f64, Composition<2>), String> {
-        let mut sim = util::composition::<2>(&src.replace("RATE", &rate.to_string()), "gas_level.toml")?;
+        let mut sim =
+            util::composition::<2>(&src.replace("RATE", &rate.to_string()), "gas_level.toml")?;
         sim.initialise().map_err(|e| e.to_string())?;
         let h0 = level(&sim, width, dx);
         util::run_until(&mut sim, 0.8, |_| {})?;
@@ -296,7 +337,13 @@ hi = [{width}, 0.15]
         (Ok(a), Ok(b)) => (a, b.0),
         (a, b) => {
             let why = format!("{:?} / {:?}", a.err(), b.err());
-            return vec![failed(CASE_LEVEL.name, dx, METRIC_LEVEL, TOLERANCE_LEVEL, why)];
+            return vec![failed(
+                CASE_LEVEL.name,
+                dx,
+                METRIC_LEVEL,
+                TOLERANCE_LEVEL,
+                why,
+            )];
         }
     };
     let (raw, sim) = with_gas;
