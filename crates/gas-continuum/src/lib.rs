@@ -11,9 +11,9 @@
 //! liquid's density rho/(1 - eps) (`sph_fluid::GAS_FRACTION_FIELD`), so a
 //! gassy particle expands to hold its gas, the bath level rises by the gas
 //! volume, and the SPH momentum equation with the mixture density
-//! rho = (1 - eps) rho_l is exactly (1 - eps) rho_l Dv/Dt = (1 - eps) rho_l g
-//! - grad P + div tau. A separate -eps g force on top would count the
-//! buoyancy twice.
+//! rho = (1 - eps) rho_l is exactly
+//! (1 - eps) rho_l Dv/Dt = (1 - eps) rho_l g - grad P + div tau.
+//! A separate -eps g force on top would count the buoyancy twice.
 
 pub mod closure;
 pub mod ideal_gas;

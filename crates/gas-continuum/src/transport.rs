@@ -575,7 +575,7 @@ impl<const D: usize> GasTransport<D> {
                 .resize(max_id, Vector::<D>::repeat(Real::NAN));
         }
         let alpha = 1.0 - (-dt / self.slip_relaxation_time).exp();
-        for a in 0..p.len() {
+        for (a, u) in slip.iter_mut().enumerate() {
             if p.kind[a] != ParticleKind::Fluid {
                 continue;
             }
@@ -583,8 +583,8 @@ impl<const D: usize> GasTransport<D> {
             if r[0].is_nan() {
                 *r = self.closure.slip_velocity(&(g * p.density[a]), &g, 0.0);
             }
-            *r += (slip[a] - *r) * alpha;
-            slip[a] = *r;
+            *r += (*u - *r) * alpha;
+            *u = *r;
         }
     }
 
@@ -720,11 +720,11 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         };
         let mut eps = self.fractions(particles, n);
         if !self.swelling.is_empty() {
-            for a in 0..particles.len() {
-                if let Some(&e) = self.swelling.get(particles.id[a] as usize)
-                    && e.is_finite()
+            for (e, &id) in eps.iter_mut().zip(&particles.id) {
+                if let Some(&s) = self.swelling.get(id as usize)
+                    && s.is_finite()
                 {
-                    eps[a] = e;
+                    *e = s;
                 }
             }
         }

@@ -469,7 +469,7 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
             ));
         }
         if let Some(e) = src.end
-            && !(e > src.start)
+            && (e.is_nan() || e <= src.start)
         {
             return Err(s.invalid(
                 &format!("{key}.end"),

@@ -162,6 +162,7 @@ impl PelletReaction {
     /// body-local index of a storage index if it is this body's), and its sources:
     /// enthalpy (J/(kg s)) on its own particles and gas (mol/s) on bath
     /// particles, added into `heat` and `gas` when present.
+    #[allow(clippy::too_many_arguments)]
     pub fn evaluate<const D: usize>(
         &mut self,
         bi: usize,

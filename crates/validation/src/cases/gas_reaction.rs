@@ -118,7 +118,7 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
             format!(
                 "ball D = 8 dx, neutral, every particle dn/dt = -{k} n (isothermal), outputs every 0.1 s to 1 s; \
                  X(1 s) = {x:.6} against {:.6}; t:X/exact {}",
-                1.0 - (-k as f64).exp(),
+                1.0 - (-k).exp(),
                 samples.join(" ")
             ),
         ),
