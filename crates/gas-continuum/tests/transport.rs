@@ -1,6 +1,9 @@
 //! The gas transport on small baths (debug-fast sizes): conservation,
 //! bounds, the uniform rise through a flat surface, the hydrostatic slip.
 
+// The checks walk several per-particle arrays by index.
+#![allow(clippy::needless_range_loop)]
+
 use gas_continuum::ideal_gas::{molar_volume, moles_for_fraction};
 use gas_continuum::transport::lattice_flux_factor;
 use gas_continuum::{ConstantSlip, GasTransport, LinearDrag};
