@@ -364,7 +364,7 @@ hi = [{width}, 0.15]
         (rise - expected).abs() / expected,
         TOLERANCE_LEVEL,
         format!(
-            "0.05 m deep, 0.1 m wide still slag bath, {rate} mol/(s m) for 0.5 s spread over it, held; \
+            "{depth} m deep, {width} m wide still slag bath, {rate} mol/(s m) for 0.5 s spread over it, held; \
              top-row rise {:.3} mm (less {:.3} mm of settling without gas) against (1 - dx/2D) V/A = {:.3} mm ({:.1} dx)",
             1e3 * rise,
             1e3 * control,
