@@ -767,18 +767,26 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
     }
 
     fn save_state(&self) -> Vec<u8> {
-        let state = (self.ledger, &self.relaxed_slip, &self.swelling);
+        // Everything that steers the next steps: the gas clock too.
+        let state = (
+            self.ledger,
+            &self.relaxed_slip,
+            &self.swelling,
+            (self.pending, self.k_max),
+        );
         bincode::serde::encode_to_vec(state, bincode::config::standard()).unwrap_or_default()
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        type State<const D: usize> = (GasLedger, Vec<Vector<D>>, Vec<Real>);
-        let ((ledger, slip, swelling), _): (State<D>, usize) =
+        type State<const D: usize> = (GasLedger, Vec<Vector<D>>, Vec<Real>, (Real, Real));
+        let ((ledger, slip, swelling, (pending, k_max)), _): (State<D>, usize) =
             bincode::serde::decode_from_slice(bytes, bincode::config::standard())
                 .map_err(|e| format!("gas state unreadable: {e}"))?;
         self.ledger = ledger;
         self.relaxed_slip = slip;
         self.swelling = swelling;
+        self.pending = pending;
+        self.k_max = k_max;
         Ok(())
     }
 }

@@ -401,3 +401,85 @@ fn pellet_scene_errors_name_the_key_and_line() {
     let e = LoadedScene::from_str(&pellet_scene(0.1, "[[pellet]]\nshape = { kind = \"ball\", radius = 0.01 }\nposition = [0.2, 0.1]\nmaterial = \"pellet\"\n"), Path::new("p.toml")).unwrap_err().to_string();
     assert!(e.contains("temperature"), "{e}");
 }
+
+const GAS: &str = "[gas]\n[reaction]\npreset = \"carbothermic\"\nactivation_energy = 60e3\npre_exponential = 1e6\n";
+
+/// Reacting pellets with the continuum gas: the ledger closes in
+/// diagnostics.csv, pellets.csv carries the gas columns, and a resumed run
+/// matches the uninterrupted one bit for bit (the gas ledger, relaxed slip
+/// and swelling travel in the checkpoint).
+#[test]
+fn gas_runs_close_the_ledger_and_resume_bit_for_bit() {
+    let (straight, split) = (temp("gas_a"), temp("gas_b"));
+    let quiet = |out: &Path| RunOptions {
+        out: out.to_owned(),
+        progress: false,
+    };
+    let load_g =
+        |end: f64| LoadedScene::from_str(&pellet_scene(end, GAS), Path::new("g.toml")).unwrap();
+    let full = run::run_scene(&load_g(0.06), &quiet(&straight)).unwrap();
+    run::run_scene(&load_g(0.03), &quiet(&split)).unwrap();
+    let resumed = run::resume(&split, false, Some(0.06)).unwrap();
+    assert_eq!(resumed.steps, full.steps);
+    let read = |d: &Path| {
+        let p = d.join("checkpoint.bin");
+        checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&straight), read(&split));
+    let bits = |c: &checkpoint::Checkpoint<2>| {
+        bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
+    };
+    assert!(bits(&a) == bits(&b), "resumed particle state differs");
+    assert_eq!(a.phases, b.phases, "resumed pellet state differs");
+    assert_eq!(a.transports, b.transports, "resumed gas state differs");
+    // The ledger: generated = in bath + vented, and gas was made.
+    let diag = std::fs::read_to_string(straight.join("diagnostics.csv")).unwrap();
+    let header: Vec<&str> = diag.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = diag
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap_or(f64::NAN))
+        .collect();
+    let col = |name: &str| last[header.iter().position(|h| h.starts_with(name)).unwrap()];
+    let (made, bath, vented) = (col("gas_generated"), col("gas_in_bath"), col("gas_vented"));
+    assert!(made > 0.0, "no gas made");
+    assert!(
+        (made - bath - vented).abs() <= 1e-12 * made,
+        "{made} {bath} {vented}"
+    );
+    let t = std::fs::read_to_string(straight.join("pellets.csv")).unwrap();
+    let h = t.lines().next().unwrap();
+    assert!(
+        h.contains("gas_rate [mol/s]") && h.contains("reacted_fraction"),
+        "{h}"
+    );
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
+}
+
+#[test]
+fn gas_scene_errors_name_the_key_and_line() {
+    let bad = |extra: &str| {
+        LoadedScene::from_str(&pellet_scene(0.1, extra), Path::new("g.toml"))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = bad("[[gas_source]]\nlo = [0.0, 0.0]\nhi = [0.1, 0.1]\nrate = 1.0\n");
+    assert!(
+        e.contains("gas_source") && e.contains("[gas]") && e.contains("g.toml:"),
+        "{e}"
+    );
+    let e = bad("[gas]\nmax_fraction = 1.5\n");
+    assert!(
+        e.contains("gas.max_fraction") && e.contains("between 0 and 1"),
+        "{e}"
+    );
+    let e = bad("[gas]\nbubbles = true\n");
+    assert!(e.contains("bubbles"), "{e}");
+    let e = bad("[gas]\n[reaction]\nlaw = \"first_order\"\nreactant_density = 1e4\n");
+    assert!(e.contains("reaction.rate_constant"), "{e}");
+    let e = bad("[gas]\n[reaction]\nlaw = \"arrhenius\"\npre_exponential = 1.0\n");
+    assert!(e.contains("activation_energy"), "{e}");
+}
