@@ -46,6 +46,43 @@ fn load(src: &str) -> LoadedScene {
     LoadedScene::from_str(src, Path::new("small_dam.toml")).expect("valid scene")
 }
 
+/// Runs `scene(end)` straight to `end` into one folder, and to `mid` then
+/// resumed to `end` into another; checks both took the same steps and
+/// returns the folders and their final checkpoints.
+fn straight_and_resumed(
+    tag: &str,
+    scene: impl Fn(f64) -> String,
+    mid: f64,
+    end: f64,
+) -> (
+    PathBuf,
+    PathBuf,
+    checkpoint::Checkpoint<2>,
+    checkpoint::Checkpoint<2>,
+) {
+    let (straight, split) = (temp(&format!("{tag}_a")), temp(&format!("{tag}_b")));
+    let quiet = |out: &Path| RunOptions {
+        out: out.to_owned(),
+        progress: false,
+    };
+    let loaded = |t: f64| LoadedScene::from_str(&scene(t), Path::new("s.toml")).unwrap();
+    let full = run::run_scene(&loaded(end), &quiet(&straight)).unwrap();
+    run::run_scene(&loaded(mid), &quiet(&split)).unwrap();
+    let resumed = run::resume(&split, false, Some(end)).unwrap();
+    assert_eq!(resumed.steps, full.steps, "{tag}: step counts differ");
+    let read = |d: &Path| {
+        let p = d.join("checkpoint.bin");
+        checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
+    };
+    let (a, b) = (read(&straight), read(&split));
+    (straight, split, a, b)
+}
+
+/// The particles of a checkpoint, encoded: equal bytes, equal state.
+fn particle_bits(c: &checkpoint::Checkpoint<2>) -> Vec<u8> {
+    bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
+}
+
 #[test]
 fn pure_fluid_scene_builds_only_the_fluid() {
     let sim = pyro_driver::build::composition::<2>(&load(&scene(0.1))).unwrap();
@@ -225,28 +262,13 @@ hi = [0.4, 0.3]
 fn heat_runs_resume_bit_for_bit() {
     for flow in [true, false] {
         let tag = if flow { "heat_flow" } else { "heat_noflow" };
-        let (straight, split) = (temp(&format!("{tag}_a")), temp(&format!("{tag}_b")));
-        let quiet = |out: &Path| RunOptions {
-            out: out.to_owned(),
-            progress: false,
-        };
-        let load_heat = |end: f64| {
-            LoadedScene::from_str(&heat_scene(end, flow), Path::new("hot.toml")).unwrap()
-        };
-        let full = run::run_scene(&load_heat(0.1), &quiet(&straight)).unwrap();
-        run::run_scene(&load_heat(0.04), &quiet(&split)).unwrap();
-        let resumed = run::resume(&split, false, Some(0.1)).unwrap();
-        assert_eq!(resumed.steps, full.steps, "flow = {flow}");
-        let read = |d: &Path| {
-            let p = d.join("checkpoint.bin");
-            checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
-        };
-        let bits = |c: &checkpoint::Checkpoint<2>| {
-            bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
-        };
-        let (a, b) = (read(&straight), read(&split));
+        let (straight, split, a, b) =
+            straight_and_resumed(tag, |end| heat_scene(end, flow), 0.04, 0.1);
         assert!(a.fluid.particles.scalar("enthalpy").is_some());
-        assert!(bits(&a) == bits(&b), "flow = {flow}: resumed state differs");
+        assert!(
+            particle_bits(&a) == particle_bits(&b),
+            "flow = {flow}: resumed state differs"
+        );
         let csv = |d: &Path| std::fs::read_to_string(d.join("diagnostics.csv")).unwrap();
         assert_eq!(
             csv(&straight),
@@ -318,26 +340,12 @@ temperature = 300.0
 /// bit for bit (the pellets' state travels in the checkpoint).
 #[test]
 fn pellet_runs_write_tables_and_resume_bit_for_bit() {
-    let (straight, split) = (temp("pellets_a"), temp("pellets_b"));
-    let quiet = |out: &Path| RunOptions {
-        out: out.to_owned(),
-        progress: false,
-    };
-    let load_p =
-        |end: f64| LoadedScene::from_str(&pellet_scene(end, ""), Path::new("p.toml")).unwrap();
-    let full = run::run_scene(&load_p(0.06), &quiet(&straight)).unwrap();
-    run::run_scene(&load_p(0.03), &quiet(&split)).unwrap();
-    let resumed = run::resume(&split, false, Some(0.06)).unwrap();
-    assert_eq!(resumed.steps, full.steps);
-    let read = |d: &Path| {
-        let p = d.join("checkpoint.bin");
-        checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
-    };
-    let (a, b) = (read(&straight), read(&split));
-    let bits = |c: &checkpoint::Checkpoint<2>| {
-        bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
-    };
-    assert!(bits(&a) == bits(&b), "resumed particle state differs");
+    let (straight, split, a, b) =
+        straight_and_resumed("pellets", |end| pellet_scene(end, ""), 0.03, 0.06);
+    assert!(
+        particle_bits(&a) == particle_bits(&b),
+        "resumed particle state differs"
+    );
     assert_eq!(a.phases, b.phases, "resumed pellet state differs");
     let table = |d: &Path| std::fs::read_to_string(d.join("pellets.csv")).unwrap();
     // The split run also keeps the rows its first part wrote on ending (one
@@ -410,26 +418,12 @@ const GAS: &str = "[gas]\n[reaction]\npreset = \"carbothermic\"\nactivation_ener
 /// and swelling travel in the checkpoint).
 #[test]
 fn gas_runs_close_the_ledger_and_resume_bit_for_bit() {
-    let (straight, split) = (temp("gas_a"), temp("gas_b"));
-    let quiet = |out: &Path| RunOptions {
-        out: out.to_owned(),
-        progress: false,
-    };
-    let load_g =
-        |end: f64| LoadedScene::from_str(&pellet_scene(end, GAS), Path::new("g.toml")).unwrap();
-    let full = run::run_scene(&load_g(0.06), &quiet(&straight)).unwrap();
-    run::run_scene(&load_g(0.03), &quiet(&split)).unwrap();
-    let resumed = run::resume(&split, false, Some(0.06)).unwrap();
-    assert_eq!(resumed.steps, full.steps);
-    let read = |d: &Path| {
-        let p = d.join("checkpoint.bin");
-        checkpoint::decode::<2>(&p, &checkpoint::read_bytes(&p).unwrap()).unwrap()
-    };
-    let (a, b) = (read(&straight), read(&split));
-    let bits = |c: &checkpoint::Checkpoint<2>| {
-        bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
-    };
-    assert!(bits(&a) == bits(&b), "resumed particle state differs");
+    let (straight, split, a, b) =
+        straight_and_resumed("gas", |end| pellet_scene(end, GAS), 0.03, 0.06);
+    assert!(
+        particle_bits(&a) == particle_bits(&b),
+        "resumed particle state differs"
+    );
     assert_eq!(a.phases, b.phases, "resumed pellet state differs");
     assert_eq!(a.transports, b.transports, "resumed gas state differs");
     // The ledger: generated = in bath + vented, and gas was made.
