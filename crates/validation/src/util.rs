@@ -14,6 +14,17 @@ where
     build::composition::<D>(&loaded).map_err(|e| e.to_string())
 }
 
+/// Builds the composition of a scene given as TOML text and evaluates its
+/// initial rates: ready to step.
+pub fn initialised<const D: usize>(toml: &str, name: &str) -> Result<Composition<D>, String>
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
+    let mut sim = composition::<D>(toml, name)?;
+    sim.initialise().map_err(|e| e.to_string())?;
+    Ok(sim)
+}
+
 /// Steps until `t`, calling `each` after every step.
 pub fn run_until<const D: usize>(
     sim: &mut Composition<D>,

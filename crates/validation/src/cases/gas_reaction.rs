@@ -66,13 +66,10 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
             failed("reaction_gas_ledger_2d", dx, METRIC_GAS, TOLERANCE_GAS, why),
         ]
     };
-    let mut sim = match util::composition::<2>(&src, "reaction_first_order.toml") {
+    let mut sim = match util::initialised::<2>(&src, "reaction_first_order.toml") {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
-    if let Err(e) = sim.initialise() {
-        return fail(e.to_string());
-    }
     let reacted = |s: &pyro_driver::Composition<2>| -> (f64, f64) {
         let phase = s.phases.first().map(|p| p.save_state()).unwrap_or_default();
         rigid_pellets::PelletPhase::<2>::from_state(&phase)
@@ -163,8 +160,7 @@ fn run_plume(_quick: bool) -> Vec<Row> {
     // pellet: a plume of ~10-15 % gas.
     let gas = "[gas]\ntemperature = 1773.0\n[[gas_source]]\nlo = [0.09, 0.0]\nhi = [0.11, 0.01]\nrate = 0.02\n";
     let run = |src: &str| -> Result<(f64, usize, u64), String> {
-        let mut sim = util::composition::<2>(src, "gas_plume.toml")?;
-        sim.initialise().map_err(|e| e.to_string())?;
+        let mut sim = util::initialised::<2>(src, "gas_plume.toml")?;
         let b0 = util::pellet_body(&sim, 0).ok_or("no pellet")?;
         util::run_until(&mut sim, t_end, |_| {})?;
         let b = util::pellet_body(&sim, 0).ok_or("no pellet")?;

@@ -43,6 +43,54 @@ pub fn total<const D: usize>(sim: &Composition<D>, name: &str) -> f64 {
         .map_or(f64::NAN, |(_, v)| v)
 }
 
+/// A 2D slag bath (2800 kg/m^3, c0 20 m/s, viscosity `mu`, no tension)
+/// filling [0, block] of a tank [0, tank], Fourtakas density diffusion, run
+/// to `end`. `gas` holds the [gas] table and any [[gas_source]]; `block`
+/// keys may follow in `block_keys`, and `tank_keys` in the tank.
+#[allow(clippy::too_many_arguments)]
+fn slag_bath(
+    name: &str,
+    dx: f64,
+    mu: f64,
+    end: f64,
+    block: [f64; 2],
+    tank: [f64; 2],
+    gas: &str,
+    block_keys: &str,
+    tank_keys: &str,
+) -> String {
+    format!(
+        r#"name = "{name}"
+dimension = 2
+[particles]
+spacing = {dx}
+[physics]
+gravity = [0.0, -9.81]
+density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
+[time]
+end = {end}
+cfl = 0.4
+{gas}
+[[material]]
+name = "slag"
+density = 2800.0
+viscosity = {mu}
+sound_speed = 20.0
+cavitation_pressure = 0.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [{}, {}]
+{block_keys}
+[tank]
+lo = [0.0, 0.0]
+hi = [{}, {}]
+{tank_keys}
+"#,
+        block[0], block[1], tank[0], tank[1]
+    )
+}
+
 const METRIC_CLOSED: &str = "max |N(t) - N(0)| / N(0), gas in the bath";
 /// Round-off of ~1e3 pair fluxes per particle over 2000 steps.
 const TOLERANCE_CLOSED: f64 = 1e-12;
@@ -52,39 +100,19 @@ fn run_closed(_quick: bool) -> Vec<Row> {
     // A column of gassy bath collapsing in a closed box: the bath sloshes,
     // the gas slips up by the drag balance and gathers under the free
     // surface (venting off), and none is made or lost.
-    let src = format!(
-        r#"name = "gas_closed_box"
-dimension = 2
-[particles]
-spacing = {dx}
-[physics]
-gravity = [0.0, -9.81]
-density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
-[time]
-end = 0.5
-cfl = 0.4
-[gas]
-temperature = 1773.0
-vent = false
-[[material]]
-name = "slag"
-density = 2800.0
-viscosity = 0.1
-sound_speed = 20.0
-cavitation_pressure = 0.0
-[[fluid_block]]
-material = "slag"
-lo = [0.0, 0.0]
-hi = [0.1, 0.1]
-gas_fraction = 0.1
-[tank]
-lo = [0.0, 0.0]
-hi = [0.25, 0.15]
-open_top = false
-"#
+    let src = slag_bath(
+        "gas_closed_box",
+        dx,
+        0.1,
+        0.5,
+        [0.1, 0.1],
+        [0.25, 0.15],
+        "[gas]\ntemperature = 1773.0\nvent = false",
+        "gas_fraction = 0.1",
+        "open_top = false",
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&src, "gas_closed_box.toml") {
+    let mut sim = match util::initialised::<2>(&src, "gas_closed_box.toml") {
         Ok(s) => s,
         Err(e) => {
             return vec![failed(
@@ -96,15 +124,6 @@ open_top = false
             )];
         }
     };
-    if let Err(e) = sim.initialise() {
-        return vec![failed(
-            CASE_CLOSED.name,
-            dx,
-            METRIC_CLOSED,
-            TOLERANCE_CLOSED,
-            e.to_string(),
-        )];
-    }
     let n0 = total(&sim, "gas_in_bath");
     let mut worst: f64 = 0.0;
     let mut max_speed: f64 = 0.0;
@@ -150,40 +169,22 @@ fn run_kynch(_quick: bool) -> Vec<Row> {
     // 100 bar above the bath: the gas's volume changes by rho g D / P =
     // 3e-4 over the depth, so the incompressible reference applies (at
     // 1 atm the deep gas would arrive 3 % expanded).
-    let src = format!(
-        r#"name = "gas_kynch"
-dimension = 2
-[particles]
-spacing = {dx}
-[physics]
-gravity = [0.0, -9.81]
-density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
-[time]
-end = 0.3
-cfl = 0.4
-[gas]
-closure = "constant_slip"
-rise_speed = {u_s}
-temperature = 1773.0
-ambient_pressure = 1e7
-[[material]]
-name = "slag"
-density = 2800.0
-viscosity = 0.5
-sound_speed = 20.0
-cavitation_pressure = 0.0
-[[fluid_block]]
-material = "slag"
-lo = [0.0, 0.0]
-hi = [{width}, {depth}]
-gas_fraction = {eps0}
-[tank]
-lo = [0.0, 0.0]
-hi = [{width}, 0.15]
-"#
+    let gas = format!(
+        "[gas]\nclosure = \"constant_slip\"\nrise_speed = {u_s}\ntemperature = 1773.0\nambient_pressure = 1e7"
+    );
+    let src = slag_bath(
+        "gas_kynch",
+        dx,
+        0.5,
+        0.3,
+        [width, depth],
+        [width, 0.15],
+        &gas,
+        &format!("gas_fraction = {eps0}"),
+        "",
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&src, "gas_kynch.toml") {
+    let mut sim = match util::initialised::<2>(&src, "gas_kynch.toml") {
         Ok(s) => s,
         Err(e) => {
             return vec![failed(
@@ -195,15 +196,6 @@ hi = [{width}, 0.15]
             )];
         }
     };
-    if let Err(e) = sim.initialise() {
-        return vec![failed(
-            CASE_KYNCH.name,
-            dx,
-            METRIC_KYNCH,
-            TOLERANCE_KYNCH,
-            e.to_string(),
-        )];
-    }
     // In moles: all N0 leaves by D / u_s, at a constant rate (the gas's
     // molar volume is the same everywhere to 3e-4).
     let n0 = total(&sim, "gas_in_bath");
@@ -285,41 +277,20 @@ fn run_level(_quick: bool) -> Vec<Row> {
     // 0.5 s of a uniform source in the whole bath, gas held (slip 1e-9
     // m/s, vent off), then 0.3 s to settle.
     let rate = 0.012;
-    let src = format!(
-        r#"name = "gas_level"
-dimension = 2
-[particles]
-spacing = {dx}
-[physics]
-gravity = [0.0, -9.81]
-density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
-[time]
-end = 0.8
-cfl = 0.4
-[gas]
-closure = "constant_slip"
-rise_speed = 1e-9
-temperature = 1773.0
-vent = false
-[[gas_source]]
-lo = [0.0, 0.0]
-hi = [{width}, {depth}]
-rate = RATE
-end = 0.5
-[[material]]
-name = "slag"
-density = 2800.0
-viscosity = 0.5
-sound_speed = 20.0
-cavitation_pressure = 0.0
-[[fluid_block]]
-material = "slag"
-lo = [0.0, 0.0]
-hi = [{width}, {depth}]
-[tank]
-lo = [0.0, 0.0]
-hi = [{width}, 0.15]
-"#
+    let gas = format!(
+        "[gas]\nclosure = \"constant_slip\"\nrise_speed = 1e-9\ntemperature = 1773.0\nvent = false\n\
+         [[gas_source]]\nlo = [0.0, 0.0]\nhi = [{width}, {depth}]\nrate = RATE\nend = 0.5"
+    );
+    let src = slag_bath(
+        "gas_level",
+        dx,
+        0.5,
+        0.8,
+        [width, depth],
+        [width, 0.15],
+        &gas,
+        "",
+        "",
     );
     let started = Instant::now();
     // The level change with the source on, less the same bath's own
@@ -327,8 +298,7 @@ hi = [{width}, 0.15]
     // settles, a few per cent of the rise).
     let run = |rate: f64| -> Result<(f64, Composition<2>), String> {
         let mut sim =
-            util::composition::<2>(&src.replace("RATE", &rate.to_string()), "gas_level.toml")?;
-        sim.initialise().map_err(|e| e.to_string())?;
+            util::initialised::<2>(&src.replace("RATE", &rate.to_string()), "gas_level.toml")?;
         let h0 = level(&sim, width, dx);
         util::run_until(&mut sim, 0.8, |_| {})?;
         Ok((level(&sim, width, dx) - h0, sim))
