@@ -133,7 +133,8 @@ pub struct GasTransport<const D: usize> {
     relaxed_slip: Vec<Vector<D>>,
     /// Largest |d eps/dt| of the swelling, 1/s (infinite: no lag).
     pub swelling_rate: Real,
-    /// The gas fraction the equation of state sees, by particle id.
+    /// The gas fraction the equation of state sees after this step, by
+    /// storage index (written by `update_derived` in the same step).
     swelling: Vec<Real>,
     /// Sub-steps of the last transport step (0: it waited for its clock).
     pub last_substeps: usize,
@@ -588,27 +589,21 @@ impl<const D: usize> GasTransport<D> {
         }
     }
 
-    /// Moves each particle's swelling toward the fraction of its moles `n`,
-    /// by at most `swelling_rate` dt (module docs).
+    /// The gas fraction the equation of state is to see after this step:
+    /// the current one (the particles' `GAS_FRACTION_FIELD`, which is the
+    /// lag's whole state) moved toward the fraction of the moles `n` by at
+    /// most `swelling_rate` dt (module docs). `update_derived` writes it.
     fn advance_swelling(&mut self, p: &Particles<D>, n: &[Real], dt: Real) {
-        if !self.swelling_rate.is_finite() {
-            self.swelling.clear();
-            return;
-        }
         let target = self.fractions(p, n);
-        let max_id = p.id.iter().copied().max().map_or(0, |m| m as usize + 1);
-        if self.swelling.len() < max_id {
-            self.swelling.resize(max_id, Real::NAN);
-        }
-        let current = p.scalar(GAS_FRACTION_FIELD);
         let step = self.swelling_rate * dt;
-        for a in 0..p.len() {
-            let s = &mut self.swelling[p.id[a] as usize];
-            if s.is_nan() {
-                *s = current.map_or(target[a], |c| c[a]);
-            }
-            *s += (target[a] - *s).clamp(-step, step);
-        }
+        self.swelling = match p.scalar(GAS_FRACTION_FIELD) {
+            Some(current) if step.is_finite() => target
+                .par_iter()
+                .zip(current.par_iter())
+                .map(|(&t, &c)| c + (t - c).clamp(-step, step))
+                .collect(),
+            _ => target,
+        };
     }
 
     /// Sum of the moles over the bath particles.
@@ -711,23 +706,20 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         }
         self.ledger.generated += total;
         self.spill(ctx, values);
-        // (The swelling already advanced this step; the next step's catches up.)
     }
 
     fn update_derived(&self, particles: &mut Particles<D>) {
         let Some(n) = particles.scalar(GAS_MOLES_FIELD) else {
             return;
         };
-        let mut eps = self.fractions(particles, n);
-        if !self.swelling.is_empty() {
-            for (e, &id) in eps.iter_mut().zip(&particles.id) {
-                if let Some(&s) = self.swelling.get(id as usize)
-                    && s.is_finite()
-                {
-                    *e = s;
-                }
-            }
-        }
+        let eps = if self.swelling.len() == particles.len() {
+            self.swelling.clone()
+        } else if particles.scalar(GAS_FRACTION_FIELD).is_some() {
+            // Restored from a checkpoint: the field is the lag's state.
+            return;
+        } else {
+            self.fractions(particles, n)
+        };
         let i = particles.add_scalar(GAS_FRACTION_FIELD);
         particles.scalars[i].values = eps;
     }
@@ -768,23 +760,17 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
 
     fn save_state(&self) -> Vec<u8> {
         // Everything that steers the next steps: the gas clock too.
-        let state = (
-            self.ledger,
-            &self.relaxed_slip,
-            &self.swelling,
-            (self.pending, self.k_max),
-        );
+        let state = (self.ledger, &self.relaxed_slip, (self.pending, self.k_max));
         bincode::serde::encode_to_vec(state, bincode::config::standard()).unwrap_or_default()
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
-        type State<const D: usize> = (GasLedger, Vec<Vector<D>>, Vec<Real>, (Real, Real));
-        let ((ledger, slip, swelling, (pending, k_max)), _): (State<D>, usize) =
+        type State<const D: usize> = (GasLedger, Vec<Vector<D>>, (Real, Real));
+        let ((ledger, slip, (pending, k_max)), _): (State<D>, usize) =
             bincode::serde::decode_from_slice(bytes, bincode::config::standard())
                 .map_err(|e| format!("gas state unreadable: {e}"))?;
         self.ledger = ledger;
         self.relaxed_slip = slip;
-        self.swelling = swelling;
         self.pending = pending;
         self.k_max = k_max;
         Ok(())

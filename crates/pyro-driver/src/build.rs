@@ -351,10 +351,6 @@ where
         if let Some((_, bytes)) = transports.iter().find(|(name, _)| name == t.field().0) {
             t.load_state(bytes)?;
         }
-        // Derived fields as the restored state gives them (the gas fraction
-        // the equation of state sees lags the moles: `with_transport` ran
-        // before the lag was restored).
-        t.update_derived(&mut sim.fluid.particles);
     }
     let has_pellets = !s.scene.pellets.is_empty() || !s.scene.pellet_packings.is_empty();
     let saved = phases.iter().find(|(name, _)| name == "pellets");
