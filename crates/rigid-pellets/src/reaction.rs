@@ -383,8 +383,8 @@ mod tests {
 
     #[test]
     fn flat_face_gradient_is_about_one_over_dx() {
-        // The continuum value: the jump of the colour across the face, 1/dx
-        // spread ... integrates to 1 over the normal; per particle ~ 1/dx.
+        // In the continuum the colour gradient integrates to 1 across the
+        // face, so a particle dx thick at the face sees a fraction of 1/dx.
         let g = flat_face_colour_gradient::<CubicSpline, 2>(1.3);
         assert!(g > 0.2 && g < 1.0, "{g}");
     }
