@@ -8,7 +8,7 @@
 use sph_fluid::setup::add_fluid_block;
 use sph_fluid::{
     DensityDiffusion, FluidConfig, FluidSystem, ForceContributor, Material, ParticleKind,
-    Particles, Real, StepContext, TaitEos5, TimeStepLimits, Vector, WallCondition,
+    Particles, Real, Scheme, StepContext, TaitEos5, TimeStepLimits, Vector, WallCondition,
 };
 use sph_kernels::{Domain, KernelKind};
 
@@ -83,23 +83,25 @@ fn main() {
         Vector::<2>::zeros(),
         None,
     );
-    let mut fluid = FluidSystem::new(config.clone(), particles).expect("valid set-up");
+    let fluid = FluidSystem::new(config.clone(), particles).expect("valid set-up");
     let mut forces = FluidSystem::standard_forces(&config);
     forces.push(Box::new(KolmogorovForcing {
         amplitude: 0.5,
         wavelength: side,
     }));
-    fluid.initialise(&forces).expect("initial rates");
+    let mut scheme = Scheme::new(fluid, forces);
+    scheme.initialise().expect("initial rates");
     // Laminar start-up from rest: u(y, t) = F L^2 / (4 pi^2 nu) (1 - exp(-4 pi^2 nu t / L^2)) sin(2 pi y / L).
     let nu = water.kinematic_viscosity();
     let k2nu = 4.0 * std::f64::consts::PI.powi(2) * nu / (side * side);
     let amplitude = |t: Real| 0.5 / k2nu * (1.0 - (-k2nu * t).exp());
     let mut next_print = 0.0;
-    while fluid.time < 2.0 {
-        if let Err(e) = fluid.step(&forces) {
+    while scheme.fluid.time < 2.0 {
+        if let Err(e) = scheme.step() {
             eprintln!("stopped: {e}");
             std::process::exit(1);
         }
+        let fluid = &scheme.fluid;
         if fluid.time >= next_print {
             let d = fluid.diagnostics();
             println!(
@@ -109,6 +111,7 @@ fn main() {
             next_print += 0.25;
         }
     }
+    let fluid = &scheme.fluid;
     let d = fluid.diagnostics();
     let exact = amplitude(fluid.time);
     println!(

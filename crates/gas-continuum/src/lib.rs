@@ -16,11 +16,13 @@
 //! A separate -eps g force on top would count the buoyancy twice.
 
 pub mod closure;
+pub mod config;
 pub mod ideal_gas;
 pub mod source;
 pub mod surface;
 pub mod transport;
 
 pub use closure::{ConstantSlip, DragClosure, LinearDrag};
+pub use config::{GasConfig, GasSourceConfig, PressureGradientKind, SlipClosureKind};
 pub use source::FixedSource;
 pub use transport::{GasLedger, GasTransport};

@@ -758,10 +758,11 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         ]
     }
 
-    fn save_state(&self) -> Vec<u8> {
+    fn save_state(&self) -> Result<Vec<u8>, String> {
         // Everything that steers the next steps: the gas clock too.
         let state = (self.ledger, &self.relaxed_slip, (self.pending, self.k_max));
-        bincode::serde::encode_to_vec(state, bincode::config::standard()).unwrap_or_default()
+        bincode::serde::encode_to_vec(state, bincode::config::standard())
+            .map_err(|e| format!("gas state not encodable: {e}"))
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {

@@ -24,7 +24,7 @@ fn go<const D: usize>(l: &pyro_driver::LoadedScene)
 where
     sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
 {
-    let mut sim = pyro_driver::build::composition::<D>(l).unwrap();
+    let mut sim = pyro_driver::assemble::scheme::<D>(l).unwrap();
     sim.initialise().unwrap();
     // A fourth argument: steps to run before timing (a developed flow).
     let warm: usize = std::env::args()

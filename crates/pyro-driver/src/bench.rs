@@ -120,7 +120,7 @@ pub fn measure(
         where
             sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
         {
-            let mut sim = crate::build::composition::<D>(l).map_err(|e| e.to_string())?;
+            let mut sim = crate::assemble::scheme::<D>(l).map_err(|e| e.to_string())?;
             sim.initialise().map_err(|e| e.to_string())?;
             // Warm-up: first steps allocate scratch.
             for _ in 0..3 {

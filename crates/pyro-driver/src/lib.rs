@@ -1,17 +1,18 @@
-//! The driver: scene files, the operator-splitting composition of fluid,
-//! forces, scalar transports and discrete phases, outputs and checkpoints.
-//! The `pyro` binary is a thin CLI over this library.
+//! The driver: scene files, the assembly of a `Scheme` from a scene (one
+//! line per model the scene names), the run loop with its outputs and
+//! checkpoints. The `pyro` binary is a thin CLI over this library. The
+//! physics and the step itself live in the physics crates
+//! (`sph_fluid::Scheme`); a custom driver needs none of this crate.
 
+pub mod assemble;
 pub mod bench;
-pub mod build;
 pub mod checkpoint;
-pub mod composition;
+mod dimension;
 pub mod output;
 pub mod pellets;
 pub mod probes;
 pub mod run;
 pub mod scene;
-pub mod validate;
 
-pub use composition::Composition;
 pub use scene::{LoadedScene, Scene, SceneError};
+pub use sph_fluid::{Scheme, SchemeError};

@@ -4,7 +4,7 @@
 
 use crate::scene::{LoadedScene, PelletSceneSpec, SceneError, ShapeKeys, ShapeKind};
 use rigid_pellets::{
-    CompoundPart, PelletPhase, PelletSpec, PlacedPellet, RigidBody, ShapeDim, ShapeSpec, parse_obj,
+    CompoundPart, PelletSpec, PlacedPellet, RigidBody, ShapeDim, ShapeSpec, parse_obj,
     place_pellet, random_packing,
 };
 use sph_fluid::{ParticleKind, Particles, Real, Vector};
@@ -388,21 +388,4 @@ fn bounds<const D: usize>(x: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
         ),
         |(lo, hi), y| (lo.inf(y), hi.sup(y)),
     )
-}
-
-/// The pellet phase of a scene with pellets.
-pub fn phase<const D: usize>(
-    s: &LoadedScene,
-    bodies: Vec<RigidBody<D>>,
-    gravity: Vector<D>,
-) -> PelletPhase<D>
-where
-    Space<D>: ShapeDim<D>,
-{
-    let restitution = s
-        .scene
-        .pellet_settings
-        .as_ref()
-        .map_or(0.5, |p| p.restitution);
-    PelletPhase::new(bodies, gravity, s.scene.particles.spacing, restitution)
 }

@@ -1,6 +1,6 @@
 //! The driver end to end: scene errors, composition, outputs, resume.
 
-use pyro_driver::build;
+use pyro_driver::assemble;
 use pyro_driver::checkpoint;
 use pyro_driver::run::{self, RunOptions};
 use pyro_driver::scene::LoadedScene;
@@ -85,7 +85,7 @@ fn particle_bits(c: &checkpoint::Checkpoint<2>) -> Vec<u8> {
 
 #[test]
 fn pure_fluid_scene_builds_only_the_fluid() {
-    let sim = pyro_driver::build::composition::<2>(&load(&scene(0.1))).unwrap();
+    let sim = pyro_driver::assemble::scheme::<2>(&load(&scene(0.1))).unwrap();
     assert_eq!(
         sim.models(),
         ["continuity", "pressure", "viscosity", "gravity"]
@@ -381,7 +381,7 @@ fn pellet_runs_write_tables_and_resume_bit_for_bit() {
 #[test]
 fn pellet_scene_errors_name_the_key_and_line() {
     let bad = |extra: &str| {
-        build::summary(
+        assemble::summary(
             &LoadedScene::from_str(&pellet_scene(0.1, extra), Path::new("p.toml"))
                 .unwrap_or_else(|e| panic!("{e}")),
         )

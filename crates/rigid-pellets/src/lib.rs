@@ -6,6 +6,7 @@
 //! from the pressure and viscous forces on the pellets' particles.
 
 pub mod body;
+pub mod config;
 pub mod contact;
 pub mod dim;
 pub mod geometry;
@@ -15,6 +16,7 @@ pub mod reaction;
 pub mod sampling;
 
 pub use body::RigidBody;
+pub use config::{PelletConfig, RateLawKind, ReactionConfig, ReactionPreset};
 pub use contact::SoftContact;
 pub use dim::RigidDim;
 pub use geometry::{CompoundPart, GeometryError, MassProperties, ShapeDim, ShapeSpec, parse_obj};

@@ -393,8 +393,11 @@ where
         dt.is_finite().then_some(dt)
     }
 
-    fn save_state(&self) -> Vec<u8> {
-        bincode::serde::encode_to_vec(self, bincode::config::standard()).unwrap_or_default()
+    fn save_state(&self) -> Result<Vec<u8>, PhaseError> {
+        bincode::serde::encode_to_vec(self, bincode::config::standard()).map_err(|e| PhaseError {
+            phase: "pellets",
+            reason: format!("state not encodable: {e}"),
+        })
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), PhaseError> {

@@ -1,6 +1,6 @@
 //! Global measures of the fluid, for diagnostics.csv and the validation cases.
 
-use crate::{ParticleKind, Particles, Real, Vector};
+use crate::{ParticleKind, Particles, Real, Reduction, Vector};
 use rayon::prelude::*;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -19,10 +19,10 @@ pub struct Diagnostics<const D: usize> {
 }
 
 impl<const D: usize> Diagnostics<D> {
-    /// Sums over fluid particles in a fixed order (reproducible).
-    pub fn measure(p: &Particles<D>, rho0: &[Real]) -> Self {
-        // Fixed chunks summed in order: the totals do not depend on the thread count.
-        const CHUNK: usize = 4096;
+    /// Sums over fluid particles in fixed chunks (reproducible for any
+    /// thread count), combined by `reduction`.
+    pub fn measure(p: &Particles<D>, rho0: &[Real], reduction: &dyn Reduction) -> Self {
+        use crate::reduction::CHUNK;
         let per: Vec<(Real, Real, Vector<D>, Real, Real, usize)> = (0..p.len().div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
@@ -43,22 +43,19 @@ impl<const D: usize> Diagnostics<D> {
                 acc
             })
             .collect();
-        let mut d = Self {
-            fluid_particles: 0,
-            kinetic_energy: 0.0,
-            mass: 0.0,
-            momentum: Vector::<D>::zeros(),
-            max_speed: 0.0,
-            max_density_deviation: 0.0,
+        let column = |f: &dyn Fn(&(Real, Real, Vector<D>, Real, Real, usize)) -> Real| {
+            per.iter().map(f).collect::<Vec<Real>>()
         };
-        for (ke, m, mom, vmax, dev, n) in per {
-            d.kinetic_energy += ke;
-            d.mass += m;
-            d.momentum += mom;
-            d.max_speed = d.max_speed.max(vmax);
-            d.max_density_deviation = d.max_density_deviation.max(dev);
-            d.fluid_particles += n;
+        let fold_max = |f: &dyn Fn(&(Real, Real, Vector<D>, Real, Real, usize)) -> Real| {
+            reduction.max(per.iter().map(f).fold(0.0, Real::max))
+        };
+        Self {
+            fluid_particles: reduction.sum(&column(&|c| c.5 as Real)) as usize,
+            kinetic_energy: reduction.sum(&column(&|c| c.0)),
+            mass: reduction.sum(&column(&|c| c.1)),
+            momentum: Vector::<D>::from_fn(|k, _| reduction.sum(&column(&|c| c.2[k]))),
+            max_speed: fold_max(&|c| c.3),
+            max_density_deviation: fold_max(&|c| c.4),
         }
-        d
     }
 }

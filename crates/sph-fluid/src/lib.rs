@@ -4,8 +4,11 @@
 //! Each equation is one small unit in its own file: `ContinuityEq3`,
 //! `PressureGradientEq4`, `ClearyViscosityEq4`, `TaitEos5`, `Gravity`,
 //! `AdamiWalls`. The seams the other physics crates plug into
-//! (`ForceContributor`, `ScalarTransport`, `DiscretePhase`) are in `seams`.
+//! (`ForceContributor`, `ScalarTransport`, `DiscretePhase`) are in `seams`;
+//! the `Scheme` owns the fluid and the models and holds the only `step`;
+//! every global quantity passes through its `Reduction`.
 
+pub mod config;
 pub mod continuity;
 pub mod diagnostics;
 pub mod eos;
@@ -15,6 +18,8 @@ pub mod heat;
 pub mod material;
 pub mod particles;
 pub mod pressure;
+pub mod reduction;
+pub mod scheme;
 pub mod seams;
 pub mod setup;
 pub mod shifting;
@@ -24,6 +29,7 @@ pub mod viscosity;
 pub mod viscosity_morris;
 pub mod walls;
 
+pub use config::ConfigError;
 pub use continuity::{ContinuityEq3, DensityDiffusion, DiffusionKind};
 pub use diagnostics::Diagnostics;
 pub use eos::TaitEos5;
@@ -32,6 +38,8 @@ pub use gravity::Gravity;
 pub use material::Material;
 pub use particles::{ParticleKind, Particles, ScalarField};
 pub use pressure::PressureGradientEq4;
+pub use reduction::{Reduction, ReversedOrder, SingleProcess};
+pub use scheme::{Scheme, SchemeError};
 pub use seams::{
     DiscretePhase, Exchange, FieldId, ForceContributor, GAS_FRACTION_FIELD, GAS_MOLES_FIELD,
     PhaseError, PhaseTable, ScalarTransport, StepContext, StiffUpdate, VISCOSITY_FIELD,

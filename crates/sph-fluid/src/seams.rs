@@ -3,21 +3,29 @@
 //! own output slots, so they compose by summation and run in parallel without
 //! locks.
 
-use crate::{FluidConfig, Particles, Real, Vector};
+use crate::{FluidConfig, Particles, Real, Reduction, Vector};
 use sph_kernels::{Domain, NeighbourList};
+use std::any::Any;
 
 /// Read-only view of the fluid at the point where rates are evaluated.
 pub struct StepContext<'a, const D: usize> {
+    /// Every SPH particle: fluid, walls and rigid-body particles.
     pub particles: &'a Particles<D>,
+    /// The pairs within the kernel support at the current positions.
     pub neighbours: &'a NeighbourList,
+    /// The fluid model of the run.
     pub config: &'a FluidConfig<D>,
     /// Simulated time, s.
     pub time: Real,
     /// The step being taken, s.
     pub dt: Real,
+    /// How a global quantity (a total, a minimum) is combined over the
+    /// whole domain: every model's sums over particles go through it.
+    pub reduction: &'a dyn Reduction,
 }
 
 impl<const D: usize> StepContext<'_, D> {
+    /// The domain the particles live in.
     pub fn domain(&self) -> &Domain<D> {
         &self.config.domain
     }
@@ -120,7 +128,10 @@ pub struct StiffUpdate<const D: usize> {
 
 /// Adds to particle accelerations dv/dt, m/s^2 (pressure, viscosity, gravity,
 /// gas buoyancy, bubble drag reaction, ...).
-pub trait ForceContributor<const D: usize>: Send + Sync {
+///
+/// `Any` lets a `Scheme` hand out a model by its type (`Scheme::get`).
+pub trait ForceContributor<const D: usize>: Any + Send + Sync {
+    /// The force's name, for `run.json` and the step limiter.
     fn name(&self) -> &'static str;
     /// Adds this force's acceleration to `acc[a]` for the particles it acts on.
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]);
@@ -142,7 +153,8 @@ pub struct FieldId(pub &'static str);
 
 /// Evolves one scalar field carried by the particles (enthalpy, gas volume,
 /// dissolved gas): d(phi)/dt from neighbours, plus sources.
-pub trait ScalarTransport<const D: usize>: Send + Sync {
+pub trait ScalarTransport<const D: usize>: Any + Send + Sync {
+    /// The field this transport evolves.
     fn field(&self) -> FieldId;
     /// d(phi)/dt per particle into `out` (zeroed by the caller).
     fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]);
@@ -178,8 +190,8 @@ pub trait ScalarTransport<const D: usize>: Send + Sync {
         Vec::new()
     }
     /// The transport's own evolving state (accumulated totals), for a checkpoint.
-    fn save_state(&self) -> Vec<u8> {
-        Vec::new()
+    fn save_state(&self) -> Result<Vec<u8>, String> {
+        Ok(Vec::new())
     }
     /// Restores what `save_state` wrote.
     fn load_state(&mut self, _bytes: &[u8]) -> Result<(), String> {
@@ -214,12 +226,13 @@ pub struct PhaseTable {
 /// A Lagrangian phase with its own state and sub-steps (rigid pellets, DEM
 /// bubbles), coupled to the fluid through exchanged forces and sources.
 ///
-/// Order within a step of size dt (`Composition::step`): the fluid's first
+/// Order within a step of size dt (`Scheme::step`): the fluid's first
 /// half kick and drift, then `drift` (a phase that owns SPH particles places
 /// them), the neighbour search and the rates (the fluid's force on the
 /// phase's particles included), `exchange`, the fluid's closing kick and the
 /// scalars, then `advance`.
-pub trait DiscretePhase<const D: usize>: Send + Sync {
+pub trait DiscretePhase<const D: usize>: Any + Send + Sync {
+    /// The phase's name (`pellets`): its checkpoint entry and its table's file name.
     fn name(&self) -> &'static str;
     /// First half of the step for a phase that carries SPH particles: move
     /// its own state to the end of the step and place its particles (their
@@ -232,10 +245,11 @@ pub trait DiscretePhase<const D: usize>: Send + Sync {
     fn exchange(&mut self, ctx: &StepContext<D>, acceleration: &[Vector<D>], out: &mut Exchange<D>);
     /// Completes the phase's step of size `dt`, s.
     fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError>;
+    /// The largest step the phase is stable for, s (`None`: no limit).
     fn max_stable_dt(&self) -> Option<Real>;
     /// The phase's evolving state, for a checkpoint (empty: stateless).
-    fn save_state(&self) -> Vec<u8> {
-        Vec::new()
+    fn save_state(&self) -> Result<Vec<u8>, PhaseError> {
+        Ok(Vec::new())
     }
     /// Restores what `save_state` wrote.
     fn load_state(&mut self, _bytes: &[u8]) -> Result<(), PhaseError> {

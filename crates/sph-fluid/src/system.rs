@@ -12,7 +12,8 @@
 use crate::timestep::{self, Limiter, TimeStepLimits};
 use crate::{
     AdamiWalls, ContinuityEq3, DensityDiffusion, FluidError, ForceContributor, Material,
-    ParticleKind, Particles, Real, StepContext, TaitEos5, Vector, particles::permute_vec,
+    ParticleKind, Particles, Real, Reduction, StepContext, TaitEos5, Vector,
+    particles::permute_vec,
 };
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -122,6 +123,13 @@ pub struct FluidSystem<const D: usize> {
     pub explicit_viscous_steps: Real,
     #[serde(skip)]
     work: Work<D>,
+    /// How global quantities are combined (`reduction.rs`); not state.
+    #[serde(skip, default = "single_process")]
+    reduction: std::sync::Arc<dyn Reduction>,
+}
+
+fn single_process() -> std::sync::Arc<dyn Reduction> {
+    std::sync::Arc::new(crate::SingleProcess)
 }
 
 impl<const D: usize> FluidSystem<D> {
@@ -159,6 +167,7 @@ impl<const D: usize> FluidSystem<D> {
             stiff_particles: 0,
             explicit_viscous_steps: 0.0,
             work: Work::default(),
+            reduction: single_process(),
         };
         s.ensure_work();
         Ok(s)
@@ -331,7 +340,18 @@ impl<const D: usize> FluidSystem<D> {
             config: &self.config,
             time: self.time,
             dt: self.dt,
+            reduction: self.reduction.as_ref(),
         }
+    }
+
+    /// Combines this system's global quantities with `r` from now on.
+    pub fn set_reduction(&mut self, r: std::sync::Arc<dyn Reduction>) {
+        self.reduction = r;
+    }
+
+    /// The reduction global quantities pass through.
+    pub fn reduction(&self) -> &dyn Reduction {
+        self.reduction.as_ref()
     }
 
     /// Density rate (eq 3) and accelerations (every contributor, summed in order).
@@ -438,17 +458,6 @@ impl<const D: usize> FluidSystem<D> {
         self.choose_dt(forces, extra)
     }
 
-    /// One full step with the given forces.
-    pub fn step(&mut self, forces: &[Box<dyn ForceContributor<D>>]) -> Result<(), FluidError> {
-        self.kick_drift();
-        self.prepare();
-        self.compute_rates(forces);
-        self.kick();
-        self.stiff_updates(forces);
-        self.shift();
-        self.finish_step(forces, &[])
-    }
-
     /// Chooses the next step from the flow's limits and `extra` (other models'), s.
     pub fn choose_step(
         &mut self,
@@ -469,6 +478,7 @@ impl<const D: usize> FluidSystem<D> {
             .filter(|&a| p.kind[a] == ParticleKind::Fluid)
             .map(|a| (p.velocity[a].norm(), self.acceleration[a].norm()))
             .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1)));
+        let (v_max, a_max) = (self.reduction.max(v_max), self.reduction.max(a_max));
         // Only the materials of fluid particles: a wall material's (a steel
         // tank's) own sound speed does not set the fluid's step.
         let c_max = self
@@ -489,6 +499,7 @@ impl<const D: usize> FluidSystem<D> {
             let ctx = self.context();
             for f in forces {
                 if let Some(dt) = f.max_stable_dt(&ctx) {
+                    let dt = self.reduction.min(dt);
                     candidates.push((Limiter::Other(f.name().to_owned()), dt));
                 }
             }
@@ -599,7 +610,11 @@ impl<const D: usize> FluidSystem<D> {
     }
 
     pub fn diagnostics(&self) -> crate::Diagnostics<D> {
-        crate::Diagnostics::measure(&self.particles, &self.reference_densities())
+        crate::Diagnostics::measure(
+            &self.particles,
+            &self.reference_densities(),
+            self.reduction.as_ref(),
+        )
     }
 
     /// Heap bytes of state and scratch (for memory reports).

@@ -66,21 +66,22 @@ fn periodic_box_conserves_momentum_to_round_off() {
         p.velocity[a] = Vector::<2>::new(s.fract(), t.fract());
         p.density[a] = 1000.0 * (1.0 + 0.005 * (s * 3.0).fract());
     }
-    let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
-    let forces = FluidSystem::standard_forces(&cfg);
-    fluid.initialise(&forces).unwrap();
-    let p0 = fluid.diagnostics().momentum;
-    let scale: Real = fluid
+    let fluid = FluidSystem::new(cfg.clone(), p).unwrap();
+    let mut scheme = Scheme::new(fluid, FluidSystem::standard_forces(&cfg));
+    scheme.initialise().unwrap();
+    let p0 = scheme.fluid.diagnostics().momentum;
+    let scale: Real = scheme
+        .fluid
         .particles
         .mass
         .iter()
-        .zip(&fluid.particles.velocity)
+        .zip(&scheme.fluid.particles.velocity)
         .map(|(m, v)| m * v.norm())
         .sum();
     for _ in 0..50 {
-        fluid.step(&forces).unwrap();
+        scheme.step().unwrap();
     }
-    let p1 = fluid.diagnostics().momentum;
+    let p1 = scheme.fluid.diagnostics().momentum;
     assert!(
         (p1 - p0).norm() < 1e-13 * scale,
         "momentum drift {:e} of scale {scale:e}",
@@ -125,12 +126,11 @@ fn hydrostatic_tank_stays_put() {
         0,
         1000.0,
     );
-    let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
-    let forces = FluidSystem::standard_forces(&cfg);
-    fluid.initialise(&forces).unwrap();
-    while fluid.time < 0.3 {
-        fluid.step(&forces).unwrap();
-    }
+    let fluid = FluidSystem::new(cfg.clone(), p).unwrap();
+    let mut scheme = Scheme::new(fluid, FluidSystem::standard_forces(&cfg));
+    scheme.initialise().unwrap();
+    scheme.run_until(0.3).unwrap();
+    let fluid = &scheme.fluid;
     let p = &fluid.particles;
     let mut bottom = vec![];
     for a in 0..p.len() {

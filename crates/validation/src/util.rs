@@ -1,22 +1,22 @@
 //! Helpers shared by the cases: building a scene from TOML text, stepping to a time.
 
-use pyro_driver::Composition;
-use pyro_driver::build;
+use pyro_driver::Scheme;
+use pyro_driver::assemble;
 use pyro_driver::scene::LoadedScene;
 use std::path::Path;
 
 /// Builds the composition of a scene given as TOML text.
-pub fn composition<const D: usize>(toml: &str, name: &str) -> Result<Composition<D>, String>
+pub fn composition<const D: usize>(toml: &str, name: &str) -> Result<Scheme<D>, String>
 where
     sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
 {
     let loaded = LoadedScene::from_str(toml, Path::new(name)).map_err(|e| e.to_string())?;
-    build::composition::<D>(&loaded).map_err(|e| e.to_string())
+    assemble::scheme::<D>(&loaded).map_err(|e| e.to_string())
 }
 
 /// Builds the composition of a scene given as TOML text and evaluates its
 /// initial rates: ready to step.
-pub fn initialised<const D: usize>(toml: &str, name: &str) -> Result<Composition<D>, String>
+pub fn initialised<const D: usize>(toml: &str, name: &str) -> Result<Scheme<D>, String>
 where
     sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
 {
@@ -27,9 +27,9 @@ where
 
 /// Steps until `t`, calling `each` after every step.
 pub fn run_until<const D: usize>(
-    sim: &mut Composition<D>,
+    sim: &mut Scheme<D>,
     t: f64,
-    mut each: impl FnMut(&Composition<D>),
+    mut each: impl FnMut(&Scheme<D>),
 ) -> Result<(), String> {
     while sim.fluid.time < t {
         sim.step().map_err(|e| e.to_string())?;
@@ -126,18 +126,15 @@ material = "pellet"
     )
 }
 
-/// The pellet body of a composition (its first phase), cloned.
-pub fn pellet_body<const D: usize>(
-    sim: &Composition<D>,
-    k: usize,
-) -> Option<rigid_pellets::RigidBody<D>>
+/// Pellet `k`'s body, cloned.
+pub fn pellet_body<const D: usize>(sim: &Scheme<D>, k: usize) -> Option<rigid_pellets::RigidBody<D>>
 where
     sph_kernels::Space<D>: rigid_pellets::RigidDim<D>,
 {
-    let phase = sim.phases.first()?;
-    rigid_pellets::PelletPhase::<D>::from_state(&phase.save_state())
-        .ok()
-        .and_then(|p| p.bodies.get(k).cloned())
+    sim.get::<rigid_pellets::PelletPhase<D>>()?
+        .bodies
+        .get(k)
+        .cloned()
 }
 
 #[cfg(test)]

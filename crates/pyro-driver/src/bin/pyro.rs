@@ -89,7 +89,7 @@ fn main() -> ExitCode {
             report(run::run_scene(&loaded, &opts), &out)
         }
         Command::Check { scene } => match LoadedScene::from_file(&scene)
-            .and_then(|l| pyro_driver::build::summary(&l).map(|s| (l, s)))
+            .and_then(|l| pyro_driver::assemble::summary(&l).map(|s| (l, s)))
         {
             Ok((l, summary)) => {
                 println!(

@@ -53,6 +53,8 @@ pub struct ConductionEq7 {
     /// Phi_a = -1/2 sum_b m_b xi mu_ab (v_ab . r_ab)^2 F_ab / (rho_a rho_b (r^2 + eta^2)) >= 0,
     /// exactly the kinetic energy the viscous pair force removes.
     pub viscous_heating: bool,
+    /// Sub-steps of the last `integrate` (0: none yet).
+    pub last_substeps: usize,
 }
 
 impl ConductionEq7 {
@@ -71,6 +73,7 @@ impl ConductionEq7 {
             diffusion_number: 0.1,
             melt_viscosity,
             viscous_heating: false,
+            last_substeps: 0,
         }
     }
 
@@ -305,7 +308,55 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
                 .zip(rate.par_iter())
                 .for_each(|(v, r)| *v += sub * r);
         }
+        self.last_substeps = n;
         n
+    }
+
+    /// The heat ledger: `thermal_energy`, the total enthalpy sum m H over
+    /// particles whose enthalpy evolves (fluid and conducting solids), J
+    /// (per metre in 2D); `frozen_mass`, sum m f_s over fluid of materials
+    /// with a latent heat, kg; the last step's conduction sub-steps; and the
+    /// fluid's temperature range, K.
+    fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        let p = ctx.particles;
+        let r = ctx.reduction;
+        let (Some(h), Some(fs), Some(t)) = (
+            p.scalar(ENTHALPY.0),
+            p.scalar(SOLID_FRACTION),
+            p.scalar(TEMPERATURE),
+        ) else {
+            return Vec::new();
+        };
+        let materials = &ctx.config.materials;
+        let spacing = ctx.config.spacing;
+        // Walls held at a temperature or insulated carry no evolving enthalpy.
+        let energy = crate::reduction::chunk_sums(p.len(), |a| {
+            if h[a].is_finite() {
+                thermal_mass(p, materials, spacing, a) * h[a]
+            } else {
+                0.0
+            }
+        });
+        let frozen = crate::reduction::chunk_sums(p.len(), |a| {
+            let melts = self.materials[p.material[a] as usize].latent_heat > 0.0;
+            if h[a].is_finite() && p.kind[a] == ParticleKind::Fluid && melts {
+                p.mass[a] * fs[a]
+            } else {
+                0.0
+            }
+        });
+        let (lo, hi) = (0..p.len())
+            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(lo, hi), a| {
+                (lo.min(t[a]), hi.max(t[a]))
+            });
+        vec![
+            ("thermal_energy".into(), r.sum(&energy)),
+            ("frozen_mass".into(), r.sum(&frozen)),
+            ("conduction_substeps".into(), self.last_substeps as Real),
+            ("fluid_temperature_min".into(), r.min(lo)),
+            ("fluid_temperature_max".into(), r.max(hi)),
+        ]
     }
 
     fn update_derived(&self, particles: &mut Particles<D>) {

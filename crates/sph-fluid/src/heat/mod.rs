@@ -2,10 +2,12 @@
 //! evolved, temperature and solid fraction are recovered from it.
 
 pub mod conduction;
+pub mod config;
 pub mod enthalpy;
 
 pub use conduction::{
     ConductionEq7, ENTHALPY, SOLID_FRACTION, TEMPERATURE, WALL_HEAT_FLUX, thermal_density,
     thermal_mass,
 };
+pub use config::{DEFAULT_SOLID_VISCOSITY_RATIO, HeatConfig};
 pub use enthalpy::{EnthalpyCurve, ThermalMaterial};

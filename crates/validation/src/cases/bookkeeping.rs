@@ -6,7 +6,7 @@
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
-use pyro_driver::Composition;
+use pyro_driver::Scheme;
 use pyro_driver::checkpoint::{self, Checkpoint, Schedule};
 use std::f64::consts::PI;
 use std::path::Path;
@@ -47,7 +47,7 @@ hi = [1.0, 1.0]
     )
 }
 
-fn differing_bits(a: &Composition<2>, b: &Composition<2>) -> usize {
+fn differing_bits(a: &Scheme<2>, b: &Scheme<2>) -> usize {
     let (p, q) = (&a.fluid.particles, &b.fluid.particles);
     if p.len() != q.len() {
         return p.len().max(q.len());
@@ -70,7 +70,7 @@ fn differing_bits(a: &Composition<2>, b: &Composition<2>) -> usize {
 fn run(_quick: bool) -> Vec<Row> {
     let dx = 0.025;
     let started = Instant::now();
-    let make = || -> Result<Composition<2>, String> {
+    let make = || -> Result<Scheme<2>, String> {
         let mut sim = util::composition::<2>(&scene(dx), "bookkeeping.toml")?;
         // A vortex plus a uniform drift of (2, 1) m/s: particles wrap both axes.
         for a in 0..sim.fluid.particles.len() {
@@ -112,7 +112,7 @@ fn run(_quick: bool) -> Vec<Row> {
         let restored =
             checkpoint::decode::<2>(Path::new("memory"), &bytes).map_err(|e| e.to_string())?;
         let forces = sph_fluid::FluidSystem::standard_forces(&restored.fluid.config);
-        let mut resumed = Composition::new(restored.fluid, forces);
+        let mut resumed = Scheme::new(restored.fluid, forces);
         for _ in n_split..n_total {
             resumed.step().map_err(|e| e.to_string())?;
         }

@@ -109,7 +109,7 @@ where
     let mut sim = util::composition::<D>(&scene(D, dx), "dam_break.toml")?;
     sim.initialise().map_err(|e| e.to_string())?;
     let time_scale = (2.0 * 9.81 / A).sqrt();
-    let front = |s: &pyro_driver::Composition<D>| {
+    let front = |s: &pyro_driver::Scheme<D>| {
         let p = &s.fluid.particles;
         let x = (0..p.len())
             .filter(|&a| p.kind[a] == ParticleKind::Fluid)

@@ -33,7 +33,7 @@ fn run(_quick: bool) -> Vec<Row> {
     if let Err(e) = sim.initialise() {
         return vec![failed(CASE.name, dx, metric_remelt, 1e-3, e.to_string())];
     }
-    let totals = |s: &pyro_driver::Composition<2>| {
+    let totals = |s: &pyro_driver::Scheme<2>| {
         let f = &s.fluid;
         let p = &f.particles;
         let (h, fs) = (

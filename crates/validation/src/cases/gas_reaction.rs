@@ -70,11 +70,9 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
-    let reacted = |s: &pyro_driver::Composition<2>| -> (f64, f64) {
-        let phase = s.phases.first().map(|p| p.save_state()).unwrap_or_default();
-        rigid_pellets::PelletPhase::<2>::from_state(&phase)
-            .ok()
-            .and_then(|p| p.reaction)
+    let reacted = |s: &pyro_driver::Scheme<2>| -> (f64, f64) {
+        s.get::<rigid_pellets::PelletPhase<2>>()
+            .and_then(|p| p.reaction.as_ref())
             .map_or((f64::NAN, f64::NAN), |r| {
                 (r.reacted_fraction(0), r.initial[0])
             })

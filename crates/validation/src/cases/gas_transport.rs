@@ -11,7 +11,7 @@
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
-use pyro_driver::Composition;
+use pyro_driver::Scheme;
 use std::time::Instant;
 
 pub const CASE_CLOSED: Case = Case {
@@ -36,7 +36,7 @@ pub const CASE_LEVEL: Case = Case {
 };
 
 /// A named total of the composition's `diagnostics.csv` columns.
-pub fn total<const D: usize>(sim: &Composition<D>, name: &str) -> f64 {
+pub fn total<const D: usize>(sim: &Scheme<D>, name: &str) -> f64 {
     sim.model_diagnostics()
         .into_iter()
         .find(|(n, _)| n.starts_with(name))
@@ -256,7 +256,7 @@ const TOLERANCE_LEVEL: f64 = 0.05;
 
 /// Mean height of the highest bath particle over the columns of the
 /// middle half of the bath, m.
-fn level(sim: &Composition<2>, width: f64, dx: f64) -> f64 {
+fn level(sim: &Scheme<2>, width: f64, dx: f64) -> f64 {
     let p = &sim.fluid.particles;
     let columns = (width / dx).round() as usize;
     let mut top = vec![f64::NEG_INFINITY; columns];
@@ -296,7 +296,7 @@ fn run_level(_quick: bool) -> Vec<Row> {
     // The level change with the source on, less the same bath's own
     // settling with it off (the top row moves ~0.1 dx as a WCSPH bath
     // settles, a few per cent of the rise).
-    let run = |rate: f64| -> Result<(f64, Composition<2>), String> {
+    let run = |rate: f64| -> Result<(f64, Scheme<2>), String> {
         let mut sim =
             util::initialised::<2>(&src.replace("RATE", &rate.to_string()), "gas_level.toml")?;
         let h0 = level(&sim, width, dx);

@@ -73,7 +73,7 @@ open_top = false
     if let Err(e) = sim.initialise() {
         return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
     }
-    let totals = |s: &pyro_driver::Composition<2>| {
+    let totals = |s: &pyro_driver::Scheme<2>| {
         let p = &s.fluid.particles;
         let h = p.scalar("enthalpy").unwrap_or(&[]);
         let fs = p.scalar("solid_fraction").unwrap_or(&[]);

@@ -65,7 +65,7 @@ heat_flux = {Q}
                 continue;
             }
         };
-        let energy = |s: &pyro_driver::Composition<2>| {
+        let energy = |s: &pyro_driver::Scheme<2>| {
             let p = &s.fluid.particles;
             let h = p.scalar("enthalpy").unwrap_or(&[]);
             (0..p.len())

@@ -93,7 +93,7 @@ where
             // in 3D the wall-pressure extrapolation overshoots along the
             // floor's edges and corners (all-row mean in the note).
             let support = 2.6 * dx;
-            let bottom_state = |s: &pyro_driver::Composition<D>, interior: bool| {
+            let bottom_state = |s: &pyro_driver::Scheme<D>, interior: bool| {
                 let p = &s.fluid.particles;
                 let away = |a: usize| (0..D).filter(|&ax| ax != 1).all(|ax| p.position[a][ax] > support && p.position[a][ax] < width - support);
                 let bottom: Vec<usize> = (0..p.len())

@@ -58,14 +58,16 @@ material = "pellet"
     if let Err(e) = sim.initialise() {
         return vec![failed(CASE.name, dx, METRIC, 0.0, e.to_string())];
     }
-    let state = |sim: &pyro_driver::Composition<3>| {
-        PelletPhase::<3>::from_state(&sim.phases[0].save_state()).map(|p| p.bodies[0].clone())
+    let state = |sim: &pyro_driver::Scheme<3>| {
+        sim.get::<PelletPhase<3>>()
+            .map(|p| p.bodies[0].clone())
+            .ok_or(())
     };
     let Ok(b0) = state(&sim) else {
         return vec![failed(CASE.name, dx, METRIC, 0.0, "no pellet state".into())];
     };
     // Two particles' distance: the placement keeps the body rigid.
-    let pair = |sim: &pyro_driver::Composition<3>| {
+    let pair = |sim: &pyro_driver::Scheme<3>| {
         // By id: storage is re-sorted as the run goes.
         let p = &sim.fluid.particles;
         let at = |id: u64| p.id.iter().position(|&i| i == id).unwrap_or(0);

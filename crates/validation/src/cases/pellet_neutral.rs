@@ -141,7 +141,7 @@ material = "pellet"
             e.to_string(),
         )];
     }
-    let total = |s: &pyro_driver::Composition<2>| {
+    let total = |s: &pyro_driver::Scheme<2>| {
         let p = &s.fluid.particles;
         let mut m = nalgebra::Vector2::zeros();
         let mut scale = 0.0;

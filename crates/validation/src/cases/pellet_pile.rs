@@ -81,7 +81,7 @@ material = "light"
     if let Err(e) = sim.initialise() {
         return vec![failed(CASE.name, dx, METRIC, 0.0, e.to_string())];
     }
-    let body = |s: &pyro_driver::Composition<2>| -> Vec<f64> {
+    let body = |s: &pyro_driver::Scheme<2>| -> Vec<f64> {
         s.fluid
             .particles
             .scalar(pyro_driver::pellets::BODY_FIELD)

@@ -63,7 +63,7 @@ temperature = 300.0
     if let Err(e) = sim.initialise() {
         return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
     }
-    let energies = |s: &pyro_driver::Composition<2>| {
+    let energies = |s: &pyro_driver::Scheme<2>| {
         let p = &s.fluid.particles;
         let h = p.scalar("enthalpy").unwrap_or(&[]);
         (

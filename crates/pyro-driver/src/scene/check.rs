@@ -1,84 +1,32 @@
-//! Physical validation of a parsed scene, and the line a key sits on.
+//! Physical validation of a parsed scene: the shared keys, each model's own
+//! `validate` (its errors prefixed with its section), and the checks that
+//! span models.
 
-use crate::scene::{LoadedScene, ProbeQuantity, SceneError};
-use toml::de::{DeTable, DeValue};
+use super::{LoadedScene, ProbeQuantity, SceneError};
+use sph_fluid::ConfigError;
 
-/// 1-based line of the dotted key path (`fluid_block[0].lo`), or of the
-/// deepest part of it that exists.
-pub fn line_of(source: &str, key: &str) -> Option<usize> {
-    let root = DeTable::parse(source).ok()?;
-    let mut span = root.span();
-    let mut table: Option<&DeTable> = Some(root.get_ref());
-    let mut array_value: Option<&DeValue> = None;
-    for part in key.split('.') {
-        let (name, index) = match part.find('[') {
-            Some(i) => (
-                &part[..i],
-                part[i + 1..].trim_end_matches(']').parse::<usize>().ok(),
-            ),
-            None => (part, None),
+/// A model's `ConfigError`, its key under `section`, as a scene error.
+fn model_error(s: &LoadedScene, section: &str) -> impl Fn(ConfigError) -> SceneError {
+    move |e| {
+        let e = if section.is_empty() {
+            e
+        } else {
+            e.within(section)
         };
-        let t = match (table, array_value) {
-            (Some(t), _) => t,
-            (None, Some(DeValue::Table(t))) => t,
-            _ => break,
-        };
-        let Some((k, v)) = t.iter().find(|(k, _)| k.get_ref().as_ref() == name) else {
-            break;
-        };
-        span = k.span();
-        table = None;
-        array_value = None;
-        match (v.get_ref(), index) {
-            (DeValue::Array(items), Some(i)) => {
-                let Some(item) = items.get(i) else { break };
-                span = item.span();
-                if let DeValue::Table(inner) = item.get_ref() {
-                    table = Some(inner);
-                }
-            }
-            (DeValue::Table(inner), None) => table = Some(inner),
-            (other, _) => array_value = Some(other),
-        }
+        s.invalid(&e.key, e.reason)
     }
-    Some(source[..span.start.min(source.len())].matches('\n').count() + 1)
 }
 
 fn finite_positive(s: &LoadedScene, key: &str, v: f64, what: &str) -> Result<(), SceneError> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(s.invalid(key, format!("{what} must be a positive number, got {v}")))
-    }
+    sph_fluid::config::finite_positive(key, v, what).map_err(model_error(s, ""))
 }
 
 fn vector(s: &LoadedScene, key: &str, v: &[f64]) -> Result<(), SceneError> {
-    let d = s.scene.dimension;
-    if v.len() != d {
-        return Err(s.invalid(
-            key,
-            format!("expected {d} components for a {d}D scene, got {}", v.len()),
-        ));
-    }
-    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-        return Err(s.invalid(key, format!("component {x} is not finite")));
-    }
-    Ok(())
+    sph_fluid::config::vector(key, v, s.scene.dimension).map_err(model_error(s, ""))
 }
 
 fn boxed(s: &LoadedScene, key: &str, lo: &[f64], hi: &[f64]) -> Result<(), SceneError> {
-    vector(s, &format!("{key}.lo"), lo)?;
-    vector(s, &format!("{key}.hi"), hi)?;
-    if let Some(a) = (0..lo.len()).find(|&a| hi[a] <= lo[a]) {
-        return Err(s.invalid(
-            &format!("{key}.hi"),
-            format!(
-                "upper corner must exceed lower corner on axis {a} ({} <= {})",
-                hi[a], lo[a]
-            ),
-        ));
-    }
-    Ok(())
+    sph_fluid::config::boxed(key, lo, hi, s.scene.dimension).map_err(model_error(s, ""))
 }
 
 fn material_known(s: &LoadedScene, key: &str, name: &str) -> Result<(), SceneError> {
@@ -366,14 +314,6 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     validate_snapshots(s)
 }
 
-fn in_open_unit(s: &LoadedScene, key: &str, v: f64) -> Result<(), SceneError> {
-    if v.is_finite() && v > 0.0 && v < 1.0 {
-        Ok(())
-    } else {
-        Err(s.invalid(key, format!("must lie strictly between 0 and 1, got {v}")))
-    }
-}
-
 /// [gas], [[gas_source]] and the blocks' `gas_fraction`.
 fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
@@ -393,40 +333,8 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         }
         return Ok(());
     };
-    finite_positive(s, "gas.rise_speed", gas.rise_speed, "the rise speed (m/s)")?;
-    if let Some(h) = gas.drag_coefficient {
-        finite_positive(s, "gas.drag_coefficient", h, "H (kg/(m^3 s))")?;
-    }
-    finite_positive(
-        s,
-        "gas.ambient_pressure",
-        gas.ambient_pressure,
-        "the ambient pressure (Pa)",
-    )?;
-    match (gas.temperature, sc.heat.is_some()) {
-        (Some(t), _) => finite_positive(s, "gas.temperature", t, "a temperature (K)")?,
-        (None, false) => {
-            return Err(s.invalid(
-                "gas.temperature",
-                "without [heat], the gas needs a `temperature` (K) to turn moles into volume",
-            ));
-        }
-        (None, true) => {}
-    }
-    in_open_unit(s, "gas.max_fraction", gas.max_fraction)?;
-    in_open_unit(s, "gas.surface_threshold", gas.surface_threshold)?;
-    finite_positive(
-        s,
-        "gas.swelling_rate",
-        gas.swelling_rate,
-        "the swelling rate (1/s)",
-    )?;
-    if !(gas.slip_relaxation_time.is_finite() && gas.slip_relaxation_time >= 0.0) {
-        return Err(s.invalid(
-            "gas.slip_relaxation_time",
-            format!("must be >= 0 s, got {}", gas.slip_relaxation_time),
-        ));
-    }
+    gas.validate(sc.heat.is_some())
+        .map_err(model_error(s, "gas"))?;
     let g = sc.physics.gravity.as_deref().unwrap_or(&[]);
     if !g.iter().any(|&x| x != 0.0) {
         return Err(s.invalid(
@@ -441,48 +349,20 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         ));
     }
     for (i, b) in sc.fluid_blocks.iter().enumerate() {
-        if let Some(e) = b.gas_fraction
-            && !(e.is_finite() && (0.0..gas.max_fraction).contains(&e))
-        {
-            return Err(s.invalid(
-                &format!("fluid_block[{i}].gas_fraction"),
-                format!(
-                    "must lie in [0, gas.max_fraction = {}), got {e}",
-                    gas.max_fraction
-                ),
-            ));
+        if let Some(e) = b.gas_fraction {
+            gas.validate_fraction(e)
+                .map_err(|reason| s.invalid(&format!("fluid_block[{i}].gas_fraction"), reason))?;
         }
     }
     for (i, src) in sc.gas_sources.iter().enumerate() {
-        let key = format!("gas_source[{i}]");
-        boxed(s, &key, &src.lo, &src.hi)?;
-        if !(src.rate.is_finite() && src.rate >= 0.0) {
-            return Err(s.invalid(
-                &format!("{key}.rate"),
-                format!("must be >= 0 mol/s, got {}", src.rate),
-            ));
-        }
-        if !(src.start.is_finite() && src.start >= 0.0) {
-            return Err(s.invalid(
-                &format!("{key}.start"),
-                format!("must be >= 0 s, got {}", src.start),
-            ));
-        }
-        if let Some(e) = src.end
-            && (e.is_nan() || e <= src.start)
-        {
-            return Err(s.invalid(
-                &format!("{key}.end"),
-                format!("must exceed start ({}), got {e}", src.start),
-            ));
-        }
+        src.validate(sc.dimension)
+            .map_err(model_error(s, &format!("gas_source[{i}]")))?;
     }
     Ok(())
 }
 
 /// [reaction]: a rate law with its constants, on pellets that exist.
 fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
-    use crate::scene::RateLawKind;
     let sc = &s.scene;
     let Some(r) = &sc.reaction else {
         return Ok(());
@@ -493,78 +373,12 @@ fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
             "a [reaction] needs pellets ([[pellet]] or [[pellet_packing]])",
         ));
     }
-    let law = match (r.law, r.preset) {
-        (Some(l), _) => l,
-        (None, Some(_)) => RateLawKind::Arrhenius,
-        (None, None) => {
-            return Err(s.invalid(
-                "reaction.law",
-                "give `law` (arrhenius or first_order) or a `preset`",
-            ));
-        }
-    };
-    let preset = r.preset.is_some();
-    match law {
-        RateLawKind::Arrhenius => {
-            if r.rate_constant.is_some() {
-                return Err(s.invalid("reaction.rate_constant", "an arrhenius law takes pre_exponential and activation_energy, not rate_constant"));
-            }
-            for (key, v) in [
-                ("pre_exponential", r.pre_exponential),
-                ("activation_energy", r.activation_energy),
-            ] {
-                match v {
-                    Some(v) => finite_positive(s, &format!("reaction.{key}"), v, key)?,
-                    None if !preset => {
-                        return Err(s.invalid(
-                            &format!("reaction.{key}"),
-                            format!("an arrhenius law needs `{key}`"),
-                        ));
-                    }
-                    None => {}
-                }
-            }
-            if sc.heat.is_none() {
-                return Err(s.invalid(
-                    "reaction",
-                    "an arrhenius rate needs the pellets' temperature: add [heat]",
-                ));
-            }
-        }
-        RateLawKind::FirstOrder => match r.rate_constant {
-            Some(k) => finite_positive(s, "reaction.rate_constant", k, "the rate constant (1/s)")?,
-            None => {
-                return Err(s.invalid(
-                    "reaction.rate_constant",
-                    "a first_order law needs `rate_constant` (1/s)",
-                ));
-            }
-        },
-    }
-    if let Some(h) = r.enthalpy
-        && !h.is_finite()
-    {
-        return Err(s.invalid("reaction.enthalpy", "must be finite (J/mol)"));
-    }
-    if let Some(y) = r.gas_yield
-        && !(y.is_finite() && y >= 0.0)
-    {
-        return Err(s.invalid("reaction.gas_yield", format!("must be >= 0, got {y}")));
-    }
-    match r.reactant_density {
-        Some(n) => finite_positive(
-            s,
-            "reaction.reactant_density",
-            n,
-            "the reactant density (mol/m^3)",
-        )?,
-        None if !preset => {
-            return Err(s.invalid(
-                "reaction.reactant_density",
-                "needs `reactant_density` (mol/m^3) without a preset",
-            ));
-        }
-        None => {}
+    r.validate().map_err(model_error(s, "reaction"))?;
+    if r.rate_law().ok() == Some(rigid_pellets::RateLawKind::Arrhenius) && sc.heat.is_none() {
+        return Err(s.invalid(
+            "reaction",
+            "an arrhenius rate needs the pellets' temperature: add [heat]",
+        ));
     }
     if let Some(ms) = &r.materials {
         for (i, m) in ms.iter().enumerate() {
@@ -611,13 +425,7 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
         temperature(&format!("{key}.temperature"), p.temperature)?;
     }
     if let Some(set) = &sc.pellet_settings {
-        let e = set.restitution;
-        if !(e.is_finite() && e > 0.0 && e <= 1.0) {
-            return Err(s.invalid(
-                "pellets.restitution",
-                format!("must lie in (0, 1], got {e}"),
-            ));
-        }
+        set.validate().map_err(model_error(s, "pellets"))?;
     }
     Ok(())
 }
@@ -658,12 +466,7 @@ fn validate_snapshots(s: &LoadedScene) -> Result<(), SceneError> {
     Ok(())
 }
 
-fn property(
-    s: &LoadedScene,
-    key: &str,
-    p: &crate::scene::Property,
-    what: &str,
-) -> Result<(), SceneError> {
+fn property(s: &LoadedScene, key: &str, p: &super::Property, what: &str) -> Result<(), SceneError> {
     let nodes = p.nodes();
     if nodes.is_empty() {
         return Err(s.invalid(key, format!("{what}: the table is empty")));
@@ -702,7 +505,7 @@ fn validate_heat(s: &LoadedScene) -> Result<(), SceneError> {
         }
         return Ok(());
     };
-    finite_positive(s, "heat.eta_factor", h.eta_factor, "eta_factor")?;
+    h.validate().map_err(model_error(s, "heat"))?;
     for (i, m) in sc.materials.iter().enumerate() {
         let k = |f: &str| format!("material[{i}].{f}");
         let Some(kc) = &m.conductivity else {

@@ -1,10 +1,24 @@
 //! The scene file: TOML, SI units. Parsed strictly (an unknown key is an
 //! error), then validated for physical sense; every error names the key and
 //! the line. `docs/scenes.md` documents every key.
+//!
+//! The scene is the shared keys (particles, time, output, materials, blocks,
+//! tank, walls, probes) plus one `Option` of each model's own config, whose
+//! struct, defaults and range checks live in the model's crate. `check`
+//! runs the shared checks, each model's `validate`, and the checks that
+//! span models (a reaction needs pellets; an Arrhenius rate needs heat).
 
+mod check;
+mod lines;
+
+pub use check::validate;
+pub use gas_continuum::{GasConfig, GasSourceConfig};
+pub use lines::line_of;
+pub use rigid_pellets::{PelletConfig, ReactionConfig};
 use serde::{Deserialize, Serialize};
 use sph_fluid::DensityDiffusion;
 use sph_fluid::WallCondition;
+pub use sph_fluid::heat::HeatConfig;
 use sph_kernels::KernelKind;
 use std::path::{Path, PathBuf};
 
@@ -36,163 +50,21 @@ pub struct Scene {
     pub probes: Vec<ProbeSpec>,
     /// Heat transfer (eq 7-8); off when absent.
     #[serde(default)]
-    pub heat: Option<HeatSpec>,
+    pub heat: Option<HeatConfig>,
     #[serde(default, rename = "pellet")]
     pub pellets: Vec<PelletSceneSpec>,
     #[serde(default, rename = "pellet_packing")]
     pub pellet_packings: Vec<PelletPackingSpec>,
     #[serde(default, rename = "pellets")]
-    pub pellet_settings: Option<PelletSettings>,
+    pub pellet_settings: Option<PelletConfig>,
     /// The continuum gas model (eq 9-12); off when absent.
     #[serde(default)]
-    pub gas: Option<GasSpec>,
+    pub gas: Option<GasConfig>,
     #[serde(default, rename = "gas_source")]
-    pub gas_sources: Vec<GasSourceSpec>,
+    pub gas_sources: Vec<GasSourceConfig>,
     /// The pellets' surface reaction; off when absent.
     #[serde(default)]
-    pub reaction: Option<ReactionSpec>,
-}
-
-/// Which pressure gradient eq 11 sees.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PressureGradientKind {
-    #[default]
-    Hydrostatic,
-    Sph,
-}
-
-/// How the gas's slip relative to the liquid is closed.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SlipClosureKind {
-    /// Eq 11: v_slip = -grad P / H.
-    #[default]
-    DragBalance,
-    /// A fixed speed against gravity.
-    ConstantSlip,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct GasSpec {
-    #[serde(default)]
-    pub closure: SlipClosureKind,
-    /// m/s: the slip in a still bath (sets H = rho g / rise_speed for the drag balance).
-    #[serde(default = "default_rise_speed")]
-    pub rise_speed: f64,
-    /// The drag balance's pressure gradient: the mixture's hydrostatic
-    /// rho g (default) or the bath's SPH pressure gradient.
-    #[serde(default)]
-    pub pressure_gradient: PressureGradientKind,
-    /// H, kg/(m^3 s): overrides `rise_speed` for the drag balance.
-    #[serde(default)]
-    pub drag_coefficient: Option<f64>,
-    /// Pa above the bath.
-    #[serde(default = "default_ambient_pressure")]
-    pub ambient_pressure: f64,
-    /// K: the gas temperature without [heat].
-    #[serde(default)]
-    pub temperature: Option<f64>,
-    /// Largest gas fraction a particle takes in (0.3: beyond it a bubbly
-    /// bath turns churn-turbulent, and a weakly-compressible particle would
-    /// have to swell past 1.4x its liquid volume).
-    #[serde(default = "default_max_fraction")]
-    pub max_fraction: f64,
-    /// Gas at the free surface leaves the bath.
-    #[serde(default = "yes")]
-    pub vent: bool,
-    /// Kernel sum below which a particle is at the free surface.
-    #[serde(default = "default_surface_threshold")]
-    pub surface_threshold: f64,
-    /// s: the slip follows the drag balance with this lag, filtering the
-    /// bath's acoustic pressure noise (0: instantaneous).
-    #[serde(default = "default_slip_relaxation")]
-    pub slip_relaxation_time: f64,
-    /// 1/s: the fastest the bath's volume follows its gas fraction.
-    #[serde(default = "default_swelling_rate")]
-    pub swelling_rate: f64,
-}
-
-fn default_swelling_rate() -> f64 {
-    10.0
-}
-
-fn default_slip_relaxation() -> f64 {
-    0.01
-}
-
-fn default_rise_speed() -> f64 {
-    1.0
-}
-fn default_ambient_pressure() -> f64 {
-    101_325.0
-}
-fn default_max_fraction() -> f64 {
-    0.3
-}
-fn default_surface_threshold() -> f64 {
-    gas_continuum::surface::DEFAULT_SURFACE_THRESHOLD
-}
-
-/// Gas injected into the bath particles inside a box.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct GasSourceSpec {
-    pub lo: Vec<f64>,
-    pub hi: Vec<f64>,
-    /// mol/s (per metre in 2D)
-    pub rate: f64,
-    /// s
-    #[serde(default)]
-    pub start: f64,
-    #[serde(default)]
-    pub end: Option<f64>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ReactionPreset {
-    /// FeO + C -> Fe + CO (REFERENCE.md).
-    Carbothermic,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum RateLawKind {
-    Arrhenius,
-    FirstOrder,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ReactionSpec {
-    /// Start from a preset's values; the keys below override them.
-    #[serde(default)]
-    pub preset: Option<ReactionPreset>,
-    #[serde(default)]
-    pub law: Option<RateLawKind>,
-    /// A, mol/(m^2 s) (arrhenius)
-    #[serde(default)]
-    pub pre_exponential: Option<f64>,
-    /// E, J/mol (arrhenius)
-    #[serde(default)]
-    pub activation_energy: Option<f64>,
-    /// k, 1/s (first_order)
-    #[serde(default)]
-    pub rate_constant: Option<f64>,
-    /// J per mol of reactant, positive when endothermic.
-    #[serde(default)]
-    pub enthalpy: Option<f64>,
-    /// mol of gas per mol of reactant.
-    #[serde(default)]
-    pub gas_yield: Option<f64>,
-    /// mol of reactant per m^3 of pellet.
-    #[serde(default)]
-    pub reactant_density: Option<f64>,
-    /// Pellet materials that react (default: every pellet's).
-    #[serde(default)]
-    pub materials: Option<Vec<String>>,
+    pub reaction: Option<ReactionConfig>,
 }
 
 /// A pellet shape as a scene writes it: `shape = { kind = "ball", radius = 0.01 }`.
@@ -293,36 +165,6 @@ pub struct PelletPackingSpec {
     pub material: String,
     #[serde(default)]
     pub temperature: Option<f64>,
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct PelletSettings {
-    /// Coefficient of restitution of pellet-pellet and pellet-wall contacts.
-    #[serde(default = "default_restitution")]
-    pub restitution: f64,
-}
-
-fn default_restitution() -> f64 {
-    0.5
-}
-
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct HeatSpec {
-    /// eta = eta_factor h in eq 7's denominator (0.1: eta^2 = 0.01 h^2).
-    #[serde(default = "default_eta_factor")]
-    pub eta_factor: f64,
-    /// Sub-cycle conduction when its explicit limit is below the flow step.
-    #[serde(default = "yes")]
-    pub sub_cycle: bool,
-    /// Heat the fluid by the viscous dissipation of eq 4's viscous term.
-    #[serde(default)]
-    pub viscous_heating: bool,
-}
-
-fn default_eta_factor() -> f64 {
-    0.1
 }
 
 /// A property constant in temperature, or `[[T, value], ...]` with T ascending, linear between.
@@ -705,7 +547,7 @@ impl LoadedScene {
             source: source.to_owned(),
             path: path.to_owned(),
         };
-        crate::validate::validate(&loaded)?;
+        check::validate(&loaded)?;
         Ok(loaded)
     }
 
@@ -714,7 +556,7 @@ impl LoadedScene {
         SceneError::Invalid {
             path: self.path.clone(),
             key: key.to_owned(),
-            line: crate::validate::line_of(&self.source, key),
+            line: line_of(&self.source, key),
             reason: reason.into(),
         }
     }

@@ -1,34 +1,70 @@
-//! Operator splitting over a list of force contributors, scalar transports
-//! and discrete phases (DESIGN.md, "One step"). Only what a scene names is in
-//! the lists: a pure-fluid scene carries no scalar fields, transports or phases.
+//! The scheme: the fluid plus the lists of forces, scalar transports and
+//! discrete phases a run is made of, and the only `step` (operator
+//! splitting, one step of size dt):
+//!
+//! 1. the fluid's first half kick and drift (`FluidSystem::kick_drift`);
+//!    each phase places the SPH particles it owns (`DiscretePhase::drift`);
+//! 2. the neighbour search, eq 5 and the walls (`FluidSystem::prepare`),
+//!    the density rate (eq 3) and every force (eq 4 and the others);
+//! 3. each phase reads the rates and hands the fluid its forces and
+//!    sources (`DiscretePhase::exchange`);
+//! 4. the fluid's closing kick, the implicit part of stiff forces, shifting;
+//! 5. every scalar transport integrates its field over dt (sub-cycling if
+//!    stiff), then takes the phases' sources for its field; derived fields
+//!    (temperature, gas fraction) are refreshed;
+//! 6. each phase completes its step (`DiscretePhase::advance`);
+//! 7. the clock, the state check and the next step: the minimum over the
+//!    fluid's limits and every model's own, through the scheme's
+//!    `Reduction`.
+//!
+//! With the flow off (`FluidConfig::flow = false`) only 3, 5 and 6 run, on
+//! the particles' fixed positions.
+//!
+//! Only what a run names is in the lists: a pure-fluid scheme carries no
+//! scalar fields, transports or phases, and pays for none.
 
-use sph_fluid::{
+use crate::reduction::{Reduction, SingleProcess};
+use crate::{
     DiscretePhase, Exchange, FluidError, FluidSystem, ForceContributor, PhaseError, Real,
     ScalarTransport,
 };
+use std::any::Any;
 
+/// Why a step (or the scheme's set-up) stopped.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
-pub enum StepError {
+pub enum SchemeError {
+    /// The fluid failed: a non-finite value, a particle out of the domain,
+    /// a density blow-up or a step under its floor.
     #[error(transparent)]
     Fluid(#[from] FluidError),
+    /// A discrete phase failed.
     #[error(transparent)]
     Phase(#[from] PhaseError),
+    /// A transport or a phase's source names a field the particles lack.
     #[error("scalar field `{0}` is missing from the particles")]
     MissingField(&'static str),
 }
 
-/// A simulation assembled from parts. Build one from a scene
-/// (`build::composition`) or by hand from `sph-fluid` pieces.
-pub struct Composition<const D: usize> {
+/// A simulation assembled from parts: the fluid and the models acting on
+/// it, stepped in the fixed order of the module documentation.
+pub struct Scheme<const D: usize> {
+    /// The fluid's state, configuration and integrator.
     pub fluid: FluidSystem<D>,
+    /// Forces summed into dv/dt, in order.
     pub forces: Vec<Box<dyn ForceContributor<D>>>,
+    /// Scalar fields evolved after the flow, in order.
     pub transports: Vec<Box<dyn ScalarTransport<D>>>,
+    /// Lagrangian phases (pellets, bubbles), in order.
     pub phases: Vec<Box<dyn DiscretePhase<D>>>,
-    /// Sub-steps the stiffest transport took in the last step (1: none).
+    /// Sub-steps the stiffest transport took in the last step (1: none;
+    /// each transport reports its own in its diagnostics).
     pub last_substeps: usize,
+    reduction: Box<dyn Reduction>,
 }
 
-impl<const D: usize> Composition<D> {
+impl<const D: usize> Scheme<D> {
+    /// The fluid with `forces` (usually `FluidSystem::standard_forces`), no
+    /// transports or phases yet, combining global quantities in one process.
     pub fn new(fluid: FluidSystem<D>, forces: Vec<Box<dyn ForceContributor<D>>>) -> Self {
         Self {
             fluid,
@@ -36,9 +72,12 @@ impl<const D: usize> Composition<D> {
             transports: Vec::new(),
             phases: Vec::new(),
             last_substeps: 0,
+            reduction: Box::new(SingleProcess),
         }
     }
 
+    /// Adds a scalar transport; its field is added to the particles if
+    /// missing (zeros) and its derived fields are refreshed.
     pub fn with_transport(mut self, t: Box<dyn ScalarTransport<D>>) -> Self {
         self.fluid.particles.add_scalar(t.field().0);
         t.update_derived(&mut self.fluid.particles);
@@ -46,12 +85,60 @@ impl<const D: usize> Composition<D> {
         self
     }
 
+    /// Adds a discrete phase.
     pub fn with_phase(mut self, p: Box<dyn DiscretePhase<D>>) -> Self {
         self.phases.push(p);
         self
     }
 
-    /// Names of every model this composition runs, in step order.
+    /// Replaces how global quantities are combined (a domain-decomposed run
+    /// combines them across ranks; `reduction.rs`).
+    pub fn with_reduction(mut self, r: Box<dyn Reduction>) -> Self {
+        self.reduction = r;
+        self
+    }
+
+    /// The reduction global quantities pass through.
+    pub fn reduction(&self) -> &dyn Reduction {
+        self.reduction.as_ref()
+    }
+
+    /// The first model of type `T` (a force, transport or phase), for
+    /// reading its state: `scheme.get::<PelletPhase<2>>()`.
+    pub fn get<T: Any>(&self) -> Option<&T> {
+        let phases = self.phases.iter().map(|p| p.as_ref() as &dyn Any);
+        let transports = self.transports.iter().map(|t| t.as_ref() as &dyn Any);
+        let forces = self.forces.iter().map(|f| f.as_ref() as &dyn Any);
+        phases
+            .chain(transports)
+            .chain(forces)
+            .find_map(|m| m.downcast_ref::<T>())
+    }
+
+    /// Mutable access to the first model of type `T`.
+    pub fn get_mut<T: Any>(&mut self) -> Option<&mut T> {
+        if let Some(i) = self
+            .phases
+            .iter()
+            .position(|p| (p.as_ref() as &dyn Any).is::<T>())
+        {
+            return (self.phases[i].as_mut() as &mut dyn Any).downcast_mut::<T>();
+        }
+        if let Some(i) = self
+            .transports
+            .iter()
+            .position(|t| (t.as_ref() as &dyn Any).is::<T>())
+        {
+            return (self.transports[i].as_mut() as &mut dyn Any).downcast_mut::<T>();
+        }
+        let i = self
+            .forces
+            .iter()
+            .position(|f| (f.as_ref() as &dyn Any).is::<T>())?;
+        (self.forces[i].as_mut() as &mut dyn Any).downcast_mut::<T>()
+    }
+
+    /// Names of every model this scheme runs, in step order.
     pub fn models(&self) -> Vec<String> {
         let mut names = vec!["continuity".to_owned()];
         names.extend(self.forces.iter().map(|f| f.name().to_owned()));
@@ -61,7 +148,7 @@ impl<const D: usize> Composition<D> {
     }
 
     /// Evaluates the initial rates and the first step size.
-    pub fn initialise(&mut self) -> Result<(), StepError> {
+    pub fn initialise(&mut self) -> Result<(), SchemeError> {
         for t in &self.transports {
             t.update_derived(&mut self.fluid.particles);
         }
@@ -89,29 +176,26 @@ impl<const D: usize> Composition<D> {
         out
     }
 
-    /// Step limits of the transports and phases, (name, s).
+    /// Step limits of the transports and phases, (name, s), each already
+    /// combined over the whole domain by the reduction.
     fn model_limits(&self) -> Vec<(String, Real)> {
         let mut extra: Vec<(String, Real)> = Vec::new();
         let ctx = self.fluid.context();
         for t in &self.transports {
             if let Some(dt) = t.max_stable_dt(&ctx) {
-                extra.push((t.field().0.to_owned(), dt));
+                extra.push((t.field().0.to_owned(), self.reduction.min(dt)));
             }
         }
         for p in &self.phases {
             if let Some(dt) = p.max_stable_dt() {
-                extra.push((p.name().to_owned(), dt));
+                extra.push((p.name().to_owned(), self.reduction.min(dt)));
             }
         }
         extra
     }
 
-    /// One step: fluid kick-drift, neighbours and walls, rates from every
-    /// force and phase exchange, the closing kick, then the scalars (each
-    /// integrating itself over the step, sub-cycling if stiff) and phases.
-    /// With the flow switched off (`FluidConfig::flow`), only the scalars
-    /// and phases advance, on the particles' fixed positions.
-    pub fn step(&mut self) -> Result<(), StepError> {
+    /// One step of size `fluid.dt` (module documentation).
+    pub fn step(&mut self) -> Result<(), SchemeError> {
         let dt = self.fluid.dt;
         let flow = self.fluid.config.flow;
         if flow {
@@ -141,8 +225,7 @@ impl<const D: usize> Composition<D> {
         }
         let mut substeps = 0;
         for t in &mut self.transports {
-            let field = t.field().0;
-            let i = field_index(&self.fluid, field)?;
+            let i = field_index(&self.fluid, t.field().0)?;
             let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
             substeps = substeps.max(t.integrate(&self.fluid.context(), &mut values, dt));
             self.fluid.particles.scalars[i].values = values;
@@ -168,16 +251,24 @@ impl<const D: usize> Composition<D> {
         self.fluid.finish_step(&self.forces, &extra)?;
         Ok(())
     }
+
+    /// Steps until the fluid's clock reaches `t`, s.
+    pub fn run_until(&mut self, t: Real) -> Result<(), SchemeError> {
+        while self.fluid.time < t {
+            self.step()?;
+        }
+        Ok(())
+    }
 }
 
 fn field_index<const D: usize>(
     fluid: &FluidSystem<D>,
     field: &'static str,
-) -> Result<usize, StepError> {
+) -> Result<usize, SchemeError> {
     fluid
         .particles
         .scalars
         .iter()
         .position(|s| s.name == field)
-        .ok_or(StepError::MissingField(field))
+        .ok_or(SchemeError::MissingField(field))
 }

@@ -1,0 +1,360 @@
+//! The scene's particles: fluid blocks, tank, walls and pellets on one
+//! lattice, with the per-particle tags the models' initial fields need.
+
+use crate::scene::{LoadedScene, SceneError};
+use rigid_pellets::{RigidBody, ShapeDim};
+use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
+use sph_fluid::{
+    FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector,
+};
+use sph_kernels::{Domain, Space, with_kernel};
+
+pub(crate) fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
+    Vector::<D>::from_iterator(v.iter().copied())
+}
+
+/// Per-particle values the models start from (in particle order).
+#[derive(Default)]
+pub struct InitialTags {
+    /// Initial (or held) temperature, K; NaN for insulated walls and
+    /// scenes without heat.
+    pub temperature: Vec<Real>,
+    /// Whether the particle's enthalpy evolves (fluid, pellets, conducting solids).
+    pub evolving: Vec<bool>,
+    /// Prescribed wall heat flux into the fluid, W/m^2.
+    pub wall_heat_flux: Vec<Real>,
+    /// Initial gas volume fraction, 1.
+    pub gas_fraction: Vec<Real>,
+}
+
+impl InitialTags {
+    fn push(&mut self, n: usize, t: Option<Real>, evolving: bool, q: Option<Real>, eps: Real) {
+        let t = t.unwrap_or(Real::NAN);
+        self.temperature.extend(std::iter::repeat_n(t, n));
+        self.evolving.extend(std::iter::repeat_n(evolving, n));
+        self.wall_heat_flux
+            .extend(std::iter::repeat_n(q.unwrap_or(0.0), n));
+        self.gas_fraction.extend(std::iter::repeat_n(eps, n));
+    }
+
+    /// Keeps the entries `kept` (old indices, in order).
+    fn select(&mut self, kept: &[u32]) {
+        fn pick<T: Copy>(v: &mut Vec<T>, kept: &[u32]) {
+            let old = std::mem::take(v);
+            *v = kept.iter().map(|&i| old[i as usize]).collect();
+        }
+        pick(&mut self.temperature, kept);
+        pick(&mut self.evolving, kept);
+        pick(&mut self.wall_heat_flux, kept);
+        pick(&mut self.gas_fraction, kept);
+    }
+}
+
+/// A scene's particles as built, before any model is attached.
+pub struct Built<const D: usize>
+where
+    Space<D>: ShapeDim<D>,
+{
+    /// The fluid with every particle.
+    pub fluid: FluidSystem<D>,
+    /// What the models' initial fields start from.
+    pub tags: InitialTags,
+    /// The pellets' rigid bodies (their particles are in `fluid`).
+    pub bodies: Vec<RigidBody<D>>,
+}
+
+fn material_id(s: &LoadedScene, name: &str) -> u16 {
+    s.scene
+        .materials
+        .iter()
+        .position(|m| m.name == name)
+        .unwrap_or(0) as u16
+}
+
+fn materials(s: &LoadedScene) -> Vec<Material> {
+    s.scene
+        .materials
+        .iter()
+        .map(|m| Material {
+            name: m.name.clone(),
+            density: m.density,
+            viscosity: m.viscosity,
+            sound_speed: m.sound_speed,
+            gamma: m.gamma,
+            background_pressure: m.background_pressure,
+            cavitation_pressure: m.cavitation_pressure,
+        })
+        .collect()
+}
+
+/// The material whose flow mass walls and pellets carry: the bath's (the
+/// first fluid block's), whatever solid they are made of. A steel tank's
+/// particles weighing 7800 dx^D would press on the bath (and buoy a
+/// pellet) 33 % harder than the bath's own particles.
+fn bath_material(s: &LoadedScene) -> u16 {
+    let sc = &s.scene;
+    sc.fluid_blocks
+        .first()
+        .map(|b| b.material.as_str())
+        .or(sc.tank.as_ref().and_then(|t| t.material.as_deref()))
+        .map(|n| material_id(s, n))
+        .unwrap_or(0)
+}
+
+fn gravity<const D: usize>(s: &LoadedScene) -> Vector<D> {
+    s.scene
+        .physics
+        .gravity
+        .as_deref()
+        .map(vec_d::<D>)
+        .unwrap_or_else(Vector::<D>::zeros)
+}
+
+fn periodic<const D: usize>(s: &LoadedScene) -> [bool; D] {
+    std::array::from_fn(|a| {
+        s.scene
+            .domain
+            .as_ref()
+            .and_then(|d| d.periodic.get(a).copied())
+            .unwrap_or(false)
+    })
+}
+
+/// The fluid blocks, each at hydrostatic density below its top when asked.
+fn add_blocks<const D: usize>(
+    s: &LoadedScene,
+    particles: &mut Particles<D>,
+    tags: &mut InitialTags,
+    eos: &[TaitEos5],
+    gravity: &Vector<D>,
+) {
+    let dx = s.scene.particles.spacing;
+    for b in &s.scene.fluid_blocks {
+        let (lo, hi) = (vec_d::<D>(&b.lo), vec_d::<D>(&b.hi));
+        let m = material_id(s, &b.material);
+        let velocity = b
+            .velocity
+            .as_deref()
+            .map(vec_d::<D>)
+            .unwrap_or_else(Vector::<D>::zeros);
+        let hydro = (b.hydrostatic && gravity.norm() > 0.0).then(|| {
+            let up = -gravity / gravity.norm();
+            // The block's top along "up": the free surface the density is balanced against.
+            let corners = (0..1usize << D).map(|c| {
+                let x = Vector::<D>::from_fn(|a, _| if c & (1 << a) != 0 { hi[a] } else { lo[a] });
+                x.dot(&up)
+            });
+            (*gravity, corners.fold(Real::NEG_INFINITY, Real::max))
+        });
+        let n = add_fluid_block(
+            particles,
+            &lo,
+            &hi,
+            dx,
+            m,
+            &eos[m as usize],
+            velocity,
+            hydro,
+        );
+        // A gassy block is a mixture: each particle's liquid mass and
+        // density are (1 - eps0) of the pure liquid's in the same volume,
+        // so its liquid is at the bath's pressure and the level holds the gas.
+        let eps0 = b.gas_fraction.unwrap_or(0.0);
+        if eps0 > 0.0 {
+            let from = particles.len() - n;
+            for a in from..particles.len() {
+                particles.mass[a] *= 1.0 - eps0;
+                particles.density[a] *= 1.0 - eps0;
+            }
+        }
+        tags.push(n, b.temperature, true, None, eps0);
+    }
+}
+
+/// The tank and the wall blocks, of the bath's flow mass.
+fn add_walls<const D: usize>(
+    s: &LoadedScene,
+    particles: &mut Particles<D>,
+    tags: &mut InitialTags,
+    wall_rho0: Real,
+    gravity: &Vector<D>,
+) {
+    let sc = &s.scene;
+    let dx = sc.particles.spacing;
+    let support = 2.0 * sc.particles.smoothing_ratio * dx;
+    if let Some(t) = &sc.tank {
+        let layers = t
+            .layers
+            .unwrap_or_else(|| (support / dx - 1e-9).ceil() as usize);
+        let m = t.material.as_deref().map_or(0, |n| material_id(s, n));
+        let up_axis = (gravity.norm() > 0.0).then(|| gravity.iamax());
+        let open = if t.open_top { up_axis } else { None };
+        let n = add_tank(
+            particles,
+            &vec_d::<D>(&t.lo),
+            &vec_d::<D>(&t.hi),
+            dx,
+            layers,
+            periodic::<D>(s),
+            open,
+            m,
+            wall_rho0,
+        );
+        tags.push(n, t.temperature, t.conducting, None, 0.0);
+    }
+    for w in &sc.walls {
+        let m = w.material.as_deref().map_or(0, |n| material_id(s, n));
+        let velocity = w
+            .velocity
+            .as_deref()
+            .map(vec_d::<D>)
+            .unwrap_or_else(Vector::<D>::zeros);
+        let n = add_wall_block(
+            particles,
+            &vec_d::<D>(&w.lo),
+            &vec_d::<D>(&w.hi),
+            dx,
+            m,
+            wall_rho0,
+            velocity,
+        );
+        tags.push(n, w.temperature, w.conducting, w.heat_flux, 0.0);
+    }
+}
+
+/// The domain: as given, or the particles' bounding box padded by a
+/// support (and, above an open tank, room for splashes of the fluid's height).
+fn domain<const D: usize>(
+    s: &LoadedScene,
+    particles: &Particles<D>,
+    gravity: &Vector<D>,
+) -> Result<Domain<D>, SceneError> {
+    let sc = &s.scene;
+    let dx = sc.particles.spacing;
+    let support = 2.0 * sc.particles.smoothing_ratio * dx;
+    let domain = match &sc.domain {
+        Some(d) => Domain::new(vec_d::<D>(&d.lo), vec_d::<D>(&d.hi), periodic::<D>(s)),
+        None => {
+            let mut lo = Vector::<D>::repeat(Real::INFINITY);
+            let mut hi = Vector::<D>::repeat(Real::NEG_INFINITY);
+            for x in &particles.position {
+                lo = lo.inf(x);
+                hi = hi.sup(x);
+            }
+            let pad = Vector::<D>::repeat(support + dx);
+            let mut hi = hi + pad;
+            if let Some(t) = &sc.tank
+                && t.open_top
+                && gravity.norm() > 0.0
+            {
+                let axis = gravity.iamax();
+                hi[axis] += hi[axis] - lo[axis];
+            }
+            Domain::new(lo - pad, hi, periodic::<D>(s))
+        }
+    }
+    .map_err(|e| s.invalid("domain", e.to_string()))?;
+    if let Some(a) = particles.position.iter().position(|x| !domain.contains(x)) {
+        return Err(s.invalid(
+            "domain",
+            format!(
+                "particle at {:?} (from the blocks, tank or walls) lies outside the domain",
+                particles.position[a].as_slice()
+            ),
+        ));
+    }
+    Ok(domain)
+}
+
+/// The fluid model of a scene over `domain`.
+fn fluid_config<const D: usize>(
+    s: &LoadedScene,
+    domain: Domain<D>,
+    gravity: Vector<D>,
+    materials: Vec<Material>,
+) -> FluidConfig<D> {
+    let sc = &s.scene;
+    let dx = sc.particles.spacing;
+    let ratio = sc.particles.smoothing_ratio;
+    let t = &sc.time;
+    FluidConfig {
+        kernel: sc.particles.kernel,
+        spacing: dx,
+        smoothing_length: ratio * dx,
+        domain,
+        gravity,
+        materials,
+        limits: TimeStepLimits {
+            cfl: t.cfl,
+            viscous_number: t.viscous_number,
+            force_number: t.force_number,
+            dt_min: t.dt_min,
+            dt_max: t.dt_max.unwrap_or(Real::INFINITY),
+        },
+        density_diffusion: sc.physics.density_diffusion,
+        wall_condition: sc.physics.wall_condition,
+        viscous_factor: sc.physics.viscous_factor.unwrap_or_else(|| {
+            with_kernel!(sc.particles.kernel, K => match sc.physics.viscous_operator {
+                sph_fluid::ViscousOperator::Cleary => sph_fluid::viscosity::lattice_viscous_factor::<K, D>(ratio),
+                sph_fluid::ViscousOperator::Morris => sph_fluid::viscosity_morris::lattice_morris_factor::<K, D>(ratio),
+            })
+        }),
+        viscous_operator: sc.physics.viscous_operator,
+        resort_interval: sc.particles.resort_interval,
+        max_density_deviation: t.max_density_deviation,
+        shifting: sc.physics.shifting,
+        flow: sc.physics.flow,
+    }
+}
+
+/// Every particle of a validated scene, its fluid configuration, the
+/// pellets' bodies and the tags for the models' initial fields.
+pub fn build<const D: usize>(s: &LoadedScene) -> Result<Built<D>, SceneError>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let sc = &s.scene;
+    assert_eq!(sc.dimension, D, "scene dimension dispatch");
+    let dx = sc.particles.spacing;
+    let materials = materials(s);
+    let eos: Vec<TaitEos5> = materials.iter().map(TaitEos5::new).collect();
+    let wall_rho0 = materials[bath_material(s) as usize].density;
+    let gravity = gravity::<D>(s);
+    let mut particles = Particles::<D>::default();
+    let mut tags = InitialTags::default();
+    add_blocks(s, &mut particles, &mut tags, &eos, &gravity);
+    add_walls(s, &mut particles, &mut tags, wall_rho0, &gravity);
+    // Pellets displace the bath on the first fluid block's lattice.
+    let origin = sc
+        .fluid_blocks
+        .first()
+        .map(|b| vec_d::<D>(&b.lo))
+        .unwrap_or_else(Vector::<D>::zeros);
+    let placed = crate::pellets::add_pellets::<D>(
+        s,
+        &mut particles,
+        &origin,
+        wall_rho0 * dx.powi(D as i32),
+        wall_rho0,
+    )?;
+    tags.select(&placed.kept);
+    for &(n, t) in &placed.added {
+        // Pellets carry their own enthalpy: they heat up in the bath.
+        tags.push(n, t, true, None, 0.0);
+    }
+    if particles.is_empty() {
+        return Err(s.invalid(
+            "fluid_block",
+            "the blocks hold no particles at this spacing",
+        ));
+    }
+    let domain = domain(s, &particles, &gravity)?;
+    let config = fluid_config(s, domain, gravity, materials);
+    let fluid =
+        FluidSystem::new(config, particles).map_err(|e| s.invalid("domain", e.to_string()))?;
+    Ok(Built {
+        fluid,
+        tags,
+        bodies: placed.bodies,
+    })
+}

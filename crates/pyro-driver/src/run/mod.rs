@@ -1,0 +1,322 @@
+//! Running a scene: the step loop with outputs, checkpoints and progress.
+
+mod outputs;
+mod progress;
+
+pub use outputs::{diagnostics_columns, diagnostics_row};
+pub use progress::Progress;
+
+use crate::assemble::{self, AssembleError, Saved};
+use crate::checkpoint::{self, Checkpoint, CheckpointError, Schedule};
+use crate::scene::{LoadedScene, SceneError};
+use outputs::Outputs;
+use rigid_pellets::ShapeDim;
+use sph_fluid::{Scheme, SchemeError};
+use sph_kernels::Space;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
+    #[error("run stopped: {0}")]
+    Step(#[from] SchemeError),
+    #[error("cannot write output {path}: {source}")]
+    Output {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+impl RunError {
+    /// CLI exit code: 2 for bad input, 1 for a run that failed.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            RunError::Scene(_) | RunError::Checkpoint(_) => 2,
+            _ => 1,
+        }
+    }
+}
+
+fn io_at(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Output {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    pub out: PathBuf,
+    /// Draw a progress bar (a terminal) or print progress lines.
+    pub progress: bool,
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RunSummary {
+    pub particles: usize,
+    pub steps: u64,
+    pub end_time: f64,
+    pub wall_seconds: f64,
+}
+
+/// The default output folder `out/<scene name>`.
+pub fn default_out(scene: &LoadedScene) -> PathBuf {
+    PathBuf::from("out").join(&scene.scene.name)
+}
+
+/// Runs a scene from its start.
+pub fn run_scene(loaded: &LoadedScene, opts: &RunOptions) -> Result<RunSummary, RunError> {
+    crate::dimension::dispatch!(loaded.scene.dimension, D => run_dim::<D>(loaded, opts, None))
+}
+
+/// Continues the run whose checkpoint is `dir/checkpoint.bin`, writing into
+/// `dir`, to the scene's end time or to `end` (s) when given.
+pub fn resume(dir: &Path, progress: bool, end: Option<f64>) -> Result<RunSummary, RunError> {
+    let path = dir.join("checkpoint.bin");
+    let bytes = checkpoint::read_bytes(&path)?;
+    let opts = RunOptions {
+        out: dir.to_owned(),
+        progress,
+    };
+    let dim = checkpoint::dimension(&path, &bytes)?;
+    if dim != 2 && dim != 3 {
+        return Err(CheckpointError::Dimension {
+            path,
+            found: dim,
+            expected: 2,
+        }
+        .into());
+    }
+    crate::dimension::dispatch!(dim, D => {
+        let c = checkpoint::decode::<D>(&path, &bytes)?;
+        let loaded = with_end(LoadedScene::from_str(&c.scene_source, &c.scene_path)?, end);
+        run_dim::<D>(&loaded, &opts, Some(c))
+    })
+}
+
+fn with_end(mut loaded: LoadedScene, end: Option<f64>) -> LoadedScene {
+    if let Some(t) = end {
+        loaded.scene.time.end = t;
+    }
+    loaded
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_run_json(
+    path: &Path,
+    loaded: &LoadedScene,
+    sim_particles: usize,
+    steps: u64,
+    time: f64,
+    wall: f64,
+    status: &str,
+    models: &[String],
+) -> Result<(), RunError> {
+    let scene_echo: serde_json::Value =
+        serde_json::to_value(&loaded.scene).unwrap_or(serde_json::Value::Null);
+    let json = serde_json::json!({
+        "pyro_version": env!("CARGO_PKG_VERSION"),
+        "scene_path": loaded.path,
+        "scene": scene_echo,
+        "models": models,
+        "particles": sim_particles,
+        "steps": steps,
+        "simulated_time": time,
+        "wall_seconds": wall,
+        "threads": rayon::current_num_threads(),
+        "status": status,
+    });
+    let tmp = path.with_extension("json.tmp");
+    std::fs::write(
+        &tmp,
+        serde_json::to_string_pretty(&json).unwrap_or_default(),
+    )
+    .map_err(io_at(path))?;
+    std::fs::rename(&tmp, path).map_err(io_at(path))
+}
+
+/// The checkpoint of the run as it stands.
+fn checkpoint_of<const D: usize>(
+    loaded: &LoadedScene,
+    scheme: &Scheme<D>,
+    schedule: &Schedule,
+    wall: f64,
+) -> Result<Checkpoint<D>, StateError> {
+    let mut s = schedule.clone();
+    s.wall_seconds = wall;
+    let mut phases = Vec::new();
+    for p in &scheme.phases {
+        phases.push((p.name().to_owned(), p.save_state()?));
+    }
+    let mut transports = Vec::new();
+    for t in &scheme.transports {
+        let name = t.field().0;
+        let bytes = t
+            .save_state()
+            .map_err(|reason| StateError(format!("{name}: {reason}")))?;
+        transports.push((name.to_owned(), bytes));
+    }
+    Ok(Checkpoint {
+        pyro_version: env!("CARGO_PKG_VERSION").to_owned(),
+        scene_source: loaded.source.clone(),
+        scene_path: loaded.path.clone(),
+        fluid: scheme.fluid.clone(),
+        phases,
+        transports,
+        schedule: s,
+    })
+}
+
+/// A model's state could not be saved.
+#[derive(Debug, thiserror::Error)]
+#[error("cannot save the state: {0}")]
+pub struct StateError(String);
+
+impl From<sph_fluid::PhaseError> for StateError {
+    fn from(e: sph_fluid::PhaseError) -> Self {
+        StateError(e.to_string())
+    }
+}
+
+/// The scheme and schedule a run starts from: built new and initialised,
+/// or assembled around a checkpoint.
+fn start<const D: usize>(
+    loaded: &LoadedScene,
+    opts: &RunOptions,
+    resumed: Option<Checkpoint<D>>,
+) -> Result<(Scheme<D>, Schedule), RunError>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let decode = |reason: String| CheckpointError::Decode {
+        path: opts.out.join("checkpoint.bin"),
+        reason,
+    };
+    match resumed {
+        Some(c) => {
+            let saved = Saved {
+                fluid: c.fluid,
+                phases: c.phases,
+                transports: c.transports,
+            };
+            let scheme = assemble::assemble::<D>(loaded, Some(saved)).map_err(|e| match e {
+                AssembleError::Scene(e) => RunError::Scene(e),
+                AssembleError::State(reason) => decode(reason).into(),
+            })?;
+            Ok((scheme, c.schedule))
+        }
+        None => {
+            let mut scheme = assemble::scheme::<D>(loaded)?;
+            scheme.initialise()?;
+            Ok((scheme, Schedule::default()))
+        }
+    }
+}
+
+/// Advances a schedule time past `t` on a grid of `interval` (0: `end`).
+fn next_on_grid(t: f64, interval: f64, end: f64) -> f64 {
+    if interval > 0.0 {
+        (t / interval).floor() * interval + interval
+    } else {
+        end
+    }
+}
+
+fn run_dim<const D: usize>(
+    loaded: &LoadedScene,
+    opts: &RunOptions,
+    resumed: Option<Checkpoint<D>>,
+) -> Result<RunSummary, RunError>
+where
+    Space<D>: ShapeDim<D>,
+{
+    let sc = &loaded.scene;
+    let (mut scheme, mut schedule) = start(loaded, opts, resumed)?;
+    let mut out = Outputs::open(loaded, &scheme, &opts.out)?;
+    let json_path = opts.out.join("run.json");
+    let ckpt_path = opts.out.join("checkpoint.bin");
+    let models = scheme.models();
+    let particles = scheme.fluid.particles.len();
+    let started = Instant::now();
+    let wall_before = schedule.wall_seconds;
+    let wall = || wall_before + started.elapsed().as_secs_f64();
+    let record = |scheme: &Scheme<D>, status: &str| {
+        let f = &scheme.fluid;
+        write_run_json(
+            &json_path,
+            loaded,
+            particles,
+            f.step,
+            f.time,
+            wall(),
+            status,
+            &models,
+        )
+    };
+    let save = |scheme: &Scheme<D>, schedule: &Schedule| -> Result<(), RunError> {
+        let c = checkpoint_of(loaded, scheme, schedule, wall()).map_err(|e| RunError::Output {
+            path: ckpt_path.clone(),
+            source: std::io::Error::other(e),
+        })?;
+        checkpoint::write(&ckpt_path, &c).map_err(io_at(&ckpt_path))
+    };
+    record(&scheme, "running")?;
+    let frame_dt = sc.output.interval;
+    let diag_dt = sc.output.diagnostics_interval.unwrap_or(frame_dt / 10.0);
+    let ckpt_dt = sc.output.checkpoint_interval;
+    let end = sc.time.end;
+    let mut progress = Progress::new(opts.progress, end, scheme.fluid.time);
+    let mut failure: Option<SchemeError> = None;
+    loop {
+        let t = scheme.fluid.time;
+        if t >= schedule.next_diagnostics - 1e-12 {
+            out.diagnostics(loaded, &scheme)?;
+            schedule.next_diagnostics = if diag_dt > 0.0 {
+                t + diag_dt - (t % diag_dt)
+            } else {
+                t
+            };
+        }
+        let last = t >= end - 1e-12;
+        if out.has_frames(loaded) && (t >= schedule.next_frame - 1e-12 || last) {
+            out.frame(loaded, &scheme, &schedule)?;
+            schedule.frame_index += 1;
+            schedule.next_frame = next_on_grid(t, frame_dt, end);
+        }
+        if ckpt_dt > 0.0 && t >= schedule.next_checkpoint && !last && scheme.fluid.step > 0 {
+            schedule.next_checkpoint = next_on_grid(t, ckpt_dt, end);
+            out.flush()?;
+            save(&scheme, &schedule)?;
+        } else if schedule.next_checkpoint == 0.0 {
+            schedule.next_checkpoint = ckpt_dt;
+        }
+        if last {
+            break;
+        }
+        if let Err(e) = scheme.step() {
+            failure = Some(e);
+            break;
+        }
+        progress.update(scheme.fluid.time, scheme.fluid.step);
+    }
+    progress.finish();
+    out.flush()?;
+    let summary = RunSummary {
+        particles,
+        steps: scheme.fluid.step,
+        end_time: scheme.fluid.time,
+        wall_seconds: wall(),
+    };
+    if let Some(e) = failure {
+        // Keep what was written; the state that failed is not written out.
+        record(&scheme, &format!("failed: {e}"))?;
+        return Err(e.into());
+    }
+    save(&scheme, &schedule)?;
+    record(&scheme, "finished")?;
+    Ok(summary)
+}

@@ -1,0 +1,233 @@
+//! What a run writes as it goes: diagnostics.csv, the VTU frames and their
+//! PVD index, one CSV per phase table (pellets.csv), PNG snapshots. The
+//! columns come from the fluid and from each model's own diagnostics; no
+//! model is named here.
+
+use crate::checkpoint::Schedule;
+use crate::output::{self, DiagnosticsCsv, num, vtu::PvdCollection};
+use crate::probes;
+use crate::scene::LoadedScene;
+use sph_fluid::{Scheme, VISCOSITY_FIELD};
+use std::path::{Path, PathBuf};
+
+use super::{RunError, io_at};
+
+/// The fluid's own columns of diagnostics.csv.
+fn fluid_columns<const D: usize>(scheme: &Scheme<D>) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "step",
+        "time",
+        "dt",
+        "dt_limiter",
+        "kinetic_energy",
+        "mass",
+        "fluid_particles",
+        "max_speed",
+        "max_density_deviation",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for a in 0..D {
+        c.push(format!("momentum_{}", ["x", "y", "z"][a]));
+    }
+    if stiff_viscosity(scheme) {
+        c.push("stiff_viscous_particles".into());
+        c.push("explicit_viscous_steps".into());
+    }
+    c
+}
+
+/// A model varies the viscosity per particle (solidification), so the
+/// viscous force may go implicit on the stiff ones.
+fn stiff_viscosity<const D: usize>(scheme: &Scheme<D>) -> bool {
+    scheme.fluid.particles.scalar(VISCOSITY_FIELD).is_some()
+}
+
+/// Every column: the fluid's, the probes', then each model's.
+pub fn diagnostics_columns<const D: usize>(
+    loaded: &LoadedScene,
+    scheme: &Scheme<D>,
+) -> Vec<String> {
+    let mut c = fluid_columns(scheme);
+    c.extend(loaded.scene.probes.iter().map(|p| p.name.clone()));
+    c.extend(scheme.model_diagnostics().into_iter().map(|(name, _)| name));
+    c
+}
+
+/// One row in the order of `diagnostics_columns`.
+pub fn diagnostics_row<const D: usize>(loaded: &LoadedScene, scheme: &Scheme<D>) -> Vec<String> {
+    let f = &scheme.fluid;
+    let d = f.diagnostics();
+    let mut row = vec![
+        f.step.to_string(),
+        num(f.time),
+        num(f.dt),
+        f.limiter.name().to_owned(),
+        num(d.kinetic_energy),
+        num(d.mass),
+        d.fluid_particles.to_string(),
+        num(d.max_speed),
+        num(d.max_density_deviation),
+    ];
+    for a in 0..D {
+        row.push(num(d.momentum[a]));
+    }
+    if stiff_viscosity(scheme) {
+        row.push(f.stiff_particles.to_string());
+        row.push(num(f.explicit_viscous_steps));
+    }
+    for p in &loaded.scene.probes {
+        row.push(num(probes::evaluate(f, p)));
+    }
+    row.extend(scheme.model_diagnostics().into_iter().map(|(_, v)| num(v)));
+    row
+}
+
+/// The open output files of a run.
+pub struct Outputs {
+    dir: PathBuf,
+    csv: DiagnosticsCsv,
+    pvd: PvdCollection,
+    pvd_path: PathBuf,
+    /// One CSV per phase with a table, in phase order (None: no table).
+    tables: Vec<Option<(DiagnosticsCsv, PathBuf)>>,
+    snapshot_dir: PathBuf,
+    default_snapshot_field: &'static str,
+}
+
+impl Outputs {
+    /// Opens (a new run) or reopens (a resumed one, at the scheme's step) every file.
+    pub fn open<const D: usize>(
+        loaded: &LoadedScene,
+        scheme: &Scheme<D>,
+        dir: &Path,
+    ) -> Result<Self, RunError> {
+        let fresh = scheme.fluid.step == 0;
+        std::fs::create_dir_all(dir).map_err(io_at(dir))?;
+        let open_csv = |path: &Path, columns: &[String]| {
+            if fresh {
+                DiagnosticsCsv::create(path, columns)
+            } else {
+                DiagnosticsCsv::resume(path, columns, scheme.fluid.step)
+            }
+            .map_err(io_at(path))
+        };
+        let csv_path = dir.join("diagnostics.csv");
+        let csv = open_csv(&csv_path, &diagnostics_columns(loaded, scheme))?;
+        let pvd_path = dir.join("particles.pvd");
+        let pvd = if fresh {
+            PvdCollection::new(&pvd_path)
+        } else {
+            let mut p =
+                PvdCollection::load(&pvd_path).unwrap_or_else(|_| PvdCollection::new(&pvd_path));
+            p.retain_until(scheme.fluid.time);
+            p
+        };
+        let mut tables = Vec::new();
+        for phase in &scheme.phases {
+            tables.push(match phase.table(&scheme.fluid.context()) {
+                Some(table) => {
+                    let path = dir.join(format!("{}.csv", phase.name()));
+                    let mut columns = vec!["step".to_owned(), "time [s]".to_owned()];
+                    columns.extend(table.columns);
+                    Some((open_csv(&path, &columns)?, path))
+                }
+                None => None,
+            });
+        }
+        let snapshot_dir = dir.join("snapshots");
+        if loaded.scene.output.snapshots.is_some() {
+            std::fs::create_dir_all(&snapshot_dir).map_err(io_at(&snapshot_dir))?;
+        }
+        Ok(Self {
+            dir: dir.to_owned(),
+            csv,
+            pvd,
+            pvd_path,
+            tables,
+            snapshot_dir,
+            default_snapshot_field: default_snapshot_field(scheme),
+        })
+    }
+
+    /// Whether the run writes anything at frame times.
+    pub fn has_frames(&self, loaded: &LoadedScene) -> bool {
+        let o = &loaded.scene.output;
+        o.frames || o.snapshots.is_some() || self.tables.iter().any(Option::is_some)
+    }
+
+    /// A diagnostics row.
+    pub fn diagnostics<const D: usize>(
+        &mut self,
+        loaded: &LoadedScene,
+        scheme: &Scheme<D>,
+    ) -> Result<(), RunError> {
+        let path = self.csv.path().to_owned();
+        self.csv
+            .row(&diagnostics_row(loaded, scheme))
+            .map_err(io_at(&path))
+    }
+
+    /// Everything written at a frame time: the VTU frame, the snapshot and
+    /// the phases' table rows.
+    pub fn frame<const D: usize>(
+        &mut self,
+        loaded: &LoadedScene,
+        scheme: &Scheme<D>,
+        schedule: &Schedule,
+    ) -> Result<(), RunError> {
+        let f = &scheme.fluid;
+        let t = f.time;
+        if loaded.scene.output.frames {
+            let name = output::write_frame(&self.dir, schedule.frame_index, f)
+                .map_err(io_at(&self.dir))?;
+            self.pvd.push(t, &name).map_err(io_at(&self.pvd_path))?;
+        }
+        if let Some(spec) = &loaded.scene.output.snapshots {
+            let path = self
+                .snapshot_dir
+                .join(format!("frame_{:05}.png", schedule.frame_index));
+            output::write_snapshot(&path, f, spec, self.default_snapshot_field).map_err(|e| {
+                RunError::Output {
+                    path: path.clone(),
+                    source: std::io::Error::other(e),
+                }
+            })?;
+        }
+        for (phase, slot) in scheme.phases.iter().zip(self.tables.iter_mut()) {
+            let (Some((csv, path)), Some(table)) = (slot, phase.table(&f.context())) else {
+                continue;
+            };
+            for row in &table.rows {
+                let mut cells = vec![f.step.to_string(), num(t)];
+                cells.extend(row.iter().map(|&x| num(x)));
+                csv.row(&cells).map_err(io_at(path))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Flushes every CSV (before a checkpoint and at the end).
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        let path = self.csv.path().to_owned();
+        self.csv.flush().map_err(io_at(&path))?;
+        for (csv, path) in self.tables.iter_mut().flatten() {
+            csv.flush().map_err(io_at(path))?;
+        }
+        Ok(())
+    }
+}
+
+/// What snapshots show when the scene names no field: the gas fraction
+/// when the particles carry gas, else the temperature, else the speed.
+fn default_snapshot_field<const D: usize>(scheme: &Scheme<D>) -> &'static str {
+    let p = &scheme.fluid.particles;
+    if p.scalar(sph_fluid::GAS_FRACTION_FIELD).is_some() {
+        sph_fluid::GAS_FRACTION_FIELD
+    } else if p.scalar(sph_fluid::heat::TEMPERATURE).is_some() {
+        sph_fluid::heat::TEMPERATURE
+    } else {
+        "speed"
+    }
+}
