@@ -3,7 +3,7 @@
 //! force (a Kolmogorov forcing f = F sin(2 pi y / L) x), stepped with the
 //! standard forces plus the user's, printing the kinetic energy.
 //!
-//! Run: `cargo run --release -p pyro-driver --example custom_driver`
+//! Run: `cargo run --release -p pyro-examples --bin custom_driver`
 
 use sph_fluid::setup::add_fluid_block;
 use sph_fluid::{

@@ -4,10 +4,10 @@
 
 use crate::scene::{LoadedScene, PelletSceneSpec, SceneError, ShapeKeys, ShapeKind};
 use rigid_pellets::{
-    CompoundPart, PelletSpec, PlacedPellet, RigidBody, ShapeDim, ShapeSpec, parse_obj,
-    place_pellet, random_packing,
+    CompoundPart, InsertError, PelletSpec, PlacedPellet, RigidBody, ShapeDim, ShapeSpec,
+    insert_pellets, parse_obj, place_pellet, random_packing,
 };
-use sph_fluid::{ParticleKind, Particles, Real, Vector};
+use sph_fluid::{Particles, Real, Vector};
 use sph_kernels::Space;
 
 /// Per-particle field holding the pellet number (1, 2, ...; 0: not a pellet).
@@ -302,90 +302,24 @@ where
             added: vec![],
         });
     }
-    let mut placed: Vec<(PlacedPellet<D>, &Wanted<D>)> = Vec::with_capacity(wanted.len());
+    let mut placed: Vec<(PlacedPellet<D>, u16)> = Vec::with_capacity(wanted.len());
     for w in &wanted {
         let p = place_pellet::<D>(&w.spec, dx, lattice_origin)
             .map_err(|e| s.invalid(&w.key, e.to_string()))?;
-        placed.push((p, w));
+        placed.push((p, w.material));
     }
-    // Overlaps: with walls and earlier pellets, closer than the contact
-    // distance 2 dx between particles (the contacts would start pushed in).
-    let near = |a: &[Vector<D>], b: &[Vector<D>], d: Real| -> bool {
-        let (lo, hi) = bounds(b);
-        a.iter().any(|x| {
-            (0..D).all(|k| x[k] > lo[k] - d && x[k] < hi[k] + d)
-                && b.iter().any(|y| (x - y).norm() < d)
-        })
-    };
-    let walls: Vec<Vector<D>> = (0..particles.len())
-        .filter(|&a| particles.kind[a].is_solid())
-        .map(|a| particles.position[a])
-        .collect();
-    for (i, (p, w)) in placed.iter().enumerate() {
-        if near(&p.positions, &walls, 1.99 * dx) {
-            return Err(s.invalid(
-                &w.key,
-                format!("pellet {} overlaps a wall or the tank", i + 1),
-            ));
-        }
-        for (j, (q, _)) in placed[..i].iter().enumerate() {
-            if near(&p.positions, &q.positions, 1.99 * dx) {
-                return Err(s.invalid(
-                    &w.key,
-                    format!("pellet {} overlaps pellet {}", i + 1, j + 1),
-                ));
-            }
-        }
-    }
-    let mut remove = vec![false; particles.len()];
-    for (p, _) in &placed {
-        let (lo, hi) = bounds(&p.positions);
-        let fluid = particles.kind.iter().zip(&particles.position);
-        for (gone, (kind, x)) in remove.iter_mut().zip(fluid) {
-            if *kind == ParticleKind::Fluid
-                && (0..D).all(|k| x[k] > lo[k] - dx && x[k] < hi[k] + dx)
-                && p.positions.iter().any(|y| (x - y).norm() < 0.9 * dx)
-            {
-                *gone = true;
-            }
-        }
-    }
-    let keep: Vec<u32> = (0..particles.len() as u32)
-        .filter(|&a| !remove[a as usize])
-        .collect();
-    particles.select(&keep);
-    let mut added = Vec::with_capacity(placed.len());
-    let mut bodies = Vec::with_capacity(placed.len());
-    for (p, w) in placed {
-        let mut body = p.body;
-        for (x, v) in p.positions.iter().zip(&p.velocities) {
-            body.particle_ids.push(particles.len() as u64);
-            particles.push(
-                ParticleKind::Rigid,
-                w.material,
-                bath_mass,
-                *x,
-                *v,
-                bath_density,
-                *v,
-            );
-        }
-        added.push((body.particle_ids.len(), w.temperature));
-        bodies.push(body);
-    }
+    let inserted = insert_pellets(particles, placed, dx, bath_mass, bath_density).map_err(|e| {
+        let (InsertError::Wall { pellet } | InsertError::Pellet { pellet, .. }) = e;
+        s.invalid(&wanted[pellet].key, e.to_string())
+    })?;
     Ok(Placed {
-        bodies,
-        kept: keep,
-        added,
+        bodies: inserted.bodies,
+        kept: inserted.kept,
+        added: inserted
+            .added
+            .iter()
+            .zip(&wanted)
+            .map(|(&n, w)| (n, w.temperature))
+            .collect(),
     })
-}
-
-fn bounds<const D: usize>(x: &[Vector<D>]) -> (Vector<D>, Vector<D>) {
-    x.iter().fold(
-        (
-            Vector::<D>::repeat(Real::INFINITY),
-            Vector::<D>::repeat(Real::NEG_INFINITY),
-        ),
-        |(lo, hi), y| (lo.inf(y), hi.sup(y)),
-    )
 }

@@ -3,6 +3,10 @@
 use crate::{ParticleKind, Particles, Real, Reduction, Vector};
 use rayon::prelude::*;
 
+/// One chunk's (kinetic energy, mass, momentum, max speed, max density
+/// deviation, fluid particles).
+type Partial<const D: usize> = (Real, Real, Vector<D>, Real, Real, usize);
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostics<const D: usize> {
     pub fluid_particles: usize,
@@ -23,7 +27,7 @@ impl<const D: usize> Diagnostics<D> {
     /// thread count), combined by `reduction`.
     pub fn measure(p: &Particles<D>, rho0: &[Real], reduction: &dyn Reduction) -> Self {
         use crate::reduction::CHUNK;
-        let per: Vec<(Real, Real, Vector<D>, Real, Real, usize)> = (0..p.len().div_ceil(CHUNK))
+        let per: Vec<Partial<D>> = (0..p.len().div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let mut acc = (0.0, 0.0, Vector::<D>::zeros(), 0.0, 0.0, 0usize);
@@ -43,10 +47,10 @@ impl<const D: usize> Diagnostics<D> {
                 acc
             })
             .collect();
-        let column = |f: &dyn Fn(&(Real, Real, Vector<D>, Real, Real, usize)) -> Real| {
+        let column = |f: &dyn Fn(&Partial<D>) -> Real| {
             per.iter().map(f).collect::<Vec<Real>>()
         };
-        let fold_max = |f: &dyn Fn(&(Real, Real, Vector<D>, Real, Real, usize)) -> Real| {
+        let fold_max = |f: &dyn Fn(&Partial<D>) -> Real| {
             reduction.max(per.iter().map(f).fold(0.0, Real::max))
         };
         Self {
