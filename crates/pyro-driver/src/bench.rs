@@ -118,7 +118,7 @@ pub fn measure(
     pool.install(|| {
         fn go<const D: usize>(l: &LoadedScene, steps: u64) -> Result<(usize, f64), String>
         where
-            sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+            sph_kernels::Space<D>: crate::SceneDim<D>,
         {
             let mut sim = crate::assemble::scheme::<D>(l).map_err(|e| e.to_string())?;
             sim.initialise().map_err(|e| e.to_string())?;

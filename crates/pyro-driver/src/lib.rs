@@ -9,10 +9,12 @@ pub mod bench;
 pub mod checkpoint;
 mod dimension;
 pub mod output;
+#[cfg(feature = "pellets")]
 pub mod pellets;
 pub mod probes;
 pub mod run;
 pub mod scene;
 
+pub use dimension::SceneDim;
 pub use scene::{LoadedScene, Scene, SceneError};
 pub use sph_fluid::{Scheme, SchemeError};

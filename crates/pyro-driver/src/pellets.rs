@@ -10,8 +10,7 @@ use rigid_pellets::{
 use sph_fluid::{Particles, Real, Vector};
 use sph_kernels::Space;
 
-/// Per-particle field holding the pellet number (1, 2, ...; 0: not a pellet).
-pub const BODY_FIELD: &str = "body";
+pub use crate::assemble::BODY_FIELD;
 
 fn vec_d<const D: usize>(v: &[f64]) -> Vector<D> {
     Vector::<D>::from_iterator(v.iter().copied())

@@ -47,12 +47,9 @@ impl<const D: usize> Diagnostics<D> {
                 acc
             })
             .collect();
-        let column = |f: &dyn Fn(&Partial<D>) -> Real| {
-            per.iter().map(f).collect::<Vec<Real>>()
-        };
-        let fold_max = |f: &dyn Fn(&Partial<D>) -> Real| {
-            reduction.max(per.iter().map(f).fold(0.0, Real::max))
-        };
+        let column = |f: &dyn Fn(&Partial<D>) -> Real| per.iter().map(f).collect::<Vec<Real>>();
+        let fold_max =
+            |f: &dyn Fn(&Partial<D>) -> Real| reduction.max(per.iter().map(f).fold(0.0, Real::max));
         Self {
             fluid_particles: reduction.sum(&column(&|c| c.5 as Real)) as usize,
             kinetic_energy: reduction.sum(&column(&|c| c.0)),

@@ -23,12 +23,13 @@
 //! Only what a run names is in the lists: a pure-fluid scheme carries no
 //! scalar fields, transports or phases, and pays for none.
 
-use crate::reduction::{Reduction, SingleProcess};
+use crate::reduction::Reduction;
 use crate::{
     DiscretePhase, Exchange, FluidError, FluidSystem, ForceContributor, PhaseError, Real,
     ScalarTransport,
 };
 use std::any::Any;
+use std::sync::Arc;
 
 /// Why a step (or the scheme's set-up) stopped.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -59,12 +60,12 @@ pub struct Scheme<const D: usize> {
     /// Sub-steps the stiffest transport took in the last step (1: none;
     /// each transport reports its own in its diagnostics).
     pub last_substeps: usize,
-    reduction: Box<dyn Reduction>,
 }
 
 impl<const D: usize> Scheme<D> {
     /// The fluid with `forces` (usually `FluidSystem::standard_forces`), no
-    /// transports or phases yet, combining global quantities in one process.
+    /// transports or phases yet, combining global quantities as the fluid
+    /// does (`SingleProcess` unless set).
     pub fn new(fluid: FluidSystem<D>, forces: Vec<Box<dyn ForceContributor<D>>>) -> Self {
         Self {
             fluid,
@@ -72,7 +73,6 @@ impl<const D: usize> Scheme<D> {
             transports: Vec::new(),
             phases: Vec::new(),
             last_substeps: 0,
-            reduction: Box::new(SingleProcess),
         }
     }
 
@@ -93,14 +93,14 @@ impl<const D: usize> Scheme<D> {
 
     /// Replaces how global quantities are combined (a domain-decomposed run
     /// combines them across ranks; `reduction.rs`).
-    pub fn with_reduction(mut self, r: Box<dyn Reduction>) -> Self {
-        self.reduction = r;
+    pub fn with_reduction(mut self, r: Arc<dyn Reduction>) -> Self {
+        self.fluid.set_reduction(r);
         self
     }
 
     /// The reduction global quantities pass through.
     pub fn reduction(&self) -> &dyn Reduction {
-        self.reduction.as_ref()
+        self.fluid.reduction()
     }
 
     /// The first model of type `T` (a force, transport or phase), for
@@ -183,12 +183,12 @@ impl<const D: usize> Scheme<D> {
         let ctx = self.fluid.context();
         for t in &self.transports {
             if let Some(dt) = t.max_stable_dt(&ctx) {
-                extra.push((t.field().0.to_owned(), self.reduction.min(dt)));
+                extra.push((t.field().0.to_owned(), self.fluid.reduction().min(dt)));
             }
         }
         for p in &self.phases {
             if let Some(dt) = p.max_stable_dt() {
-                extra.push((p.name().to_owned(), self.reduction.min(dt)));
+                extra.push((p.name().to_owned(), self.fluid.reduction().min(dt)));
             }
         }
         extra

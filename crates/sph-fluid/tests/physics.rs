@@ -153,3 +153,71 @@ fn hydrostatic_tank_stays_put() {
     );
     assert!(fluid.diagnostics().max_speed < 0.05 * (9.81 * h).sqrt());
 }
+
+/// The reduction seam (`reduction.rs`): a run whose global sums combine
+/// their partials in reversed order (what another rank layout does) takes
+/// exactly the same steps (minima and maxima do not depend on the order)
+/// and reports the same totals to round-off.
+#[test]
+fn reversed_reduction_changes_totals_only_in_round_off() {
+    let dx = 0.01;
+    let (w, h) = (0.7, 0.7); // 4,900 fluid particles: two partial sums
+    let lo = Vector::<2>::repeat(-0.05);
+    let hi = Vector::<2>::new(1.5, 1.0);
+    let domain = Domain::<2>::new(lo, hi, [false, false]).unwrap();
+    let g = Vector::<2>::new(0.0, -9.81);
+    let cfg = config(domain, dx, g, water(40.0, 1e-3));
+    let make = |r: std::sync::Arc<dyn Reduction>| {
+        let eos = TaitEos5::new(&cfg.materials[0]);
+        let mut p = Particles::<2>::default();
+        let corner = Vector::<2>::new(w, h);
+        add_fluid_block(
+            &mut p,
+            &Vector::<2>::zeros(),
+            &corner,
+            dx,
+            0,
+            &eos,
+            Vector::<2>::zeros(),
+            Some((g, h)),
+        );
+        let tank_hi = Vector::<2>::new(1.4, 0.9);
+        add_tank(
+            &mut p,
+            &Vector::<2>::zeros(),
+            &tank_hi,
+            dx,
+            3,
+            [false; 2],
+            Some(1),
+            0,
+            1000.0,
+        );
+        let fluid = FluidSystem::new(cfg.clone(), p).unwrap();
+        let mut s = Scheme::new(fluid, FluidSystem::standard_forces(&cfg)).with_reduction(r);
+        s.initialise().unwrap();
+        for _ in 0..30 {
+            s.step().unwrap();
+        }
+        s
+    };
+    let a = make(std::sync::Arc::new(SingleProcess));
+    let b = make(std::sync::Arc::new(ReversedOrder));
+    assert_eq!(a.fluid.step, b.fluid.step);
+    assert_eq!(a.fluid.time.to_bits(), b.fluid.time.to_bits());
+    assert!(a.fluid.particles.position == b.fluid.particles.position);
+    let (da, db) = (a.fluid.diagnostics(), b.fluid.diagnostics());
+    assert!(
+        da.fluid_particles > reduction::CHUNK,
+        "needs several partial sums"
+    );
+    assert_eq!(da.fluid_particles, db.fluid_particles);
+    for (x, y) in [
+        (da.kinetic_energy, db.kinetic_energy),
+        (da.mass, db.mass),
+        (da.momentum.norm(), db.momentum.norm()),
+    ] {
+        assert!((x - y).abs() <= 1e-12 * x.abs(), "{x} vs {y}");
+    }
+    assert_eq!(da.max_speed, db.max_speed);
+}

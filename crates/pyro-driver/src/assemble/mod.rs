@@ -7,12 +7,25 @@
 
 pub mod particles;
 
+use crate::SceneDim;
 use crate::scene::{LoadedScene, SceneError};
+#[cfg(feature = "gas")]
 use gas_continuum::GasTransport;
-use rigid_pellets::{PelletPhase, RigidBody, ShapeDim};
+#[cfg(feature = "pellets")]
+use rigid_pellets::PelletPhase;
 use sph_fluid::heat::{ConductionEq7, ThermalMaterial};
 use sph_fluid::{FluidSystem, ParticleKind, Real, Scheme};
-use sph_kernels::{Space, with_kernel};
+use sph_kernels::Space;
+
+/// Per-particle field holding the pellet number (1, 2, ...; 0: not a pellet).
+pub const BODY_FIELD: &str = "body";
+
+/// A pellet's rigid body (none exist without the `pellets` feature).
+#[cfg(feature = "pellets")]
+pub type Body<const D: usize> = rigid_pellets::RigidBody<D>;
+/// A pellet's rigid body (none exist without the `pellets` feature).
+#[cfg(not(feature = "pellets"))]
+pub type Body<const D: usize> = std::convert::Infallible;
 
 pub use particles::{Built, InitialTags};
 
@@ -41,7 +54,7 @@ pub enum AssembleError {
 /// what `pyro check` and the validation cases build.
 pub fn scheme<const D: usize>(s: &LoadedScene) -> Result<Scheme<D>, SceneError>
 where
-    Space<D>: ShapeDim<D>,
+    Space<D>: SceneDim<D>,
 {
     match assemble::<D>(s, None) {
         Ok(scheme) => Ok(scheme),
@@ -58,7 +71,7 @@ pub fn assemble<const D: usize>(
     saved: Option<Saved<D>>,
 ) -> Result<Scheme<D>, AssembleError>
 where
-    Space<D>: ShapeDim<D>,
+    Space<D>: SceneDim<D>,
 {
     let Built {
         mut fluid,
@@ -66,21 +79,29 @@ where
         bodies,
     } = particles::build::<D>(s)?;
     let conduction = conduction_of(s);
+    #[cfg(feature = "gas")]
     let gas = gas_of::<D>(s, &fluid);
     if saved.is_none() {
-        set_initial_fields(
-            &mut fluid,
-            &tags,
-            &bodies,
-            conduction.as_ref(),
-            gas.as_ref(),
-        );
+        set_initial_fields(&mut fluid, &tags, conduction.as_ref());
+        #[cfg(feature = "gas")]
+        if let Some(g) = &gas {
+            let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
+            let p = &mut fluid.particles;
+            let i = p.add_scalar(sph_fluid::GAS_MOLES_FIELD);
+            p.scalars[i].values = moles;
+        }
+        #[cfg(feature = "pellets")]
+        set_body_field(&mut fluid, &bodies);
     }
+    #[cfg(feature = "pellets")]
     let pellets = pellets_of(s, bodies, &fluid);
+    #[cfg(not(feature = "pellets"))]
+    let _ = bodies;
     let (fluid, states) = match saved {
         Some(saved) => (saved.fluid, Some((saved.transports, saved.phases))),
         None => (fluid, None),
     };
+    #[cfg(feature = "gas")]
     if states.is_some()
         && gas.is_some()
         && fluid.particles.scalar(sph_fluid::GAS_MOLES_FIELD).is_none()
@@ -94,9 +115,11 @@ where
     if let Some(c) = conduction {
         scheme = scheme.with_transport(Box::new(c));
     }
+    #[cfg(feature = "gas")]
     if let Some(g) = gas {
         scheme = scheme.with_transport(Box::new(g));
     }
+    #[cfg(feature = "pellets")]
     if let Some(p) = pellets {
         scheme = scheme.with_phase(Box::new(p));
     }
@@ -153,17 +176,12 @@ fn restore<const D: usize>(
     Ok(())
 }
 
-/// A new run's fields: temperature and enthalpy (heat), gas moles (gas),
-/// and the pellet number of each particle (pellets).
+/// A new run's heat fields: temperature and enthalpy.
 fn set_initial_fields<const D: usize>(
     fluid: &mut FluidSystem<D>,
     tags: &InitialTags,
-    bodies: &[RigidBody<D>],
     conduction: Option<&ConductionEq7>,
-    gas: Option<&GasTransport<D>>,
-) where
-    Space<D>: ShapeDim<D>,
-{
+) {
     if let Some(c) = conduction {
         c.set_initial_fields(
             &mut fluid.particles,
@@ -171,22 +189,25 @@ fn set_initial_fields<const D: usize>(
             &tags.evolving,
             tags.wall_heat_flux.clone(),
         );
-        // The gas below reads the temperature as the heat model derives it.
+        // The gas reads the temperature as the heat model derives it.
         sph_fluid::ScalarTransport::<D>::update_derived(c, &mut fluid.particles);
     }
-    if let Some(g) = gas {
-        let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
-        let p = &mut fluid.particles;
-        let i = p.add_scalar(sph_fluid::GAS_MOLES_FIELD);
-        p.scalars[i].values = moles;
+}
+
+/// The pellet number of each particle (`BODY_FIELD`).
+#[cfg(feature = "pellets")]
+fn set_body_field<const D: usize>(fluid: &mut FluidSystem<D>, bodies: &[Body<D>])
+where
+    Space<D>: SceneDim<D>,
+{
+    if bodies.is_empty() {
+        return;
     }
-    if !bodies.is_empty() {
-        let p = &mut fluid.particles;
-        let bi = p.add_scalar(crate::pellets::BODY_FIELD);
-        for (k, b) in bodies.iter().enumerate() {
-            for &id in &b.particle_ids {
-                p.scalars[bi].values[id as usize] = (k + 1) as Real;
-            }
+    let p = &mut fluid.particles;
+    let bi = p.add_scalar(BODY_FIELD);
+    for (k, b) in bodies.iter().enumerate() {
+        for &id in &b.particle_ids {
+            p.scalars[bi].values[id as usize] = (k + 1) as Real;
         }
     }
 }
@@ -220,6 +241,7 @@ fn conduction_of(s: &LoadedScene) -> Option<ConductionEq7> {
 }
 
 /// The continuum gas transport as the scene configures it, or None without [gas].
+#[cfg(feature = "gas")]
 fn gas_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option<GasTransport<D>> {
     let spec = s.scene.gas.as_ref()?;
     let config = &fluid.config;
@@ -233,14 +255,16 @@ fn gas_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option<Gas
 }
 
 /// The pellet phase (with its reaction) of a scene with pellets.
+#[cfg(feature = "pellets")]
 fn pellets_of<const D: usize>(
     s: &LoadedScene,
-    bodies: Vec<RigidBody<D>>,
+    bodies: Vec<Body<D>>,
     fluid: &FluidSystem<D>,
 ) -> Option<PelletPhase<D>>
 where
-    Space<D>: ShapeDim<D>,
+    Space<D>: SceneDim<D>,
 {
+    use sph_kernels::with_kernel;
     if bodies.is_empty() {
         return None;
     }
@@ -276,17 +300,20 @@ where
 pub fn summary(s: &LoadedScene) -> Result<String, SceneError> {
     fn go<const D: usize>(s: &LoadedScene) -> Result<String, SceneError>
     where
-        Space<D>: ShapeDim<D>,
+        Space<D>: SceneDim<D>,
     {
         let sim = scheme::<D>(s)?;
         let p = &sim.fluid.particles;
         let count = |k: ParticleKind| p.kind.iter().filter(|&&x| x == k).count();
+        #[cfg(feature = "pellets")]
         let bodies = sim
             .get::<PelletPhase<D>>()
             .map_or(&[][..], |ph| &ph.bodies[..]);
+        #[cfg(not(feature = "pellets"))]
+        let bodies: &[(Real, Real)] = &[];
         let mass_check = bodies
             .iter()
-            .map(|b| (b.mass / b.exact_mass - 1.0).abs())
+            .map(body_mass_error)
             .fold(None, |m: Option<Real>, e| Some(m.map_or(e, |m| m.max(e))))
             .map(|e| format!(" (sampled mass within {:.2} % of parry's exact)", 100.0 * e))
             .unwrap_or_default();
@@ -301,4 +328,19 @@ pub fn summary(s: &LoadedScene) -> Result<String, SceneError> {
         ))
     }
     crate::dimension::dispatch!(s.scene.dimension, D => go::<D>(s))
+}
+
+/// |sampled mass / parry's exact mass - 1| of a pellet.
+#[cfg(feature = "pellets")]
+fn body_mass_error<const D: usize>(b: &Body<D>) -> Real
+where
+    Space<D>: SceneDim<D>,
+{
+    (b.mass / b.exact_mass - 1.0).abs()
+}
+
+/// (sampled, exact) mass: no pellets exist in this build.
+#[cfg(not(feature = "pellets"))]
+fn body_mass_error(b: &(Real, Real)) -> Real {
+    (b.0 / b.1 - 1.0).abs()
 }

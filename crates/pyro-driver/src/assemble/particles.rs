@@ -1,8 +1,8 @@
 //! The scene's particles: fluid blocks, tank, walls and pellets on one
 //! lattice, with the per-particle tags the models' initial fields need.
 
+use crate::SceneDim;
 use crate::scene::{LoadedScene, SceneError};
-use rigid_pellets::{RigidBody, ShapeDim};
 use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
 use sph_fluid::{
     FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector,
@@ -38,6 +38,7 @@ impl InitialTags {
     }
 
     /// Keeps the entries `kept` (old indices, in order).
+    #[cfg_attr(not(feature = "pellets"), allow(dead_code))]
     fn select(&mut self, kept: &[u32]) {
         fn pick<T: Copy>(v: &mut Vec<T>, kept: &[u32]) {
             let old = std::mem::take(v);
@@ -53,14 +54,14 @@ impl InitialTags {
 /// A scene's particles as built, before any model is attached.
 pub struct Built<const D: usize>
 where
-    Space<D>: ShapeDim<D>,
+    Space<D>: SceneDim<D>,
 {
     /// The fluid with every particle.
     pub fluid: FluidSystem<D>,
     /// What the models' initial fields start from.
     pub tags: InitialTags,
     /// The pellets' rigid bodies (their particles are in `fluid`).
-    pub bodies: Vec<RigidBody<D>>,
+    pub bodies: Vec<super::Body<D>>,
 }
 
 fn material_id(s: &LoadedScene, name: &str) -> u16 {
@@ -311,11 +312,10 @@ fn fluid_config<const D: usize>(
 /// pellets' bodies and the tags for the models' initial fields.
 pub fn build<const D: usize>(s: &LoadedScene) -> Result<Built<D>, SceneError>
 where
-    Space<D>: ShapeDim<D>,
+    Space<D>: SceneDim<D>,
 {
     let sc = &s.scene;
     assert_eq!(sc.dimension, D, "scene dimension dispatch");
-    let dx = sc.particles.spacing;
     let materials = materials(s);
     let eos: Vec<TaitEos5> = materials.iter().map(TaitEos5::new).collect();
     let wall_rho0 = materials[bath_material(s) as usize].density;
@@ -324,24 +324,31 @@ where
     let mut tags = InitialTags::default();
     add_blocks(s, &mut particles, &mut tags, &eos, &gravity);
     add_walls(s, &mut particles, &mut tags, wall_rho0, &gravity);
-    // Pellets displace the bath on the first fluid block's lattice.
-    let origin = sc
-        .fluid_blocks
-        .first()
-        .map(|b| vec_d::<D>(&b.lo))
-        .unwrap_or_else(Vector::<D>::zeros);
-    let placed = crate::pellets::add_pellets::<D>(
-        s,
-        &mut particles,
-        &origin,
-        wall_rho0 * dx.powi(D as i32),
-        wall_rho0,
-    )?;
-    tags.select(&placed.kept);
-    for &(n, t) in &placed.added {
-        // Pellets carry their own enthalpy: they heat up in the bath.
-        tags.push(n, t, true, None, 0.0);
-    }
+    #[cfg(feature = "pellets")]
+    let bodies = {
+        // Pellets displace the bath on the first fluid block's lattice.
+        let origin = sc
+            .fluid_blocks
+            .first()
+            .map(|b| vec_d::<D>(&b.lo))
+            .unwrap_or_else(Vector::<D>::zeros);
+        let dx = sc.particles.spacing;
+        let placed = crate::pellets::add_pellets::<D>(
+            s,
+            &mut particles,
+            &origin,
+            wall_rho0 * dx.powi(D as i32),
+            wall_rho0,
+        )?;
+        tags.select(&placed.kept);
+        for &(n, t) in &placed.added {
+            // Pellets carry their own enthalpy: they heat up in the bath.
+            tags.push(n, t, true, None, 0.0);
+        }
+        placed.bodies
+    };
+    #[cfg(not(feature = "pellets"))]
+    let bodies = Vec::new();
     if particles.is_empty() {
         return Err(s.invalid(
             "fluid_block",
@@ -355,6 +362,6 @@ where
     Ok(Built {
         fluid,
         tags,
-        bodies: placed.bodies,
+        bodies,
     })
 }

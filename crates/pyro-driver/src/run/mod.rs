@@ -10,7 +10,6 @@ use crate::assemble::{self, AssembleError, Saved};
 use crate::checkpoint::{self, Checkpoint, CheckpointError, Schedule};
 use crate::scene::{LoadedScene, SceneError};
 use outputs::Outputs;
-use rigid_pellets::ShapeDim;
 use sph_fluid::{Scheme, SchemeError};
 use sph_kernels::Space;
 use std::path::{Path, PathBuf};
@@ -190,7 +189,7 @@ fn start<const D: usize>(
     resumed: Option<Checkpoint<D>>,
 ) -> Result<(Scheme<D>, Schedule), RunError>
 where
-    Space<D>: ShapeDim<D>,
+    Space<D>: crate::SceneDim<D>,
 {
     let decode = |reason: String| CheckpointError::Decode {
         path: opts.out.join("checkpoint.bin"),
@@ -232,7 +231,7 @@ fn run_dim<const D: usize>(
     resumed: Option<Checkpoint<D>>,
 ) -> Result<RunSummary, RunError>
 where
-    Space<D>: ShapeDim<D>,
+    Space<D>: crate::SceneDim<D>,
 {
     let sc = &loaded.scene;
     let (mut scheme, mut schedule) = start(loaded, opts, resumed)?;

@@ -315,6 +315,7 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
 }
 
 /// [gas], [[gas_source]] and the blocks' `gas_fraction`.
+#[cfg(feature = "gas")]
 fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
     let Some(gas) = &sc.gas else {
@@ -362,6 +363,7 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
 }
 
 /// [reaction]: a rate law with its constants, on pellets that exist.
+#[cfg(feature = "pellets")]
 fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
     let Some(r) = &sc.reaction else {
@@ -390,6 +392,7 @@ fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
 
 /// Pellet keys that need no geometry (shapes and overlaps are checked when
 /// the particles are built, also by `pyro check`).
+#[cfg(feature = "pellets")]
 fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
     let temperature = |key: &str, t: Option<f64>| -> Result<(), SceneError> {
@@ -428,6 +431,63 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
         set.validate().map_err(model_error(s, "pellets"))?;
     }
     Ok(())
+}
+
+/// A build without a model refuses the scene that names it.
+#[cfg(not(all(feature = "gas", feature = "pellets")))]
+fn not_built(s: &LoadedScene, key: &str, feature: &str) -> SceneError {
+    s.invalid(
+        key,
+        format!(
+            "this pyro was built without the `{feature}` model (cargo feature `{feature}` of pyro-driver)"
+        ),
+    )
+}
+
+#[cfg(not(feature = "gas"))]
+fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    if sc.gas.is_some() {
+        return Err(not_built(s, "gas", "gas"));
+    }
+    if !sc.gas_sources.is_empty() {
+        return Err(not_built(s, "gas_source", "gas"));
+    }
+    if let Some(i) = sc
+        .fluid_blocks
+        .iter()
+        .position(|b| b.gas_fraction.is_some())
+    {
+        return Err(not_built(
+            s,
+            &format!("fluid_block[{i}].gas_fraction"),
+            "gas",
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "pellets"))]
+fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    if !sc.pellets.is_empty() {
+        return Err(not_built(s, "pellet", "pellets"));
+    }
+    if !sc.pellet_packings.is_empty() {
+        return Err(not_built(s, "pellet_packing", "pellets"));
+    }
+    if sc.pellet_settings.is_some() {
+        return Err(not_built(s, "pellets", "pellets"));
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "pellets"))]
+fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
+    match s.scene.reaction {
+        Some(_) => Err(not_built(s, "reaction", "pellets")),
+        None => Ok(()),
+    }
 }
 
 fn validate_snapshots(s: &LoadedScene) -> Result<(), SceneError> {
@@ -709,5 +769,20 @@ hi = [0.3, 0.2]
         assert!(e.contains("spacing"), "{e}");
         let e = err(&GOOD.replace("hi = [0.3, 0.2]", "hi = [0.05, 0.2]"));
         assert!(e.contains("outside the tank"), "{e}");
+    }
+
+    #[cfg(not(feature = "gas"))]
+    #[test]
+    fn gas_is_refused_by_name_without_its_feature() {
+        let e = err(&(GOOD.to_owned() + "\n[gas]\ntemperature = 300.0\n"));
+        assert!(e.contains("`gas`") && e.contains("cargo feature"), "{e}");
+    }
+
+    #[cfg(not(feature = "pellets"))]
+    #[test]
+    fn pellets_are_refused_by_name_without_their_feature() {
+        let pellet = "\n[[pellet]]\nshape = { kind = \"ball\", radius = 0.01 }\nposition = [0.05, 0.05]\nmaterial = \"water\"\n";
+        let e = err(&(GOOD.to_owned() + pellet));
+        assert!(e.contains("pellet") && e.contains("cargo feature"), "{e}");
     }
 }

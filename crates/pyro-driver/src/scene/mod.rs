@@ -12,9 +12,24 @@ mod check;
 mod lines;
 
 pub use check::validate;
+#[cfg(feature = "gas")]
 pub use gas_continuum::{GasConfig, GasSourceConfig};
 pub use lines::line_of;
+#[cfg(feature = "pellets")]
 pub use rigid_pellets::{PelletConfig, ReactionConfig};
+
+/// Without the `gas` feature, `[gas]` is read only to be refused by name.
+#[cfg(not(feature = "gas"))]
+pub type GasConfig = toml::Value;
+/// Without the `gas` feature, `[[gas_source]]` is read only to be refused.
+#[cfg(not(feature = "gas"))]
+pub type GasSourceConfig = toml::Value;
+/// Without the `pellets` feature, `[pellets]` is read only to be refused.
+#[cfg(not(feature = "pellets"))]
+pub type PelletConfig = toml::Value;
+/// Without the `pellets` feature, `[reaction]` is read only to be refused.
+#[cfg(not(feature = "pellets"))]
+pub type ReactionConfig = toml::Value;
 use serde::{Deserialize, Serialize};
 use sph_fluid::DensityDiffusion;
 use sph_fluid::WallCondition;
