@@ -9,8 +9,17 @@ use std::fmt;
 use std::fs;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
 use std::sync::atomic::{AtomicU64, Ordering};
+
+mod canvas;
+mod colour;
+mod font;
+
+use canvas::{Canvas, encode};
+pub use colour::Colormap;
+#[cfg(test)]
+use font::FONT;
+use font::{GLYPH_ROWS, draw_text, text_width};
 
 type Rgb = [u8; 3];
 
@@ -21,87 +30,6 @@ const NAN_GREY: Rgb = [160, 160, 160];
 /// Largest plot side in pixels; keeps memory bounded (8192² RGB ≈ 200 MB).
 const MAX_DIM: i64 = 8192;
 const N_TICKS: usize = 5;
-
-/// Colour map used to turn a scalar value into a colour.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Colormap {
-    /// Blue (minimum) → cyan → green → yellow → red (maximum), like "jet".
-    #[default]
-    BlueRed,
-    /// Dark purple/black (minimum) → red → orange → pale yellow (maximum);
-    /// a piecewise-linear approximation of the perceptual "inferno" map.
-    Inferno,
-}
-
-const BLUE_RED_STOPS: &[(f64, Rgb)] = &[
-    (0.0, [0, 0, 150]),
-    (0.13, [0, 0, 255]),
-    (0.36, [0, 255, 255]),
-    (0.5, [0, 255, 0]),
-    (0.64, [255, 255, 0]),
-    (0.87, [255, 0, 0]),
-    (1.0, [160, 0, 0]),
-];
-
-const INFERNO_STOPS: &[(f64, Rgb)] = &[
-    (0.0, [0, 0, 4]),
-    (0.1, [22, 11, 57]),
-    (0.2, [66, 10, 104]),
-    (0.3, [106, 23, 110]),
-    (0.4, [147, 38, 103]),
-    (0.5, [188, 55, 84]),
-    (0.6, [221, 81, 58]),
-    (0.7, [243, 120, 25]),
-    (0.8, [252, 165, 10]),
-    (0.9, [246, 215, 70]),
-    (1.0, [252, 255, 164]),
-];
-
-impl Colormap {
-    const NAMES: &'static str = "blue_red, inferno";
-
-    /// Colour at normalised position `t` in [0, 1] (clamped); NaN gives grey.
-    pub fn colour(self, t: f64) -> [u8; 3] {
-        if t.is_nan() {
-            return NAN_GREY;
-        }
-        let stops = match self {
-            Colormap::BlueRed => BLUE_RED_STOPS,
-            Colormap::Inferno => INFERNO_STOPS,
-        };
-        let t = t.clamp(0.0, 1.0);
-        for w in stops.windows(2) {
-            let ((t0, c0), (t1, c1)) = (w[0], w[1]);
-            if t <= t1 {
-                let f = (t - t0) / (t1 - t0);
-                let mix = |a: u8, b: u8| (a as f64 + (b as f64 - a as f64) * f).round() as u8;
-                return [mix(c0[0], c1[0]), mix(c0[1], c1[1]), mix(c0[2], c1[2])];
-            }
-        }
-        stops[stops.len() - 1].1
-    }
-}
-
-impl FromStr for Colormap {
-    type Err = SnapshotError;
-    /// Parses "blue_red" or "inferno" (case-insensitive).
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "blue_red" => Ok(Colormap::BlueRed),
-            "inferno" => Ok(Colormap::Inferno),
-            _ => Err(SnapshotError::UnknownColormap(s.to_string())),
-        }
-    }
-}
-
-impl fmt::Display for Colormap {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Colormap::BlueRed => "blue_red",
-            Colormap::Inferno => "inferno",
-        })
-    }
-}
 
 /// Everything needed to render one snapshot image.
 #[derive(Debug, Clone, Copy)]
@@ -454,46 +382,6 @@ fn format_ticks(vals: &[f64], step: f64) -> Vec<String> {
     labels
 }
 
-/// RGB8 pixel buffer with clipped drawing primitives.
-struct Canvas {
-    w: i64,
-    h: i64,
-    buf: Vec<u8>,
-}
-
-impl Canvas {
-    fn new(w: i64, h: i64) -> Self {
-        Canvas {
-            w,
-            h,
-            buf: WHITE.repeat((w * h) as usize),
-        }
-    }
-
-    /// Fill `[x0, x1) × [y0, y1)`, clipped to the image.
-    fn fill(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, c: Rgb) {
-        let (x0, x1) = (x0.max(0), x1.min(self.w));
-        let (y0, y1) = (y0.max(0), y1.min(self.h));
-        for y in y0..y1 {
-            let row = (y * self.w) as usize * 3;
-            for px in
-                self.buf[row + x0 as usize * 3..row + x1.max(x0) as usize * 3].chunks_exact_mut(3)
-            {
-                px.copy_from_slice(&c);
-            }
-        }
-    }
-
-    /// Frame of thickness `t` drawn just outside `r`, so `r` stays untouched.
-    fn frame(&mut self, r: &Rect, t: i64, c: Rgb) {
-        let (x0, y0, x1, y1) = (r.x - t, r.y - t, r.x + r.w + t, r.y + r.h + t);
-        self.fill(x0, y0, x1, r.y, c);
-        self.fill(x0, r.y + r.h, x1, y1, c);
-        self.fill(x0, r.y, r.x, r.y + r.h, c);
-        self.fill(r.x + r.w, r.y, x1, r.y + r.h, c);
-    }
-}
-
 fn draw_particles(c: &mut Canvas, s: &Snapshot, plot: &Rect, vmin: f64, vmax: f64) {
     let sx = plot.w as f64 / (s.hi[0] - s.lo[0]);
     let sy = plot.h as f64 / (s.hi[1] - s.lo[1]);
@@ -558,149 +446,6 @@ fn draw_colour_bar(c: &mut Canvas, lay: &Layout, cmap: Colormap) {
         draw_text(c, label, (lay.tick_x, y - cap / 2), s, INK);
     }
 }
-
-fn encode(c: &Canvas) -> Result<Vec<u8>, SnapshotError> {
-    let mut out = Vec::new();
-    let mut enc = png::Encoder::new(&mut out, c.w as u32, c.h as u32);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut w = enc.write_header()?;
-    w.write_image_data(&c.buf)?;
-    w.finish()?;
-    Ok(out)
-}
-
-const GLYPH_ROWS: usize = 7;
-/// Horizontal advance per character, in font pixels (5 columns + 1 gap).
-const ADVANCE: i64 = 6;
-
-/// Longer text is cut off, so a runaway string cannot blow up the image size.
-const MAX_TEXT_CHARS: usize = 200;
-
-/// Text width in px.
-fn text_width(text: &str, scale: i64) -> i64 {
-    let n = text.chars().count().min(MAX_TEXT_CHARS) as i64;
-    (n * ADVANCE - 1).max(0) * scale
-}
-
-/// Draw `text` with its top-left corner at `pos`; rows past the cap height
-/// are used by descenders.
-fn draw_text(c: &mut Canvas, text: &str, pos: (i64, i64), scale: i64, col: Rgb) {
-    for (i, ch) in text.chars().take(MAX_TEXT_CHARS).enumerate() {
-        let (rows, drop) = glyph(ch);
-        let gx = pos.0 + i as i64 * ADVANCE * scale;
-        for (r, bits) in rows.iter().enumerate() {
-            let gy = pos.1 + (r as i64 + drop) * scale;
-            for k in 0..5 {
-                if bits & (0b10000 >> k) != 0 {
-                    let x = gx + k * scale;
-                    c.fill(x, gy, x + scale, gy + scale, col);
-                }
-            }
-        }
-    }
-}
-
-/// Glyph bitmap and its downward shift in font rows (descenders).
-/// Unknown characters are drawn as '?'.
-fn glyph(ch: char) -> ([u8; GLYPH_ROWS], i64) {
-    let rows = FONT
-        .iter()
-        .find(|(c, _)| *c == ch)
-        .or_else(|| FONT.iter().find(|(c, _)| *c == '?'))
-        .map_or([0; GLYPH_ROWS], |(_, g)| *g);
-    let drop = match ch {
-        'g' | 'p' | 'q' | 'y' | ',' => 2,
-        'j' => 1,
-        _ => 0,
-    };
-    (rows, drop)
-}
-
-/// 5×7 bitmap font: one byte per row, bit 4 is the leftmost column.
-/// Hand-drawn for this module.
-#[rustfmt::skip]
-const FONT: &[(char, [u8; GLYPH_ROWS])] = &[
-    (' ', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000]),
-    ('0', [0b01110, 0b10001, 0b10011, 0b10101, 0b11001, 0b10001, 0b01110]),
-    ('1', [0b00100, 0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110]),
-    ('2', [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b01000, 0b11111]),
-    ('3', [0b11111, 0b00010, 0b00100, 0b00010, 0b00001, 0b10001, 0b01110]),
-    ('4', [0b00010, 0b00110, 0b01010, 0b10010, 0b11111, 0b00010, 0b00010]),
-    ('5', [0b11111, 0b10000, 0b11110, 0b00001, 0b00001, 0b10001, 0b01110]),
-    ('6', [0b00110, 0b01000, 0b10000, 0b11110, 0b10001, 0b10001, 0b01110]),
-    ('7', [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b01000, 0b01000]),
-    ('8', [0b01110, 0b10001, 0b10001, 0b01110, 0b10001, 0b10001, 0b01110]),
-    ('9', [0b01110, 0b10001, 0b10001, 0b01111, 0b00001, 0b00010, 0b01100]),
-    ('A', [0b01110, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001]),
-    ('B', [0b11110, 0b10001, 0b10001, 0b11110, 0b10001, 0b10001, 0b11110]),
-    ('C', [0b01110, 0b10001, 0b10000, 0b10000, 0b10000, 0b10001, 0b01110]),
-    ('D', [0b11100, 0b10010, 0b10001, 0b10001, 0b10001, 0b10010, 0b11100]),
-    ('E', [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b11111]),
-    ('F', [0b11111, 0b10000, 0b10000, 0b11110, 0b10000, 0b10000, 0b10000]),
-    ('G', [0b01110, 0b10001, 0b10000, 0b10111, 0b10001, 0b10001, 0b01111]),
-    ('H', [0b10001, 0b10001, 0b10001, 0b11111, 0b10001, 0b10001, 0b10001]),
-    ('I', [0b01110, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110]),
-    ('J', [0b00111, 0b00010, 0b00010, 0b00010, 0b00010, 0b10010, 0b01100]),
-    ('K', [0b10001, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010, 0b10001]),
-    ('L', [0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b10000, 0b11111]),
-    ('M', [0b10001, 0b11011, 0b10101, 0b10101, 0b10001, 0b10001, 0b10001]),
-    ('N', [0b10001, 0b10001, 0b11001, 0b10101, 0b10011, 0b10001, 0b10001]),
-    ('O', [0b01110, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110]),
-    ('P', [0b11110, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000, 0b10000]),
-    ('Q', [0b01110, 0b10001, 0b10001, 0b10001, 0b10101, 0b10010, 0b01101]),
-    ('R', [0b11110, 0b10001, 0b10001, 0b11110, 0b10100, 0b10010, 0b10001]),
-    ('S', [0b01111, 0b10000, 0b10000, 0b01110, 0b00001, 0b00001, 0b11110]),
-    ('T', [0b11111, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100]),
-    ('U', [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01110]),
-    ('V', [0b10001, 0b10001, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100]),
-    ('W', [0b10001, 0b10001, 0b10001, 0b10101, 0b10101, 0b10101, 0b01010]),
-    ('X', [0b10001, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001, 0b10001]),
-    ('Y', [0b10001, 0b10001, 0b01010, 0b00100, 0b00100, 0b00100, 0b00100]),
-    ('Z', [0b11111, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b11111]),
-    ('a', [0b00000, 0b00000, 0b01110, 0b00001, 0b01111, 0b10001, 0b01111]),
-    ('b', [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b11110]),
-    ('c', [0b00000, 0b00000, 0b01110, 0b10000, 0b10000, 0b10001, 0b01110]),
-    ('d', [0b00001, 0b00001, 0b01101, 0b10011, 0b10001, 0b10001, 0b01111]),
-    ('e', [0b00000, 0b00000, 0b01110, 0b10001, 0b11111, 0b10000, 0b01110]),
-    ('f', [0b00110, 0b01001, 0b01000, 0b11100, 0b01000, 0b01000, 0b01000]),
-    // g, j, p, q, y and ',' are shifted down by `glyph` to form descenders.
-    ('g', [0b01111, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110]),
-    ('h', [0b10000, 0b10000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001]),
-    ('i', [0b00100, 0b00000, 0b01100, 0b00100, 0b00100, 0b00100, 0b01110]),
-    ('j', [0b00010, 0b00000, 0b00110, 0b00010, 0b00010, 0b10010, 0b01100]),
-    ('k', [0b10000, 0b10000, 0b10010, 0b10100, 0b11000, 0b10100, 0b10010]),
-    ('l', [0b01100, 0b00100, 0b00100, 0b00100, 0b00100, 0b00100, 0b01110]),
-    ('m', [0b00000, 0b00000, 0b11010, 0b10101, 0b10101, 0b10001, 0b10001]),
-    ('n', [0b00000, 0b00000, 0b10110, 0b11001, 0b10001, 0b10001, 0b10001]),
-    ('o', [0b00000, 0b00000, 0b01110, 0b10001, 0b10001, 0b10001, 0b01110]),
-    ('p', [0b11110, 0b10001, 0b10001, 0b10001, 0b11110, 0b10000, 0b10000]),
-    ('q', [0b01111, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b00001]),
-    ('r', [0b00000, 0b00000, 0b10110, 0b11001, 0b10000, 0b10000, 0b10000]),
-    ('s', [0b00000, 0b00000, 0b01111, 0b10000, 0b01110, 0b00001, 0b11110]),
-    ('t', [0b01000, 0b01000, 0b11100, 0b01000, 0b01000, 0b01001, 0b00110]),
-    ('u', [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b10011, 0b01101]),
-    ('v', [0b00000, 0b00000, 0b10001, 0b10001, 0b10001, 0b01010, 0b00100]),
-    ('w', [0b00000, 0b00000, 0b10001, 0b10001, 0b10101, 0b10101, 0b01010]),
-    ('x', [0b00000, 0b00000, 0b10001, 0b01010, 0b00100, 0b01010, 0b10001]),
-    ('y', [0b10001, 0b10001, 0b10001, 0b10001, 0b01111, 0b00001, 0b01110]),
-    ('z', [0b00000, 0b00000, 0b11111, 0b00010, 0b00100, 0b01000, 0b11111]),
-    ('.', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b01100]),
-    (',', [0b00000, 0b00000, 0b00000, 0b00000, 0b01100, 0b00100, 0b01000]),
-    ('-', [0b00000, 0b00000, 0b00000, 0b01110, 0b00000, 0b00000, 0b00000]),
-    ('+', [0b00000, 0b00100, 0b00100, 0b11111, 0b00100, 0b00100, 0b00000]),
-    ('_', [0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b00000, 0b11111]),
-    ('=', [0b00000, 0b00000, 0b11111, 0b00000, 0b11111, 0b00000, 0b00000]),
-    ('(', [0b00010, 0b00100, 0b01000, 0b01000, 0b01000, 0b00100, 0b00010]),
-    (')', [0b01000, 0b00100, 0b00010, 0b00010, 0b00010, 0b00100, 0b01000]),
-    ('/', [0b00001, 0b00001, 0b00010, 0b00100, 0b01000, 0b10000, 0b10000]),
-    (':', [0b00000, 0b01100, 0b01100, 0b00000, 0b01100, 0b01100, 0b00000]),
-    ('%', [0b11000, 0b11001, 0b00010, 0b00100, 0b01000, 0b10011, 0b00011]),
-    ('[', [0b01110, 0b01000, 0b01000, 0b01000, 0b01000, 0b01000, 0b01110]),
-    (']', [0b01110, 0b00010, 0b00010, 0b00010, 0b00010, 0b00010, 0b01110]),
-    ('^', [0b00100, 0b01010, 0b10001, 0b00000, 0b00000, 0b00000, 0b00000]),
-    ('?', [0b01110, 0b10001, 0b00001, 0b00010, 0b00100, 0b00000, 0b00100]),
-];
 
 #[cfg(test)]
 mod tests {
