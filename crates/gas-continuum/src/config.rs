@@ -114,6 +114,15 @@ impl Default for GasConfig {
     }
 }
 
+/// The gas model's key in a `[[fluid_block]]` table.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct BlockGasKeys {
+    /// Initial gas volume fraction, 1: the block is a mixture whose liquid
+    /// is at the bath's pressure.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_fraction: Option<Real>,
+}
+
 /// `[[gas_source]]`: gas injected into the bath particles inside a box.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

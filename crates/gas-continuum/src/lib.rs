@@ -23,6 +23,6 @@ pub mod surface;
 pub mod transport;
 
 pub use closure::{ConstantSlip, DragClosure, LinearDrag};
-pub use config::{GasConfig, GasSourceConfig, PressureGradientKind, SlipClosureKind};
+pub use config::{BlockGasKeys, GasConfig, GasSourceConfig, PressureGradientKind, SlipClosureKind};
 pub use source::FixedSource;
 pub use transport::{GasLedger, GasTransport};

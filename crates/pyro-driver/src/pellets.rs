@@ -203,7 +203,7 @@ where
                     density: density(m),
                 },
                 material: m,
-                temperature: pk.temperature,
+                temperature: pk.heat.temperature,
                 key: key.clone(),
             });
         }
@@ -258,7 +258,7 @@ where
             density,
         },
         material,
-        temperature: p.temperature,
+        temperature: p.heat.temperature,
         key: key.to_owned(),
     })
 }

@@ -13,7 +13,7 @@ use crate::scene::{LoadedScene, SceneError};
 use gas_continuum::GasTransport;
 #[cfg(feature = "pellets")]
 use rigid_pellets::PelletPhase;
-use sph_fluid::heat::{ConductionEq7, ThermalMaterial};
+use sph_fluid::heat::ConductionEq7;
 use sph_fluid::{FluidSystem, ParticleKind, Real, Scheme};
 use sph_kernels::Space;
 
@@ -219,22 +219,7 @@ fn conduction_of(s: &LoadedScene) -> Option<ConductionEq7> {
         .scene
         .materials
         .iter()
-        .map(|m| {
-            ThermalMaterial::from_properties(
-                m.conductivity
-                    .as_ref()
-                    .map(|p| p.nodes())
-                    .unwrap_or_default(),
-                m.heat_capacity
-                    .as_ref()
-                    .map(|p| p.nodes())
-                    .unwrap_or_default(),
-                m.latent_heat,
-                m.solidus,
-                m.liquidus,
-                m.solid_viscosity_ratio,
-            )
-        })
+        .map(|m| m.heat.material())
         .collect();
     let melt_viscosity = s.scene.materials.iter().map(|m| m.viscosity).collect();
     Some(heat.conduction(thermal, melt_viscosity))

@@ -121,6 +121,17 @@ fn periodic<const D: usize>(s: &LoadedScene) -> [bool; D] {
     })
 }
 
+/// A block's initial gas fraction (none without the gas model).
+fn block_gas_fraction(b: &crate::scene::FluidBlockSpec) -> Real {
+    #[cfg(feature = "gas")]
+    return b.gas.gas_fraction.unwrap_or(0.0);
+    #[cfg(not(feature = "gas"))]
+    {
+        let _ = b;
+        0.0
+    }
+}
+
 /// The fluid blocks, each at hydrostatic density below its top when asked.
 fn add_blocks<const D: usize>(
     s: &LoadedScene,
@@ -160,7 +171,7 @@ fn add_blocks<const D: usize>(
         // A gassy block is a mixture: each particle's liquid mass and
         // density are (1 - eps0) of the pure liquid's in the same volume,
         // so its liquid is at the bath's pressure and the level holds the gas.
-        let eps0 = b.gas_fraction.unwrap_or(0.0);
+        let eps0 = block_gas_fraction(b);
         if eps0 > 0.0 {
             let from = particles.len() - n;
             for a in from..particles.len() {
@@ -168,7 +179,7 @@ fn add_blocks<const D: usize>(
                 particles.density[a] *= 1.0 - eps0;
             }
         }
-        tags.push(n, b.temperature, true, None, eps0);
+        tags.push(n, b.heat.temperature, true, None, eps0);
     }
 }
 
@@ -201,7 +212,7 @@ fn add_walls<const D: usize>(
             m,
             wall_rho0,
         );
-        tags.push(n, t.temperature, t.conducting, None, 0.0);
+        tags.push(n, t.heat.temperature, t.heat.conducting, None, 0.0);
     }
     for w in &sc.walls {
         let m = w.material.as_deref().map_or(0, |n| material_id(s, n));
@@ -219,7 +230,13 @@ fn add_walls<const D: usize>(
             wall_rho0,
             velocity,
         );
-        tags.push(n, w.temperature, w.conducting, w.heat_flux, 0.0);
+        tags.push(
+            n,
+            w.heat.temperature,
+            w.heat.conducting,
+            w.heat.heat_flux,
+            0.0,
+        );
     }
 }
 

@@ -325,7 +325,7 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         if let Some(i) = sc
             .fluid_blocks
             .iter()
-            .position(|b| b.gas_fraction.is_some())
+            .position(|b| b.gas.gas_fraction.is_some())
         {
             return Err(s.invalid(
                 &format!("fluid_block[{i}].gas_fraction"),
@@ -350,7 +350,7 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         ));
     }
     for (i, b) in sc.fluid_blocks.iter().enumerate() {
-        if let Some(e) = b.gas_fraction {
+        if let Some(e) = b.gas.gas_fraction {
             gas.validate_fraction(e)
                 .map_err(|reason| s.invalid(&format!("fluid_block[{i}].gas_fraction"), reason))?;
         }
@@ -395,14 +395,10 @@ fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
 #[cfg(feature = "pellets")]
 fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
-    let temperature = |key: &str, t: Option<f64>| -> Result<(), SceneError> {
-        match (t, sc.heat.is_some()) {
-            (Some(t), _) => finite_positive(s, key, t, "a temperature"),
-            (None, true) => {
-                Err(s.invalid(key, "with [heat], every pellet needs a `temperature` (K)"))
-            }
-            (None, false) => Ok(()),
-        }
+    // A pellet's temperature is needed with [heat] and ignored without.
+    let temperature = |key: &str, t: &sph_fluid::heat::InitialTemperatureKeys| match sc.heat {
+        Some(_) => t.validate(true, "pellet").map_err(model_error(s, key)),
+        None => Ok(()),
     };
     for (i, p) in sc.pellets.iter().enumerate() {
         let key = format!("pellet[{i}]");
@@ -411,7 +407,7 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
             vector(s, &format!("{key}.velocity"), v)?;
         }
         material_known(s, &format!("{key}.material"), &p.material)?;
-        temperature(&format!("{key}.temperature"), p.temperature)?;
+        temperature(&key, &p.heat)?;
     }
     for (i, p) in sc.pellet_packings.iter().enumerate() {
         let key = format!("pellet_packing[{i}]");
@@ -425,7 +421,7 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
             return Err(s.invalid(&format!("{key}.gap"), format!("must be >= 0, got {g}")));
         }
         material_known(s, &format!("{key}.material"), &p.material)?;
-        temperature(&format!("{key}.temperature"), p.temperature)?;
+        temperature(&key, &p.heat)?;
     }
     if let Some(set) = &sc.pellet_settings {
         set.validate().map_err(model_error(s, "pellets"))?;
@@ -456,7 +452,7 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
     if let Some(i) = sc
         .fluid_blocks
         .iter()
-        .position(|b| b.gas_fraction.is_some())
+        .position(|b| b.gas.gas_fraction.is_some())
     {
         return Err(not_built(
             s,
@@ -526,151 +522,38 @@ fn validate_snapshots(s: &LoadedScene) -> Result<(), SceneError> {
     Ok(())
 }
 
-fn property(s: &LoadedScene, key: &str, p: &super::Property, what: &str) -> Result<(), SceneError> {
-    let nodes = p.nodes();
-    if nodes.is_empty() {
-        return Err(s.invalid(key, format!("{what}: the table is empty")));
-    }
-    for (i, &(t, v)) in nodes.iter().enumerate() {
-        if !(v.is_finite() && v > 0.0 && t.is_finite() && t >= 0.0) {
-            return Err(s.invalid(
-                key,
-                format!("{what} must be positive at a temperature >= 0 K, got {v} at {t} K"),
-            ));
-        }
-        if i > 0 && t <= nodes[i - 1].0 {
-            return Err(s.invalid(
-                key,
-                format!(
-                    "{what} table temperatures must increase ({t} K after {} K)",
-                    nodes[i - 1].0
-                ),
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Heat keys: required together, physical, and absent without [heat].
+/// Heat keys: the section's, each material's, block's and wall's (the
+/// model's own checks, `sph_fluid::heat`), and none of them without [heat].
 fn validate_heat(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
+    let with_heat = sc.heat.is_some();
+    for (i, b) in sc.fluid_blocks.iter().enumerate() {
+        b.heat
+            .validate(with_heat, "fluid block")
+            .map_err(model_error(s, &format!("fluid_block[{i}]")))?;
+    }
     let Some(h) = &sc.heat else {
-        for (i, b) in sc.fluid_blocks.iter().enumerate() {
-            if b.temperature.is_some() {
-                return Err(s.invalid(
-                    &format!("fluid_block[{i}].temperature"),
-                    "a temperature needs a [heat] section",
-                ));
-            }
-        }
         return Ok(());
     };
     h.validate().map_err(model_error(s, "heat"))?;
     for (i, m) in sc.materials.iter().enumerate() {
-        let k = |f: &str| format!("material[{i}].{f}");
-        let Some(kc) = &m.conductivity else {
-            return Err(s.invalid(
-                &format!("material[{i}]"),
-                "with [heat], every material needs `conductivity` (W/(m K))",
-            ));
-        };
-        property(s, &k("conductivity"), kc, "conductivity")?;
-        let Some(cp) = &m.heat_capacity else {
-            return Err(s.invalid(
-                &format!("material[{i}]"),
-                "with [heat], every material needs `heat_capacity` (J/(kg K))",
-            ));
-        };
-        property(s, &k("heat_capacity"), cp, "heat capacity")?;
-        if !(m.latent_heat.is_finite() && m.latent_heat >= 0.0) {
-            return Err(s.invalid(
-                &k("latent_heat"),
-                format!("must be zero or positive (J/kg), got {}", m.latent_heat),
-            ));
-        }
-        if m.latent_heat > 0.0 {
-            let (Some(ts), Some(tl)) = (m.solidus, m.liquidus) else {
-                return Err(s.invalid(
-                    &k("latent_heat"),
-                    "a latent heat needs `solidus` and `liquidus` (K)",
-                ));
-            };
-            if !(ts.is_finite() && ts > 0.0 && tl.is_finite() && tl >= ts) {
-                return Err(s.invalid(
-                    &k("liquidus"),
-                    format!("need 0 < solidus <= liquidus, got {ts} and {tl}"),
-                ));
-            }
-        }
+        m.heat
+            .validate()
+            .map_err(model_error(s, &format!("material[{i}]")))?;
     }
-    for (i, b) in sc.fluid_blocks.iter().enumerate() {
-        match b.temperature {
-            Some(t) if t.is_finite() && t > 0.0 => {}
-            Some(t) => {
-                return Err(s.invalid(
-                    &format!("fluid_block[{i}].temperature"),
-                    format!("must be a positive temperature in K, got {t}"),
-                ));
-            }
-            None => {
-                return Err(s.invalid(
-                    &format!("fluid_block[{i}]"),
-                    "with [heat], every fluid block needs `temperature` (K)",
-                ));
-            }
+    if let Some(t) = &sc.tank {
+        if t.heat.heat_flux.is_some() {
+            return Err(s.invalid(
+                "tank.heat_flux",
+                "a prescribed heat flux belongs to a [[wall]], not the [tank]",
+            ));
         }
+        t.heat.validate().map_err(model_error(s, "tank"))?;
     }
-    let walls = sc
-        .tank
-        .iter()
-        .map(|t| ("tank".to_owned(), t.temperature, t.conducting, None));
-    let walls = walls.chain(sc.walls.iter().enumerate().map(|(i, w)| {
-        (
-            format!("wall[{i}]"),
-            w.temperature,
-            w.conducting,
-            w.heat_flux,
-        )
-    }));
-    for (key, t, conducting, flux) in walls {
-        if let Some(t) = t
-            && !(t.is_finite() && t > 0.0)
-        {
-            return Err(s.invalid(
-                &format!("{key}.temperature"),
-                format!("must be a positive temperature in K, got {t}"),
-            ));
-        }
-        if conducting && t.is_none() {
-            return Err(s.invalid(
-                &format!("{key}.conducting"),
-                "a conducting solid needs its initial `temperature` (K)",
-            ));
-        }
-        if let Some(q) = flux {
-            if !q.is_finite() {
-                return Err(s.invalid(
-                    &format!("{key}.heat_flux"),
-                    format!("must be finite (W/m^2), got {q}"),
-                ));
-            }
-            if t.is_some() {
-                return Err(s.invalid(
-                    &format!("{key}.heat_flux"),
-                    "a wall has either `temperature` or `heat_flux`, not both",
-                ));
-            }
-        }
-    }
-    for (i, m) in sc.materials.iter().enumerate() {
-        if let Some(r) = m.solid_viscosity_ratio
-            && !(r.is_finite() && r >= 1.0)
-        {
-            return Err(s.invalid(
-                &format!("material[{i}].solid_viscosity_ratio"),
-                format!("must be >= 1, got {r}"),
-            ));
-        }
+    for (i, w) in sc.walls.iter().enumerate() {
+        w.heat
+            .validate()
+            .map_err(model_error(s, &format!("wall[{i}]")))?;
     }
     Ok(())
 }
@@ -720,6 +603,18 @@ hi = [0.3, 0.2]
     fn unknown_key_names_key_and_line() {
         let e = err(&GOOD.replace("end = 0.1", "end = 0.1\nfinish = 2.0"));
         assert!(e.contains("finish") && e.contains("line 10"), "{e}");
+    }
+
+    #[test]
+    fn unknown_key_in_a_shared_table_names_its_line() {
+        let e = err(&GOOD.replace(
+            "sound_speed = 20.0",
+            "sound_speed = 20.0\nconductivty = 1.0",
+        ));
+        assert!(
+            e.contains("s.toml:15") && e.contains("conductivty") && e.contains("line 11"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -13,7 +13,7 @@ mod lines;
 
 pub use check::validate;
 #[cfg(feature = "gas")]
-pub use gas_continuum::{GasConfig, GasSourceConfig};
+pub use gas_continuum::{BlockGasKeys, GasConfig, GasSourceConfig};
 pub use lines::line_of;
 #[cfg(feature = "pellets")]
 pub use rigid_pellets::{PelletConfig, ReactionConfig};
@@ -21,6 +21,14 @@ pub use rigid_pellets::{PelletConfig, ReactionConfig};
 /// Without the `gas` feature, `[gas]` is read only to be refused by name.
 #[cfg(not(feature = "gas"))]
 pub type GasConfig = toml::Value;
+/// Without the `gas` feature, a block's `gas_fraction` is read only to be refused.
+#[cfg(not(feature = "gas"))]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct BlockGasKeys {
+    /// Refused in this build.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_fraction: Option<toml::Value>,
+}
 /// Without the `gas` feature, `[[gas_source]]` is read only to be refused.
 #[cfg(not(feature = "gas"))]
 pub type GasSourceConfig = toml::Value;
@@ -33,7 +41,7 @@ pub type ReactionConfig = toml::Value;
 use serde::{Deserialize, Serialize};
 use sph_fluid::DensityDiffusion;
 use sph_fluid::WallCondition;
-pub use sph_fluid::heat::HeatConfig;
+pub use sph_fluid::heat::{HeatConfig, InitialTemperatureKeys, MaterialHeatKeys, WallHeatKeys};
 use sph_kernels::KernelKind;
 use std::path::{Path, PathBuf};
 
@@ -157,9 +165,9 @@ pub struct PelletSceneSpec {
     #[serde(default)]
     pub angular_velocity: Option<Angular>,
     pub material: String,
-    /// K (with [heat])
-    #[serde(default)]
-    pub temperature: Option<f64>,
+    /// The heat model's key: the initial temperature.
+    #[serde(flatten)]
+    pub heat: InitialTemperatureKeys,
 }
 
 /// `count` pellets of one shape placed at random in a region, without overlap.
@@ -178,25 +186,9 @@ pub struct PelletPackingSpec {
     #[serde(default)]
     pub random_rotation: bool,
     pub material: String,
-    #[serde(default)]
-    pub temperature: Option<f64>,
-}
-
-/// A property constant in temperature, or `[[T, value], ...]` with T ascending, linear between.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(untagged)]
-pub enum Property {
-    Constant(f64),
-    Table(Vec<[f64; 2]>),
-}
-
-impl Property {
-    pub fn nodes(&self) -> Vec<(f64, f64)> {
-        match self {
-            Property::Constant(v) => vec![(0.0, *v)],
-            Property::Table(t) => t.iter().map(|&[a, b]| (a, b)).collect(),
-        }
-    }
+    /// The heat model's key: the initial temperature.
+    #[serde(flatten)]
+    pub heat: InitialTemperatureKeys,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -388,25 +380,9 @@ pub struct MaterialSpec {
     pub sound_speed: f64,
     #[serde(default = "default_gamma")]
     pub gamma: f64,
-    /// W/(m K); required with [heat].
-    #[serde(default)]
-    pub conductivity: Option<Property>,
-    /// J/(kg K); required with [heat].
-    #[serde(default)]
-    pub heat_capacity: Option<Property>,
-    /// J/kg.
-    #[serde(default)]
-    pub latent_heat: f64,
-    /// K; required when latent_heat > 0.
-    #[serde(default)]
-    pub solidus: Option<f64>,
-    /// K; required when latent_heat > 0.
-    #[serde(default)]
-    pub liquidus: Option<f64>,
-    /// mu(fully solid) / mu(melt) of the law mu = mu_melt R^{f_s}; 1e5 by
-    /// default for materials with a latent heat.
-    #[serde(default)]
-    pub solid_viscosity_ratio: Option<f64>,
+    /// The heat model's keys (conductivity, heat capacity, latent heat, ...).
+    #[serde(flatten)]
+    pub heat: MaterialHeatKeys,
     /// Pa, added to eq 5 (0 for free surfaces; > 0 in closed boxes against
     /// the tensile instability).
     #[serde(default)]
@@ -434,12 +410,12 @@ pub struct FluidBlockSpec {
     /// Start from hydrostatic density below the block's top (with gravity).
     #[serde(default = "yes")]
     pub hydrostatic: bool,
-    /// Initial temperature, K; required with [heat].
-    #[serde(default)]
-    pub temperature: Option<f64>,
-    /// Initial gas volume fraction (with [gas]): the block is a mixture.
-    #[serde(default)]
-    pub gas_fraction: Option<f64>,
+    /// The heat model's key: the initial temperature.
+    #[serde(flatten)]
+    pub heat: InitialTemperatureKeys,
+    /// The gas model's key: the initial gas fraction.
+    #[serde(flatten)]
+    pub gas: BlockGasKeys,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -456,13 +432,9 @@ pub struct TankSpec {
     /// Material whose EOS the wall pressure uses; the first when absent.
     #[serde(default)]
     pub material: Option<String>,
-    /// Walls held at this temperature, K (or starting at it, with
-    /// `conducting`); insulated when absent.
-    #[serde(default)]
-    pub temperature: Option<f64>,
-    /// The walls are a solid that conducts and heats up (needs `temperature`).
-    #[serde(default)]
-    pub conducting: bool,
+    /// The heat model's keys (temperature, conducting).
+    #[serde(flatten)]
+    pub heat: WallHeatKeys,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -476,16 +448,9 @@ pub struct WallSpec {
     pub velocity: Option<Vec<f64>>,
     #[serde(default)]
     pub material: Option<String>,
-    /// Held at this temperature, K (or starting at it, with `conducting`);
-    /// insulated when absent.
-    #[serde(default)]
-    pub temperature: Option<f64>,
-    /// A solid block that conducts and heats up, e.g. a fixed cold pellet (needs `temperature`).
-    #[serde(default)]
-    pub conducting: bool,
-    /// Prescribed heat flux into the fluid, W/m^2 (otherwise insulated; not with `temperature`).
-    #[serde(default)]
-    pub heat_flux: Option<f64>,
+    /// The heat model's keys (temperature, conducting, heat_flux).
+    #[serde(flatten)]
+    pub heat: WallHeatKeys,
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -553,9 +518,11 @@ impl LoadedScene {
 
     /// Parses and validates `source`; `path` is only used in messages.
     pub fn from_str(source: &str, path: &Path) -> Result<Self, SceneError> {
-        let scene: Scene = toml::from_str(source).map_err(|e| SceneError::Parse {
-            path: path.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
+        let scene: Scene = toml::from_str(source).map_err(|e| {
+            lines::unknown_key_in_table(source, &e, path).unwrap_or_else(|| SceneError::Parse {
+                path: path.to_owned(),
+                message: e.to_string().trim_end().to_owned(),
+            })
         })?;
         let loaded = Self {
             scene,

@@ -123,3 +123,226 @@ impl ConductionEq7 {
         }
     }
 }
+
+/// A property constant in temperature, or `[[T, value], ...]` with T
+/// ascending (K), linear between the nodes and constant beyond them.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum Property {
+    /// The same value at every temperature.
+    Constant(Real),
+    /// `[T, value]` nodes, T in K ascending.
+    Table(Vec<[Real; 2]>),
+}
+
+impl Property {
+    /// The `(T, value)` nodes (a constant is one node).
+    pub fn nodes(&self) -> Vec<(Real, Real)> {
+        match self {
+            Property::Constant(v) => vec![(0.0, *v)],
+            Property::Table(t) => t.iter().map(|&[a, b]| (a, b)).collect(),
+        }
+    }
+
+    /// Positive values at temperatures >= 0 K that increase.
+    pub fn validate(&self, key: &str, what: &str) -> Result<(), ConfigError> {
+        let nodes = self.nodes();
+        if nodes.is_empty() {
+            return Err(ConfigError::new(key, format!("{what}: the table is empty")));
+        }
+        for (i, &(t, v)) in nodes.iter().enumerate() {
+            if !(v.is_finite() && v > 0.0 && t.is_finite() && t >= 0.0) {
+                return Err(ConfigError::new(
+                    key,
+                    format!("{what} must be positive at a temperature >= 0 K, got {v} at {t} K"),
+                ));
+            }
+            if i > 0 && t <= nodes[i - 1].0 {
+                return Err(ConfigError::new(
+                    key,
+                    format!(
+                        "{what} table temperatures must increase ({t} K after {} K)",
+                        nodes[i - 1].0
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The heat model's keys in a `[[material]]` table.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct MaterialHeatKeys {
+    /// Conductivity k, W/(m K); required with heat.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub conductivity: Option<Property>,
+    /// Specific heat c_p, J/(kg K); required with heat.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heat_capacity: Option<Property>,
+    /// Latent heat L, J/kg (0: no phase change).
+    #[serde(default)]
+    pub latent_heat: Real,
+    /// Solidus temperature, K; required when `latent_heat` > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solidus: Option<Real>,
+    /// Liquidus temperature, K; required when `latent_heat` > 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub liquidus: Option<Real>,
+    /// mu(fully solid) / mu(melt) of the law mu = mu_melt R^{f_s}, 1
+    /// (`DEFAULT_SOLID_VISCOSITY_RATIO` with a latent heat, else 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solid_viscosity_ratio: Option<Real>,
+}
+
+impl MaterialHeatKeys {
+    /// Checks a material's keys for a run with heat; keys relative to the
+    /// material's table.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let Some(k) = &self.conductivity else {
+            return Err(ConfigError::new(
+                "",
+                "with [heat], every material needs `conductivity` (W/(m K))",
+            ));
+        };
+        k.validate("conductivity", "conductivity")?;
+        let Some(cp) = &self.heat_capacity else {
+            return Err(ConfigError::new(
+                "",
+                "with [heat], every material needs `heat_capacity` (J/(kg K))",
+            ));
+        };
+        cp.validate("heat_capacity", "heat capacity")?;
+        let l = self.latent_heat;
+        if !(l.is_finite() && l >= 0.0) {
+            return Err(ConfigError::new(
+                "latent_heat",
+                format!("must be zero or positive (J/kg), got {l}"),
+            ));
+        }
+        if l > 0.0 {
+            let (Some(ts), Some(tl)) = (self.solidus, self.liquidus) else {
+                return Err(ConfigError::new(
+                    "latent_heat",
+                    "a latent heat needs `solidus` and `liquidus` (K)",
+                ));
+            };
+            if !(ts.is_finite() && ts > 0.0 && tl.is_finite() && tl >= ts) {
+                return Err(ConfigError::new(
+                    "liquidus",
+                    format!("need 0 < solidus <= liquidus, got {ts} and {tl}"),
+                ));
+            }
+        }
+        if let Some(r) = self.solid_viscosity_ratio
+            && !(r.is_finite() && r >= 1.0)
+        {
+            return Err(ConfigError::new(
+                "solid_viscosity_ratio",
+                format!("must be >= 1, got {r}"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The thermal material these keys describe (after `validate`).
+    pub fn material(&self) -> ThermalMaterial {
+        ThermalMaterial::from_properties(
+            self.conductivity
+                .as_ref()
+                .map(Property::nodes)
+                .unwrap_or_default(),
+            self.heat_capacity
+                .as_ref()
+                .map(Property::nodes)
+                .unwrap_or_default(),
+            self.latent_heat,
+            self.solidus,
+            self.liquidus,
+            self.solid_viscosity_ratio,
+        )
+    }
+}
+
+/// The heat model's key in a `[[fluid_block]]`, `[[pellet]]` or
+/// `[[pellet_packing]]` table.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct InitialTemperatureKeys {
+    /// Initial temperature, K; required with heat.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<Real>,
+}
+
+impl InitialTemperatureKeys {
+    /// With heat, the temperature is required and positive; without, it
+    /// must be absent. `what` names the table in messages (`fluid block`).
+    pub fn validate(&self, with_heat: bool, what: &str) -> Result<(), ConfigError> {
+        match (self.temperature, with_heat) {
+            (Some(t), true) if t.is_finite() && t > 0.0 => Ok(()),
+            (Some(t), true) => Err(ConfigError::new(
+                "temperature",
+                format!("must be a positive temperature in K, got {t}"),
+            )),
+            (None, true) => Err(ConfigError::new(
+                "",
+                format!("with [heat], every {what} needs `temperature` (K)"),
+            )),
+            (Some(_), false) => Err(ConfigError::new(
+                "temperature",
+                "a temperature needs a [heat] section",
+            )),
+            (None, false) => Ok(()),
+        }
+    }
+}
+
+/// The heat model's keys in a `[tank]` or `[[wall]]` table.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct WallHeatKeys {
+    /// Walls held at this temperature, K (or starting at it, with
+    /// `conducting`); insulated when absent.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<Real>,
+    /// The walls are a solid that conducts and heats up (needs `temperature`).
+    #[serde(default)]
+    pub conducting: bool,
+    /// Prescribed heat flux into the fluid, W/m^2 (`[[wall]]` only; not
+    /// with `temperature`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heat_flux: Option<Real>,
+}
+
+impl WallHeatKeys {
+    /// Checks a wall's keys; keys relative to the wall's table.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if let Some(t) = self.temperature
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(ConfigError::new(
+                "temperature",
+                format!("must be a positive temperature in K, got {t}"),
+            ));
+        }
+        if self.conducting && self.temperature.is_none() {
+            return Err(ConfigError::new(
+                "conducting",
+                "a conducting solid needs its initial `temperature` (K)",
+            ));
+        }
+        if let Some(q) = self.heat_flux {
+            if !q.is_finite() {
+                return Err(ConfigError::new(
+                    "heat_flux",
+                    format!("must be finite (W/m^2), got {q}"),
+                ));
+            }
+            if self.temperature.is_some() {
+                return Err(ConfigError::new(
+                    "heat_flux",
+                    "a wall has either `temperature` or `heat_flux`, not both",
+                ));
+            }
+        }
+        Ok(())
+    }
+}

@@ -9,5 +9,8 @@ pub use conduction::{
     ConductionEq7, ENTHALPY, SOLID_FRACTION, TEMPERATURE, WALL_HEAT_FLUX, thermal_density,
     thermal_mass,
 };
-pub use config::{DEFAULT_SOLID_VISCOSITY_RATIO, HeatConfig};
+pub use config::{
+    DEFAULT_SOLID_VISCOSITY_RATIO, HeatConfig, InitialTemperatureKeys, MaterialHeatKeys, Property,
+    WallHeatKeys,
+};
 pub use enthalpy::{EnthalpyCurve, ThermalMaterial};
