@@ -41,8 +41,25 @@ fn material_known(s: &LoadedScene, key: &str, name: &str) -> Result<(), SceneErr
     }
 }
 
-/// Every check that does not need the particles built.
+/// Every check that does not need the particles built: the shared keys
+/// section by section, then each model's.
 pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
+    validate_particles_and_physics(s)?;
+    validate_time(s)?;
+    validate_output(s)?;
+    validate_materials(s)?;
+    validate_blocks_and_walls(s)?;
+    validate_heat(s)?;
+    validate_domain(s)?;
+    validate_probes(s)?;
+    validate_pellets(s)?;
+    validate_gas(s)?;
+    validate_reaction(s)?;
+    validate_snapshots(s)
+}
+
+/// `dimension`, `name`, `[particles]` and `[physics]`.
+fn validate_particles_and_physics(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
     if sc.dimension != 2 && sc.dimension != 3 {
         return Err(s.invalid("dimension", format!("must be 2 or 3, got {}", sc.dimension)));
@@ -88,6 +105,12 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             ));
         }
     }
+    Ok(())
+}
+
+/// `[time]`.
+fn validate_time(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
     let t = &sc.time;
     finite_positive(s, "time.end", t.end, "the end time")?;
     finite_positive(s, "time.cfl", t.cfl, "the Courant number")?;
@@ -120,6 +143,12 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         t.max_density_deviation,
         "the density-deviation limit",
     )?;
+    Ok(())
+}
+
+/// `[output]`'s intervals.
+fn validate_output(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
     let o = &sc.output;
     for (key, v) in [
         ("output.interval", o.interval),
@@ -140,6 +169,12 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             format!("must be zero or positive, got {v}"),
         ));
     }
+    Ok(())
+}
+
+/// `[[material]]`: the fluid keys (each model checks its own).
+fn validate_materials(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
     if sc.materials.is_empty() {
         return Err(s.invalid("material", "at least one [[material]] is required"));
     }
@@ -170,6 +205,13 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             ));
         }
     }
+    Ok(())
+}
+
+/// `[[fluid_block]]`, `[tank]` and `[[wall]]` geometry.
+fn validate_blocks_and_walls(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    let dx = sc.particles.spacing;
     if sc.fluid_blocks.is_empty() && sc.pellets.is_empty() && sc.pellet_packings.is_empty() {
         return Err(s.invalid(
             "fluid_block",
@@ -217,7 +259,14 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             material_known(s, &format!("{key}.material"), m)?;
         }
     }
-    validate_heat(s)?;
+    Ok(())
+}
+
+/// `physics.flow`, `[domain]` and what holds the fluid.
+fn validate_domain(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    let dx = sc.particles.spacing;
+    let ratio = sc.particles.smoothing_ratio;
     if !sc.physics.flow && sc.time.dt_max.is_none() {
         return Err(s.invalid(
             "time.dt_max",
@@ -274,6 +323,12 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             "a scene with gravity needs a [tank], [[wall]]s or periodic axes to hold the fluid",
         ));
     }
+    Ok(())
+}
+
+/// `[[probe]]`.
+fn validate_probes(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
     for (i, p) in sc.probes.iter().enumerate() {
         let key = format!("probe[{i}]");
         match p.quantity {
@@ -308,11 +363,9 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             ));
         }
     }
-    validate_pellets(s)?;
-    validate_gas(s)?;
-    validate_reaction(s)?;
-    validate_snapshots(s)
+    Ok(())
 }
+
 
 /// [gas], [[gas_source]] and the blocks' `gas_fraction`.
 #[cfg(feature = "gas")]
