@@ -4,7 +4,9 @@
 
 use sph_fluid::{Real, Vector};
 
+/// A drag law: the gas velocity relative to the liquid (eq 11 and others).
 pub trait DragClosure<const D: usize>: Send + Sync {
+    /// The closure's name (`linear_drag`, ...).
     fn name(&self) -> &'static str;
     /// Whether `slip_velocity` reads the pressure gradient (else it is not computed).
     fn needs_pressure_gradient(&self) -> bool {
@@ -21,6 +23,7 @@ pub trait DragClosure<const D: usize>: Send + Sync {
 /// hydrostatic bath grad P = rho g, so the gas rises at rho g / H.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LinearDrag {
+    /// Drag coefficient H, kg/(m^3 s).
     pub coefficient: Real,
 }
 
@@ -49,6 +52,7 @@ impl<const D: usize> DragClosure<D> for LinearDrag {
 /// A fixed slip speed against gravity, m/s (the Kynch test's "constant slip").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ConstantSlip {
+    /// Slip speed against gravity, m/s.
     pub speed: Real,
 }
 

@@ -4,16 +4,19 @@
 use serde::{Deserialize, Serialize};
 use sph_fluid::{ParticleKind, Particles, Real, Vector};
 
+/// A molar gas rate shared by the bath particles inside a box.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "")]
 pub struct FixedSource<const D: usize> {
-    /// m
+    /// Lower corner of the box, m.
     pub lo: Vector<D>,
+    /// Upper corner of the box, m.
     pub hi: Vector<D>,
     /// mol/s (per metre in 2D), shared equally by the bath particles inside.
     pub rate: Real,
     /// s: active from `start` to `end`.
     pub start: Real,
+    /// End of the active interval (exclusive), s.
     pub end: Real,
 }
 

@@ -111,7 +111,10 @@ impl<const D: usize> Local<D> {
     }
 }
 
+/// Eq 9: the gas moles carried by the bath particles, moved by the slip and
+/// vented at the free surface.
 pub struct GasTransport<const D: usize> {
+    /// The drag law that sets the slip velocity.
     pub closure: Box<dyn DragClosure<D>>,
     /// Pressure above the bath, Pa; the gas's absolute pressure is this plus the bath's gauge pressure.
     pub ambient_pressure: Real,
@@ -121,8 +124,11 @@ pub struct GasTransport<const D: usize> {
     pub max_fraction: Real,
     /// Gas reaching the free surface leaves the bath (off: a closed lid).
     pub vent: bool,
+    /// Shepard sum below which a particle is at the free surface (surface.rs).
     pub surface_threshold: Real,
+    /// Fixed gas sources (lances, porous plugs).
     pub sources: Vec<FixedSource<D>>,
+    /// Gas generated and vented so far, mol (per metre in 2D).
     pub ledger: GasLedger,
     /// Feed the closure the SPH pressure gradient (else the mixture's
     /// hydrostatic rho g: see `GasTransport::new`).
@@ -154,6 +160,10 @@ pub struct GasTransport<const D: usize> {
 }
 
 impl<const D: usize> GasTransport<D> {
+    /// The transport with `closure`'s slip for a fluid of these materials,
+    /// kernel, spacing dx, m, and smoothing length h, m; the other settings
+    /// take their defaults (101325 Pa above the bath, 1773 K, eps_max = 0.3,
+    /// venting on).
     pub fn new(
         closure: Box<dyn DragClosure<D>>,
         materials: &[Material],

@@ -16,6 +16,7 @@ type Ori<const D: usize> = <Space<D> as RigidDim<D>>::Orientation;
 type Ang<const D: usize> = <Space<D> as RigidDim<D>>::Angular;
 type Inertia<const D: usize> = <Space<D> as RigidDim<D>>::Inertia;
 
+/// A pellet as a rigid body: its mass properties, state and the particles it carries.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "")]
 pub struct RigidBody<const D: usize>
@@ -31,6 +32,7 @@ where
     pub inertia: Inertia<D>,
     /// Centre of mass, m.
     pub position: Vector<D>,
+    /// Body-to-world rotation (an angle in 2D, a unit quaternion in 3D).
     pub orientation: Ori<D>,
     /// m/s
     pub velocity: Vector<D>,
@@ -54,6 +56,7 @@ impl<const D: usize> RigidBody<D>
 where
     Space<D>: RigidDim<D>,
 {
+    /// Angular velocity omega = R I^-1 R^T L, rad/s.
     pub fn angular_velocity(&self) -> Ang<D> {
         <Space<D>>::angular_velocity(&self.orientation, &self.inertia, &self.angular_momentum)
     }

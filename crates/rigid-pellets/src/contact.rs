@@ -24,6 +24,7 @@
 use serde::{Deserialize, Serialize};
 use sph_fluid::{Real, Vector};
 
+/// The linear spring-dashpot contact between particles of different solids.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SoftContact {
     /// Pairs closer than this touch, m.

@@ -28,7 +28,9 @@ pub trait RigidDim<const D: usize>: Copy + Send + Sync + 'static {
     /// Inertia about the centre of mass in the body frame, kg m^2 (per metre in 2D).
     type Inertia: Copy + Debug + PartialEq + Send + Sync + Serialize + DeserializeOwned;
 
+    /// The orientation of no rotation.
     fn identity() -> Self::Orientation;
+    /// A zero angular quantity (velocity, momentum or torque).
     fn zero_angular() -> Self::Angular;
     /// The orientation from a rotation vector (axis times angle, rad; one
     /// component in 2D). `None` when the length is wrong.

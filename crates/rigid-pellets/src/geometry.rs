@@ -13,25 +13,32 @@ use sph_kernels::Space;
 /// A pellet shape in its body frame, m. Vectors have D components.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ShapeSpec {
+    /// A disc in 2D, a sphere in 3D, centred on the origin.
     Ball {
+        /// Radius, m.
         radius: Real,
     },
     /// A box of these half-widths, centred on the origin.
     Cuboid {
+        /// Half-width along each axis, m.
         half_extents: Vec<Real>,
     },
     /// The convex hull of these points: a convex polygon in 2D, a convex
     /// polyhedron in 3D.
     Convex {
+        /// The points, m.
         vertices: Vec<Vec<Real>>,
     },
     /// A closed triangle mesh with outward normals (3D only).
     Mesh {
+        /// Vertex positions, m.
         vertices: Vec<[Real; 3]>,
+        /// Vertex indices (from 0) of each triangle.
         triangles: Vec<[u32; 3]>,
     },
     /// A union of balls, cuboids and convex hulls, each placed in the body frame.
     Compound {
+        /// The parts with their placements.
         parts: Vec<CompoundPart>,
     },
 }
@@ -43,15 +50,25 @@ pub struct CompoundPart {
     pub offset: Vec<Real>,
     /// Rotation vector (axis times angle), rad; one component in 2D.
     pub rotation: Vec<Real>,
+    /// The part's shape in its own frame.
     pub shape: ShapeSpec,
 }
 
+/// Why a shape could not be built or read.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 pub enum GeometryError {
+    /// The shape's description is invalid (a non-positive or non-finite size,
+    /// the wrong number of components, an open or inconsistent mesh, ...).
     #[error("{0}")]
     Invalid(String),
+    /// A Wavefront OBJ text could not be read.
     #[error("OBJ line {line}: {reason}")]
-    Obj { line: usize, reason: String },
+    Obj {
+        /// Line of the OBJ text (from 1) at fault.
+        line: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
 }
 
 fn invalid(s: impl Into<String>) -> GeometryError {
@@ -72,7 +89,9 @@ pub struct MassProperties<const D: usize, I> {
 /// Geometry queries on a built shape. Implemented for `Space<2>` (parry2d)
 /// and `Space<3>` (parry3d).
 pub trait ShapeDim<const D: usize>: RigidDim<D> {
+    /// The built shape (parry's) in the body frame.
     type Shape: Send + Sync;
+    /// Builds the shape of `spec`, checking its description.
     fn build(spec: &ShapeSpec) -> Result<Self::Shape, GeometryError>;
     /// Whether the body-frame point `x` is inside the shape.
     fn contains(shape: &Self::Shape, x: &Vector<D>) -> bool;

@@ -10,6 +10,7 @@ use sph_kernels::Space;
 /// One pellet as a scene describes it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PelletSpec<const D: usize> {
+    /// The pellet's shape in its body frame.
     pub shape: ShapeSpec,
     /// Where the shape's own origin goes, m.
     pub position: Vector<D>,

@@ -28,15 +28,18 @@ use sph_kernels::{Domain, Space};
 
 type Ang<const D: usize> = <Space<D> as RigidDim<D>>::Angular;
 
+/// The rigid pellets as a discrete phase coupled to the fluid.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
 pub struct PelletPhase<const D: usize>
 where
     Space<D>: RigidDim<D>,
 {
+    /// One rigid body per pellet.
     pub bodies: Vec<RigidBody<D>>,
     /// m/s^2
     pub gravity: Vector<D>,
+    /// The soft contact between pellets, and between pellets and walls.
     pub contact: SoftContact,
     /// Lattice spacing, m.
     pub spacing: Real,

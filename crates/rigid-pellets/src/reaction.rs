@@ -32,16 +32,23 @@ pub enum RateLaw {
     /// r = A exp(-E / (R T)) mol per m^2 of wetted surface per s, with T
     /// the particle's temperature, K; A in mol/(m^2 s), E in J/mol.
     Arrhenius {
+        /// Pre-exponential factor A, mol/(m^2 s).
         pre_exponential: Real,
+        /// Activation energy E, J/mol.
         activation_energy: Real,
     },
     /// dn/dt = -k n on every particle of the pellet, wetted or not
     /// (isothermal; the source-term test of REFERENCE.md). k in 1/s.
-    FirstOrder { rate_constant: Real },
+    FirstOrder {
+        /// Rate constant k, 1/s.
+        rate_constant: Real,
+    },
 }
 
+/// The pellets' reaction: its rate law, heat and gas yield.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Reaction {
+    /// How fast a reacting particle consumes its reactant.
     pub law: RateLaw,
     /// J per mol of reactant (positive: endothermic, a heat sink).
     pub enthalpy: Real,
@@ -92,6 +99,7 @@ pub fn flat_face_colour_gradient<K: KernelShape, const D: usize>(h_over_dx: Real
 /// The reaction's state per pellet, and its rates at the last exchange.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PelletReaction {
+    /// The reaction of the reactive pellets.
     pub reaction: Reaction,
     /// Per pellet: whether it reacts (its material's choice).
     pub reactive: Vec<bool>,
@@ -349,8 +357,9 @@ impl PelletReaction {
     }
 }
 
-/// Field ids the reaction writes sources to.
+/// Field the reaction writes its heat source to: the enthalpy H, J/kg.
 pub const HEAT_FIELD: FieldId = ENTHALPY;
+/// Field the reaction writes its gas source to: the gas carried, mol (per metre in 2D).
 pub const GAS_FIELD: FieldId = FieldId(GAS_MOLES_FIELD);
 
 /// Pairs of body-local particles within 1.5 dx of each other (the

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DensityDiffusion {
+    /// Which psi_ab the term uses, or none.
     pub kind: DiffusionKind,
     /// delta, dimensionless (0.1 is usual).
     #[serde(default = "default_delta")]
@@ -29,17 +30,23 @@ fn default_delta() -> Real {
     0.1
 }
 
+/// The density-diffusion variant of `DensityDiffusion`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DiffusionKind {
+    /// No density diffusion: plain eq 3.
     #[default]
     None,
+    /// psi_ab = rho_a - rho_b (Molteni & Colagrossi 2009).
     MolteniColagrossi,
+    /// psi_ab less its hydrostatic part (Fourtakas et al. 2019).
     Fourtakas,
 }
 
+/// The continuity equation, eq 3, with optional density diffusion.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ContinuityEq3 {
+    /// The density-diffusion term added to eq 3.
     pub diffusion: DensityDiffusion,
 }
 

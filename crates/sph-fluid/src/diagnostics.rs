@@ -7,8 +7,10 @@ use rayon::prelude::*;
 /// deviation, fluid particles).
 type Partial<const D: usize> = (Real, Real, Vector<D>, Real, Real, usize);
 
+/// Global measures over the fluid particles at one instant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Diagnostics<const D: usize> {
+    /// Number of fluid particles.
     pub fluid_particles: usize,
     /// J (per metre of depth in 2D)
     pub kinetic_energy: Real,

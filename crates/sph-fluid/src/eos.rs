@@ -20,6 +20,8 @@ pub struct TaitEos5 {
 }
 
 impl TaitEos5 {
+    /// Eq 5 with the reference density, sound speed, gamma, background and
+    /// cavitation pressures of material `m`.
     pub fn new(m: &Material) -> Self {
         let gamma_int = (m.gamma.fract() == 0.0 && m.gamma.abs() < 32.0).then_some(m.gamma as i32);
         Self {
@@ -54,10 +56,12 @@ impl TaitEos5 {
         self.rho0 * base.powf(1.0 / self.gamma)
     }
 
+    /// Background pressure p_b, Pa.
     pub fn background_pressure(&self) -> Real {
         self.background
     }
 
+    /// Reference density rho0, kg/m^3.
     pub fn reference_density(&self) -> Real {
         self.rho0
     }

@@ -6,6 +6,7 @@ use rayon::prelude::*;
 /// Uniform body acceleration g, m/s^2, on fluid particles.
 #[derive(Clone, Copy, Debug)]
 pub struct Gravity<const D: usize> {
+    /// Gravitational acceleration g, m/s^2.
     pub g: Vector<D>,
 }
 

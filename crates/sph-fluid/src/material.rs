@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 /// A fluid (or wall) material of the weakly-compressible model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Material {
+    /// Name by which scenes refer to the material.
     pub name: String,
     /// Reference density rho0, kg/m^3.
     pub density: Real,

@@ -34,14 +34,18 @@ impl ParticleKind {
 /// Only scenes that use a model allocate its field.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScalarField {
+    /// Name of the field, e.g. `enthalpy` or `temperature`.
     pub name: String,
+    /// One value per particle, in the field's own units.
     pub values: Vec<Real>,
 }
 
+/// Every particle of a run, fluid and solid, one `Vec` per field.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Particles<const D: usize> {
     /// Stable identity, unchanged by re-sorting.
     pub id: Vec<u64>,
+    /// Fluid, boundary or rigid-body particle.
     pub kind: Vec<ParticleKind>,
     /// Index into the material table.
     pub material: Vec<u16>,
@@ -67,10 +71,12 @@ pub struct Particles<const D: usize> {
 }
 
 impl<const D: usize> Particles<D> {
+    /// Number of particles.
     pub fn len(&self) -> usize {
         self.id.len()
     }
 
+    /// True when there are no particles.
     pub fn is_empty(&self) -> bool {
         self.id.is_empty()
     }
@@ -114,6 +120,7 @@ impl<const D: usize> Particles<D> {
         self.scalars.len() - 1
     }
 
+    /// The values of scalar field `name`, or `None` if no model added it.
     pub fn scalar(&self, name: &str) -> Option<&[Real]> {
         self.scalars
             .iter()
@@ -121,6 +128,7 @@ impl<const D: usize> Particles<D> {
             .map(|s| s.values.as_slice())
     }
 
+    /// True when particle `a` is a fluid particle.
     pub fn is_fluid(&self, a: usize) -> bool {
         self.kind[a] == ParticleKind::Fluid
     }

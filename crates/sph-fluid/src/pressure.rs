@@ -15,6 +15,7 @@
 use crate::{ForceContributor, ParticleKind, StepContext, Vector};
 use rayon::prelude::*;
 
+/// The pressure gradient of eq 4, in its symmetric form.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PressureGradientEq4;
 

@@ -208,10 +208,13 @@ pub struct Exchange<const D: usize> {
     pub scalar_sources: Vec<(FieldId, Vec<Real>)>,
 }
 
+/// A discrete phase failed its step or could not save or restore its state.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
 #[error("{phase}: {reason}")]
 pub struct PhaseError {
+    /// Name of the phase that failed.
     pub phase: &'static str,
+    /// What went wrong.
     pub reason: String,
 }
 
@@ -220,6 +223,7 @@ pub struct PhaseError {
 pub struct PhaseTable {
     /// Column names, with units in brackets (`x [m]`).
     pub columns: Vec<String>,
+    /// One row per member, in the columns' order and units.
     pub rows: Vec<Vec<Real>>,
 }
 

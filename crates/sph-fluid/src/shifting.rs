@@ -16,6 +16,7 @@ use crate::{ParticleKind, Real, StepContext, Vector};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+/// Particle shifting dr_a = -A h U dt grad C_a (Lind et al. 2012).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleShifting {

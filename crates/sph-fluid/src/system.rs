@@ -44,20 +44,27 @@ pub enum ViscousOperator {
 /// Everything that defines the fluid model of a run; fixed during the run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct FluidConfig<const D: usize> {
+    /// The smoothing kernel W (eq 1-2).
     pub kernel: KernelKind,
     /// Initial particle spacing dx, m.
     pub spacing: Real,
     /// Smoothing length h, m.
     pub smoothing_length: Real,
+    /// The simulation box.
     pub domain: Domain<D>,
     /// m/s^2
     pub gravity: Vector<D>,
+    /// The material table, indexed by `Particles::material`.
     pub materials: Vec<Material>,
+    /// Coefficients and bounds of the adaptive time step.
     pub limits: TimeStepLimits,
+    /// The density-diffusion term of eq 3.
     pub density_diffusion: DensityDiffusion,
+    /// How walls act on the flow tangentially.
     pub wall_condition: WallCondition,
     /// The viscous operator's factor: Cleary's xi (eq 4) or Morris's xi_M.
     pub viscous_factor: Real,
+    /// Which discrete viscous operator eq 4 uses.
     #[serde(default)]
     pub viscous_operator: ViscousOperator,
     /// Re-sort particle storage by cell every this many steps (0: never).
@@ -84,6 +91,7 @@ impl<const D: usize> FluidConfig<D> {
         0.01 * self.smoothing_length * self.smoothing_length
     }
 
+    /// Kernel support radius 2h, m.
     pub fn support(&self) -> Real {
         2.0 * self.smoothing_length
     }
@@ -103,7 +111,9 @@ struct Work<const D: usize> {
 /// The fluid's full state. Serialisable: a checkpoint is this plus the driver's own state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FluidSystem<const D: usize> {
+    /// The fluid model, fixed during the run.
     pub config: FluidConfig<D>,
+    /// Every particle's state.
     pub particles: Particles<D>,
     /// dv/dt at the last evaluation, m/s^2.
     pub acceleration: Vec<Vector<D>>,
@@ -111,9 +121,11 @@ pub struct FluidSystem<const D: usize> {
     pub density_rate: Vec<Real>,
     /// s
     pub time: Real,
+    /// Number of steps taken.
     pub step: u64,
     /// The next step's size, s.
     pub dt: Real,
+    /// Which criterion set `dt`.
     pub limiter: Limiter,
     /// Particles whose viscous update was implicit in the last step.
     #[serde(default)]
@@ -609,6 +621,7 @@ impl<const D: usize> FluidSystem<D> {
         self.config.materials.iter().map(|m| m.density).collect()
     }
 
+    /// Global measures of the fluid now (energy, mass, momentum, ...).
     pub fn diagnostics(&self) -> crate::Diagnostics<D> {
         crate::Diagnostics::measure(
             &self.particles,

@@ -5,6 +5,7 @@
 use crate::Real;
 use serde::{Deserialize, Serialize};
 
+/// The coefficients and bounds of the adaptive time step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TimeStepLimits {
     /// Courant number on the sound speed (0.25).
@@ -40,15 +41,19 @@ impl Default for TimeStepLimits {
 /// Which criterion set the step.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Limiter {
+    /// The acoustic (CFL) limit C_cfl h / (c0 + |v|max).
     #[default]
     Acoustic,
+    /// The force limit C_f sqrt(h / |a|max).
     Force,
+    /// The ceiling `dt_max`.
     Ceiling,
     /// A contributor's or phase's own limit, by name.
     Other(String),
 }
 
 impl Limiter {
+    /// Short name, as written in the `dt_limiter` column of diagnostics.csv.
     pub fn name(&self) -> &str {
         match self {
             Limiter::Acoustic => "acoustic",

@@ -26,6 +26,7 @@ use nalgebra::SMatrix;
 use rayon::prelude::*;
 use sph_kernels::KernelShape;
 
+/// Cleary's viscous term of eq 4, point-implicit for stiff particles.
 #[derive(Clone, Copy, Debug)]
 pub struct ClearyViscosityEq4 {
     /// xi, dimensionless.

@@ -15,10 +15,12 @@ use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
 use rayon::prelude::*;
 use sph_kernels::KernelShape;
 
+/// The viscous term of Morris, Fox & Zhu (1997).
 #[derive(Clone, Copy, Debug)]
 pub struct MorrisViscosity {
     /// Lattice calibration xi_M (1 in the continuum).
     pub factor: Real,
+    /// Include wall particles (no-slip walls); false gives free-slip walls.
     pub walls_no_slip: bool,
 }
 

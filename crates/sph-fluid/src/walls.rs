@@ -15,6 +15,7 @@
 use crate::{ParticleKind, Particles, Real, StepContext, TaitEos5, Vector};
 use rayon::prelude::*;
 
+/// The wall boundary condition of Adami, Hu & Adams (2012).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct AdamiWalls;
 

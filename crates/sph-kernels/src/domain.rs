@@ -3,18 +3,33 @@
 use crate::{Real, Vector};
 use serde::{Deserialize, Serialize};
 
+/// Why a simulation box was refused.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum DomainError {
+    /// An axis has an upper bound not above its lower bound (or a NaN bound).
     #[error("domain axis {axis}: upper bound {hi} must exceed lower bound {lo}")]
-    Empty { axis: usize, lo: Real, hi: Real },
+    Empty {
+        /// Index of the offending axis.
+        axis: usize,
+        /// Lower bound on that axis, m.
+        lo: Real,
+        /// Upper bound on that axis, m.
+        hi: Real,
+    },
     #[error(
         "periodic axis {axis}: period {period} m holds fewer than 3 cells of the kernel support {support} m; \
          widen the domain along this axis to at least {min} m"
     )]
+    /// A periodic axis is shorter than three kernel supports, so the cell grid
+    /// would let a particle meet the same neighbour twice.
     PeriodTooShort {
+        /// Index of the periodic axis.
         axis: usize,
+        /// Period of the axis, m.
         period: Real,
+        /// Kernel support radius 2h, m.
         support: Real,
+        /// Smallest period the axis needs (three supports), m.
         min: Real,
     },
 }
@@ -31,6 +46,8 @@ pub struct Domain<const D: usize> {
 }
 
 impl<const D: usize> Domain<D> {
+    /// Builds the box from its lower and upper corners, m, and which axes are
+    /// periodic; fails when an axis is empty.
     pub fn new(lo: Vector<D>, hi: Vector<D>, periodic: [bool; D]) -> Result<Self, DomainError> {
         for axis in 0..D {
             if hi[axis] <= lo[axis] || hi[axis].is_nan() || lo[axis].is_nan() {
@@ -52,11 +69,13 @@ impl<const D: usize> Domain<D> {
         })
     }
 
+    /// True when `axis` is periodic.
     #[inline(always)]
     pub fn is_periodic(&self, axis: usize) -> bool {
         self.periodic_mask & (1 << axis) != 0
     }
 
+    /// True when at least one axis is periodic.
     pub fn any_periodic(&self) -> bool {
         self.periodic_mask != 0
     }

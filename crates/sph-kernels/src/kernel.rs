@@ -13,6 +13,7 @@ use std::marker::PhantomData;
 /// The dimensionless shape f(q), q = r/h, of a kernel with support q < 2:
 /// W(r, h) = sigma_D / h^D f(r/h).
 pub trait KernelShape: Copy + Send + Sync + 'static {
+    /// Name used in scene files and output headers.
     const NAME: &'static str;
     /// Support radius in units of h.
     const SUPPORT: Real = 2.0;
@@ -100,12 +101,15 @@ impl KernelShape for WendlandC2 {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum KernelKind {
+    /// Cubic B-spline M4, the paper's kernel.
     #[default]
     CubicSpline,
+    /// Wendland C2, free of the pairing instability.
     WendlandC2,
 }
 
 impl KernelKind {
+    /// Name of the kernel as written in scene files.
     pub fn name(self) -> &'static str {
         match self {
             KernelKind::CubicSpline => CubicSpline::NAME,
@@ -143,6 +147,7 @@ pub struct Kernel<K: KernelShape, const D: usize> {
 }
 
 impl<K: KernelShape, const D: usize> Kernel<K, D> {
+    /// The kernel at smoothing length h, m; panics unless h > 0.
     pub fn new(h: Real) -> Self {
         assert!(h > 0.0, "smoothing length must be positive");
         let inv_h = 1.0 / h;

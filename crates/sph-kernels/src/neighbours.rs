@@ -48,6 +48,7 @@ impl<const D: usize> CellGrid<D> {
         }
     }
 
+    /// Total number of cells in the grid.
     pub fn cell_count(&self) -> usize {
         self.dims.iter().product()
     }
@@ -205,10 +206,12 @@ pub struct Pairs<'a> {
 }
 
 impl Pairs<'_> {
+    /// Number of neighbours.
     pub fn len(&self) -> usize {
         self.index.len()
     }
 
+    /// True when the particle has no neighbours.
     pub fn is_empty(&self) -> bool {
         self.index.is_empty()
     }

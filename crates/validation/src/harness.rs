@@ -6,11 +6,13 @@ use std::path::Path;
 /// A validation case: runs its own ladder and returns one row per
 /// (resolution, metric).
 pub struct Case {
+    /// Name in the report and on the command line.
     pub name: &'static str,
     /// Report the observed order of convergence over the ladder (cases with an analytic solution).
     pub order: bool,
     /// Only in the full ladder (3D fluid cases, the finest dam break).
     pub full_only: bool,
+    /// Runs the ladder (the short one when `quick`) and returns its rows.
     pub run: fn(quick: bool) -> Vec<Row>,
 }
 

@@ -28,8 +28,11 @@ use crate::{
 };
 use rayon::prelude::*;
 
+/// The evolved field: enthalpy per unit mass H, J/kg.
 pub const ENTHALPY: FieldId = FieldId("enthalpy");
+/// Name of the temperature field T, K (on walls: the held temperature, NaN: insulated).
 pub const TEMPERATURE: &str = "temperature";
+/// Name of the solid-fraction field f_s, dimensionless (0 melt, 1 solid).
 pub const SOLID_FRACTION: &str = "solid_fraction";
 /// Prescribed heat flux into the fluid of wall particles, W/m^2 (absent or 0: none).
 pub const WALL_HEAT_FLUX: &str = "wall_heat_flux";
@@ -58,6 +61,8 @@ pub struct ConductionEq7 {
 }
 
 impl ConductionEq7 {
+    /// Eq 7 for these thermal materials and melt viscosities (Pa s), one per
+    /// material, with eta = `eta_factor` h; `sub_cycle` as the field.
     pub fn new(
         materials: Vec<ThermalMaterial>,
         melt_viscosity: Vec<Real>,

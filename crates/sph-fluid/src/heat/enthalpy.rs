@@ -72,6 +72,8 @@ pub struct EnthalpyCurve {
 }
 
 impl EnthalpyCurve {
+    /// The curve of one material: H(T) integrated from its c_p table, with
+    /// the latent heat spread over the solidus-liquidus range.
     pub fn new(m: &ThermalMaterial) -> Self {
         let cp = |t: Real| table(&m.heat_capacity, t);
         let mut breaks: Vec<Real> = vec![0.0, m.solidus, m.liquidus];

@@ -12,6 +12,7 @@ use std::f64::consts::PI;
 use std::path::Path;
 use std::time::Instant;
 
+/// Every particle id exactly once through re-sorting, wrapping and a resume.
 pub const CASE: Case = Case {
     name: "particle_bookkeeping",
     order: false,

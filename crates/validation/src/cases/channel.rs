@@ -15,6 +15,7 @@ use sph_fluid::ParticleKind;
 use std::f64::consts::PI;
 use std::time::Instant;
 
+/// Start-up of plane Poiseuille flow with the default viscous factor.
 pub const POISEUILLE: Case = Case {
     name: "poiseuille_2d",
     order: true,
@@ -22,6 +23,7 @@ pub const POISEUILLE: Case = Case {
     run: |quick| run(Flow::Poiseuille, None, quick),
 };
 
+/// Poiseuille start-up with Cleary's xi = 4.96333 (informational).
 pub const POISEUILLE_CLEARY_XI: Case = Case {
     name: "poiseuille_2d_xi_4.96",
     order: true,
@@ -29,6 +31,7 @@ pub const POISEUILLE_CLEARY_XI: Case = Case {
     run: |quick| run(Flow::Poiseuille, Some(4.96333), quick),
 };
 
+/// Poiseuille start-up with the continuum xi = D + 2 = 4 (informational).
 pub const POISEUILLE_CONTINUUM_XI: Case = Case {
     name: "poiseuille_2d_xi_4",
     order: true,
@@ -36,6 +39,7 @@ pub const POISEUILLE_CONTINUUM_XI: Case = Case {
     run: |quick| run(Flow::Poiseuille, Some(4.0), quick),
 };
 
+/// Start-up of plane Couette flow with the default viscous factor.
 pub const COUETTE: Case = Case {
     name: "couette_2d",
     order: true,

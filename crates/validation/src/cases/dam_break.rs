@@ -12,6 +12,7 @@ use crate::util;
 use sph_fluid::ParticleKind;
 use std::time::Instant;
 
+/// The 2D dam break against Martin & Moyce (1952).
 pub const CASE: Case = Case {
     name: "dam_break_2d",
     order: false,
@@ -47,6 +48,7 @@ const TOL_SELF: f64 = 0.10;
 const TOL_DENSITY: f64 = 0.01;
 const TOL_MACH: f64 = 0.1;
 
+/// The dam-break scene (TOML) in `dim` dimensions at particle spacing `dx`, m.
 pub fn scene(dim: usize, dx: f64) -> String {
     let v = |x: f64, y: f64, z: f64| {
         if dim == 2 {

@@ -13,6 +13,7 @@ use crate::util;
 use sph_fluid::heat::{ENTHALPY, SOLID_FRACTION, thermal_mass};
 use std::time::Instant;
 
+/// The bath freezing onto cold blocks and remelting, with enthalpy conserved.
 pub const CASE: Case = Case {
     name: "frozen_shell_2d",
     order: false,

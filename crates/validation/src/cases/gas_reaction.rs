@@ -14,6 +14,7 @@ use crate::report::Row;
 use crate::util;
 use std::time::Instant;
 
+/// Isothermal first-order reaction X = 1 - exp(-k t) and the closed gas ledger.
 pub const CASE_FIRST_ORDER: Case = Case {
     name: "reaction_first_order_2d",
     order: false,
@@ -21,6 +22,7 @@ pub const CASE_FIRST_ORDER: Case = Case {
     run: run_first_order,
 };
 
+/// A fixed source's plume lifting a neutrally buoyant pellet.
 pub const CASE_PLUME: Case = Case {
     name: "gas_plume_lifts_pellet_2d",
     order: false,

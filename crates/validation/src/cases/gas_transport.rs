@@ -14,6 +14,7 @@ use crate::util;
 use pyro_driver::Scheme;
 use std::time::Instant;
 
+/// Gas in a closed, sloshing box constant to round-off.
 pub const CASE_CLOSED: Case = Case {
     name: "gas_closed_box_2d",
     order: false,
@@ -21,6 +22,7 @@ pub const CASE_CLOSED: Case = Case {
     run: run_closed,
 };
 
+/// Kynch venting of uniform gas at a constant slip.
 pub const CASE_KYNCH: Case = Case {
     name: "gas_kynch_vent_2d",
     order: false,
@@ -28,6 +30,7 @@ pub const CASE_KYNCH: Case = Case {
     run: run_kynch,
 };
 
+/// The bath level rising by the added gas volume (eq 10).
 pub const CASE_LEVEL: Case = Case {
     name: "gas_swelling_level_2d",
     order: false,

@@ -9,6 +9,7 @@ use crate::report::Row;
 use crate::util;
 use std::time::Instant;
 
+/// Total enthalpy of an insulated closed box constant to round-off.
 pub const CASE: Case = Case {
     name: "heat_energy_closed_box",
     order: false,

@@ -12,6 +12,7 @@ use sph_fluid::ParticleKind;
 use std::f64::consts::PI;
 use std::time::Instant;
 
+/// A prescribed heat flux into a semi-infinite solid (Carslaw & Jaeger 2.9).
 pub const CASE: Case = Case {
     name: "heat_flux_wall",
     order: true,

@@ -15,6 +15,7 @@ use crate::util;
 use sph_fluid::ParticleKind;
 use std::time::Instant;
 
+/// Two slabs in contact, k2/k1 = 10.
 pub const CASE_K10: Case = Case {
     name: "heat_slabs_k10",
     order: true,
@@ -22,6 +23,7 @@ pub const CASE_K10: Case = Case {
     run: |quick| run(quick, 10.0, 1.0),
 };
 
+/// Two slabs in contact, the stiff k2/k1 = 1000.
 pub const CASE_K1000: Case = Case {
     name: "heat_slabs_k1000",
     order: true,

@@ -13,6 +13,7 @@ use crate::util;
 use std::f64::consts::PI;
 use std::time::Instant;
 
+/// Decay of a sinusoidal temperature with eta = 1e-3 h: the observed order.
 pub const CASE: Case = Case {
     name: "heat_uniform_order",
     order: true,
@@ -20,6 +21,7 @@ pub const CASE: Case = Case {
     run: |quick| run(quick, 1e-3),
 };
 
+/// The same with eta = 0.1 h (informational: the error floor).
 pub const CASE_ETA: Case = Case {
     name: "heat_uniform_eta_0.1h",
     order: true,

@@ -7,6 +7,7 @@ use crate::util;
 use sph_fluid::ParticleKind;
 use std::time::Instant;
 
+/// The 2D hydrostatic tank.
 pub const CASE_2D: Case = Case {
     name: "hydrostatic_2d",
     order: false,
@@ -14,6 +15,7 @@ pub const CASE_2D: Case = Case {
     run: |quick| run::<2>(quick),
 };
 
+/// The 3D hydrostatic tank (full ladder only).
 pub const CASE_3D: Case = Case {
     name: "hydrostatic_3d",
     order: false,

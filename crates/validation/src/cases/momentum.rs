@@ -6,6 +6,7 @@ use crate::report::Row;
 use crate::util;
 use std::time::Instant;
 
+/// Total momentum of a periodic, force-free box constant to round-off.
 pub const CASE: Case = Case {
     name: "momentum_periodic_box",
     order: false,

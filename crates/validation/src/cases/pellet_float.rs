@@ -22,6 +22,7 @@ use crate::report::Row;
 use crate::util;
 use std::time::Instant;
 
+/// A floating rectangle's submerged fraction against rho_p / rho_f.
 pub const CASE_FLOAT: Case = Case {
     name: "pellet_floating_fraction_2d",
     order: false,
@@ -29,6 +30,7 @@ pub const CASE_FLOAT: Case = Case {
     run: run_float,
 };
 
+/// A light disc's rise speed against the cylinder's drag balance.
 pub const CASE_RISE: Case = Case {
     name: "pellet_rise_speed_2d",
     order: true,

@@ -12,6 +12,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use rigid_pellets::PelletPhase;
 use std::time::Instant;
 
+/// Torque-free precession of a symmetric top with no fluid.
 pub const CASE: Case = Case {
     name: "pellet_free_rotation_3d",
     order: false,

@@ -12,6 +12,7 @@ use crate::report::Row;
 use crate::util;
 use std::time::Instant;
 
+/// A neutrally buoyant pellet staying put in a still bath.
 pub const CASE: Case = Case {
     name: "pellet_neutral_2d",
     order: false,
@@ -19,6 +20,7 @@ pub const CASE: Case = Case {
     run,
 };
 
+/// Bath plus pellet momentum in a closed periodic box constant to round-off.
 pub const CASE_MOMENTUM: Case = Case {
     name: "pellet_momentum_box_2d",
     order: false,

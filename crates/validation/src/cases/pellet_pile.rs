@@ -12,6 +12,7 @@ use crate::util;
 use sph_fluid::ParticleKind;
 use std::time::Instant;
 
+/// Sinking and rising pellets kept apart by their contacts.
 pub const CASE: Case = Case {
     name: "pellet_pile_contacts_2d",
     order: false,

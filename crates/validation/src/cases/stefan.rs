@@ -14,6 +14,7 @@ use crate::util;
 use sph_fluid::ParticleKind;
 use std::time::Instant;
 
+/// One-phase Stefan melting at St = 0.1.
 pub const CASE_ST01: Case = Case {
     name: "stefan_melting_st0.1",
     order: true,
@@ -21,6 +22,7 @@ pub const CASE_ST01: Case = Case {
     run: |quick| run(quick, 0.1, 0.220016),
 };
 
+/// One-phase Stefan melting at St = 1.
 pub const CASE_ST1: Case = Case {
     name: "stefan_melting_st1",
     order: true,

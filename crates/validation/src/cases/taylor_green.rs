@@ -23,6 +23,7 @@ use sph_fluid::TaitEos5;
 use std::f64::consts::PI;
 use std::time::Instant;
 
+/// The Taylor-Green vortex with Morris viscosity and shifting.
 pub const CASE: Case = Case {
     name: "taylor_green_2d",
     order: true,
@@ -30,6 +31,7 @@ pub const CASE: Case = Case {
     run: |quick| run(quick, "morris"),
 };
 
+/// The same with Cleary's operator (informational).
 pub const CASE_CLEARY: Case = Case {
     name: "taylor_green_2d_cleary",
     order: true,

@@ -11,6 +11,7 @@ use crate::util;
 use std::f64::consts::PI;
 use std::time::Instant;
 
+/// Kinetic energy lost to viscosity reappearing as enthalpy.
 pub const CASE: Case = Case {
     name: "viscous_heating_2d",
     order: false,
