@@ -10,8 +10,9 @@ use sph_kernels::Space;
 use std::fmt::Debug;
 use std::ops::{Add, Mul, Sub};
 
-/// Implemented for `Space<2>` and `Space<3>`.
-pub trait RigidDim<const D: usize>: Copy + Send + Sync + 'static {
+/// The rigid-body facts of a dimension, on top of the shared ones
+/// (`sph_kernels::Dim`). Implemented for `Space<2>` and `Space<3>`.
+pub trait RigidDim<const D: usize>: sph_kernels::Dim + Copy + Send + Sync + 'static {
     /// Body-to-world rotation.
     type Orientation: Copy + Debug + PartialEq + Send + Sync + Serialize + DeserializeOwned;
     /// rad/s; also the type of torque (N m) and angular momentum (kg m^2/s).

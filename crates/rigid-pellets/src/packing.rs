@@ -62,13 +62,13 @@ where
         <Space<D>>::orientation_from_rotation_vector(&spec.rotation).ok_or_else(|| {
             bad(format!(
                 "rotation needs {} component(s)",
-                if D == 2 { 1 } else { 3 }
+                <Space<D> as sph_kernels::Dim>::ROTATIONS
             ))
         })?;
     let omega = <Space<D>>::angular_from_slice(&spec.angular_velocity).ok_or_else(|| {
         bad(format!(
             "angular_velocity needs {} component(s)",
-            if D == 2 { 1 } else { 3 }
+            <Space<D> as sph_kernels::Dim>::ROTATIONS
         ))
     })?;
     let shape = <Space<D>>::build(&spec.shape)?;

@@ -180,7 +180,9 @@ impl PelletReaction {
         local_of: impl Fn(usize) -> Option<usize>,
         heat: Option<&mut [Real]>,
         gas: Option<&mut [Real]>,
-    ) {
+    ) where
+        sph_kernels::Space<D>: sph_kernels::Dim,
+    {
         // (Rates are not checkpointed: a restored state has none yet.)
         self.rates.resize(self.inventory.len(), Vec::new());
         let rates = &mut self.rates[bi];
@@ -193,8 +195,7 @@ impl PelletReaction {
         let nl = ctx.neighbours;
         let dx = ctx.config.spacing;
         let dt = ctx.dt;
-        // Lattice sites within 1.5 dx: 8 in 2D, 18 in 3D.
-        let full_shell = if D == 2 { 8 } else { 18 };
+        let full_shell = <sph_kernels::Space<D> as sph_kernels::Dim>::NEAR_SITES;
         let inventory = &self.inventory[bi];
         let spent = |k: usize| inventory[k] <= 0.0;
         let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
