@@ -1,6 +1,6 @@
 //! Body force on the fluid: the g term of eq 4.
 
-use crate::{ForceContributor, ParticleKind, StepContext, Vector};
+use crate::{ForceContributor, StepContext, Vector, role};
 use rayon::prelude::*;
 
 /// Uniform body acceleration g, m/s^2, on fluid particles.
@@ -16,10 +16,11 @@ impl<const D: usize> ForceContributor<D> for Gravity<D> {
     }
 
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
+        let acts_on = self.acts_on();
         acc.par_iter_mut()
             .zip(ctx.particles.kind.par_iter())
             .for_each(|(a, &k)| {
-                if k == ParticleKind::Fluid {
+                if role(acts_on, k).is_some() {
                     *a += self.g;
                 }
             });

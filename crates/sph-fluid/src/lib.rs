@@ -41,9 +41,9 @@ pub use pressure::PressureGradientEq4;
 pub use reduction::{Reduction, ReversedOrder, SingleProcess};
 pub use scheme::{Scheme, SchemeError};
 pub use seams::{
-    DiscretePhase, Exchange, FieldId, ForceContributor, GAS_FRACTION_FIELD, GAS_MOLES_FIELD,
-    PhaseError, PhaseTable, ScalarTransport, StepContext, StiffUpdate, VISCOSITY_FIELD,
-    Viscosities, liquid_density,
+    ActsOn, DiscretePhase, Exchange, FieldId, ForceContributor, GAS_FRACTION_FIELD,
+    GAS_MOLES_FIELD, PhaseError, PhaseTable, Role, ScalarTransport, StepContext, StiffUpdate,
+    VISCOSITY_FIELD, Viscosities, liquid_density, role,
 };
 pub use shifting::ParticleShifting;
 pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};

@@ -2,9 +2,9 @@
 //! dv_a/dt = - sum_b m_b (P_a / rho_a^2 + P_b / rho_b^2) grad_a W_ab.
 //! The symmetric form conserves linear momentum pairwise.
 //!
-//! Rigid-body particles get the same sum over their fluid neighbours only:
-//! m_b times it is exactly minus what the fluid receives from b, so the body
-//! feels the reaction of the force it exerts (buoyancy and form drag).
+//! Acts on fluid and bodies (`ActsOn::FluidAndBodies`): a rigid-body
+//! particle gets the same sum over its fluid neighbours only, the reaction
+//! of the force it exerts (buoyancy and form drag; `seams::role`).
 //!
 //! Walls never pull: the wall's pressure is clamped at >= 0 (`AdamiWalls`),
 //! and in a fluid-wall pair so is the fluid's. A fluid particle under
@@ -12,7 +12,7 @@
 //! otherwise be sucked into the wall: measured, it sinks to 0.45 dx of the
 //! pellet's particles and the run stops on its density.
 
-use crate::{ForceContributor, ParticleKind, StepContext, Vector};
+use crate::{ActsOn, ForceContributor, Role, StepContext, Vector, role};
 use rayon::prelude::*;
 
 /// The pressure gradient of eq 4, in its symmetric form.
@@ -24,15 +24,19 @@ impl<const D: usize> ForceContributor<D> for PressureGradientEq4 {
         "pressure"
     }
 
+    fn acts_on(&self) -> ActsOn {
+        ActsOn::FluidAndBodies
+    }
+
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
         let p = ctx.particles;
         let nl = ctx.neighbours;
+        let acts_on = ForceContributor::<D>::acts_on(self);
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            let rigid = match p.kind[a] {
-                ParticleKind::Fluid => false,
-                ParticleKind::Rigid => true,
-                ParticleKind::Boundary => return,
+            let Some(role) = role(acts_on, p.kind[a]) else {
+                return;
             };
+            let rigid = role == Role::Body;
             let pa = p.pressure[a] / (p.density[a] * p.density[a]);
             let mut sum = Vector::<D>::zeros();
             let pairs = nl.of(a);

@@ -126,14 +126,57 @@ pub struct StiffUpdate<const D: usize> {
     pub explicit_limit: Option<Real>,
 }
 
+/// Which particles a force is evaluated on (`ForceContributor::acts_on`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ActsOn {
+    /// Fluid particles only (a body force such as gravity).
+    Fluid,
+    /// Fluid particles, and rigid-body particles as the reaction of the
+    /// fluid on them (`Role::Body`): pressure and viscosity.
+    FluidAndBodies,
+}
+
+/// How a force treats particle a (`role`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Role {
+    /// A fluid particle: the force's full sum over its neighbours.
+    Fluid,
+    /// A rigid-body particle: the pair sum over its *fluid* neighbours only.
+    /// m_a times it is exactly minus what those fluid particles receive from
+    /// a, so the body feels the reaction of the force it exerts (buoyancy,
+    /// drag, torque); solid-solid pairs belong to the contact model.
+    Body,
+}
+
+/// The one rule of which particles a force acts on, and how: fluid
+/// particles always; rigid-body particles only for a force that declares
+/// `ActsOn::FluidAndBodies`, as the reaction of the fluid on the body;
+/// wall particles never (walls take their state from the fluid, `walls.rs`).
+#[inline(always)]
+pub fn role(acts_on: ActsOn, kind: crate::ParticleKind) -> Option<Role> {
+    match (kind, acts_on) {
+        (crate::ParticleKind::Fluid, _) => Some(Role::Fluid),
+        (crate::ParticleKind::Rigid, ActsOn::FluidAndBodies) => Some(Role::Body),
+        _ => None,
+    }
+}
+
 /// Adds to particle accelerations dv/dt, m/s^2 (pressure, viscosity, gravity,
-/// gas buoyancy, bubble drag reaction, ...).
+/// gas buoyancy, bubble drag reaction, ...). Which particles it acts on it
+/// declares (`acts_on`) and applies through `role`, the one rule for all
+/// forces.
 ///
 /// `Any` lets a `Scheme` hand out a model by its type (`Scheme::get`).
 pub trait ForceContributor<const D: usize>: Any + Send + Sync {
     /// The force's name, for `run.json` and the step limiter.
     fn name(&self) -> &'static str;
-    /// Adds this force's acceleration to `acc[a]` for the particles it acts on.
+    /// Which particles the force acts on; `role` turns it into each
+    /// particle's treatment. The default: fluid particles only.
+    fn acts_on(&self) -> ActsOn {
+        ActsOn::Fluid
+    }
+    /// Adds this force's acceleration to `acc[a]` for the particles it acts
+    /// on (`role(self.acts_on(), kind[a])`).
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]);
     /// The largest step this force alone is stable for, s.
     fn max_stable_dt(&self, _ctx: &StepContext<D>) -> Option<Real> {

@@ -21,7 +21,9 @@
 //! neighbours keep their explicit term, whose pair viscosity
 //! 4 mu_a mu_b / (mu_a + mu_b) <= 4 min(mu_a, mu_b) stays bounded by theirs.
 
-use crate::{ForceContributor, ParticleKind, Real, StepContext, StiffUpdate, Vector};
+use crate::{
+    ActsOn, ForceContributor, ParticleKind, Real, Role, StepContext, StiffUpdate, Vector, role,
+};
 use nalgebra::SMatrix;
 use rayon::prelude::*;
 use sph_kernels::KernelShape;
@@ -71,18 +73,27 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
         "viscosity"
     }
 
+    /// A body feels the bath's viscous reaction where its surface is no-slip.
+    fn acts_on(&self) -> ActsOn {
+        if self.walls_no_slip {
+            ActsOn::FluidAndBodies
+        } else {
+            ActsOn::Fluid
+        }
+    }
+
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
+        let acts_on = ForceContributor::<D>::acts_on(self);
         let p = ctx.particles;
         let nl = ctx.neighbours;
         let mu = ctx.viscosities();
         let eta2 = ctx.config.eta2();
         let stiff_nu = self.stiff_threshold::<D>(ctx);
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            let rigid = match p.kind[a] {
-                ParticleKind::Fluid => false,
-                ParticleKind::Rigid if self.walls_no_slip => true,
-                _ => return,
+            let Some(role) = role(acts_on, p.kind[a]) else {
+                return;
             };
+            let rigid = role == Role::Body;
             let mu_a = mu.get(a);
             if !rigid && self.is_stiff(ctx, mu_a, a, stiff_nu) {
                 return;

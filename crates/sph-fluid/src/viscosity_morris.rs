@@ -11,7 +11,7 @@
 //! It has no implicit treatment of stiff (solidifying) particles yet: use
 //! Cleary's operator for freezing scenes.
 
-use crate::{ForceContributor, ParticleKind, Real, StepContext, Vector};
+use crate::{ActsOn, ForceContributor, Real, Role, StepContext, Vector, role};
 use rayon::prelude::*;
 use sph_kernels::KernelShape;
 
@@ -29,17 +29,26 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
         "viscosity"
     }
 
+    /// A body feels the bath's viscous reaction where its surface is no-slip.
+    fn acts_on(&self) -> ActsOn {
+        if self.walls_no_slip {
+            ActsOn::FluidAndBodies
+        } else {
+            ActsOn::Fluid
+        }
+    }
+
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
+        let acts_on = ForceContributor::<D>::acts_on(self);
         let p = ctx.particles;
         let nl = ctx.neighbours;
         let mu = ctx.viscosities();
         let eta2 = ctx.config.eta2();
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            let rigid = match p.kind[a] {
-                ParticleKind::Fluid => false,
-                ParticleKind::Rigid if self.walls_no_slip => true,
-                _ => return,
+            let Some(role) = role(acts_on, p.kind[a]) else {
+                return;
             };
+            let rigid = role == Role::Body;
             let mut sum = Vector::<D>::zeros();
             let pairs = nl.of(a);
             for k in 0..pairs.len() {

@@ -221,3 +221,23 @@ fn reversed_reduction_changes_totals_only_in_round_off() {
     }
     assert_eq!(da.max_speed, db.max_speed);
 }
+
+/// The one rule of which particles a force acts on (`seams::role`), and
+/// what the standard forces declare.
+#[test]
+fn forces_declare_what_they_act_on() {
+    use ParticleKind::*;
+    assert_eq!(role(ActsOn::Fluid, Fluid), Some(Role::Fluid));
+    assert_eq!(role(ActsOn::Fluid, Rigid), None);
+    assert_eq!(role(ActsOn::FluidAndBodies, Rigid), Some(Role::Body));
+    assert_eq!(role(ActsOn::FluidAndBodies, Boundary), None);
+    let f = |force: &dyn ForceContributor<2>| force.acts_on();
+    assert_eq!(f(&PressureGradientEq4), ActsOn::FluidAndBodies);
+    assert_eq!(f(&Gravity { g: Vector::<2>::zeros() }), ActsOn::Fluid);
+    let cleary = |walls_no_slip| ClearyViscosityEq4 {
+        factor: 4.0,
+        walls_no_slip,
+    };
+    assert_eq!(f(&cleary(true)), ActsOn::FluidAndBodies);
+    assert_eq!(f(&cleary(false)), ActsOn::Fluid);
+}
