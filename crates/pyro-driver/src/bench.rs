@@ -8,15 +8,24 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 use std::time::Instant;
 
+/// One benchmark result: one scene size on one thread count.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Measurement {
+    /// Spatial dimension, 2 or 3.
     pub dim: usize,
+    /// Particles built, fluid and wall.
     pub particles: usize,
+    /// Worker threads of the rayon pool.
     pub threads: usize,
+    /// Timed steps (after the warm-up steps).
     pub steps: u64,
+    /// Wall-clock time of the timed steps, s.
     pub seconds: f64,
+    /// Throughput: particles times steps over `seconds`, 1/s.
     pub particle_steps_per_second: f64,
+    /// Peak resident set size of the process, bytes (0 if unknown).
     pub peak_rss_bytes: u64,
+    /// Peak resident set size per particle, bytes.
     pub bytes_per_particle: f64,
 }
 

@@ -16,61 +16,101 @@ const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 /// Where the run's output schedule stood.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Schedule {
-    /// s
+    /// Simulated time of the next particle frame, s.
     pub next_frame: f64,
+    /// Number of the next frame file (`particles_NNNNN.vtu`).
     pub frame_index: u64,
-    /// s
+    /// Simulated time of the next diagnostics row, s.
     pub next_diagnostics: f64,
-    /// s
+    /// Simulated time of the next checkpoint, s.
     pub next_checkpoint: f64,
-    /// Wall seconds spent before this checkpoint.
+    /// Wall-clock time spent before this checkpoint, s.
     pub wall_seconds: f64,
     /// The step of the last diagnostics row (none yet: `None`).
     #[serde(default)]
     pub last_row_step: Option<u64>,
 }
 
+/// The contents of `checkpoint.bin`: the whole state of a run in `D` dimensions.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Checkpoint<const D: usize> {
+    /// Version of the `pyro` that wrote it.
     pub pyro_version: String,
+    /// The scene file's text, validated again on resume.
     pub scene_source: String,
+    /// The scene file's path, for messages.
     pub scene_path: PathBuf,
+    /// The particles and the fluid state.
     pub fluid: FluidSystem<D>,
     /// Each discrete phase's `save_state`, by name.
     pub phases: Vec<(String, Vec<u8>)>,
     /// Each scalar transport's `save_state`, by field name.
     #[serde(default)]
     pub transports: Vec<(String, Vec<u8>)>,
+    /// Where the output schedule stood.
     pub schedule: Schedule,
 }
 
+/// Why a checkpoint cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
+    /// The file cannot be read (e.g. it is missing).
     #[error("cannot read checkpoint {path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The file does not start with the checkpoint magic bytes.
     #[error("{path} is not a pyro checkpoint (bad magic bytes)")]
-    Foreign { path: PathBuf },
+    Foreign {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The file is of a checkpoint format this build does not read.
     #[error("{path}: checkpoint format {found} is not supported (this pyro reads format {FORMAT})")]
-    Format { path: PathBuf, found: u32 },
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// The format number in the file's header.
+        found: u32,
+    },
+    /// The file is shorter or longer than its header says, or shorter than the header.
     #[error("{path} is truncated: header promises {expected} payload bytes, file has {found}")]
     Truncated {
+        /// The file.
         path: PathBuf,
+        /// Payload length the header promises (or the header's own length), bytes.
         expected: u64,
+        /// Length the file has after the header (or in all), bytes.
         found: u64,
     },
+    /// The payload does not match the header's checksum.
     #[error("{path} is corrupt: checksum mismatch")]
-    Corrupt { path: PathBuf },
+    Corrupt {
+        /// The file.
+        path: PathBuf,
+    },
+    /// The stored state has another dimension than the one asked for, or not 2 or 3.
     #[error("{path} holds a {found}D state, expected {expected}D")]
     Dimension {
+        /// The file.
         path: PathBuf,
+        /// Dimension of the stored state.
         found: u32,
+        /// Dimension asked for.
         expected: u32,
     },
+    /// The payload passes the header checks but cannot be decoded, or a model cannot restore
+    /// its saved state.
     #[error("{path}: cannot decode the state: {reason}")]
-    Decode { path: PathBuf, reason: String },
+    Decode {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
 }
 
 /// FNV-1a 64: a checksum against accidental damage, not an adversary.
@@ -80,6 +120,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
+/// The bytes of a checkpoint file: the header, then the bincode payload.
 pub fn encode<const D: usize>(c: &Checkpoint<D>) -> Vec<u8> {
     let payload = bincode::serde::encode_to_vec(c, bincode::config::standard())
         .expect("checkpoint state serialises");
@@ -137,6 +178,8 @@ pub fn dimension(path: &Path, bytes: &[u8]) -> Result<u32, CheckpointError> {
     Ok(u32_at(12))
 }
 
+/// Checks the header of a checkpoint file's `bytes` and decodes its `D`-dimensional state;
+/// `path` is only used in errors.
 pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>, CheckpointError> {
     let dim = dimension(path, bytes)?;
     if dim != D as u32 {
@@ -162,6 +205,7 @@ pub fn decode<const D: usize>(path: &Path, bytes: &[u8]) -> Result<Checkpoint<D>
     Ok(c)
 }
 
+/// Reads a checkpoint file's bytes, unchecked.
 pub fn read_bytes(path: &Path) -> Result<Vec<u8>, CheckpointError> {
     std::fs::read(path).map_err(|source| CheckpointError::Io {
         path: path.to_owned(),

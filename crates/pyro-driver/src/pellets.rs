@@ -268,6 +268,7 @@ pub struct Placed<const D: usize>
 where
     Space<D>: ShapeDim<D>,
 {
+    /// The pellets' rigid bodies, in the order appended.
     pub bodies: Vec<RigidBody<D>>,
     /// The particles kept (indices before placement), in order.
     pub kept: Vec<u32>,

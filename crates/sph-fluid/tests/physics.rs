@@ -233,7 +233,12 @@ fn forces_declare_what_they_act_on() {
     assert_eq!(role(ActsOn::FluidAndBodies, Boundary), None);
     let f = |force: &dyn ForceContributor<2>| force.acts_on();
     assert_eq!(f(&PressureGradientEq4), ActsOn::FluidAndBodies);
-    assert_eq!(f(&Gravity { g: Vector::<2>::zeros() }), ActsOn::Fluid);
+    assert_eq!(
+        f(&Gravity {
+            g: Vector::<2>::zeros()
+        }),
+        ActsOn::Fluid
+    );
     let cleary = |walls_no_slip| ClearyViscosityEq4 {
         factor: 4.0,
         walls_no_slip,

@@ -79,14 +79,17 @@ impl DiagnosticsCsv {
         })
     }
 
+    /// Appends one row of already formatted `values`.
     pub fn row(&mut self, values: &[String]) -> std::io::Result<()> {
         writeln!(self.file, "{}", values.join(","))
     }
 
+    /// Flushes the buffered rows to the file.
     pub fn flush(&mut self) -> std::io::Result<()> {
         self.file.flush()
     }
 
+    /// The file's path.
     pub fn path(&self) -> &Path {
         &self.path
     }

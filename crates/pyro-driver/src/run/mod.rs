@@ -15,17 +15,24 @@ use sph_kernels::Space;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+/// Why a run did not start or did not finish.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    /// The scene is rejected (exit code 2).
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// The checkpoint to resume from is refused (exit code 2).
     #[error(transparent)]
     Checkpoint(#[from] CheckpointError),
+    /// The scheme failed, e.g. an instability mid-run (exit code 1).
     #[error("run stopped: {0}")]
     Step(#[from] SchemeError),
+    /// An output file cannot be written (exit code 1).
     #[error("cannot write output {path}: {source}")]
     Output {
+        /// The file or folder.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
 }
@@ -47,18 +54,25 @@ fn io_at(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     }
 }
 
+/// How to run a scene.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
+    /// Output folder.
     pub out: PathBuf,
     /// Draw a progress bar (a terminal) or print progress lines.
     pub progress: bool,
 }
 
+/// What a finished run did.
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct RunSummary {
+    /// Particles, including boundary particles.
     pub particles: usize,
+    /// Steps taken, counting those before a resume.
     pub steps: u64,
+    /// Simulated time reached, s.
     pub end_time: f64,
+    /// Wall-clock time, including that before a resume, s.
     pub wall_seconds: f64,
 }
 

@@ -14,6 +14,8 @@ pub struct Progress {
 }
 
 impl Progress {
+    /// Progress towards the end time `end` from the simulated time `now`, both s;
+    /// silent unless `enabled`.
     pub fn new(enabled: bool, end: f64, now: f64) -> Self {
         use std::io::IsTerminal;
         let bar = (enabled && std::io::stderr().is_terminal()).then(|| {
@@ -35,6 +37,7 @@ impl Progress {
         }
     }
 
+    /// Reports simulated time `t` (s) after `step` steps; redrawn at most every 0.25 s.
     pub fn update(&mut self, t: f64, step: u64) {
         if !self.enabled || self.last_draw.elapsed().as_secs_f64() < 0.25 {
             return;
@@ -67,6 +70,7 @@ impl Progress {
         }
     }
 
+    /// Clears the bar at the end of the run.
     pub fn finish(&mut self) {
         if let Some(b) = &self.bar {
             b.finish_and_clear();

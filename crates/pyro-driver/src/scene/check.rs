@@ -366,7 +366,6 @@ fn validate_probes(s: &LoadedScene) -> Result<(), SceneError> {
     Ok(())
 }
 
-
 /// [gas], [[gas_source]] and the blocks' `gas_fraction`.
 #[cfg(feature = "gas")]
 fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {

@@ -49,43 +49,57 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Used for the default output folder `out/<name>`.
+    /// `name`: the scene name, used for the default output folder `out/<name>`.
     pub name: String,
-    /// 2 or 3.
+    /// `dimension`: 2 or 3.
     pub dimension: usize,
+    /// `[domain]`: the computational box; the padded bounding box of the particles when absent.
     #[serde(default)]
     pub domain: Option<DomainSpec>,
+    /// `[particles]`: lattice spacing and kernel.
     pub particles: ParticleSpec,
+    /// `[physics]`: gravity, viscous term, walls, density diffusion, shifting.
     #[serde(default)]
     pub physics: PhysicsSpec,
+    /// `[time]`: end time and step control.
     pub time: TimeSpec,
+    /// `[output]`: what is written, and how often.
     #[serde(default)]
     pub output: OutputSpec,
+    /// `[[material]]`: the materials, numbered in file order.
     #[serde(default, rename = "material")]
     pub materials: Vec<MaterialSpec>,
+    /// `[[fluid_block]]`: boxes filled with fluid particles.
     #[serde(default, rename = "fluid_block")]
     pub fluid_blocks: Vec<FluidBlockSpec>,
+    /// `[tank]`: a box of boundary walls around the fluid; none when absent.
     #[serde(default)]
     pub tank: Option<TankSpec>,
+    /// `[[wall]]`: solid boxes of boundary particles.
     #[serde(default, rename = "wall")]
     pub walls: Vec<WallSpec>,
+    /// `[[probe]]`: the probes, one `diagnostics.csv` column each.
     #[serde(default, rename = "probe")]
     pub probes: Vec<ProbeSpec>,
-    /// Heat transfer (eq 7-8); off when absent.
+    /// `[heat]`: heat transfer (eq 7-8); off when absent.
     #[serde(default)]
     pub heat: Option<HeatConfig>,
+    /// `[[pellet]]`: the pellets placed one by one.
     #[serde(default, rename = "pellet")]
     pub pellets: Vec<PelletSceneSpec>,
+    /// `[[pellet_packing]]`: pellets placed at random, without overlap.
     #[serde(default, rename = "pellet_packing")]
     pub pellet_packings: Vec<PelletPackingSpec>,
+    /// `[pellets]`: settings shared by all pellets (contact restitution).
     #[serde(default, rename = "pellets")]
     pub pellet_settings: Option<PelletConfig>,
-    /// The continuum gas model (eq 9-12); off when absent.
+    /// `[gas]`: the continuum gas model (eq 9-12); off when absent.
     #[serde(default)]
     pub gas: Option<GasConfig>,
+    /// `[[gas_source]]`: boxes into which gas is injected.
     #[serde(default, rename = "gas_source")]
     pub gas_sources: Vec<GasSourceConfig>,
-    /// The pellets' surface reaction; off when absent.
+    /// `[reaction]`: the pellets' surface reaction; off when absent.
     #[serde(default)]
     pub reaction: Option<ReactionConfig>,
 }
@@ -94,41 +108,49 @@ pub struct Scene {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ShapeKeys {
+    /// `kind`: which shape; it decides which other keys apply.
     pub kind: ShapeKind,
-    /// ball, m
+    /// `radius` of a ball, m.
     #[serde(default)]
     pub radius: Option<f64>,
-    /// cuboid, m
+    /// `half_extents` of a cuboid, m.
     #[serde(default)]
     pub half_extents: Option<Vec<f64>>,
-    /// polygon (2D) / polyhedron (3D): points whose convex hull is the shape, m
+    /// `vertices` of a polygon (2D) or polyhedron (3D): points whose convex hull is the shape, m.
     #[serde(default)]
     pub vertices: Option<Vec<Vec<f64>>>,
-    /// mesh (3D): a Wavefront OBJ file, relative to the scene file
+    /// `file` of a mesh (3D): a Wavefront OBJ file, relative to the scene file.
     #[serde(default)]
     pub file: Option<String>,
-    /// mesh: multiplies the OBJ coordinates (e.g. 0.001 for a file in mm)
+    /// `scale` of a mesh: multiplies the OBJ coordinates (e.g. 0.001 for a file in mm; default 1).
     #[serde(default)]
     pub scale: Option<f64>,
-    /// compound: the parts, each a shape with `offset` and `rotation_deg`
+    /// `parts` of a compound: shapes, each with `offset` and `rotation_deg`.
     #[serde(default)]
     pub parts: Option<Vec<ShapeKeys>>,
-    /// compound part: where the part's origin sits in the pellet frame, m
+    /// `offset` of a compound part: where the part's origin sits in the pellet frame, m.
     #[serde(default)]
     pub offset: Option<Vec<f64>>,
-    /// compound part: its rotation, degrees (2D: an angle; 3D: a rotation vector)
+    /// `rotation_deg` of a compound part, degrees (2D: an angle; 3D: a rotation vector).
     #[serde(default)]
     pub rotation_deg: Option<Angular>,
 }
 
+/// A shape's `kind`.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ShapeKind {
+    /// `"ball"`: a disc in 2D, a sphere in 3D (`radius`).
     Ball,
+    /// `"cuboid"`: a box centred on the origin (`half_extents`).
     Cuboid,
+    /// `"polygon"` (2D): the convex hull of `vertices`.
     Polygon,
+    /// `"polyhedron"` (3D): the convex hull of `vertices`.
     Polyhedron,
+    /// `"mesh"` (3D): a closed, outward-wound triangle mesh from an OBJ `file`.
     Mesh,
+    /// `"compound"`: a union of `parts`.
     Compound,
 }
 
@@ -136,11 +158,14 @@ pub enum ShapeKind {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(untagged)]
 pub enum Angular {
+    /// A number: an angle or angular velocity about the out-of-plane axis (2D).
     Scalar(f64),
+    /// A vector: axis times angle, or angular velocity (3D).
     Vector(Vec<f64>),
 }
 
 impl Angular {
+    /// The components: one for a number, the vector's otherwise.
     pub fn components(&self) -> Vec<f64> {
         match self {
             Angular::Scalar(x) => vec![*x],
@@ -149,67 +174,82 @@ impl Angular {
     }
 }
 
+/// `[[pellet]]`: one rigid pellet.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PelletSceneSpec {
+    /// `shape`: the pellet's shape.
     pub shape: ShapeKeys,
     /// Where the shape's origin goes (a ball's or cuboid's centre), m.
     pub position: Vec<f64>,
-    /// degrees: an angle in 2D, a rotation vector (axis times angle) in 3D
+    /// The shape's rotation, degrees: an angle in 2D, a rotation vector (axis times angle) in 3D.
     #[serde(default)]
     pub rotation_deg: Option<Angular>,
-    /// m/s
+    /// Initial velocity of the centre of mass, m/s (zero when absent).
     #[serde(default)]
     pub velocity: Option<Vec<f64>>,
-    /// rad/s: a number in 2D, a vector in 3D
+    /// Initial angular velocity, rad/s: a number in 2D, a vector in 3D (zero when absent).
     #[serde(default)]
     pub angular_velocity: Option<Angular>,
+    /// Name of the `[[material]]` whose density is the pellet's.
     pub material: String,
     /// The heat model's key: the initial temperature.
     #[serde(flatten)]
     pub heat: InitialTemperatureKeys,
 }
 
-/// `count` pellets of one shape placed at random in a region, without overlap.
+/// `[[pellet_packing]]`: `count` pellets of one shape placed at random in a region, without
+/// overlap.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PelletPackingSpec {
+    /// `shape`: every pellet's shape.
     pub shape: ShapeKeys,
+    /// Number of pellets (at least 1).
     pub count: usize,
+    /// Lower corner of the region the pellets' bounding balls must lie in, m.
     pub lo: Vec<f64>,
+    /// Upper corner of that region, m.
     pub hi: Vec<f64>,
+    /// Random seed; the same seed gives the same packing on every machine.
     #[serde(default)]
     pub seed: u64,
     /// Smallest surface gap between the pellets' bounding balls, m (default 1 spacing).
     #[serde(default)]
     pub gap: Option<f64>,
+    /// Give each pellet a uniformly random orientation.
     #[serde(default)]
     pub random_rotation: bool,
+    /// Name of the `[[material]]` whose density is the pellets'.
     pub material: String,
     /// The heat model's key: the initial temperature.
     #[serde(flatten)]
     pub heat: InitialTemperatureKeys,
 }
 
+/// `[domain]`: the computational box; a fluid particle that leaves it stops the run.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct DomainSpec {
-    /// m
+    /// Lower corner, m.
     pub lo: Vec<f64>,
-    /// m
+    /// Upper corner, m.
     pub hi: Vec<f64>,
+    /// Periodic flag per axis (empty: none periodic).
     #[serde(default)]
     pub periodic: Vec<bool>,
 }
 
+/// `[particles]`: the particle lattice and the kernel.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
     /// Lattice spacing dx, m.
     pub spacing: f64,
-    /// h / dx.
+    /// Smoothing length over spacing, h/dx (default 1.3).
     #[serde(default = "default_smoothing_ratio")]
     pub smoothing_ratio: f64,
+    /// Smoothing kernel (default cubic spline); its support is 2h.
     #[serde(default)]
     pub kernel: KernelKind,
     /// Re-sort storage by cell every this many steps (0: never).
@@ -238,20 +278,24 @@ fn default_resort() -> u64 {
     25
 }
 
+/// `[physics]`: body force and the choice of physical terms.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsSpec {
-    /// m/s^2; zero when absent.
+    /// Gravity, the body acceleration, m/s^2; zero when absent.
     #[serde(default)]
     pub gravity: Option<Vec<f64>>,
     /// Cleary's xi; when absent, calibrated on the lattice at this h/dx
     /// (`sph_fluid::viscosity::lattice_viscous_factor`).
     #[serde(default)]
     pub viscous_factor: Option<f64>,
+    /// Viscous term: Cleary's (default) or Morris et al.'s.
     #[serde(default)]
     pub viscous_operator: sph_fluid::ViscousOperator,
+    /// How walls enter the viscous term: no-slip (default) or free-slip.
     #[serde(default)]
     pub wall_condition: WallCondition,
+    /// Density-diffusion term of the continuity equation (default none).
     #[serde(default)]
     pub density_diffusion: DensityDiffusion,
     /// Particle shifting (Lind et al. 2012); off when absent.
@@ -262,15 +306,19 @@ pub struct PhysicsSpec {
     pub flow: bool,
 }
 
+/// `[time]`: the end time and the adaptive step's limits.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
     /// Simulated end time, s.
     pub end: f64,
+    /// Courant number on the sound speed (default 0.25).
     #[serde(default = "default_cfl")]
     pub cfl: f64,
+    /// Viscous diffusion number (default 0.0625).
     #[serde(default = "default_viscous_number")]
     pub viscous_number: f64,
+    /// Force number (default 0.25).
     #[serde(default = "default_force_number")]
     pub force_number: f64,
     /// Floor on the step, s; below it the run stops with a diagnosis.
@@ -300,6 +348,7 @@ fn default_max_dev() -> f64 {
     0.2
 }
 
+/// `[output]`: what a run writes, and how often.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
@@ -367,17 +416,20 @@ impl Default for OutputSpec {
     }
 }
 
+/// `[[material]]`: one material of the scene, with its Tait equation of state.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct MaterialSpec {
+    /// Unique name, referred to by blocks, tank, walls and pellets.
     pub name: String,
-    /// kg/m^3
+    /// Reference density rho0, kg/m^3.
     pub density: f64,
-    /// Pa s
+    /// Dynamic viscosity mu, Pa s (default 0).
     #[serde(default)]
     pub viscosity: f64,
-    /// m/s
+    /// Numerical sound speed c0, m/s.
     pub sound_speed: f64,
+    /// Tait exponent gamma (default 7).
     #[serde(default = "default_gamma")]
     pub gamma: f64,
     /// The heat model's keys (conductivity, heat capacity, latent heat, ...).
@@ -396,15 +448,17 @@ fn default_gamma() -> f64 {
     7.0
 }
 
+/// `[[fluid_block]]`: a box filled with fluid particles on the lattice.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FluidBlockSpec {
+    /// Name of the block's `[[material]]`.
     pub material: String,
-    /// m
+    /// Lower corner, m.
     pub lo: Vec<f64>,
-    /// m
+    /// Upper corner, m.
     pub hi: Vec<f64>,
-    /// m/s
+    /// Initial velocity, m/s (zero when absent).
     #[serde(default)]
     pub velocity: Option<Vec<f64>>,
     /// Start from hydrostatic density below the block's top (with gravity).
@@ -418,18 +472,23 @@ pub struct FluidBlockSpec {
     pub gas: BlockGasKeys,
 }
 
+/// `[tank]`: a box of boundary-particle walls at rest around the fluid region.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TankSpec {
-    /// Inner faces of the walls, m.
+    /// Inner faces of the walls, lower side, m.
     pub lo: Vec<f64>,
+    /// Inner faces of the walls, upper side, m.
     pub hi: Vec<f64>,
     /// Wall thickness in particles; enough to cover the kernel support when absent.
     #[serde(default)]
     pub layers: Option<usize>,
+    /// Leave the top face open (only with gravity: the `hi` face on gravity's main axis).
     #[serde(default = "yes")]
     pub open_top: bool,
-    /// Material whose EOS the wall pressure uses; the first when absent.
+    /// The walls' solid `[[material]]` (its heat properties with [heat]);
+    /// for the flow the walls carry the bath's mass and take their pressure
+    /// from the fluid. The first material when absent.
     #[serde(default)]
     pub material: Option<String>,
     /// The heat model's keys (temperature, conducting).
@@ -437,15 +496,19 @@ pub struct TankSpec {
     pub heat: WallHeatKeys,
 }
 
+/// `[[wall]]`: a solid box of boundary particles moving rigidly at a constant velocity.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct WallSpec {
-    /// The solid box filled with boundary particles, m.
+    /// Lower corner of the solid box filled with boundary particles, m.
     pub lo: Vec<f64>,
+    /// Upper corner of the solid box, m.
     pub hi: Vec<f64>,
     /// Prescribed constant velocity, m/s (moving walls, e.g. Couette).
     #[serde(default)]
     pub velocity: Option<Vec<f64>>,
+    /// The wall's solid `[[material]]` (its heat properties with [heat]);
+    /// for the flow it carries the bath's mass. The first material when absent.
     #[serde(default)]
     pub material: Option<String>,
     /// The heat model's keys (temperature, conducting, heat_flux).
@@ -453,11 +516,13 @@ pub struct WallSpec {
     pub heat: WallHeatKeys,
 }
 
+/// `[[probe]]`: one measured quantity, a column of `diagnostics.csv`.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ProbeSpec {
     /// Column name in diagnostics.csv.
     pub name: String,
+    /// What the probe measures.
     pub quantity: ProbeQuantity,
     /// Where point quantities are interpolated, m.
     #[serde(default)]
@@ -467,6 +532,7 @@ pub struct ProbeSpec {
     pub axis: Option<usize>,
 }
 
+/// A probe's `quantity`.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ProbeQuantity {
@@ -483,18 +549,32 @@ pub enum ProbeQuantity {
 /// What is wrong with a scene, where.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
+    /// The scene file cannot be read.
     #[error("cannot read scene {path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The file is not TOML, or has an unknown, missing or mistyped key.
     #[error("{path}: {message}")]
-    Parse { path: PathBuf, message: String },
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message, naming the key, its line and column.
+        message: String,
+    },
+    /// A value makes no physical sense, or keys contradict each other.
     #[error("{path}:{line}: `{key}`: {reason}", line = line.map(|l| l.to_string()).unwrap_or_else(|| "?".into()))]
     Invalid {
+        /// The file.
         path: PathBuf,
+        /// Dotted key path, with 0-based indices for array tables (`material[0].density`).
         key: String,
+        /// 1-based line of the key in the file, if found.
         line: Option<usize>,
+        /// What is wrong with the value.
         reason: String,
     },
 }
@@ -502,12 +582,16 @@ pub enum SceneError {
 /// A parsed scene with its source text (kept for error lines, run.json and checkpoints).
 #[derive(Clone, Debug)]
 pub struct LoadedScene {
+    /// The parsed, validated scene.
     pub scene: Scene,
+    /// The scene file's text.
     pub source: String,
+    /// The scene file's path; pellet mesh files are relative to its folder.
     pub path: PathBuf,
 }
 
 impl LoadedScene {
+    /// Reads, parses and validates the scene file at `path`.
     pub fn from_file(path: &Path) -> Result<Self, SceneError> {
         let source = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
             path: path.to_owned(),

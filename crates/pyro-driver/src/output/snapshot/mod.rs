@@ -67,13 +67,35 @@ pub struct Snapshot<'a> {
 #[derive(Debug)]
 pub enum SnapshotError {
     /// `points` and `values` have different lengths.
-    LengthMismatch { points: usize, values: usize },
+    LengthMismatch {
+        /// Number of points.
+        points: usize,
+        /// Number of values.
+        values: usize,
+    },
     /// The box is empty, inverted or non-finite along `axis` (0 = x, 1 = y).
-    InvalidBox { axis: usize, lo: f64, hi: f64 },
+    InvalidBox {
+        /// The axis (0 = x, 1 = y).
+        axis: usize,
+        /// The box's lower bound on it, m.
+        lo: f64,
+        /// The box's upper bound on it, m.
+        hi: f64,
+    },
     /// A colour range bound (or their difference) is not finite.
-    RangeNotFinite { min: f64, max: f64 },
+    RangeNotFinite {
+        /// Lower bound, in the field's unit.
+        min: f64,
+        /// Upper bound, in the field's unit.
+        max: f64,
+    },
     /// Colour range has `min > max`.
-    RangeInverted { min: f64, max: f64 },
+    RangeInverted {
+        /// Lower bound, in the field's unit.
+        min: f64,
+        /// Upper bound, in the field's unit.
+        max: f64,
+    },
     /// Plot width is 0 or larger than 8192 px.
     InvalidWidth(u32),
     /// Particle size is negative or not finite.
@@ -81,7 +103,12 @@ pub enum SnapshotError {
     /// Colour map name not recognised.
     UnknownColormap(String),
     /// Writing the output file failed.
-    Io { path: PathBuf, source: io::Error },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: io::Error,
+    },
     /// The PNG encoder failed.
     Encode(png::EncodingError),
 }
