@@ -141,11 +141,7 @@ pub fn measure(
             }
             Ok((sim.fluid.particles.len(), t0.elapsed().as_secs_f64()))
         }
-        let (n, seconds) = if dim == 2 {
-            go::<2>(&loaded, steps)?
-        } else {
-            go::<3>(&loaded, steps)?
-        };
+        let (n, seconds) = crate::dimension::dispatch!(dim, D => go::<D>(&loaded, steps))?;
         let rss = peak_rss();
         Ok(Measurement {
             dim,

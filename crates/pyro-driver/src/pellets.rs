@@ -8,7 +8,7 @@ use rigid_pellets::{
     insert_pellets, parse_obj, place_pellet, random_packing,
 };
 use sph_fluid::{Particles, Real, Vector};
-use sph_kernels::Space;
+use sph_kernels::{Dim, Space};
 
 pub use crate::assemble::BODY_FIELD;
 
@@ -152,7 +152,7 @@ where
             .unwrap_or(0) as u16
     };
     let density = |m: u16| sc.materials[m as usize].density;
-    let zero_rot = || vec![0.0; if D == 2 { 1 } else { 3 }];
+    let zero_rot = || vec![0.0; <Space<D> as Dim>::ROTATIONS];
     let mut out = Vec::new();
     for (i, p) in sc.pellets.iter().enumerate() {
         let key = format!("pellet[{i}]");
@@ -221,7 +221,7 @@ fn one<const D: usize>(
 where
     Space<D>: ShapeDim<D>,
 {
-    let n_ang = if D == 2 { 1 } else { 3 };
+    let n_ang = <Space<D> as Dim>::ROTATIONS;
     let rotation = p
         .rotation_deg
         .as_ref()
@@ -236,10 +236,9 @@ where
         if v.len() != n_ang {
             return Err(s.invalid(
                 &format!("{key}.{name}"),
-                if D == 2 {
-                    format!("in 2D `{name}` is one number")
-                } else {
-                    format!("in 3D `{name}` is a vector of 3")
+                match n_ang {
+                    1 => format!("in 2D `{name}` is one number"),
+                    n => format!("in 3D `{name}` is a vector of {n}"),
                 },
             ));
         }
