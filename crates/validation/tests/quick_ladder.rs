@@ -1,11 +1,11 @@
-//! `cargo test --release -p validation` runs the quick ladder, so CI runs
-//! the validation crate. In a debug build it skips itself: the cases take
-//! minutes unoptimised, and a plain `cargo test` must stay fast.
+//! `cargo test --workspace --release` (the README's test command) runs the
+//! quick ladder, so CI runs the validation crate. In a debug build it skips
+//! itself: the cases take many minutes unoptimised.
 
 #[test]
 fn quick_ladder_passes() {
     if cfg!(debug_assertions) {
-        eprintln!("skipped in debug builds: run `cargo test --release -p validation`");
+        eprintln!("skipped in debug builds: run `cargo test --workspace --release`");
         return;
     }
     let cases = validation::cases::all();

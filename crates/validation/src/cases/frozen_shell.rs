@@ -23,7 +23,7 @@ pub const CASE: Case = Case {
 
 const SCENE: &str = include_str!("../../../../scenes/freezing_blocks_2d.toml");
 
-fn run(_quick: bool) -> Vec<Row> {
+fn run(quick: bool) -> Vec<Row> {
     let dx = 0.001;
     let started = Instant::now();
     let metric_remelt = "frozen mass at the end / its peak";
@@ -57,7 +57,10 @@ fn run(_quick: bool) -> Vec<Row> {
     let (e0, scale, _) = totals(&sim);
     let mut peak: f64 = 0.0;
     let mut peak_stiff = 0usize;
-    let end = 1.2;
+    // The scene's own end (remelted by ~1 s) in the full ladder; the quick
+    // one stops at 0.3 s, after the shell's peak (~0.1 s), and checks the
+    // shell, the implicit step and the energy, not the remelting.
+    let end = if quick { 0.3 } else { 1.2 };
     if let Err(e) = util::run_until(&mut sim, end, |s| {
         if s.fluid.step % 20 == 0 {
             peak = peak.max(totals(s).2);
@@ -80,9 +83,10 @@ fn run(_quick: bool) -> Vec<Row> {
     } else {
         f64::INFINITY
     };
-    vec![
+    let mut rows = Vec::new();
+    if !quick {
         // Remelted: at most 0.1 % of the peak shell left.
-        row(
+        rows.push(row(
             CASE.name,
             dx,
             n,
@@ -92,7 +96,9 @@ fn run(_quick: bool) -> Vec<Row> {
             remelt,
             1e-3,
             note.clone(),
-        ),
+        ));
+    }
+    rows.extend([
         // A shell worth the name formed: more than 10 % of the blocks' own mass (0.0595 kg/m).
         row(
             CASE.name,
@@ -128,5 +134,6 @@ fn run(_quick: bool) -> Vec<Row> {
             1e-12,
             note,
         ),
-    ]
+    ]);
+    rows
 }

@@ -37,9 +37,12 @@ const METRIC_GAS: &str = "max(|G - n0 X| / G, |G - N_bath - N_vented| / G), gas"
 /// Round-off of the summed sources.
 const TOLERANCE_GAS: f64 = 1e-10;
 
-fn run_first_order(_quick: bool) -> Vec<Row> {
+fn run_first_order(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
     let k = 2.0;
+    // The quick ladder follows the first k t = 1 (X to 63 %), the full one
+    // k t = 2 (86 %): the law is the same exponential throughout.
+    let t_end = if quick { 0.5 } else { 1.0 };
     let mut src = util::pellet_tank_2d(
         "reaction_first_order",
         dx,
@@ -48,7 +51,7 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
         (5860.0, 0.5, 15.0),
         5860.0,
         "shape = { kind = \"ball\", radius = 0.01 }\nposition = [0.05, 0.04]",
-        1.0,
+        t_end,
         1.3,
     );
     src.push_str(&format!(
@@ -82,7 +85,7 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
     let mut next = 0.1;
     let mut worst_x: f64 = 0.0;
     let mut samples = Vec::new();
-    let r = util::run_until(&mut sim, 1.0, |s| {
+    let r = util::run_until(&mut sim, t_end, |s| {
         if s.fluid.time >= next {
             let exact = 1.0 - (-k * s.fluid.time).exp();
             let got = reacted(s).0;
@@ -113,9 +116,9 @@ fn run_first_order(_quick: bool) -> Vec<Row> {
             worst_x,
             TOLERANCE_X,
             format!(
-                "ball D = 8 dx, neutral, every particle dn/dt = -{k} n (isothermal), outputs every 0.1 s to 1 s; \
-                 X(1 s) = {x:.6} against {:.6}; t:X/exact {}",
-                1.0 - (-k).exp(),
+                "ball D = 8 dx, neutral, every particle dn/dt = -{k} n (isothermal), outputs every 0.1 s to {t_end} s; \
+                 X({t_end} s) = {x:.6} against {:.6}; t:X/exact {}",
+                1.0 - (-k * t_end).exp(),
                 samples.join(" ")
             ),
         ),
@@ -141,7 +144,7 @@ const METRIC_PLUME: &str = "(D/2) / lift with the plume; control: drift / (0.5 d
 /// Both ratios must stay under 1: lift >= D/2 with gas, drift < 0.5 dx without.
 const TOLERANCE_PLUME: f64 = 1.0;
 
-fn run_plume(_quick: bool) -> Vec<Row> {
+fn run_plume(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
     let diameter = 0.02;
     let t_end = 1.0;
@@ -172,7 +175,9 @@ fn run_plume(_quick: bool) -> Vec<Row> {
     };
     let started = Instant::now();
     let with_gas = run(&format!("{base}{gas}"));
-    let without = run(&base);
+    // The gas-off control (a neutral pellet stays put: also
+    // pellet_neutral_2d's check) runs in the full ladder only.
+    let without = if quick { Ok((0.0, 0, 0)) } else { run(&base) };
     match (with_gas, without) {
         (Ok((lift, n, steps)), Ok((drift, _, _))) => {
             let ratio = (0.5 * diameter / lift.max(1e-30)).max(drift.abs() / (0.5 * dx));
@@ -187,10 +192,13 @@ fn run_plume(_quick: bool) -> Vec<Row> {
                 TOLERANCE_PLUME,
                 format!(
                     "neutral ball D = 20 mm (8 dx, h = 2 dx) 25 mm above a 0.02 mol/(s m) source in a 0.12 m slag \
-                     bath (5860, 0.5 Pa s): lifted {:.1} mm in {t_end} s (criterion >= 10 mm); gas off: moved \
-                     {:.3} dx (criterion < 0.5)",
+                     bath (5860, 0.5 Pa s): lifted {:.1} mm in {t_end} s (criterion >= 10 mm); gas off: {}",
                     1e3 * lift,
-                    drift / dx
+                    if quick {
+                        "not run (quick ladder)".to_owned()
+                    } else {
+                        format!("moved {:.3} dx (criterion < 0.5)", drift / dx)
+                    }
                 ),
             )]
         }

@@ -40,12 +40,15 @@ pub const CASE_RISE: Case = Case {
 
 const METRIC_F: &str = "|submerged fraction - rho_p/rho_f|";
 
-fn run_float(_quick: bool) -> Vec<Row> {
+fn run_float(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
     let (half_w, half_h) = (0.03, 0.01);
     let rho_f = 5860.0;
     let mut rows = Vec::new();
-    for rho_p in [1860.0, 2930.0] {
+    // The quick ladder floats the paper's light pellet; the full one also
+    // a half-density one (the draft is linear in the density ratio).
+    let densities: &[f64] = if quick { &[1860.0] } else { &[1860.0, 2930.0] };
+    for &rho_p in densities {
         let s = rho_p / rho_f;
         let depth = 0.08;
         // Released with its expected draft, so it settles quickly.
@@ -250,11 +253,9 @@ fn run_rise(quick: bool) -> Vec<Row> {
     let (d, rho_f, rho_p, mu) = (0.02, 5860.0, 1860.0, 0.5);
     let u_ref = cylinder_terminal_speed(d, rho_f, rho_p, mu);
     let re = rho_f * u_ref * d / mu;
-    let per_diameter: &[f64] = if quick {
-        &[6.0, 8.0, 10.0]
-    } else {
-        &[8.0, 12.0, 16.0]
-    };
+    // The quick ladder keeps one sentinel rung (~40 s); the ladder and its
+    // self-convergence are the full ladder's (~6 min of the quick one before).
+    let per_diameter: &[f64] = if quick { &[6.0] } else { &[8.0, 12.0, 16.0] };
     let mut rows = Vec::new();
     let mut speeds = Vec::new();
     for &n in per_diameter {
@@ -296,6 +297,9 @@ fn run_rise(quick: bool) -> Vec<Row> {
                 speeds[0], speeds[1], speeds[2]
             ),
         ));
+    }
+    if quick {
+        return rows;
     }
     // Evidence of a known limitation (informational): REFERENCE.md's
     // example, D = 15 mm, rho 2000 in slag of 2800, mu 0.3, released 0.17 m

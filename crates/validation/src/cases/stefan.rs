@@ -63,10 +63,13 @@ fn run(quick: bool, st: f64, lambda: f64) -> Vec<Row> {
     let latent = (TW - TM) / st;
     // The front reaches 0.5 m at t_end.
     let t_end = (0.5 / (2.0 * lambda)).powi(2);
-    let ladder: &[f64] = if quick {
-        &[0.02, 0.01]
-    } else {
-        &[0.02, 0.01, 0.005]
+    // St = 0.1 takes 8x the steps of St = 1 (its front needs 8x as long to
+    // reach 0.5 m: t_end = (0.5 / 2 lambda)^2): the quick ladder runs its
+    // coarse rung only, St = 1 two.
+    let ladder: &[f64] = match (quick, st < 0.5) {
+        (true, true) => &[0.02],
+        (true, false) => &[0.02, 0.01],
+        (false, _) => &[0.02, 0.01, 0.005],
     };
     let mut rows = Vec::new();
     for &dx in ladder {
