@@ -20,15 +20,14 @@ fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_radians()).collect()
 }
 
-/// The shape a scene describes under `key` (for messages).
-pub fn shape_spec(
+/// The keys given fit the shape's kind and the scene's dimension.
+fn shape_keys_fit(
     s: &LoadedScene,
     keys: &ShapeKeys,
     key: &str,
     dim: usize,
-) -> Result<ShapeSpec, SceneError> {
-    let kind = format!("{:?}", keys.kind).to_lowercase();
-    let need = |name: &str| s.invalid(&format!("{key}.{name}"), format!("a {kind} needs `{name}`"));
+    kind: &str,
+) -> Result<(), SceneError> {
     let stray = |name: &str, present: bool| -> Result<(), SceneError> {
         if present {
             Err(s.invalid(
@@ -67,6 +66,20 @@ pub fn shape_spec(
         }
         _ => {}
     }
+    Ok(())
+}
+
+/// The shape a scene describes under `key` (for messages).
+pub fn shape_spec(
+    s: &LoadedScene,
+    keys: &ShapeKeys,
+    key: &str,
+    dim: usize,
+) -> Result<ShapeSpec, SceneError> {
+    let kind = format!("{:?}", keys.kind).to_lowercase();
+    let need = |name: &str| s.invalid(&format!("{key}.{name}"), format!("a {kind} needs `{name}`"));
+    use ShapeKind::*;
+    shape_keys_fit(s, keys, key, dim, &kind)?;
     Ok(match keys.kind {
         Ball => ShapeSpec::Ball {
             radius: keys.radius.ok_or_else(|| need("radius"))?,

@@ -100,22 +100,19 @@ pub fn num(x: Real) -> String {
     format!("{x:e}")
 }
 
-/// Draws `fluid` as a PNG picture coloured by `spec.field` into `path`
-/// (3D: the mid-plane slab across `spec.view_axis`, 1.5 spacings thick).
-pub fn write_snapshot<const D: usize>(
-    path: &Path,
+/// The particles a picture draws, in drawing order, and the two axes it
+/// shows: in 2D all of them; in 3D a slab 1.5 dx thick across `view_axis`
+/// (default y) at the domain's mid-plane, far side first. Pellets go on top.
+fn drawn_particles<const D: usize>(
     fluid: &FluidSystem<D>,
-    spec: &crate::scene::SnapshotSpec,
-    default_field: &str,
-) -> Result<(), String> {
+    view_axis: Option<usize>,
+) -> (Vec<usize>, usize, usize) {
     let p = &fluid.particles;
     let dx = fluid.config.spacing;
-    let field = spec.field.as_deref().unwrap_or(default_field);
-    let values = snapshot_values(fluid, field)?;
     let (u, v, slab): (usize, usize, Option<usize>) = if D == 2 {
         (0, 1, None)
     } else {
-        let a = spec.view_axis.unwrap_or(1);
+        let a = view_axis.unwrap_or(1);
         let mut rest = (0..3).filter(|&k| k != a);
         (rest.next().unwrap_or(0), rest.next().unwrap_or(2), Some(a))
     };
@@ -134,6 +131,55 @@ pub fn write_snapshot<const D: usize>(
     }
     // Pellets on top of the bath and walls (a stable sort keeps the depth order).
     chosen.sort_by_key(|&i| p.kind[i] == sph_fluid::ParticleKind::Rigid);
+    (chosen, u, v)
+}
+
+/// The colour scale: as given, 0-25 % for the gas fraction (the paper's
+/// plume pictures), else the finite values' range.
+fn colour_range(given: Option<[f64; 2]>, field: &str, vals: &[f64]) -> (f64, f64) {
+    let range = match given {
+        Some([a, b]) => (a, b),
+        // The paper's plume pictures: 0 to 25 % gas.
+        None if field == sph_fluid::GAS_FRACTION_FIELD => (0.0, 0.25),
+        None => vals
+            .iter()
+            .filter(|x| x.is_finite())
+            .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), &x| {
+                (a.min(x), b.max(x))
+            }),
+    };
+    if range.0.is_finite() {
+        range
+    } else {
+        (0.0, 1.0)
+    }
+}
+
+/// The colour bar's label, with the unit.
+fn field_label(field: &str) -> String {
+    match field {
+        "temperature" => "temperature (K)".to_owned(),
+        "pressure" => "pressure (Pa)".to_owned(),
+        "density" => "density (kg/m^3)".to_owned(),
+        "speed" => "speed (m/s)".to_owned(),
+        "gas_fraction" => "gas fraction".to_owned(),
+        other => other.to_owned(),
+    }
+}
+
+/// Draws `fluid` as a PNG picture coloured by `spec.field` into `path`
+/// (3D: the mid-plane slab across `spec.view_axis`, 1.5 spacings thick).
+pub fn write_snapshot<const D: usize>(
+    path: &Path,
+    fluid: &FluidSystem<D>,
+    spec: &crate::scene::SnapshotSpec,
+    default_field: &str,
+) -> Result<(), String> {
+    let p = &fluid.particles;
+    let dx = fluid.config.spacing;
+    let field = spec.field.as_deref().unwrap_or(default_field);
+    let values = snapshot_values(fluid, field)?;
+    let (chosen, u, v) = drawn_particles(fluid, spec.view_axis);
     let points: Vec<[f64; 2]> = chosen
         .iter()
         .map(|&i| [p.position[i][u], p.position[i][v]])
@@ -146,30 +192,8 @@ pub fn write_snapshot<const D: usize>(
             hi[k] = hi[k].max(x[k] + dx);
         }
     }
-    let range = match spec.range {
-        Some([a, b]) => (a, b),
-        // The paper's plume pictures: 0 to 25 % gas.
-        None if field == sph_fluid::GAS_FRACTION_FIELD => (0.0, 0.25),
-        None => vals
-            .iter()
-            .filter(|x| x.is_finite())
-            .fold((Real::INFINITY, Real::NEG_INFINITY), |(a, b), &x| {
-                (a.min(x), b.max(x))
-            }),
-    };
-    let range = if range.0.is_finite() {
-        range
-    } else {
-        (0.0, 1.0)
-    };
-    let label = match field {
-        "temperature" => "temperature (K)".to_owned(),
-        "pressure" => "pressure (Pa)".to_owned(),
-        "density" => "density (kg/m^3)".to_owned(),
-        "speed" => "speed (m/s)".to_owned(),
-        "gas_fraction" => "gas fraction".to_owned(),
-        other => other.to_owned(),
-    };
+    let range = colour_range(spec.range, field, &vals);
+    let label = field_label(field);
     let title = format!("{label}   t = {:.3} s", fluid.time);
     let colormap = spec
         .colormap

@@ -230,6 +230,34 @@ where
     }
 }
 
+/// Writes the diagnostics row and the frame when they are due at the
+/// scheme's time (a frame always at the `last` time), and moves the schedule on.
+fn write_due<const D: usize>(
+    out: &mut Outputs,
+    loaded: &LoadedScene,
+    scheme: &Scheme<D>,
+    schedule: &mut Schedule,
+    last: bool,
+) -> Result<(), RunError> {
+    let o = &loaded.scene.output;
+    let t = scheme.fluid.time;
+    let diag_dt = o.diagnostics_interval.unwrap_or(o.interval / 10.0);
+    if t >= schedule.next_diagnostics - 1e-12 {
+        out.diagnostics(loaded, scheme)?;
+        schedule.next_diagnostics = if diag_dt > 0.0 {
+            t + diag_dt - (t % diag_dt)
+        } else {
+            t
+        };
+    }
+    if out.has_frames(loaded) && (t >= schedule.next_frame - 1e-12 || last) {
+        out.frame(loaded, scheme, schedule)?;
+        schedule.frame_index += 1;
+        schedule.next_frame = next_on_grid(t, o.interval, loaded.scene.time.end);
+    }
+    Ok(())
+}
+
 /// Advances a schedule time past `t` on a grid of `interval` (0: `end`).
 fn next_on_grid(t: f64, interval: f64, end: f64) -> f64 {
     if interval > 0.0 {
@@ -278,28 +306,14 @@ where
         checkpoint::write(&ckpt_path, &c).map_err(io_at(&ckpt_path))
     };
     record(&scheme, "running")?;
-    let frame_dt = sc.output.interval;
-    let diag_dt = sc.output.diagnostics_interval.unwrap_or(frame_dt / 10.0);
     let ckpt_dt = sc.output.checkpoint_interval;
     let end = sc.time.end;
     let mut progress = Progress::new(opts.progress, end, scheme.fluid.time);
     let mut failure: Option<SchemeError> = None;
     loop {
         let t = scheme.fluid.time;
-        if t >= schedule.next_diagnostics - 1e-12 {
-            out.diagnostics(loaded, &scheme)?;
-            schedule.next_diagnostics = if diag_dt > 0.0 {
-                t + diag_dt - (t % diag_dt)
-            } else {
-                t
-            };
-        }
         let last = t >= end - 1e-12;
-        if out.has_frames(loaded) && (t >= schedule.next_frame - 1e-12 || last) {
-            out.frame(loaded, &scheme, &schedule)?;
-            schedule.frame_index += 1;
-            schedule.next_frame = next_on_grid(t, frame_dt, end);
-        }
+        write_due(&mut out, loaded, &scheme, &mut schedule, last)?;
         if ckpt_dt > 0.0 && t >= schedule.next_checkpoint && !last && scheme.fluid.step > 0 {
             schedule.next_checkpoint = next_on_grid(t, ckpt_dt, end);
             out.flush()?;
