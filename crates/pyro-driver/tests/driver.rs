@@ -120,6 +120,9 @@ fn run_writes_outputs_and_resume_is_bit_for_bit() {
         serde_json::from_str(&std::fs::read_to_string(straight.join("run.json")).unwrap()).unwrap();
     assert_eq!(json["status"], "finished");
     assert_eq!(json["steps"], full.steps);
+    // A plotting script finds each VTU field's unit; a bare fluid has no model fields.
+    assert_eq!(json["fields"]["pressure"], "Pa");
+    assert!(json["fields"].get("temperature").is_none());
 
     // Stop at t = 0.05 (past several re-sorts and step-size changes), resume to 0.12.
     let half = run::run_scene(&load(&scene(0.05)), &quiet(&split)).unwrap();

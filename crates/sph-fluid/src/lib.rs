@@ -13,6 +13,7 @@ pub mod continuity;
 pub mod diagnostics;
 pub mod eos;
 pub mod error;
+pub mod fields;
 pub mod gravity;
 pub mod heat;
 pub mod material;

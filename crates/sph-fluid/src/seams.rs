@@ -72,16 +72,16 @@ impl<const D: usize> StepContext<'_, D> {
 }
 
 /// Name of the optional per-particle viscosity field, Pa s.
-pub const VISCOSITY_FIELD: &str = "viscosity";
+pub const VISCOSITY_FIELD: &str = crate::fields::VISCOSITY.name;
 
 /// Gas carried by each bath particle, mol (per metre in 2D): the conserved
 /// field of the continuum gas model, and where a reaction puts its gas.
-pub const GAS_MOLES_FIELD: &str = "gas_moles";
+pub const GAS_MOLES_FIELD: &str = crate::fields::GAS_MOLES.name;
 
 /// Gas volume fraction eps of each bath particle, derived from
 /// `GAS_MOLES_FIELD`. When present, the equation of state acts on the
 /// liquid's own density rho/(1 - eps) (eq 10: the bath swells with its gas).
-pub const GAS_FRACTION_FIELD: &str = "gas_fraction";
+pub const GAS_FRACTION_FIELD: &str = crate::fields::GAS_FRACTION.name;
 
 /// The liquid density rho/(1 - eps) of particle a, kg/m^3, given the
 /// optional gas-fraction field.

@@ -18,7 +18,7 @@ use sph_fluid::{FluidSystem, ParticleKind, Real, Scheme};
 use sph_kernels::Space;
 
 /// Per-particle field holding the pellet number (1, 2, ...; 0: not a pellet).
-pub const BODY_FIELD: &str = "body";
+pub const BODY_FIELD: &str = sph_fluid::fields::BODY.name;
 
 /// A pellet's rigid body (none exist without the `pellets` feature).
 #[cfg(feature = "pellets")]

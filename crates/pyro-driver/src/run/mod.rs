@@ -128,6 +128,7 @@ fn write_run_json(
     wall: f64,
     status: &str,
     models: &[String],
+    fields: &serde_json::Value,
 ) -> Result<(), RunError> {
     let scene_echo: serde_json::Value =
         serde_json::to_value(&loaded.scene).unwrap_or(serde_json::Value::Null);
@@ -136,6 +137,7 @@ fn write_run_json(
         "scene_path": loaded.path,
         "scene": scene_echo,
         "models": models,
+        "fields": fields,
         "particles": sim_particles,
         "steps": steps,
         "simulated_time": time,
@@ -150,6 +152,27 @@ fn write_run_json(
     )
     .map_err(io_at(path))?;
     std::fs::rename(&tmp, path).map_err(io_at(path))
+}
+
+/// The VTU frames' per-particle fields with their units, for a plotting
+/// script: the fluid's own and every model field the particles carry.
+fn field_units<const D: usize>(scheme: &Scheme<D>) -> serde_json::Value {
+    let mut fields = serde_json::Map::new();
+    for (name, unit) in [
+        ("velocity", "m/s"),
+        ("density", "kg/m^3"),
+        ("pressure", "Pa"),
+        ("material", "index into the scene's [[material]] list"),
+        ("kind", "0 fluid, 1 wall, 2 pellet"),
+        ("id", "stable particle number"),
+    ] {
+        fields.insert(name.into(), unit.into());
+    }
+    for s in &scheme.fluid.particles.scalars {
+        let unit = sph_fluid::fields::find(&s.name).map_or("", |f| f.unit);
+        fields.insert(s.name.clone(), unit.into());
+    }
+    serde_json::Value::Object(fields)
 }
 
 /// The checkpoint of the run as it stands.
@@ -281,6 +304,7 @@ where
     let json_path = opts.out.join("run.json");
     let ckpt_path = opts.out.join("checkpoint.bin");
     let models = scheme.models();
+    let fields = field_units(&scheme);
     let particles = scheme.fluid.particles.len();
     let started = Instant::now();
     let wall_before = schedule.wall_seconds;
@@ -296,6 +320,7 @@ where
             wall(),
             status,
             &models,
+            &fields,
         )
     };
     let save = |scheme: &Scheme<D>, schedule: &Schedule| -> Result<(), RunError> {

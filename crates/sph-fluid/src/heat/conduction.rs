@@ -29,13 +29,13 @@ use crate::{
 use rayon::prelude::*;
 
 /// The evolved field: enthalpy per unit mass H, J/kg.
-pub const ENTHALPY: FieldId = FieldId("enthalpy");
+pub const ENTHALPY: FieldId = FieldId(crate::fields::ENTHALPY.name);
 /// Name of the temperature field T, K (on walls: the held temperature, NaN: insulated).
-pub const TEMPERATURE: &str = "temperature";
+pub const TEMPERATURE: &str = crate::fields::TEMPERATURE.name;
 /// Name of the solid-fraction field f_s, dimensionless (0 melt, 1 solid).
-pub const SOLID_FRACTION: &str = "solid_fraction";
+pub const SOLID_FRACTION: &str = crate::fields::SOLID_FRACTION.name;
 /// Prescribed heat flux into the fluid of wall particles, W/m^2 (absent or 0: none).
-pub const WALL_HEAT_FLUX: &str = "wall_heat_flux";
+pub const WALL_HEAT_FLUX: &str = crate::fields::WALL_HEAT_FLUX.name;
 
 /// Eq 7 on the enthalpy field.
 #[derive(Clone, Debug)]
