@@ -13,13 +13,26 @@ use serde::{Deserialize, Serialize};
 /// where grad_a W_ab = r_ab F_ab and psi_ab is the density difference
 /// rho_a - rho_b (Molteni & Colagrossi 2009) or that difference less its
 /// hydrostatic part (Fourtakas et al. 2019), which keeps a still, stratified
-/// bath from diffusing towards uniform density. Off by default: it smooths
-/// the pressure field at the cost of a small non-conservation of mass
-/// (the term is antisymmetric only in pairs with equal m/rho).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// bath from diffusing towards uniform density. The term is antisymmetric
+/// only in pairs with equal m/rho.
+///
+/// On by default (Fourtakas, delta = 0.1): without it a bath at rest does
+/// not stay at rest. Particles on a Cartesian lattice under an absolute
+/// pressure p are an unstable equilibrium of the symmetric pressure term
+/// (eq 4): a displacement grows at a rate ~ sqrt(p / rho) / h, independent
+/// of the time step (measured in a periodic box without walls or gravity:
+/// 22/s at p = 1 kPa, 48/s at 5 kPa, the same at half the step; at p = 0
+/// nothing grows). In a bath the hydrostatic pressure plays p; the
+/// energy the lattice releases finds no particle-scale dissipation (a
+/// physical viscosity is far too small at dx), and in a still water bath
+/// it grew until the run stopped at 1.5 s. Diffusing the density noise
+/// breaks the feedback from displacement to pressure: the same bath decays
+/// to an rms speed of 6e-4 m/s by 13 s.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DensityDiffusion {
     /// Which psi_ab the term uses, or none.
+    #[serde(default)]
     pub kind: DiffusionKind,
     /// delta, dimensionless (0.1 is usual).
     #[serde(default = "default_delta")]
@@ -30,16 +43,33 @@ fn default_delta() -> Real {
     0.1
 }
 
+impl Default for DensityDiffusion {
+    fn default() -> Self {
+        Self {
+            kind: DiffusionKind::default(),
+            delta: default_delta(),
+        }
+    }
+}
+
+impl DensityDiffusion {
+    /// Plain eq 3, no diffusion.
+    pub const NONE: Self = Self {
+        kind: DiffusionKind::None,
+        delta: 0.0,
+    };
+}
+
 /// The density-diffusion variant of `DensityDiffusion`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum DiffusionKind {
     /// No density diffusion: plain eq 3.
-    #[default]
     None,
     /// psi_ab = rho_a - rho_b (Molteni & Colagrossi 2009).
     MolteniColagrossi,
-    /// psi_ab less its hydrostatic part (Fourtakas et al. 2019).
+    /// psi_ab less its hydrostatic part (Fourtakas et al. 2019): the default.
+    #[default]
     Fourtakas,
 }
 

@@ -39,6 +39,7 @@ impl AdamiWalls {
         let p: &Particles<D> = ctx.particles;
         let nl = ctx.neighbours;
         let g = ctx.config.gravity;
+        let noclamp = std::env::var("PYRO_EXP_NOCLAMP_WALL").is_ok();
         (0..p.len())
             .into_par_iter()
             .filter(|&w| p.kind[w].is_solid())
@@ -69,8 +70,12 @@ impl AdamiWalls {
                     // (g - a_w): an accelerating wall (a rigid pellet) presses
                     // on the fluid as if gravity were g - a_w in its frame.
                     let g_rel = g - p.wall_acceleration[w];
-                    let pressure =
-                        ((sum_p + g_rel.dot(&sum_rho_r)) / sum_w).max(eos_w.background_pressure());
+                    let raw = (sum_p + g_rel.dot(&sum_rho_r)) / sum_w;
+                    let pressure = if noclamp {
+                        raw
+                    } else {
+                        raw.max(eos_w.background_pressure())
+                    };
                     WallState {
                         pressure,
                         density: eos_w.density(pressure),

@@ -14,6 +14,24 @@ where
     assemble::scheme::<D>(&loaded).map_err(|e| e.to_string())
 }
 
+/// The scene with plain eq 3 (no density diffusion) unless it names a
+/// diffusion: the cases that check the base scheme (channel flows, Taylor-Green,
+/// conservation, the hydrostatic column) state it, since the scene default is
+/// Fourtakas diffusion.
+pub fn plain_continuity(toml: &str) -> String {
+    if toml.contains("density_diffusion") {
+        return toml.to_owned();
+    }
+    let key = "density_diffusion = { kind = \"none\" }\n";
+    match toml.find("[physics]\n") {
+        Some(i) => {
+            let at = i + "[physics]\n".len();
+            format!("{}{key}{}", &toml[..at], &toml[at..])
+        }
+        None => format!("{toml}\n[physics]\n{key}"),
+    }
+}
+
 /// Builds the composition of a scene given as TOML text and evaluates its
 /// initial rates: ready to step.
 pub fn initialised<const D: usize>(toml: &str, name: &str) -> Result<Scheme<D>, String>

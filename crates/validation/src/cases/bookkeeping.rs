@@ -72,7 +72,8 @@ fn run(_quick: bool) -> Vec<Row> {
     let dx = 0.025;
     let started = Instant::now();
     let make = || -> Result<Scheme<2>, String> {
-        let mut sim = util::composition::<2>(&scene(dx), "bookkeeping.toml")?;
+        let mut sim =
+            util::composition::<2>(&util::plain_continuity(&scene(dx)), "bookkeeping.toml")?;
         // A vortex plus a uniform drift of (2, 1) m/s: particles wrap both axes.
         for a in 0..sim.fluid.particles.len() {
             let x = sim.fluid.particles.position[a];

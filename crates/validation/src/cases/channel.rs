@@ -165,7 +165,10 @@ fn run(flow: Flow, xi: Option<f64>, quick: bool) -> Vec<Row> {
         .map(|&n| {
             let dx = L / n as f64;
             let started = Instant::now();
-            let mut sim = match util::composition::<2>(&scene(flow, dx, xi), "channel.toml") {
+            let mut sim = match util::composition::<2>(
+                &util::plain_continuity(&scene(flow, dx, xi)),
+                "channel.toml",
+            ) {
                 Ok(s) => s,
                 Err(e) => return failed(name, dx, METRIC, TOLERANCE, e),
             };

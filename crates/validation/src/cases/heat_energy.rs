@@ -67,7 +67,7 @@ open_top = false
 "#
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&src, "energy.toml") {
+    let mut sim = match util::composition::<2>(&util::plain_continuity(&src), "energy.toml") {
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)],
     };

@@ -84,7 +84,7 @@ where
         .iter()
         .map(|&dx| {
             let started = Instant::now();
-            let mut sim = match util::composition::<D>(&scene(D, dx, depth, width), "hydrostatic.toml") {
+            let mut sim = match util::composition::<D>(&util::plain_continuity(&scene(D, dx, depth, width)), "hydrostatic.toml") {
                 Ok(s) => s,
                 Err(e) => return failed(name, dx, METRIC, TOLERANCE, e),
             };

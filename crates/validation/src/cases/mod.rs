@@ -17,6 +17,7 @@ pub mod pellet_free;
 pub mod pellet_neutral;
 pub mod pellet_pile;
 pub mod stefan;
+pub mod still_bath;
 pub mod taylor_green;
 pub mod viscous_heating;
 
@@ -27,6 +28,7 @@ pub fn all() -> Vec<Case> {
     vec![
         hydrostatic::CASE_2D,
         hydrostatic::CASE_3D,
+        still_bath::CASE,
         channel::POISEUILLE,
         channel::POISEUILLE_CLEARY_XI,
         channel::POISEUILLE_CONTINUUM_XI,

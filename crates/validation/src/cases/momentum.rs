@@ -44,7 +44,7 @@ hi = [1.0, 1.0]
 "#
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&src, "momentum.toml") {
+    let mut sim = match util::composition::<2>(&util::plain_continuity(&src), "momentum.toml") {
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)],
     };

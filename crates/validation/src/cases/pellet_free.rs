@@ -52,7 +52,7 @@ material = "pellet"
         omega[0], omega[1], omega[2]
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<3>(&src, "free_pellet.toml") {
+    let mut sim = match util::composition::<3>(&util::plain_continuity(&src), "free_pellet.toml") {
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC, 0.0, e)],
     };

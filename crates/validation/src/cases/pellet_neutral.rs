@@ -49,7 +49,8 @@ fn run(_quick: bool) -> Vec<Row> {
         1.3,
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&src, "pellet_neutral.toml") {
+    let mut sim = match util::composition::<2>(&util::plain_continuity(&src), "pellet_neutral.toml")
+    {
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)],
     };
@@ -130,10 +131,11 @@ material = "pellet"
 "#
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&src, "pellet_momentum.toml") {
-        Ok(s) => s,
-        Err(e) => return vec![failed(CASE_MOMENTUM.name, dx, METRIC_P, TOLERANCE_P, e)],
-    };
+    let mut sim =
+        match util::composition::<2>(&util::plain_continuity(&src), "pellet_momentum.toml") {
+            Ok(s) => s,
+            Err(e) => return vec![failed(CASE_MOMENTUM.name, dx, METRIC_P, TOLERANCE_P, e)],
+        };
     if let Err(e) = sim.initialise() {
         return vec![failed(
             CASE_MOMENTUM.name,

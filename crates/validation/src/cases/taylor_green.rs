@@ -105,10 +105,11 @@ hi = [1.0, 1.0]
                 mu = 1000.0 / RE
             );
             let started = Instant::now();
-            let mut sim = match util::composition::<2>(&src, "taylor_green.toml") {
-                Ok(s) => s,
-                Err(e) => return failed(name, dx, metric, tolerance, e),
-            };
+            let mut sim =
+                match util::composition::<2>(&util::plain_continuity(&src), "taylor_green.toml") {
+                    Ok(s) => s,
+                    Err(e) => return failed(name, dx, metric, tolerance, e),
+                };
             // Exact initial velocity, and density from the exact pressure
             // p = -rho U^2/4 (cos 4 pi x + cos 4 pi y) so no acoustic start-up transient.
             let eos = TaitEos5::new(&sim.fluid.config.materials[0]);

@@ -53,10 +53,11 @@ temperature = 300.0
 "#
     );
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&src, "viscous_heating.toml") {
-        Ok(s) => s,
-        Err(e) => return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)],
-    };
+    let mut sim =
+        match util::composition::<2>(&util::plain_continuity(&src), "viscous_heating.toml") {
+            Ok(s) => s,
+            Err(e) => return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)],
+        };
     for a in 0..sim.fluid.particles.len() {
         let y = sim.fluid.particles.position[a][1];
         sim.fluid.particles.velocity[a] = nalgebra::Vector2::new((2.0 * PI * y).sin(), 0.0);
