@@ -480,3 +480,65 @@ fn gas_scene_errors_name_the_key_and_line() {
     let e = bad("[gas]\n[reaction]\nlaw = \"arrhenius\"\npre_exponential = 1.0\n");
     assert!(e.contains("activation_energy"), "{e}");
 }
+
+/// `pyro resume --end` must be a finite time past the checkpoint's: NaN,
+/// infinity or an earlier time would run forever or do nothing.
+#[test]
+fn resume_end_is_validated() {
+    let dir = temp("resume_end");
+    let opts = RunOptions {
+        out: dir.clone(),
+        progress: false,
+    };
+    run::run_scene(&load(&scene(0.02)), &opts).unwrap();
+    for end in [f64::NAN, f64::INFINITY, -1.0, 0.01] {
+        let e = run::resume(&dir, false, Some(end)).unwrap_err();
+        assert_eq!(e.exit_code(), 2, "{end}: {e}");
+        assert!(e.to_string().contains("--end"), "{e}");
+    }
+    run::resume(&dir, false, Some(0.03)).unwrap();
+}
+
+/// A conduction limit far below the step (a heat capacity near zero) no
+/// longer sub-cycles without end: the step shrinks to 1000 limits and the
+/// run stops at the floor, naming the heat model.
+#[test]
+fn stiff_conduction_stops_at_the_floor_naming_the_model() {
+    let src = r#"name = "stiff_heat"
+dimension = 2
+[domain]
+lo = [0.0, 0.0]
+hi = [0.1, 0.08]
+periodic = [false, true]
+[particles]
+spacing = 0.01
+[physics]
+flow = false
+[heat]
+[time]
+end = 1.0
+dt_max = 0.1
+[[material]]
+name = "m"
+density = 1000.0
+sound_speed = 10.0
+conductivity = 1.0
+heat_capacity = 1.0e-12
+[[fluid_block]]
+material = "m"
+lo = [0.0, 0.0]
+hi = [0.1, 0.08]
+temperature = 300.0
+"#;
+    let loaded = LoadedScene::from_str(src, Path::new("stiff.toml")).unwrap();
+    let dir = temp("stiff_heat");
+    let opts = RunOptions {
+        out: dir,
+        progress: false,
+    };
+    let started = std::time::Instant::now();
+    let e = run::run_scene(&loaded, &opts).unwrap_err();
+    assert!(started.elapsed().as_secs() < 30, "it must stop, not spin");
+    assert_eq!(e.exit_code(), 1);
+    assert!(e.to_string().contains("`enthalpy` model"), "{e}");
+}

@@ -16,7 +16,7 @@ pub enum FluidError {
         /// The floor it fell below, s.
         floor: Real,
         /// The criterion that set the step, in words.
-        limiter: &'static str,
+        limiter: String,
         /// Simulated time, s.
         time: Real,
         /// Step number.

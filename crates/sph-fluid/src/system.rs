@@ -530,11 +530,11 @@ impl<const D: usize> FluidSystem<D> {
             return Err(FluidError::TimeStepBelowFloor {
                 dt,
                 floor: lim.dt_min,
-                limiter: match limiter {
-                    Limiter::Acoustic => "the acoustic (CFL) limit",
-                    Limiter::Force => "the force limit",
-                    Limiter::Ceiling => "the ceiling",
-                    Limiter::Other(_) => "a model's own limit (see diagnostics.csv dt_limiter)",
+                limiter: match &limiter {
+                    Limiter::Acoustic => "the acoustic (CFL) limit".to_owned(),
+                    Limiter::Force => "the force limit".to_owned(),
+                    Limiter::Ceiling => "the ceiling".to_owned(),
+                    Limiter::Other(name) => format!("the `{name}` model's own limit"),
                 },
                 time: self.time,
                 step: self.step,

@@ -107,6 +107,10 @@ fn main() -> ExitCode {
         },
         Command::Resume { dir, end, quiet } => report(run::resume(&dir, !quiet, end), &dir),
         Command::Validate { args } => validate(args),
+        Command::Bench { steps: 0, .. } => {
+            eprintln!("error: --steps must be at least 1");
+            ExitCode::from(2)
+        }
         Command::Bench { quick, steps } => match pyro_driver::bench::run_all(quick, steps) {
             Ok(table) => {
                 println!("{table}");

@@ -27,6 +27,9 @@ pub enum RunError {
     /// The scheme failed, e.g. an instability mid-run (exit code 1).
     #[error("run stopped: {0}")]
     Step(#[from] SchemeError),
+    /// A command-line value is out of range (exit code 2).
+    #[error("{0}")]
+    Argument(String),
     /// An output file cannot be written (exit code 1).
     #[error("cannot write output {path}: {source}")]
     Output {
@@ -41,7 +44,7 @@ impl RunError {
     /// CLI exit code: 2 for bad input, 1 for a run that failed.
     pub fn exit_code(&self) -> i32 {
         match self {
-            RunError::Scene(_) | RunError::Checkpoint(_) => 2,
+            RunError::Scene(_) | RunError::Checkpoint(_) | RunError::Argument(_) => 2,
             _ => 1,
         }
     }
@@ -106,6 +109,14 @@ pub fn resume(dir: &Path, progress: bool, end: Option<f64>) -> Result<RunSummary
     }
     crate::dimension::dispatch!(dim, D => {
         let c = checkpoint::decode::<D>(&path, &bytes)?;
+        if let Some(t) = end
+            && !(t.is_finite() && t > c.fluid.time)
+        {
+            return Err(RunError::Argument(format!(
+                "--end {t}: must be a finite time in s past the checkpoint's ({} s)",
+                c.fluid.time
+            )));
+        }
         let loaded = with_end(LoadedScene::from_str(&c.scene_source, &c.scene_path)?, end);
         run_dim::<D>(&loaded, &opts, Some(c))
     })

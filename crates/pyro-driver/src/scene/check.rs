@@ -64,8 +64,18 @@ fn validate_particles_and_physics(s: &LoadedScene) -> Result<(), SceneError> {
     if sc.dimension != 2 && sc.dimension != 3 {
         return Err(s.invalid("dimension", format!("must be 2 or 3, got {}", sc.dimension)));
     }
-    if sc.name.trim().is_empty() || sc.name.contains(['/', '\\']) {
-        return Err(s.invalid("name", "must be a non-empty name without path separators"));
+    // The name is a folder under out/: it must stay there.
+    let name = sc.name.trim();
+    if name.is_empty()
+        || name == "."
+        || name == ".."
+        || sc.name.contains(['/', '\\'])
+        || sc.name.chars().any(char::is_control)
+    {
+        return Err(s.invalid(
+            "name",
+            "must be a non-empty name without path separators or control characters, not `.` or `..`",
+        ));
     }
     let dx = sc.particles.spacing;
     finite_positive(s, "particles.spacing", dx, "the particle spacing")?;
@@ -196,6 +206,14 @@ fn validate_materials(s: &LoadedScene) -> Result<(), SceneError> {
                     "must be zero or positive (Pa), got {}",
                     m.background_pressure
                 ),
+            ));
+        }
+        if let Some(c) = m.cavitation_pressure
+            && !c.is_finite()
+        {
+            return Err(s.invalid(
+                &k("cavitation_pressure"),
+                format!("must be a finite pressure in Pa, got {c}"),
             ));
         }
         if sc.materials[..i].iter().any(|o| o.name == m.name) {
@@ -458,6 +476,20 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
         if let Some(v) = &p.velocity {
             vector(s, &format!("{key}.velocity"), v)?;
         }
+        for (name, angular) in [
+            ("rotation_deg", &p.rotation_deg),
+            ("angular_velocity", &p.angular_velocity),
+        ] {
+            if let Some(x) = angular
+                .as_ref()
+                .and_then(|a| a.components().into_iter().find(|x| !x.is_finite()))
+            {
+                return Err(s.invalid(
+                    &format!("{key}.{name}"),
+                    format!("component {x} is not finite"),
+                ));
+            }
+        }
         material_known(s, &format!("{key}.material"), &p.material)?;
         temperature(&key, &p.heat)?;
     }
@@ -479,6 +511,50 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
         set.validate().map_err(model_error(s, "pellets"))?;
     }
     Ok(())
+}
+
+/// A snapshot field the run will carry: one of the fluid's own, or a model
+/// field (`sph_fluid::fields`) of a model the scene has.
+fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> {
+    use sph_fluid::fields;
+    let sc = &s.scene;
+    let own = ["speed", "pressure", "density", "kind", "material"];
+    let heat = [
+        fields::ENTHALPY,
+        fields::TEMPERATURE,
+        fields::SOLID_FRACTION,
+        fields::VISCOSITY,
+        fields::WALL_HEAT_FLUX,
+    ];
+    let has_pellets = !sc.pellets.is_empty() || !sc.pellet_packings.is_empty();
+    let carried = own.contains(&field)
+        || (sc.heat.is_some() && heat.iter().any(|f| f.name == field))
+        || (sc.gas.is_some()
+            && [fields::GAS_MOLES, fields::GAS_FRACTION]
+                .iter()
+                .any(|f| f.name == field))
+        || (has_pellets && field == fields::BODY.name);
+    if carried {
+        return Ok(());
+    }
+    let model = match fields::find(field) {
+        Some(f) if f == &fields::BODY => " (it needs pellets)",
+        Some(f) if f.name.starts_with("gas") => " (it needs [gas])",
+        Some(_) => " (it needs [heat])",
+        None => "",
+    };
+    Err(s.invalid(
+        "output.snapshots.field",
+        format!(
+            "this run carries no field `{field}`{model}; fields: {}, and the models' ({})",
+            own.join(", "),
+            fields::ALL
+                .iter()
+                .map(|f| f.name)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    ))
 }
 
 /// A build without a model refuses the scene that names it.
@@ -564,6 +640,9 @@ fn validate_snapshots(s: &LoadedScene) -> Result<(), SceneError> {
         && (s.scene.dimension != 3 || a > 2)
     {
         return Err(s.invalid("output.snapshots.view_axis", "a 3D scene's axis: 0, 1 or 2"));
+    }
+    if let Some(field) = snap.field.as_deref() {
+        snapshot_field_known(s, field)?;
     }
     if s.scene.heat.is_none() && snap.field.as_deref() == Some("temperature") {
         return Err(s.invalid("output.snapshots.field", "`temperature` needs [heat]"));
@@ -708,6 +787,45 @@ hi = [0.3, 0.2]
         assert!(e.contains("wall[0].heat_flux"), "{e}");
         let e = err(&GOOD.replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ntemperature = 300.0"));
         assert!(e.contains("needs a [heat] section"), "{e}");
+    }
+
+    #[test]
+    fn hostile_values_are_refused_by_key() {
+        for bad in ["name = \"..\"", "name = \"a\\u0000b\"", "name = \".\""] {
+            let e = err(&GOOD.replace("name = \"t\"", bad));
+            assert!(e.contains("`name`"), "{bad}: {e}");
+        }
+        let e = err(&GOOD.replace(
+            "sound_speed = 20.0",
+            "sound_speed = 20.0\ncavitation_pressure = inf",
+        ));
+        assert!(e.contains("material[0].cavitation_pressure"), "{e}");
+        let e = err(&GOOD.replace(
+            "sound_speed = 20.0",
+            "sound_speed = 20.0\ncavitation_pressure = nan",
+        ));
+        assert!(e.contains("cavitation_pressure"), "{e}");
+        let pellet = |extra: &str| {
+            format!(
+                "{GOOD}\n[[pellet]]\nshape = {{ kind = \"ball\", radius = 0.01 }}\nposition = [0.05, 0.05]\nmaterial = \"water\"\n{extra}\n"
+            )
+        };
+        let e = err(&pellet("rotation_deg = inf"));
+        assert!(
+            e.contains("pellet[0].rotation_deg") && e.contains("not finite"),
+            "{e}"
+        );
+        let e = err(&pellet("angular_velocity = nan"));
+        assert!(e.contains("pellet[0].angular_velocity"), "{e}");
+        let e = err(&(GOOD.to_owned() + "\n[output.snapshots]\nfield = \"no_such_field\"\n"));
+        assert!(
+            e.contains("output.snapshots.field") && e.contains("no_such_field"),
+            "{e}"
+        );
+        let e = err(&(GOOD.to_owned() + "\n[output.snapshots]\nfield = \"gas_moles\"\n"));
+        assert!(e.contains("needs [gas]"), "{e}");
+        let ok = GOOD.to_owned() + "\n[output.snapshots]\nfield = \"pressure\"\n";
+        LoadedScene::from_str(&ok, Path::new("s.toml")).unwrap();
     }
 
     #[test]

@@ -20,7 +20,8 @@
 //!
 //! The explicit limit is dt <= 0.1 rho c h^2 / k. Where it falls below the
 //! flow step, `integrate` sub-cycles conduction on the frozen particle
-//! positions instead of shortening the flow step.
+//! positions instead of shortening the flow step, up to `MAX_SUBSTEPS`
+//! sub-steps; beyond that the flow step shortens.
 
 use super::enthalpy::{EnthalpyCurve, ThermalMaterial, table};
 use crate::{
@@ -36,6 +37,9 @@ pub const TEMPERATURE: &str = crate::fields::TEMPERATURE.name;
 pub const SOLID_FRACTION: &str = crate::fields::SOLID_FRACTION.name;
 /// Prescribed heat flux into the fluid of wall particles, W/m^2 (absent or 0: none).
 pub const WALL_HEAT_FLUX: &str = crate::fields::WALL_HEAT_FLUX.name;
+
+/// Most conduction sub-steps in one flow step.
+pub const MAX_SUBSTEPS: usize = 1000;
 
 /// Eq 7 on the enthalpy field.
 #[derive(Clone, Debug)]
@@ -293,14 +297,25 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
         self.rate_of(ctx, h, out);
     }
 
+    /// The explicit limit, or with sub-cycling `MAX_SUBSTEPS` of it: a
+    /// stiffer bath shortens the flow step instead of sub-cycling without
+    /// end, and a degenerate one (a heat capacity near zero) stops at the
+    /// step floor naming this model.
     fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
-        (!self.sub_cycle).then(|| self.explicit_limit(ctx))
+        let limit = self.explicit_limit(ctx);
+        Some(if self.sub_cycle {
+            MAX_SUBSTEPS as Real * limit
+        } else {
+            limit
+        })
     }
 
     fn integrate(&mut self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
         let limit = self.explicit_limit(ctx);
+        // At most MAX_SUBSTEPS: the step itself is kept to that many limits
+        // (`max_stable_dt`); the cap guards a limit that fell within the step.
         let n = if self.sub_cycle {
-            (dt / limit).ceil().max(1.0) as usize
+            ((dt / limit).ceil().max(1.0) as usize).min(MAX_SUBSTEPS)
         } else {
             1
         };
