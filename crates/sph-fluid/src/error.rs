@@ -29,8 +29,9 @@ pub enum FluidError {
     NonFinite {
         /// Stable identity of the particle.
         id: u64,
-        /// Which field is not finite (`position`, `velocity` or `density`).
-        field: &'static str,
+        /// Which field is not finite (`position`, `velocity`, `density`,
+        /// `pressure`, or a model's field such as `enthalpy`).
+        field: String,
         /// Simulated time, s.
         time: Real,
         /// Step number.

@@ -97,6 +97,9 @@ impl<const D: usize> FluidConfig<D> {
     }
 }
 
+/// The most neighbour cells a domain may have (two 8-byte entries each).
+pub const MAX_CELLS: usize = 1 << 31;
+
 /// Scratch that is derived from the state and rebuilt after a restart.
 #[derive(Clone, Debug, Default)]
 struct Work<const D: usize> {
@@ -153,6 +156,23 @@ impl<const D: usize> FluidSystem<D> {
             .map_err(|e| FluidError::Setup(e.to_string()))?;
         if config.materials.is_empty() {
             return Err(FluidError::Setup("no materials".into()));
+        }
+        // The neighbour grid's size in checked arithmetic: a product that
+        // wrapped would silently leave every particle without neighbours.
+        let cells = (0..D).try_fold(1usize, |n, axis| {
+            let len = config.domain.hi[axis] - config.domain.lo[axis];
+            let per = (len / config.support()).floor();
+            if per.is_finite() && per < 1e12 {
+                n.checked_mul((per as usize).max(1))
+            } else {
+                None
+            }
+        });
+        if cells.is_none_or(|n| n > MAX_CELLS) {
+            return Err(FluidError::Setup(format!(
+                "the domain needs more than {MAX_CELLS} neighbour cells of {} m: a coarser spacing or a smaller domain",
+                config.support()
+            )));
         }
         if let Some(a) = particles
             .material
@@ -567,13 +587,15 @@ impl<const D: usize> FluidSystem<D> {
                 || !cfg.domain.contains(x)
                 || (deviation.abs() > cfg.max_density_deviation && !expanded_ok)
         });
-        let Some(a) = bad else { return Ok(()) };
+        let Some(a) = bad else {
+            return self.check_fields();
+        };
         let (id, time, step) = (p.id[a], self.time, self.step);
         let x = &p.position[a];
         if !x.iter().all(|c| c.is_finite()) {
             return Err(FluidError::NonFinite {
                 id,
-                field: "position",
+                field: "position".into(),
                 time,
                 step,
             });
@@ -581,7 +603,7 @@ impl<const D: usize> FluidSystem<D> {
         if !p.velocity[a].iter().all(|c| c.is_finite()) {
             return Err(FluidError::NonFinite {
                 id,
-                field: "velocity",
+                field: "velocity".into(),
                 time,
                 step,
             });
@@ -589,7 +611,7 @@ impl<const D: usize> FluidSystem<D> {
         if !p.density[a].is_finite() {
             return Err(FluidError::NonFinite {
                 id,
-                field: "density",
+                field: "density".into(),
                 time,
                 step,
             });
@@ -609,6 +631,38 @@ impl<const D: usize> FluidSystem<D> {
             time,
             step,
         })
+    }
+
+    /// Stops on a non-finite pressure of a fluid particle, or a non-finite
+    /// value of any model's field (enthalpy, temperature, gas, ...) on a
+    /// fluid or rigid-body particle (walls may hold NaN: an insulated wall's
+    /// undefined temperature).
+    fn check_fields(&self) -> Result<(), FluidError> {
+        let p = &self.particles;
+        let named = |field: &str, a: usize| FluidError::NonFinite {
+            id: p.id[a],
+            field: field.to_owned(),
+            time: self.time,
+            step: self.step,
+        };
+        let fluid = |a: &usize| p.kind[*a] == ParticleKind::Fluid;
+        if let Some(a) = (0..p.len())
+            .into_par_iter()
+            .filter(fluid)
+            .find_first(|&a| !p.pressure[a].is_finite())
+        {
+            return Err(named("pressure", a));
+        }
+        for field in &p.scalars {
+            let v = &field.values;
+            if let Some(a) = (0..p.len())
+                .into_par_iter()
+                .find_first(|&a| p.kind[a] != ParticleKind::Boundary && !v[a].is_finite())
+            {
+                return Err(named(&field.name, a));
+            }
+        }
+        Ok(())
     }
 
     /// The neighbour list of the last evaluation.

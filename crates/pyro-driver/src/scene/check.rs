@@ -53,6 +53,7 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     validate_domain(s)?;
     validate_probes(s)?;
     validate_pellets(s)?;
+    super::sizes::validate(s)?;
     validate_gas(s)?;
     validate_reaction(s)?;
     validate_snapshots(s)
@@ -826,6 +827,31 @@ hi = [0.3, 0.2]
         assert!(e.contains("needs [gas]"), "{e}");
         let ok = GOOD.to_owned() + "\n[output.snapshots]\nfield = \"pressure\"\n";
         LoadedScene::from_str(&ok, Path::new("s.toml")).unwrap();
+    }
+
+    #[test]
+    fn sizes_are_checked_before_allocation() {
+        // 1e-7 m in a 0.1 m block: 1e12 particles.
+        let e = err(&GOOD.replace("spacing = 0.01", "spacing = 1e-7"));
+        assert!(
+            e.contains("particles") && e.contains("max_particles"),
+            "{e}"
+        );
+        let e = err(&GOOD.replace("spacing = 0.01", "spacing = 0.01\nmax_particles = 10.0"));
+        assert!(e.contains("fluid_block[0]") || e.contains("tank"), "{e}");
+        // A huge packing count.
+        let packing = format!(
+            "{GOOD}\n[[pellet_packing]]\nshape = {{ kind = \"ball\", radius = 0.001 }}\ncount = 18446744073709551615\nlo = [0.0, 0.0]\nhi = [0.1, 0.1]\nmaterial = \"water\"\n"
+        );
+        let e = err(&packing);
+        assert!(e.contains("pellet_packing[0].count"), "{e}");
+        // A domain whose cell grid would wrap.
+        let domain = GOOD.replace(
+            "[particles]",
+            "[domain]\nlo = [-1e12, -1e12]\nhi = [1e12, 1e12]\n[particles]",
+        );
+        let e = err(&domain);
+        assert!(e.contains("`domain`") && e.contains("cells"), "{e}");
     }
 
     #[test]

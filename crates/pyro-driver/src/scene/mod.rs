@@ -10,6 +10,7 @@
 
 mod check;
 mod lines;
+mod sizes;
 
 pub use check::validate;
 #[cfg(feature = "gas")]
@@ -255,6 +256,15 @@ pub struct ParticleSpec {
     /// Re-sort storage by cell every this many steps (0: never).
     #[serde(default = "default_resort")]
     pub resort_interval: u64,
+    /// The most particles a scene may make (fluid, walls and pellets
+    /// together), checked before anything is allocated (default 1e7: about
+    /// 6 to 20 GB); raise it for a bigger machine.
+    #[serde(default = "default_max_particles")]
+    pub max_particles: f64,
+}
+
+fn default_max_particles() -> f64 {
+    sizes::DEFAULT_MAX_PARTICLES
 }
 
 impl Default for PhysicsSpec {
