@@ -101,14 +101,32 @@ def named(stderr):
     return "`" in stderr or re.search(r"line \d+|:\d+:|:\d+\b", stderr) is not None
 
 
-def nonfinite_in(path):
+def probe_names(text):
+    """The scene's probe columns: a point probe with no fluid in reach is a
+    documented NaN (docs/robustness.md), not a failure."""
     try:
-        with open(path) as f:
-            header = f.readline()
-            body = f.read()
+        import tomllib
+        return {p.get("name") for p in tomllib.loads(text).get("probe", [])}
+    except Exception:
+        return set()
+
+
+def nonfinite_in(path, skip):
+    """A NaN or inf in any diagnostics column but the skipped ones."""
+    import csv
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.reader(f))
     except OSError:
         return False
-    return re.search(r"(?i)(^|,)(-?nan|-?inf)(,|$)", body, re.M) is not None and header != ""
+    if not rows:
+        return False
+    header = rows[0]
+    for row in rows[1:]:
+        for name, cell in zip(header, row):
+            if name not in skip and cell.strip().lower().lstrip("-") in ("nan", "inf"):
+                return True
+    return False
 
 
 def main():
@@ -163,7 +181,8 @@ def main():
                 counts["ran"] += 1
                 if rc not in (0, 1, 2):
                     problem = f"run: {rc}: {rerr.strip()[-300:]}"
-                elif rc == 0 and nonfinite_in(os.path.join(out, "diagnostics.csv")):
+                elif rc == 0 and nonfinite_in(os.path.join(out, "diagnostics.csv"),
+                                              probe_names(mutant)):
                     problem = "run: exit 0 with a non-finite number in diagnostics.csv"
         elif code == 2:
             counts["rejected"] += 1
