@@ -157,7 +157,13 @@ fn main() {
         .map(|&k| k != ParticleKind::Boundary)
         .collect();
     let n = p.len();
-    conduction.set_initial_fields(&mut fluid.particles, &temperature, &evolving, vec![0.0; n]);
+    conduction.set_initial_fields(
+        &mut fluid.particles,
+        &temperature,
+        &[],
+        &evolving,
+        vec![0.0; n],
+    );
 
     // The pellet and its reaction: the carbothermic preset with the paper
     // scenes' illustrative rate (fast at the few hundred K the surface reaches).

@@ -186,6 +186,7 @@ fn set_initial_fields<const D: usize>(
         c.set_initial_fields(
             &mut fluid.particles,
             &tags.temperature,
+            &tags.solid_fraction,
             &tags.evolving,
             tags.wall_heat_flux.clone(),
         );

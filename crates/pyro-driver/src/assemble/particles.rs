@@ -25,6 +25,9 @@ pub struct InitialTags {
     pub wall_heat_flux: Vec<Real>,
     /// Initial gas volume fraction, 1.
     pub gas_fraction: Vec<Real>,
+    /// Initial solid fraction on a pure substance's melting jump, 1 (NaN:
+    /// from the temperature).
+    pub solid_fraction: Vec<Real>,
 }
 
 impl InitialTags {
@@ -35,6 +38,8 @@ impl InitialTags {
         self.wall_heat_flux
             .extend(std::iter::repeat_n(q.unwrap_or(0.0), n));
         self.gas_fraction.extend(std::iter::repeat_n(eps, n));
+        self.solid_fraction
+            .extend(std::iter::repeat_n(Real::NAN, n));
     }
 
     /// Keeps the entries `kept` (old indices, in order).
@@ -48,6 +53,7 @@ impl InitialTags {
         pick(&mut self.evolving, kept);
         pick(&mut self.wall_heat_flux, kept);
         pick(&mut self.gas_fraction, kept);
+        pick(&mut self.solid_fraction, kept);
     }
 }
 
@@ -180,6 +186,10 @@ fn add_blocks<const D: usize>(
             }
         }
         tags.push(n, b.heat.temperature, true, None, eps0);
+        if let Some(fs) = b.heat.solid_fraction {
+            let len = tags.solid_fraction.len();
+            tags.solid_fraction[len - n..].fill(fs);
+        }
     }
 }
 

@@ -661,7 +661,7 @@ fn validate_heat(s: &LoadedScene) -> Result<(), SceneError> {
     let with_heat = sc.heat.is_some();
     for (i, b) in sc.fluid_blocks.iter().enumerate() {
         b.heat
-            .validate(with_heat, "fluid block")
+            .validate(with_heat)
             .map_err(model_error(s, &format!("fluid_block[{i}]")))?;
     }
     let Some(h) = &sc.heat else {
@@ -788,6 +788,10 @@ hi = [0.3, 0.2]
         assert!(e.contains("wall[0].heat_flux"), "{e}");
         let e = err(&GOOD.replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ntemperature = 300.0"));
         assert!(e.contains("needs a [heat] section"), "{e}");
+        let e = err(&heat.replace("temperature = 300.0", "temperature = 300.0\nsolid_fraction = 1.5"));
+        assert!(e.contains("fluid_block[0].solid_fraction"), "{e}");
+        let melt = heat.replace("temperature = 300.0", "temperature = 300.0\nsolid_fraction = 0.0");
+        LoadedScene::from_str(&melt, Path::new("s.toml")).unwrap();
     }
 
     #[test]

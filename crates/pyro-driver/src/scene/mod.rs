@@ -42,7 +42,9 @@ pub type ReactionConfig = toml::Value;
 use serde::{Deserialize, Serialize};
 use sph_fluid::DensityDiffusion;
 use sph_fluid::WallCondition;
-pub use sph_fluid::heat::{HeatConfig, InitialTemperatureKeys, MaterialHeatKeys, WallHeatKeys};
+pub use sph_fluid::heat::{
+    BlockHeatKeys, HeatConfig, InitialTemperatureKeys, MaterialHeatKeys, WallHeatKeys,
+};
 use sph_kernels::KernelKind;
 use std::path::{Path, PathBuf};
 
@@ -476,7 +478,7 @@ pub struct FluidBlockSpec {
     pub hydrostatic: bool,
     /// The heat model's key: the initial temperature.
     #[serde(flatten)]
-    pub heat: InitialTemperatureKeys,
+    pub heat: BlockHeatKeys,
     /// The gas model's key: the initial gas fraction.
     #[serde(flatten)]
     pub gas: BlockGasKeys,

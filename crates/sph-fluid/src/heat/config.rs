@@ -97,10 +97,14 @@ impl ConductionEq7 {
     /// pellets and conducting solids; NaN on walls held at a temperature or
     /// insulated), and the walls' prescribed heat flux, W/m^2, when any is
     /// non-zero.
+    /// `solid_fraction`: per particle, the solid fraction on a pure
+    /// substance's melting jump (NaN: from the temperature, solid at the
+    /// melting point).
     pub fn set_initial_fields<const D: usize>(
         &self,
         p: &mut crate::Particles<D>,
         temperature: &[Real],
+        solid_fraction: &[Real],
         evolving: &[bool],
         wall_heat_flux: Vec<Real>,
     ) {
@@ -113,7 +117,13 @@ impl ConductionEq7 {
             .enumerate()
             .map(|(a, &t)| match (p.kind[a], evolving[a]) {
                 (crate::ParticleKind::Boundary, false) => Real::NAN,
-                _ => self.curve(p.material[a] as usize).enthalpy(t),
+                _ => {
+                    let curve = self.curve(p.material[a] as usize);
+                    match solid_fraction.get(a) {
+                        Some(&fs) if fs.is_finite() => curve.enthalpy_at(t, fs),
+                        _ => curve.enthalpy(t),
+                    }
+                }
             })
             .collect();
         p.scalars[hi].values = enthalpy;
@@ -292,6 +302,41 @@ impl InitialTemperatureKeys {
                 "a temperature needs a [heat] section",
             )),
             (None, false) => Ok(()),
+        }
+    }
+}
+
+/// The heat model's keys in a `[[fluid_block]]` table.
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct BlockHeatKeys {
+    /// Initial temperature, K; required with heat.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub temperature: Option<Real>,
+    /// Initial solid fraction, 1, for a block started exactly at a pure
+    /// substance's melting point (solid there by default: 1); elsewhere the
+    /// solid fraction follows from the temperature.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solid_fraction: Option<Real>,
+}
+
+impl BlockHeatKeys {
+    /// As `InitialTemperatureKeys::validate`, and a solid fraction in [0, 1]
+    /// only with heat.
+    pub fn validate(&self, with_heat: bool) -> Result<(), ConfigError> {
+        InitialTemperatureKeys {
+            temperature: self.temperature,
+        }
+        .validate(with_heat, "fluid block")?;
+        match self.solid_fraction {
+            Some(_) if !with_heat => Err(ConfigError::new(
+                "solid_fraction",
+                "a solid fraction needs a [heat] section",
+            )),
+            Some(f) if !(0.0..=1.0).contains(&f) => Err(ConfigError::new(
+                "solid_fraction",
+                format!("must lie in [0, 1], got {f}"),
+            )),
+            _ => Ok(()),
         }
     }
 }

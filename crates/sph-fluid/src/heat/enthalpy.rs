@@ -144,9 +144,20 @@ impl EnthalpyCurve {
         }
     }
 
-    /// H(T), J/kg.
+    /// H(T), J/kg. At a pure substance's melting point, the solid's: solid
+    /// at or below the solidus (`enthalpy_at` gives any point of the jump).
     pub fn enthalpy(&self, t: Real) -> Real {
+        self.enthalpy_at(t, solid_fraction_of(self.solidus, self.liquidus, t))
+    }
+
+    /// H at temperature `t`, K, and solid fraction `fs`: `fs` matters only
+    /// on a pure substance's isothermal jump (T = solidus = liquidus), where
+    /// H = H_solid + (1 - fs) L; elsewhere f_s follows from T.
+    pub fn enthalpy_at(&self, t: Real, fs: Real) -> Real {
         let t = t.max(0.0);
+        if let Some(jump) = self.pieces.iter().find(|p| p.t1 == p.t0 && p.t0 == t) {
+            return jump.h0 + (1.0 - fs.clamp(0.0, 1.0)) * self.latent_heat;
+        }
         let p = self
             .pieces
             .iter()
@@ -236,6 +247,30 @@ mod tests {
         assert!((c.enthalpy(1000.0) - 241.0 * 1000.0).abs() < 1e-9);
         let (t, fs) = c.temperature(241.0 * 1773.0);
         assert!((t - 1773.0).abs() < 1e-9 && fs == 0.0);
+    }
+
+    /// At a pure substance's melting point a material starts solid (the
+    /// docs: solid at or below the solidus), and `enthalpy_at` reaches the
+    /// rest of the jump.
+    #[test]
+    fn pure_substance_at_its_melting_point_is_solid() {
+        let m = ThermalMaterial {
+            conductivity: vec![(0.0, 1.0)],
+            heat_capacity: vec![(0.0, 1.0)],
+            latent_heat: 10.0,
+            solidus: 1000.0,
+            liquidus: 1000.0,
+            solid_viscosity_ratio: 1.0,
+        };
+        let c = EnthalpyCurve::new(&m);
+        let (t, fs) = c.temperature(c.enthalpy(1000.0));
+        assert_eq!((t, fs), (1000.0, 1.0));
+        assert_eq!(c.enthalpy(1000.0), 1000.0);
+        let (t, fs) = c.temperature(c.enthalpy_at(1000.0, 0.0));
+        assert_eq!((t, fs), (1000.0, 0.0));
+        assert_eq!(c.enthalpy_at(1000.0, 0.25), 1007.5);
+        // Away from the jump f_s follows from T.
+        assert_eq!(c.enthalpy_at(1001.0, 1.0), c.enthalpy(1001.0));
     }
 
     #[test]

@@ -10,7 +10,7 @@ pub use conduction::{
     thermal_mass,
 };
 pub use config::{
-    DEFAULT_SOLID_VISCOSITY_RATIO, HeatConfig, InitialTemperatureKeys, MaterialHeatKeys, Property,
-    WallHeatKeys,
+    BlockHeatKeys, DEFAULT_SOLID_VISCOSITY_RATIO, HeatConfig, InitialTemperatureKeys,
+    MaterialHeatKeys, Property, WallHeatKeys,
 };
 pub use enthalpy::{EnthalpyCurve, ThermalMaterial};

@@ -105,22 +105,7 @@ temperature = {TW}
                 continue;
             }
         };
-        // Start solid at Tm: the enthalpy at the bottom of the melting jump.
-        let curve_h = {
-            let p = &sim.fluid.particles;
-            let hi = p
-                .scalars
-                .iter()
-                .position(|s| s.name == "enthalpy")
-                .expect("heat on");
-            (hi, 1.0 * TM)
-        };
-        let p = &mut sim.fluid.particles;
-        for a in 0..p.len() {
-            if p.kind[a] == ParticleKind::Fluid {
-                p.scalars[curve_h.0].values[a] = curve_h.1;
-            }
-        }
+        // The block starts solid at Tm (the default at a melting point).
         if let Err(e) = sim.initialise() {
             rows.push(failed(name, dx, METRIC_FRONT, TOL_FRONT, e.to_string()));
             continue;
