@@ -4,7 +4,7 @@ its contract.
 
 For every mutant, `pyro check` must exit 0 (accepted) or 2 with a message
 that names a key or a parse position; a mutant it accepts is then run for a
-few steps (`pyro run` with its end time cut short) and must exit 0, 1 or 2,
+few steps (`pyro run --max-steps 20` with its end time cut short) and must exit 0, 1 or 2,
 and a run that exits 0 must have written no non-finite number to
 diagnostics.csv. Never a panic (exit 101), an abort (a signal), a hang (the
 time limit) or running out of the memory limit.
@@ -91,7 +91,8 @@ def run(cmd, timeout, memory, cwd):
 
 
 def short_run(text):
-    """The scene with its end time cut to a few steps and its outputs thinned."""
+    """The scene with its end time cut short (the run also stops after 20
+    steps: a mutant that makes the step tiny is slow, not hung)."""
     text = re.sub(r"(?m)^end\s*=.*$", "end = 0.002", text, count=1)
     return text
 
@@ -176,7 +177,7 @@ def main():
                     f.write(short_run(mutant))
                 out = os.path.join(work, "out")
                 shutil.rmtree(out, ignore_errors=True)
-                rc, rerr = run([pyro, "run", short, "--out", out, "--quiet"],
+                rc, rerr = run([pyro, "run", short, "--out", out, "--quiet", "--max-steps", "20"],
                                args.run_timeout, memory, work)
                 counts["ran"] += 1
                 if rc not in (0, 1, 2):

@@ -64,6 +64,7 @@ fn straight_and_resumed(
     let quiet = |out: &Path| RunOptions {
         out: out.to_owned(),
         progress: false,
+        max_steps: None,
     };
     let loaded = |t: f64| LoadedScene::from_str(&scene(t), Path::new("s.toml")).unwrap();
     let full = run::run_scene(&loaded(end), &quiet(&straight)).unwrap();
@@ -103,6 +104,7 @@ fn run_writes_outputs_and_resume_is_bit_for_bit() {
     let quiet = |out: &Path| RunOptions {
         out: out.to_owned(),
         progress: false,
+        max_steps: None,
     };
     let full = run::run_scene(&load(&scene(0.12)), &quiet(&straight)).unwrap();
     for f in [
@@ -162,6 +164,7 @@ fn damaged_checkpoints_are_refused_clearly() {
         &RunOptions {
             out: dir.clone(),
             progress: false,
+            max_steps: None,
         },
     )
     .unwrap();
@@ -489,6 +492,7 @@ fn resume_end_is_validated() {
     let opts = RunOptions {
         out: dir.clone(),
         progress: false,
+        max_steps: None,
     };
     run::run_scene(&load(&scene(0.02)), &opts).unwrap();
     for end in [f64::NAN, f64::INFINITY, -1.0, 0.01] {
@@ -535,10 +539,29 @@ temperature = 300.0
     let opts = RunOptions {
         out: dir,
         progress: false,
+        max_steps: None,
     };
     let started = std::time::Instant::now();
     let e = run::run_scene(&loaded, &opts).unwrap_err();
     assert!(started.elapsed().as_secs() < 30, "it must stop, not spin");
     assert_eq!(e.exit_code(), 1);
     assert!(e.to_string().contains("`enthalpy` model"), "{e}");
+}
+
+/// `pyro run --max-steps N` stops after N steps with the outputs and the
+/// checkpoint of an end, and the run resumes from there.
+#[test]
+fn max_steps_stops_early_and_resumes() {
+    let dir = temp("max_steps");
+    let opts = RunOptions {
+        out: dir.clone(),
+        progress: false,
+        max_steps: Some(5),
+    };
+    let s = run::run_scene(&load(&scene(0.05)), &opts).unwrap();
+    assert_eq!(s.steps, 5);
+    assert!(s.end_time < 0.05);
+    assert!(dir.join("checkpoint.bin").exists());
+    let done = run::resume(&dir, false, None).unwrap();
+    assert!(done.end_time >= 0.05 - 1e-12 && done.steps > 5);
 }

@@ -29,6 +29,10 @@ enum Command {
         /// No progress output.
         #[arg(long)]
         quiet: bool,
+        /// Stop after this many steps (a quick look; the outputs and the
+        /// checkpoint are written as at the end).
+        #[arg(long)]
+        max_steps: Option<u64>,
     },
     /// Validate a scene file without running it.
     Check { scene: PathBuf },
@@ -73,7 +77,12 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Run { scene, out, quiet } => {
+        Command::Run {
+            scene,
+            out,
+            quiet,
+            max_steps,
+        } => {
             let loaded = match LoadedScene::from_file(&scene) {
                 Ok(l) => l,
                 Err(e) => {
@@ -85,6 +94,7 @@ fn main() -> ExitCode {
             let opts = RunOptions {
                 out: out.clone(),
                 progress: !quiet,
+                max_steps,
             };
             report(run::run_scene(&loaded, &opts), &out)
         }

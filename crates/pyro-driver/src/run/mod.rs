@@ -64,6 +64,9 @@ pub struct RunOptions {
     pub out: PathBuf,
     /// Draw a progress bar (a terminal) or print progress lines.
     pub progress: bool,
+    /// Stop after this many steps of this run (as at its end: last frame,
+    /// checkpoint), if it has not reached the end time before.
+    pub max_steps: Option<u64>,
 }
 
 /// What a finished run did.
@@ -97,6 +100,7 @@ pub fn resume(dir: &Path, progress: bool, end: Option<f64>) -> Result<RunSummary
     let opts = RunOptions {
         out: dir.to_owned(),
         progress,
+        max_steps: None,
     };
     let dim = checkpoint::dimension(&path, &bytes)?;
     if dim != 2 && dim != 3 {
@@ -346,9 +350,13 @@ where
     let end = sc.time.end;
     let mut progress = Progress::new(opts.progress, end, scheme.fluid.time);
     let mut failure: Option<SchemeError> = None;
+    let first_step = scheme.fluid.step;
     loop {
         let t = scheme.fluid.time;
-        let last = t >= end - 1e-12;
+        let budget_spent = opts
+            .max_steps
+            .is_some_and(|n| scheme.fluid.step - first_step >= n);
+        let last = t >= end - 1e-12 || budget_spent;
         write_due(&mut out, loaded, &scheme, &mut schedule, last)?;
         if ckpt_dt > 0.0 && t >= schedule.next_checkpoint && !last && scheme.fluid.step > 0 {
             schedule.next_checkpoint = next_on_grid(t, ckpt_dt, end);

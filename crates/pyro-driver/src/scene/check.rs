@@ -788,9 +788,15 @@ hi = [0.3, 0.2]
         assert!(e.contains("wall[0].heat_flux"), "{e}");
         let e = err(&GOOD.replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ntemperature = 300.0"));
         assert!(e.contains("needs a [heat] section"), "{e}");
-        let e = err(&heat.replace("temperature = 300.0", "temperature = 300.0\nsolid_fraction = 1.5"));
+        let e = err(&heat.replace(
+            "temperature = 300.0",
+            "temperature = 300.0\nsolid_fraction = 1.5",
+        ));
         assert!(e.contains("fluid_block[0].solid_fraction"), "{e}");
-        let melt = heat.replace("temperature = 300.0", "temperature = 300.0\nsolid_fraction = 0.0");
+        let melt = heat.replace(
+            "temperature = 300.0",
+            "temperature = 300.0\nsolid_fraction = 0.0",
+        );
         LoadedScene::from_str(&melt, Path::new("s.toml")).unwrap();
     }
 
