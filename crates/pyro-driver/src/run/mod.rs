@@ -280,7 +280,7 @@ fn write_due<const D: usize>(
     let o = &loaded.scene.output;
     let t = scheme.fluid.time;
     let diag_dt = o.diagnostics_interval.unwrap_or(o.interval / 10.0);
-    if t >= schedule.next_diagnostics - 1e-12 {
+    if t >= schedule.next_diagnostics - DUE {
         out.diagnostics(loaded, scheme)?;
         schedule.next_diagnostics = if diag_dt > 0.0 {
             t + diag_dt - (t % diag_dt)
@@ -288,7 +288,7 @@ fn write_due<const D: usize>(
             t
         };
     }
-    if out.has_frames(loaded) && (t >= schedule.next_frame - 1e-12 || last) {
+    if out.has_frames(loaded) && (t >= schedule.next_frame - DUE || last) {
         out.frame(loaded, scheme, schedule)?;
         schedule.frame_index += 1;
         schedule.next_frame = next_on_grid(t, o.interval, loaded.scene.time.end);
@@ -297,9 +297,14 @@ fn write_due<const D: usize>(
 }
 
 /// Advances a schedule time past `t` on a grid of `interval` (0: `end`).
+/// A time within `DUE` of a scheduled one counts as reaching it: a frame
+/// due at 0.1 s is written by the step that lands at 0.1 - 1e-13 s, and
+/// the next one is then due at 0.2 s (not 0.1 s again).
+const DUE: f64 = 1e-12;
+
 fn next_on_grid(t: f64, interval: f64, end: f64) -> f64 {
     if interval > 0.0 {
-        (t / interval).floor() * interval + interval
+        ((t + DUE) / interval).floor() * interval + interval
     } else {
         end
     }
@@ -356,7 +361,7 @@ where
         let budget_spent = opts
             .max_steps
             .is_some_and(|n| scheme.fluid.step - first_step >= n);
-        let last = t >= end - 1e-12 || budget_spent;
+        let last = t >= end - DUE || budget_spent;
         write_due(&mut out, loaded, &scheme, &mut schedule, last)?;
         if ckpt_dt > 0.0 && t >= schedule.next_checkpoint && !last && scheme.fluid.step > 0 {
             schedule.next_checkpoint = next_on_grid(t, ckpt_dt, end);
@@ -390,4 +395,18 @@ where
     save(&scheme, &schedule)?;
     record(&scheme, "finished")?;
     Ok(summary)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::next_on_grid;
+
+    #[test]
+    fn a_step_a_hair_short_of_a_frame_takes_that_frame() {
+        // 0.30000000000000004 and 0.29999999999999993 both take frame 0.3.
+        assert!((next_on_grid(0.1 + 0.2, 0.1, 1.0) - 0.4).abs() < 1e-12);
+        assert!((next_on_grid(0.3 - 1e-13, 0.1, 1.0) - 0.4).abs() < 1e-12);
+        assert!((next_on_grid(0.25, 0.1, 1.0) - 0.3).abs() < 1e-12);
+        assert_eq!(next_on_grid(0.25, 0.0, 1.0), 1.0);
+    }
 }
