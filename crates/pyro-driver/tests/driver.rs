@@ -565,3 +565,33 @@ fn max_steps_stops_early_and_resumes() {
     let done = run::resume(&dir, false, None).unwrap();
     assert!(done.end_time >= 0.05 - 1e-12 && done.steps > 5);
 }
+
+/// A sound speed too low for the flow: the run warns, in its log and in
+/// run.json, that it is no longer weakly compressible.
+#[test]
+fn low_sound_speed_warns_in_run_json() {
+    let dir = temp("mach");
+    let src = scene(0.15).replace("sound_speed = 30.0", "sound_speed = 4.0");
+    let opts = RunOptions {
+        out: dir.clone(),
+        progress: false,
+        max_steps: None,
+    };
+    // It may also stop on its density: the warning is written either way.
+    let _ = run::run_scene(&load(&src), &opts);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("run.json")).unwrap()).unwrap();
+    let w = json["warnings"][0].as_str().unwrap_or_default();
+    assert!(w.contains("Mach") && w.contains("particle"), "{json}");
+    // The default water dam break stays below Mach 0.3: no warning.
+    let calm = temp("mach_calm");
+    let opts = RunOptions {
+        out: calm.clone(),
+        progress: false,
+        max_steps: None,
+    };
+    run::run_scene(&load(&scene(0.1)), &opts).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(calm.join("run.json")).unwrap()).unwrap();
+    assert_eq!(json["warnings"].as_array().map(|a| a.len()), Some(0));
+}

@@ -144,6 +144,7 @@ fn write_run_json(
     status: &str,
     models: &[String],
     fields: &serde_json::Value,
+    warnings: &[String],
 ) -> Result<(), RunError> {
     let scene_echo: serde_json::Value =
         serde_json::to_value(&loaded.scene).unwrap_or(serde_json::Value::Null);
@@ -159,6 +160,7 @@ fn write_run_json(
         "wall_seconds": wall,
         "threads": rayon::current_num_threads(),
         "status": status,
+        "warnings": warnings,
     });
     let tmp = path.with_extension("json.tmp");
     std::fs::write(
@@ -297,6 +299,31 @@ fn write_due<const D: usize>(
 }
 
 /// Advances a schedule time past `t` on a grid of `interval` (0: `end`).
+/// Mach number past which the bath is no longer weakly compressible: its
+/// density varies by ~Ma^2 / 2, 5 % at 0.3.
+const MACH_WARNING: f64 = 0.3;
+
+/// A warning when some fluid particle moves faster than `MACH_WARNING`
+/// times its material's sound speed, naming it, the time and the step.
+fn mach_warning<const D: usize>(scheme: &Scheme<D>) -> Option<String> {
+    let f = &scheme.fluid;
+    let p = &f.particles;
+    let (a, mach) = (0..p.len())
+        .filter(|&a| p.is_fluid(a))
+        .map(|a| {
+            let c0 = f.config.materials[p.material[a] as usize].sound_speed;
+            (a, p.velocity[a].norm() / c0)
+        })
+        .max_by(|x, y| x.1.total_cmp(&y.1))?;
+    (mach > MACH_WARNING).then(|| {
+        format!(
+            "particle {} moves at Mach {mach:.2} (speed / sound speed) at t = {:.6} s (step {}): past \
+             {MACH_WARNING} the bath is no longer weakly compressible; raise the material's sound speed",
+            p.id[a], f.time, f.step
+        )
+    })
+}
+
 /// A time within `DUE` of a scheduled one counts as reaching it: a frame
 /// due at 0.1 s is written by the step that lands at 0.1 - 1e-13 s, and
 /// the next one is then due at 0.2 s (not 0.1 s again).
@@ -329,7 +356,7 @@ where
     let started = Instant::now();
     let wall_before = schedule.wall_seconds;
     let wall = || wall_before + started.elapsed().as_secs_f64();
-    let record = |scheme: &Scheme<D>, status: &str| {
+    let record = |scheme: &Scheme<D>, status: &str, warnings: &[String]| {
         let f = &scheme.fluid;
         write_run_json(
             &json_path,
@@ -341,8 +368,10 @@ where
             status,
             &models,
             &fields,
+            warnings,
         )
     };
+    let mut warnings: Vec<String> = Vec::new();
     let save = |scheme: &Scheme<D>, schedule: &Schedule| -> Result<(), RunError> {
         let c = checkpoint_of(loaded, scheme, schedule, wall()).map_err(|e| RunError::Output {
             path: ckpt_path.clone(),
@@ -350,7 +379,7 @@ where
         })?;
         checkpoint::write(&ckpt_path, &c).map_err(io_at(&ckpt_path))
     };
-    record(&scheme, "running")?;
+    record(&scheme, "running", &warnings)?;
     let ckpt_dt = sc.output.checkpoint_interval;
     let end = sc.time.end;
     let mut progress = Progress::new(opts.progress, end, scheme.fluid.time);
@@ -378,6 +407,14 @@ where
             break;
         }
         progress.update(scheme.fluid.time, scheme.fluid.step);
+        if warnings.is_empty()
+            && scheme.fluid.step % 20 == 0
+            && let Some(w) = mach_warning(&scheme)
+        {
+            eprintln!("warning: {w}");
+            warnings.push(w);
+            record(&scheme, "running", &warnings)?;
+        }
     }
     progress.finish();
     out.flush()?;
@@ -389,11 +426,11 @@ where
     };
     if let Some(e) = failure {
         // Keep what was written; the state that failed is not written out.
-        record(&scheme, &format!("failed: {e}"))?;
+        record(&scheme, &format!("failed: {e}"), &warnings)?;
         return Err(e.into());
     }
     save(&scheme, &schedule)?;
-    record(&scheme, "finished")?;
+    record(&scheme, "finished", &warnings)?;
     Ok(summary)
 }
 
