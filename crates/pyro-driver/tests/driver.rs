@@ -503,9 +503,10 @@ fn resume_end_is_validated() {
     run::resume(&dir, false, Some(0.03)).unwrap();
 }
 
-/// A conduction limit far below the step (a heat capacity near zero) no
-/// longer sub-cycles without end: the step shrinks to 1000 limits and the
-/// run stops at the floor, naming the heat model.
+/// A conduction limit far below the step (the poorest heat capacity and the
+/// best conductivity a scene may give) no longer sub-cycles without end:
+/// the step shrinks to 200 limits and the run stops at the floor (raised
+/// to 1e-6 s here, so the stop comes at once), naming the heat model.
 #[test]
 fn stiff_conduction_stops_at_the_floor_naming_the_model() {
     let src = r#"name = "stiff_heat"
@@ -522,12 +523,13 @@ flow = false
 [time]
 end = 1.0
 dt_max = 0.1
+dt_min = 1.0e-6
 [[material]]
 name = "m"
 density = 1000.0
 sound_speed = 10.0
-conductivity = 1.0
-heat_capacity = 1.0e-12
+conductivity = 1.0e5
+heat_capacity = 1.0e-3
 [[fluid_block]]
 material = "m"
 lo = [0.0, 0.0]

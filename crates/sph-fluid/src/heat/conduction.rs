@@ -38,8 +38,9 @@ pub const SOLID_FRACTION: &str = crate::fields::SOLID_FRACTION.name;
 /// Prescribed heat flux into the fluid of wall particles, W/m^2 (absent or 0: none).
 pub const WALL_HEAT_FLUX: &str = crate::fields::WALL_HEAT_FLUX.name;
 
-/// Most conduction sub-steps in one flow step.
-pub const MAX_SUBSTEPS: usize = 1000;
+/// Most conduction sub-steps in one flow step (the validation cases take
+/// at most ~80).
+pub const MAX_SUBSTEPS: usize = 200;
 
 /// Eq 7 on the enthalpy field.
 #[derive(Clone, Debug)]

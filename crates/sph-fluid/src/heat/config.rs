@@ -154,8 +154,8 @@ impl Property {
         }
     }
 
-    /// Positive values at temperatures >= 0 K that increase.
-    pub fn validate(&self, key: &str, what: &str) -> Result<(), ConfigError> {
+    /// Positive values in `range` at temperatures >= 0 K that increase.
+    pub fn validate(&self, key: &str, what: &str, range: (Real, Real)) -> Result<(), ConfigError> {
         let nodes = self.nodes();
         if nodes.is_empty() {
             return Err(ConfigError::new(key, format!("{what}: the table is empty")));
@@ -165,6 +165,15 @@ impl Property {
                 return Err(ConfigError::new(
                     key,
                     format!("{what} must be positive at a temperature >= 0 K, got {v} at {t} K"),
+                ));
+            }
+            if !(range.0..=range.1).contains(&v) {
+                return Err(ConfigError::new(
+                    key,
+                    format!(
+                        "{what} {v} at {t} K lies outside [{:e}, {:e}], the range of real materials",
+                        range.0, range.1
+                    ),
                 ));
             }
             if i > 0 && t <= nodes[i - 1].0 {
@@ -180,6 +189,16 @@ impl Property {
         Ok(())
     }
 }
+
+/// Conductivities a scene may give, W/(m K): up to 50x the best conductor
+/// (diamond, ~2e3). A larger value is a typo, and would make conduction so
+/// stiff that a run crawls or stops at the step floor. (A tiny one only
+/// switches conduction off: validation cases use 1e-9.)
+pub const CONDUCTIVITY_RANGE: (Real, Real) = (0.0, 1e5);
+
+/// Specific heats a scene may give, J/(kg K) (hydrogen's ~1.4e4 is the
+/// largest of any substance; non-dimensional test set-ups use 1).
+pub const HEAT_CAPACITY_RANGE: (Real, Real) = (1e-3, 1e6);
 
 /// The heat model's keys in a `[[material]]` table.
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
@@ -215,14 +234,14 @@ impl MaterialHeatKeys {
                 "with [heat], every material needs `conductivity` (W/(m K))",
             ));
         };
-        k.validate("conductivity", "conductivity")?;
+        k.validate("conductivity", "conductivity", CONDUCTIVITY_RANGE)?;
         let Some(cp) = &self.heat_capacity else {
             return Err(ConfigError::new(
                 "",
                 "with [heat], every material needs `heat_capacity` (J/(kg K))",
             ));
         };
-        cp.validate("heat_capacity", "heat capacity")?;
+        cp.validate("heat_capacity", "heat capacity", HEAT_CAPACITY_RANGE)?;
         let l = self.latent_heat;
         if !(l.is_finite() && l >= 0.0) {
             return Err(ConfigError::new(
