@@ -816,18 +816,21 @@ hi = [0.3, 0.2]
             "sound_speed = 20.0\ncavitation_pressure = nan",
         ));
         assert!(e.contains("cavitation_pressure"), "{e}");
-        let pellet = |extra: &str| {
-            format!(
-                "{GOOD}\n[[pellet]]\nshape = {{ kind = \"ball\", radius = 0.01 }}\nposition = [0.05, 0.05]\nmaterial = \"water\"\n{extra}\n"
-            )
-        };
-        let e = err(&pellet("rotation_deg = inf"));
-        assert!(
-            e.contains("pellet[0].rotation_deg") && e.contains("not finite"),
-            "{e}"
-        );
-        let e = err(&pellet("angular_velocity = nan"));
-        assert!(e.contains("pellet[0].angular_velocity"), "{e}");
+        #[cfg(feature = "pellets")]
+        {
+            let pellet = |extra: &str| {
+                format!(
+                    "{GOOD}\n[[pellet]]\nshape = {{ kind = \"ball\", radius = 0.01 }}\nposition = [0.05, 0.05]\nmaterial = \"water\"\n{extra}\n"
+                )
+            };
+            let e = err(&pellet("rotation_deg = inf"));
+            assert!(
+                e.contains("pellet[0].rotation_deg") && e.contains("not finite"),
+                "{e}"
+            );
+            let e = err(&pellet("angular_velocity = nan"));
+            assert!(e.contains("pellet[0].angular_velocity"), "{e}");
+        }
         let e = err(&(GOOD.to_owned() + "\n[output.snapshots]\nfield = \"no_such_field\"\n"));
         assert!(
             e.contains("output.snapshots.field") && e.contains("no_such_field"),
@@ -849,12 +852,15 @@ hi = [0.3, 0.2]
         );
         let e = err(&GOOD.replace("spacing = 0.01", "spacing = 0.01\nmax_particles = 10.0"));
         assert!(e.contains("fluid_block[0]") || e.contains("tank"), "{e}");
-        // A huge packing count.
-        let packing = format!(
-            "{GOOD}\n[[pellet_packing]]\nshape = {{ kind = \"ball\", radius = 0.001 }}\ncount = 18446744073709551615\nlo = [0.0, 0.0]\nhi = [0.1, 0.1]\nmaterial = \"water\"\n"
-        );
-        let e = err(&packing);
-        assert!(e.contains("pellet_packing[0].count"), "{e}");
+        #[cfg(feature = "pellets")]
+        {
+            // A huge packing count.
+            let packing = format!(
+                "{GOOD}\n[[pellet_packing]]\nshape = {{ kind = \"ball\", radius = 0.001 }}\ncount = 18446744073709551615\nlo = [0.0, 0.0]\nhi = [0.1, 0.1]\nmaterial = \"water\"\n"
+            );
+            let e = err(&packing);
+            assert!(e.contains("pellet_packing[0].count"), "{e}");
+        }
         // A domain whose cell grid would wrap.
         let domain = GOOD.replace(
             "[particles]",
