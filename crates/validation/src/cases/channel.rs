@@ -3,10 +3,10 @@
 //! velocity profile is compared with the series solution at
 //! nu t / L^2 = 0.05, 0.1, 0.2, 0.5, 1 (L2 error relative to the profile's
 //! norm). The default viscous factor is the lattice calibration at this h/dx
-//! (4.62 at h = 1.3 dx); Poiseuille is also run with the continuum xi = D + 2
-//! = 4 and Cleary's 4.96333 to show which is right. Those two cases are
-//! informational (tolerance infinite, metric says so): they are the evidence
-//! for the default, not a requirement.
+//! (4.62 at h = 1.3 dx). That it is the right one was measured on the full
+//! ladder's rungs (10, 20, 40 across), L2 errors: the default 1.1 %, 0.18 %,
+//! 0.20 %; the continuum xi = D + 2 = 4: 14 %, 13 %, 13 %; Cleary's 4.96333:
+//! 4.9 %, 5.6 %, 5.8 %.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -20,23 +20,7 @@ pub const POISEUILLE: Case = Case {
     name: "poiseuille_2d",
     order: true,
     full_only: false,
-    run: |quick| run(Flow::Poiseuille, None, quick),
-};
-
-/// Poiseuille start-up with Cleary's xi = 4.96333 (informational).
-pub const POISEUILLE_CLEARY_XI: Case = Case {
-    name: "poiseuille_2d_xi_4.96",
-    order: true,
-    full_only: true,
-    run: |quick| run(Flow::Poiseuille, Some(4.96333), quick),
-};
-
-/// Poiseuille start-up with the continuum xi = D + 2 = 4 (informational).
-pub const POISEUILLE_CONTINUUM_XI: Case = Case {
-    name: "poiseuille_2d_xi_4",
-    order: true,
-    full_only: true,
-    run: |quick| run(Flow::Poiseuille, Some(4.0), quick),
+    run: |quick| run(Flow::Poiseuille, quick),
 };
 
 /// Start-up of plane Couette flow with the default viscous factor.
@@ -44,7 +28,7 @@ pub const COUETTE: Case = Case {
     name: "couette_2d",
     order: true,
     full_only: false,
-    run: |quick| run(Flow::Couette, None, quick),
+    run: |quick| run(Flow::Couette, quick),
 };
 
 #[derive(Clone, Copy, PartialEq)]
@@ -149,12 +133,11 @@ velocity = {top_velocity}
     )
 }
 
-fn run(flow: Flow, xi: Option<f64>, quick: bool) -> Vec<Row> {
-    let name = match (flow, xi) {
-        (Flow::Poiseuille, None) => POISEUILLE.name,
-        (Flow::Poiseuille, Some(4.0)) => POISEUILLE_CONTINUUM_XI.name,
-        (Flow::Poiseuille, Some(_)) => POISEUILLE_CLEARY_XI.name,
-        (Flow::Couette, _) => COUETTE.name,
+fn run(flow: Flow, quick: bool) -> Vec<Row> {
+    let xi = None;
+    let name = match flow {
+        Flow::Poiseuille => POISEUILLE.name,
+        Flow::Couette => COUETTE.name,
     };
     // The quick ladder's two coarse rungs (at 40 across the error has
     // levelled off at ~2e-3, the time step's share, measured).
@@ -201,13 +184,7 @@ fn run(flow: Flow, xi: Option<f64>, quick: bool) -> Vec<Row> {
                 centre.push(format!("{:.4}", mid.0 / mid.1.max(1) as f64 / scale));
             }
             let error = (num / den).sqrt();
-            let (metric, tolerance) = match xi {
-                None => (METRIC, TOLERANCE),
-                Some(_) => (
-                    "L2 rel. velocity error over 5 times (informational: xi comparison)",
-                    f64::INFINITY,
-                ),
-            };
+            let (metric, tolerance) = (METRIC, TOLERANCE);
             row(
                 name,
                 dx,

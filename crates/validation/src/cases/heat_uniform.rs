@@ -21,7 +21,7 @@ pub const CASE: Case = Case {
     run: |quick| run(quick, 1e-3),
 };
 
-/// The same with eta = 0.1 h (informational: the error floor).
+/// The same with eta = 0.1 h (the scenes' default), to the same bound.
 pub const CASE_ETA: Case = Case {
     name: "heat_uniform_eta_0.1h",
     order: true,
@@ -36,12 +36,13 @@ const T_END: f64 = 0.01;
 
 fn run(quick: bool, eta: f64) -> Vec<Row> {
     let name = if eta < 0.01 { CASE.name } else { CASE_ETA.name };
+    // eta = 0.1 h is the default the scenes run: the same bound.
     let (metric, tolerance) = if eta < 0.01 {
         (METRIC, TOLERANCE)
     } else {
         (
-            "L2 temperature error / dT at t = 0.01 s (informational: eta = 0.1 h)",
-            f64::INFINITY,
+            "L2 temperature error / dT at t = 0.01 s (eta = 0.1 h)",
+            TOLERANCE,
         )
     };
     let ladder: &[usize] = if quick { &[25, 50] } else { &[25, 50, 100] };

@@ -30,8 +30,6 @@ pub fn all() -> Vec<Case> {
         hydrostatic::CASE_3D,
         still_bath::CASE,
         channel::POISEUILLE,
-        channel::POISEUILLE_CLEARY_XI,
-        channel::POISEUILLE_CONTINUUM_XI,
         channel::COUETTE,
         taylor_green::CASE,
         taylor_green::CASE_CLEARY,

@@ -298,41 +298,6 @@ fn run_rise(quick: bool) -> Vec<Row> {
             ),
         ));
     }
-    if quick {
-        return rows;
-    }
-    // Evidence of a known limitation (informational): REFERENCE.md's
-    // example, D = 15 mm, rho 2000 in slag of 2800, mu 0.3, released 0.17 m
-    // deep, at the default h = 1.3 dx. Its net buoyancy is small against the
-    // absolute pressure: the lattice error ~ p D E0 is then comparable to
-    // (rho_f - rho_p) g D^2 and the disc rises ~10x too slowly (see the note).
-    let (d2, rf2, rp2, mu2) = (0.015, 2800.0, 2000.0, 0.3);
-    let u2 = cylinder_terminal_speed(d2, rf2, rp2, mu2);
-    match rise(
-        d2,
-        6.0,
-        (rf2, rp2, mu2, 14.0),
-        (0.12, 0.2),
-        (0.031, 0.036),
-        0.55,
-        1.3,
-    ) {
-        Ok((u, mut r)) => {
-            r.metric =
-                format!("{METRIC_R} (informational: REFERENCE example, deep and nearly neutral)");
-            r.error = (u / u2 - 1.0).abs();
-            r.tolerance = f64::INFINITY;
-            r.passed = true;
-            r.note = format!("{}; White: {u2:.4} m/s", r.note);
-            rows.push(r);
-        }
-        Err(e) => {
-            let mut r = failed(CASE_RISE.name, d2 / 6.0, METRIC_R, f64::INFINITY, e);
-            r.metric = format!("{METRIC_R} (informational: REFERENCE example)");
-            r.passed = true;
-            rows.push(r);
-        }
-    }
     rows
 }
 

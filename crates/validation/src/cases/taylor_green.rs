@@ -14,7 +14,7 @@
 //!   operator is isotropic.
 //!
 //! The case runs Wendland C2 at h = 2 dx with Morris viscosity and shifting;
-//! the same with Cleary's operator is reported as an informational case.
+//! the same with Cleary's operator (the shipped scenes') is held to the same bound.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -31,7 +31,7 @@ pub const CASE: Case = Case {
     run: |quick| run(quick, "morris"),
 };
 
-/// The same with Cleary's operator (informational).
+/// The same with Cleary's operator, to the same bound.
 pub const CASE_CLEARY: Case = Case {
     name: "taylor_green_2d_cleary",
     order: true,
@@ -60,12 +60,14 @@ fn run(quick: bool, operator: &str) -> Vec<Row> {
     } else {
         CASE_CLEARY.name
     };
+    // Cleary's operator is what the shipped scenes run: it is held to the
+    // same bound against the same exact solution.
     let (metric, tolerance) = if operator == "morris" {
         (METRIC, TOLERANCE)
     } else {
         (
-            "L2 rel. velocity error at t = 1 s (informational: Cleary operator)",
-            f64::INFINITY,
+            "L2 rel. velocity error at t = 1 s (Cleary operator)",
+            TOLERANCE,
         )
     };
     let ladder: &[usize] = if quick { &[25, 50] } else { &[25, 50, 100] };
