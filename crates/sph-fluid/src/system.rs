@@ -570,9 +570,17 @@ impl<const D: usize> FluidSystem<D> {
         let p = &self.particles;
         let cfg = &self.config;
         let eps = p.scalar(crate::GAS_FRACTION_FIELD);
+        // One pass over the particles: the flow's state of fluid particles,
+        // and every model field of fluid and pellet particles.
+        let fields_bad = |a: usize| p.scalars.iter().any(|f| !f.values[a].is_finite());
         let bad = (0..p.len()).into_par_iter().find_first(|&a| {
-            if p.kind[a] != ParticleKind::Fluid {
-                return false;
+            match p.kind[a] {
+                ParticleKind::Boundary => return false,
+                ParticleKind::Rigid => return fields_bad(a),
+                ParticleKind::Fluid if !p.pressure[a].is_finite() || fields_bad(a) => {
+                    return true;
+                }
+                ParticleKind::Fluid => {}
             }
             let x = &p.position[a];
             let m = &cfg.materials[p.material[a] as usize];
@@ -588,8 +596,11 @@ impl<const D: usize> FluidSystem<D> {
                 || (deviation.abs() > cfg.max_density_deviation && !expanded_ok)
         });
         let Some(a) = bad else {
-            return self.check_fields();
+            return Ok(());
         };
+        if let Some(e) = self.non_finite_field(a) {
+            return Err(e);
+        }
         let (id, time, step) = (p.id[a], self.time, self.step);
         let x = &p.position[a];
         if !x.iter().all(|c| c.is_finite()) {
@@ -633,36 +644,26 @@ impl<const D: usize> FluidSystem<D> {
         })
     }
 
-    /// Stops on a non-finite pressure of a fluid particle, or a non-finite
-    /// value of any model's field (enthalpy, temperature, gas, ...) on a
-    /// fluid or rigid-body particle (walls may hold NaN: an insulated wall's
-    /// undefined temperature).
-    fn check_fields(&self) -> Result<(), FluidError> {
+    /// The diagnosis for particle `a` if its pressure (fluid) or a model
+    /// field (fluid or pellet) is not finite. Walls may hold NaN by design:
+    /// an insulated wall's undefined temperature.
+    fn non_finite_field(&self, a: usize) -> Option<FluidError> {
         let p = &self.particles;
-        let named = |field: &str, a: usize| FluidError::NonFinite {
+        let field = if p.kind[a] == ParticleKind::Fluid && !p.pressure[a].is_finite() {
+            "pressure".to_owned()
+        } else {
+            p.scalars
+                .iter()
+                .find(|f| !f.values[a].is_finite())?
+                .name
+                .clone()
+        };
+        Some(FluidError::NonFinite {
             id: p.id[a],
-            field: field.to_owned(),
+            field,
             time: self.time,
             step: self.step,
-        };
-        let fluid = |a: &usize| p.kind[*a] == ParticleKind::Fluid;
-        if let Some(a) = (0..p.len())
-            .into_par_iter()
-            .filter(fluid)
-            .find_first(|&a| !p.pressure[a].is_finite())
-        {
-            return Err(named("pressure", a));
-        }
-        for field in &p.scalars {
-            let v = &field.values;
-            if let Some(a) = (0..p.len())
-                .into_par_iter()
-                .find_first(|&a| p.kind[a] != ParticleKind::Boundary && !v[a].is_finite())
-            {
-                return Err(named(&field.name, a));
-            }
-        }
-        Ok(())
+        })
     }
 
     /// The neighbour list of the last evaluation.
