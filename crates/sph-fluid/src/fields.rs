@@ -12,6 +12,8 @@ pub struct Field {
     pub unit: &'static str,
     /// What it is, for `run.json` and the docs.
     pub meaning: &'static str,
+    /// The model that carries it (`heat`, `gas`, `pellets`).
+    pub model: &'static str,
 }
 
 /// Specific enthalpy H, J/kg: the heat model's conserved field (eq 7-8).
@@ -19,30 +21,35 @@ pub const ENTHALPY: Field = Field {
     name: "enthalpy",
     unit: "J/kg",
     meaning: "specific enthalpy (NaN on walls held at a temperature or insulated)",
+    model: "heat",
 };
 /// Temperature T, K, derived from the enthalpy.
 pub const TEMPERATURE: Field = Field {
     name: "temperature",
     unit: "K",
     meaning: "temperature (NaN on insulated walls)",
+    model: "heat",
 };
 /// Solid fraction f_s, 1, derived from the enthalpy.
 pub const SOLID_FRACTION: Field = Field {
     name: "solid_fraction",
     unit: "1",
     meaning: "solid fraction",
+    model: "heat",
 };
 /// Dynamic viscosity of a particle where a model sets it (solidification), Pa s.
 pub const VISCOSITY: Field = Field {
     name: "viscosity",
     unit: "Pa s",
     meaning: "dynamic viscosity mu_melt R^f_s",
+    model: "heat",
 };
 /// Prescribed heat flux of wall particles into the fluid, W/m^2.
 pub const WALL_HEAT_FLUX: Field = Field {
     name: "wall_heat_flux",
     unit: "W/m^2",
     meaning: "prescribed heat flux into the fluid",
+    model: "heat",
 };
 /// Gas carried by a bath particle, mol (per metre of depth in 2D): the
 /// continuum gas model's conserved field, and where a reaction puts its gas.
@@ -50,18 +57,21 @@ pub const GAS_MOLES: Field = Field {
     name: "gas_moles",
     unit: "mol",
     meaning: "gas carried (per metre of depth in 2D)",
+    model: "gas",
 };
 /// Gas volume fraction eps, 1: the fraction the equation of state sees.
 pub const GAS_FRACTION: Field = Field {
     name: "gas_fraction",
     unit: "1",
     meaning: "gas volume fraction",
+    model: "gas",
 };
 /// The pellet a particle belongs to (1, 2, ...; 0: none).
 pub const BODY: Field = Field {
     name: "body",
     unit: "1",
     meaning: "pellet number (0: not a pellet's)",
+    model: "pellets",
 };
 
 /// Every field of the vocabulary.

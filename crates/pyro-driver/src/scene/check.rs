@@ -520,34 +520,23 @@ fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> 
     use sph_fluid::fields;
     let sc = &s.scene;
     let own = ["speed", "pressure", "density", "kind", "material"];
-    let heat = [
-        fields::ENTHALPY,
-        fields::TEMPERATURE,
-        fields::SOLID_FRACTION,
-        fields::VISCOSITY,
-        fields::WALL_HEAT_FLUX,
-    ];
-    let has_pellets = !sc.pellets.is_empty() || !sc.pellet_packings.is_empty();
-    let carried = own.contains(&field)
-        || (sc.heat.is_some() && heat.iter().any(|f| f.name == field))
-        || (sc.gas.is_some()
-            && [fields::GAS_MOLES, fields::GAS_FRACTION]
-                .iter()
-                .any(|f| f.name == field))
-        || (has_pellets && field == fields::BODY.name);
-    if carried {
+    let has = |model: &str| match model {
+        "heat" => sc.heat.is_some(),
+        "gas" => sc.gas.is_some(),
+        "pellets" => !sc.pellets.is_empty() || !sc.pellet_packings.is_empty(),
+        _ => false,
+    };
+    let model_field = fields::find(field);
+    if own.contains(&field) || model_field.is_some_and(|f| has(f.model)) {
         return Ok(());
     }
-    let model = match fields::find(field) {
-        Some(f) if f == &fields::BODY => " (it needs pellets)",
-        Some(f) if f.name.starts_with("gas") => " (it needs [gas])",
-        Some(_) => " (it needs [heat])",
-        None => "",
-    };
+    let needs = model_field.map_or(String::new(), |f| {
+        format!(" (it needs the {} model)", f.model)
+    });
     Err(s.invalid(
         "output.snapshots.field",
         format!(
-            "this run carries no field `{field}`{model}; fields: {}, and the models' ({})",
+            "this run carries no field `{field}`{needs}; fields: {}, and the models' ({})",
             own.join(", "),
             fields::ALL
                 .iter()
@@ -837,7 +826,7 @@ hi = [0.3, 0.2]
             "{e}"
         );
         let e = err(&(GOOD.to_owned() + "\n[output.snapshots]\nfield = \"gas_moles\"\n"));
-        assert!(e.contains("needs [gas]"), "{e}");
+        assert!(e.contains("needs the gas model"), "{e}");
         let ok = GOOD.to_owned() + "\n[output.snapshots]\nfield = \"pressure\"\n";
         LoadedScene::from_str(&ok, Path::new("s.toml")).unwrap();
     }
