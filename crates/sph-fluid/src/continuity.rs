@@ -4,7 +4,7 @@
 //! Boundary neighbours enter with their prescribed wall velocity, so a fluid
 //! particle approaching a wall compresses and is pushed back by pressure.
 
-use crate::{ParticleKind, Real, StepContext, Vector};
+use crate::{ParticleKind, Real, StepContext, TaitEos5, Vector};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -96,6 +96,7 @@ impl ContinuityEq3 {
         // not the mixture's, which must differ between gassy and clear bath.
         let eps = p.scalar(crate::GAS_FRACTION_FIELD);
         let liquid = |a: usize| crate::liquid_density(p.density[a], eps, a);
+        let eos: Vec<TaitEos5> = cfg.materials.iter().map(TaitEos5::new).collect();
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;
             if p.kind[a] != ParticleKind::Fluid {
@@ -105,6 +106,8 @@ impl ContinuityEq3 {
             let mut sum = 0.0;
             let mut diffusion = 0.0;
             let mat_a = &cfg.materials[p.material[a] as usize];
+            let eos_a = &eos[p.material[a] as usize];
+            let liquid_a = liquid(a);
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
                 let b = pairs.index[k] as usize;
@@ -116,11 +119,13 @@ impl ContinuityEq3 {
                 sum += p.mass[b] * (va - vb).dot(&r) * pairs.grad_factor[k];
                 if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a]
                 {
-                    let mut psi = liquid(a) - liquid(b);
+                    let liquid_b = liquid(b);
+                    let mut psi = liquid_a - liquid_b;
                     if hydrostatic {
                         psi += hydrostatic_density_difference(
-                            mat_a.density,
-                            mat_a.sound_speed,
+                            eos_a,
+                            0.5 * (liquid_a + liquid_b),
+                            0.5 * (p.density[a] + p.density[b]),
                             &cfg.gravity,
                             &r,
                         );
@@ -137,16 +142,120 @@ impl ContinuityEq3 {
     }
 }
 
-/// rho_b^H - rho_a^H for a bath in hydrostatic balance under `g`: the
-/// pressure difference p_b - p_a = -rho0 g . r_ab mapped through eq 5,
-/// linearised (d rho / d p = 1 / c0^2 at rho0). Across one kernel support the
-/// dropped term is O((rho0 g 2h / P0)^2), far below round-off of the density.
+/// rho_b^H - rho_a^H of the liquid for a bath in hydrostatic balance under
+/// `g`: the pressure difference p_b - p_a = -rho_m g . r_ab (rho_m the
+/// pair's mean mixture density: the mixture carries the weight) mapped
+/// through eq 5 at the pair's mean liquid density, d rho = d p / c(rho)^2
+/// with c^2 = c0^2 (rho/rho0)^(gamma - 1). The error is third order in the
+/// pair distance.
+///
+/// Not linearised about rho0: c^2 grows with depth, and with d rho / d p =
+/// 1 / c0^2 the term drives the density towards a profile whose pressure
+/// gradient is (rho/rho0)^(gamma - 1) rho0 g, too steep by 6 % at the floor
+/// of a 0.3 m slag bath with c0 = 17 m/s (rho/rho0 = 1.01). Measured with the
+/// linearised form there: the still bath's pressure at mid-depth 1.44 % and
+/// at the floor 2.8 % above rho0 g (H - z), as that profile predicts
+/// (1.46 % and 3.2 %); the `still_bath` validation case.
 #[inline(always)]
 fn hydrostatic_density_difference<const D: usize>(
-    rho0: Real,
-    c0: Real,
+    eos: &TaitEos5,
+    liquid_density: Real,
+    mixture_density: Real,
     g: &Vector<D>,
     r_ab: &Vector<D>,
 ) -> Real {
-    -rho0 * g.dot(r_ab) / (c0 * c0)
+    -mixture_density * g.dot(r_ab) / eos.sound_speed_squared(liquid_density)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::setup::add_fluid_block;
+    use crate::{FluidConfig, FluidSystem, Material, Particles, TimeStepLimits, WallCondition};
+    use sph_kernels::{Domain, KernelKind};
+
+    /// A column at rest whose densities are eq 5's exact hydrostatic profile
+    /// (periodic across, c0 so low that rho/rho0 reaches 1.09 at the floor)
+    /// gets no density diffusion in its interior. Linearised about rho0, the
+    /// reference would leave the profile's curvature, d^2 rho / ds^2 =
+    /// (2 - gamma) (d rho / ds)^2 / rho with depth s, and the term would
+    /// act like 2 delta h c0 times it.
+    #[test]
+    fn fourtakas_term_vanishes_on_the_exact_hydrostatic_profile() {
+        let (dx, width, depth, c0, g) = (0.01, 0.1, 0.3, 5.0, 9.81);
+        let material = Material {
+            name: "bath".into(),
+            density: 1000.0,
+            viscosity: 0.0,
+            sound_speed: c0,
+            gamma: 7.0,
+            background_pressure: 0.0,
+            cavitation_pressure: None,
+        };
+        let domain = Domain::<2>::new(
+            Vector::<2>::new(0.0, -0.1),
+            Vector::<2>::new(width, depth + 0.1),
+            [true, false],
+        )
+        .unwrap();
+        let gravity = Vector::<2>::new(0.0, -g);
+        let config = FluidConfig {
+            kernel: KernelKind::CubicSpline,
+            spacing: dx,
+            smoothing_length: 1.3 * dx,
+            domain,
+            gravity,
+            materials: vec![material.clone()],
+            limits: TimeStepLimits::default(),
+            density_diffusion: DensityDiffusion::default(),
+            wall_condition: WallCondition::NoSlip,
+            viscous_factor: 4.0,
+            resort_interval: 0,
+            max_density_deviation: 0.2,
+            shifting: None,
+            flow: true,
+            viscous_operator: Default::default(),
+        };
+        let eos = TaitEos5::new(&material);
+        let mut particles = Particles::<2>::default();
+        add_fluid_block(
+            &mut particles,
+            &Vector::<2>::zeros(),
+            &Vector::<2>::new(width, depth),
+            dx,
+            0,
+            &eos,
+            Vector::<2>::zeros(),
+            Some((gravity, depth)),
+        );
+        let mut fluid = FluidSystem::new(config, particles).unwrap();
+        fluid.update_pressure();
+        fluid.ensure_neighbours();
+        let ctx = fluid.context();
+        let mut rate = vec![0.0; ctx.particles.len()];
+        ContinuityEq3 {
+            diffusion: DensityDiffusion::default(),
+        }
+        .density_rate(&ctx, &mut rate);
+        let h = ctx.config.smoothing_length;
+        let support = 2.0 * h;
+        let mut checked = 0;
+        for (a, x) in ctx.particles.position.iter().enumerate() {
+            if x[1] < support || x[1] > depth - support {
+                continue;
+            }
+            let rho = ctx.particles.density[a];
+            let slope = rho * g / eos.sound_speed_squared(rho);
+            let curvature = (2.0 - 7.0) * slope * slope / rho;
+            let linearised = 2.0 * 0.1 * h * c0 * curvature.abs();
+            assert!(
+                rate[a].abs() < 0.01 * linearised,
+                "diffusion {:e} at z = {:.3} (the linearised reference: ~{linearised:e})",
+                rate[a],
+                x[1]
+            );
+            checked += 1;
+        }
+        assert!(checked > 100);
+    }
 }

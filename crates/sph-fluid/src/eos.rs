@@ -56,6 +56,41 @@ impl TaitEos5 {
         self.rho0 * base.powf(1.0 / self.gamma)
     }
 
+    /// dp/d(rho) = c0^2 (rho/rho0)^(gamma - 1), m^2/s^2: the square of the
+    /// sound speed at density `rho` (eq 5 differentiated; the floor ignored).
+    #[inline(always)]
+    pub fn sound_speed_squared(&self, rho: Real) -> Real {
+        let ratio = rho / self.rho0;
+        let pow = match self.gamma_int {
+            Some(g) => ratio.powi(g - 1),
+            None => ratio.powf(self.gamma - 1.0),
+        };
+        self.gamma * self.p0 / self.rho0 * pow
+    }
+
+    /// Density at `depth` m below a free surface at rest under gravity `g`
+    /// m/s^2, kg/m^3: eq 5 integrated with d p / d s = rho g (the liquid's own
+    /// weight, compressed), from rho0 at the surface (where p = p_b):
+    /// rho / rho0 = [1 + (gamma - 1) g s / c0^2]^(1 / (gamma - 1)).
+    /// To first order in g s / c0^2 this is rho0 (1 + g s / c0^2), eq 5 at
+    /// p = rho0 g s; the pressure it gives exceeds rho0 g s by g s / (2 c0^2)
+    /// relative (0.5 % at the floor of a 0.3 m bath with c0 = 17 m/s).
+    pub fn hydrostatic_density(&self, depth: Real, g: Real) -> Real {
+        let c2 = self.gamma * self.p0 / self.rho0;
+        let x = g * depth / c2;
+        let k = self.gamma - 1.0;
+        if k.abs() < 1e-9 {
+            return self.rho0 * x.exp();
+        }
+        let base = 1.0 + k * x;
+        if base <= 0.0 {
+            // gamma < 1 and a column deeper than eq 5 can carry: no finite
+            // density; the weight of rho0 is the best that remains.
+            return self.density(self.background + self.rho0 * g * depth);
+        }
+        self.rho0 * base.powf(1.0 / k)
+    }
+
     /// Background pressure p_b, Pa.
     pub fn background_pressure(&self) -> Real {
         self.background
@@ -90,5 +125,28 @@ mod tests {
         assert!((rho / 2800.0 - 1.0049).abs() < 1e-4, "{}", rho / 2800.0);
         assert!((eos.pressure(rho) - p).abs() < 1e-8 * p);
         assert_eq!(eos.pressure(2800.0), 0.0);
+    }
+
+    #[test]
+    fn sound_speed_squared_is_the_slope_of_eq_5() {
+        for gamma in [7.0, 1.4] {
+            let m = Material {
+                name: "bath".into(),
+                density: 1000.0,
+                viscosity: 0.0,
+                sound_speed: 20.0,
+                gamma,
+                background_pressure: 0.0,
+                cavitation_pressure: None,
+            };
+            let eos = TaitEos5::new(&m);
+            assert!((eos.sound_speed_squared(1000.0) - 400.0).abs() < 1e-9);
+            for rho in [990.0, 1010.0, 1050.0] {
+                let d = 1e-3;
+                let slope = (eos.pressure(rho + d) - eos.pressure(rho - d)) / (2.0 * d);
+                let c2 = eos.sound_speed_squared(rho);
+                assert!((slope / c2 - 1.0).abs() < 1e-8, "gamma {gamma}, rho {rho}");
+            }
+        }
     }
 }

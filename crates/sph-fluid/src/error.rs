@@ -54,7 +54,7 @@ pub enum FluidError {
     },
     #[error(
         "particle {id} density deviates {deviation:.1} % from its reference at t = {time:.6} s (step {step}): \
-         the weakly-compressible model broke down (raise the sound speed or lower the time-step number)"
+         the weakly-compressible model broke down ({advice})"
     )]
     /// A fluid particle's |rho/rho0 - 1| exceeded `max_density_deviation`.
     DensityBlowUp {
@@ -66,6 +66,9 @@ pub enum FluidError {
         time: Real,
         /// Step number.
         step: u64,
+        /// What to change: the Courant number when it is past
+        /// `STABLE_CFL`, else the sound speed or the step's numbers.
+        advice: String,
     },
     /// The set-up is inconsistent (no materials, an undefined material, a
     /// periodic axis too short for the kernel, nothing limiting the step).

@@ -21,9 +21,10 @@ pub fn lattice<const D: usize>(lo: &Vector<D>, hi: &Vector<D>, dx: Real) -> Vec<
         .collect()
 }
 
-/// Fills [lo, hi] with fluid particles of mass rho0 dx^D. With `surface` set
-/// (the free-surface height along -g) the initial density is hydrostatic,
-/// rho(p = rho0 |g| depth) by eq 5, so the bath starts near balance.
+/// Fills [lo, hi] with fluid particles of mass rho dx^D. With `surface` set
+/// (the free-surface height along -g) the initial density is the hydrostatic
+/// one of eq 5 at each depth (`TaitEos5::hydrostatic_density`), so the bath
+/// starts in balance; otherwise rho = rho0.
 #[allow(clippy::too_many_arguments)]
 pub fn add_fluid_block<const D: usize>(
     particles: &mut Particles<D>,
@@ -36,7 +37,7 @@ pub fn add_fluid_block<const D: usize>(
     hydrostatic: Option<(Vector<D>, Real)>,
 ) -> usize {
     let rho0 = eos.reference_density();
-    let mass = rho0 * dx.powi(D as i32);
+    let volume = dx.powi(D as i32);
     let points = lattice(lo, hi, dx);
     for x in &points {
         let rho = match hydrostatic {
@@ -44,14 +45,19 @@ pub fn add_fluid_block<const D: usize>(
                 let gn = g.norm();
                 let up = -g / gn;
                 let depth = (surface - x.dot(&up)).max(0.0);
-                eos.density(eos.background_pressure() + rho0 * gn * depth)
+                eos.hydrostatic_density(depth, gn)
             }
             None => rho0,
         };
+        // Mass rho dx^D: the particle's continuity density then matches
+        // the lattice's volume. With rho0 dx^D a compressed particle's
+        // density said 1 % more than its neighbours' count at the floor of
+        // a slag bath, the pressure term's gradient came out short by it,
+        // and the still bath's floor pressure settled above its weight.
         particles.push(
             ParticleKind::Fluid,
             material,
-            mass,
+            rho * volume,
             *x,
             velocity,
             rho,

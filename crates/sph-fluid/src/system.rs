@@ -636,11 +636,21 @@ impl<const D: usize> FluidSystem<D> {
             });
         }
         let rho0 = cfg.materials[p.material[a] as usize].density;
+        let cfl = cfg.limits.cfl;
+        let advice = if cfl > crate::timestep::STABLE_CFL {
+            format!(
+                "`time.cfl` = {cfl} is past its measured stable limit {}: lower it",
+                crate::timestep::STABLE_CFL
+            )
+        } else {
+            "raise the sound speed or lower the time-step number".to_owned()
+        };
         Err(FluidError::DensityBlowUp {
             id,
             deviation: 100.0 * (crate::liquid_density(p.density[a], eps, a) / rho0 - 1.0).abs(),
             time,
             step,
+            advice,
         })
     }
 

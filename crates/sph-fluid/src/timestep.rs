@@ -5,6 +5,12 @@
 use crate::Real;
 use serde::{Deserialize, Serialize};
 
+/// The largest Courant number `cfl` at which the explicit step was measured
+/// stable: the still water bath of the docs (dx = 10 mm, c0 = 20 m/s) holds
+/// 3 s at 0.5 and stops at 0.24 s at 0.6 and at 0.024 s at 1.0 (its density
+/// blows up). A run that breaks down past it names `time.cfl` as the cause.
+pub const STABLE_CFL: Real = 0.5;
+
 /// The coefficients and bounds of the adaptive time step.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TimeStepLimits {

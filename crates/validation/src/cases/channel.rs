@@ -32,7 +32,7 @@ pub const COUETTE: Case = Case {
 };
 
 #[derive(Clone, Copy, PartialEq)]
-enum Flow {
+pub(crate) enum Flow {
     Poiseuille,
     Couette,
 }
@@ -42,51 +42,65 @@ const METRIC: &str = "L2 rel. velocity error over 5 times";
 /// profile to within a few per cent; finer rungs land far below.
 const TOLERANCE: f64 = 0.03;
 
-/// Channel width L, m; kinematic viscosity nu, m^2/s (Morris et al. 1997).
-const L: f64 = 1e-3;
-const NU: f64 = 1e-6;
-/// Poiseuille body force, m/s^2 (v_max = F L^2 / (8 nu) = 2.5e-5 m/s).
-const F: f64 = 2e-4;
-/// Couette wall speed, m/s.
-const V0: f64 = 2.5e-5;
+/// A channel: width L, m; kinematic viscosity nu, m^2/s; Poiseuille body
+/// force F, m/s^2 (v_max = F L^2 / (8 nu)); Couette wall speed V0, m/s;
+/// sound speed c0, m/s.
+#[derive(Clone, Copy)]
+pub(crate) struct Channel {
+    pub l: f64,
+    pub nu: f64,
+    pub f: f64,
+    pub v0: f64,
+    pub c0: f64,
+}
+
+/// Morris et al. (1997): L = 1 mm, nu = 1e-6, v_max = 2.5e-5 m/s. c0 = 400
+/// v_max. Mach alone would allow less, but the wall pressure (Adami) carries
+/// rho F . r_wf along the channel: rho c0^2 must dwarf rho F L (here 1e-1
+/// against 2e-4 Pa) or the density varies by ~10 %. The step stays
+/// viscous-limited on every rung.
+pub(crate) const MORRIS: Channel = Channel {
+    l: 1e-3,
+    nu: 1e-6,
+    f: 2e-4,
+    v0: 2.5e-5,
+    c0: 1e-2,
+};
 
 /// Series solutions of REFERENCE.md.
-fn exact(flow: Flow, y: f64, t: f64) -> f64 {
+fn exact(ch: &Channel, flow: Flow, y: f64, t: f64) -> f64 {
+    let Channel { l, nu, f, v0, .. } = *ch;
     let mut v = match flow {
-        Flow::Poiseuille => F / (2.0 * NU) * y * (L - y),
-        Flow::Couette => V0 * y / L,
+        Flow::Poiseuille => f / (2.0 * nu) * y * (l - y),
+        Flow::Couette => v0 * y / l,
     };
     for n in 0..200 {
         match flow {
             Flow::Poiseuille => {
                 let k = (2 * n + 1) as f64;
-                v -= 4.0 * F * L * L / (NU * PI.powi(3) * k.powi(3))
-                    * (k * PI * y / L).sin()
-                    * (-k * k * PI * PI * NU * t / (L * L)).exp();
+                v -= 4.0 * f * l * l / (nu * PI.powi(3) * k.powi(3))
+                    * (k * PI * y / l).sin()
+                    * (-k * k * PI * PI * nu * t / (l * l)).exp();
             }
             Flow::Couette => {
                 let k = (n + 1) as f64;
                 let sign = if (n + 1) % 2 == 0 { 1.0 } else { -1.0 };
-                v += 2.0 * V0 * sign / (k * PI)
-                    * (k * PI * y / L).sin()
-                    * (-k * k * PI * PI * NU * t / (L * L)).exp();
+                v += 2.0 * v0 * sign / (k * PI)
+                    * (k * PI * y / l).sin()
+                    * (-k * k * PI * PI * nu * t / (l * l)).exp();
             }
         }
     }
     v
 }
 
-fn scene(flow: Flow, dx: f64, xi: Option<f64>) -> String {
+fn scene(ch: &Channel, flow: Flow, dx: f64, xi: Option<f64>) -> String {
+    let Channel { l, nu, f, v0, c0 } = *ch;
     let layers = 3.0 * dx;
     let lx = 10.0 * dx;
-    // c0 = 400 v_max. Mach alone would allow less, but the wall pressure
-    // (Adami) carries rho F . r_wf along the channel: rho c0^2 must dwarf
-    // rho F L (here 1e-1 against 2e-4 Pa) or the density varies by ~10 %.
-    // The step stays viscous-limited on every rung.
-    let c0 = 1e-2;
     let (gravity, top_velocity) = match flow {
-        Flow::Poiseuille => (format!("[{F}, 0.0]"), "[0.0, 0.0]".to_owned()),
-        Flow::Couette => ("[0.0, 0.0]".to_owned(), format!("[{V0}, 0.0]")),
+        Flow::Poiseuille => (format!("[{f}, 0.0]"), "[0.0, 0.0]".to_owned()),
+        Flow::Couette => ("[0.0, 0.0]".to_owned(), format!("[{v0}, 0.0]")),
     };
     let xi = xi
         .map(|x| format!("viscous_factor = {x}"))
@@ -115,26 +129,25 @@ sound_speed = {c0}
 [[fluid_block]]
 material = "fluid"
 lo = [0.0, 0.0]
-hi = [{lx}, {L}]
+hi = [{lx}, {l}]
 hydrostatic = false
 [[wall]]
 lo = [0.0, {wlo}]
 hi = [{lx}, 0.0]
 [[wall]]
-lo = [0.0, {L}]
+lo = [0.0, {l}]
 hi = [{lx}, {whi}]
 velocity = {top_velocity}
 "#,
         ylo = -layers - dx,
-        yhi = L + layers + dx,
+        yhi = l + layers + dx,
         wlo = -layers,
-        whi = L + layers,
-        mu = 1000.0 * NU,
+        whi = l + layers,
+        mu = 1000.0 * nu,
     )
 }
 
 fn run(flow: Flow, quick: bool) -> Vec<Row> {
-    let xi = None;
     let name = match flow {
         Flow::Poiseuille => POISEUILLE.name,
         Flow::Couette => COUETTE.name,
@@ -142,14 +155,21 @@ fn run(flow: Flow, quick: bool) -> Vec<Row> {
     // The quick ladder's two coarse rungs (at 40 across the error has
     // levelled off at ~2e-3, the time step's share, measured).
     let ladder: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40, 80] };
-    let samples = [0.05, 0.1, 0.2, 0.5, 1.0].map(|s| s * L * L / NU);
+    ladder_of(&MORRIS, flow, name, ladder)
+}
+
+/// The channel `ch` at `ladder` particles across, rows named `name`.
+pub(crate) fn ladder_of(ch: &Channel, flow: Flow, name: &str, ladder: &[usize]) -> Vec<Row> {
+    let xi = None;
+    let Channel { l, nu, f, v0, .. } = *ch;
+    let samples = [0.05, 0.1, 0.2, 0.5, 1.0].map(|s| s * l * l / nu);
     ladder
         .iter()
         .map(|&n| {
-            let dx = L / n as f64;
+            let dx = l / n as f64;
             let started = Instant::now();
             let mut sim = match util::composition::<2>(
-                &util::plain_continuity(&scene(flow, dx, xi)),
+                &util::plain_continuity(&scene(ch, flow, dx, xi)),
                 "channel.toml",
             ) {
                 Ok(s) => s,
@@ -169,17 +189,17 @@ fn run(flow: Flow, quick: bool) -> Vec<Row> {
                 let mut mid = (0.0, 0usize);
                 for a in (0..p.len()).filter(|&a| p.kind[a] == ParticleKind::Fluid) {
                     let y = p.position[a][1];
-                    let v = exact(flow, y, t);
+                    let v = exact(ch, flow, y, t);
                     num += (p.velocity[a][0] - v).powi(2) + p.velocity[a][1].powi(2);
                     den += v * v;
-                    if (y - 0.5 * L).abs() < 0.6 * dx {
+                    if (y - 0.5 * l).abs() < 0.6 * dx {
                         mid.0 += p.velocity[a][0];
                         mid.1 += 1;
                     }
                 }
                 let scale = match flow {
-                    Flow::Poiseuille => F * L * L / (8.0 * NU),
-                    Flow::Couette => V0,
+                    Flow::Poiseuille => f * l * l / (8.0 * nu),
+                    Flow::Couette => v0,
                 };
                 centre.push(format!("{:.4}", mid.0 / mid.1.max(1) as f64 / scale));
             }
@@ -195,7 +215,7 @@ fn run(flow: Flow, quick: bool) -> Vec<Row> {
                 error,
                 tolerance,
                 format!(
-                    "{n} particles across; mid-channel v/v_ref at nu t/L^2 = 0.05..1: {}",
+                    "{n} particles across; mid-channel v/v_ref at nu t/l^2 = 0.05..1: {}",
                     centre.join(" ")
                 ),
             )
@@ -210,13 +230,14 @@ mod tests {
     #[test]
     fn series_match_reference_table() {
         // REFERENCE.md: centreline v/v_max and mid-channel v/V0 at nu t/L^2 = 0.01, 0.05, 0.1, 0.2, 0.5, 1.
-        let vmax = F * L * L / (8.0 * NU);
+        let Channel { l, nu, f, v0, .. } = MORRIS;
+        let vmax = f * l * l / (8.0 * nu);
         let pois = [0.0800, 0.3704, 0.6154, 0.8566, 0.9926, 0.99995];
         let cou = [0.0004, 0.1138, 0.2628, 0.4116, 0.4954, 0.49997];
         for (i, s) in [0.01, 0.05, 0.1, 0.2, 0.5, 1.0].iter().enumerate() {
-            let t = s * L * L / NU;
-            assert!((exact(Flow::Poiseuille, 0.5 * L, t) / vmax - pois[i]).abs() < 1e-4);
-            assert!((exact(Flow::Couette, 0.5 * L, t) / V0 - cou[i]).abs() < 1e-4);
+            let t = s * l * l / nu;
+            assert!((exact(&MORRIS, Flow::Poiseuille, 0.5 * l, t) / vmax - pois[i]).abs() < 1e-4);
+            assert!((exact(&MORRIS, Flow::Couette, 0.5 * l, t) / v0 - cou[i]).abs() < 1e-4);
         }
     }
 }

@@ -99,6 +99,12 @@ const METRIC_CLOSED: &str = "max |N(t) - N(0)| / N(0), gas in the bath";
 const TOLERANCE_CLOSED: f64 = 1e-12;
 
 fn run_closed(_quick: bool) -> Vec<Row> {
+    closed_box(CASE_CLOSED.name, 0.1)
+}
+
+/// The closed box with the column started at gas fraction `eps0` (the
+/// default `gas.max_fraction` is 0.3), rows named `name`.
+pub(crate) fn closed_box(name: &str, eps0: f64) -> Vec<Row> {
     let dx = 0.005;
     // A column of gassy bath collapsing in a closed box: the bath sloshes,
     // the gas slips up by the drag balance and gathers under the free
@@ -111,20 +117,14 @@ fn run_closed(_quick: bool) -> Vec<Row> {
         [0.1, 0.1],
         [0.25, 0.15],
         "[gas]\ntemperature = 1773.0\nvent = false",
-        "gas_fraction = 0.1",
+        &format!("gas_fraction = {eps0}"),
         "open_top = false",
     );
     let started = Instant::now();
     let mut sim = match util::initialised::<2>(&src, "gas_closed_box.toml") {
         Ok(s) => s,
         Err(e) => {
-            return vec![failed(
-                CASE_CLOSED.name,
-                dx,
-                METRIC_CLOSED,
-                TOLERANCE_CLOSED,
-                e,
-            )];
+            return vec![failed(name, dx, METRIC_CLOSED, TOLERANCE_CLOSED, e)];
         }
     };
     let n0 = total(&sim, "gas_in_bath");
@@ -135,16 +135,10 @@ fn run_closed(_quick: bool) -> Vec<Row> {
         max_speed = max_speed.max(s.fluid.diagnostics().max_speed);
     });
     if let Err(e) = r {
-        return vec![failed(
-            CASE_CLOSED.name,
-            dx,
-            METRIC_CLOSED,
-            TOLERANCE_CLOSED,
-            e,
-        )];
+        return vec![failed(name, dx, METRIC_CLOSED, TOLERANCE_CLOSED, e)];
     }
     vec![row(
-        CASE_CLOSED.name,
+        name,
         dx,
         sim.fluid.particles.len(),
         sim.fluid.step,
@@ -153,7 +147,7 @@ fn run_closed(_quick: bool) -> Vec<Row> {
         worst,
         TOLERANCE_CLOSED,
         format!(
-            "0.1 x 0.1 m column of slag at eps 0.1 collapsing in a closed 0.25 x 0.15 m box, drag-balance slip \
+            "0.1 x 0.1 m column of slag at eps {eps0} collapsing in a closed 0.25 x 0.15 m box, drag-balance slip \
              1 m/s, vent off; N0 = {n0:.4e} mol/m; bath speeds to {max_speed:.2} m/s"
         ),
     )]

@@ -125,6 +125,12 @@ fn run(quick: bool, k2: f64, rho_c2: f64) -> Vec<Row> {
     } else {
         &[0.02, 0.01, 0.005]
     };
+    contrast(name, ladder, k2, rho_c2)
+}
+
+/// The slabs at k2/k1 = `k2` and rho c2 = `rho_c2` (slab 1: 1 and 1) over
+/// `ladder`, rows named `name`.
+pub(crate) fn contrast(name: &str, ladder: &[f64], k2: f64, rho_c2: f64) -> Vec<Row> {
     let (e1, e2) = (1.0f64, (k2 * rho_c2).sqrt());
     let tc = (e1 * T1 + e2 * T2) / (e1 + e2);
     let (a1, a2) = (1.0, k2 / rho_c2);

@@ -3,6 +3,7 @@
 pub mod bookkeeping;
 pub mod channel;
 pub mod dam_break;
+pub mod extremes;
 pub mod frozen_shell;
 pub mod gas_reaction;
 pub mod gas_transport;
@@ -58,5 +59,6 @@ pub fn all() -> Vec<Case> {
         gas_transport::CASE_LEVEL,
         gas_reaction::CASE_FIRST_ORDER,
         gas_reaction::CASE_PLUME,
+        extremes::CASE,
     ]
 }

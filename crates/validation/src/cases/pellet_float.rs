@@ -41,14 +41,24 @@ pub const CASE_RISE: Case = Case {
 const METRIC_F: &str = "|submerged fraction - rho_p/rho_f|";
 
 fn run_float(quick: bool) -> Vec<Row> {
-    let dx = 0.0025;
-    let (half_w, half_h) = (0.03, 0.01);
-    let rho_f = 5860.0;
-    let mut rows = Vec::new();
     // The quick ladder floats the paper's light pellet; the full one also
     // a half-density one (the draft is linear in the density ratio).
     let densities: &[f64] = if quick { &[1860.0] } else { &[1860.0, 2930.0] };
-    for &rho_p in densities {
+    densities
+        .iter()
+        .flat_map(|&rho_p| floating(CASE_FLOAT.name, rho_p, 0.01))
+        .collect()
+}
+
+/// A slab 0.06 m wide and 2 `half_h` tall of density `rho_p` floating in
+/// a bath of 5860 kg/m^3 (dx = 2.5 mm): its submerged fraction against
+/// rho_p / rho_f, within dx / (2 half_h). Rows named `name`.
+pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
+    let dx = 0.0025;
+    let half_w = 0.03;
+    let rho_f = 5860.0;
+    let mut rows = Vec::new();
+    {
         let s = rho_p / rho_f;
         let depth = 0.08;
         // Released with its expected draft, so it settles quickly.
@@ -71,16 +81,10 @@ fn run_float(quick: bool) -> Vec<Row> {
         let started = Instant::now();
         let mut sim = match util::composition::<2>(&src, "pellet_float.toml") {
             Ok(s) => s,
-            Err(e) => return vec![failed(CASE_FLOAT.name, dx, METRIC_F, tolerance, e)],
+            Err(e) => return vec![failed(name, dx, METRIC_F, tolerance, e)],
         };
         if let Err(e) = sim.initialise() {
-            return vec![failed(
-                CASE_FLOAT.name,
-                dx,
-                METRIC_F,
-                tolerance,
-                e.to_string(),
-            )];
+            return vec![failed(name, dx, METRIC_F, tolerance, e.to_string())];
         }
         let (mut sum, mut n, mut k) = (0.0, 0usize, 0u64);
         let r = util::run_until(&mut sim, 1.2, |sim| {
@@ -120,12 +124,12 @@ fn run_float(quick: bool) -> Vec<Row> {
             n += 1;
         });
         if let Err(e) = r {
-            return vec![failed(CASE_FLOAT.name, dx, METRIC_F, tolerance, e)];
+            return vec![failed(name, dx, METRIC_F, tolerance, e)];
         }
         let fraction = sum / n.max(1) as f64;
         let tilt = util::pellet_body(&sim, 0).map_or(f64::NAN, |b| b.orientation);
         rows.push(row(
-            CASE_FLOAT.name,
+            name,
             dx,
             sim.fluid.particles.len(),
             sim.fluid.step,

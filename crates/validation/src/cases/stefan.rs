@@ -59,10 +59,6 @@ fn run(quick: bool, st: f64, lambda: f64) -> Vec<Row> {
     } else {
         CASE_ST1.name
     };
-    // rho = c = k = 1: alpha = 1; L from St with Tw - Tm = 1.
-    let latent = (TW - TM) / st;
-    // The front reaches 0.5 m at t_end.
-    let t_end = (0.5 / (2.0 * lambda)).powi(2);
     // St = 0.1 takes 8x the steps of St = 1 (its front needs 8x as long to
     // reach 0.5 m: t_end = (0.5 / 2 lambda)^2): the quick ladder runs its
     // coarse rung only, St = 1 two.
@@ -71,6 +67,16 @@ fn run(quick: bool, st: f64, lambda: f64) -> Vec<Row> {
         (true, false) => &[0.02, 0.01],
         (false, _) => &[0.02, 0.01, 0.005],
     };
+    melting(name, ladder, st, lambda)
+}
+
+/// Stefan melting at Stefan number `st` (`lambda` its root) over `ladder`,
+/// rows named `name`.
+pub(crate) fn melting(name: &str, ladder: &[f64], st: f64, lambda: f64) -> Vec<Row> {
+    // rho = c = k = 1: alpha = 1; L from St with Tw - Tm = 1.
+    let latent = (TW - TM) / st;
+    // The front reaches 0.5 m at t_end.
+    let t_end = (0.5 / (2.0 * lambda)).powi(2);
     let mut rows = Vec::new();
     for &dx in ladder {
         let ly = 8.0 * dx;

@@ -7,7 +7,10 @@
 //! Each bath passes when, over the last second of the run,
 //! - its rms speed sqrt(2 KE / M) is below 1 % of sqrt(g H);
 //! - its rms speed is no higher than over 1-2 s (no energy is created);
-//! - the interior bottom-row pressure is within 2 % of rho0 g (H - z);
+//! - the interior bottom-row pressure is within 2 % of the weight of the
+//!   column above it, p_H(H - z): eq 5 integrated with d p / d s = rho g
+//!   (`TaitEos5::hydrostatic_density`; it exceeds rho0 g (H - z) by
+//!   g (H - z) / (2 c0^2), 0.5 % at the slag bath's floor);
 //!
 //! and nothing aborts. Baths: the minimal example (water, 0.1 m deep,
 //! dx = 10 mm), a slag bath 0.3 m deep at dx = 5 mm (mu = 0.5 Pa s), and a
@@ -17,7 +20,7 @@
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
-use sph_fluid::ParticleKind;
+use sph_fluid::{Material, ParticleKind, TaitEos5};
 use std::time::Instant;
 
 /// The still baths at the defaults.
@@ -31,24 +34,24 @@ pub const CASE: Case = Case {
 const G: f64 = 9.81;
 const METRIC_RMS: &str = "rms speed over the last second / (1 % of sqrt(g H))";
 const METRIC_GROWTH: &str = "rms speed over the last second / over 1-2 s";
-const METRIC_P: &str = "rel. error of interior bottom-row pressure vs rho0 g (H - z), last second";
+const METRIC_P: &str = "rel. error of interior bottom-row pressure vs p_H(H - z), last second";
 /// The issue's criteria: 1 % of sqrt(g H) (as a ratio), no growth, 2 %.
 const TOL_RMS: f64 = 1.0;
 const TOL_GROWTH: f64 = 1.0;
 const TOL_P: f64 = 0.02;
 
 /// One bath: its material, geometry and how long it is held.
-struct Bath {
-    label: &'static str,
-    dimension: usize,
-    dx: f64,
+pub(crate) struct Bath {
+    pub label: &'static str,
+    pub dimension: usize,
+    pub dx: f64,
     /// Width (and depth across in 3D) and fluid depth H, m.
-    width: f64,
-    depth: f64,
-    density: f64,
-    viscosity: f64,
-    sound_speed: f64,
-    end: f64,
+    pub width: f64,
+    pub depth: f64,
+    pub density: f64,
+    pub viscosity: f64,
+    pub sound_speed: f64,
+    pub end: f64,
 }
 
 fn scene(b: &Bath) -> String {
@@ -135,7 +138,11 @@ where
 }
 
 fn rows_for(b: &Bath) -> Vec<Row> {
-    let name = CASE.name;
+    held(CASE.name, b)
+}
+
+/// The bath `b` held at rest, rows named `name`.
+pub(crate) fn held(name: &str, b: &Bath) -> Vec<Row> {
     let started = Instant::now();
     let held = match b.dimension {
         2 => hold::<2>(b),
@@ -158,7 +165,16 @@ fn rows_for(b: &Bath) -> Vec<Row> {
     let scale = 0.01 * (G * b.depth).sqrt();
     let z = late.z / late.samples.max(1) as f64;
     let p = late.p / late.samples.max(1) as f64;
-    let expect = b.density * G * (b.depth - z);
+    let eos = TaitEos5::new(&Material {
+        name: "bath".into(),
+        density: b.density,
+        viscosity: b.viscosity,
+        sound_speed: b.sound_speed,
+        gamma: 7.0,
+        background_pressure: 0.0,
+        cavitation_pressure: None,
+    });
+    let expect = eos.pressure(eos.hydrostatic_density(b.depth - z, G));
     let note = format!(
         "{}: {}D, dx = {} m, H = {} m, rho {} kg/m^3, mu {} Pa s, c0 {} m/s, held {} s; rms speed \
          {:.2e} m/s over 1-2 s, {:.2e} m/s over the last second (1 % of sqrt(gH) = {scale:.2e}); \
