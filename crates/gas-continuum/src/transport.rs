@@ -258,6 +258,12 @@ impl<const D: usize> GasTransport<D> {
         let g = ctx.config.gravity;
         let kappa = self.kappa;
         let needs_gradient = self.closure.needs_pressure_gradient();
+        // The density that weighs (sph_fluid::weight_density), for the
+        // hydrostatic gradient.
+        let weight = |a: usize| {
+            let rho0 = ctx.config.materials[p.material[a] as usize].density;
+            sph_fluid::weight_density(p.density[a], Some(eps), a, rho0)
+        };
         let temperature = p.scalar(TEMPERATURE);
         let volume: Vec<Real> = (0..p.len()).map(|a| p.mass[a] / p.density[a]).collect();
         let shepard: Vec<Real> = (0..p.len())
@@ -310,8 +316,8 @@ impl<const D: usize> GasTransport<D> {
                     // (truncated support, pressures at the cavitation
                     // floor): it read near zero there and the gas piled up
                     // under the surface. The band is in hydrostatic
-                    // balance with its own weight: grad P = rho g.
-                    g * p.density[a]
+                    // balance with its own weight: grad P = rho_w g.
+                    g * weight(a)
                 } else if needs_gradient {
                     // First-order consistent (exact for a linear pressure,
                     // also at the free surface); plain where L degenerates.
@@ -592,7 +598,10 @@ impl<const D: usize> GasTransport<D> {
             }
             let r = &mut self.relaxed_slip[p.id[a] as usize];
             if r[0].is_nan() {
-                *r = self.closure.slip_velocity(&(g * p.density[a]), &g, 0.0);
+                let rho0 = ctx.config.materials[p.material[a] as usize].density;
+                let eps = p.scalar(sph_fluid::GAS_FRACTION_FIELD);
+                let weight = sph_fluid::weight_density(p.density[a], eps, a, rho0);
+                *r = self.closure.slip_velocity(&(g * weight), &g, 0.0);
             }
             *r += (*u - *r) * alpha;
             *u = *r;

@@ -97,6 +97,10 @@ impl ContinuityEq3 {
         let eps = p.scalar(crate::GAS_FRACTION_FIELD);
         let liquid = |a: usize| crate::liquid_density(p.density[a], eps, a);
         let eos: Vec<TaitEos5> = cfg.materials.iter().map(TaitEos5::new).collect();
+        let weight = |a: usize| {
+            let rho0 = cfg.materials[p.material[a] as usize].density;
+            crate::weight_density(p.density[a], eps, a, rho0)
+        };
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;
             if p.kind[a] != ParticleKind::Fluid {
@@ -125,7 +129,7 @@ impl ContinuityEq3 {
                         psi += hydrostatic_density_difference(
                             eos_a,
                             0.5 * (liquid_a + liquid_b),
-                            0.5 * (p.density[a] + p.density[b]),
+                            0.5 * (weight(a) + weight(b)),
                             &cfg.gravity,
                             &r,
                         );
@@ -143,11 +147,11 @@ impl ContinuityEq3 {
 }
 
 /// rho_b^H - rho_a^H of the liquid for a bath in hydrostatic balance under
-/// `g`: the pressure difference p_b - p_a = -rho_m g . r_ab (rho_m the
-/// pair's mean mixture density: the mixture carries the weight) mapped
-/// through eq 5 at the pair's mean liquid density, d rho = d p / c(rho)^2
-/// with c^2 = c0^2 (rho/rho0)^(gamma - 1). The error is third order in the
-/// pair distance.
+/// `g`: the pressure difference p_b - p_a = -rho_w g . r_ab (rho_w the
+/// pair's mean weighing density, `weight_density`: the mixture's, without
+/// its numerical compression) mapped through eq 5 at the pair's mean liquid
+/// density, d rho = d p / c(rho)^2 with c^2 = c0^2 (rho/rho0)^(gamma - 1).
+/// The error is third order in the pair distance.
 ///
 /// Not linearised about rho0: c^2 grows with depth, and with d rho / d p =
 /// 1 / c0^2 the term drives the density towards a profile whose pressure
@@ -160,11 +164,11 @@ impl ContinuityEq3 {
 fn hydrostatic_density_difference<const D: usize>(
     eos: &TaitEos5,
     liquid_density: Real,
-    mixture_density: Real,
+    weight_density: Real,
     g: &Vector<D>,
     r_ab: &Vector<D>,
 ) -> Real {
-    -mixture_density * g.dot(r_ab) / eos.sound_speed_squared(liquid_density)
+    -weight_density * g.dot(r_ab) / eos.sound_speed_squared(liquid_density)
 }
 
 #[cfg(test)]
@@ -174,12 +178,13 @@ mod tests {
     use crate::{FluidConfig, FluidSystem, Material, Particles, TimeStepLimits, WallCondition};
     use sph_kernels::{Domain, KernelKind};
 
-    /// A column at rest whose densities are eq 5's exact hydrostatic profile
-    /// (periodic across, c0 so low that rho/rho0 reaches 1.09 at the floor)
-    /// gets no density diffusion in its interior. Linearised about rho0, the
-    /// reference would leave the profile's curvature, d^2 rho / ds^2 =
-    /// (2 - gamma) (d rho / ds)^2 / rho with depth s, and the term would
-    /// act like 2 delta h c0 times it.
+    /// A column at rest whose densities are eq 5 at p = rho0 g s, the
+    /// hydrostatic profile of a bath whose weight is rho0 g (periodic across,
+    /// c0 so low that rho/rho0 reaches 1.09 at the floor), gets no density
+    /// diffusion in its interior. Linearised about rho0, the reference would
+    /// leave the profile's curvature, d^2 rho / ds^2 = (1 - gamma)
+    /// (d rho / ds)^2 / rho with depth s, and the term would act like
+    /// 2 delta h c0 times it.
     #[test]
     fn fourtakas_term_vanishes_on_the_exact_hydrostatic_profile() {
         let (dx, width, depth, c0, g) = (0.01, 0.1, 0.3, 5.0, 9.81);
@@ -245,8 +250,8 @@ mod tests {
                 continue;
             }
             let rho = ctx.particles.density[a];
-            let slope = rho * g / eos.sound_speed_squared(rho);
-            let curvature = (2.0 - 7.0) * slope * slope / rho;
+            let slope = 1000.0 * g / eos.sound_speed_squared(rho);
+            let curvature = (1.0 - 7.0) * slope * slope / rho;
             let linearised = 2.0 * 0.1 * h * c0 * curvature.abs();
             assert!(
                 rate[a].abs() < 0.01 * linearised,

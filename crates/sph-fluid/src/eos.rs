@@ -68,29 +68,6 @@ impl TaitEos5 {
         self.gamma * self.p0 / self.rho0 * pow
     }
 
-    /// Density at `depth` m below a free surface at rest under gravity `g`
-    /// m/s^2, kg/m^3: eq 5 integrated with d p / d s = rho g (the liquid's own
-    /// weight, compressed), from rho0 at the surface (where p = p_b):
-    /// rho / rho0 = [1 + (gamma - 1) g s / c0^2]^(1 / (gamma - 1)).
-    /// To first order in g s / c0^2 this is rho0 (1 + g s / c0^2), eq 5 at
-    /// p = rho0 g s; the pressure it gives exceeds rho0 g s by g s / (2 c0^2)
-    /// relative (0.5 % at the floor of a 0.3 m bath with c0 = 17 m/s).
-    pub fn hydrostatic_density(&self, depth: Real, g: Real) -> Real {
-        let c2 = self.gamma * self.p0 / self.rho0;
-        let x = g * depth / c2;
-        let k = self.gamma - 1.0;
-        if k.abs() < 1e-9 {
-            return self.rho0 * x.exp();
-        }
-        let base = 1.0 + k * x;
-        if base <= 0.0 {
-            // gamma < 1 and a column deeper than eq 5 can carry: no finite
-            // density; the weight of rho0 is the best that remains.
-            return self.density(self.background + self.rho0 * g * depth);
-        }
-        self.rho0 * base.powf(1.0 / k)
-    }
-
     /// Background pressure p_b, Pa.
     pub fn background_pressure(&self) -> Real {
         self.background

@@ -1,4 +1,6 @@
-//! Body force on the fluid: the g term of eq 4.
+//! Body force on the fluid: the g term of eq 4, on the particle's weighing
+//! density (`weight_density`): rho_w / rho g, so that the numerical
+//! compression of the weakly-compressible bath carries no weight.
 
 use crate::{ForceContributor, StepContext, Vector, role};
 use rayon::prelude::*;
@@ -17,13 +19,16 @@ impl<const D: usize> ForceContributor<D> for Gravity<D> {
 
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
         let acts_on = self.acts_on();
-        acc.par_iter_mut()
-            .zip(ctx.particles.kind.par_iter())
-            .for_each(|(a, &k)| {
-                if role(acts_on, k).is_some() {
-                    *a += self.g;
-                }
-            });
+        let p = ctx.particles;
+        let eps = p.scalar(crate::GAS_FRACTION_FIELD);
+        let materials = &ctx.config.materials;
+        acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
+            if role(acts_on, p.kind[a]).is_some() {
+                let rho = p.density[a];
+                let rho0 = materials[p.material[a] as usize].density;
+                *acc_a += self.g * (crate::weight_density(rho, eps, a, rho0) / rho);
+            }
+        });
     }
 
     fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<crate::Real> {

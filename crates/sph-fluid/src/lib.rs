@@ -44,7 +44,7 @@ pub use scheme::{Scheme, SchemeError};
 pub use seams::{
     ActsOn, DiscretePhase, Exchange, FieldId, ForceContributor, GAS_FRACTION_FIELD,
     GAS_MOLES_FIELD, PhaseError, PhaseTable, Role, ScalarTransport, StepContext, StiffUpdate,
-    VISCOSITY_FIELD, Viscosities, liquid_density, role,
+    VISCOSITY_FIELD, Viscosities, liquid_density, role, weight_density,
 };
 pub use shifting::ParticleShifting;
 pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};

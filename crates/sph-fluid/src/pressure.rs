@@ -32,7 +32,6 @@ impl<const D: usize> ForceContributor<D> for PressureGradientEq4 {
         let p = ctx.particles;
         let nl = ctx.neighbours;
         let acts_on = ForceContributor::<D>::acts_on(self);
-        let noclamp = std::env::var("PYRO_EXP_NOCLAMP_PAIR").is_ok();
         acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
             let Some(role) = role(acts_on, p.kind[a]) else {
                 return;
@@ -52,7 +51,7 @@ impl<const D: usize> ForceContributor<D> for PressureGradientEq4 {
                 let (pa, pb) = if rigid {
                     (pa, pb.max(0.0))
                 } else if b_solid {
-                    (if noclamp { pa } else { pa.max(0.0) }, pb)
+                    (pa.max(0.0), pb)
                 } else {
                     (pa, pb)
                 };

@@ -93,6 +93,22 @@ pub fn liquid_density(density: Real, gas_fraction: Option<&[Real]>, a: usize) ->
     }
 }
 
+/// The density of particle a that weighs, kg/m^3: its mixture density
+/// rho, less the compression of its liquid past rho0, min(rho, (1 - eps)
+/// rho0). Weakly-compressible SPH compresses a bath under its own head by
+/// d rho / rho0 = g s / c0^2 (1 % at the floor at c0 = 10 sqrt(g H)), where
+/// a real melt compresses by ~1e-6: that numerical compression carries no
+/// weight, so the bath's hydrostatic gradient is rho0 g, and a pellet of
+/// the bath's density floats neutrally at any depth. (Weighing it, the
+/// neutral ball of the `pellet_neutral` case drifted 0.18 dx in 1 s; not
+/// weighing it, 0.08 dx; the case's bound is 0.1 dx.) An expanded
+/// particle, a splash, weighs its whole mass and falls at g.
+#[inline(always)]
+pub fn weight_density(density: Real, gas_fraction: Option<&[Real]>, a: usize, rho0: Real) -> Real {
+    let liquid_share = gas_fraction.map_or(1.0, |eps| 1.0 - eps[a]);
+    density.min(liquid_share * rho0)
+}
+
 /// See `StepContext::viscosities`.
 #[derive(Clone, Copy)]
 pub struct Viscosities<'a> {

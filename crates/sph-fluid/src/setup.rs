@@ -22,9 +22,9 @@ pub fn lattice<const D: usize>(lo: &Vector<D>, hi: &Vector<D>, dx: Real) -> Vec<
 }
 
 /// Fills [lo, hi] with fluid particles of mass rho dx^D. With `surface` set
-/// (the free-surface height along -g) the initial density is the hydrostatic
-/// one of eq 5 at each depth (`TaitEos5::hydrostatic_density`), so the bath
-/// starts in balance; otherwise rho = rho0.
+/// (the free-surface height along -g) the initial density is hydrostatic,
+/// rho(p = rho0 |g| depth) by eq 5 (the bath weighs rho0: `weight_density`),
+/// so the bath starts in balance; otherwise rho = rho0.
 #[allow(clippy::too_many_arguments)]
 pub fn add_fluid_block<const D: usize>(
     particles: &mut Particles<D>,
@@ -45,15 +45,15 @@ pub fn add_fluid_block<const D: usize>(
                 let gn = g.norm();
                 let up = -g / gn;
                 let depth = (surface - x.dot(&up)).max(0.0);
-                eos.hydrostatic_density(depth, gn)
+                eos.density(eos.background_pressure() + rho0 * gn * depth)
             }
             None => rho0,
         };
-        // Mass rho dx^D: the particle's continuity density then matches
-        // the lattice's volume. With rho0 dx^D a compressed particle's
-        // density said 1 % more than its neighbours' count at the floor of
-        // a slag bath, the pressure term's gradient came out short by it,
-        // and the still bath's floor pressure settled above its weight.
+        // Mass rho dx^D: the particle's volume m / rho is then its lattice
+        // cell. With rho0 dx^D a compressed particle's volume came out 1 %
+        // short of its cell at the floor of a slag bath, the pressure term's
+        // gradient with it, and the still bath's floor pressure settled
+        // 2 % above its weight.
         particles.push(
             ParticleKind::Fluid,
             material,

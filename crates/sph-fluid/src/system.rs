@@ -333,7 +333,8 @@ impl<const D: usize> FluidSystem<D> {
             let ctx = self.context();
             AdamiWalls.update(&ctx, &self.work.eos)
         };
-        AdamiWalls::apply(&mut self.particles, &states);
+        let cell = self.config.spacing.powi(D as i32);
+        AdamiWalls::apply(&mut self.particles, &states, cell);
     }
 
     /// Builds the neighbour list if it is missing (a state restored from a

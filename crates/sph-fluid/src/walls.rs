@@ -1,15 +1,17 @@
 //! Walls of boundary particles, after Adami, Hu & Adams (2012), J. Comput.
 //! Phys. 231:7057. Each wall particle w (a boundary or rigid-body particle)
 //! takes the pressure that keeps the fluid next to it in balance,
-//!   p_w = (sum_f p_f W_wf + (g - a_w) . sum_f rho_f r_wf W_wf) / sum_f W_wf,
+//!   p_w = (sum_f p_f W_wf + sum_f (rho_w,f g - rho_f a_w) . r_wf W_wf) / sum_f W_wf,
+//! with rho_w,f the density of f that weighs (`weight_density`: the bath's
+//! hydrostatic gradient is rho0 g),
 //! its density from eq 5 inverted, and (no-slip) the ghost velocity
 //! 2 v_wall - sum_f v_f W_wf / sum_f W_wf for the viscous term.
 //! The pressure is clamped at zero so a wall repels but never pulls: fluid
 //! neither leaks through (pressure rises as it approaches) nor sticks.
 //! Walls must be at least `ceil(2h/dx)` particles thick so a fluid particle's
-//! kernel never reaches past them. A wall's flow mass is the bath's
-//! rho0 dx^D and its EOS that of the fluid next to it, whatever solid it is
-//! made of; the solid's own density and thermal properties only enter heat
+//! kernel never reaches past them. A wall's flow mass is rho_w dx^D (its
+//! volume is its cell) and its EOS that of the fluid next to it, whatever
+//! solid it is made of; the solid's own density and thermal properties only enter heat
 //! conduction.
 
 use crate::{ParticleKind, Particles, Real, StepContext, TaitEos5, Vector};
@@ -39,7 +41,8 @@ impl AdamiWalls {
         let p: &Particles<D> = ctx.particles;
         let nl = ctx.neighbours;
         let g = ctx.config.gravity;
-        let noclamp = std::env::var("PYRO_EXP_NOCLAMP_WALL").is_ok();
+        let eps = p.scalar(crate::GAS_FRACTION_FIELD);
+        let materials = &ctx.config.materials;
         (0..p.len())
             .into_par_iter()
             .filter(|&w| p.kind[w].is_solid())
@@ -47,6 +50,7 @@ impl AdamiWalls {
                 let mut sum_w = 0.0;
                 let mut sum_p = 0.0;
                 let mut sum_rho_r = Vector::<D>::zeros();
+                let mut sum_weight_r = Vector::<D>::zeros();
                 let mut sum_v = Vector::<D>::zeros();
                 // The wall takes the EOS of the fluid it holds (its first fluid
                 // neighbour's): a wall of another material (a solid block)
@@ -62,20 +66,19 @@ impl AdamiWalls {
                     let wk = pairs.w[k];
                     sum_w += wk;
                     sum_p += p.pressure[f] * wk;
-                    sum_rho_r += ctx.r_ab(w, f) * (p.density[f] * wk);
+                    let r = ctx.r_ab(w, f);
+                    let rho0 = materials[p.material[f] as usize].density;
+                    sum_rho_r += r * (p.density[f] * wk);
+                    sum_weight_r += r * (crate::weight_density(p.density[f], eps, f, rho0) * wk);
                     sum_v += p.velocity[f] * wk;
                 }
                 let eos_w = &eos[fluid_material.unwrap_or(p.material[w]) as usize];
                 let state = if sum_w > 0.0 {
-                    // (g - a_w): an accelerating wall (a rigid pellet) presses
-                    // on the fluid as if gravity were g - a_w in its frame.
-                    let g_rel = g - p.wall_acceleration[w];
-                    let raw = (sum_p + g_rel.dot(&sum_rho_r)) / sum_w;
-                    let pressure = if noclamp {
-                        raw
-                    } else {
-                        raw.max(eos_w.background_pressure())
-                    };
+                    // - a_w: an accelerating wall (a rigid pellet) presses on
+                    // the fluid as if gravity were g - a_w in its frame.
+                    let a_w = p.wall_acceleration[w];
+                    let raw = (sum_p + g.dot(&sum_weight_r) - a_w.dot(&sum_rho_r)) / sum_w;
+                    let pressure = raw.max(eos_w.background_pressure());
                     WallState {
                         pressure,
                         density: eos_w.density(pressure),
@@ -93,14 +96,23 @@ impl AdamiWalls {
             .collect()
     }
 
-    /// Writes an `update` result into the particles.
+    /// Writes an `update` result into the particles. Each wall particle's
+    /// flow mass becomes rho_w `cell` (cell = dx^D), so that its volume
+    /// m / rho is its lattice cell, as a fluid particle's is (setup.rs):
+    /// with the fixed rho0 dx^D, a pellet particle under a head of bath had
+    /// less volume than the bath beside it (1 % at the floor of a slag bath
+    /// at c0 = 10 sqrt(g H)), its buoyancy with it, and the neutral ball of
+    /// the `pellet_neutral` case drifted 0.42 dx in 1 s (0.08 dx with its
+    /// volume its cell).
     pub fn apply<const D: usize>(
         particles: &mut Particles<D>,
         states: &[(usize, [Real; 2], Vector<D>)],
+        cell: Real,
     ) {
         for &(w, [pressure, density], ghost) in states {
             particles.pressure[w] = pressure;
             particles.density[w] = density;
+            particles.mass[w] = density * cell;
             particles.velocity[w] = ghost;
         }
     }

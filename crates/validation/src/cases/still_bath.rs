@@ -7,10 +7,9 @@
 //! Each bath passes when, over the last second of the run,
 //! - its rms speed sqrt(2 KE / M) is below 1 % of sqrt(g H);
 //! - its rms speed is no higher than over 1-2 s (no energy is created);
-//! - the interior bottom-row pressure is within 2 % of the weight of the
-//!   column above it, p_H(H - z): eq 5 integrated with d p / d s = rho g
-//!   (`TaitEos5::hydrostatic_density`; it exceeds rho0 g (H - z) by
-//!   g (H - z) / (2 c0^2), 0.5 % at the slag bath's floor);
+//! - the interior bottom-row pressure is within 2 % of rho0 g (H - z), the
+//!   weight of the column above it (the bath weighs rho0:
+//!   `sph_fluid::weight_density`);
 //!
 //! and nothing aborts. Baths: the minimal example (water, 0.1 m deep,
 //! dx = 10 mm), a slag bath 0.3 m deep at dx = 5 mm (mu = 0.5 Pa s), and a
@@ -20,7 +19,7 @@
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
-use sph_fluid::{Material, ParticleKind, TaitEos5};
+use sph_fluid::ParticleKind;
 use std::time::Instant;
 
 /// The still baths at the defaults.
@@ -34,7 +33,7 @@ pub const CASE: Case = Case {
 const G: f64 = 9.81;
 const METRIC_RMS: &str = "rms speed over the last second / (1 % of sqrt(g H))";
 const METRIC_GROWTH: &str = "rms speed over the last second / over 1-2 s";
-const METRIC_P: &str = "rel. error of interior bottom-row pressure vs p_H(H - z), last second";
+const METRIC_P: &str = "rel. error of interior bottom-row pressure vs rho0 g (H - z), last second";
 /// The issue's criteria: 1 % of sqrt(g H) (as a ratio), no growth, 2 %.
 const TOL_RMS: f64 = 1.0;
 const TOL_GROWTH: f64 = 1.0;
@@ -165,16 +164,7 @@ pub(crate) fn held(name: &str, b: &Bath) -> Vec<Row> {
     let scale = 0.01 * (G * b.depth).sqrt();
     let z = late.z / late.samples.max(1) as f64;
     let p = late.p / late.samples.max(1) as f64;
-    let eos = TaitEos5::new(&Material {
-        name: "bath".into(),
-        density: b.density,
-        viscosity: b.viscosity,
-        sound_speed: b.sound_speed,
-        gamma: 7.0,
-        background_pressure: 0.0,
-        cavitation_pressure: None,
-    });
-    let expect = eos.pressure(eos.hydrostatic_density(b.depth - z, G));
+    let expect = b.density * G * (b.depth - z);
     let note = format!(
         "{}: {}D, dx = {} m, H = {} m, rho {} kg/m^3, mu {} Pa s, c0 {} m/s, held {} s; rms speed \
          {:.2e} m/s over 1-2 s, {:.2e} m/s over the last second (1 % of sqrt(gH) = {scale:.2e}); \
