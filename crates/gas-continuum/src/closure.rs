@@ -29,7 +29,7 @@ pub struct LinearDrag {
 
 impl LinearDrag {
     /// The H that makes gas rise at `speed` through a still bath of `rho`
-    /// (REFERENCE.md: H = rho g / (1 m/s), 2.75e4 for slag).
+    /// (docs/references.md: H = rho g / (1 m/s), 2.75e4 for slag).
     pub fn for_rise_speed(rho: Real, gravity: Real, speed: Real) -> Self {
         Self {
             coefficient: rho * gravity / speed,
@@ -84,7 +84,7 @@ mod tests {
     fn hydrostatic_slip_is_the_rise_speed_upward() {
         let g = Vector::<2>::new(0.0, -9.81);
         let drag = LinearDrag::for_rise_speed(2800.0, 9.81, 1.0);
-        // REFERENCE.md: H = 2.75e4 for slag.
+        // docs/references.md: H = 2.75e4 for slag.
         assert!((drag.coefficient - 2.7468e4).abs() < 1.0);
         let grad_p = g * 2800.0; // pressure grows downward: grad P = rho g
         let u = DragClosure::<2>::slip_velocity(&drag, &grad_p, &g, 0.0);

@@ -13,7 +13,7 @@ pub fn molar_volume(temperature: Real, pressure: Real) -> Real {
     GAS_CONSTANT * temperature / pressure
 }
 
-/// eps = V_g / (V_g + V_l): PHYSICS.md's eps_a = V_a / (V_a + m_a/rho_a).
+/// eps = V_g / (V_g + V_l): the paper's eps_a = V_a / (V_a + m_a/rho_a).
 #[inline(always)]
 pub fn volume_fraction(gas_volume: Real, liquid_volume: Real) -> Real {
     if gas_volume <= 0.0 {
@@ -36,7 +36,7 @@ mod tests {
 
     #[test]
     fn one_mole_at_reference_conditions() {
-        // REFERENCE.md: 0.154 m^3/mol at 1873 K and 1 atm.
+        // docs/references.md: 0.154 m^3/mol at 1873 K and 1 atm.
         let v = molar_volume(1873.0, 101_325.0);
         assert!((v - 0.1537).abs() < 1e-3, "{v}");
         // 22.4 L at 273.15 K.

@@ -1,12 +1,12 @@
-//! The continuum gas model of the paper (eq 9-12, PHYSICS.md "Continuum
-//! gas"): every bath particle carries gas as moles (`GAS_MOLES_FIELD`); its
+//! The continuum gas model of the paper (eq 9-12; docs/references.md,
+//! "Model notes"): every bath particle carries gas as moles (`GAS_MOLES_FIELD`); its
 //! volume fraction eps follows from the ideal gas at the particle's
 //! temperature and pressure (`ideal_gas`). The gas moves relative to the
 //! liquid with the slip velocity of a drag closure (`closure`: eq 11 by
 //! default), by pairwise upwind fluxes that conserve it to round-off
 //! (`transport`), and leaves the bath at the free surface (`surface`).
 //!
-//! Buoyancy (eq 12 as corrected in PHYSICS.md) and swelling (eq 10) need no
+//! Buoyancy (eq 12 in its mixture form: docs/references.md) and swelling (eq 10) need no
 //! force of their own here: the fluid core's equation of state acts on the
 //! liquid's density rho/(1 - eps) (`sph_fluid::GAS_FRACTION_FIELD`), so a
 //! gassy particle expands to hold its gas, the bath level rises by the gas

@@ -1,4 +1,4 @@
-//! Gas transport on the bath particles (PHYSICS.md, "Continuum gas"): a
+//! Gas transport on the bath particles (docs/scenes.md, "[gas]"): a
 //! `ScalarTransport` of the gas moles n_a per particle.
 //!
 //! The gas moves relative to the liquid with the slip u (closure.rs). With

@@ -19,7 +19,7 @@
 //! the largest pellet), and so is the step it needs. Damping from a
 //! restitution e for a pair carrying its share m / n_face of the body:
 //! c = -2 beta sqrt(m k / n_face), beta = ln e / sqrt(ln^2 e + pi^2)
-//! (REFERENCE.md, DEM contacts).
+//! (docs/references.md, DEM contacts).
 
 use serde::{Deserialize, Serialize};
 use sph_fluid::{Real, Vector};
@@ -109,7 +109,7 @@ mod tests {
         );
     }
 
-    /// A body bouncing on one pair returns with restitution e (REFERENCE.md):
+    /// A body bouncing on one pair returns with restitution e (docs/references.md):
     /// integrate m x'' = f(x) with the pair's own mass share.
     #[test]
     fn restitution_of_one_pair_collision() {

@@ -1,5 +1,5 @@
-//! Reactive pellets as rigid assemblies of SPH particles (PHYSICS.md,
-//! "Reactive pellets"): parry shapes sampled on the bath's lattice
+//! Reactive pellets as rigid assemblies of SPH particles (the paper's pellet
+//! model; docs/references.md): parry shapes sampled on the bath's lattice
 //! (`geometry`, `sampling`), Newton-Euler motion (`body`, `dim`), soft
 //! contacts on the particles (`contact`), and the `DiscretePhase` that
 //! couples them to the fluid (`phase`). No drag law: buoyancy and drag come

@@ -4,13 +4,14 @@
 //! and contacts, and kick (body.rs).
 //!
 //! Buoyancy with no drag law: a pellet particle is, to the fluid, a wall
-//! particle (Adami et al. 2012) of the bath's flow mass rho_f dx^D, whose
-//! pressure is extrapolated from the fluid including the hydrostatic
-//! gradient. In a hydrostatic bath that extrapolation is exact for the
+//! particle (Adami et al. 2012) of flow mass rho_w dx^D (its volume is its
+//! cell), whose pressure is extrapolated from the fluid including the
+//! hydrostatic gradient of the bath's weighing density
+//! (`sph_fluid::weight_density`). In a hydrostatic bath that extrapolation is exact for the
 //! linear pressure field, so each pellet particle has the pressure and
 //! density a bath particle would have there, the fluid around it stays in
 //! balance, and the pressure forces on the pellet's particles sum to
-//! -rho_f V g with V = N dx^D, the sampled volume: exactly the weight of the
+//! -rho_0 V g with V = N dx^D, the sampled volume: exactly the weight of the
 //! displaced bath. The body's own weight uses its real density over the same
 //! volume, so a neutrally buoyant pellet feels no net force at all. (Treating
 //! pellet particles as fluid of density 1860 in a bath of 5860 instead would

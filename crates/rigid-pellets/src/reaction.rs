@@ -1,4 +1,4 @@
-//! The pellets' surface reaction (PHYSICS.md, "Reactive pellets"): each
+//! The pellets' surface reaction (docs/scenes.md, "[reaction]"): each
 //! pellet particle holds reactant (mol); particles on the wetted surface
 //! react at a rate set by their own temperature, take the reaction's
 //! enthalpy out of their own heat (endothermic), and hand the gas they make
@@ -38,7 +38,7 @@ pub enum RateLaw {
         activation_energy: Real,
     },
     /// dn/dt = -k n on every particle of the pellet, wetted or not
-    /// (isothermal; the source-term test of REFERENCE.md). k in 1/s.
+    /// (isothermal; the source-term test of docs/references.md). k in 1/s.
     FirstOrder {
         /// Rate constant k, 1/s.
         rate_constant: Real,
@@ -59,7 +59,7 @@ pub struct Reaction {
 }
 
 impl Reaction {
-    /// FeO + C -> Fe + CO (REFERENCE.md): Sugata's A = 1.73e5 mol/(m^2 s),
+    /// FeO + C -> Fe + CO (docs/references.md): Sugata's A = 1.73e5 mol/(m^2 s),
     /// E = 166 kJ/mol (2.2 mol/(m^2 s) at 1773 K), +161 kJ/mol, one CO per
     /// FeO. The reactant density, 1.2e4 mol/m^3, is our assumption: a
     /// pellet of 1860 kg/m^3 about half FeO (72 g/mol) by mass.
@@ -384,7 +384,7 @@ mod tests {
 
     #[test]
     fn carbothermic_rate_at_bath_temperature() {
-        // REFERENCE.md: ~2.2 mol/(m^2 s) at 1773 K.
+        // docs/references.md: ~2.2 mol/(m^2 s) at 1773 K.
         let r = Reaction::carbothermic().surface_rate(1773.0);
         assert!((r - 2.2).abs() < 0.1, "{r}");
         // Cold pellets do not react.

@@ -85,7 +85,7 @@ mod tests {
 
     #[test]
     fn inverse_round_trips_and_matches_reference() {
-        // REFERENCE.md: slag rho0 = 2800, c0 = 31.3, H = 0.5 -> p = 13.73 kPa, rho/rho0 = 1.0049.
+        // docs/references.md: slag rho0 = 2800, c0 = 31.3, H = 0.5 -> p = 13.73 kPa, rho/rho0 = 1.0049.
         let m = Material {
             name: "slag".into(),
             density: 2800.0,

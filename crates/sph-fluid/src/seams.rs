@@ -1,5 +1,5 @@
 //! The traits at the seams between the fluid core and the physics that plug
-//! into it (DESIGN.md). Contributors read a `StepContext` and write only their
+//! into it (docs/architecture.md). Contributors read a `StepContext` and write only their
 //! own output slots, so they compose by summation and run in parallel without
 //! locks.
 

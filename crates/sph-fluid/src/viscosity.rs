@@ -3,7 +3,7 @@
 //! dv_a/dt += sum_b m_b xi / (rho_a rho_b) 4 mu_a mu_b / (mu_a + mu_b)
 //!            (v_ab . r_ab) / (r_ab^2 + eta^2) grad_a W_ab,
 //! with eta^2 = 0.01 h^2. The continuum-consistent factor is xi = D + 2
-//! (PHYSICS.md); Cleary's 4.96333 (2D) is a lattice calibration.
+//! (docs/references.md); Cleary's 4.96333 (2D) is a lattice calibration.
 //! The pair term is antisymmetric, so momentum is conserved pairwise.
 //! A wall or rigid-body particle has no viscosity of its own: a pair with
 //! one takes the fluid's (mu_ab = 2 mu_fluid). Rigid-body particles get the
@@ -274,7 +274,7 @@ mod tests {
     #[test]
     fn lattice_factor_tends_to_continuum_value() {
         // Near D + 2 at large h/dx (a fine quadrature; eta^2 = 0.01 h^2 adds ~1 %),
-        // and above it at the usual h = 1.3 dx (PHYSICS.md: ~4.6 in 2D).
+        // and above it at the usual h = 1.3 dx (~4.6 in 2D).
         let xi = lattice_viscous_factor::<CubicSpline, 2>(1.3);
         assert!((4.4..4.8).contains(&xi), "{xi}");
         let xi_fine = lattice_viscous_factor::<CubicSpline, 2>(3.0);

@@ -1,4 +1,4 @@
-//! Enthalpy per unit mass and its inverse (PHYSICS.md, paper eq 8):
+//! Enthalpy per unit mass and its inverse (paper eq 8):
 //! H(T) = int_0^T c_p dT' + L [1 - f_s(T)],
 //! f_s = 1 below the solidus, 0 above the liquidus, linear between. With
 //! c_p piecewise linear in T, H is piecewise quadratic between the break

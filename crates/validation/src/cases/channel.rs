@@ -1,4 +1,4 @@
-//! Start-up of plane Poiseuille and Couette flow (REFERENCE.md series),
+//! Start-up of plane Poiseuille and Couette flow (docs/references.md series),
 //! periodic along the channel, walls of boundary particles across it. The
 //! velocity profile is compared with the series solution at
 //! nu t / L^2 = 0.05, 0.1, 0.2, 0.5, 1 (L2 error relative to the profile's
@@ -67,7 +67,7 @@ pub(crate) const MORRIS: Channel = Channel {
     c0: 1e-2,
 };
 
-/// Series solutions of REFERENCE.md.
+/// Series solutions of docs/references.md.
 fn exact(ch: &Channel, flow: Flow, y: f64, t: f64) -> f64 {
     let Channel { l, nu, f, v0, .. } = *ch;
     let mut v = match flow {
@@ -229,7 +229,7 @@ mod tests {
 
     #[test]
     fn series_match_reference_table() {
-        // REFERENCE.md: centreline v/v_max and mid-channel v/V0 at nu t/L^2 = 0.01, 0.05, 0.1, 0.2, 0.5, 1.
+        // docs/references.md: centreline v/v_max and mid-channel v/V0 at nu t/L^2 = 0.01, 0.05, 0.1, 0.2, 0.5, 1.
         let Channel { l, nu, f, v0, .. } = MORRIS;
         let vmax = f * l * l / (8.0 * nu);
         let pois = [0.0800, 0.3704, 0.6154, 0.8566, 0.9926, 0.99995];

@@ -1,4 +1,4 @@
-//! 2D dam break against Martin & Moyce (1952) (REFERENCE.md): a column a
+//! 2D dam break against Martin & Moyce (1952) (docs/references.md): a column a
 //! wide and 2a high, tank 1.6 m x 0.8 m, a = 0.25 m; front Z* = x_front / a
 //! against T* = t sqrt(2 g / a) up to T* = 3. Three measures per resolution:
 //! mean |dZ*| against the experiment unshifted (<= 0.30) and with the
@@ -42,7 +42,7 @@ const SHIFT: f64 = 0.175;
 const TOL_UNSHIFTED: f64 = 0.30;
 const TOL_SHIFTED: f64 = 0.10;
 /// Self-convergence: a third of the unshifted bound; published codes' fronts
-/// agree across resolutions to a few hundredths (REFERENCE.md).
+/// agree across resolutions to a few hundredths (docs/references.md).
 const TOL_SELF: f64 = 0.10;
 /// The honesty conditions of the time-to-solution figure.
 const TOL_DENSITY: f64 = 0.01;

@@ -1,6 +1,6 @@
 //! The pellets' reaction as a source term, and the plume it drives.
 //!
-//! - Isothermal first order (REFERENCE.md "source-term test"): a pellet
+//! - Isothermal first order (docs/references.md "source-term test"): a pellet
 //!   whose reactant reacts uniformly at dn/dt = -k n has reacted
 //!   X = 1 - exp(-k t), and the gas it has made is n0 X; the gas ledger
 //!   closes: generated = in bath + vented.

@@ -1,5 +1,5 @@
-//! The continuum gas model's transport (PHYSICS.md "Continuum gas",
-//! REFERENCE.md "Continuum gas"), through the whole driver:
+//! The continuum gas model's transport (docs/references.md,
+//! "Continuum gas"), through the whole driver:
 //!
 //! - closed box, no source, no venting, sloshing bath: the gas in the bath
 //!   is constant to round-off (the pairwise fluxes are antisymmetric);

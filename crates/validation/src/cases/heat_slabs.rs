@@ -1,4 +1,4 @@
-//! Two semi-infinite slabs in contact (Carslaw & Jaeger; REFERENCE.md):
+//! Two semi-infinite slabs in contact (Carslaw & Jaeger; docs/references.md):
 //! contact temperature Tc = (e1 T1 + e2 T2) / (e1 + e2), e = sqrt(k rho c),
 //! and T = Tc + (Ti - Tc) erf(|x| / (2 sqrt(alpha_i t))) in each slab.
 //! Quasi-1D: periodic across, conduction only (`physics.flow = false`),
@@ -35,7 +35,7 @@ const METRIC_L2: &str = "L2 temperature error / (T1 - T2) over 4 times";
 const METRIC_INTERFACE: &str = "max |T - T_exact| / (T1 - T2) at the interface particles";
 /// The bound on the interface temperature.
 const TOL_INTERFACE: f64 = 0.01;
-/// 2 %: the harmonic-mean operator is first order at a jump (REFERENCE.md),
+/// 2 %: the harmonic-mean operator is first order at a jump (docs/references.md),
 /// ~1e-2 at 12 particles per diffusion length is expected; 2 % keeps the
 /// coarse rung honest.
 const TOL_L2: f64 = 0.02;
@@ -229,7 +229,7 @@ mod tests {
 
     #[test]
     fn reference_contact_temperature() {
-        // REFERENCE.md: k1 = 1, k2 = 10, rho c = 1, T1 = 1, T2 = 0 -> Tc = 0.240253.
+        // docs/references.md: k1 = 1, k2 = 10, rho c = 1, T1 = 1, T2 = 0 -> Tc = 0.240253.
         let (e1, e2) = (1.0f64, 10.0f64.sqrt());
         assert!(((e1 * 1.0) / (e1 + e2) - 0.240253).abs() < 1e-6);
     }

@@ -1,7 +1,7 @@
 //! Uniform-k conduction, observed order. A sinusoidal temperature
 //! T = T0 + dT sin(2 pi x / L) on the periodic unit square decays as
 //! exp(-alpha (2 pi / L)^2 t). At h = 2 dx with eta = 1e-3 h (eta -> 0)
-//! the operator is second order (REFERENCE.md: with eta = 0.1 h it stalls
+//! the operator is second order (docs/references.md: with eta = 0.1 h it stalls
 //! near 6e-4 from a 1-3 % diffusivity bias); both are run, the eta = 0.1 h
 //! one as information on the floor. (At h = 1.3 dx the lattice sum that
 //! sets the discrete diffusivity is itself off by a dx-independent amount,

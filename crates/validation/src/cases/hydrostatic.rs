@@ -1,5 +1,5 @@
 //! Hydrostatic tank: after settling, the pressure at the bottom is rho0 g H
-//! (REFERENCE.md), within 2 %, and no particle is lost through the walls.
+//! (docs/references.md), within 2 %, and no particle is lost through the walls.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;

@@ -1,4 +1,4 @@
-//! Floating and rising pellets (REFERENCE.md, "Pellets").
+//! Floating and rising pellets (docs/references.md, "Pellets").
 //!
 //! Floating: a rectangle (width 3x its height H, stable flat at these
 //! density ratios: metacentric height b^2 / (12 s H) - H (1 - s) / 2 > 0)

@@ -1,5 +1,5 @@
-//! A neutrally buoyant pellet at rest in a still bath stays put (PHYSICS.md:
-//! "neutrally buoyant pellets must stay put"): the pressure forces on its
+//! A neutrally buoyant pellet at rest in a still bath stays put (docs/references.md,
+//! "Model notes"): the pressure forces on its
 //! particles sum to the weight of the displaced bath (phase.rs), so the net
 //! force is only the bath's residual noise. Drift over 1 s under 0.1 dx.
 //!
@@ -39,7 +39,7 @@ fn run(_quick: bool) -> Vec<Row> {
         dx,
         0.12,
         0.1,
-        // Slag's upper viscosity (REFERENCE.md: 0.1-0.5 Pa s). The pellet
+        // Slag's upper viscosity (docs/references.md: 0.1-0.5 Pa s). The pellet
         // rides the bath's residual sloshing noise: at 0.1 Pa s that noise
         // (bath speeds to 0.03 m/s) carries it 0.36 dx in 1 s.
         (5860.0, 0.5, 15.0),

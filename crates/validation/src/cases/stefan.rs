@@ -1,4 +1,4 @@
-//! One-phase Stefan problem, melting (Neumann; REFERENCE.md): a pure solid
+//! One-phase Stefan problem, melting (Neumann; docs/references.md): a pure solid
 //! at its melting point Tm, the wall at x = 0 held at Tw > Tm from t = 0.
 //! The melt grows as s = 2 lambda sqrt(alpha t), lambda e^{lambda^2}
 //! erf(lambda) = St / sqrt(pi), St = c (Tw - Tm) / L; behind the front

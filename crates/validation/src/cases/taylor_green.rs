@@ -1,4 +1,4 @@
-//! Taylor-Green vortex on the periodic unit square, Re = 100 (REFERENCE.md):
+//! Taylor-Green vortex on the periodic unit square, Re = 100 (docs/references.md):
 //! u = -U e^{bt} cos 2 pi x sin 2 pi y, v = U e^{bt} sin 2 pi x cos 2 pi y,
 //! b = -8 pi^2 / Re. Error: L2 velocity error at t = 1 s against the exact
 //! field at the particles' positions, relative to the exact field's norm.
