@@ -133,42 +133,70 @@ fn with_end(mut loaded: LoadedScene, end: Option<f64>) -> LoadedScene {
     loaded
 }
 
-#[allow(clippy::too_many_arguments)]
-fn write_run_json(
-    path: &Path,
-    loaded: &LoadedScene,
-    sim_particles: usize,
-    steps: u64,
-    time: f64,
-    wall: f64,
-    status: &str,
-    models: &[String],
-    fields: &serde_json::Value,
-    warnings: &[String],
-) -> Result<(), RunError> {
-    let scene_echo: serde_json::Value =
-        serde_json::to_value(&loaded.scene).unwrap_or(serde_json::Value::Null);
-    let json = serde_json::json!({
-        "pyro_version": env!("CARGO_PKG_VERSION"),
-        "scene_path": loaded.path,
-        "scene": scene_echo,
-        "models": models,
-        "fields": fields,
-        "particles": sim_particles,
-        "steps": steps,
-        "simulated_time": time,
-        "wall_seconds": wall,
-        "threads": rayon::current_num_threads(),
-        "status": status,
-        "warnings": warnings,
-    });
-    let tmp = path.with_extension("json.tmp");
-    std::fs::write(
-        &tmp,
-        serde_json::to_string_pretty(&json).unwrap_or_default(),
-    )
-    .map_err(io_at(path))?;
-    std::fs::rename(&tmp, path).map_err(io_at(path))
+/// What `run.json` says that does not change during a run, and where it goes.
+struct RunRecord<'a> {
+    path: PathBuf,
+    loaded: &'a LoadedScene,
+    particles: usize,
+    models: Vec<String>,
+    fields: serde_json::Value,
+}
+
+impl RunRecord<'_> {
+    /// Rewrites `run.json` (through a temporary file, so a reader never
+    /// sees half of it) with the run's state now.
+    fn write<const D: usize>(
+        &self,
+        scheme: &Scheme<D>,
+        wall: f64,
+        status: &str,
+        warnings: &[String],
+    ) -> Result<(), RunError> {
+        let scene_echo: serde_json::Value =
+            serde_json::to_value(&self.loaded.scene).unwrap_or(serde_json::Value::Null);
+        let json = serde_json::json!({
+            "pyro_version": env!("CARGO_PKG_VERSION"),
+            "scene_path": self.loaded.path,
+            "scene": scene_echo,
+            "models": self.models,
+            "fields": self.fields,
+            "particles": self.particles,
+            "steps": scheme.fluid.step,
+            "simulated_time": scheme.fluid.time,
+            "wall_seconds": wall,
+            "threads": rayon::current_num_threads(),
+            "status": status,
+            "warnings": warnings,
+        });
+        let path = &self.path;
+        let tmp = path.with_extension("json.tmp");
+        std::fs::write(
+            &tmp,
+            serde_json::to_string_pretty(&json).unwrap_or_default(),
+        )
+        .map_err(io_at(path))?;
+        std::fs::rename(&tmp, path).map_err(io_at(path))
+    }
+}
+
+/// Whether a checkpoint is due at `t` (never at the last step, which
+/// writes its own, nor before the first step), moving the schedule on.
+fn checkpoint_due(
+    schedule: &mut Schedule,
+    t: f64,
+    step: u64,
+    last: bool,
+    interval: f64,
+    end: f64,
+) -> bool {
+    if interval > 0.0 && t >= schedule.next_checkpoint && !last && step > 0 {
+        schedule.next_checkpoint = next_on_grid(t, interval, end);
+        return true;
+    }
+    if schedule.next_checkpoint == 0.0 {
+        schedule.next_checkpoint = interval;
+    }
+    false
 }
 
 /// The VTU frames' per-particle fields with their units, for a plotting
@@ -324,6 +352,13 @@ fn mach_warning<const D: usize>(scheme: &Scheme<D>) -> Option<String> {
     })
 }
 
+/// The Mach warning, checked every 20 steps until it has been given once.
+fn mach_warning_due<const D: usize>(scheme: &Scheme<D>, given: &[String]) -> Option<String> {
+    (given.is_empty() && scheme.fluid.step % 20 == 0)
+        .then(|| mach_warning(scheme))
+        .flatten()
+}
+
 /// A time within `DUE` of a scheduled one counts as reaching it: a frame
 /// due at 0.1 s is written by the step that lands at 0.1 - 1e-13 s, and
 /// the next one is then due at 0.2 s (not 0.1 s again).
@@ -345,31 +380,21 @@ fn run_dim<const D: usize>(
 where
     Space<D>: crate::SceneDim<D>,
 {
-    let sc = &loaded.scene;
     let (mut scheme, mut schedule) = start(loaded, opts, resumed)?;
     let mut out = Outputs::open(loaded, &scheme, &opts.out)?;
-    let json_path = opts.out.join("run.json");
     let ckpt_path = opts.out.join("checkpoint.bin");
-    let models = scheme.models();
-    let fields = field_units(&scheme);
-    let particles = scheme.fluid.particles.len();
+    let run_json = RunRecord {
+        path: opts.out.join("run.json"),
+        loaded,
+        particles: scheme.fluid.particles.len(),
+        models: scheme.models(),
+        fields: field_units(&scheme),
+    };
     let started = Instant::now();
     let wall_before = schedule.wall_seconds;
     let wall = || wall_before + started.elapsed().as_secs_f64();
     let record = |scheme: &Scheme<D>, status: &str, warnings: &[String]| {
-        let f = &scheme.fluid;
-        write_run_json(
-            &json_path,
-            loaded,
-            particles,
-            f.step,
-            f.time,
-            wall(),
-            status,
-            &models,
-            &fields,
-            warnings,
-        )
+        run_json.write(scheme, wall(), status, warnings)
     };
     let mut warnings: Vec<String> = Vec::new();
     let save = |scheme: &Scheme<D>, schedule: &Schedule| -> Result<(), RunError> {
@@ -380,8 +405,7 @@ where
         checkpoint::write(&ckpt_path, &c).map_err(io_at(&ckpt_path))
     };
     record(&scheme, "running", &warnings)?;
-    let ckpt_dt = sc.output.checkpoint_interval;
-    let end = sc.time.end;
+    let end = loaded.scene.time.end;
     let mut progress = Progress::new(opts.progress, end, scheme.fluid.time);
     let mut failure: Option<SchemeError> = None;
     let first_step = scheme.fluid.step;
@@ -392,12 +416,10 @@ where
             .is_some_and(|n| scheme.fluid.step - first_step >= n);
         let last = t >= end - DUE || budget_spent;
         write_due(&mut out, loaded, &scheme, &mut schedule, last)?;
-        if ckpt_dt > 0.0 && t >= schedule.next_checkpoint && !last && scheme.fluid.step > 0 {
-            schedule.next_checkpoint = next_on_grid(t, ckpt_dt, end);
+        let interval = loaded.scene.output.checkpoint_interval;
+        if checkpoint_due(&mut schedule, t, scheme.fluid.step, last, interval, end) {
             out.flush()?;
             save(&scheme, &schedule)?;
-        } else if schedule.next_checkpoint == 0.0 {
-            schedule.next_checkpoint = ckpt_dt;
         }
         if last {
             break;
@@ -407,10 +429,7 @@ where
             break;
         }
         progress.update(scheme.fluid.time, scheme.fluid.step);
-        if warnings.is_empty()
-            && scheme.fluid.step % 20 == 0
-            && let Some(w) = mach_warning(&scheme)
-        {
+        if let Some(w) = mach_warning_due(&scheme, &warnings) {
             eprintln!("warning: {w}");
             warnings.push(w);
             record(&scheme, "running", &warnings)?;
@@ -419,7 +438,7 @@ where
     progress.finish();
     out.flush()?;
     let summary = RunSummary {
-        particles,
+        particles: run_json.particles,
         steps: scheme.fluid.step,
         end_time: scheme.fluid.time,
         wall_seconds: wall(),
