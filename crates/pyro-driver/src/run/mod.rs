@@ -354,7 +354,7 @@ fn mach_warning<const D: usize>(scheme: &Scheme<D>) -> Option<String> {
 
 /// The Mach warning, checked every 20 steps until it has been given once.
 fn mach_warning_due<const D: usize>(scheme: &Scheme<D>, given: &[String]) -> Option<String> {
-    (given.is_empty() && scheme.fluid.step % 20 == 0)
+    (given.is_empty() && scheme.fluid.step.is_multiple_of(20))
         .then(|| mach_warning(scheme))
         .flatten()
 }
