@@ -139,6 +139,10 @@ def main():
     ap.add_argument("--check-timeout", type=float, default=10.0)
     ap.add_argument("--run-timeout", type=float, default=60.0)
     ap.add_argument("--memory-gb", type=float, default=4.0)
+    ap.add_argument("--max-particles", default="2e5",
+                    help="pyro's --max-particles for every child: a scene pyro accepts must fit "
+                         "the memory limit (1e7 particles at h = 1.3 dx need 6-20 GB; 2e5 well "
+                         "under 4 GB)")
     ap.add_argument("--runs", type=int, default=-1,
                     help="how many accepted mutants to run (-1: all)")
     ap.add_argument("--keep", default="fuzz-failures")
@@ -166,7 +170,8 @@ def main():
         path = os.path.join(work, "mutant.toml")
         with open(path, "w", errors="replace") as f:
             f.write(mutant)
-        code, err = run([pyro, "check", path], args.check_timeout, memory, work)
+        cap = ["--max-particles", args.max_particles]
+        code, err = run([pyro, "check", path] + cap, args.check_timeout, memory, work)
         problem = None
         if code == 0:
             counts["accepted"] += 1
@@ -177,7 +182,8 @@ def main():
                     f.write(short_run(mutant))
                 out = os.path.join(work, "out")
                 shutil.rmtree(out, ignore_errors=True)
-                rc, rerr = run([pyro, "run", short, "--out", out, "--quiet", "--max-steps", "20"],
+                rc, rerr = run([pyro, "run", short, "--out", out, "--quiet",
+                                "--max-steps", "20"] + cap,
                                args.run_timeout, memory, work)
                 counts["ran"] += 1
                 if rc not in (0, 1, 2):

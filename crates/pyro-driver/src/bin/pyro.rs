@@ -33,9 +33,18 @@ enum Command {
         /// checkpoint are written as at the end).
         #[arg(long)]
         max_steps: Option<u64>,
+        /// The most particles the scene may make, in place of its
+        /// `particles.max_particles` (for h = 1.3 dx; less at a larger h).
+        #[arg(long)]
+        max_particles: Option<f64>,
     },
     /// Validate a scene file without running it.
-    Check { scene: PathBuf },
+    Check {
+        scene: PathBuf,
+        /// As for `run`.
+        #[arg(long)]
+        max_particles: Option<f64>,
+    },
     /// Continue a run from DIR/checkpoint.bin, writing into DIR.
     Resume {
         dir: PathBuf,
@@ -82,8 +91,9 @@ fn main() -> ExitCode {
             out,
             quiet,
             max_steps,
+            max_particles,
         } => {
-            let loaded = match LoadedScene::from_file(&scene) {
+            let loaded = match LoadedScene::from_file_limited(&scene, max_particles) {
                 Ok(l) => l,
                 Err(e) => {
                     eprintln!("error: {e}");
@@ -98,7 +108,10 @@ fn main() -> ExitCode {
             };
             report(run::run_scene(&loaded, &opts), &out)
         }
-        Command::Check { scene } => match LoadedScene::from_file(&scene)
+        Command::Check {
+            scene,
+            max_particles,
+        } => match LoadedScene::from_file_limited(&scene, max_particles)
             .and_then(|l| pyro_driver::assemble::summary(&l).map(|s| (l, s)))
         {
             Ok((l, summary)) => {

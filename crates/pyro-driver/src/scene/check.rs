@@ -841,6 +841,14 @@ hi = [0.3, 0.2]
         );
         let e = err(&GOOD.replace("spacing = 0.01", "spacing = 0.01\nmax_particles = 10.0"));
         assert!(e.contains("fluid_block[0]") || e.contains("tank"), "{e}");
+        // The limit is for h = 1.3 dx: at h = 3 dx a particle has
+        // (3 / 1.3)^2 = 5.3x the neighbours in 2D, and the same scene under
+        // a limit it meets at h = 1.3 dx is refused (a 3D dam break at
+        // h = 3 dx needed over 4 GB for its pairs with 2.4e5 particles).
+        let small = GOOD.replace("spacing = 0.01", "spacing = 0.01\nmax_particles = 2000.0");
+        LoadedScene::from_str(&small, Path::new("s.toml")).unwrap();
+        let e = err(&small.replace("spacing = 0.01", "spacing = 0.01\nsmoothing_ratio = 3.0"));
+        assert!(e.contains("at h = 3 dx"), "{e}");
         #[cfg(feature = "pellets")]
         {
             // A huge packing count.

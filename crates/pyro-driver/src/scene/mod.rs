@@ -605,21 +605,35 @@ pub struct LoadedScene {
 impl LoadedScene {
     /// Reads, parses and validates the scene file at `path`.
     pub fn from_file(path: &Path) -> Result<Self, SceneError> {
+        Self::from_file_limited(path, None)
+    }
+
+    /// `from_file`, with `max_particles` (when given) in place of the
+    /// scene's `particles.max_particles`: the CLI's `--max-particles`, which
+    /// keeps a batch of runs within a memory budget.
+    pub fn from_file_limited(path: &Path, max_particles: Option<f64>) -> Result<Self, SceneError> {
         let source = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
             path: path.to_owned(),
             source,
         })?;
-        Self::from_str(&source, path)
+        Self::parse(&source, path, max_particles)
     }
 
     /// Parses and validates `source`; `path` is only used in messages.
     pub fn from_str(source: &str, path: &Path) -> Result<Self, SceneError> {
-        let scene: Scene = toml::from_str(source).map_err(|e| {
+        Self::parse(source, path, None)
+    }
+
+    fn parse(source: &str, path: &Path, max_particles: Option<f64>) -> Result<Self, SceneError> {
+        let mut scene: Scene = toml::from_str(source).map_err(|e| {
             lines::unknown_key_in_table(source, &e, path).unwrap_or_else(|| SceneError::Parse {
                 path: path.to_owned(),
                 message: e.to_string().trim_end().to_owned(),
             })
         })?;
+        if let Some(n) = max_particles {
+            scene.particles.max_particles = n;
+        }
         let loaded = Self {
             scene,
             source: source.to_owned(),

@@ -9,6 +9,10 @@ use super::{LoadedScene, SceneError, ShapeKeys, ShapeKind};
 /// Default of `particles.max_particles`.
 pub const DEFAULT_MAX_PARTICLES: f64 = 1e7;
 
+/// The smoothing ratio h/dx at which `particles.max_particles` applies as
+/// written (the default's).
+const REFERENCE_RATIO: f64 = 1.3;
+
 /// The most cells the neighbour grid may have (8 bytes each, twice).
 pub const MAX_CELLS: f64 = 1e8;
 
@@ -90,8 +94,21 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         let each = shape_sites(&p.shape, dx, dim);
         parts.push((format!("{key}.count"), p.count as f64 * each));
     }
+    // The limit is for h = 1.3 dx; memory goes with the pairs, and a
+    // particle has (h / 1.3 dx)^D times as many neighbours at a larger h.
+    let ratio = sc.particles.smoothing_ratio;
+    let limit_here = limit * (REFERENCE_RATIO / ratio).min(1.0).powi(dim as i32);
     let total: f64 = parts.iter().map(|(_, n)| n).sum();
-    if total > limit {
+    if total > limit_here {
+        let at_h = if limit_here < limit {
+            format!(
+                " at h = 1.3 dx, {limit_here:.1e} at h = {ratio} dx (each particle has \
+                 {:.0}x the neighbours)",
+                limit / limit_here
+            )
+        } else {
+            String::new()
+        };
         let (key, n) = parts
             .iter()
             .max_by(|a, b| a.1.total_cmp(&b.1))
@@ -101,7 +118,7 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             &key,
             format!(
                 "spacing {dx} m gives about {total:.1e} particles ({n:.1e} here); the limit is \
-                 {limit:.1e} (`particles.max_particles`)"
+                 {limit:.1e} (`particles.max_particles` or `--max-particles`){at_h}"
             ),
         ));
     }
