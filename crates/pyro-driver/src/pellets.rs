@@ -119,6 +119,29 @@ pub fn shape_spec(
             for v in &mut vertices {
                 v.iter_mut().for_each(|x| *x *= scale);
             }
+            // The lattice sites its bounding box spans, before any sampling
+            // (a mesh scaled far past the bath took minutes, then memory).
+            let dx = s.scene.particles.spacing;
+            let sites: f64 = (0..dim)
+                .map(|a| {
+                    let (lo, hi) = vertices
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                            (l.min(v[a]), h.max(v[a]))
+                        });
+                    ((hi - lo) / dx).max(0.0) + 2.0
+                })
+                .product();
+            let limit = crate::scene::sizes::particle_limit(s);
+            if !(sites <= limit) {
+                return Err(s.invalid(
+                    &format!("{key}.scale"),
+                    format!(
+                        "the mesh at scale {scale} spans about {sites:.1e} lattice sites at spacing {dx} m; \
+                         the limit is {limit:.1e} particles (`particles.max_particles`)"
+                    ),
+                ));
+            }
             ShapeSpec::Mesh {
                 vertices,
                 triangles,

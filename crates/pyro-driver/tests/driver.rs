@@ -597,3 +597,21 @@ fn low_sound_speed_warns_in_run_json() {
         serde_json::from_str(&std::fs::read_to_string(calm.join("run.json")).unwrap()).unwrap();
     assert_eq!(json["warnings"].as_array().map(|a| a.len()), Some(0));
 }
+
+/// A mesh pellet scaled far past the bath is refused from its bounding box
+/// before it is sampled (the paper's 3D scene with one octahedron at scale 3
+/// instead of 0.016: 1.7e9 lattice sites; `pyro check` ran for minutes and
+/// then out of memory).
+#[test]
+fn a_huge_mesh_pellet_is_refused_before_sampling() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let text = std::fs::read_to_string(dir.join("paper_gas_continuum_3d.toml")).unwrap();
+    let huge = text.replacen("scale = 0.016", "scale = 3", 1);
+    assert_ne!(huge, text);
+    let loaded = LoadedScene::from_str(&huge, &dir.join("huge_mesh.toml")).unwrap();
+    let e = assemble::summary(&loaded).unwrap_err().to_string();
+    assert!(
+        e.contains(".shape.scale") && e.contains("lattice sites"),
+        "{e}"
+    );
+}

@@ -10,7 +10,7 @@
 
 mod check;
 mod lines;
-mod sizes;
+pub(crate) mod sizes;
 
 pub use check::validate;
 #[cfg(feature = "gas")]

@@ -51,6 +51,17 @@ fn shape_sites(keys: &ShapeKeys, dx: f64, dim: usize) -> f64 {
     }
 }
 
+/// The most particles the scene may make: `particles.max_particles` at
+/// h = 1.3 dx. Memory goes with the pairs, and a particle has
+/// (h / 1.3 dx)^D times as many neighbours at a larger h.
+pub fn particle_limit(s: &LoadedScene) -> f64 {
+    let p = &s.scene.particles;
+    p.max_particles
+        * (REFERENCE_RATIO / p.smoothing_ratio)
+            .min(1.0)
+            .powi(s.scene.dimension as i32)
+}
+
 /// Refuses a scene whose particles or cell grid would pass the limits,
 /// naming the key responsible.
 pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
@@ -94,10 +105,8 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         let each = shape_sites(&p.shape, dx, dim);
         parts.push((format!("{key}.count"), p.count as f64 * each));
     }
-    // The limit is for h = 1.3 dx; memory goes with the pairs, and a
-    // particle has (h / 1.3 dx)^D times as many neighbours at a larger h.
     let ratio = sc.particles.smoothing_ratio;
-    let limit_here = limit * (REFERENCE_RATIO / ratio).min(1.0).powi(dim as i32);
+    let limit_here = particle_limit(s);
     let total: f64 = parts.iter().map(|(_, n)| n).sum();
     if total > limit_here {
         let at_h = if limit_here < limit {
