@@ -133,7 +133,7 @@ pub fn shape_spec(
                 })
                 .product();
             let limit = crate::scene::sizes::particle_limit(s);
-            if !(sites <= limit) {
+            if sites.is_nan() || sites > limit {
                 return Err(s.invalid(
                     &format!("{key}.scale"),
                     format!(
