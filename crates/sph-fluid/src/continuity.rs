@@ -112,6 +112,7 @@ impl ContinuityEq3 {
             let mat_a = &cfg.materials[p.material[a] as usize];
             let eos_a = &eos[p.material[a] as usize];
             let liquid_a = liquid(a);
+            let weight_a = weight(a);
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
                 let b = pairs.index[k] as usize;
@@ -129,7 +130,7 @@ impl ContinuityEq3 {
                         psi += hydrostatic_density_difference(
                             eos_a,
                             0.5 * (liquid_a + liquid_b),
-                            0.5 * (weight(a) + weight(b)),
+                            0.5 * (weight_a + weight(b)),
                             &cfg.gravity,
                             &r,
                         );

@@ -119,43 +119,24 @@ fn run(quick: bool) -> Vec<Row> {
     rows
 }
 
-/// The docs' still bath (water, 0.1 m deep, dx = 10 mm, c0 = 20 m/s) with
-/// extra `[time]` keys, held to `end`.
-fn still_bath(time_keys: &str, end: f64) -> String {
-    format!(
-        r#"name = "extreme"
-dimension = 2
-[particles]
-spacing = 0.01
-[physics]
-gravity = [0.0, -9.81]
-[time]
-end = {end}
-{time_keys}
-[output]
-frames = false
-[[material]]
-name = "water"
-density = 1000.0
-viscosity = 1.0e-3
-sound_speed = 20.0
-[[fluid_block]]
-material = "water"
-lo = [0.0, 0.0]
-hi = [0.2, 0.1]
-[tank]
-lo = [0.0, 0.0]
-hi = [0.2, 0.2]
-"#
-    )
-}
-
 const METRIC_CFL: &str = "cfl = 1.0: 0 if the run stops naming `time.cfl`, else 1";
 
 fn cfl_past_the_limit() -> Vec<Row> {
     let dx = 0.01;
     let started = Instant::now();
-    let mut sim = match util::initialised::<2>(&still_bath("cfl = 1.0", 1.0), "cfl.toml") {
+    let bath = super::still_bath::Bath {
+        label: "the docs' minimal example",
+        dimension: 2,
+        dx,
+        width: 0.2,
+        depth: 0.1,
+        density: 1000.0,
+        viscosity: 1e-3,
+        sound_speed: 20.0,
+        end: 1.0,
+    };
+    let src = super::still_bath::scene(&bath).replacen("[time]\n", "[time]\ncfl = 1.0\n", 1);
+    let mut sim = match util::initialised::<2>(&src, "cfl.toml") {
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC_CFL, 0.5, e)],
     };

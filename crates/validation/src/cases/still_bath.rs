@@ -53,7 +53,8 @@ pub(crate) struct Bath {
     pub end: f64,
 }
 
-fn scene(b: &Bath) -> String {
+/// The bath `b` as a scene at the defaults.
+pub(crate) fn scene(b: &Bath) -> String {
     let v = |x: f64, y: f64| {
         if b.dimension == 2 {
             format!("[{x}, {y}]")
