@@ -108,6 +108,7 @@ fn main() {
         velocity: Vector::<2>::zeros(),
         angular_velocity: vec![0.0],
         density: materials[1].density,
+        prescribed: false,
     };
     let placed = place_pellet(&spec, DX, &Vector::<2>::zeros()).expect("a valid pellet");
     let bath_mass = materials[0].density * DX * DX;

@@ -2,7 +2,7 @@
 //! turned into rigid bodies whose particles join the particle set (the
 //! bath's particles they cover removed), and the pellet phase that moves them.
 
-use crate::scene::{LoadedScene, PelletSceneSpec, SceneError, ShapeKeys, ShapeKind};
+use crate::scene::{LoadedScene, PelletMotion, PelletSceneSpec, SceneError, ShapeKeys, ShapeKind};
 use rigid_pellets::{
     CompoundPart, InsertError, PelletSpec, PlacedPellet, RigidBody, ShapeDim, ShapeSpec,
     insert_pellets, parse_obj, place_pellet, random_packing,
@@ -237,6 +237,7 @@ where
                     velocity: Vector::<D>::zeros(),
                     angular_velocity: zero_rot(),
                     density: density(m),
+                    prescribed: false,
                 },
                 material: m,
                 temperature: pk.heat.temperature,
@@ -291,6 +292,7 @@ where
                 .unwrap_or_else(Vector::<D>::zeros),
             angular_velocity: omega,
             density,
+            prescribed: p.motion == PelletMotion::Prescribed,
         },
         material,
         temperature: p.heat.temperature,

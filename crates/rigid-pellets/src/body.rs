@@ -6,6 +6,10 @@
 //! The angular momentum L is kept in the world frame, so with no torque it
 //! is conserved exactly and the 3D body precesses by the drift alone
 //! (`RigidDim::drift_orientation`).
+//!
+//! A prescribed (kinematic) body keeps the velocity and angular velocity it
+//! was given whatever its loads: a stirrer, a lance, or the turning disc of
+//! a torque measurement. Its loads are still evaluated and reported.
 
 use crate::RigidDim;
 use serde::{Deserialize, Serialize};
@@ -46,10 +50,25 @@ where
     pub fluid_force: Vector<D>,
     /// The part of `force` from contacts, N.
     pub contact_force: Vector<D>,
+    /// The fluid's torque about the centre of mass at the last evaluation,
+    /// N m (per metre in 2D): the part of `torque` from the bath.
+    #[serde(default = "zero_angular::<D>")]
+    pub fluid_torque: Ang<D>,
+    /// `Some(omega)`: the body is prescribed, moving at its `velocity` and
+    /// this angular velocity (rad/s) for the whole run; `None`: free.
+    #[serde(default)]
+    pub prescribed: Option<Ang<D>>,
     /// Body-frame offsets of its particles from the centre of mass, m.
     pub offsets: Vec<Vector<D>>,
     /// Stable ids of its SPH particles, in the order of `offsets`.
     pub particle_ids: Vec<u64>,
+}
+
+fn zero_angular<const D: usize>() -> Ang<D>
+where
+    Space<D>: RigidDim<D>,
+{
+    <Space<D>>::zero_angular()
 }
 
 impl<const D: usize> RigidBody<D>
@@ -58,7 +77,14 @@ where
 {
     /// Angular velocity omega = R I^-1 R^T L, rad/s.
     pub fn angular_velocity(&self) -> Ang<D> {
-        <Space<D>>::angular_velocity(&self.orientation, &self.inertia, &self.angular_momentum)
+        match self.prescribed {
+            Some(w) => w,
+            None => <Space<D>>::angular_velocity(
+                &self.orientation,
+                &self.inertia,
+                &self.angular_momentum,
+            ),
+        }
     }
 
     /// First half kick and drift (see the module comment).
@@ -71,12 +97,33 @@ where
             &self.angular_momentum,
             dt,
         );
+        if let Some(w) = self.prescribed {
+            // A 3D body at constant L turns its omega as it rotates; a
+            // prescribed one keeps omega, so L follows the new orientation.
+            self.angular_momentum =
+                <Space<D>>::angular_momentum(&self.orientation, &self.inertia, &w);
+        }
     }
 
-    /// V += dt/2 F/M, L += dt/2 tau.
+    /// V += dt/2 F/M, L += dt/2 tau (nothing for a prescribed body).
     pub fn half_kick(&mut self, dt: Real) {
+        if self.prescribed.is_some() {
+            return;
+        }
         self.velocity += self.force * (0.5 * dt / self.mass);
         self.angular_momentum = self.angular_momentum + self.torque * (0.5 * dt);
+    }
+
+    /// The body's linear and angular acceleration under its loads, m/s^2
+    /// and rad/s^2 (world frame; zero for a prescribed body).
+    pub fn accelerations(&self) -> (Vector<D>, Ang<D>) {
+        if self.prescribed.is_some() {
+            return (Vector::<D>::zeros(), <Space<D>>::zero_angular());
+        }
+        (
+            self.force / self.mass,
+            <Space<D>>::angular_velocity(&self.orientation, &self.inertia, &self.torque),
+        )
     }
 
     /// World-frame offset of particle k from the centre of mass, m.
@@ -110,6 +157,8 @@ mod tests {
             torque: Vector3::zeros(),
             fluid_force: Vector::<3>::zeros(),
             contact_force: Vector::<3>::zeros(),
+            fluid_torque: Vector3::zeros(),
+            prescribed: None,
             offsets: vec![],
             particle_ids: vec![],
         }
@@ -187,6 +236,8 @@ mod tests {
             torque: 0.0,
             fluid_force: Vector::<2>::zeros(),
             contact_force: Vector::<2>::zeros(),
+            fluid_torque: 0.0,
+            prescribed: None,
             offsets: vec![Vector::<2>::new(0.1, 0.0)],
             particle_ids: vec![0],
         };
@@ -199,5 +250,27 @@ mod tests {
         assert!(
             (b.arm(0) - Vector::<2>::new(0.1 * 0.5f64.cos(), 0.1 * 0.5f64.sin())).norm() < 1e-15
         );
+    }
+
+    #[test]
+    fn a_prescribed_body_keeps_its_motion_under_load() {
+        let inertia = Matrix3::new(3.0, 0.4, 0.1, 0.4, 2.0, -0.2, 0.1, -0.2, 1.0);
+        let w = Vector3::new(0.3, 2.0, -1.0);
+        let mut b = free_body_3d(inertia, w);
+        b.prescribed = Some(w);
+        b.force = Vector::<3>::new(1.0, 2.0, 3.0);
+        b.torque = Vector3::new(-1.0, 0.5, 2.0);
+        let (v0, x0) = (b.velocity, b.position);
+        for _ in 0..1000 {
+            b.kick_drift(1e-3);
+            b.half_kick(1e-3);
+        }
+        assert_eq!(b.velocity, v0);
+        assert!((b.position - x0 - v0).norm() < 1e-13);
+        assert!((b.angular_velocity() - w).norm() < 1e-14);
+        // L follows the orientation, so the free formula gives omega back.
+        let free = <Space<3>>::angular_velocity(&b.orientation, &b.inertia, &b.angular_momentum);
+        assert!((free - w).norm() < 1e-12, "{free}");
+        assert_eq!(b.accelerations().0, Vector::<3>::zeros());
     }
 }

@@ -22,6 +22,9 @@ pub struct PelletSpec<const D: usize> {
     pub angular_velocity: Vec<Real>,
     /// kg/m^3
     pub density: Real,
+    /// Kinematic: the pellet keeps `velocity` and `angular_velocity` for the
+    /// whole run (`RigidBody::prescribed`).
+    pub prescribed: bool,
 }
 
 /// A pellet ready to become particles.
@@ -98,6 +101,8 @@ where
         torque: <Space<D>>::zero_angular(),
         fluid_force: Vector::<D>::zeros(),
         contact_force: Vector::<D>::zeros(),
+        fluid_torque: <Space<D>>::zero_angular(),
+        prescribed: spec.prescribed.then_some(omega),
         offsets: sampled.offsets.clone(),
         particle_ids: Vec::new(),
     };
@@ -218,6 +223,7 @@ mod tests {
             velocity: Vector::<2>::zeros(),
             angular_velocity: vec![0.0],
             density: 2000.0,
+            prescribed: false,
         };
         let p = place_pellet(&spec, dx, &Vector::<2>::zeros()).unwrap();
         for x in &p.positions {

@@ -39,6 +39,23 @@ use sph_kernels::{Domain, Space};
 
 type Ang<const D: usize> = <Space<D> as RigidDim<D>>::Angular;
 
+/// One body's loads at an evaluation.
+struct Loads<const D: usize>
+where
+    Space<D>: RigidDim<D>,
+{
+    /// From the fluid (pressure and viscous), N.
+    fluid: Vector<D>,
+    /// From contacts, N.
+    contact: Vector<D>,
+    /// The fluid's part of `torque`, N m.
+    fluid_torque: Ang<D>,
+    /// Fluid and contacts, about the centre of mass, N m.
+    torque: Ang<D>,
+    /// Another solid's particle within a kernel support.
+    near: bool,
+}
+
 /// The rigid pellets as a discrete phase coupled to the fluid.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
@@ -229,14 +246,13 @@ where
     /// the step (as the fluid's rates see its own).
     fn place(&self, bi: usize, dt: Real, p: &mut Particles<D>, domain: &Domain<D>) {
         let b = &self.bodies[bi];
-        let v = b.velocity + b.force * (0.5 * dt / b.mass);
-        let l = b.angular_momentum + b.torque * (0.5 * dt);
-        let w = <Space<D>>::angular_velocity(&b.orientation, &b.inertia, &l);
         // Rigid acceleration of a material point: A + alpha x r + w x (w x r),
         // with alpha = I_world^-1 tau (the gyroscopic -w x L part left out:
-        // second order in the slow spin of a pellet).
-        let acc = b.force / b.mass;
-        let alpha = <Space<D>>::angular_velocity(&b.orientation, &b.inertia, &b.torque);
+        // second order in the slow spin of a pellet); A = alpha = 0 for a
+        // prescribed body.
+        let (acc, alpha) = b.accelerations();
+        let v = b.velocity + acc * (0.5 * dt);
+        let w = b.angular_velocity() + alpha * (0.5 * dt);
         for (k, &a) in self.index[bi].iter().enumerate() {
             let arm = b.arm(k);
             let mut x = b.position + arm;
@@ -267,17 +283,13 @@ where
     /// Force from the fluid, force from contacts (N), their torque about
     /// the centre of mass (N m) on body `bi`, and whether another solid's
     /// particle is within a kernel support of one of its particles.
-    fn loads_with_torque(
-        &self,
-        bi: usize,
-        ctx: &StepContext<D>,
-        acc: &[Vector<D>],
-    ) -> (Vector<D>, Vector<D>, Ang<D>, bool) {
+    fn loads_with_torque(&self, bi: usize, ctx: &StepContext<D>, acc: &[Vector<D>]) -> Loads<D> {
         let p = ctx.particles;
         let b = &self.bodies[bi];
         let domain = ctx.domain();
         let mut fluid = Vector::<D>::zeros();
         let mut contact = Vector::<D>::zeros();
+        let mut fluid_torque: Ang<D> = <Space<D>>::zero_angular();
         let mut torque: Ang<D> = <Space<D>>::zero_angular();
         let mut near = false;
         for &a in &self.index[bi] {
@@ -304,9 +316,16 @@ where
             }
             fluid += f;
             contact += fc;
+            fluid_torque = fluid_torque + <Space<D>>::moment(&arm, &f);
             torque = torque + <Space<D>>::moment(&arm, &(f + fc));
         }
-        (fluid, contact, torque, near)
+        Loads {
+            fluid,
+            contact,
+            fluid_torque,
+            torque,
+            near,
+        }
     }
 }
 
@@ -339,13 +358,14 @@ where
         }
         self.near_contact = false;
         for bi in 0..self.bodies.len() {
-            let (fluid, contact, torque, near) = self.loads_with_torque(bi, ctx, acc);
-            self.near_contact |= near;
+            let l = self.loads_with_torque(bi, ctx, acc);
+            self.near_contact |= l.near;
             let b = &mut self.bodies[bi];
-            b.fluid_force = fluid;
-            b.contact_force = contact;
-            b.force = fluid + contact + self.gravity * b.mass;
-            b.torque = torque;
+            b.fluid_force = l.fluid;
+            b.contact_force = l.contact;
+            b.force = l.fluid + l.contact + self.gravity * b.mass;
+            b.fluid_torque = l.fluid_torque;
+            b.torque = l.torque;
         }
         self.react(ctx, out);
     }
@@ -453,6 +473,11 @@ where
             columns.extend(axes.iter().map(|a| format!("omega_{a} [rad/s]")));
         }
         columns.extend(axes[..D].iter().map(|a| format!("fluid_force_{a} [N]")));
+        if n_ang == 1 {
+            columns.push("fluid_torque [N m]".into());
+        } else {
+            columns.extend(axes.iter().map(|a| format!("fluid_torque_{a} [N m]")));
+        }
         columns.push("contact_force [N]".into());
         let temperature = ctx.particles.scalar(TEMPERATURE);
         if temperature.is_some() {
@@ -476,6 +501,7 @@ where
                 row.extend(b.velocity.iter());
                 row.extend(<Space<D>>::angular_components(&b.angular_velocity()));
                 row.extend(b.fluid_force.iter());
+                row.extend(<Space<D>>::angular_components(&b.fluid_torque));
                 row.push(b.contact_force.norm());
                 if let Some(t) = temperature {
                     let idx = &index[bi];

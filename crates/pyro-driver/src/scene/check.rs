@@ -826,6 +826,8 @@ hi = [0.3, 0.2]
             );
             let e = err(&pellet("angular_velocity = nan"));
             assert!(e.contains("pellet[0].angular_velocity"), "{e}");
+            let e = err(&pellet("motion = \"spinning\""));
+            assert!(e.contains("spinning") && e.contains("prescribed"), "{e}");
         }
         let e = err(&(GOOD.to_owned() + "\n[output.snapshots]\nfield = \"no_such_field\"\n"));
         assert!(

@@ -194,11 +194,28 @@ pub struct PelletSceneSpec {
     /// Initial angular velocity, rad/s: a number in 2D, a vector in 3D (zero when absent).
     #[serde(default)]
     pub angular_velocity: Option<Angular>,
+    /// `free` (default): the bath, weight and contacts move the pellet;
+    /// `prescribed`: it keeps `velocity` and `angular_velocity` for the whole
+    /// run (a stirrer, a lance), and the bath's force and torque on it are
+    /// still reported.
+    #[serde(default)]
+    pub motion: PelletMotion,
     /// Name of the `[[material]]` whose density is the pellet's.
     pub material: String,
     /// The heat model's key: the initial temperature.
     #[serde(flatten)]
     pub heat: InitialTemperatureKeys,
+}
+
+/// A `[[pellet]]`'s `motion`.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum PelletMotion {
+    /// Moved by its loads.
+    #[default]
+    Free,
+    /// Kinematic: constant velocity and angular velocity.
+    Prescribed,
 }
 
 /// `[[pellet_packing]]`: `count` pellets of one shape placed at random in a region, without

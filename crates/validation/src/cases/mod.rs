@@ -17,6 +17,7 @@ pub mod pellet_float;
 pub mod pellet_free;
 pub mod pellet_neutral;
 pub mod pellet_pile;
+pub mod pellet_torque;
 pub mod stefan;
 pub mod still_bath;
 pub mod taylor_green;
@@ -54,6 +55,7 @@ pub fn all() -> Vec<Case> {
         pellet_float::CASE_FLOAT,
         pellet_float::CASE_RISE,
         pellet_pile::CASE,
+        pellet_torque::CASE,
         gas_transport::CASE_CLOSED,
         gas_transport::CASE_KYNCH,
         gas_transport::CASE_LEVEL,
