@@ -110,7 +110,10 @@ where
             "the scene has [gas] but the checkpoint's particles carry no gas".into(),
         ));
     }
-    let forces = FluidSystem::standard_forces(&fluid.config);
+    let mut forces = FluidSystem::standard_forces(&fluid.config);
+    if let Some(b) = buoyancy_of(s, fluid.config.gravity)? {
+        forces.push(Box::new(b));
+    }
     let mut scheme = Scheme::new(fluid, forces);
     if let Some(c) = conduction {
         scheme = scheme.with_transport(Box::new(c));
@@ -224,6 +227,20 @@ fn conduction_of(s: &LoadedScene) -> Option<ConductionEq7> {
         .collect();
     let melt_viscosity = s.scene.materials.iter().map(|m| m.viscosity).collect();
     Some(heat.conduction(thermal, melt_viscosity))
+}
+
+/// Thermal buoyancy as the scene configures it, or None (no [heat], no
+/// material that expands, or no gravity).
+fn buoyancy_of<const D: usize>(
+    s: &LoadedScene,
+    gravity: sph_fluid::Vector<D>,
+) -> Result<Option<sph_fluid::heat::ThermalBuoyancy<D>>, AssembleError> {
+    let Some(heat) = s.scene.heat.as_ref() else {
+        return Ok(None);
+    };
+    let keys: Vec<_> = s.scene.materials.iter().map(|m| m.heat.clone()).collect();
+    heat.buoyancy(&keys, gravity)
+        .map_err(|e| AssembleError::Scene(s.invalid(&format!("heat.{}", e.key), e.reason)))
 }
 
 /// The continuum gas transport as the scene configures it, or None without [gas].

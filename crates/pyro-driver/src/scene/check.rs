@@ -661,6 +661,16 @@ fn validate_heat(s: &LoadedScene) -> Result<(), SceneError> {
             .map_err(model_error(s, &format!("fluid_block[{i}]")))?;
     }
     let Some(h) = &sc.heat else {
+        if let Some(i) = sc
+            .materials
+            .iter()
+            .position(|m| m.heat.thermal_expansion.is_some())
+        {
+            return Err(s.invalid(
+                &format!("material[{i}].thermal_expansion"),
+                "thermal buoyancy needs the temperature: add [heat]",
+            ));
+        }
         return Ok(());
     };
     h.validate().map_err(model_error(s, "heat"))?;
@@ -669,6 +679,9 @@ fn validate_heat(s: &LoadedScene) -> Result<(), SceneError> {
             .validate()
             .map_err(model_error(s, &format!("material[{i}]")))?;
     }
+    let keys: Vec<_> = sc.materials.iter().map(|m| m.heat.clone()).collect();
+    h.buoyancy::<1>(&keys, sph_fluid::Vector::<1>::new(1.0))
+        .map_err(model_error(s, "heat"))?;
     if let Some(t) = &sc.tank {
         if t.heat.heat_flux.is_some() {
             return Err(s.invalid(
@@ -761,6 +774,33 @@ hi = [0.3, 0.2]
         let e = err(&GOOD.replace("material = \"water\"", "material = \"slag\""));
         assert!(
             e.contains("unknown material `slag`") && e.contains(":17"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn thermal_expansion_needs_heat_and_a_reference() {
+        let heat = GOOD
+            .replace(
+                "sound_speed = 20.0",
+                "sound_speed = 20.0\nconductivity = 1.0\nheat_capacity = 1.0\nthermal_expansion = 1e-4",
+            )
+            .replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ntemperature = 300.0");
+        let e = err(&(heat.clone() + "\n[heat]\n"));
+        assert!(e.contains("heat.reference_temperature"), "{e}");
+        LoadedScene::from_str(
+            &(heat.clone() + "\n[heat]\nreference_temperature = 300.0\n"),
+            Path::new("s.toml"),
+        )
+        .unwrap();
+        let e = err(&(heat.replace("1e-4", "0.5") + "\n[heat]\nreference_temperature = 300.0\n"));
+        assert!(e.contains("material[0].thermal_expansion"), "{e}");
+        let e = err(&GOOD.replace(
+            "sound_speed = 20.0",
+            "sound_speed = 20.0\nthermal_expansion = 1e-4",
+        ));
+        assert!(
+            e.contains("material[0].thermal_expansion") && e.contains("[heat]"),
             "{e}"
         );
     }

@@ -21,6 +21,11 @@ pub struct HeatConfig {
     /// Heat the fluid by the viscous dissipation of eq 4's viscous term.
     #[serde(default)]
     pub viscous_heating: bool,
+    /// The temperature at which the materials have their `density`, K:
+    /// the reference of thermal buoyancy (buoyancy.rs); required when a
+    /// material has a `thermal_expansion`.
+    #[serde(default)]
+    pub reference_temperature: Option<Real>,
 }
 
 fn default_eta_factor() -> Real {
@@ -37,6 +42,7 @@ impl Default for HeatConfig {
             eta_factor: default_eta_factor(),
             sub_cycle: true,
             viscous_heating: false,
+            reference_temperature: None,
         }
     }
 }
@@ -48,7 +54,36 @@ pub const DEFAULT_SOLID_VISCOSITY_RATIO: Real = 1e5;
 impl HeatConfig {
     /// Range checks of the section's own keys.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        finite_positive("eta_factor", self.eta_factor, "eta_factor")
+        finite_positive("eta_factor", self.eta_factor, "eta_factor")?;
+        if let Some(t) = self.reference_temperature {
+            finite_positive("reference_temperature", t, "the reference temperature (K)")?;
+        }
+        Ok(())
+    }
+
+    /// Thermal buoyancy over `materials` (the fluid's material table), or
+    /// `None` when no material expands or there is no gravity. A material
+    /// that expands with no `reference_temperature` is an error.
+    pub fn buoyancy<const D: usize>(
+        &self,
+        materials: &[MaterialHeatKeys],
+        gravity: crate::Vector<D>,
+    ) -> Result<Option<super::ThermalBuoyancy<D>>, ConfigError> {
+        let expansion: Vec<Real> = materials
+            .iter()
+            .map(|m| m.thermal_expansion.unwrap_or(0.0))
+            .collect();
+        if expansion.iter().all(|&b| b == 0.0) {
+            return Ok(None);
+        }
+        let Some(t_ref) = self.reference_temperature else {
+            return Err(ConfigError::new(
+                "reference_temperature",
+                "a material with `thermal_expansion` needs the temperature at which it has its \
+                 `density` (K)",
+            ));
+        };
+        Ok(super::ThermalBuoyancy::new(gravity, expansion, t_ref))
     }
 
     /// Eq 7 with these settings over `materials` (indexed like the fluid's
@@ -222,6 +257,10 @@ pub struct MaterialHeatKeys {
     /// (`DEFAULT_SOLID_VISCOSITY_RATIO` with a latent heat, else 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub solid_viscosity_ratio: Option<Real>,
+    /// Volumetric thermal expansion coefficient beta, 1/K (thermal
+    /// buoyancy, Boussinesq; absent: none). Slag ~1e-4, liquid iron ~1.2e-4.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thermal_expansion: Option<Real>,
 }
 
 impl MaterialHeatKeys {
@@ -269,6 +308,15 @@ impl MaterialHeatKeys {
             return Err(ConfigError::new(
                 "solid_viscosity_ratio",
                 format!("must be >= 1, got {r}"),
+            ));
+        }
+        if let Some(b) = self.thermal_expansion
+            && !(b.is_finite() && (0.0..0.1).contains(&b))
+        {
+            // 0.1 /K would double a density over 10 K: no liquid does that.
+            return Err(ConfigError::new(
+                "thermal_expansion",
+                format!("must lie in [0, 0.1) 1/K, got {b}"),
             ));
         }
         Ok(())

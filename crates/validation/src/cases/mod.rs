@@ -13,6 +13,7 @@ pub mod heat_slabs;
 pub mod heat_uniform;
 pub mod hydrostatic;
 pub mod momentum;
+pub mod natural_convection;
 pub mod pellet_float;
 pub mod pellet_free;
 pub mod pellet_neutral;
@@ -49,6 +50,7 @@ pub fn all() -> Vec<Case> {
         heat_flux::CASE,
         frozen_shell::CASE,
         viscous_heating::CASE,
+        natural_convection::CASE,
         pellet_free::CASE,
         pellet_neutral::CASE,
         pellet_neutral::CASE_MOMENTUM,
