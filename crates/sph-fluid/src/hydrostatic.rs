@@ -26,7 +26,13 @@
 //! gas), p' >= 0 wherever the bath is near hydrostatic: the free surface
 //! keeps the standard form (p_ref = 0 above z_s) and nothing is put in
 //! tension. A scene whose free surface reaches the floor (a collapsing
-//! column) has z_s at the floor and runs the standard form.
+//! column) has z_s at the floor and runs the standard form. A closed, full
+//! box has no free surface; its level is its highest fluid particle. The
+//! stiffness is the same there: in the differentially heated cavity
+//! (validation `natural_convection_cavity_2d`, Ra 1e4, L/dx 30) the largest
+//! speed settled at 0.08 m/s with g = 71 m/s^2 and reached 0.17 with the
+//! same Rayleigh number at g = 7.2 (de Vahl Davis: 0.196), before the split
+//! was extended to closed boxes.
 //!
 //! A rigid body's particles get the same analytic term: summed over the
 //! body it is -integral of grad p_ref over the body's volume below z_s,
@@ -55,10 +61,19 @@ pub struct HydrostaticReference<const D: usize> {
     weight_norm: Real,
     /// Unit vector against gravity.
     up: Vector<D>,
-    /// Height z_s of the lowest free-surface particle, m.
+    /// Height z_s of the lowest free-surface particle (or, in a closed,
+    /// full box, of the highest fluid particle), m.
     level: Real,
     /// Ramp length L, m.
     ramp: Real,
+    /// Height of the lowest free-surface particle on this rank, m
+    /// (infinite: none).
+    surface: Real,
+    /// Height of the highest fluid particle on this rank, m.
+    top: Real,
+    /// A uniform pressure added to the reference, Pa (closed boxes only:
+    /// `with_offset`).
+    offset: Real,
 }
 
 /// The `physics.hydrostatic_split` setting.
@@ -85,7 +100,8 @@ impl Default for HydrostaticSplit {
 
 impl<const D: usize> HydrostaticReference<D> {
     /// The reference for the current particles: `None` without gravity or
-    /// without a free surface (a closed, full box keeps the standard form).
+    /// fluid. Without a free surface (a closed, full box) the level is the
+    /// highest fluid particle.
     /// `self_weight` is W(0); `lightest` the smallest reference density of
     /// the fluid materials, kg/m^3.
     pub fn find(
@@ -103,33 +119,88 @@ impl<const D: usize> HydrostaticReference<D> {
         }
         let up = -gravity / g;
         let p = particles;
-        let level = (0..p.len())
+        // (lowest free-surface height, highest fluid height)
+        let (surface, top) = (0..p.len())
             .into_par_iter()
             .filter(|&a| p.kind[a] == ParticleKind::Fluid)
-            .filter_map(|a| {
+            .map(|a| {
                 let mut sum = p.mass[a] / p.density[a] * self_weight;
                 let pairs = neighbours.of(a);
                 for k in 0..pairs.len() {
                     let b = pairs.index[k] as usize;
                     sum += p.mass[b] / p.density[b] * pairs.w[k];
                 }
-                (sum < FREE_SURFACE).then(|| up.dot(&p.position[a]))
+                let z = up.dot(&p.position[a]);
+                (
+                    if sum < FREE_SURFACE {
+                        z
+                    } else {
+                        Real::INFINITY
+                    },
+                    z,
+                )
             })
-            .reduce(|| Real::INFINITY, Real::min);
+            .reduce(
+                || (Real::INFINITY, Real::NEG_INFINITY),
+                |x, y| (x.0.min(y.0), x.1.max(y.1)),
+            );
         let weight = gravity * (split.fraction * lightest);
-        level.is_finite().then(|| Self {
-            weight,
-            weight_norm: weight.norm(),
-            up,
-            level,
-            ramp: RAMP * h,
+        top.is_finite().then(|| {
+            Self {
+                weight,
+                weight_norm: weight.norm(),
+                up,
+                level: top,
+                ramp: RAMP * h,
+                surface,
+                top,
+                offset: 0.0,
+            }
+            .with_levels(surface, top)
         })
     }
 
-    /// The same reference at another level (the minimum over all ranks of
-    /// a decomposed domain).
-    pub fn with_level(self, level: Real) -> Self {
-        Self { level, ..self }
+    /// This rank's (lowest free-surface height, highest fluid height), m:
+    /// a decomposed domain combines them over the ranks (min, max) and
+    /// hands them back to `with_levels`.
+    pub fn levels(&self) -> (Real, Real) {
+        (self.surface, self.top)
+    }
+
+    /// The reference with the level from the whole domain's lowest
+    /// free-surface height `surface` (infinite: there is none) and highest
+    /// fluid height `top`: a closed, full box has no free surface, and its
+    /// reference hangs from the highest fluid particle, where the pressure
+    /// is lowest.
+    pub fn with_levels(self, surface: Real, top: Real) -> Self {
+        let level = if surface.is_finite() { surface } else { top };
+        Self {
+            level,
+            surface,
+            top,
+            ..self
+        }
+    }
+
+    /// Whether the domain has a free surface (else it is a closed, full box).
+    pub fn has_free_surface(&self) -> bool {
+        self.surface.is_finite()
+    }
+
+    /// The reference raised by a uniform `offset`, Pa. A closed, full box
+    /// keeps whatever mean pressure its mass and volume give it on top of
+    /// the hydrostatic column (the weakly-compressible bath's density
+    /// errors times c0^2); a uniform pressure drives no flow but stiffens
+    /// the particle arrangement as the hydrostatic part does, so the split
+    /// takes it out too. The offset is the smallest p - p_ref over the
+    /// fluid, so p' stays >= 0.
+    pub fn with_offset(self, offset: Real) -> Self {
+        Self { offset, ..self }
+    }
+
+    /// The uniform offset, Pa.
+    pub fn offset(&self) -> Real {
+        self.offset
     }
 
     /// Height z_s of the lowest free-surface particle, m.
@@ -142,7 +213,7 @@ impl<const D: usize> HydrostaticReference<D> {
     pub fn at(&self, x: &Vector<D>) -> (Real, Vector<D>) {
         let s = self.level - self.up.dot(x);
         if s <= 0.0 {
-            return (0.0, Vector::<D>::zeros());
+            return (self.offset, Vector::<D>::zeros());
         }
         let (f, slope) = if s >= self.ramp {
             (s - 0.5 * self.ramp, 1.0)
@@ -153,7 +224,7 @@ impl<const D: usize> HydrostaticReference<D> {
                 t * t * (3.0 - 2.0 * t),
             )
         };
-        (self.weight_norm * f, self.weight * slope)
+        (self.weight_norm * f + self.offset, self.weight * slope)
     }
 }
 
@@ -168,6 +239,9 @@ mod tests {
             up: Vector::<2>::new(0.0, 1.0),
             level: 1.0,
             ramp: 0.1,
+            surface: 1.0,
+            top: 1.2,
+            offset: 0.0,
         }
     }
 
@@ -194,6 +268,21 @@ mod tests {
         let (p, g) = r.at(&Vector::<2>::new(0.0, 0.5));
         assert!((p - 900.0 * 9.81 * (0.5 - 0.05)).abs() < 1e-9);
         assert_eq!(g, Vector::<2>::new(0.0, -9.81 * 900.0));
+    }
+
+    #[test]
+    fn a_closed_box_hangs_from_its_top_and_an_offset_is_uniform() {
+        let r = reference().with_levels(Real::INFINITY, 1.2);
+        assert!(!r.has_free_surface());
+        assert_eq!(r.level(), 1.2);
+        let o = r.with_offset(250.0);
+        for z in [0.3, 1.15, 1.3] {
+            let x = Vector::<2>::new(0.0, z);
+            let ((p0, g0), (p1, g1)) = (r.at(&x), o.at(&x));
+            assert!((p1 - p0 - 250.0).abs() < 1e-9 && g0 == g1, "z {z}");
+        }
+        let s = reference().with_levels(0.9, 1.2);
+        assert!(s.has_free_surface() && s.level() == 0.9);
     }
 
     #[test]

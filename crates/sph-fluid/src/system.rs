@@ -360,20 +360,49 @@ impl<const D: usize> FluidSystem<D> {
         let cfg = &self.config;
         let self_weight =
             with_kernel!(cfg.kernel, K => Kernel::<K, D>::new(cfg.smoothing_length).w(0.0));
+        // The column stands along gravity's non-periodic components only:
+        // along a periodic axis (a channel driven by a body force) the
+        // pressure is periodic and walls, not a pressure gradient, carry
+        // the force.
+        let mut column = cfg.gravity;
+        for axis in 0..D {
+            if cfg.domain.is_periodic(axis) {
+                column[axis] = 0.0;
+            }
+        }
         let local = crate::HydrostaticReference::find(
             &split,
-            cfg.gravity,
+            column,
             p,
             &self.work.neighbours,
             self_weight,
             lightest,
             cfg.smoothing_length,
         );
-        // Every rank must use one level: the lowest surface anywhere.
-        let level = self
-            .reduction
-            .min(local.map_or(Real::INFINITY, |r| r.level()));
-        local.map(|r| r.with_level(level))
+        // Every rank must use one level: the lowest surface anywhere, or,
+        // with none, the highest fluid particle anywhere.
+        let (surface, top) = local.map_or((Real::INFINITY, Real::NEG_INFINITY), |r| r.levels());
+        let (surface, top) = (self.reduction.min(surface), self.reduction.max(top));
+        let reference = local.map(|r| r.with_levels(surface, top));
+        if surface.is_finite() {
+            return reference;
+        }
+        // A closed box: take out its uniform pressure too (hydrostatic.rs).
+        // Every rank joins the reduction (the decision above is global).
+        let lowest = reference.map_or(Real::INFINITY, |r| {
+            (0..p.len())
+                .into_par_iter()
+                .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+                .map(|a| p.pressure[a] - r.at(&p.position[a]).0)
+                .reduce(|| Real::INFINITY, Real::min)
+        });
+        let lowest = self.reduction.min(lowest);
+        let offset = if lowest.is_finite() {
+            lowest.max(0.0)
+        } else {
+            0.0
+        };
+        reference.map(|r| r.with_offset(offset))
     }
 
     /// Builds the neighbour list if it is missing (a state restored from a

@@ -24,12 +24,15 @@
 //! Ra 1e4).
 //! Tolerance: the 5 %.
 //!
-//! Status: FAILS, so the case is in the full ladder only. At L/dx = 30
-//! (h = 1.3 dx, defaults) Nu = 1.27 against 2.243, and the largest speed
-//! settles at 0.07-0.09 m/s against de Vahl Davis's 0.196 (v_max); the
-//! Morris operator gave 0.10-0.12, no density diffusion the same 0.08, and
-//! at L/dx = 45 the flow was slower still at t = 1.2 s (0.04-0.06). The
-//! cause is not found yet (measured with `pyro run` on this case's scene).
+//! Status: FAILS, so the case is in the full ladder only. The flow is held
+//! back by the particle arrangement's stiffness under the symmetric pressure
+//! term (sph_fluid::hydrostatic), which grows with the absolute pressure:
+//! Nu = 1.27 at L/dx = 30 before the hydrostatic split reached closed boxes,
+//! 1.75 at L/dx = 30 and 1.83 at 45 with it (the column and the box's
+//! uniform pressure taken out). At the same Ra with g ten times smaller
+//! (c0 = 8.5 m/s) Nu at t = 1.2 s was about 2.0, and with c0 then tripled
+//! 1.83: what is left grows with c0, through the pressure noise c0^2 drho.
+//! Morris's operator and no density diffusion did not change it.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
