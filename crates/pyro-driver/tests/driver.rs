@@ -373,11 +373,15 @@ fn pellet_runs_write_tables_and_resume_bit_for_bit() {
     let png = std::fs::read(straight.join("snapshots/frame_00003.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
     // The pellets heat up: the last mean temperature exceeds the first.
+    let column = header
+        .split(',')
+        .position(|c| c == "mean_temperature [K]")
+        .unwrap();
     let temps: Vec<f64> = t
         .lines()
         .skip(1)
         .filter(|l| l.split(',').nth(2) == Some("1e0"))
-        .map(|l| l.rsplit(',').next().unwrap().parse().unwrap())
+        .map(|l| l.split(',').nth(column).unwrap().parse().unwrap())
         .collect();
     assert!(temps.last().unwrap() > &(temps[0] + 1.0), "{temps:?}");
     let _ = std::fs::remove_dir_all(&straight);

@@ -88,6 +88,9 @@ pub struct ReactionConfig {
     /// mol of reactant per m^3 of pellet.
     #[serde(default)]
     pub reactant_density: Option<Real>,
+    /// kg leaving the pellet per mol of gas released (the gas's molar mass).
+    #[serde(default)]
+    pub gas_molar_mass: Option<Real>,
     /// Pellet materials that react (default: every pellet's).
     #[serde(default)]
     pub materials: Option<Vec<String>>,
@@ -157,6 +160,15 @@ impl ReactionConfig {
                 format!("must be >= 0, got {y}"),
             ));
         }
+        if let Some(m) = self.gas_molar_mass
+            && !(m.is_finite() && (0.0..1.0).contains(&m))
+        {
+            // The heaviest gases are well under 1 kg/mol (UF6: 0.352).
+            return Err(ConfigError::new(
+                "gas_molar_mass",
+                format!("must lie in [0, 1) kg/mol, got {m}"),
+            ));
+        }
         match self.reactant_density {
             Some(n) => finite_positive("reactant_density", n, "the reactant density (mol/m^3)")?,
             None if !preset => {
@@ -179,6 +191,7 @@ impl ReactionConfig {
                 enthalpy: 0.0,
                 gas_yield: 1.0,
                 reactant_density: 0.0,
+                gas_molar_mass: 0.0,
             },
         };
         let (a0, e0) = match out.law {
@@ -206,6 +219,9 @@ impl ReactionConfig {
         if let Some(n) = self.reactant_density {
             out.reactant_density = n;
         }
+        if let Some(m) = self.gas_molar_mass {
+            out.gas_molar_mass = m;
+        }
         out
     }
 }
@@ -225,6 +241,7 @@ mod tests {
             enthalpy: None,
             gas_yield: Some(0.5),
             reactant_density: None,
+            gas_molar_mass: None,
             materials: None,
         };
         c.validate().unwrap();
@@ -271,6 +288,7 @@ mod tests {
             enthalpy: None,
             gas_yield: None,
             reactant_density: None,
+            gas_molar_mass: None,
             materials: None,
         }
     }

@@ -27,7 +27,14 @@ pub trait RigidDim<const D: usize>: sph_kernels::Dim + Copy + Send + Sync + 'sta
         + Sub<Output = Self::Angular>
         + Mul<Real, Output = Self::Angular>;
     /// Inertia about the centre of mass in the body frame, kg m^2 (per metre in 2D).
-    type Inertia: Copy + Debug + PartialEq + Send + Sync + Serialize + DeserializeOwned;
+    type Inertia: Copy
+        + Debug
+        + PartialEq
+        + Send
+        + Sync
+        + Serialize
+        + DeserializeOwned
+        + Mul<Real, Output = Self::Inertia>;
 
     /// The orientation of no rotation.
     fn identity() -> Self::Orientation;

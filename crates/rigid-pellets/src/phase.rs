@@ -329,6 +329,51 @@ where
     }
 }
 
+/// Each reacting pellet's mass falls by the mass of the gas it released
+/// (`Reaction::gas_molar_mass`), so its weight, and with the bath's
+/// unchanged buoyancy its rise, follow the reaction. The product is porous
+/// and keeps the pellet's volume: the density falls uniformly, so the
+/// inertia scales with the mass. The gas leaves with the local velocity of
+/// the body, carrying its share of momentum: the velocity and angular
+/// velocity are unchanged (the angular momentum scales with the inertia).
+fn lose_mass<const D: usize>(
+    r: &mut crate::PelletReaction,
+    bodies: &mut [RigidBody<D>],
+    time: Real,
+) -> Result<(), PhaseError>
+where
+    Space<D>: RigidDim<D>,
+{
+    if r.reaction.gas_molar_mass == 0.0 {
+        return Ok(());
+    }
+    if r.initial_mass.len() != bodies.len() {
+        r.initial_mass = bodies.iter().map(|b| b.mass).collect();
+    }
+    for (bi, b) in bodies.iter_mut().enumerate() {
+        let mass = r.initial_mass[bi] - r.mass_lost(bi);
+        if mass == b.mass {
+            continue;
+        }
+        if mass <= 0.01 * r.initial_mass[bi] {
+            return Err(PhaseError {
+                phase: "pellets",
+                reason: format!(
+                    "pellet {} has lost {:.1} % of its mass to its gas at t = {time:.6} s: \
+                     gas_molar_mass x gas_yield x reactant_density exceeds the pellet's density",
+                    bi + 1,
+                    100.0 * (1.0 - mass / r.initial_mass[bi])
+                ),
+            });
+        }
+        let ratio = mass / b.mass;
+        b.mass = mass;
+        b.inertia = b.inertia * ratio;
+        b.angular_momentum = b.angular_momentum * ratio;
+    }
+    Ok(())
+}
+
 impl<const D: usize> DiscretePhase<D> for PelletPhase<D>
 where
     Space<D>: RigidDim<D>,
@@ -376,6 +421,7 @@ where
         }
         if let Some(r) = &mut self.reaction {
             r.advance(dt);
+            lose_mass(r, &mut self.bodies, ctx.time)?;
         }
         for (bi, b) in self.bodies.iter_mut().enumerate() {
             b.half_kick(dt);
@@ -483,6 +529,7 @@ where
         if temperature.is_some() {
             columns.push("mean_temperature [K]".into());
         }
+        columns.push("mass [kg]".into());
         if self.reaction.is_some() {
             columns.push("gas_rate [mol/s]".into());
             columns.push("gas_generated [mol]".into());
@@ -512,6 +559,7 @@ where
                         .sum();
                     row.push(sum / idx.len().max(1) as Real);
                 }
+                row.push(b.mass);
                 if let Some(r) = &self.reaction {
                     row.push(r.gas_rate[bi]);
                     row.push(r.gas_generated[bi]);

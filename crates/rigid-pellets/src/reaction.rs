@@ -5,8 +5,9 @@
 //! to the bath particles next to them.
 //!
 //! Shrinking core: a particle whose reactant is spent stays in the pellet
-//! as inert, porous product (mass and inertia unchanged: the pellet's
-//! density is taken as constant through the reaction). The particle
+//! as inert, porous product, so the pellet keeps its volume. The body's
+//! mass falls by the mass of the gas released (`Reaction::gas_molar_mass`,
+//! phase.rs), uniformly over its volume. The particle
 //! beneath it, now exposed, reacts: "exposed" means next to bath, or next
 //! to spent particles connected through spent ones to a wetted spent
 //! particle. Gas from a front below the surface leaves through the product
@@ -56,12 +57,16 @@ pub struct Reaction {
     pub gas_yield: Real,
     /// Reactant per unit pellet volume, mol/m^3.
     pub reactant_density: Real,
+    /// Mass that leaves the pellet per mol of gas released, kg/mol (the
+    /// gas's molar mass: CO 0.028); 0 keeps the pellet's mass.
+    #[serde(default)]
+    pub gas_molar_mass: Real,
 }
 
 impl Reaction {
     /// FeO + C -> Fe + CO (docs/references.md): Sugata's A = 1.73e5 mol/(m^2 s),
     /// E = 166 kJ/mol (2.2 mol/(m^2 s) at 1773 K), +161 kJ/mol, one CO per
-    /// FeO. The reactant density, 1.2e4 mol/m^3, is our assumption: a
+    /// FeO, and the CO's 28 g/mol leave the pellet. The reactant density, 1.2e4 mol/m^3, is our assumption: a
     /// pellet of 1860 kg/m^3 about half FeO (72 g/mol) by mass.
     pub fn carbothermic() -> Self {
         Self {
@@ -72,6 +77,7 @@ impl Reaction {
             enthalpy: 161e3,
             gas_yield: 1.0,
             reactant_density: 1.2e4,
+            gas_molar_mass: 0.028,
         }
     }
 
@@ -116,6 +122,10 @@ pub struct PelletReaction {
     /// Reactant consumption per particle in the step being taken, mol/s.
     #[serde(skip)]
     pub rates: Vec<Vec<Real>>,
+    /// Each pellet's mass before it reacted, kg (empty in a checkpoint
+    /// written before pellets lost mass: their mass then is the initial one).
+    #[serde(default)]
+    pub initial_mass: Vec<Real>,
 }
 
 impl PelletReaction {
@@ -152,7 +162,13 @@ impl PelletReaction {
             rates: counts.iter().map(|&n| vec![0.0; n]).collect(),
             inventory,
             flat_gradient,
+            initial_mass: Vec::new(),
         }
+    }
+
+    /// Mass pellet `bi` has lost with its gas, kg.
+    pub fn mass_lost(&self, bi: usize) -> Real {
+        self.gas_generated[bi] * self.reaction.gas_molar_mass
     }
 
     /// Fraction of pellet `bi`'s reactant consumed.

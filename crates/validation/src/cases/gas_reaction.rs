@@ -3,7 +3,9 @@
 //! - Isothermal first order (docs/references.md "source-term test"): a pellet
 //!   whose reactant reacts uniformly at dn/dt = -k n has reacted
 //!   X = 1 - exp(-k t), and the gas it has made is n0 X; the gas ledger
-//!   closes: generated = in bath + vented.
+//!   closes: generated = in bath + vented; the pellet's mass falls by the
+//!   mass of the gas (CO, 28 g/mol) to round-off, and the neutral ball,
+//!   lighter, rises.
 //! - A plume from a fixed source lifts a neutrally buoyant pellet above it
 //!   by at least half its diameter within 1 s; with the gas off, the same
 //!   pellet moves less than 0.5 dx.
@@ -36,6 +38,9 @@ const TOLERANCE_X: f64 = 0.01;
 const METRIC_GAS: &str = "max(|G - n0 X| / G, |G - N_bath - N_vented| / G), gas";
 /// Round-off of the summed sources.
 const TOLERANCE_GAS: f64 = 1e-10;
+const METRIC_MASS: &str = "|(M0 - M) - M_CO G| / (M_CO G), pellet mass";
+/// CO, kg/mol.
+const M_GAS: f64 = 0.028;
 
 fn run_first_order(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
@@ -56,7 +61,7 @@ fn run_first_order(quick: bool) -> Vec<Row> {
     );
     src.push_str(&format!(
         "[gas]\ntemperature = 1773.0\n[reaction]\nlaw = \"first_order\"\nrate_constant = {k}\n\
-         reactant_density = 1.2e4\nenthalpy = 0.0\ngas_yield = 1.0\n"
+         reactant_density = 1.2e4\nenthalpy = 0.0\ngas_yield = 1.0\ngas_molar_mass = {M_GAS}\n"
     ));
     let started = Instant::now();
     let fail = |why: String| {
@@ -68,13 +73,21 @@ fn run_first_order(quick: bool) -> Vec<Row> {
                 TOLERANCE_X,
                 why.clone(),
             ),
-            failed("reaction_gas_ledger_2d", dx, METRIC_GAS, TOLERANCE_GAS, why),
+            failed(
+                "reaction_gas_ledger_2d",
+                dx,
+                METRIC_GAS,
+                TOLERANCE_GAS,
+                why.clone(),
+            ),
+            failed("reaction_mass_loss_2d", dx, METRIC_MASS, TOLERANCE_GAS, why),
         ]
     };
     let mut sim = match util::initialised::<2>(&src, "reaction_first_order.toml") {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
+    let y0 = util::pellet_body(&sim, 0).map_or(f64::NAN, |b| b.position[1]);
     let reacted = |s: &pyro_driver::Scheme<2>| -> (f64, f64) {
         s.get::<rigid_pellets::PelletPhase<2>>()
             .and_then(|p| p.reaction.as_ref())
@@ -98,6 +111,19 @@ fn run_first_order(quick: bool) -> Vec<Row> {
         return fail(e);
     }
     let (x, n0) = reacted(&sim);
+    let (m0, m_end, y_end) = {
+        let body = util::pellet_body(&sim, 0);
+        let m0 = sim
+            .get::<rigid_pellets::PelletPhase<2>>()
+            .and_then(|p| p.reaction.as_ref())
+            .and_then(|r| r.initial_mass.first().copied())
+            .unwrap_or(f64::NAN);
+        (
+            m0,
+            body.as_ref().map_or(f64::NAN, |b| b.mass),
+            body.as_ref().map_or(f64::NAN, |b| b.position[1]),
+        )
+    };
     let generated = total(&sim, "gas_generated");
     let in_bath = total(&sim, "gas_in_bath");
     let vented = total(&sim, "gas_vented");
@@ -135,6 +161,20 @@ fn run_first_order(quick: bool) -> Vec<Row> {
                 "generated {generated:.6e} mol/m, n0 X {:.6e}, in bath {in_bath:.4e} + vented {vented:.4e}; \
                  |G - n0 X|/G = {e_made:.1e}, ledger {e_ledger:.1e}",
                 n0 * x
+            ),
+        ),
+        row(
+            "reaction_mass_loss_2d",
+            dx,
+            n,
+            sim.fluid.step,
+            wall,
+            METRIC_MASS,
+            ((m0 - m_end) - M_GAS * generated).abs() / (M_GAS * generated),
+            TOLERANCE_GAS,
+            format!(
+                "M0 = {m0:.6} kg/m, M = {m_end:.6} ({:.2} % lighter: the neutral ball's centre moved from y = {y0:.5} to {y_end:.5} m)",
+                100.0 * (1.0 - m_end / m0)
             ),
         ),
     ]
