@@ -169,7 +169,7 @@ where
         h_over_dx: Real,
     ) -> Self {
         let counts: Vec<usize> = self.bodies.iter().map(|b| b.offsets.len()).collect();
-        let flat = crate::reaction::flat_face_colour_gradient::<K, D>(h_over_dx) / self.spacing;
+        let flat = crate::reaction::flat_face_colour_integral::<K, D>(h_over_dx);
         let cell = self.spacing.powi(D as i32);
         self.reaction = Some(crate::PelletReaction::new(
             reaction, reactive, &counts, cell, flat,

@@ -13,11 +13,20 @@
 //! particle. Gas from a front below the surface leaves through the product
 //! layer into the bath around the pellet's wetted particles.
 //!
-//! Reacting area of a surface particle: the colour gradient of the exposed
-//! medium, |sum_b V_b grad W_kb| over exposed neighbours b, scaled so that
-//! a flat lattice face gives dx^(D-1) per surface particle. A corner,
-//! exposed on two sides, gets more area and, being hotter, reacts first:
-//! the uneven gas release that spins pellets.
+//! Reacting area: the exposed medium's colour function C (bath, or open
+//! product) has |grad C| integrating to the interface's area over the
+//! volume, so each unspent pellet particle k within a kernel support of it
+//! reacts on the area V_k |grad C_k| / I, with grad C_k = sum_b V_b
+//! grad W_kb over exposed neighbours b and I the same sum's integral over
+//! the pellet side of a flat lattice face (about 1/2: the other half lies on
+//! the bath side). The front is thus ~2h thick. Summed over a lattice disc
+//! it gives 2 pi R within 2 % at R = 10 dx and 0.4 % at 40 dx (h = 1.3 dx);
+//! counting only the outer particles, each with the flat face's area, gave
+//! 3-5.5 % too much and did not converge: a diagonal staircase has more
+//! outer particles per length, and the shrinking core ran 9 % fast
+//! (case `reaction_shrinking_core_2d`). A corner, exposed on two sides,
+//! still gets more area and, being hotter, reacts first: the uneven gas
+//! release that spins pellets.
 
 use serde::{Deserialize, Serialize};
 use sph_fluid::heat::conduction::{ENTHALPY, TEMPERATURE, thermal_mass};
@@ -93,13 +102,24 @@ impl Reaction {
     }
 }
 
-/// |sum_b V_b grad W| at a particle on a flat lattice face with the other
-/// medium filling the half-space beyond it, in units of 1/dx (dx = 1).
-pub fn flat_face_colour_gradient<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
-    -lattice_sum::<K, D>(
-        h_over_dx,
-        |s, f| if s[D - 1] > 0.5 { s[D - 1] * f } else { 0.0 },
-    )
+/// The integral I of |sum_b V_b grad W| over the pellet side of a flat
+/// lattice face, the other medium filling the half-space beyond it: the
+/// sum over the layers of pellet particles at 1/2, 3/2, ... dx from the
+/// face (dx = 1; dimensionless). An area A of face then gives
+/// sum_k V_k |grad C_k| = I A.
+pub fn flat_face_colour_integral<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
+    let layers = (2.0 * h_over_dx).ceil() as usize + 1;
+    (0..layers)
+        .map(|j| {
+            let depth = 0.5 + j as Real;
+            -lattice_sum::<K, D>(
+                h_over_dx,
+                |s, f| {
+                    if s[D - 1] > depth { s[D - 1] * f } else { 0.0 }
+                },
+            )
+        })
+        .sum()
 }
 
 /// The reaction's state per pellet, and its rates at the last exchange.
@@ -117,8 +137,8 @@ pub struct PelletReaction {
     pub gas_generated: Vec<Real>,
     /// Gas rate of each pellet over the last step, mol/s.
     pub gas_rate: Vec<Real>,
-    /// The flat-face colour gradient (see `flat_face_colour_gradient`), 1/m.
-    pub flat_gradient: Real,
+    /// The flat-face colour integral (see `flat_face_colour_integral`).
+    pub flat_integral: Real,
     /// Reactant consumption per particle in the step being taken, mol/s.
     #[serde(skip)]
     pub rates: Vec<Vec<Real>>,
@@ -130,13 +150,13 @@ pub struct PelletReaction {
 
 impl PelletReaction {
     /// `counts`: particles per pellet; `cell`: the particle volume dx^D;
-    /// `flat_gradient` in 1/m.
+    /// `flat_integral`: `flat_face_colour_integral` at the run's h/dx.
     pub fn new(
         reaction: Reaction,
         reactive: Vec<bool>,
         counts: &[usize],
         cell: Real,
-        flat_gradient: Real,
+        flat_integral: Real,
     ) -> Self {
         let inventory: Vec<Vec<Real>> = counts
             .iter()
@@ -161,7 +181,7 @@ impl PelletReaction {
             gas_rate: vec![0.0; counts.len()],
             rates: counts.iter().map(|&n| vec![0.0; n]).collect(),
             inventory,
-            flat_gradient,
+            flat_integral,
             initial_mass: Vec::new(),
         }
     }
@@ -211,7 +231,6 @@ impl PelletReaction {
         let nl = ctx.neighbours;
         let dx = ctx.config.spacing;
         let dt = ctx.dt;
-        let full_shell = <sph_kernels::Space<D> as sph_kernels::Dim>::NEAR_SITES;
         let inventory = &self.inventory[bi];
         let spent = |k: usize| inventory[k] <= 0.0;
         let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
@@ -266,13 +285,6 @@ impl PelletReaction {
                     if spent(k) {
                         continue;
                     }
-                    // On the pellet's surface: a first-shell lattice site
-                    // around it is outside the pellet, or open product.
-                    let surface = adjacency[k].len() < full_shell
-                        || adjacency[k].iter().any(|&j| open[j as usize]);
-                    if !surface {
-                        continue;
-                    }
                     let pairs = nl.of(a);
                     let mut colour = Vector::<D>::zeros();
                     for m in 0..pairs.len() {
@@ -282,7 +294,10 @@ impl PelletReaction {
                             colour += ctx.r_ab(a, b) * (pairs.grad_factor[m] * cell);
                         }
                     }
-                    let area = colour.norm() / self.flat_gradient * dx.powi(D as i32 - 1);
+                    if colour == Vector::<D>::zeros() {
+                        continue;
+                    }
+                    let area = colour.norm() * cell / self.flat_integral;
                     let t = temperature.map_or(0.0, |t| t[a]);
                     let r = self.reaction.surface_rate(t) * area;
                     // Never more than is left.
@@ -408,11 +423,17 @@ mod tests {
     }
 
     #[test]
-    fn flat_face_gradient_is_about_one_over_dx() {
+    fn flat_face_integral_is_about_one_half() {
         // In the continuum the colour gradient integrates to 1 across the
-        // face, so a particle dx thick at the face sees a fraction of 1/dx.
-        let g = flat_face_colour_gradient::<CubicSpline, 2>(1.3);
-        assert!(g > 0.2 && g < 1.0, "{g}");
+        // face, half of it on each side.
+        for h in [1.3, 2.0] {
+            let g2 = flat_face_colour_integral::<CubicSpline, 2>(h);
+            let g3 = flat_face_colour_integral::<CubicSpline, 3>(h);
+            assert!(
+                (g2 - 0.5).abs() < 0.02 && (g3 - 0.5).abs() < 0.03,
+                "{h}: {g2} {g3}"
+            );
+        }
     }
 
     #[test]

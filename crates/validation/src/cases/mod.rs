@@ -19,6 +19,7 @@ pub mod pellet_free;
 pub mod pellet_neutral;
 pub mod pellet_pile;
 pub mod pellet_torque;
+pub mod shrinking_core;
 pub mod stefan;
 pub mod still_bath;
 pub mod taylor_green;
@@ -62,6 +63,7 @@ pub fn all() -> Vec<Case> {
         gas_transport::CASE_KYNCH,
         gas_transport::CASE_LEVEL,
         gas_reaction::CASE_FIRST_ORDER,
+        shrinking_core::CASE,
         gas_reaction::CASE_PLUME,
         extremes::CASE,
     ]
