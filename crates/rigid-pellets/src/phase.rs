@@ -178,6 +178,16 @@ where
         self
     }
 
+    /// Gives the reaction the materials' conductivities k(T), `(T, k)`
+    /// nodes in the fluid's material order, so its rate takes the
+    /// interface temperature (reaction.rs); without them, the particle's.
+    pub fn with_conductivity(mut self, conductivity: Vec<Vec<(Real, Real)>>) -> Self {
+        if let Some(r) = &mut self.reaction {
+            r.conductivity = conductivity;
+        }
+        self
+    }
+
     /// Body of the particle at storage index `a`, if it is a pellet's.
     fn body_of(&self, p: &Particles<D>, a: usize) -> Option<usize> {
         if p.kind[a] != ParticleKind::Rigid {

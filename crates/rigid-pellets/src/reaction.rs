@@ -146,6 +146,11 @@ pub struct PelletReaction {
     /// written before pellets lost mass: their mass then is the initial one).
     #[serde(default)]
     pub initial_mass: Vec<Real>,
+    /// Conductivity k(T) per material, `(T, k)` nodes (W/(m K)), for the
+    /// interface temperature; empty: the rate takes the particle's own
+    /// temperature.
+    #[serde(default)]
+    pub conductivity: Vec<Vec<(Real, Real)>>,
 }
 
 impl PelletReaction {
@@ -183,6 +188,7 @@ impl PelletReaction {
             inventory,
             flat_integral,
             initial_mass: Vec::new(),
+            conductivity: Vec::new(),
         }
     }
 
@@ -298,8 +304,12 @@ impl PelletReaction {
                         continue;
                     }
                     let area = colour.norm() * cell / self.flat_integral;
-                    let t = temperature.map_or(0.0, |t| t[a]);
-                    let r = self.reaction.surface_rate(t) * area;
+                    let r = match temperature {
+                        Some(t) => {
+                            interface_rate(&self.reaction, &self.conductivity, ctx, t, a, &exposed)
+                        }
+                        None => 0.0,
+                    } * area;
                     // Never more than is left.
                     *rates.get_mut(k).unwrap() = if dt > 0.0 {
                         r.min(inventory[k] / dt)
@@ -387,6 +397,54 @@ impl PelletReaction {
             };
         }
     }
+}
+
+/// The surface rate at particle a, mol/(m^2 s): Arrhenius at the
+/// interface temperature of each exposed neighbour b, T_i = (k_a T_a +
+/// k_b T_b) / (k_a + k_b) (flux continuity between the two centres,
+/// each half a spacing from the interface), averaged with the weights
+/// |grad W_ab| of the colour gradient. The particle's centre lags the
+/// interface at a coarse spacing; the interface does not, so the
+/// reacted fraction converges with dx (case
+/// `reaction_interface_convergence_2d`). Without conductivities the
+/// particle's own temperature.
+fn interface_rate<const D: usize>(
+    reaction: &Reaction,
+    conductivity: &[Vec<(Real, Real)>],
+    ctx: &StepContext<D>,
+    t: &[Real],
+    a: usize,
+    exposed: &impl Fn(usize) -> bool,
+) -> Real {
+    if conductivity.is_empty() {
+        return reaction.surface_rate(t[a]);
+    }
+    let p = ctx.particles;
+    let k = |i: usize| {
+        let m = p.material[i] as usize;
+        conductivity
+            .get(m)
+            .map_or(1.0, |nodes| sph_fluid::heat::enthalpy::table(nodes, t[i]))
+    };
+    let k_a = k(a);
+    let pairs = ctx.neighbours.of(a);
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for m in 0..pairs.len() {
+        let b = pairs.index[m] as usize;
+        if !exposed(b) {
+            continue;
+        }
+        let w = pairs.grad_factor[m].abs() * ctx.r_ab(a, b).norm();
+        let k_b = k(b);
+        let t_i = if k_a + k_b > 0.0 {
+            (k_a * t[a] + k_b * t[b]) / (k_a + k_b)
+        } else {
+            0.5 * (t[a] + t[b])
+        };
+        sum += w * reaction.surface_rate(t_i);
+        weight += w;
+    }
+    if weight > 0.0 { sum / weight } else { 0.0 }
 }
 
 /// Field the reaction writes its heat source to: the enthalpy H, J/kg.

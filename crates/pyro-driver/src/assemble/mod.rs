@@ -292,9 +292,23 @@ where
         })
         .collect();
     let ratio = sc.particles.smoothing_ratio;
-    Some(
-        with_kernel!(sc.particles.kernel, K => phase.with_reaction::<K>(r.reaction(), reactive, ratio)),
-    )
+    let phase = with_kernel!(sc.particles.kernel, K => phase.with_reaction::<K>(r.reaction(), reactive, ratio));
+    // With heat, the rate takes the interface temperature.
+    if sc.heat.is_none() {
+        return Some(phase);
+    }
+    let conductivity = sc
+        .materials
+        .iter()
+        .map(|m| {
+            m.heat
+                .conductivity
+                .as_ref()
+                .map(|k| k.nodes())
+                .unwrap_or_default()
+        })
+        .collect();
+    Some(phase.with_conductivity(conductivity))
 }
 
 /// Builds the scene's particles and models without running them (`pyro

@@ -64,6 +64,7 @@ pub fn all() -> Vec<Case> {
         gas_transport::CASE_LEVEL,
         gas_reaction::CASE_FIRST_ORDER,
         shrinking_core::CASE,
+        shrinking_core::CASE_CONVERGENCE,
         gas_reaction::CASE_PLUME,
         extremes::CASE,
     ]

@@ -145,3 +145,130 @@ reactant_density = {density}
         ),
     )
 }
+
+/// The reacted fraction of a cold pellet heating in a hot bath converges
+/// with the spacing.
+pub const CASE_CONVERGENCE: Case = Case {
+    name: "reaction_interface_convergence_2d",
+    order: false,
+    full_only: false,
+    run: run_convergence,
+};
+
+const METRIC_C: &str = "|X(dx) - X(dx/2)| / X(dx/2), reacted fraction";
+/// Self-convergence at first order or better: the finer pair's difference
+/// at most 0.6 of the coarser pair's (2^-1 = 0.5 plus a margin), and the
+/// coarse rung's own difference within 10 %.
+const TOLERANCE_C: f64 = 0.10;
+const RATIO_C: f64 = 0.6;
+
+/// A cold pellet (the paper's: D 20 mm, 1860 kg/m^3, k 19, c_p 1434, at
+/// 300 K) in a hot bath (5860, k 53, c_p 241, at 1773 K), the flow off so
+/// only conduction and the reaction act: the carbothermic rate with its
+/// heat sink. The rate takes the interface temperature between each pellet
+/// particle and its bath neighbours; the reacted fraction at 2 s at R/dx =
+/// 5, 10, 20 must converge.
+fn run_convergence(quick: bool) -> Vec<Row> {
+    let name = CASE_CONVERGENCE.name;
+    let radius = 0.01;
+    let per_radius: &[f64] = if quick {
+        &[5.0, 10.0]
+    } else {
+        &[5.0, 10.0, 20.0]
+    };
+    let t_end = 2.0;
+    let started = Instant::now();
+    let mut got = Vec::new();
+    for &n in per_radius {
+        let dx = radius / n;
+        let box_side = 5.0 * radius;
+        let c = 0.5 * box_side;
+        let src = format!(
+            r#"name = "reaction_convergence"
+dimension = 2
+[particles]
+spacing = {dx}
+[physics]
+flow = false
+[time]
+end = {t_end}
+dt_max = 2e-3
+[heat]
+[[material]]
+name = "bath"
+density = 5860.0
+sound_speed = 20.0
+conductivity = 53.0
+heat_capacity = 241.0
+[[material]]
+name = "pellet"
+density = 1860.0
+sound_speed = 20.0
+conductivity = 19.0
+heat_capacity = 1434.0
+[[fluid_block]]
+material = "bath"
+lo = [0.0, 0.0]
+hi = [{box_side}, {box_side}]
+temperature = 1773.0
+[[pellet]]
+material = "pellet"
+shape = {{ kind = "ball", radius = {radius} }}
+position = [{c}, {c}]
+temperature = 300.0
+[reaction]
+preset = "carbothermic"
+"#
+        );
+        let mut sim = match util::initialised::<2>(&src, "reaction_convergence.toml") {
+            Ok(s) => s,
+            Err(e) => return vec![failed(name, dx, METRIC_C, TOLERANCE_C, e)],
+        };
+        if let Err(e) = util::run_until(&mut sim, t_end, |_| {}) {
+            return vec![failed(name, dx, METRIC_C, TOLERANCE_C, e)];
+        }
+        let x = sim
+            .get::<rigid_pellets::PelletPhase<2>>()
+            .and_then(|p| p.reaction.as_ref())
+            .map_or(f64::NAN, |r| r.reacted_fraction(0));
+        got.push((dx, x, sim.fluid.particles.len(), sim.fluid.step));
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let listing: Vec<String> = got
+        .iter()
+        .map(|(dx, x, _, _)| format!("R/dx {:.0}: X = {x:.5}", radius / dx))
+        .collect();
+    let mut rows = Vec::new();
+    let diffs: Vec<f64> = got
+        .windows(2)
+        .map(|w| (w[0].1 - w[1].1).abs() / w[1].1)
+        .collect();
+    for (i, d) in diffs.iter().enumerate() {
+        let (dx, _, n, steps) = got[i + 1];
+        // The finer pair must shrink at first order or better.
+        let (error, tolerance, metric) = if i == 0 {
+            (*d, TOLERANCE_C, METRIC_C.to_owned())
+        } else {
+            (
+                d / diffs[i - 1],
+                RATIO_C,
+                "ratio of successive |X(dx) - X(dx/2)| (first order: 0.5)".to_owned(),
+            )
+        };
+        rows.push(row(
+            name,
+            dx,
+            n,
+            steps,
+            wall,
+            &metric,
+            error,
+            tolerance,
+            format!(
+                "cold pellet in a hot bath, flow off, carbothermic rate at the interface temperature, t = {t_end} s; {}",
+                listing.join(", ")
+            ),
+        ));
+    }
+    rows
+}
