@@ -59,6 +59,7 @@ pub fn all() -> Vec<Case> {
         pellet_float::CASE_RISE,
         pellet_pile::CASE,
         pellet_torque::CASE,
+        pellet_torque::CASE_3D,
         gas_transport::CASE_CLOSED,
         gas_transport::CASE_KYNCH,
         gas_transport::CASE_LEVEL,

@@ -236,9 +236,270 @@ motion = "prescribed"
 #[cfg(test)]
 mod tests {
     #[test]
+    fn the_shell_is_a_closed_mesh_with_a_cavity() {
+        use rigid_pellets::{ShapeDim, ShapeSpec, parse_obj};
+        use sph_fluid::Vector;
+        use sph_kernels::Space;
+        let (vertices, triangles) = parse_obj(&super::shell_obj(1.0, 1.5)).unwrap();
+        let shape = <Space<3> as ShapeDim<3>>::build(&ShapeSpec::Mesh {
+            vertices,
+            triangles,
+        })
+        .unwrap();
+        let inside = |x: f64, y: f64, z: f64| {
+            <Space<3> as ShapeDim<3>>::contains(&shape, &Vector::<3>::new(x, y, z))
+        };
+        assert!(!inside(0.0, 0.0, 0.0) && !inside(0.5, 0.3, -0.2));
+        assert!(inside(1.25, 0.0, 0.0) && inside(0.0, -0.8, 0.95));
+        assert!(!inside(1.6, 0.0, 0.0));
+    }
+
+    #[test]
     fn the_ring_is_a_closed_band_of_quadrilaterals() {
         let s = super::ring_shape(1.0, 1.5, 8);
         assert_eq!(s.matches("polygon").count(), 8);
         assert!(s.starts_with("{ kind = \"compound\""));
     }
+}
+
+/// The sphere in a spherical shell: the bath's torque against the
+/// concentric-spheres flow (3D, full ladder).
+pub const CASE_3D: Case = Case {
+    name: "pellet_torque_3d",
+    order: false,
+    full_only: true,
+    run: run_3d,
+};
+
+const METRIC_T3: &str = "|T - T_spheres| / |T_spheres| (sphere in a shell)";
+
+/// A sphere of radius R1 turning at Omega inside a fixed concentric shell
+/// of inner radius R2: creeping flow u_phi = (A r + B / r^2) sin(theta),
+/// torque 8 pi mu Omega R1^3 R2^3 / (R2^3 - R1^3) (Landau & Lifshitz,
+/// Fluid Mechanics, section 20, problem 2; R2 -> infinity gives Kirchhoff's
+/// 8 pi mu R^3 Omega). The shell is a prescribed pellet, a closed mesh of
+/// two icospheres (the inner one wound inwards), written to a temporary
+/// OBJ file; the radii are the sampled volumes' radii. Rows at R1 = 6 dx,
+/// h = 2 dx and 1.3 dx, within 5 %. Measured: 5.5 % low at 2 dx, 5.7 %
+/// high at 1.3 dx (Cleary's anisotropy, as in 2D): both fail; 175,616 and
+/// 125,000 particles, 196 s and 143 s.
+fn run_3d(_quick: bool) -> Vec<Row> {
+    [2.0, 1.3].iter().flat_map(|&h| spheres(6.0, h)).collect()
+}
+
+/// An icosphere of `level` subdivisions: unit vertices and outward triangles.
+fn icosphere(level: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
+    let t = (1.0 + 5f64.sqrt()) / 2.0;
+    let mut v: Vec<[f64; 3]> = [
+        [-1.0, t, 0.0],
+        [1.0, t, 0.0],
+        [-1.0, -t, 0.0],
+        [1.0, -t, 0.0],
+        [0.0, -1.0, t],
+        [0.0, 1.0, t],
+        [0.0, -1.0, -t],
+        [0.0, 1.0, -t],
+        [t, 0.0, -1.0],
+        [t, 0.0, 1.0],
+        [-t, 0.0, -1.0],
+        [-t, 0.0, 1.0],
+    ]
+    .to_vec();
+    let norm = |p: [f64; 3]| {
+        let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        [p[0] / l, p[1] / l, p[2] / l]
+    };
+    v.iter_mut().for_each(|p| *p = norm(*p));
+    let mut f: Vec<[u32; 3]> = vec![
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ];
+    for _ in 0..level {
+        let mut mid = std::collections::HashMap::<(u32, u32), u32>::new();
+        let mut next = Vec::with_capacity(f.len() * 4);
+        let mut midpoint = |a: u32, b: u32, v: &mut Vec<[f64; 3]>| -> u32 {
+            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+                let (p, q) = (v[a as usize], v[b as usize]);
+                v.push(norm([p[0] + q[0], p[1] + q[1], p[2] + q[2]]));
+                (v.len() - 1) as u32
+            })
+        };
+        for [a, b, c] in f {
+            let ab = midpoint(a, b, &mut v);
+            let bc = midpoint(b, c, &mut v);
+            let ca = midpoint(c, a, &mut v);
+            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
+        }
+        f = next;
+    }
+    (v, f)
+}
+
+/// OBJ text of the shell between radii `r_in` and `r_out`.
+fn shell_obj(r_in: f64, r_out: f64) -> String {
+    let (v, f) = icosphere(3);
+    let n = v.len() as u32;
+    let mut s = String::new();
+    for r in [r_out, r_in] {
+        for p in &v {
+            s += &format!("v {:.12} {:.12} {:.12}\n", r * p[0], r * p[1], r * p[2]);
+        }
+    }
+    for t in &f {
+        s += &format!("f {} {} {}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+    }
+    // The inner surface faces the cavity: wound the other way.
+    for t in &f {
+        s += &format!("f {} {} {}\n", t[0] + 1 + n, t[2] + 1 + n, t[1] + 1 + n);
+    }
+    s
+}
+
+fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
+    let name = CASE_3D.name;
+    let r1 = 0.006;
+    let r2 = 2.0 * r1;
+    let dx = r1 / per_radius;
+    let (rho, mu, omega) = (1000.0, 1.0, 2.0);
+    let nu = mu / rho;
+    let layers = (2.0 * smoothing + 2.0).ceil() * dx;
+    let r3 = r2 + layers;
+    let half = r3 + layers;
+    let t_relax = (r2 - r1).powi(2) / (PI * PI * nu);
+    let (t_end, t_avg) = (8.0 * t_relax, 5.0 * t_relax);
+    let c0 = 50.0 * omega * r1;
+    let res = format!("R1/dx = {per_radius}, h = {smoothing} dx");
+    let fail = |e: String| {
+        vec![failed(
+            name,
+            dx,
+            METRIC_T3,
+            TOLERANCE_T,
+            format!("{res}: {e}"),
+        )]
+    };
+    let obj = std::env::temp_dir().join(format!(
+        "pyro_torque_shell_{}_{}.obj",
+        std::process::id(),
+        (smoothing * 10.0) as u32
+    ));
+    if let Err(e) = std::fs::write(&obj, shell_obj(r2, r3)) {
+        return fail(format!("cannot write {}: {e}", obj.display()));
+    }
+    let c = half;
+    let src = format!(
+        r#"name = "pellet_torque_3d"
+dimension = 3
+[particles]
+spacing = {dx}
+smoothing_ratio = {smoothing}
+[time]
+end = {t_end}
+[[material]]
+name = "bath"
+density = {rho}
+viscosity = {mu}
+sound_speed = {c0}
+[[material]]
+name = "solid"
+density = {rho}
+viscosity = {mu}
+sound_speed = {c0}
+[[fluid_block]]
+material = "bath"
+lo = [0.0, 0.0, 0.0]
+hi = [{w}, {w}, {w}]
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [{w}, {w}, {w}]
+[[pellet]]
+material = "solid"
+shape = {{ kind = "ball", radius = {r1} }}
+position = [{c}, {c}, {c}]
+angular_velocity = [0.0, 0.0, {omega}]
+motion = "prescribed"
+[[pellet]]
+material = "solid"
+shape = {{ kind = "mesh", file = "{file}" }}
+position = [{c}, {c}, {c}]
+motion = "prescribed"
+"#,
+        w = 2.0 * half,
+        file = obj.display(),
+    );
+    let started = Instant::now();
+    let built = util::initialised::<3>(&src, "pellet_torque_3d.toml");
+    let _ = std::fs::remove_file(&obj);
+    let mut sim = match built {
+        Ok(s) => s,
+        Err(e) => return fail(e),
+    };
+    let (disc, gap) = {
+        let p = &sim.fluid.particles;
+        let Some(b) = util::pellet_body(&sim, 0) else {
+            return fail("the sphere is missing".into());
+        };
+        let mid = 0.5 * (r2 + r3);
+        let gap = (0..p.len())
+            .filter(|&a| {
+                p.kind[a] == sph_fluid::ParticleKind::Fluid
+                    && (p.position[a] - b.position).norm() < mid
+            })
+            .count();
+        (b.offsets.len(), gap)
+    };
+    let cell = dx * dx * dx;
+    let cube = |n: f64| (3.0 * n * cell / (4.0 * PI)).cbrt();
+    let r1s = cube(disc as f64);
+    let r2s = (r1s.powi(3) + cube(gap as f64).powi(3)).cbrt();
+    let spheres =
+        |a: f64, b: f64| 8.0 * PI * mu * omega * a.powi(3) * b.powi(3) / (b.powi(3) - a.powi(3));
+    let reference = spheres(r1s, r2s);
+    let (mut torque, mut n) = (0.0, 0usize);
+    let r = util::run_until(&mut sim, t_end, |sim| {
+        if sim.fluid.time < t_avg {
+            return;
+        }
+        if let Some(d) = util::pellet_body(sim, 0) {
+            torque += d.fluid_torque[2];
+            n += 1;
+        }
+    });
+    if let Err(e) = r {
+        return fail(e);
+    }
+    let torque = torque / n.max(1) as f64;
+    vec![row(
+        name,
+        dx,
+        sim.fluid.particles.len(),
+        sim.fluid.step,
+        started.elapsed().as_secs_f64(),
+        METRIC_T3,
+        (-torque - reference).abs() / reference,
+        TOLERANCE_T,
+        format!(
+            "{res}: T_z = {torque:.5e} N m vs -{reference:.5e} (sampled R1 = {r1s:.5} m, R2 = {r2s:.5} m; \
+             nominal radii give {:.5e}), mean of {n} steps over t {t_avg:.4}-{t_end:.4} s",
+            spheres(r1, r2)
+        ),
+    )]
 }
