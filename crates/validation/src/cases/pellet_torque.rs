@@ -233,35 +233,6 @@ motion = "prescribed"
     ]
 }
 
-#[cfg(test)]
-mod tests {
-    #[test]
-    fn the_shell_is_a_closed_mesh_with_a_cavity() {
-        use rigid_pellets::{ShapeDim, ShapeSpec, parse_obj};
-        use sph_fluid::Vector;
-        use sph_kernels::Space;
-        let (vertices, triangles) = parse_obj(&super::shell_obj(1.0, 1.5)).unwrap();
-        let shape = <Space<3> as ShapeDim<3>>::build(&ShapeSpec::Mesh {
-            vertices,
-            triangles,
-        })
-        .unwrap();
-        let inside = |x: f64, y: f64, z: f64| {
-            <Space<3> as ShapeDim<3>>::contains(&shape, &Vector::<3>::new(x, y, z))
-        };
-        assert!(!inside(0.0, 0.0, 0.0) && !inside(0.5, 0.3, -0.2));
-        assert!(inside(1.25, 0.0, 0.0) && inside(0.0, -0.8, 0.95));
-        assert!(!inside(1.6, 0.0, 0.0));
-    }
-
-    #[test]
-    fn the_ring_is_a_closed_band_of_quadrilaterals() {
-        let s = super::ring_shape(1.0, 1.5, 8);
-        assert_eq!(s.matches("polygon").count(), 8);
-        assert!(s.starts_with("{ kind = \"compound\""));
-    }
-}
-
 /// The sphere in a spherical shell: the bath's torque against the
 /// concentric-spheres flow (3D, full ladder).
 pub const CASE_3D: Case = Case {
@@ -502,4 +473,33 @@ motion = "prescribed"
             spheres(r1, r2)
         ),
     )]
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_shell_is_a_closed_mesh_with_a_cavity() {
+        use rigid_pellets::{ShapeDim, ShapeSpec, parse_obj};
+        use sph_fluid::Vector;
+        use sph_kernels::Space;
+        let (vertices, triangles) = parse_obj(&super::shell_obj(1.0, 1.5)).unwrap();
+        let shape = <Space<3> as ShapeDim<3>>::build(&ShapeSpec::Mesh {
+            vertices,
+            triangles,
+        })
+        .unwrap();
+        let inside = |x: f64, y: f64, z: f64| {
+            <Space<3> as ShapeDim<3>>::contains(&shape, &Vector::<3>::new(x, y, z))
+        };
+        assert!(!inside(0.0, 0.0, 0.0) && !inside(0.5, 0.3, -0.2));
+        assert!(inside(1.25, 0.0, 0.0) && inside(0.0, -0.8, 0.95));
+        assert!(!inside(1.6, 0.0, 0.0));
+    }
+
+    #[test]
+    fn the_ring_is_a_closed_band_of_quadrilaterals() {
+        let s = super::ring_shape(1.0, 1.5, 8);
+        assert_eq!(s.matches("polygon").count(), 8);
+        assert!(s.starts_with("{ kind = \"compound\""));
+    }
 }
