@@ -347,8 +347,9 @@ where
 /// the body, carrying its share of momentum: the velocity and angular
 /// velocity are unchanged (the angular momentum scales with the inertia).
 fn lose_mass<const D: usize>(
-    r: &mut crate::PelletReaction,
+    r: &crate::PelletReaction,
     bodies: &mut [RigidBody<D>],
+    dt: Real,
     time: Real,
 ) -> Result<(), PhaseError>
 where
@@ -357,22 +358,22 @@ where
     if r.reaction.gas_molar_mass == 0.0 {
         return Ok(());
     }
-    if r.initial_mass.len() != bodies.len() {
-        r.initial_mass = bodies.iter().map(|b| b.mass).collect();
-    }
     for (bi, b) in bodies.iter_mut().enumerate() {
-        let mass = r.initial_mass[bi] - r.mass_lost(bi);
-        if mass == b.mass {
+        let lost = r.gas_rate[bi] * dt * r.reaction.gas_molar_mass;
+        if lost == 0.0 {
             continue;
         }
-        if mass <= 0.01 * r.initial_mass[bi] {
+        let mass = b.mass - lost;
+        // The mass before any reaction: what is left plus all that left.
+        let initial = b.mass + r.mass_lost(bi) - lost;
+        if mass <= 0.01 * initial {
             return Err(PhaseError {
                 phase: "pellets",
                 reason: format!(
                     "pellet {} has lost {:.1} % of its mass to its gas at t = {time:.6} s: \
                      gas_molar_mass x gas_yield x reactant_density exceeds the pellet's density",
                     bi + 1,
-                    100.0 * (1.0 - mass / r.initial_mass[bi])
+                    100.0 * (1.0 - mass / initial)
                 ),
             });
         }
@@ -431,7 +432,7 @@ where
         }
         if let Some(r) = &mut self.reaction {
             r.advance(dt);
-            lose_mass(r, &mut self.bodies, ctx.time)?;
+            lose_mass(r, &mut self.bodies, dt, ctx.time)?;
         }
         for (bi, b) in self.bodies.iter_mut().enumerate() {
             b.half_kick(dt);

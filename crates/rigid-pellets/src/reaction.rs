@@ -142,10 +142,6 @@ pub struct PelletReaction {
     /// Reactant consumption per particle in the step being taken, mol/s.
     #[serde(skip)]
     pub rates: Vec<Vec<Real>>,
-    /// Each pellet's mass before it reacted, kg (empty in a checkpoint
-    /// written before pellets lost mass: their mass then is the initial one).
-    #[serde(default)]
-    pub initial_mass: Vec<Real>,
     /// Conductivity k(T) per material, `(T, k)` nodes (W/(m K)), for the
     /// interface temperature; empty: the rate takes the particle's own
     /// temperature.
@@ -187,7 +183,6 @@ impl PelletReaction {
             rates: counts.iter().map(|&n| vec![0.0; n]).collect(),
             inventory,
             flat_integral,
-            initial_mass: Vec::new(),
             conductivity: Vec::new(),
         }
     }
@@ -286,30 +281,42 @@ impl PelletReaction {
                 }
             }
             RateLaw::Arrhenius { .. } => {
-                let temperature = p.scalar(TEMPERATURE);
+                let Some(t) = p.scalar(TEMPERATURE) else {
+                    return;
+                };
+                let interface = Interface {
+                    conductivity: &self.conductivity,
+                    material: &p.material,
+                    temperature: t,
+                };
                 for (k, &a) in index.iter().enumerate() {
                     if spent(k) {
                         continue;
                     }
+                    // One pass over the pairs: the colour gradient (the
+                    // area) and the rate at each pair's interface
+                    // temperature, weighted by |grad W_ab|.
+                    let k_a = interface.conductivity_of(a);
                     let pairs = nl.of(a);
                     let mut colour = Vector::<D>::zeros();
+                    let (mut rate, mut weight) = (0.0, 0.0);
                     for m in 0..pairs.len() {
                         let b = pairs.index[m] as usize;
-                        if exposed(b) {
-                            // grad_a W_ab = F r_ab; the exposed medium's volume is a cell.
-                            colour += ctx.r_ab(a, b) * (pairs.grad_factor[m] * cell);
+                        if !exposed(b) {
+                            continue;
                         }
+                        let r_ab = ctx.r_ab(a, b);
+                        // grad_a W_ab = F r_ab; the exposed medium's volume is a cell.
+                        colour += r_ab * (pairs.grad_factor[m] * cell);
+                        let w = pairs.grad_factor[m].abs() * r_ab.norm();
+                        rate += w * self.reaction.surface_rate(interface.temperature(a, k_a, b));
+                        weight += w;
                     }
-                    if colour == Vector::<D>::zeros() {
+                    if weight == 0.0 {
                         continue;
                     }
                     let area = colour.norm() * cell / self.flat_integral;
-                    let r = match temperature {
-                        Some(t) => {
-                            interface_rate(&self.reaction, &self.conductivity, ctx, t, a, &exposed)
-                        }
-                        None => 0.0,
-                    } * area;
+                    let r = rate / weight * area;
                     // Never more than is left.
                     *rates.get_mut(k).unwrap() = if dt > 0.0 {
                         r.min(inventory[k] / dt)
@@ -399,52 +406,42 @@ impl PelletReaction {
     }
 }
 
-/// The surface rate at particle a, mol/(m^2 s): Arrhenius at the
-/// interface temperature of each exposed neighbour b, T_i = (k_a T_a +
-/// k_b T_b) / (k_a + k_b) (flux continuity between the two centres,
-/// each half a spacing from the interface), averaged with the weights
-/// |grad W_ab| of the colour gradient. The particle's centre lags the
-/// interface at a coarse spacing; the interface does not, so the
-/// reacted fraction converges with dx (case
-/// `reaction_interface_convergence_2d`). Without conductivities the
-/// particle's own temperature.
-fn interface_rate<const D: usize>(
-    reaction: &Reaction,
-    conductivity: &[Vec<(Real, Real)>],
-    ctx: &StepContext<D>,
-    t: &[Real],
-    a: usize,
-    exposed: &impl Fn(usize) -> bool,
-) -> Real {
-    if conductivity.is_empty() {
-        return reaction.surface_rate(t[a]);
+/// The temperature at which a pellet particle a reacts towards an exposed
+/// neighbour b: the interface temperature T_i = (k_a T_a + k_b T_b) /
+/// (k_a + k_b) (flux continuity between the two centres, each half a
+/// spacing from the interface). The particle's centre lags the interface at
+/// a coarse spacing; the interface does not, so the reacted fraction
+/// converges with dx (case `reaction_interface_convergence_2d`). Without
+/// conductivities, the particle's own temperature.
+struct Interface<'a> {
+    /// `PelletReaction::conductivity`.
+    conductivity: &'a [Vec<(Real, Real)>],
+    /// Material of every particle.
+    material: &'a [u16],
+    /// K
+    temperature: &'a [Real],
+}
+
+impl Interface<'_> {
+    /// k(T_i) of particle i, W/(m K) (0 without conductivities).
+    fn conductivity_of(&self, i: usize) -> Real {
+        self.conductivity
+            .get(self.material[i] as usize)
+            .map_or(0.0, |nodes| {
+                sph_fluid::heat::enthalpy::table(nodes, self.temperature[i])
+            })
     }
-    let p = ctx.particles;
-    let k = |i: usize| {
-        let m = p.material[i] as usize;
-        conductivity
-            .get(m)
-            .map_or(1.0, |nodes| sph_fluid::heat::enthalpy::table(nodes, t[i]))
-    };
-    let k_a = k(a);
-    let pairs = ctx.neighbours.of(a);
-    let (mut sum, mut weight) = (0.0, 0.0);
-    for m in 0..pairs.len() {
-        let b = pairs.index[m] as usize;
-        if !exposed(b) {
-            continue;
-        }
-        let w = pairs.grad_factor[m].abs() * ctx.r_ab(a, b).norm();
-        let k_b = k(b);
-        let t_i = if k_a + k_b > 0.0 {
+
+    /// T_i between a (conductivity `k_a`) and b, K.
+    fn temperature(&self, a: usize, k_a: Real, b: usize) -> Real {
+        let t = self.temperature;
+        let k_b = self.conductivity_of(b);
+        if k_a + k_b > 0.0 {
             (k_a * t[a] + k_b * t[b]) / (k_a + k_b)
         } else {
-            0.5 * (t[a] + t[b])
-        };
-        sum += w * reaction.surface_rate(t_i);
-        weight += w;
+            t[a]
+        }
     }
-    if weight > 0.0 { sum / weight } else { 0.0 }
 }
 
 /// Field the reaction writes its heat source to: the enthalpy H, J/kg.

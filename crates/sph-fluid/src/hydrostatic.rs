@@ -61,15 +61,12 @@ pub struct HydrostaticReference<const D: usize> {
     weight_norm: Real,
     /// Unit vector against gravity.
     up: Vector<D>,
-    /// Height z_s of the lowest free-surface particle (or, in a closed,
-    /// full box, of the highest fluid particle), m.
-    level: Real,
     /// Ramp length L, m.
     ramp: Real,
-    /// Height of the lowest free-surface particle on this rank, m
-    /// (infinite: none).
+    /// Height of the lowest free-surface particle, m (infinite: none),
+    /// on this rank until `with_levels` gives the whole domain's.
     surface: Real,
-    /// Height of the highest fluid particle on this rank, m.
+    /// Height of the highest fluid particle, m (as `surface`).
     top: Real,
     /// A uniform pressure added to the reference, Pa (closed boxes only:
     /// `with_offset`).
@@ -145,18 +142,14 @@ impl<const D: usize> HydrostaticReference<D> {
                 |x, y| (x.0.min(y.0), x.1.max(y.1)),
             );
         let weight = gravity * (split.fraction * lightest);
-        top.is_finite().then(|| {
-            Self {
-                weight,
-                weight_norm: weight.norm(),
-                up,
-                level: top,
-                ramp: RAMP * h,
-                surface,
-                top,
-                offset: 0.0,
-            }
-            .with_levels(surface, top)
+        top.is_finite().then(|| Self {
+            weight,
+            weight_norm: weight.norm(),
+            up,
+            ramp: RAMP * h,
+            surface,
+            top,
+            offset: 0.0,
         })
     }
 
@@ -173,9 +166,7 @@ impl<const D: usize> HydrostaticReference<D> {
     /// reference hangs from the highest fluid particle, where the pressure
     /// is lowest.
     pub fn with_levels(self, surface: Real, top: Real) -> Self {
-        let level = if surface.is_finite() { surface } else { top };
         Self {
-            level,
             surface,
             top,
             ..self
@@ -198,20 +189,20 @@ impl<const D: usize> HydrostaticReference<D> {
         Self { offset, ..self }
     }
 
-    /// The uniform offset, Pa.
-    pub fn offset(&self) -> Real {
-        self.offset
-    }
-
-    /// Height z_s of the lowest free-surface particle, m.
+    /// The level the column hangs from, m: the lowest free-surface
+    /// particle, or in a closed, full box the highest fluid particle.
     pub fn level(&self) -> Real {
-        self.level
+        if self.surface.is_finite() {
+            self.surface
+        } else {
+            self.top
+        }
     }
 
     /// (p_ref, grad p_ref) at `x`, Pa and Pa/m.
     #[inline(always)]
     pub fn at(&self, x: &Vector<D>) -> (Real, Vector<D>) {
-        let s = self.level - self.up.dot(x);
+        let s = self.level() - self.up.dot(x);
         if s <= 0.0 {
             return (self.offset, Vector::<D>::zeros());
         }
@@ -237,7 +228,6 @@ mod tests {
             weight: Vector::<2>::new(0.0, -9.81 * 900.0),
             weight_norm: 9.81 * 900.0,
             up: Vector::<2>::new(0.0, 1.0),
-            level: 1.0,
             ramp: 0.1,
             surface: 1.0,
             top: 1.2,

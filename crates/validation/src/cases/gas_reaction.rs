@@ -87,7 +87,8 @@ fn run_first_order(quick: bool) -> Vec<Row> {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
-    let y0 = util::pellet_body(&sim, 0).map_or(f64::NAN, |b| b.position[1]);
+    let (m0, y0) =
+        util::pellet_body(&sim, 0).map_or((f64::NAN, f64::NAN), |b| (b.mass, b.position[1]));
     let reacted = |s: &pyro_driver::Scheme<2>| -> (f64, f64) {
         s.get::<rigid_pellets::PelletPhase<2>>()
             .and_then(|p| p.reaction.as_ref())
@@ -111,19 +112,8 @@ fn run_first_order(quick: bool) -> Vec<Row> {
         return fail(e);
     }
     let (x, n0) = reacted(&sim);
-    let (m0, m_end, y_end) = {
-        let body = util::pellet_body(&sim, 0);
-        let m0 = sim
-            .get::<rigid_pellets::PelletPhase<2>>()
-            .and_then(|p| p.reaction.as_ref())
-            .and_then(|r| r.initial_mass.first().copied())
-            .unwrap_or(f64::NAN);
-        (
-            m0,
-            body.as_ref().map_or(f64::NAN, |b| b.mass),
-            body.as_ref().map_or(f64::NAN, |b| b.position[1]),
-        )
-    };
+    let (m_end, y_end) =
+        util::pellet_body(&sim, 0).map_or((f64::NAN, f64::NAN), |b| (b.mass, b.position[1]));
     let generated = total(&sim, "gas_generated");
     let in_bath = total(&sim, "gas_in_bath");
     let vented = total(&sim, "gas_vented");

@@ -94,26 +94,78 @@ fn ring_shape(r_in: f64, r_out: f64, n: usize) -> String {
     format!("{{ kind = \"compound\", parts = [{}] }}", parts.join(", "))
 }
 
-fn couette(per_radius: f64, smoothing: f64) -> Vec<Row> {
-    let name = CASE.name;
-    let r1 = 0.01;
-    let r2 = 2.0 * r1;
-    let dx = r1 / per_radius;
-    let (rho, mu, omega) = (1000.0, 1.0, 2.0);
-    let nu = mu / rho;
-    // Ring thick enough that no kernel reaches through it.
-    let r3 = r2 + (2.0 * smoothing + 2.0).ceil() * dx;
-    let half = r3 + (2.0 * smoothing + 2.0).ceil() * dx;
-    let t_relax = (r2 - r1).powi(2) / (PI * PI * nu);
-    let t_end = 8.0 * t_relax;
-    let t_avg = 5.0 * t_relax;
-    // c0 = 50 x the disc's rim speed: pressure waves cross the gap many
-    // times per viscous time, and density errors stay ~4e-4.
-    let c0 = 50.0 * omega * r1;
-    let c = half;
-    let src = format!(
-        r#"name = "pellet_torque"
-dimension = 2
+/// The set-up both torque cases share: a ball of radius `r1` turned at
+/// `omega` inside a fixed solid of inner radius r2 = 2 r1, the gap filled
+/// with a viscous bath, no gravity, in a closed box.
+#[derive(Clone, Copy)]
+struct Gap {
+    r1: f64,
+    r2: f64,
+    /// Outer radius of the fixed solid, m: thick enough that no kernel
+    /// reaches through it.
+    r3: f64,
+    dx: f64,
+    smoothing: f64,
+    rho: f64,
+    mu: f64,
+    omega: f64,
+    /// Half the box's side, m.
+    half: f64,
+    /// 8 viscous times (R2 - R1)^2 / (pi^2 nu) of the gap's slowest mode, s.
+    t_end: f64,
+    /// The torques are averaged from here on (5 viscous times), s.
+    t_avg: f64,
+}
+
+impl Gap {
+    fn new(r1: f64, per_radius: f64, smoothing: f64) -> Self {
+        let r2 = 2.0 * r1;
+        let dx = r1 / per_radius;
+        let (rho, mu, omega) = (1000.0, 1.0, 2.0);
+        let layers = (2.0 * smoothing + 2.0).ceil() * dx;
+        let t_relax = (r2 - r1).powi(2) / (PI * PI * mu / rho);
+        Self {
+            r1,
+            r2,
+            r3: r2 + layers,
+            dx,
+            smoothing,
+            rho,
+            mu,
+            omega,
+            half: r2 + 2.0 * layers,
+            t_end: 8.0 * t_relax,
+            t_avg: 5.0 * t_relax,
+        }
+    }
+
+    /// The scene in `dim` dimensions with the fixed solid's `shape` (TOML);
+    /// the turning ball and the solid are prescribed pellets centred in the
+    /// box. c0 = 50 x the rim speed: pressure waves cross the gap many times
+    /// per viscous time, and density errors stay ~4e-4.
+    fn scene(&self, dim: usize, shape: &str) -> String {
+        let Self {
+            r1,
+            dx,
+            smoothing,
+            rho,
+            mu,
+            omega,
+            half,
+            t_end,
+            ..
+        } = *self;
+        let c0 = 50.0 * omega * r1;
+        let vector = |x: f64| format!("[{}]", vec![x.to_string(); dim].join(", "));
+        let (lo, hi, centre) = (vector(0.0), vector(2.0 * half), vector(half));
+        let spin = if dim == 2 {
+            omega.to_string()
+        } else {
+            format!("[0.0, 0.0, {omega}]")
+        };
+        format!(
+            r#"name = "pellet_torque"
+dimension = {dim}
 [particles]
 spacing = {dx}
 smoothing_ratio = {smoothing}
@@ -131,26 +183,42 @@ viscosity = {mu}
 sound_speed = {c0}
 [[fluid_block]]
 material = "bath"
-lo = [0.0, 0.0]
-hi = [{w}, {w}]
+lo = {lo}
+hi = {hi}
 [tank]
-lo = [0.0, 0.0]
-hi = [{w}, {w}]
+lo = {lo}
+hi = {hi}
 [[pellet]]
 material = "solid"
 shape = {{ kind = "ball", radius = {r1} }}
-position = [{c}, {c}]
-angular_velocity = {omega}
+position = {centre}
+angular_velocity = {spin}
 motion = "prescribed"
 [[pellet]]
 material = "solid"
-shape = {ring}
-position = [{c}, {c}]
+shape = {shape}
+position = {centre}
 motion = "prescribed"
-"#,
-        w = 2.0 * half,
-        ring = ring_shape(r2, r3, 64),
-    );
+"#
+        )
+    }
+}
+
+fn couette(per_radius: f64, smoothing: f64) -> Vec<Row> {
+    let name = CASE.name;
+    let r1 = 0.01;
+    let g = Gap::new(r1, per_radius, smoothing);
+    let Gap {
+        r2,
+        r3,
+        dx,
+        mu,
+        omega,
+        t_end,
+        t_avg,
+        ..
+    } = g;
+    let src = g.scene(2, &ring_shape(r2, r3, 64));
     let res = format!("R1/dx = {per_radius}, h = {smoothing} dx");
     let fail = |e: String| {
         vec![
@@ -347,16 +415,17 @@ fn shell_obj(r_in: f64, r_out: f64) -> String {
 fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
     let name = CASE_3D.name;
     let r1 = 0.006;
-    let r2 = 2.0 * r1;
-    let dx = r1 / per_radius;
-    let (rho, mu, omega) = (1000.0, 1.0, 2.0);
-    let nu = mu / rho;
-    let layers = (2.0 * smoothing + 2.0).ceil() * dx;
-    let r3 = r2 + layers;
-    let half = r3 + layers;
-    let t_relax = (r2 - r1).powi(2) / (PI * PI * nu);
-    let (t_end, t_avg) = (8.0 * t_relax, 5.0 * t_relax);
-    let c0 = 50.0 * omega * r1;
+    let g = Gap::new(r1, per_radius, smoothing);
+    let Gap {
+        r2,
+        r3,
+        dx,
+        mu,
+        omega,
+        t_end,
+        t_avg,
+        ..
+    } = g;
     let res = format!("R1/dx = {per_radius}, h = {smoothing} dx");
     let fail = |e: String| {
         vec![failed(
@@ -375,46 +444,9 @@ fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
     if let Err(e) = std::fs::write(&obj, shell_obj(r2, r3)) {
         return fail(format!("cannot write {}: {e}", obj.display()));
     }
-    let c = half;
-    let src = format!(
-        r#"name = "pellet_torque_3d"
-dimension = 3
-[particles]
-spacing = {dx}
-smoothing_ratio = {smoothing}
-[time]
-end = {t_end}
-[[material]]
-name = "bath"
-density = {rho}
-viscosity = {mu}
-sound_speed = {c0}
-[[material]]
-name = "solid"
-density = {rho}
-viscosity = {mu}
-sound_speed = {c0}
-[[fluid_block]]
-material = "bath"
-lo = [0.0, 0.0, 0.0]
-hi = [{w}, {w}, {w}]
-[tank]
-lo = [0.0, 0.0, 0.0]
-hi = [{w}, {w}, {w}]
-[[pellet]]
-material = "solid"
-shape = {{ kind = "ball", radius = {r1} }}
-position = [{c}, {c}, {c}]
-angular_velocity = [0.0, 0.0, {omega}]
-motion = "prescribed"
-[[pellet]]
-material = "solid"
-shape = {{ kind = "mesh", file = "{file}" }}
-position = [{c}, {c}, {c}]
-motion = "prescribed"
-"#,
-        w = 2.0 * half,
-        file = obj.display(),
+    let src = g.scene(
+        3,
+        &format!("{{ kind = \"mesh\", file = \"{}\" }}", obj.display()),
     );
     let started = Instant::now();
     let built = util::initialised::<3>(&src, "pellet_torque_3d.toml");
