@@ -109,6 +109,7 @@ fn main() {
         angular_velocity: vec![0.0],
         density: materials[1].density,
         prescribed: false,
+        pinned: false,
     };
     let placed = place_pellet(&spec, DX, &Vector::<2>::zeros()).expect("a valid pellet");
     let bath_mass = materials[0].density * DX * DX;

@@ -10,6 +10,8 @@
 //! A prescribed (kinematic) body keeps the velocity and angular velocity it
 //! was given whatever its loads: a stirrer, a lance, or the turning disc of
 //! a torque measurement. Its loads are still evaluated and reported.
+//! A pinned body keeps its velocity but turns freely under its torque: a
+//! body on an axle, such as a paddle the bath turns.
 
 use crate::RigidDim;
 use serde::{Deserialize, Serialize};
@@ -58,6 +60,10 @@ where
     /// this angular velocity (rad/s) for the whole run; `None`: free.
     #[serde(default)]
     pub prescribed: Option<Ang<D>>,
+    /// The centre of mass keeps `velocity` whatever the force (an axle);
+    /// the body turns under its torque. Ignored when `prescribed`.
+    #[serde(default)]
+    pub pinned: bool,
     /// Body-frame offsets of its particles from the centre of mass, m.
     pub offsets: Vec<Vector<D>>,
     /// Stable ids of its SPH particles, in the order of `offsets`.
@@ -90,6 +96,12 @@ where
     /// First half kick and drift (see the module comment).
     pub fn kick_drift(&mut self, dt: Real) {
         self.half_kick(dt);
+        self.drift(dt);
+    }
+
+    /// The drift alone: X += dt V, q turns at L (a prescribed body's L
+    /// follows its fixed omega).
+    pub fn drift(&mut self, dt: Real) {
         self.position += self.velocity * dt;
         self.orientation = <Space<D>>::drift_orientation(
             &self.orientation,
@@ -105,23 +117,31 @@ where
         }
     }
 
-    /// V += dt/2 F/M, L += dt/2 tau (nothing for a prescribed body).
+    /// V += dt/2 F/M, L += dt/2 tau (nothing for a prescribed body, L only
+    /// for a pinned one).
     pub fn half_kick(&mut self, dt: Real) {
         if self.prescribed.is_some() {
             return;
         }
-        self.velocity += self.force * (0.5 * dt / self.mass);
+        if !self.pinned {
+            self.velocity += self.force * (0.5 * dt / self.mass);
+        }
         self.angular_momentum = self.angular_momentum + self.torque * (0.5 * dt);
     }
 
     /// The body's linear and angular acceleration under its loads, m/s^2
-    /// and rad/s^2 (world frame; zero for a prescribed body).
+    /// and rad/s^2 (world frame; zero for a prescribed body, the linear
+    /// part zero for a pinned one).
     pub fn accelerations(&self) -> (Vector<D>, Ang<D>) {
         if self.prescribed.is_some() {
             return (Vector::<D>::zeros(), <Space<D>>::zero_angular());
         }
         (
-            self.force / self.mass,
+            if self.pinned {
+                Vector::<D>::zeros()
+            } else {
+                self.force / self.mass
+            },
             <Space<D>>::angular_velocity(&self.orientation, &self.inertia, &self.torque),
         )
     }
@@ -159,6 +179,7 @@ mod tests {
             contact_force: Vector::<3>::zeros(),
             fluid_torque: Vector3::zeros(),
             prescribed: None,
+            pinned: false,
             offsets: vec![],
             particle_ids: vec![],
         }
@@ -238,6 +259,7 @@ mod tests {
             contact_force: Vector::<2>::zeros(),
             fluid_torque: 0.0,
             prescribed: None,
+            pinned: false,
             offsets: vec![Vector::<2>::new(0.1, 0.0)],
             particle_ids: vec![0],
         };
@@ -272,5 +294,32 @@ mod tests {
         let free = <Space<3>>::angular_velocity(&b.orientation, &b.inertia, &b.angular_momentum);
         assert!((free - w).norm() < 1e-12, "{free}");
         assert_eq!(b.accelerations().0, Vector::<3>::zeros());
+    }
+    /// A pinned body under a constant force and torque: its centre moves at
+    /// the constant velocity it was given, and L grows as tau t, exactly
+    /// (the free kick of L is untouched).
+    #[test]
+    fn a_pinned_body_turns_but_keeps_its_velocity() {
+        let inertia = Matrix3::from_diagonal(&Vector3::new(2.0, 2.0, 5.0));
+        let mut b = free_body_3d(inertia, Vector3::zeros());
+        b.pinned = true;
+        b.force = Vector::<3>::new(1.0, 2.0, 3.0);
+        b.torque = Vector3::new(-1.0, 0.5, 2.0);
+        let (v0, x0, l0) = (b.velocity, b.position, b.angular_momentum);
+        for _ in 0..1000 {
+            b.kick_drift(1e-3);
+            b.half_kick(1e-3);
+        }
+        assert_eq!(b.velocity, v0);
+        assert!((b.position - x0 - v0).norm() < 1e-13);
+        let l = l0 + b.torque * 1.0;
+        assert!(
+            (b.angular_momentum - l).norm() < 1e-12,
+            "{}",
+            b.angular_momentum
+        );
+        let (acc, alpha) = b.accelerations();
+        assert_eq!(acc, Vector::<3>::zeros());
+        assert!(alpha.norm() > 0.1);
     }
 }

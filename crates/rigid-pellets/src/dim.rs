@@ -34,6 +34,7 @@ pub trait RigidDim<const D: usize>: sph_kernels::Dim + Copy + Send + Sync + 'sta
         + Sync
         + Serialize
         + DeserializeOwned
+        + Add<Output = Self::Inertia>
         + Mul<Real, Output = Self::Inertia>;
 
     /// The orientation of no rotation.
@@ -54,6 +55,8 @@ pub trait RigidDim<const D: usize>: sph_kernels::Dim + Copy + Send + Sync + 'sta
     fn orientation_names() -> &'static [&'static str];
     /// R r.
     fn rotate(q: &Self::Orientation, r: &Vector<D>) -> Vector<D>;
+    /// R^T r: a world vector in the body frame.
+    fn rotate_back(q: &Self::Orientation, r: &Vector<D>) -> Vector<D>;
     /// omega x r, m/s.
     fn cross(w: &Self::Angular, r: &Vector<D>) -> Vector<D>;
     /// r x f, N m.
@@ -124,6 +127,9 @@ impl RigidDim<2> for Space<2> {
         let (s, c) = q.sin_cos();
         Vector::<2>::new(c * r[0] - s * r[1], s * r[0] + c * r[1])
     }
+    fn rotate_back(q: &Real, r: &Vector<2>) -> Vector<2> {
+        Self::rotate(&-q, r)
+    }
     fn cross(w: &Real, r: &Vector<2>) -> Vector<2> {
         Vector::<2>::new(-w * r[1], w * r[0])
     }
@@ -184,6 +190,9 @@ impl RigidDim<3> for Space<3> {
     }
     fn rotate(q: &Self::Orientation, r: &Vector<3>) -> Vector<3> {
         q * r
+    }
+    fn rotate_back(q: &Self::Orientation, r: &Vector<3>) -> Vector<3> {
+        q.inverse_transform_vector(r)
     }
     fn cross(w: &Vector3<Real>, r: &Vector<3>) -> Vector<3> {
         w.cross(r)

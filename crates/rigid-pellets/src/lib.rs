@@ -15,6 +15,7 @@ pub mod packing;
 pub mod phase;
 pub mod reaction;
 pub mod sampling;
+pub mod shell;
 
 pub use body::RigidBody;
 pub use config::{PelletConfig, RateLawKind, ReactionConfig, ReactionPreset};

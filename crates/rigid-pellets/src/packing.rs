@@ -25,6 +25,9 @@ pub struct PelletSpec<const D: usize> {
     /// Kinematic: the pellet keeps `velocity` and `angular_velocity` for the
     /// whole run (`RigidBody::prescribed`).
     pub prescribed: bool,
+    /// The centre keeps `velocity`, the body turns freely
+    /// (`RigidBody::pinned`).
+    pub pinned: bool,
 }
 
 /// A pellet ready to become particles.
@@ -103,6 +106,7 @@ where
         contact_force: Vector::<D>::zeros(),
         fluid_torque: <Space<D>>::zero_angular(),
         prescribed: spec.prescribed.then_some(omega),
+        pinned: spec.pinned,
         offsets: sampled.offsets.clone(),
         particle_ids: Vec::new(),
     };
@@ -224,6 +228,7 @@ mod tests {
             angular_velocity: vec![0.0],
             density: 2000.0,
             prescribed: false,
+            pinned: false,
         };
         let p = place_pellet(&spec, dx, &Vector::<2>::zeros()).unwrap();
         for x in &p.positions {

@@ -28,6 +28,7 @@
 //! force balance, and the correction broke it (neutral drift 0.08 -> 1.9
 //! dx, floating fraction error 0.001 -> 0.19, measured).
 
+use crate::shell::{self, ShellParticle};
 use crate::{RigidBody, RigidDim, SoftContact};
 use serde::{Deserialize, Serialize};
 use sph_fluid::heat::conduction::TEMPERATURE;
@@ -78,6 +79,13 @@ where
     /// The surface reaction, if the scene has one (reaction.rs).
     #[serde(default)]
     pub reaction: Option<crate::PelletReaction>,
+    /// Per body: the frozen bath that moves with it (shell.rs); empty
+    /// without a solid fraction.
+    #[serde(default)]
+    pub shells: Vec<Vec<ShellParticle<D>>>,
+    /// The shells of the step before (shell.rs, `drift_with_shell`).
+    #[serde(default)]
+    pub previous_shells: Vec<Vec<ShellParticle<D>>>,
     /// Per body: body-local particles within the lattice's first shell.
     #[serde(skip)]
     adjacency: Vec<Vec<Vec<u32>>>,
@@ -112,6 +120,8 @@ where
             spacing,
             near_contact: false,
             reaction: None,
+            shells: Vec::new(),
+            previous_shells: Vec::new(),
             adjacency: Vec::new(),
             lookup: Vec::new(),
             index: Vec::new(),
@@ -260,7 +270,17 @@ where
         // with alpha = I_world^-1 tau (the gyroscopic -w x L part left out:
         // second order in the slow spin of a pellet); A = alpha = 0 for a
         // prescribed body.
-        let (acc, alpha) = b.accelerations();
+        // A body with a frozen shell (shell.rs) is placed at its current
+        // velocity: its own loads include the shell's internal pair forces,
+        // which the shell's projection cancels, and predicting with them
+        // fed them back (the spin of a remelting pellet doubled every 5 ms,
+        // measured).
+        let shelled = |s: &Vec<Vec<ShellParticle<D>>>| s.get(bi).is_some_and(|s| !s.is_empty());
+        let (acc, alpha) = if shelled(&self.shells) || shelled(&self.previous_shells) {
+            (Vector::<D>::zeros(), <Space<D>>::zero_angular())
+        } else {
+            b.accelerations()
+        };
         let v = b.velocity + acc * (0.5 * dt);
         let w = b.angular_velocity() + alpha * (0.5 * dt);
         for (k, &a) in self.index[bi].iter().enumerate() {
@@ -393,16 +413,44 @@ where
         "pellets"
     }
 
-    fn drift(&mut self, p: &mut Particles<D>, domain: &Domain<D>, dt: Real) {
+    fn drift(
+        &mut self,
+        p: &mut Particles<D>,
+        half_velocity: &mut [Vector<D>],
+        domain: &Domain<D>,
+        dt: Real,
+    ) {
         // A lost particle is reported by `advance`, which can fail.
         if let Err(e) = self.refresh(p) {
             self.lost = Some(e);
             return;
         }
+        let index = shell::index_by_id(
+            &[self.shells.as_slice(), self.previous_shells.as_slice()].concat(),
+            p,
+        );
         for bi in 0..self.bodies.len() {
             let b = &mut self.bodies[bi];
-            b.kick_drift(dt);
-            domain.wrap(&mut b.position);
+            let none = Vec::new();
+            let now = self.shells.get(bi).unwrap_or(&none);
+            let before = self.previous_shells.get(bi).unwrap_or(&none);
+            match (now.is_empty(), before.is_empty()) {
+                (true, true) => {
+                    b.kick_drift(dt);
+                    domain.wrap(&mut b.position);
+                }
+                _ => {
+                    b.half_kick(dt);
+                    shell::drift_with_shell(
+                        b,
+                        (now, before),
+                        &index,
+                        (p, half_velocity),
+                        domain,
+                        dt,
+                    );
+                }
+            }
             self.place(bi, dt, p, domain);
         }
     }
@@ -461,6 +509,9 @@ where
                     ),
                 });
             }
+        }
+        if let Some(shells) = shell::find_shells(&self.bodies, &self.index, &self.shells, ctx) {
+            self.previous_shells = std::mem::replace(&mut self.shells, shells);
         }
         Ok(())
     }
@@ -541,6 +592,16 @@ where
             columns.push("mean_temperature [K]".into());
         }
         columns.push("mass [kg]".into());
+        let frozen = ctx
+            .particles
+            .scalar(sph_fluid::heat::SOLID_FRACTION)
+            .is_some();
+        let shell_mass = if frozen {
+            columns.push("shell_mass [kg]".into());
+            self.shell_masses(ctx.particles)
+        } else {
+            Vec::new()
+        };
         if self.reaction.is_some() {
             columns.push("gas_rate [mol/s]".into());
             columns.push("gas_generated [mol]".into());
@@ -571,6 +632,9 @@ where
                     row.push(sum / idx.len().max(1) as Real);
                 }
                 row.push(b.mass);
+                if frozen {
+                    row.push(shell_mass.get(bi).copied().unwrap_or(0.0));
+                }
                 if let Some(r) = &self.reaction {
                     row.push(r.gas_rate[bi]);
                     row.push(r.gas_generated[bi]);
@@ -582,11 +646,20 @@ where
         Some(PhaseTable { columns, rows })
     }
 
-    fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
-        match &self.reaction {
-            Some(r) => vec![("reaction_gas [mol]".into(), r.gas_generated.iter().sum())],
-            None => Vec::new(),
+    fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        let mut out = Vec::new();
+        if let Some(r) = &self.reaction {
+            out.push(("reaction_gas [mol]".into(), r.gas_generated.iter().sum()));
         }
+        if ctx
+            .particles
+            .scalar(sph_fluid::heat::SOLID_FRACTION)
+            .is_some()
+        {
+            let masses = self.shell_masses(ctx.particles);
+            out.push(("shell_mass [kg]".into(), ctx.reduction.sum(&masses)));
+        }
+        out
     }
 }
 
@@ -594,6 +667,20 @@ impl<const D: usize> PelletPhase<D>
 where
     Space<D>: RigidDim<D>,
 {
+    /// Mass of each body's frozen shell, kg (per metre in 2D).
+    fn shell_masses(&self, p: &Particles<D>) -> Vec<Real> {
+        let index = shell::index_by_id(&self.shells, p);
+        self.shells
+            .iter()
+            .map(|s| {
+                s.iter()
+                    .filter_map(|m| index.get(m.id as usize).filter(|&&a| a != u32::MAX))
+                    .map(|&a| p.mass[a as usize])
+                    .sum()
+            })
+            .collect()
+    }
+
     /// The reaction's rates at the current state and its sources (heat
     /// sink on the pellets' particles, gas on the bath beside them): the
     /// gas is only counted when the scene carries no gas field.

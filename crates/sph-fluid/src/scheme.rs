@@ -201,8 +201,9 @@ impl<const D: usize> Scheme<D> {
         if flow {
             self.fluid.kick_drift();
             let domain = self.fluid.config.domain.clone();
+            let (particles, half_velocity) = self.fluid.particles_and_half_velocities();
             for phase in &mut self.phases {
-                phase.drift(&mut self.fluid.particles, &domain, dt);
+                phase.drift(particles, half_velocity, &domain, dt);
             }
             self.fluid.prepare();
             self.fluid.compute_rates(&self.forces);

@@ -302,8 +302,19 @@ pub trait DiscretePhase<const D: usize>: Any + Send + Sync {
     fn name(&self) -> &'static str;
     /// First half of the step for a phase that carries SPH particles: move
     /// its own state to the end of the step and place its particles (their
-    /// positions and `wall_velocity`) there. The default owns no particles.
-    fn drift(&mut self, _particles: &mut Particles<D>, _domain: &Domain<D>, _dt: Real) {}
+    /// positions and `wall_velocity`) there. `half_velocity`: every
+    /// particle's half-step velocity, from which the fluid's closing kick
+    /// starts; a phase that carries fluid particles with it (a pellet's
+    /// frozen shell) sets theirs, and their `velocity` for the rates. The
+    /// default owns no particles.
+    fn drift(
+        &mut self,
+        _particles: &mut Particles<D>,
+        _half_velocity: &mut [Vector<D>],
+        _domain: &Domain<D>,
+        _dt: Real,
+    ) {
+    }
     /// Reads the rates at the new positions (`acceleration`: dv/dt of every
     /// SPH particle, m/s^2, the fluid's force on rigid-body particles
     /// included) and writes this phase's forces and sources on the fluid

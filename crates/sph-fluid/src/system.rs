@@ -320,6 +320,14 @@ impl<const D: usize> FluidSystem<D> {
             });
     }
 
+    /// The particles and their half-step velocities (valid between
+    /// `kick_drift` and `kick`), for a phase that moves fluid particles.
+    pub fn particles_and_half_velocities(&mut self) -> (&mut Particles<D>, &mut [Vector<D>]) {
+        let n = self.particles.len();
+        self.work.v_half.resize(n, Vector::<D>::zeros());
+        (&mut self.particles, &mut self.work.v_half)
+    }
+
     /// Re-sorts when due, rebuilds the neighbour list, applies eq 5 and the walls.
     pub fn prepare(&mut self) {
         self.ensure_work();

@@ -32,6 +32,16 @@ pub fn plain_continuity(toml: &str) -> String {
     }
 }
 
+/// The scene with `kernel` in its `[particles]` table (the scene builders
+/// here leave the default, the cubic spline).
+pub fn with_kernel(toml: &str, kernel: &str) -> String {
+    toml.replacen(
+        "[particles]\n",
+        &format!("[particles]\nkernel = \"{kernel}\"\n"),
+        1,
+    )
+}
+
 /// Builds the composition of a scene given as TOML text and evaluates its
 /// initial rates: ready to step.
 pub fn initialised<const D: usize>(toml: &str, name: &str) -> Result<Scheme<D>, String>
@@ -136,6 +146,57 @@ hi = [{width}, {depth}]
 [tank]
 lo = [0.0, 0.0]
 hi = [{width}, {tank}]
+[[pellet]]
+material = "pellet"
+{pellet}
+"#,
+        tank = 1.4 * depth
+    )
+}
+
+/// The 3D analogue of `pellet_tank_2d`: a square tank `width` wide, a
+/// bath `depth` deep (gravity along -z), one `[[pellet]]` with the given
+/// shape and position lines.
+#[allow(clippy::too_many_arguments)]
+pub fn pellet_tank_3d(
+    name: &str,
+    dx: f64,
+    width: f64,
+    depth: f64,
+    (rho_f, mu, c0): (f64, f64, f64),
+    rho_p: f64,
+    pellet: &str,
+    t_end: f64,
+    smoothing_ratio: f64,
+) -> String {
+    format!(
+        r#"name = "{name}"
+dimension = 3
+[particles]
+spacing = {dx}
+smoothing_ratio = {smoothing_ratio}
+[physics]
+gravity = [0.0, 0.0, -9.81]
+density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
+[time]
+end = {t_end}
+cfl = 0.4
+[[material]]
+name = "bath"
+density = {rho_f}
+viscosity = {mu}
+sound_speed = {c0}
+[[material]]
+name = "pellet"
+density = {rho_p}
+sound_speed = {c0}
+[[fluid_block]]
+material = "bath"
+lo = [0.0, 0.0, 0.0]
+hi = [{width}, {width}, {depth}]
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [{width}, {width}, {tank}]
 [[pellet]]
 material = "pellet"
 {pellet}

@@ -292,7 +292,7 @@ where
         })
         .collect();
     let ratio = sc.particles.smoothing_ratio;
-    let phase = with_kernel!(sc.particles.kernel, K => phase.with_reaction::<K>(r.reaction(), reactive, ratio));
+    let phase = with_kernel!(sc.particles.kernel(), K => phase.with_reaction::<K>(r.reaction(), reactive, ratio));
     // With heat, the rate takes the interface temperature.
     if sc.heat.is_none() {
         return Some(phase);

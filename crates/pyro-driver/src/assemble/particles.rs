@@ -306,7 +306,7 @@ fn fluid_config<const D: usize>(
     let ratio = sc.particles.smoothing_ratio;
     let t = &sc.time;
     FluidConfig {
-        kernel: sc.particles.kernel,
+        kernel: sc.particles.kernel(),
         spacing: dx,
         smoothing_length: ratio * dx,
         domain,
@@ -322,7 +322,7 @@ fn fluid_config<const D: usize>(
         density_diffusion: sc.physics.density_diffusion,
         wall_condition: sc.physics.wall_condition,
         viscous_factor: sc.physics.viscous_factor.unwrap_or_else(|| {
-            with_kernel!(sc.particles.kernel, K => match sc.physics.viscous_operator {
+            with_kernel!(sc.particles.kernel(), K => match sc.physics.viscous_operator {
                 sph_fluid::ViscousOperator::Cleary => sph_fluid::viscosity::lattice_viscous_factor::<K, D>(ratio),
                 sph_fluid::ViscousOperator::Morris => sph_fluid::viscosity_morris::lattice_morris_factor::<K, D>(ratio),
             })

@@ -197,7 +197,8 @@ pub struct PelletSceneSpec {
     /// `free` (default): the bath, weight and contacts move the pellet;
     /// `prescribed`: it keeps `velocity` and `angular_velocity` for the whole
     /// run (a stirrer, a lance), and the bath's force and torque on it are
-    /// still reported.
+    /// still reported; `pinned`: the centre keeps `velocity`, the pellet
+    /// turns freely (an axle).
     #[serde(default)]
     pub motion: PelletMotion,
     /// Name of the `[[material]]` whose density is the pellet's.
@@ -216,6 +217,8 @@ pub enum PelletMotion {
     Free,
     /// Kinematic: constant velocity and angular velocity.
     Prescribed,
+    /// Constant velocity of the centre; free to turn.
+    Pinned,
 }
 
 /// `[[pellet_packing]]`: `count` pellets of one shape placed at random in a region, without
@@ -269,9 +272,10 @@ pub struct ParticleSpec {
     /// Smoothing length over spacing, h/dx (default 1.3).
     #[serde(default = "default_smoothing_ratio")]
     pub smoothing_ratio: f64,
-    /// Smoothing kernel (default cubic spline); its support is 2h.
+    /// Smoothing kernel; its support is 2h. When absent, `kernel()` picks
+    /// one for the smoothing ratio.
     #[serde(default)]
-    pub kernel: KernelKind,
+    pub kernel: Option<KernelKind>,
     /// Re-sort storage by cell every this many steps (0: never).
     #[serde(default = "default_resort")]
     pub resort_interval: u64,
@@ -280,6 +284,25 @@ pub struct ParticleSpec {
     /// 6 to 20 GB); raise it for a bigger machine.
     #[serde(default = "default_max_particles")]
     pub max_particles: f64,
+}
+
+/// At and above this h/dx the default kernel is Wendland C2: the cubic
+/// spline pairs there (a still 2D bath at h = 2 dx starts to move after
+/// ~0.5 s, case `pellet_neutral_2d`), while Wendland C2 does not pair at any
+/// h (Dehnen and Aly 2012).
+pub const PAIRING_SMOOTHING_RATIO: f64 = 1.5;
+
+impl ParticleSpec {
+    /// The scene's kernel, or the default: the cubic spline below
+    /// `PAIRING_SMOOTHING_RATIO`, Wendland C2 at and above it.
+    pub fn kernel(&self) -> KernelKind {
+        self.kernel
+            .unwrap_or(if self.smoothing_ratio >= PAIRING_SMOOTHING_RATIO {
+                KernelKind::WendlandC2
+            } else {
+                KernelKind::CubicSpline
+            })
+    }
 }
 
 fn default_max_particles() -> f64 {

@@ -5,6 +5,7 @@ pub mod channel;
 pub mod dam_break;
 pub mod extremes;
 pub mod frozen_shell;
+pub mod frozen_shell_moving;
 pub mod gas_reaction;
 pub mod gas_transport;
 pub mod heat_energy;
@@ -18,6 +19,8 @@ pub mod pellet_float;
 pub mod pellet_free;
 pub mod pellet_neutral;
 pub mod pellet_pile;
+pub mod pellet_rise_3d;
+pub mod pellet_spin;
 pub mod pellet_torque;
 pub mod shrinking_core;
 pub mod stefan;
@@ -50,13 +53,16 @@ pub fn all() -> Vec<Case> {
         heat_energy::CASE,
         heat_flux::CASE,
         frozen_shell::CASE,
+        frozen_shell_moving::CASE,
         viscous_heating::CASE,
         natural_convection::CASE,
         pellet_free::CASE,
         pellet_neutral::CASE,
+        pellet_neutral::CASE_3D,
         pellet_neutral::CASE_MOMENTUM,
         pellet_float::CASE_FLOAT,
         pellet_float::CASE_RISE,
+        pellet_rise_3d::CASE,
         pellet_pile::CASE,
         pellet_torque::CASE,
         pellet_torque::CASE_3D,
@@ -67,6 +73,7 @@ pub fn all() -> Vec<Case> {
         shrinking_core::CASE,
         shrinking_core::CASE_CONVERGENCE,
         gas_reaction::CASE_PLUME,
+        pellet_spin::CASE,
         extremes::CASE,
     ]
 }

@@ -1,7 +1,15 @@
 //! A neutrally buoyant pellet at rest in a still bath stays put (docs/references.md,
 //! "Model notes"): the pressure forces on its
 //! particles sum to the weight of the displaced bath (phase.rs), so the net
-//! force is only the bath's residual noise. Drift over 1 s under 0.1 dx.
+//! force is only the bath's residual noise. Drift over 1 s (0.5 s in 3D)
+//! under 0.1 dx, at h = 1.3 dx (cubic spline) and at h = 2 dx (Wendland
+//! C2): at 1.3 dx the bath's lattice once locked onto the pellet's
+//! staircase and pinned pellets, so a pass there alone could be for the
+//! wrong reason; at 2 dx there is no lock and the pellet is free to drift.
+//! The full ladder adds h = 2 dx with the cubic spline, which fails: the
+//! still bath itself is unstable there (the spline's pairing instability;
+//! without the pellet its kinetic energy grows from 3e-6 to 8e-4 J/m
+//! between 0.3 and 0.9 s, where the Wendland bath stays near 1e-6).
 //!
 //! And momentum exchange: in a closed periodic box with no gravity, a
 //! moving pellet and the bath trade momentum through antisymmetric pair
@@ -10,14 +18,24 @@
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
+use rigid_pellets::{RigidDim, ShapeDim};
+use sph_kernels::Space;
 use std::time::Instant;
 
-/// A neutrally buoyant pellet staying put in a still bath.
+/// A neutrally buoyant pellet staying put in a still bath (2D, both h).
 pub const CASE: Case = Case {
     name: "pellet_neutral_2d",
     order: false,
     full_only: false,
     run,
+};
+
+/// The same in 3D, both h (full ladder: ~50,000 particles).
+pub const CASE_3D: Case = Case {
+    name: "pellet_neutral_3d",
+    order: false,
+    full_only: true,
+    run: run_3d,
 };
 
 /// Bath plus pellet momentum in a closed periodic box constant to round-off.
@@ -28,67 +46,131 @@ pub const CASE_MOMENTUM: Case = Case {
     run: run_momentum,
 };
 
-const METRIC: &str = "max |X(t) - X(0)| over 1 s / dx";
+const METRIC: &str = "max |X(t) - X(0)| / dx";
 /// The issue's criterion.
 const TOLERANCE: f64 = 0.1;
 
-fn run(_quick: bool) -> Vec<Row> {
+/// Slag's upper viscosity (docs/references.md: 0.1-0.5 Pa s). The pellet
+/// rides the bath's residual sloshing noise: at 0.1 Pa s that noise (bath
+/// speeds to 0.03 m/s) carries it 0.36 dx in 1 s (2D, h = 1.3 dx).
+const BATH: (f64, f64, f64) = (5860.0, 0.5, 15.0);
+
+/// (h / dx, kernel) of the rungs; the quick ladder leaves out the last.
+const RUNGS: [(f64, &str); 3] = [
+    (1.3, "cubic_spline"),
+    (2.0, "wendland_c2"),
+    (2.0, "cubic_spline"),
+];
+
+fn rungs(quick: bool) -> &'static [(f64, &'static str)] {
+    if quick { &RUNGS[..2] } else { &RUNGS }
+}
+
+fn run(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
-    let src = util::pellet_tank_2d(
-        "pellet_neutral",
-        dx,
-        0.12,
-        0.1,
-        // Slag's upper viscosity (docs/references.md: 0.1-0.5 Pa s). The pellet
-        // rides the bath's residual sloshing noise: at 0.1 Pa s that noise
-        // (bath speeds to 0.03 m/s) carries it 0.36 dx in 1 s.
-        (5860.0, 0.5, 15.0),
-        5860.0,
-        "shape = { kind = \"ball\", radius = 0.0125 }\nposition = [0.06, 0.05]",
-        1.0,
-        1.3,
-    );
+    rungs(quick)
+        .iter()
+        .map(|&(ratio, kernel)| {
+            let src = util::pellet_tank_2d(
+                "pellet_neutral",
+                dx,
+                0.12,
+                0.1,
+                BATH,
+                BATH.0,
+                "shape = { kind = \"ball\", radius = 0.0125 }\nposition = [0.06, 0.05]",
+                1.0,
+                ratio,
+            );
+            let src = util::with_kernel(&src, kernel);
+            drift::<2>(CASE.name, &src, dx, (ratio, kernel), 1.0, "ball D = 10 dx")
+        })
+        .collect()
+}
+
+fn run_3d(quick: bool) -> Vec<Row> {
+    let dx = 0.0025;
+    rungs(quick)
+        .iter()
+        .map(|&(ratio, kernel)| {
+            let src = util::pellet_tank_3d(
+                "pellet_neutral_3d",
+                dx,
+                0.06,
+                0.05,
+                BATH,
+                BATH.0,
+                "shape = { kind = \"ball\", radius = 0.01 }\nposition = [0.03, 0.03, 0.025]",
+                0.5,
+                ratio,
+            );
+            let src = util::with_kernel(&src, kernel);
+            drift::<3>(
+                CASE_3D.name,
+                &src,
+                dx,
+                (ratio, kernel),
+                0.5,
+                "sphere D = 8 dx in a 24 dx box",
+            )
+        })
+        .collect()
+}
+
+/// The largest distance the pellet's centre moves from where it started,
+/// over `t_end`, sampled every 20 steps.
+fn drift<const D: usize>(
+    name: &str,
+    src: &str,
+    dx: f64,
+    (ratio, kernel): (f64, &str),
+    t_end: f64,
+    what: &str,
+) -> Row
+where
+    Space<D>: RigidDim<D> + ShapeDim<D>,
+{
     let started = Instant::now();
-    let mut sim = match util::composition::<2>(&util::plain_continuity(&src), "pellet_neutral.toml")
+    let metric = format!("{METRIC}, h = {ratio} dx, {kernel}");
+    let metric = metric.as_str();
+    let mut sim = match util::initialised::<D>(&util::plain_continuity(src), "pellet_neutral.toml")
     {
         Ok(s) => s,
-        Err(e) => return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)],
+        Err(e) => return failed(name, dx, metric, TOLERANCE, e),
     };
-    if let Err(e) = sim.initialise() {
-        return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
-    }
     let Some(b0) = util::pellet_body(&sim, 0) else {
-        return vec![failed(CASE.name, dx, METRIC, TOLERANCE, "no pellet".into())];
+        return failed(name, dx, metric, TOLERANCE, "no pellet".into());
     };
     let mut drift: f64 = 0.0;
     let mut spin: f64 = 0.0;
     let mut k = 0u64;
-    let r = util::run_until(&mut sim, 1.0, |s| {
+    let r = util::run_until(&mut sim, t_end, |s| {
         k += 1;
         if k.is_multiple_of(20)
             && let Some(b) = util::pellet_body(s, 0)
         {
             drift = drift.max((b.position - b0.position).norm());
-            spin = spin.max(b.orientation.abs());
+            spin = spin.max(<Space<D>>::angular_norm(&b.angular_velocity()));
         }
     });
     if let Err(e) = r {
-        return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)];
+        return failed(name, dx, metric, TOLERANCE, e);
     }
-    vec![row(
-        CASE.name,
+    row(
+        name,
         dx,
         sim.fluid.particles.len(),
         sim.fluid.step,
         started.elapsed().as_secs_f64(),
-        METRIC,
+        metric,
         drift / dx,
         TOLERANCE,
         format!(
-            "ball D = 10 dx at mid-depth, rho_p = rho_f = 5860, mu 0.5 Pa s; max rotation {spin:.2e} rad; \
-             sampled every 20 steps"
+            "{what} at mid-depth, h = {ratio} dx, rho_p = rho_f = {}, mu {} Pa s, {t_end} s; \
+             largest spin {spin:.2e} rad/s; sampled every 20 steps",
+            BATH.0, BATH.1
         ),
-    )]
+    )
 }
 
 const METRIC_P: &str = "|P(t) - P(0)| / sum m|v| (bath + pellet)";

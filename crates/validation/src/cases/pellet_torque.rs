@@ -60,15 +60,25 @@ const TOLERANCE_T: f64 = 0.05;
 const TOLERANCE_B: f64 = 0.01;
 
 fn run(quick: bool) -> Vec<Row> {
-    // R1 / dx, h / dx
-    let rungs: &[(f64, f64)] = if quick {
-        &[(10.0, 2.0)]
+    // R1 / dx, h / dx, kernel. The cubic spline at h = 2 dx is the quick
+    // rung; Wendland C2, the default at that h, fails the torque balance
+    // (the ring takes 23 % less torque than the disc, at R1 = 10 dx, while
+    // the disc's torque is within 0.2 %), so its rung is the full ladder's.
+    let cubic = "cubic_spline";
+    let rungs: &[(f64, f64, &str)] = if quick {
+        &[(10.0, 2.0, cubic)]
     } else {
-        &[(10.0, 1.3), (20.0, 1.3), (10.0, 2.0), (20.0, 2.0)]
+        &[
+            (10.0, 1.3, cubic),
+            (20.0, 1.3, cubic),
+            (10.0, 2.0, cubic),
+            (20.0, 2.0, cubic),
+            (10.0, 2.0, "wendland_c2"),
+        ]
     };
     rungs
         .iter()
-        .flat_map(|&(per_radius, h)| couette(per_radius, h))
+        .flat_map(|&(per_radius, h, kernel)| couette(per_radius, h, kernel))
         .collect()
 }
 
@@ -204,7 +214,7 @@ motion = "prescribed"
     }
 }
 
-fn couette(per_radius: f64, smoothing: f64) -> Vec<Row> {
+fn couette(per_radius: f64, smoothing: f64, kernel: &str) -> Vec<Row> {
     let name = CASE.name;
     let r1 = 0.01;
     let g = Gap::new(r1, per_radius, smoothing);
@@ -218,8 +228,8 @@ fn couette(per_radius: f64, smoothing: f64) -> Vec<Row> {
         t_avg,
         ..
     } = g;
-    let src = g.scene(2, &ring_shape(r2, r3, 64));
-    let res = format!("R1/dx = {per_radius}, h = {smoothing} dx");
+    let src = util::with_kernel(&g.scene(2, &ring_shape(r2, r3, 64)), kernel);
+    let res = format!("R1/dx = {per_radius}, h = {smoothing} dx, {kernel}");
     let fail = |e: String| {
         vec![
             failed(name, dx, METRIC_T, TOLERANCE_T, format!("{res}: {e}")),
@@ -444,9 +454,14 @@ fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
     if let Err(e) = std::fs::write(&obj, shell_obj(r2, r3)) {
         return fail(format!("cannot write {}: {e}", obj.display()));
     }
-    let src = g.scene(
-        3,
-        &format!("{{ kind = \"mesh\", file = \"{}\" }}", obj.display()),
+    // The cubic spline at both h, as measured before Wendland C2 became the
+    // default at h >= 1.5 dx.
+    let src = util::with_kernel(
+        &g.scene(
+            3,
+            &format!("{{ kind = \"mesh\", file = \"{}\" }}", obj.display()),
+        ),
+        "cubic_spline",
     );
     let started = Instant::now();
     let built = util::initialised::<3>(&src, "pellet_torque_3d.toml");
