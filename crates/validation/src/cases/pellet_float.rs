@@ -52,13 +52,15 @@ fn run_float(quick: bool) -> Vec<Row> {
     let densities: &[f64] = if quick { &[1860.0] } else { &[1860.0, 2930.0] };
     densities
         .iter()
-        .flat_map(|&rho_p| floating(CASE_FLOAT.name, rho_p, 0.01))
+        .flat_map(|&rho_p| floating(CASE_FLOAT.name, rho_p, 0.0125))
         .collect()
 }
 
 /// A slab 0.06 m wide and 2 `half_h` tall of density `rho_p` floating in
 /// a bath of 5860 kg/m^3 (dx = 2.5 mm): its submerged fraction against
-/// rho_p / rho_f, within dx / (2 half_h). Rows named `name`.
+/// rho_p / rho_f, within 0.03 once the slab is at least 10 particles tall
+/// (the issue's criterion), within dx / (2 half_h) below that (the surface
+/// is resolved to about a particle). Rows named `name`.
 pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
     let dx = 0.0025;
     let half_w = 0.03;
@@ -83,7 +85,11 @@ pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
             1.2,
             1.3,
         );
-        let tolerance = dx / (2.0 * half_h);
+        let tolerance = if 2.0 * half_h >= 10.0 * dx - 1e-12 {
+            0.03
+        } else {
+            dx / (2.0 * half_h)
+        };
         let started = Instant::now();
         let mut sim = match util::composition::<2>(&src, "pellet_float.toml") {
             Ok(s) => s,
@@ -145,7 +151,8 @@ pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
             tolerance,
             format!(
                 "rho_p/rho_f = {s:.3}: measured {fraction:.3} (mean of {n} samples, t 0.9-1.2 s); \
-                 tilt at the end {tilt:.2e} rad; tolerance dx/H"
+                 tilt at the end {tilt:.2e} rad; H = {:.0} dx",
+                2.0 * half_h / dx
             ),
         ));
     }
