@@ -118,6 +118,11 @@ where
     } else {
         Real::INFINITY
     };
+    // A bath with no latent heat never freezes and has no stiff particles:
+    // the shells stay empty without the per-step tables below.
+    if !mu.varies() && !solid.iter().any(|&f| f >= FROZEN) {
+        return Some(vec![Vec::new(); bodies.len()]);
+    }
     let joins = |c: usize| {
         let rho0 = ctx.config.materials[p.material[c] as usize].density;
         solid[c] >= FROZEN || (mu.varies() && mu.get(c) / rho0 > stiff_nu)

@@ -335,12 +335,17 @@ pub fn summary(s: &LoadedScene) -> Result<String, SceneError> {
             .map(|e| format!(" (sampled mass within {:.2} % of parry's exact)", 100.0 * e))
             .unwrap_or_default();
         Ok(format!(
-            "{} particles: {} fluid, {} wall, {} in {} pellet(s){mass_check}; models: {}",
+            "{} particles: {} fluid, {} wall, {} in {} pellet(s){mass_check}; kernel {} at h = {} dx; models: {}",
             p.len(),
             count(ParticleKind::Fluid),
             count(ParticleKind::Boundary),
             count(ParticleKind::Rigid),
             bodies.len(),
+            serde_json::to_value(s.scene.particles.kernel())
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_owned))
+                .unwrap_or_default(),
+            s.scene.particles.smoothing_ratio,
             sim.models().join(", ")
         ))
     }

@@ -152,8 +152,13 @@ impl RunRecord<'_> {
         status: &str,
         warnings: &[String],
     ) -> Result<(), RunError> {
-        let scene_echo: serde_json::Value =
+        let mut scene_echo: serde_json::Value =
             serde_json::to_value(&self.loaded.scene).unwrap_or(serde_json::Value::Null);
+        // The kernel the run used, also where the scene left it to the default.
+        if let Some(k) = scene_echo.pointer_mut("/particles/kernel") {
+            *k = serde_json::to_value(self.loaded.scene.particles.kernel())
+                .unwrap_or(serde_json::Value::Null);
+        }
         let json = serde_json::json!({
             "pyro_version": env!("CARGO_PKG_VERSION"),
             "scene_path": self.loaded.path,
