@@ -1,4 +1,4 @@
-//! A frozen shell on a floating pellet (full ladder): a cold light disc
+//! A frozen shell on a floating pellet: a cold light disc
 //! (Table 1 pellet, 298 K, D = 4 mm) released at the surface of a hot bath
 //! with a melting range (Table 1 bath at 1973 K with the freezing scene's
 //! latent heat 247 kJ/kg and 1700-1750 K mushy zone, mu 0.1 Pa s) freezes
@@ -31,7 +31,7 @@ use std::time::Instant;
 pub const CASE: Case = Case {
     name: "frozen_shell_moving_2d",
     order: false,
-    full_only: true,
+    full_only: false,
     run,
 };
 
@@ -49,8 +49,11 @@ const TOLERANCE_AFLOAT: f64 = 1.0;
 const RADIUS: f64 = 0.002;
 const SURFACE: f64 = 0.012;
 const T_END: f64 = 2.5;
+/// The quick ladder's sentinel: the coarse run while the shell grows.
+const T_QUICK: f64 = 0.5;
+const METRIC_FORMED: &str = "0.1 pellet mass / peak frozen mass of the shell";
 
-fn scene(dx: f64) -> String {
+fn scene(dx: f64, t_end: f64) -> String {
     format!(
         r#"name = "frozen_shell_moving"
 dimension = 2
@@ -60,7 +63,7 @@ spacing = {dx}
 gravity = [0.0, -9.81]
 [heat]
 [time]
-end = {T_END}
+end = {t_end}
 cfl = 0.4
 [[material]]
 name = "bath"
@@ -100,6 +103,7 @@ temperature = 298.0
 /// the time the frozen mass fell to a tenth of its peak (s), the relative enthalpy error, the final centre height (m),
 /// and the row data (particles, steps, wall time).
 struct Run {
+    pellet_mass: f64,
     peak: f64,
     carried: f64,
     remelted: f64,
@@ -110,9 +114,9 @@ struct Run {
     wall: f64,
 }
 
-fn one(dx: f64) -> Result<Run, String> {
+fn one(dx: f64, t_end: f64) -> Result<Run, String> {
     let started = Instant::now();
-    let mut sim = util::initialised::<2>(&scene(dx), "frozen_shell_moving.toml")?;
+    let mut sim = util::initialised::<2>(&scene(dx, t_end), "frozen_shell_moving.toml")?;
     let energy = |s: &pyro_driver::Scheme<2>| {
         let f = &s.fluid;
         let p = &f.particles;
@@ -148,7 +152,7 @@ fn one(dx: f64) -> Result<Run, String> {
     let (e0, scale) = energy(&sim);
     let (mut peak, mut carried, mut remelted) = (0.0f64, 0.0f64, f64::NAN);
     let mut k = 0u64;
-    util::run_until(&mut sim, T_END, |s| {
+    util::run_until(&mut sim, t_end, |s| {
         k += 1;
         if !k.is_multiple_of(10) {
             return;
@@ -161,8 +165,10 @@ fn one(dx: f64) -> Result<Run, String> {
         }
     })?;
     let (e1, _) = energy(&sim);
-    let height = util::pellet_body(&sim, 0).ok_or("no pellet")?.position[1];
+    let body = util::pellet_body(&sim, 0).ok_or("no pellet")?;
+    let height = body.position[1];
     Ok(Run {
+        pellet_mass: body.mass,
         peak,
         carried,
         remelted,
@@ -174,10 +180,15 @@ fn one(dx: f64) -> Result<Run, String> {
     })
 }
 
-fn run(_quick: bool) -> Vec<Row> {
+fn run(quick: bool) -> Vec<Row> {
     let (coarse, fine) = (0.0005, 0.00025);
-    let runs: Vec<(f64, Result<Run, String>)> =
-        [coarse, fine].iter().map(|&dx| (dx, one(dx))).collect();
+    if quick {
+        return sentinel(coarse);
+    }
+    let runs: Vec<(f64, Result<Run, String>)> = [coarse, fine]
+        .iter()
+        .map(|&dx| (dx, one(dx, T_END)))
+        .collect();
     let mut rows = Vec::new();
     for (dx, r) in &runs {
         match r {
@@ -264,4 +275,59 @@ fn run(_quick: bool) -> Vec<Row> {
         }
     }
     rows
+}
+
+/// The quick ladder's rows: the coarse run to `T_QUICK`, while the shell
+/// grows: a shell of at least a tenth of the pellet's mass formed and moved
+/// with the floating pellet, and the enthalpy is conserved.
+fn sentinel(dx: f64) -> Vec<Row> {
+    match one(dx, T_QUICK) {
+        Ok(r) => {
+            let note = format!(
+                "D/dx = {:.0} to {T_QUICK} s: peak frozen shell {:.4e} kg/m (carried {:.4e}) on a pellet of {:.4e} \
+                 kg/m; centre at y = {:.5} m (surface {SURFACE} m)",
+                2.0 * RADIUS / dx,
+                r.peak,
+                r.carried,
+                r.pellet_mass,
+                r.height
+            );
+            vec![
+                row(
+                    CASE.name,
+                    dx,
+                    r.particles,
+                    r.steps,
+                    r.wall,
+                    METRIC_FORMED,
+                    0.1 * r.pellet_mass / r.peak.max(1e-300),
+                    1.0,
+                    note.clone(),
+                ),
+                row(
+                    CASE.name,
+                    dx,
+                    r.particles,
+                    r.steps,
+                    r.wall,
+                    METRIC_E,
+                    r.energy,
+                    TOLERANCE_E,
+                    note.clone(),
+                ),
+                row(
+                    CASE.name,
+                    dx,
+                    r.particles,
+                    r.steps,
+                    r.wall,
+                    METRIC_AFLOAT,
+                    (r.height - SURFACE).abs() / RADIUS,
+                    TOLERANCE_AFLOAT,
+                    note,
+                ),
+            ]
+        }
+        Err(e) => vec![failed(CASE.name, dx, METRIC_FORMED, 1.0, e)],
+    }
 }
