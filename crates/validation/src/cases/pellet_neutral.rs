@@ -6,10 +6,12 @@
 //! C2): at 1.3 dx the bath's lattice once locked onto the pellet's
 //! staircase and pinned pellets, so a pass there alone could be for the
 //! wrong reason; at 2 dx there is no lock and the pellet is free to drift.
-//! The full ladder adds h = 2 dx with the cubic spline, which fails: the
-//! still bath itself is unstable there (the spline's pairing instability;
-//! without the pellet its kinetic energy grows from 3e-6 to 8e-4 J/m
-//! between 0.3 and 0.9 s, where the Wendland bath stays near 1e-6).
+//! The full ladder adds h = 2 dx with the cubic spline, which fails in 2D:
+//! the still bath itself is unstable there (the spline's pairing
+//! instability; without the pellet its kinetic energy grows from 3e-6 to
+//! 8e-4 J/m between 0.3 and 0.9 s, where the Wendland bath stays near
+//! 1e-6). Measured drifts: 2D 0.008, 0.002 and 0.19 dx; 3D over 0.5 s
+//! 0.003, 0.008 and 0.009 dx (no pairing yet in that time).
 //!
 //! And momentum exchange: in a closed periodic box with no gravity, a
 //! moving pellet and the bath trade momentum through antisymmetric pair
