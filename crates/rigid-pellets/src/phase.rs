@@ -425,10 +425,7 @@ where
             self.lost = Some(e);
             return;
         }
-        let index = shell::index_by_id(
-            &[self.shells.as_slice(), self.previous_shells.as_slice()].concat(),
-            p,
-        );
+        let index = shell::index_by_id(&[&self.shells, &self.previous_shells], p);
         for bi in 0..self.bodies.len() {
             let b = &mut self.bodies[bi];
             let none = Vec::new();
@@ -669,7 +666,7 @@ where
 {
     /// Mass of each body's frozen shell, kg (per metre in 2D).
     fn shell_masses(&self, p: &Particles<D>) -> Vec<Real> {
-        let index = shell::index_by_id(&self.shells, p);
+        let index = shell::index_by_id(&[&self.shells], p);
         self.shells
             .iter()
             .map(|s| {

@@ -77,13 +77,14 @@ pub struct ShellParticle<const D: usize> {
     pub viscosity_cap: Real,
 }
 
-/// Storage index by particle id (u32::MAX: none) for the ids in `shells`;
-/// empty when no shell has a particle.
+/// Storage index by particle id (u32::MAX: none) for the ids in the sets
+/// of `shells`; empty when no shell has a particle.
 pub(crate) fn index_by_id<const D: usize>(
-    shells: &[Vec<ShellParticle<D>>],
+    shells: &[&[Vec<ShellParticle<D>>]],
     p: &Particles<D>,
 ) -> Vec<u32> {
-    let Some(max_id) = shells.iter().flatten().map(|s| s.id).max() else {
+    let ids = shells.iter().flat_map(|set| set.iter().flatten());
+    let Some(max_id) = ids.map(|s| s.id).max() else {
         return Vec::new();
     };
     let mut index = vec![u32::MAX; max_id as usize + 1];
@@ -128,7 +129,7 @@ where
         solid[c] >= FROZEN || (mu.varies() && mu.get(c) / rho0 > stiff_nu)
     };
     // Old offsets by id.
-    let old_index = index_by_id(old, p);
+    let old_index = index_by_id(&[old], p);
     let mut kept: Vec<Option<Vector<D>>> = vec![None; p.len()];
     for s in old.iter().flatten() {
         if let Some(&a) = old_index.get(s.id as usize)
@@ -378,7 +379,7 @@ mod tests {
         };
         let arms0: Vec<Vector<2>> = at.to_vec();
         let (lin0, ang0) = moments(&b, &p, &arms0);
-        let index = index_by_id(std::slice::from_ref(&shell), &p);
+        let index = index_by_id(&[std::slice::from_ref(&shell)], &p);
         let domain = open_box();
         let mut half = p.velocity.clone();
         drift_with_shell(
@@ -424,7 +425,7 @@ mod tests {
         }];
         let v0 = b.velocity;
         let l0 = b.angular_momentum + <Space<2>>::moment(&x, &((p.velocity[0] - v0) * p.mass[0]));
-        let index = index_by_id(std::slice::from_ref(&shell), &p);
+        let index = index_by_id(&[std::slice::from_ref(&shell)], &p);
         let mut half = p.velocity.clone();
         drift_with_shell(
             &mut b,

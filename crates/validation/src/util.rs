@@ -112,71 +112,77 @@ pub fn pellet_tank_2d(
     dx: f64,
     width: f64,
     depth: f64,
-    (rho_f, mu, c0): (f64, f64, f64),
+    bath: (f64, f64, f64),
     rho_p: f64,
     pellet: &str,
     t_end: f64,
     smoothing_ratio: f64,
 ) -> String {
-    format!(
-        r#"name = "{name}"
-dimension = 2
-[particles]
-spacing = {dx}
-smoothing_ratio = {smoothing_ratio}
-[physics]
-gravity = [0.0, -9.81]
-density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
-[time]
-end = {t_end}
-cfl = 0.4
-[[material]]
-name = "bath"
-density = {rho_f}
-viscosity = {mu}
-sound_speed = {c0}
-[[material]]
-name = "pellet"
-density = {rho_p}
-sound_speed = {c0}
-[[fluid_block]]
-material = "bath"
-lo = [0.0, 0.0]
-hi = [{width}, {depth}]
-[tank]
-lo = [0.0, 0.0]
-hi = [{width}, {tank}]
-[[pellet]]
-material = "pellet"
-{pellet}
-"#,
-        tank = 1.4 * depth
+    pellet_tank(
+        2,
+        name,
+        dx,
+        (width, depth),
+        bath,
+        rho_p,
+        pellet,
+        (t_end, smoothing_ratio),
     )
 }
 
 /// The 3D analogue of `pellet_tank_2d`: a square tank `width` wide, a
-/// bath `depth` deep (gravity along -z), one `[[pellet]]` with the given
-/// shape and position lines.
+/// bath `depth` deep (gravity along -z).
 #[allow(clippy::too_many_arguments)]
 pub fn pellet_tank_3d(
     name: &str,
     dx: f64,
     width: f64,
     depth: f64,
-    (rho_f, mu, c0): (f64, f64, f64),
+    bath: (f64, f64, f64),
     rho_p: f64,
     pellet: &str,
     t_end: f64,
     smoothing_ratio: f64,
 ) -> String {
+    pellet_tank(
+        3,
+        name,
+        dx,
+        (width, depth),
+        bath,
+        rho_p,
+        pellet,
+        (t_end, smoothing_ratio),
+    )
+}
+
+/// Both tanks: the horizontal axes `width` wide, the last axis vertical.
+#[allow(clippy::too_many_arguments)]
+fn pellet_tank(
+    dim: usize,
+    name: &str,
+    dx: f64,
+    (width, depth): (f64, f64),
+    (rho_f, mu, c0): (f64, f64, f64),
+    rho_p: f64,
+    pellet: &str,
+    (t_end, smoothing_ratio): (f64, f64),
+) -> String {
+    let vector = |horizontal: f64, vertical: f64| {
+        let mut v = vec![format!("{horizontal:?}"); dim - 1];
+        v.push(format!("{vertical:?}"));
+        format!("[{}]", v.join(", "))
+    };
+    let (zero, gravity) = (vector(0.0, 0.0), vector(0.0, -9.81));
+    let (bath_hi, tank_hi) = (vector(width, depth), vector(width, 1.4 * depth));
     format!(
         r#"name = "{name}"
-dimension = 3
+dimension = {dim}
 [particles]
 spacing = {dx}
 smoothing_ratio = {smoothing_ratio}
 [physics]
-gravity = [0.0, 0.0, -9.81]
+gravity = {gravity}
 density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
 [time]
 end = {t_end}
@@ -192,16 +198,15 @@ density = {rho_p}
 sound_speed = {c0}
 [[fluid_block]]
 material = "bath"
-lo = [0.0, 0.0, 0.0]
-hi = [{width}, {width}, {depth}]
+lo = {zero}
+hi = {bath_hi}
 [tank]
-lo = [0.0, 0.0, 0.0]
-hi = [{width}, {width}, {tank}]
+lo = {zero}
+hi = {tank_hi}
 [[pellet]]
 material = "pellet"
 {pellet}
-"#,
-        tank = 1.4 * depth
+"#
     )
 }
 

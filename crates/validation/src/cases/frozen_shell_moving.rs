@@ -20,7 +20,7 @@
 //! blew up within 0.01 s (its explicit viscous coupling to 1e4 Pa s
 //! neighbours), so the run reaching its end is part of the check.
 
-use crate::harness::{Case, failed, row};
+use crate::harness::{Case, failed};
 use crate::report::Row;
 use crate::util;
 use rigid_pellets::PelletPhase;
@@ -114,6 +114,23 @@ struct Run {
     wall: f64,
 }
 
+impl Run {
+    /// A report row of this run at spacing `dx`.
+    fn row(&self, dx: f64, metric: &str, error: f64, tolerance: f64, note: String) -> Row {
+        crate::harness::row(
+            CASE.name,
+            dx,
+            self.particles,
+            self.steps,
+            self.wall,
+            metric,
+            error,
+            tolerance,
+            note,
+        )
+    }
+}
+
 fn one(dx: f64, t_end: f64) -> Result<Run, String> {
     let started = Instant::now();
     let mut sim = util::initialised::<2>(&scene(dx, t_end), "frozen_shell_moving.toml")?;
@@ -202,23 +219,9 @@ fn run(quick: bool) -> Vec<Row> {
                     r.remelted,
                     r.height
                 );
-                rows.push(row(
-                    CASE.name,
+                rows.push(r.row(*dx, METRIC_E, r.energy, TOLERANCE_E, note.clone()));
+                rows.push(r.row(
                     *dx,
-                    r.particles,
-                    r.steps,
-                    r.wall,
-                    METRIC_E,
-                    r.energy,
-                    TOLERANCE_E,
-                    note.clone(),
-                ));
-                rows.push(row(
-                    CASE.name,
-                    *dx,
-                    r.particles,
-                    r.steps,
-                    r.wall,
                     METRIC_AFLOAT,
                     (r.height - SURFACE).abs() / RADIUS,
                     TOLERANCE_AFLOAT,
@@ -241,23 +244,15 @@ fn run(quick: bool) -> Vec<Row> {
                  (coarse / fine)",
                 c.peak, f.peak, c.carried, f.carried, c.remelted, f.remelted
             );
-            rows.push(row(
-                CASE.name,
+            rows.push(f.row(
                 fine,
-                f.particles,
-                f.steps,
-                f.wall,
                 METRIC_PEAK,
                 agree(c.peak, f.peak),
                 TOLERANCE_AGREE,
                 note.clone(),
             ));
-            rows.push(row(
-                CASE.name,
+            rows.push(f.row(
                 fine,
-                f.particles,
-                f.steps,
-                f.wall,
                 METRIC_REMELT,
                 agree(c.remelted, f.remelted),
                 TOLERANCE_AGREE,
@@ -293,34 +288,16 @@ fn sentinel(dx: f64) -> Vec<Row> {
                 r.height
             );
             vec![
-                row(
-                    CASE.name,
+                r.row(
                     dx,
-                    r.particles,
-                    r.steps,
-                    r.wall,
                     METRIC_FORMED,
                     0.1 * r.pellet_mass / r.peak.max(1e-300),
                     1.0,
                     note.clone(),
                 ),
-                row(
-                    CASE.name,
+                r.row(dx, METRIC_E, r.energy, TOLERANCE_E, note.clone()),
+                r.row(
                     dx,
-                    r.particles,
-                    r.steps,
-                    r.wall,
-                    METRIC_E,
-                    r.energy,
-                    TOLERANCE_E,
-                    note.clone(),
-                ),
-                row(
-                    CASE.name,
-                    dx,
-                    r.particles,
-                    r.steps,
-                    r.wall,
                     METRIC_AFLOAT,
                     (r.height - SURFACE).abs() / RADIUS,
                     TOLERANCE_AFLOAT,
