@@ -1,1 +1,30 @@
-//! Discrete DEM bubbles coupled to the SPH bath: drag, contacts, coalescence, foam (filled by a later issue).
+//! Discrete bubbles (DEM) in the SPH bath, two-way coupled in the mixture
+//! form: each bubble rises under the liquid's pressure-gradient force
+//! against drag and its added-mass inertia, touches bubbles and solids
+//! through soft contacts stiff as its surface tension, coalesces when a
+//! contact outlasts its film's drainage, splits in energetic collisions,
+//! joins the foam at the free surface and bursts there after a lifetime.
+//! Its volume joins the bath's gas fraction, and the bath takes the
+//! reaction of its forces (phase.rs).
+//!
+//! Depends on `sph-kernels` and `sph-fluid` only: solids reach it through
+//! `sph_fluid::SolidsQuery`.
+
+pub mod bubble;
+pub mod config;
+pub mod contact;
+pub mod drag;
+pub mod events;
+pub mod grid;
+pub mod phase;
+pub mod share;
+pub mod source;
+
+pub use bubble::{Bubble, BubbleState};
+pub use config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution};
+pub use contact::SpringDashpot;
+pub use drag::{
+    DragClosure, DragLaw, Liquid, SchillerNaumann, SwarmCorrection, Tomiyama, terminal_speed,
+};
+pub use phase::{BubbleLedger, BubblePhase, EventCounts};
+pub use source::BubbleSource;

@@ -3,8 +3,7 @@
 
 use sph_fluid::Real;
 
-/// Molar gas constant R, J/(mol K).
-pub const GAS_CONSTANT: Real = 8.314_462_618;
+pub use sph_fluid::GAS_CONSTANT;
 
 /// Volume of one mole of ideal gas at `temperature` (K) and absolute
 /// `pressure` (Pa), m^3/mol.

@@ -34,7 +34,7 @@ use sph_fluid::{FieldId, GAS_MOLES_FIELD, ParticleKind, Real, StepContext, Vecto
 use sph_kernels::{KernelShape, lattice_sum};
 
 /// Molar gas constant, J/(mol K).
-const R: Real = 8.314_462_618;
+const R: Real = sph_fluid::GAS_CONSTANT;
 
 /// How fast a reacting particle consumes its reactant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -25,6 +25,7 @@ pub mod scheme;
 pub mod seams;
 pub mod setup;
 pub mod shifting;
+pub mod solids;
 pub mod system;
 pub mod timestep;
 pub mod viscosity;
@@ -49,6 +50,7 @@ pub use seams::{
     VISCOSITY_FIELD, Viscosities, liquid_density, role, weight_density,
 };
 pub use shifting::ParticleShifting;
+pub use solids::{SolidContact, SolidsQuery, WallBoxes};
 pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};
 pub use timestep::{Limiter, TimeStepLimits};
 pub use viscosity::ClearyViscosityEq4;
@@ -56,3 +58,6 @@ pub use viscosity_morris::MorrisViscosity;
 pub use walls::AdamiWalls;
 
 pub use sph_kernels::{Real, Vector};
+
+/// Molar gas constant R, J/(mol K): the one value every model's ideal gas uses.
+pub const GAS_CONSTANT: Real = 8.314_462_618;

@@ -153,10 +153,17 @@ impl<const D: usize> Scheme<D> {
             t.update_derived(&mut self.fluid.particles);
         }
         self.fluid.initialise(&self.forces)?;
-        // The phases read the initial rates, so their first half kick has them.
+        // The phases read the initial rates, so their first half kick has
+        // them; what they hand back joins the fluid's, so its first half
+        // kick has that too (bubbles' reactions: momentum balances from
+        // the first step).
+        let flow = self.fluid.config.flow;
         for phase in &mut self.phases {
             let mut ex = Exchange::<D>::default();
             phase.exchange(&self.fluid.context(), &self.fluid.acceleration, &mut ex);
+            if flow && !ex.acceleration.is_empty() {
+                self.fluid.add_acceleration(&ex.acceleration);
+            }
         }
         let extra = self.model_limits();
         self.fluid.choose_step(&self.forces, &extra)?;

@@ -1,0 +1,395 @@
+//! The bubble model's configuration (`[bubbles]` and `[[bubble_source]]`
+//! in a scene): defaults written once, units, and range checks whose
+//! errors name the key.
+
+use crate::drag::{DragLaw, SwarmCorrection};
+use serde::{Deserialize, Serialize};
+use sph_fluid::Real;
+use sph_fluid::config::{
+    ConfigError, boxed, finite_non_negative, finite_positive, in_open_unit, vector,
+};
+
+/// How long a foam bubble lives before it bursts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LifetimeDistribution {
+    /// Exponential with mean `foam_lifetime` (the default: bursting as a
+    /// memoryless event, so a foam fed at rate R holds R tau bubbles).
+    #[default]
+    Exponential,
+    /// Every bubble lives exactly `foam_lifetime`.
+    Fixed,
+}
+
+/// `[bubbles]`: discrete bubbles.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BubbleConfig {
+    /// Drag closure: `tomiyama` (slightly contaminated, default) or `schiller_naumann`.
+    #[serde(default)]
+    pub drag: DragLaw,
+    /// Swarm correction of the drag for the local bubble fraction:
+    /// `rusche_issa` (default) or `none`.
+    #[serde(default)]
+    pub swarm: SwarmCorrection,
+    /// Added-mass coefficient C_A, 1 (0.5: a sphere).
+    #[serde(default = "default_added_mass")]
+    pub added_mass_coefficient: Real,
+    /// Gas-liquid surface tension sigma, N/m (0.45: slag).
+    #[serde(default = "default_surface_tension")]
+    pub surface_tension: Real,
+    /// Molar mass of the gas, kg/mol (0.028: CO).
+    #[serde(default = "default_molar_mass")]
+    pub molar_mass: Real,
+    /// Pressure above the bath, Pa.
+    #[serde(default = "default_ambient_pressure")]
+    pub ambient_pressure: Real,
+    /// The gas temperature without a heat model, K (with one: the bath's
+    /// temperature at the bubble).
+    #[serde(default)]
+    pub temperature: Option<Real>,
+    /// Restitution e of bubble contacts, 1.
+    #[serde(default = "default_restitution")]
+    pub restitution: Real,
+    /// Overrides the contact stiffness, N/m (per metre in 2D). Default:
+    /// the bubbles' own Laplace stiffness (contact.rs).
+    #[serde(default)]
+    pub contact_stiffness: Option<Real>,
+    /// Pairs in contact longer than their film-drainage time coalesce.
+    #[serde(default = "yes")]
+    pub coalescence: bool,
+    /// Initial film thickness h0 of the drainage law, m.
+    #[serde(default = "default_film_initial")]
+    pub film_initial: Real,
+    /// Rupture film thickness hf of the drainage law, m.
+    #[serde(default = "default_film_rupture")]
+    pub film_rupture: Real,
+    /// Collisions energetic enough to create a split's surface split a bubble.
+    #[serde(default = "yes")]
+    pub split: bool,
+    /// Smallest bubble diameter a split may make, m.
+    #[serde(default = "default_min_diameter")]
+    pub min_diameter: Real,
+    /// A bubble joins the foam when the bath's kernel sum at its centre
+    /// falls below this, 1 (1: deep in the bath; ~0.5: centre on the surface).
+    #[serde(default = "default_foam_threshold")]
+    pub foam_threshold: Real,
+    /// The submerged share at which a foam bubble rests on the bath, 1.
+    #[serde(default = "default_rest_fraction")]
+    pub foam_rest_fraction: Real,
+    /// Mean lifetime tau of a foam bubble before it bursts, s (0.72: the
+    /// Zhang-Fruehan foam index of slag at d = 10 mm).
+    #[serde(default = "default_lifetime")]
+    pub foam_lifetime: Real,
+    /// `exponential` (default) or `fixed`.
+    #[serde(default)]
+    pub lifetime_distribution: LifetimeDistribution,
+    /// Foam bubbles cohere while their gap is below this share of their
+    /// reduced radius, 1.
+    #[serde(default = "default_cohesion_range")]
+    pub foam_cohesion_range: Real,
+    /// The bubble's share of the bath is spread with smoothing length
+    /// `share_smoothing` x max(h, r), 1 (>= 1).
+    #[serde(default = "one")]
+    pub share_smoothing: Real,
+    /// Largest gas fraction a bath particle takes from bubbles, 1.
+    #[serde(default = "default_max_fraction")]
+    pub max_fraction: Real,
+    /// Fastest rise of a bath particle's gas fraction as a new bubble's
+    /// share is phased in, 1/s.
+    #[serde(default = "default_swelling_rate")]
+    pub swelling_rate: Real,
+    /// Bubbles act on the bath (their volume and forces); `false`: one-way.
+    #[serde(default = "yes")]
+    pub two_way: bool,
+    /// Seed of the foam's lifetimes, 1.
+    #[serde(default = "default_seed")]
+    pub seed: u64,
+}
+
+fn default_added_mass() -> Real {
+    0.5
+}
+fn default_surface_tension() -> Real {
+    0.45
+}
+fn default_molar_mass() -> Real {
+    0.028
+}
+fn default_ambient_pressure() -> Real {
+    101_325.0
+}
+fn default_restitution() -> Real {
+    0.5
+}
+fn yes() -> bool {
+    true
+}
+fn one() -> Real {
+    1.0
+}
+fn default_film_initial() -> Real {
+    1e-4
+}
+fn default_film_rupture() -> Real {
+    1e-8
+}
+fn default_min_diameter() -> Real {
+    1e-3
+}
+fn default_foam_threshold() -> Real {
+    0.6
+}
+fn default_rest_fraction() -> Real {
+    0.5
+}
+fn default_lifetime() -> Real {
+    0.72
+}
+fn default_cohesion_range() -> Real {
+    0.1
+}
+fn default_max_fraction() -> Real {
+    0.5
+}
+fn default_swelling_rate() -> Real {
+    10.0
+}
+fn default_seed() -> u64 {
+    1
+}
+
+impl Default for BubbleConfig {
+    fn default() -> Self {
+        toml_defaults()
+    }
+}
+
+// Every default from the serde attributes, so they are written once.
+fn toml_defaults() -> BubbleConfig {
+    BubbleConfig {
+        drag: DragLaw::default(),
+        swarm: SwarmCorrection::default(),
+        added_mass_coefficient: default_added_mass(),
+        surface_tension: default_surface_tension(),
+        molar_mass: default_molar_mass(),
+        ambient_pressure: default_ambient_pressure(),
+        temperature: None,
+        restitution: default_restitution(),
+        contact_stiffness: None,
+        coalescence: true,
+        film_initial: default_film_initial(),
+        film_rupture: default_film_rupture(),
+        split: true,
+        min_diameter: default_min_diameter(),
+        foam_threshold: default_foam_threshold(),
+        foam_rest_fraction: default_rest_fraction(),
+        foam_lifetime: default_lifetime(),
+        lifetime_distribution: LifetimeDistribution::default(),
+        foam_cohesion_range: default_cohesion_range(),
+        share_smoothing: one(),
+        max_fraction: default_max_fraction(),
+        swelling_rate: default_swelling_rate(),
+        two_way: true,
+        seed: default_seed(),
+    }
+}
+
+impl BubbleConfig {
+    /// Range checks; a key in the error is relative to `[bubbles]`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        finite_non_negative(
+            "added_mass_coefficient",
+            self.added_mass_coefficient,
+            "the added-mass coefficient",
+        )?;
+        finite_positive(
+            "surface_tension",
+            self.surface_tension,
+            "the surface tension (N/m)",
+        )?;
+        finite_positive("molar_mass", self.molar_mass, "the molar mass (kg/mol)")?;
+        finite_positive(
+            "ambient_pressure",
+            self.ambient_pressure,
+            "the ambient pressure (Pa)",
+        )?;
+        if let Some(t) = self.temperature {
+            finite_positive("temperature", t, "the gas temperature (K)")?;
+        }
+        if !(self.restitution.is_finite() && self.restitution > 0.0 && self.restitution <= 1.0) {
+            return Err(ConfigError::new(
+                "restitution",
+                format!("must lie in (0, 1], got {}", self.restitution),
+            ));
+        }
+        if let Some(k) = self.contact_stiffness {
+            finite_positive("contact_stiffness", k, "the contact stiffness (N/m)")?;
+        }
+        finite_positive(
+            "film_initial",
+            self.film_initial,
+            "the initial film thickness (m)",
+        )?;
+        finite_positive(
+            "film_rupture",
+            self.film_rupture,
+            "the rupture film thickness (m)",
+        )?;
+        if self.film_rupture >= self.film_initial {
+            return Err(ConfigError::new(
+                "film_rupture",
+                format!(
+                    "the rupture thickness ({} m) must be below the initial one ({} m)",
+                    self.film_rupture, self.film_initial
+                ),
+            ));
+        }
+        finite_positive(
+            "min_diameter",
+            self.min_diameter,
+            "the smallest diameter (m)",
+        )?;
+        in_open_unit("foam_threshold", self.foam_threshold)?;
+        in_open_unit("foam_rest_fraction", self.foam_rest_fraction)?;
+        finite_positive("foam_lifetime", self.foam_lifetime, "the foam lifetime (s)")?;
+        finite_non_negative(
+            "foam_cohesion_range",
+            self.foam_cohesion_range,
+            "the cohesion range",
+        )?;
+        if !(self.share_smoothing.is_finite() && self.share_smoothing >= 1.0) {
+            return Err(ConfigError::new(
+                "share_smoothing",
+                format!("must be at least 1, got {}", self.share_smoothing),
+            ));
+        }
+        in_open_unit("max_fraction", self.max_fraction)?;
+        finite_positive(
+            "swelling_rate",
+            self.swelling_rate,
+            "the swelling rate (1/s)",
+        )?;
+        Ok(())
+    }
+}
+
+/// `[[bubble_source]]`: bubbles injected at a point or in a box.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BubbleSourceConfig {
+    /// A point source, m.
+    #[serde(default)]
+    pub position: Option<Vec<Real>>,
+    /// Lower corner of a box source, m (bubbles born uniformly in it).
+    #[serde(default)]
+    pub lo: Option<Vec<Real>>,
+    /// Upper corner of a box source, m.
+    #[serde(default)]
+    pub hi: Option<Vec<Real>>,
+    /// Bubbles per second (per metre of depth in 2D), 1/s.
+    #[serde(default)]
+    pub bubbles_per_second: Option<Real>,
+    /// Gas per second (per metre of depth in 2D), mol/s.
+    #[serde(default)]
+    pub moles_per_second: Option<Real>,
+    /// Diameter at birth, m (the median when `diameter_log_sd` > 0).
+    pub diameter: Real,
+    /// Standard deviation of ln d of a log-normal diameter, 1 (0: all `diameter`).
+    #[serde(default)]
+    pub diameter_log_sd: Real,
+    /// First time of injection, s.
+    #[serde(default)]
+    pub start: Real,
+    /// Last time of injection, s (none: to the end).
+    #[serde(default)]
+    pub end: Option<Real>,
+    /// Seed of the positions and diameters (none: the source's number).
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
+impl BubbleSourceConfig {
+    /// Range checks for a `dimension`-D scene; keys relative to the entry.
+    pub fn validate(&self, dimension: usize) -> Result<(), ConfigError> {
+        match (&self.position, &self.lo, &self.hi) {
+            (Some(p), None, None) => vector("position", p, dimension)?,
+            (None, Some(lo), Some(hi)) => boxed("", lo, hi, dimension)?,
+            _ => {
+                return Err(ConfigError::new(
+                    "position",
+                    "give either `position` (a point source) or `lo` and `hi` (a box)",
+                ));
+            }
+        }
+        match (self.bubbles_per_second, self.moles_per_second) {
+            (Some(r), None) => finite_positive("bubbles_per_second", r, "the bubble rate (1/s)")?,
+            (None, Some(r)) => finite_positive("moles_per_second", r, "the gas rate (mol/s)")?,
+            _ => {
+                return Err(ConfigError::new(
+                    "bubbles_per_second",
+                    "give exactly one of `bubbles_per_second` and `moles_per_second`",
+                ));
+            }
+        }
+        finite_positive("diameter", self.diameter, "the diameter (m)")?;
+        finite_non_negative(
+            "diameter_log_sd",
+            self.diameter_log_sd,
+            "the spread of ln d",
+        )?;
+        finite_non_negative("start", self.start, "the start time (s)")?;
+        if let Some(end) = self.end {
+            if !(end.is_finite() && end > self.start) {
+                return Err(ConfigError::new(
+                    "end",
+                    format!("must be after `start` ({} s), got {end}", self.start),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_name_their_key() {
+        BubbleConfig::default().validate().unwrap();
+        let c = BubbleConfig {
+            restitution: 1.5,
+            ..BubbleConfig::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "restitution");
+        let c = BubbleConfig {
+            film_rupture: 1e-3,
+            ..BubbleConfig::default()
+        };
+        assert_eq!(c.validate().unwrap_err().key, "film_rupture");
+    }
+
+    #[test]
+    fn a_source_is_a_point_or_a_box_with_one_rate() {
+        let mut s = BubbleSourceConfig {
+            position: Some(vec![0.1, 0.0]),
+            lo: None,
+            hi: None,
+            bubbles_per_second: Some(10.0),
+            moles_per_second: None,
+            diameter: 0.01,
+            diameter_log_sd: 0.0,
+            start: 0.0,
+            end: None,
+            seed: None,
+        };
+        s.validate(2).unwrap();
+        assert_eq!(s.validate(3).unwrap_err().key, "position");
+        s.moles_per_second = Some(1.0);
+        assert_eq!(s.validate(2).unwrap_err().key, "bubbles_per_second");
+        s.moles_per_second = None;
+        s.end = Some(0.0);
+        assert_eq!(s.validate(2).unwrap_err().key, "end");
+    }
+}

@@ -1,0 +1,175 @@
+//! A uniform cell grid over the domain for "which points lie within r of
+//! here" queries (the bath particles near a bubble, the bubbles near a
+//! bubble), rebuilt each step by a counting sort. Periodic axes wrap.
+
+use sph_fluid::{Real, Vector};
+use sph_kernels::Domain;
+
+/// Points binned into cubic cells of edge >= the largest query radius.
+#[derive(Clone, Debug)]
+pub struct CellGrid<const D: usize> {
+    origin: Vector<D>,
+    edge: [Real; D],
+    cells: [usize; D],
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl<const D: usize> Default for CellGrid<D> {
+    fn default() -> Self {
+        Self {
+            origin: Vector::<D>::zeros(),
+            edge: [1.0; D],
+            cells: [1; D],
+            start: Vec::new(),
+            items: Vec::new(),
+        }
+    }
+}
+
+impl<const D: usize> CellGrid<D> {
+    /// Bins `points` (only those `keep` accepts) into cells of edge `cell` (m).
+    pub fn build(
+        domain: &Domain<D>,
+        cell: Real,
+        points: &[Vector<D>],
+        keep: impl Fn(usize) -> bool,
+    ) -> Self {
+        let extent = domain.extent();
+        let mut cells = [1usize; D];
+        for a in 0..D {
+            // A periodic axis needs whole cells to wrap; others get one spare.
+            cells[a] = if domain.is_periodic(a) {
+                ((extent[a] / cell).floor() as usize).max(1)
+            } else {
+                (extent[a] / cell).ceil() as usize + 1
+            };
+        }
+        let mut edge = [cell; D];
+        for a in 0..D {
+            if domain.is_periodic(a) {
+                edge[a] = extent[a] / cells[a] as Real;
+            }
+        }
+        let mut grid = Self {
+            origin: domain.lo,
+            edge,
+            cells,
+            start: Vec::new(),
+            items: Vec::new(),
+        };
+        let n_cells: usize = cells.iter().product();
+        let mut count = vec![0u32; n_cells + 1];
+        let keys: Vec<Option<usize>> = (0..points.len())
+            .map(|i| keep(i).then(|| grid.key(&points[i])))
+            .collect();
+        for k in keys.iter().flatten() {
+            count[*k + 1] += 1;
+        }
+        for c in 0..n_cells {
+            count[c + 1] += count[c];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![0u32; count[n_cells] as usize];
+        for (i, k) in keys.iter().enumerate() {
+            if let Some(k) = k {
+                items[fill[*k] as usize] = i as u32;
+                fill[*k] += 1;
+            }
+        }
+        grid.start = count;
+        grid.items = items;
+        grid
+    }
+
+    fn coords(&self, x: &Vector<D>) -> [i64; D] {
+        let mut c = [0i64; D];
+        for a in 0..D {
+            let i = ((x[a] - self.origin[a]) / self.edge[a]).floor() as i64;
+            c[a] = i.clamp(0, self.cells[a] as i64 - 1);
+        }
+        c
+    }
+
+    fn key(&self, x: &Vector<D>) -> usize {
+        self.linear(&self.coords(x))
+    }
+
+    fn linear(&self, c: &[i64; D]) -> usize {
+        let mut k = 0usize;
+        for a in (0..D).rev() {
+            k = k * self.cells[a] + c[a] as usize;
+        }
+        k
+    }
+
+    /// Calls `visit(i)` for every binned point in the cells within one cell
+    /// of `x` (a superset of those within the cell edge of `x`).
+    pub fn for_each_near(&self, domain: &Domain<D>, x: &Vector<D>, mut visit: impl FnMut(usize)) {
+        if self.start.is_empty() {
+            return;
+        }
+        let centre = self.coords(x);
+        let offsets = 3usize.pow(D as u32);
+        let mut seen: [i64; 27] = [-1; 27];
+        for o in 0..offsets {
+            let mut c = centre;
+            let mut rest = o;
+            let mut valid = true;
+            for a in 0..D {
+                let d = (rest % 3) as i64 - 1;
+                rest /= 3;
+                let n = self.cells[a] as i64;
+                let mut v = c[a] + d;
+                if domain.is_periodic(a) {
+                    v = v.rem_euclid(n);
+                } else if v < 0 || v >= n {
+                    valid = false;
+                }
+                c[a] = v;
+            }
+            if !valid {
+                continue;
+            }
+            let k = self.linear(&c) as i64;
+            // A periodic axis of fewer than 3 cells visits a cell twice.
+            if seen[..o].contains(&k) {
+                continue;
+            }
+            seen[o] = k;
+            let k = k as usize;
+            for &i in &self.items[self.start[k] as usize..self.start[k + 1] as usize] {
+                visit(i as usize);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_every_point_within_the_cell_edge_across_a_periodic_axis() {
+        let domain = Domain::<2>::new(
+            Vector::<2>::new(0.0, 0.0),
+            Vector::<2>::new(1.0, 0.5),
+            [true, false],
+        )
+        .unwrap();
+        let points: Vec<Vector<2>> = (0..400)
+            .map(|i| Vector::<2>::new((i % 20) as Real / 20.0, (i / 20) as Real / 40.0))
+            .collect();
+        let r = 0.12;
+        let grid = CellGrid::build(&domain, r, &points, |_| true);
+        for x in [Vector::<2>::new(0.01, 0.2), Vector::<2>::new(0.5, 0.49)] {
+            let mut found = Vec::new();
+            grid.for_each_near(&domain, &x, |i| found.push(i));
+            for (i, p) in points.iter().enumerate() {
+                if domain.displacement(&x, p).norm() < r {
+                    assert!(found.contains(&i), "missed point {i} near {x:?}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,1003 @@
+//! The bubbles as a `DiscretePhase` of the scheme.
+//!
+//! A bubble's equation (m_g the gas's mass, V its volume, C_A the
+//! added-mass coefficient, * the liquid at the bubble):
+//!
+//!   (m_g + C_A rho_l V) dv/dt = F_p + F_D + F_c + C_A rho_l V (Du/Dt)*,
+//!   F_p = (1 - eps*) rho_l V ((Du/Dt)* - g)   (the pressure-gradient force),
+//!   F_D = drag on the slip u* - v              (drag.rs),
+//!   F_c = contacts with bubbles and solids     (contact.rs).
+//!
+//! F_p is evaluated from the liquid's acceleration, not from the SPH
+//! pressure gradient, whose acoustic noise would drive the bubble; that
+//! acceleration (and the pressure that sizes the bubble) is filtered over
+//! `FILTER_TIME`. eps* is the gas fraction at the bubble less the bubble's
+//! own share.
+//!
+//! Two-way coupling in the mixture form: the bubble's volume joins the
+//! bath's gas fraction through its share (share.rs), so the mixture carries
+//! its buoyancy; the force handed back is -(F_p + F_D + F_AM) with
+//! F_AM = C_A rho_l V ((Du/Dt)* - dv/dt), which by the bubble's equation is
+//! F_c - m_g dv/dt: a free bubble at terminal speed hands nothing back, one
+//! held under a solid pushes the bath down as hard as the solid holds it.
+//! The bubble is integrated with the bath's kick-drift-kick and the same
+//! accelerations over the same half steps, so bath plus bubbles conserve
+//! momentum to round-off.
+//!
+//! Per step (`Scheme::step`): `drift` kicks the bubbles by half a step,
+//! moves them, and writes their shares into the gas fraction; `exchange`
+//! samples the bath, evaluates the forces and hands back the reaction;
+//! `advance` completes the kick, then contacts turn into coalescences and
+//! splits, bubbles join the foam and burst, and sources inject. With the
+//! flow off the bath stands still and the coupling is one-way: `advance`
+//! moves the bubbles itself.
+//!
+//! The explicit step is limited by the drag's relaxation time
+//! m_eff / (dF_D/du) and by a twentieth of the contact time (contact.rs)
+//! at the added-mass inertia; both are far above a bath's acoustic step
+//! (10 mm in slag: 12 ms and 36 ms against ~0.1 ms), so the bubbles take
+//! the bath's step without sub-steps.
+
+use crate::bubble::{Bubble, BubbleState, moles_in};
+use crate::config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution};
+use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
+use crate::drag::{Liquid, drag_per_slip, sphere_volume};
+use crate::events::{Film, daughter_radius, drainage_time, split_energy};
+use crate::grid::CellGrid;
+use crate::share::{
+    Share, interpolate, interpolate_vector, particle_grid, peak_fraction, share_at,
+    share_smoothing_length, support_of,
+};
+use crate::source::{BubbleSource, SourceState};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use sph_fluid::heat::conduction::TEMPERATURE;
+use sph_fluid::{
+    DiscretePhase, Exchange, GAS_FRACTION_FIELD, Particles, PhaseError, PhaseTable, Real,
+    SolidContact, SolidsQuery, StepContext, Vector,
+};
+use sph_kernels::Domain;
+use std::collections::BTreeMap;
+
+/// Time over which the liquid's acceleration and pressure at a bubble are
+/// averaged, s: a weakly-compressible bath's acoustic noise (periods
+/// ~2h/c ~ 0.5 ms) averages out; the flow's own changes (tens of ms) pass.
+pub const FILTER_TIME: Real = 0.01;
+
+/// The deepest a bubble may sink into a solid, as a share of its radius:
+/// past it the bubble is put back (a bubble never ends up inside a solid).
+pub const MAX_SOLID_OVERLAP: Real = 0.5;
+
+/// The gas the bubbles have handled, mol (per metre in 2D).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BubbleLedger {
+    /// Injected by the sources (and given at the start).
+    pub injected: Real,
+    /// Released to the atmosphere by bursting.
+    pub vented: Real,
+}
+
+/// How many events of each kind have happened.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EventCounts {
+    /// Pairs merged.
+    pub coalescences: u64,
+    /// Bubbles split in two.
+    pub splits: u64,
+    /// Foam bubbles burst.
+    pub bursts: u64,
+    /// Bubbles born.
+    pub births: u64,
+}
+
+/// A pair in contact this step (by position in `bubbles`).
+#[derive(Clone, Copy, Debug)]
+struct Touch {
+    i: usize,
+    j: usize,
+    /// Normal approach speed, m/s (> 0 closing).
+    approach: Real,
+    /// Reduced effective mass, kg.
+    reduced_mass: Real,
+    /// Unit normal from j to i.
+    normal_ji: [Real; 3],
+}
+
+/// Everything the checkpoint carries.
+#[derive(Serialize, Deserialize)]
+struct Saved<const D: usize> {
+    bubbles: Vec<Bubble<D>>,
+    next_id: u64,
+    ledger: BubbleLedger,
+    counts: EventCounts,
+    contacts: Vec<((u64, u64), Real)>,
+    lifetime_words: u128,
+    sources: Vec<SourceState>,
+}
+
+/// The discrete bubbles of a run.
+pub struct BubblePhase<const D: usize> {
+    config: BubbleConfig,
+    gravity: Vector<D>,
+    bubbles: Vec<Bubble<D>>,
+    sources: Vec<BubbleSource<D>>,
+    solids: Vec<Box<dyn SolidsQuery<D>>>,
+    lifetimes: ChaCha8Rng,
+    next_id: u64,
+    ledger: BubbleLedger,
+    counts: EventCounts,
+    /// (smaller id, larger id) -> time the contact began, s.
+    contacts: BTreeMap<(u64, u64), Real>,
+    shares: Vec<Share>,
+    grid: CellGrid<D>,
+    shares_fresh: bool,
+    touches: Vec<Touch>,
+    back_force: Vec<Vector<D>>,
+    default_density: Real,
+    default_viscosity: Real,
+    fraction_capped: Real,
+    last_h: Real,
+    lost: Option<PhaseError>,
+}
+
+impl<const D: usize> BubblePhase<D> {
+    /// The phase of `config` (validated) with `sources`, gravity `g`
+    /// (m/s^2), and the bath's material density and viscosity (kg/m^3,
+    /// Pa s) for a bubble out of reach of every bath particle.
+    pub fn new(
+        config: BubbleConfig,
+        sources: Vec<BubbleSourceConfig>,
+        gravity: Vector<D>,
+        bath_density: Real,
+        bath_viscosity: Real,
+    ) -> Self {
+        let lifetimes = ChaCha8Rng::seed_from_u64(config.seed);
+        Self {
+            sources: sources
+                .into_iter()
+                .enumerate()
+                .map(|(i, s)| BubbleSource::new(s, i))
+                .collect(),
+            config,
+            gravity,
+            bubbles: Vec::new(),
+            solids: Vec::new(),
+            lifetimes,
+            next_id: 1,
+            ledger: BubbleLedger::default(),
+            counts: EventCounts::default(),
+            contacts: BTreeMap::new(),
+            shares: Vec::new(),
+            grid: CellGrid::default(),
+            shares_fresh: false,
+            touches: Vec::new(),
+            back_force: Vec::new(),
+            default_density: bath_density,
+            default_viscosity: bath_viscosity,
+            fraction_capped: 0.0,
+            last_h: 0.0,
+            lost: None,
+        }
+    }
+
+    /// Adds a solid the bubbles must stay out of (walls, pellets).
+    pub fn with_solids(mut self, solids: Box<dyn SolidsQuery<D>>) -> Self {
+        self.solids.push(solids);
+        self
+    }
+
+    /// Places a bubble of radius r (m) at `position` with `velocity` at the
+    /// start, at `temperature` (K) and absolute `pressure` (Pa); its share
+    /// is phased in like an injected bubble's unless `full_share`.
+    pub fn add_bubble(
+        &mut self,
+        position: Vector<D>,
+        velocity: Vector<D>,
+        radius: Real,
+        temperature: Real,
+        pressure: Real,
+        full_share: bool,
+    ) -> u64 {
+        let mut b = Bubble::new(self.next_id, position, radius, temperature, pressure);
+        b.velocity = velocity;
+        b.liquid_density = self.default_density;
+        if full_share {
+            b.share = 1.0;
+        }
+        self.next_id += 1;
+        self.ledger.injected += b.moles;
+        self.bubbles.push(b);
+        self.shares_fresh = false;
+        self.next_id - 1
+    }
+
+    /// The bubbles.
+    pub fn bubbles(&self) -> &[Bubble<D>] {
+        &self.bubbles
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &BubbleConfig {
+        &self.config
+    }
+
+    /// The gas ledger.
+    pub fn ledger(&self) -> BubbleLedger {
+        self.ledger
+    }
+
+    /// The event counts.
+    pub fn counts(&self) -> EventCounts {
+        self.counts
+    }
+
+    /// The force each bubble handed the bath in the last exchange, N.
+    pub fn back_forces(&self) -> &[Vector<D>] {
+        &self.back_force
+    }
+
+    /// Gas in the bubbles now, mol.
+    pub fn in_bubbles(&self) -> Real {
+        self.bubbles.iter().map(|b| b.moles).sum()
+    }
+
+    /// sum m_g v over the bubbles, kg m/s (per metre in 2D).
+    pub fn momentum(&self) -> Vector<D> {
+        self.bubbles.iter().fold(Vector::<D>::zeros(), |m, b| {
+            m + b.velocity * (b.moles * self.config.molar_mass)
+        })
+    }
+
+    fn gas_mass(&self, b: &Bubble<D>) -> Real {
+        b.moles * self.config.molar_mass
+    }
+
+    fn effective_mass(&self, b: &Bubble<D>) -> Real {
+        self.gas_mass(b) + self.config.added_mass_coefficient * b.liquid_density * b.volume()
+    }
+
+    /// The share of a bubble's volume in the bath now: phased in, and
+    /// only the submerged part of a foam bubble.
+    fn shared_volume(&self, b: &Bubble<D>) -> Real {
+        let submerged = match b.state {
+            BubbleState::Submerged => 1.0,
+            BubbleState::Foam => b.kernel_sum.clamp(0.0, 1.0),
+        };
+        b.share * submerged * b.volume()
+    }
+
+    fn refresh_shares(&mut self, p: &Particles<D>, domain: &Domain<D>, h: Real) {
+        let factor = self.config.share_smoothing;
+        let cell = self
+            .bubbles
+            .iter()
+            .map(|b| support_of(share_smoothing_length(h, b.radius, factor)))
+            .fold(support_of(h * factor), Real::max);
+        self.grid = particle_grid(p, domain, cell);
+        self.shares.resize_with(self.bubbles.len(), Share::default);
+        for (b, s) in self.bubbles.iter_mut().zip(self.shares.iter_mut()) {
+            let hk = share_smoothing_length(h, b.radius, factor);
+            share_at(p, &self.grid, domain, &b.position, hk, s);
+            b.kernel_sum = s.kernel_sum;
+        }
+        self.shares_fresh = true;
+    }
+
+    /// Writes every bubble's share into the particles' gas fraction.
+    fn write_fractions(&mut self, p: &mut Particles<D>) {
+        let i = p.add_scalar(GAS_FRACTION_FIELD);
+        let mut eps = std::mem::take(&mut p.scalars[i].values);
+        eps.iter_mut().for_each(|e| *e = 0.0);
+        for (b, s) in self.bubbles.iter().zip(&self.shares) {
+            let v = self.shared_volume(b);
+            for &(a, w) in &s.weights {
+                let a = a as usize;
+                eps[a] += v * w * p.density[a] / p.mass[a];
+            }
+        }
+        let cap = self.config.max_fraction;
+        let mut capped = 0.0;
+        for (a, e) in eps.iter_mut().enumerate() {
+            if *e > cap {
+                capped += (*e - cap) * p.mass[a] / p.density[a];
+                *e = cap;
+            }
+        }
+        self.fraction_capped = capped;
+        p.scalars[i].values = eps;
+    }
+
+    fn open_and_drift(&mut self, domain: &Domain<D>, dt: Real) {
+        for b in &mut self.bubbles {
+            b.velocity += b.acceleration * (0.5 * dt);
+            b.position += b.velocity * dt;
+            domain.wrap(&mut b.position);
+        }
+        self.keep_out_of_solids();
+        self.shares_fresh = false;
+    }
+
+    fn keep_out_of_solids(&mut self) {
+        let mut found = Vec::new();
+        for b in &mut self.bubbles {
+            for s in &self.solids {
+                found.clear();
+                s.contacts(&b.position, b.radius, &mut found);
+                for c in &found {
+                    let excess = c.depth - MAX_SOLID_OVERLAP * b.radius;
+                    if excess > 0.0 {
+                        b.position += c.normal * excess;
+                        let into = (b.velocity - c.velocity).dot(&c.normal);
+                        if into < 0.0 {
+                            b.velocity -= c.normal * into;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn stiffness(&self, reduced_radius: Real) -> Real {
+        self.config
+            .contact_stiffness
+            .unwrap_or_else(|| laplace_stiffness(self.config.surface_tension, reduced_radius, D))
+    }
+
+    /// Contact forces on every bubble, N; records the touching pairs.
+    fn contact_forces(&mut self, domain: &Domain<D>) -> Vec<Vector<D>> {
+        let n = self.bubbles.len();
+        let mut force = vec![Vector::<D>::zeros(); n];
+        self.touches.clear();
+        if n == 0 {
+            return force;
+        }
+        let r_max = self.bubbles.iter().map(|b| b.radius).fold(0.0, Real::max);
+        let reach = 2.0 * r_max * (1.0 + self.config.foam_cohesion_range);
+        let positions: Vec<Vector<D>> = self.bubbles.iter().map(|b| b.position).collect();
+        let grid = CellGrid::build(domain, reach, &positions, |_| true);
+        let e = self.config.restitution;
+        for i in 0..n {
+            let bi = &self.bubbles[i];
+            let mut pairs = Vec::new();
+            grid.for_each_near(domain, &bi.position, |j| {
+                if j > i {
+                    pairs.push(j);
+                }
+            });
+            for j in pairs {
+                let bj = &self.bubbles[j];
+                let d = domain.displacement(&bi.position, &bj.position);
+                let dist = d.norm();
+                if dist == 0.0 {
+                    continue;
+                }
+                let rstar = reduced(bi.radius, bj.radius);
+                let delta = bi.radius + bj.radius - dist;
+                let cohesive = bi.state == BubbleState::Foam && bj.state == BubbleState::Foam;
+                let reach = if cohesive {
+                    -self.config.foam_cohesion_range * rstar
+                } else {
+                    0.0
+                };
+                if delta <= reach {
+                    continue;
+                }
+                let normal = d / dist;
+                let (mi, mj) = (self.effective_mass(bi), self.effective_mass(bj));
+                let mstar = mi * mj / (mi + mj);
+                let law = SpringDashpot::new(self.stiffness(rstar), e, mstar);
+                let approach = -(bi.velocity - bj.velocity).dot(&normal);
+                let mut f = law.force(delta, approach);
+                if !cohesive {
+                    f = f.max(0.0);
+                }
+                force[i] += normal * f;
+                force[j] -= normal * f;
+                if delta > 0.0 {
+                    let mut nj = [0.0; 3];
+                    nj[..D].copy_from_slice(normal.as_slice());
+                    self.touches.push(Touch {
+                        i,
+                        j,
+                        approach,
+                        reduced_mass: mstar,
+                        normal_ji: nj,
+                    });
+                }
+            }
+        }
+        let mut found: Vec<SolidContact<D>> = Vec::new();
+        for (i, b) in self.bubbles.iter().enumerate() {
+            let m = self.effective_mass(b);
+            let law = SpringDashpot::new(self.stiffness(b.radius), e, m);
+            for s in &self.solids {
+                found.clear();
+                s.contacts(&b.position, b.radius, &mut found);
+                for c in &found {
+                    let approach = -(b.velocity - c.velocity).dot(&c.normal);
+                    force[i] += c.normal * law.force(c.depth, approach).max(0.0);
+                }
+            }
+        }
+        force
+    }
+
+    fn liquid_at(&self, b: &Bubble<D>, viscosity: Real) -> Liquid {
+        Liquid {
+            density: b.liquid_density,
+            viscosity,
+            surface_tension: self.config.surface_tension,
+            gravity: self.gravity.norm(),
+        }
+    }
+
+    fn draw_lifetime(&mut self) -> Real {
+        let tau = self.config.foam_lifetime;
+        match self.config.lifetime_distribution {
+            LifetimeDistribution::Exponential => {
+                let u: Real = 1.0 - self.lifetimes.random::<Real>();
+                -tau * u.ln()
+            }
+            LifetimeDistribution::Fixed => tau,
+        }
+    }
+
+    /// Coalescences and splits from this step's contacts, at time `now`.
+    fn collide(&mut self, now: Real, density: Real) {
+        let mut in_contact = BTreeMap::new();
+        let mut merges: Vec<(usize, usize)> = Vec::new();
+        let mut splits: Vec<(usize, [Real; 3])> = Vec::new();
+        let mut used = vec![false; self.bubbles.len()];
+        let film = Film {
+            initial: self.config.film_initial,
+            rupture: self.config.film_rupture,
+        };
+        for t in self.touches.clone() {
+            let (bi, bj) = (&self.bubbles[t.i], &self.bubbles[t.j]);
+            let key = (bi.id.min(bj.id), bi.id.max(bj.id));
+            let began = self.contacts.get(&key).copied();
+            in_contact.insert(key, began.unwrap_or(now));
+            if used[t.i] || used[t.j] {
+                continue;
+            }
+            if began.is_none() && self.config.split {
+                // A new contact: is its energy enough to split one of them?
+                let energy = 0.5 * t.reduced_mass * t.approach.max(0.0).powi(2);
+                let sigma = self.config.surface_tension;
+                let (big, small) = if bi.radius >= bj.radius {
+                    (t.i, t.j)
+                } else {
+                    (t.j, t.i)
+                };
+                let min_r = 0.5 * self.config.min_diameter;
+                let pick = [big, small].into_iter().find(|&k| {
+                    let r = self.bubbles[k].radius;
+                    energy > split_energy(r, sigma, D) && daughter_radius(r, D) >= min_r
+                });
+                if let Some(k) = pick {
+                    splits.push((k, t.normal_ji));
+                    used[t.i] = true;
+                    used[t.j] = true;
+                    in_contact.remove(&key);
+                    continue;
+                }
+            }
+            if self.config.coalescence {
+                let since = now - began.unwrap_or(now);
+                if since
+                    >= drainage_time(
+                        bi.radius,
+                        bj.radius,
+                        density,
+                        self.config.surface_tension,
+                        film,
+                    )
+                {
+                    merges.push((t.i, t.j));
+                    used[t.i] = true;
+                    used[t.j] = true;
+                    in_contact.remove(&key);
+                }
+            }
+        }
+        self.contacts = in_contact;
+        let mut remove = vec![false; self.bubbles.len()];
+        for (i, j) in merges {
+            self.merge(i, j);
+            remove[j] = true;
+            self.counts.coalescences += 1;
+        }
+        let mut born = Vec::new();
+        for (k, n) in splits {
+            born.push(self.split(k, n));
+            self.counts.splits += 1;
+        }
+        let mut k = 0;
+        self.bubbles.retain(|_| {
+            k += 1;
+            !remove[k - 1]
+        });
+        self.bubbles.extend(born);
+    }
+
+    /// Merges bubble j into bubble i: moles and sum m_g v conserved, the
+    /// merged bubble at the centre of volume.
+    fn merge(&mut self, i: usize, j: usize) {
+        let bj = self.bubbles[j].clone();
+        let bi = &mut self.bubbles[i];
+        let (vi, vj) = (bi.volume(), bj.volume());
+        let (ni, nj) = (bi.moles, bj.moles);
+        let offset = bj.position - bi.position;
+        bi.position += offset * (vj / (vi + vj));
+        bi.velocity = (bi.velocity * ni + bj.velocity * nj) / (ni + nj);
+        bi.acceleration = (bi.acceleration * ni + bj.acceleration * nj) / (ni + nj);
+        bi.share = (bi.share * vi + bj.share * vj) / (vi + vj);
+        bi.moles = ni + nj;
+        bi.radius = crate::bubble::radius_of(vi + vj, D);
+        if bj.state == BubbleState::Submerged {
+            bi.state = BubbleState::Submerged;
+            bi.foam_age = 0.0;
+            bi.lifetime = Real::INFINITY;
+        }
+    }
+
+    /// Splits bubble k into two equal daughters side by side across the
+    /// collision normal; returns the second (the first replaces k). Each
+    /// daughter has half the gas at the parent's velocity, so sum m_g v is
+    /// kept. The split's surface energy is not taken out of the motion:
+    /// the drag dissipates the collision's energy within its relaxation
+    /// time either way.
+    fn split(&mut self, k: usize, normal: [Real; 3]) -> Bubble<D> {
+        let n = Vector::<D>::from_fn(|a, _| normal[a]);
+        let mut across = Vector::<D>::zeros();
+        if D >= 2 {
+            across[0] = -n[1];
+            across[1] = n[0];
+        }
+        if across.norm() == 0.0 {
+            across[0] = 1.0;
+        }
+        let across = across.normalize();
+        let id = self.next_id;
+        self.next_id += 1;
+        let parent = &mut self.bubbles[k];
+        parent.moles *= 0.5;
+        let rd = daughter_radius(parent.radius, D);
+        parent.radius = rd;
+        let mut second = parent.clone();
+        second.id = id;
+        parent.position += across * rd;
+        second.position -= across * rd;
+        second
+    }
+
+    fn foam_and_bursts(&mut self, dt: Real) {
+        let threshold = self.config.foam_threshold;
+        let mut vented = 0.0;
+        let mut bursts = 0;
+        let mut joined = Vec::new();
+        for (i, b) in self.bubbles.iter_mut().enumerate() {
+            b.age += dt;
+            match b.state {
+                BubbleState::Submerged => {
+                    if b.wetted && b.kernel_sum < threshold {
+                        joined.push(i);
+                    }
+                }
+                BubbleState::Foam => b.foam_age += dt,
+            }
+        }
+        for i in joined {
+            let lifetime = self.draw_lifetime();
+            let b = &mut self.bubbles[i];
+            b.state = BubbleState::Foam;
+            b.foam_age = 0.0;
+            b.lifetime = lifetime;
+        }
+        self.bubbles.retain(|b| {
+            let burst = b.state == BubbleState::Foam && b.foam_age >= b.lifetime;
+            if burst {
+                vented += b.moles;
+                bursts += 1;
+            }
+            !burst
+        });
+        self.ledger.vented += vented;
+        self.counts.bursts += bursts;
+    }
+
+    fn inject(&mut self, ctx: &StepContext<D>, dt: Real) {
+        if self.sources.is_empty() {
+            return;
+        }
+        let p = ctx.particles;
+        let domain = ctx.domain();
+        let h = ctx.h();
+        let temperature_field = p.scalar(TEMPERATURE);
+        let fixed_temperature = self.config.temperature;
+        let ambient = self.config.ambient_pressure;
+        let factor = self.config.share_smoothing;
+        let grid = particle_grid(p, domain, support_of(h * factor));
+        let site = |x: &Vector<D>| {
+            let mut s = Share::default();
+            share_at(p, &grid, domain, x, h * factor, &mut s);
+            let pressure = ambient + interpolate(&s, |a| p.pressure[a]).max(0.0);
+            let temperature = match (temperature_field, fixed_temperature) {
+                (Some(t), _) if !s.weights.is_empty() => interpolate(&s, |a| t[a]),
+                (_, Some(t)) => t,
+                _ => Real::NAN,
+            };
+            (pressure, temperature)
+        };
+        let mut births = Vec::new();
+        for src in &mut self.sources {
+            births.extend(src.births(ctx.time, dt, |d, x| {
+                let (pr, t) = site(x);
+                moles_in(0.5 * d, t, pr, D)
+            }));
+        }
+        for birth in births {
+            let (pressure, temperature) = site(&birth.position);
+            if !temperature.is_finite() {
+                self.lost = Some(PhaseError {
+                    phase: "bubbles",
+                    reason: "a bubble is born where no temperature is known: give \
+                             `bubbles.temperature` or a heat model"
+                        .into(),
+                });
+                return;
+            }
+            self.add_bubble(
+                birth.position,
+                Vector::<D>::zeros(),
+                0.5 * birth.diameter,
+                temperature,
+                pressure,
+                false,
+            );
+            self.counts.births += 1;
+        }
+    }
+}
+
+impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
+    fn name(&self) -> &'static str {
+        "bubbles"
+    }
+
+    fn drift(
+        &mut self,
+        particles: &mut Particles<D>,
+        _half_velocity: &mut [Vector<D>],
+        domain: &Domain<D>,
+        dt: Real,
+    ) {
+        self.open_and_drift(domain, dt);
+        if self.config.two_way {
+            // The share's smoothing length needs h, which drift is not
+            // given: the last exchange's, or the lattice's at the start.
+            let h = self.last_h;
+            self.refresh_shares(particles, domain, h);
+            self.write_fractions(particles);
+        }
+    }
+
+    fn exchange(
+        &mut self,
+        ctx: &StepContext<D>,
+        acceleration: &[Vector<D>],
+        out: &mut Exchange<D>,
+    ) {
+        let p = ctx.particles;
+        let domain = ctx.domain();
+        self.last_h = ctx.h();
+        if !self.shares_fresh || self.shares.len() != self.bubbles.len() {
+            self.refresh_shares(p, domain, ctx.h());
+        }
+        let contact = self.contact_forces(domain);
+        let eps = p.scalar(GAS_FRACTION_FIELD);
+        let temperature_field = p.scalar(TEMPERATURE);
+        let viscosities = ctx.viscosities();
+        let filter = 1.0 - (-ctx.dt / FILTER_TIME).exp();
+        let ca = self.config.added_mass_coefficient;
+        let closure = self.config.drag.closure();
+        let two_way = self.config.two_way && ctx.config.flow;
+        self.back_force.clear();
+        let mut back = if two_way {
+            vec![Vector::<D>::zeros(); p.len()]
+        } else {
+            Vec::new()
+        };
+        for k in 0..self.bubbles.len() {
+            let s = &self.shares[k];
+            let own_volume = self.shared_volume(&self.bubbles[k]);
+            let b = &mut self.bubbles[k];
+            let reached = !s.weights.is_empty();
+            let mut u = Vector::<D>::zeros();
+            let mut viscosity = self.default_viscosity;
+            let mut eps_others = 0.0;
+            if reached {
+                u = interpolate_vector(s, &p.velocity);
+                let liquid = interpolate(s, |a| sph_fluid::liquid_density(p.density[a], eps, a));
+                b.liquid_density = liquid;
+                viscosity = interpolate(s, |a| viscosities.get(a));
+                if let Some(e) = eps {
+                    eps_others = interpolate(s, |a| e[a]);
+                    if self.config.two_way {
+                        let own: Real = s
+                            .weights
+                            .iter()
+                            .map(|&(a, w)| {
+                                let a = a as usize;
+                                w * own_volume * w * p.density[a] / p.mass[a]
+                            })
+                            .sum();
+                        eps_others = (eps_others - own).max(0.0);
+                    }
+                }
+                let a_liquid = interpolate_vector(s, acceleration);
+                b.liquid_acceleration += (a_liquid - b.liquid_acceleration) * filter;
+                let gauge = interpolate(s, |a| p.pressure[a]).max(0.0);
+                b.pressure += (self.config.ambient_pressure + gauge - b.pressure) * filter;
+                if let Some(t) = temperature_field {
+                    b.temperature = interpolate(s, |a| t[a]);
+                }
+                b.resize();
+            }
+            if b.liquid_density <= 0.0 {
+                b.liquid_density = self.default_density;
+            }
+            let volume = b.volume();
+            let rho = b.liquid_density;
+            let submerged = match b.state {
+                BubbleState::Submerged => 1.0,
+                BubbleState::Foam => {
+                    let phi = b.kernel_sum.clamp(0.0, 1.0);
+                    let rest = self.config.foam_rest_fraction;
+                    (phi - rest) / (1.0 - rest)
+                }
+            };
+            b.wetted = reached;
+            let wet = if reached { 1.0 } else { 0.0 };
+            let pressure_force = (b.liquid_acceleration - self.gravity)
+                * ((1.0 - eps_others) * rho * volume * b.share * submerged * wet);
+            let slip = u - b.velocity;
+            let liquid = Liquid {
+                density: rho,
+                viscosity,
+                surface_tension: self.config.surface_tension,
+                gravity: self.gravity.norm(),
+            };
+            let swarm = self.config.swarm.factor(eps_others);
+            let drag =
+                slip * (wet * drag_per_slip(closure, &liquid, b.radius, slip.norm(), swarm, D));
+            let gas_mass = b.moles * self.config.molar_mass;
+            let m_eff = gas_mass + ca * rho * volume;
+            let added = b.liquid_acceleration * (ca * rho * volume);
+            let acc = (pressure_force + drag + contact[k] + added) / m_eff;
+            b.acceleration = acc;
+            let reaction = contact[k] - acc * gas_mass;
+            self.back_force.push(reaction);
+            if two_way {
+                for &(a, w) in &s.weights {
+                    let a = a as usize;
+                    back[a] += reaction * (w / p.mass[a]);
+                }
+            }
+        }
+        if two_way && !self.bubbles.is_empty() {
+            out.acceleration = back;
+        }
+    }
+
+    fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError> {
+        if let Some(e) = self.lost.take() {
+            return Err(e);
+        }
+        for b in &mut self.bubbles {
+            b.velocity += b.acceleration * (0.5 * dt);
+        }
+        let density = self.default_density;
+        self.collide(ctx.time + dt, density);
+        self.foam_and_bursts(dt);
+        self.inject(ctx, dt);
+        // Phase the shares in at the bath's swelling limit.
+        let rate = self.config.swelling_rate;
+        for (b, s) in self.bubbles.iter_mut().zip(&self.shares) {
+            if b.share < 1.0 {
+                let peak = peak_fraction(ctx.particles, s, b.volume()).max(1e-12);
+                b.share = (b.share + rate * dt / peak).min(1.0);
+            }
+        }
+        if let Some(e) = self.lost.take() {
+            return Err(e);
+        }
+        if !ctx.config.flow {
+            self.open_and_drift(ctx.domain(), dt);
+        }
+        self.shares_fresh = false;
+        for b in &self.bubbles {
+            let ok = b
+                .position
+                .iter()
+                .chain(b.velocity.iter())
+                .all(|x| x.is_finite())
+                && b.radius.is_finite();
+            if !ok {
+                return Err(PhaseError {
+                    phase: "bubbles",
+                    reason: format!(
+                        "bubble {} has a non-finite state at t = {} s (radius {} m, velocity {:?})",
+                        b.id,
+                        ctx.time + dt,
+                        b.radius,
+                        b.velocity.as_slice()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    fn max_stable_dt(&self) -> Option<Real> {
+        let mut limit = Real::INFINITY;
+        let closure = self.config.drag.closure();
+        for b in &self.bubbles {
+            let m = self.effective_mass(b);
+            let liquid = self.liquid_at(b, self.default_viscosity);
+            let slip = (b.velocity.norm()).max(1e-3);
+            // dF/du of the drag, about 2x F/u at large Re: the relaxation time.
+            let beta = 2.0 * drag_per_slip(closure, &liquid, b.radius, slip, 1.0, D);
+            if beta > 0.0 {
+                limit = limit.min(m / beta);
+            }
+            let law = SpringDashpot::new(self.stiffness(b.radius), self.config.restitution, m);
+            limit = limit.min(law.contact_time(0.5 * m) / 20.0);
+        }
+        limit.is_finite().then_some(limit)
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>, PhaseError> {
+        let saved = Saved {
+            bubbles: self.bubbles.clone(),
+            next_id: self.next_id,
+            ledger: self.ledger,
+            counts: self.counts,
+            contacts: self.contacts.iter().map(|(k, v)| (*k, *v)).collect(),
+            lifetime_words: self.lifetimes.get_word_pos(),
+            sources: self.sources.iter().map(|s| s.state()).collect(),
+        };
+        bincode::serde::encode_to_vec(&saved, bincode::config::standard()).map_err(|e| PhaseError {
+            phase: "bubbles",
+            reason: format!("state not encodable: {e}"),
+        })
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), PhaseError> {
+        let (saved, _): (Saved<D>, usize) =
+            bincode::serde::decode_from_slice(bytes, bincode::config::standard()).map_err(|e| {
+                PhaseError {
+                    phase: "bubbles",
+                    reason: format!("checkpoint's bubble state unreadable: {e}"),
+                }
+            })?;
+        if saved.sources.len() != self.sources.len() {
+            return Err(PhaseError {
+                phase: "bubbles",
+                reason: format!(
+                    "the checkpoint has {} bubble sources, the scene {}",
+                    saved.sources.len(),
+                    self.sources.len()
+                ),
+            });
+        }
+        self.bubbles = saved.bubbles;
+        self.next_id = saved.next_id;
+        self.ledger = saved.ledger;
+        self.counts = saved.counts;
+        self.contacts = saved.contacts.into_iter().collect();
+        self.lifetimes.set_word_pos(saved.lifetime_words);
+        for (s, st) in self.sources.iter_mut().zip(saved.sources) {
+            s.restore(st);
+        }
+        self.shares_fresh = false;
+        Ok(())
+    }
+
+    fn table(&self, _ctx: &StepContext<D>) -> Option<PhaseTable> {
+        let axes = ["x", "y", "z"];
+        let mut columns = vec!["id".to_owned()];
+        columns.extend((0..D).map(|a| format!("{} [m]", axes[a])));
+        columns.extend((0..D).map(|a| format!("v{} [m/s]", axes[a])));
+        columns.extend(
+            [
+                "diameter [m]",
+                "moles [mol]",
+                "state (0 submerged, 1 foam)",
+                "age [s]",
+                "pressure [Pa]",
+                "temperature [K]",
+            ]
+            .map(str::to_owned),
+        );
+        let rows = self
+            .bubbles
+            .iter()
+            .map(|b| {
+                let mut r = vec![b.id as Real];
+                r.extend(b.position.iter());
+                r.extend(b.velocity.iter());
+                r.extend([
+                    2.0 * b.radius,
+                    b.moles,
+                    b.state.code(),
+                    b.age,
+                    b.pressure,
+                    b.temperature,
+                ]);
+                r
+            })
+            .collect();
+        Some(PhaseTable { columns, rows })
+    }
+
+    fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        let foam: Vec<&Bubble<D>> = self
+            .bubbles
+            .iter()
+            .filter(|b| b.state == BubbleState::Foam)
+            .collect();
+        let up = -self.gravity.normalize();
+        let thickness = if foam.is_empty() {
+            0.0
+        } else {
+            let top = foam
+                .iter()
+                .map(|b| b.position.dot(&up) + b.radius)
+                .fold(Real::MIN, Real::max);
+            let bottom = foam
+                .iter()
+                .map(|b| b.position.dot(&up) - b.radius)
+                .fold(Real::MAX, Real::min);
+            top - bottom
+        };
+        let n = self.bubbles.len();
+        let mean_d = if n > 0 {
+            self.bubbles.iter().map(|b| 2.0 * b.radius).sum::<Real>() / n as Real
+        } else {
+            0.0
+        };
+        let max_d = self
+            .bubbles
+            .iter()
+            .map(|b| 2.0 * b.radius)
+            .fold(0.0, Real::max);
+        let in_bubbles = self.in_bubbles();
+        let l = self.ledger;
+        let volume: Real = self
+            .bubbles
+            .iter()
+            .map(|b| sphere_volume(b.radius, D))
+            .sum();
+        vec![
+            ("bubbles_submerged".into(), (n - foam.len()) as Real),
+            ("bubbles_in_foam".into(), foam.len() as Real),
+            ("bubble_mean_diameter [m]".into(), mean_d),
+            ("bubble_max_diameter [m]".into(), max_d),
+            ("foam_thickness [m]".into(), thickness),
+            ("bubble_volume [m^3]".into(), volume),
+            ("bubble_gas_injected [mol]".into(), l.injected),
+            ("bubble_gas_in_bubbles [mol]".into(), in_bubbles),
+            ("bubble_gas_vented [mol]".into(), l.vented),
+            (
+                "bubble_gas_ledger_error [mol]".into(),
+                l.injected - in_bubbles - l.vented,
+            ),
+            ("bubble_volume_capped [m^3]".into(), self.fraction_capped),
+            ("coalescences".into(), self.counts.coalescences as Real),
+            ("splits".into(), self.counts.splits as Real),
+            ("bursts".into(), self.counts.bursts as Real),
+        ]
+    }
+}
