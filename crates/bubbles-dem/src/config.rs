@@ -339,13 +339,13 @@ impl BubbleSourceConfig {
             "the spread of ln d",
         )?;
         finite_non_negative("start", self.start, "the start time (s)")?;
-        if let Some(end) = self.end {
-            if !(end.is_finite() && end > self.start) {
-                return Err(ConfigError::new(
-                    "end",
-                    format!("must be after `start` ({} s), got {end}", self.start),
-                ));
-            }
+        if let Some(end) = self.end
+            && !(end.is_finite() && end > self.start)
+        {
+            return Err(ConfigError::new(
+                "end",
+                format!("must be after `start` ({} s), got {end}", self.start),
+            ));
         }
         Ok(())
     }

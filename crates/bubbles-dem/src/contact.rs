@@ -1,6 +1,6 @@
 //! Soft-sphere contacts: a linear spring-dashpot on the overlap delta,
-//! F_n = (k_n delta - eta_n v_n) n (compressive only, except between foam
-//! bubbles, which cohere), with
+//! F_n = (k_n delta + eta_n d(delta)/dt) n while delta > 0 (and, between
+//! foam bubbles, which cohere, within a small gap), with
 //!
 //!   beta = ln e / sqrt(ln^2 e + pi^2),  eta_n = -2 beta sqrt(m* k_n),
 //!   t_c = pi / sqrt(k_n/m* - (eta_n / 2 m*)^2),

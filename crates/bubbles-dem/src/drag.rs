@@ -145,6 +145,9 @@ pub fn drag_per_slip(
     swarm: Real,
     dimension: usize,
 ) -> Real {
+    // At zero slip C_D ~ 1/Re and C_D u stays finite: take its limit from
+    // a vanishing speed (1 nm/s) instead of 0 * infinity.
+    let slip_speed = slip_speed.max(1e-9);
     let d = 2.0 * radius;
     let re = liquid.density * slip_speed * d / liquid.viscosity;
     let eo = liquid.density * liquid.gravity * d * d / liquid.surface_tension;
@@ -226,6 +229,14 @@ mod tests {
             "{got} vs {stokes}"
         );
         assert!((got / stokes - 1.0).abs() < 3e-3);
+    }
+
+    #[test]
+    fn drag_at_zero_slip_is_the_stokes_limit() {
+        let l = slag();
+        let beta = drag_per_slip(&Tomiyama, &l, 0.005, 0.0, 1.0, 3);
+        let stokes = 6.0 * std::f64::consts::PI * l.viscosity * 0.005;
+        assert!((beta / stokes - 1.0).abs() < 1e-6, "{beta} vs {stokes}");
     }
 
     #[test]

@@ -35,7 +35,25 @@ impl<const D: usize> CellGrid<D> {
         points: &[Vector<D>],
         keep: impl Fn(usize) -> bool,
     ) -> Self {
-        let extent = domain.extent();
+        // A bounded axis spans only the points (a few bubbles in a large
+        // domain need few cells); a periodic one the whole period.
+        let mut origin = domain.lo;
+        let mut extent = domain.extent();
+        for a in 0..D {
+            if domain.is_periodic(a) {
+                continue;
+            }
+            let (lo, hi) = (0..points.len())
+                .filter(|&i| keep(i))
+                .map(|i| points[i][a])
+                .fold((Real::INFINITY, Real::NEG_INFINITY), |(l, h), x| {
+                    (l.min(x), h.max(x))
+                });
+            if lo <= hi {
+                origin[a] = lo;
+                extent[a] = hi - lo;
+            }
+        }
         let mut cells = [1usize; D];
         for a in 0..D {
             // A periodic axis needs whole cells to wrap; others get one spare.
@@ -52,7 +70,7 @@ impl<const D: usize> CellGrid<D> {
             }
         }
         let mut grid = Self {
-            origin: domain.lo,
+            origin,
             edge,
             cells,
             start: Vec::new(),
@@ -116,17 +134,17 @@ impl<const D: usize> CellGrid<D> {
             let mut c = centre;
             let mut rest = o;
             let mut valid = true;
-            for a in 0..D {
+            for (a, ca) in c.iter_mut().enumerate() {
                 let d = (rest % 3) as i64 - 1;
                 rest /= 3;
                 let n = self.cells[a] as i64;
-                let mut v = c[a] + d;
+                let mut v = *ca + d;
                 if domain.is_periodic(a) {
                     v = v.rem_euclid(n);
                 } else if v < 0 || v >= n {
                     valid = false;
                 }
-                c[a] = v;
+                *ca = v;
             }
             if !valid {
                 continue;

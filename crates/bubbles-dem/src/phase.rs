@@ -138,6 +138,8 @@ pub struct BubblePhase<const D: usize> {
     default_viscosity: Real,
     fraction_capped: Real,
     last_h: Real,
+    force_scale: Real,
+    impulse_scale: Real,
     lost: Option<PhaseError>,
 }
 
@@ -177,6 +179,8 @@ impl<const D: usize> BubblePhase<D> {
             default_viscosity: bath_viscosity,
             fraction_capped: 0.0,
             last_h: 0.0,
+            force_scale: 0.0,
+            impulse_scale: 0.0,
             lost: None,
         }
     }
@@ -235,6 +239,12 @@ impl<const D: usize> BubblePhase<D> {
     /// The force each bubble handed the bath in the last exchange, N.
     pub fn back_forces(&self) -> &[Vector<D>] {
         &self.back_force
+    }
+
+    /// sum over steps of dt sum_k (|F_p| + |F_D| + |F_AM|), N s: the
+    /// scale of the momentum the bubbles and the bath have exchanged.
+    pub fn exchanged_impulse(&self) -> Real {
+        self.impulse_scale
     }
 
     /// Gas in the bubbles now, mol.
@@ -388,10 +398,10 @@ impl<const D: usize> BubblePhase<D> {
                 let mstar = mi * mj / (mi + mj);
                 let law = SpringDashpot::new(self.stiffness(rstar), e, mstar);
                 let approach = -(bi.velocity - bj.velocity).dot(&normal);
-                let mut f = law.force(delta, approach);
-                if !cohesive {
-                    f = f.max(0.0);
-                }
+                // The linear law as it is (its dashpot may pull at the end of
+                // a contact): then e and t_c are exactly those of contact.rs.
+                // Clipping it to push only raised e from 0.5 to 0.55.
+                let f = law.force(delta, approach);
                 force[i] += normal * f;
                 force[j] -= normal * f;
                 if delta > 0.0 {
@@ -416,7 +426,7 @@ impl<const D: usize> BubblePhase<D> {
                 s.contacts(&b.position, b.radius, &mut found);
                 for c in &found {
                     let approach = -(b.velocity - c.velocity).dot(&c.normal);
-                    force[i] += c.normal * law.force(c.depth, approach).max(0.0);
+                    force[i] += c.normal * law.force(c.depth, approach);
                 }
             }
         }
@@ -704,12 +714,13 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let closure = self.config.drag.closure();
         let two_way = self.config.two_way && ctx.config.flow;
         self.back_force.clear();
+        self.force_scale = 0.0;
         let mut back = if two_way {
             vec![Vector::<D>::zeros(); p.len()]
         } else {
             Vec::new()
         };
-        for k in 0..self.bubbles.len() {
+        for (k, contact_k) in contact.iter().enumerate() {
             let s = &self.shares[k];
             let own_volume = self.shared_volume(&self.bubbles[k]);
             let b = &mut self.bubbles[k];
@@ -775,9 +786,11 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let gas_mass = b.moles * self.config.molar_mass;
             let m_eff = gas_mass + ca * rho * volume;
             let added = b.liquid_acceleration * (ca * rho * volume);
-            let acc = (pressure_force + drag + contact[k] + added) / m_eff;
+            let acc = (pressure_force + drag + contact_k + added) / m_eff;
             b.acceleration = acc;
-            let reaction = contact[k] - acc * gas_mass;
+            let added_mass_force = (b.liquid_acceleration - acc) * (ca * rho * volume);
+            self.force_scale += pressure_force.norm() + drag.norm() + added_mass_force.norm();
+            let reaction = contact_k - acc * gas_mass;
             self.back_force.push(reaction);
             if two_way {
                 for &(a, w) in &s.weights {
@@ -798,6 +811,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         for b in &mut self.bubbles {
             b.velocity += b.acceleration * (0.5 * dt);
         }
+        self.impulse_scale += self.force_scale * dt;
         let density = self.default_density;
         self.collide(ctx.time + dt, density);
         self.foam_and_bursts(dt);

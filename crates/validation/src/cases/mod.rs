@@ -1,6 +1,7 @@
 //! The validation cases. Each file is one reference solution.
 
 pub mod bookkeeping;
+pub mod bubbles;
 pub mod channel;
 pub mod dam_break;
 pub mod extremes;
@@ -74,6 +75,11 @@ pub fn all() -> Vec<Case> {
         shrinking_core::CASE_CONVERGENCE,
         gas_reaction::CASE_PLUME,
         pellet_spin::CASE,
+        bubbles::CASE_RISE,
+        bubbles::CASE_COLLISION,
+        bubbles::CASE_EVENTS,
+        bubbles::CASE_FOAM,
+        bubbles::CASE_MOMENTUM,
         extremes::CASE,
     ]
 }

@@ -277,7 +277,7 @@ fn run_rise(quick: bool) -> Vec<Row> {
     let (d, rho_f, rho_p, mu) = (0.02, 5860.0, 1860.0, 1.5);
     let u_ref = cylinder_terminal_speed(d, rho_f, rho_p, mu);
     let re = rho_f * u_ref * d / mu;
-    // The quick ladder keeps one sentinel rung (~40 s); the ladder and its
+    // The quick ladder keeps one sentinel rung (~30 s); the ladder and its
     // self-convergence are the full ladder's (~6 min of the quick one before).
     let per_diameter: &[f64] = if quick { &[6.0] } else { &[8.0, 12.0, 16.0] };
     let smoothings: &[f64] = if quick {
@@ -292,8 +292,8 @@ fn run_rise(quick: bool) -> Vec<Row> {
             (rho_f, rho_p, mu),
             per_diameter,
             smoothing,
-            u_ref,
-            re,
+            (u_ref, re),
+            quick,
         ));
     }
     rows
@@ -305,22 +305,22 @@ fn rise_ladder(
     (rho_f, rho_p, mu): (f64, f64, f64),
     per_diameter: &[f64],
     smoothing: f64,
-    u_ref: f64,
-    re: f64,
+    (u_ref, re): (f64, f64),
+    quick: bool,
 ) -> Vec<Row> {
     let mut rows = Vec::new();
     let mut speeds = Vec::new();
+    // The quick sentinel runs a smaller tank (15 D wide, 0.25 m deep, the
+    // speed over 0.12-0.18 m, the top still 3.5 D below the surface);
+    // c0 = 10 sqrt(g depth) and ~50x the rise speed. Its error at D/dx 6,
+    // h = 2 dx: 6.3 % (25 s) against 4.2 % in the 20 D tank (52 s).
+    let (tank, window, c0) = if quick {
+        ((0.3, 0.25), (0.12, 0.18), 16.0)
+    } else {
+        ((0.4, 0.3), (0.12, 0.22), 18.0)
+    };
     for &n in per_diameter {
-        // c0 = 18 m/s: 10 sqrt(g depth) = 17, and 50x the rise speed.
-        match rise(
-            d,
-            n,
-            (rho_f, rho_p, mu, 18.0),
-            (0.4, 0.3),
-            (0.12, 0.22),
-            0.9,
-            smoothing,
-        ) {
+        match rise(d, n, (rho_f, rho_p, mu, c0), tank, window, 0.9, smoothing) {
             Ok((u, mut r)) => {
                 r.error = (u / u_ref - 1.0).abs();
                 r.passed = r.error <= TOLERANCE_R;

@@ -57,7 +57,10 @@ const TOLERANCE: f64 = 0.1;
 /// speeds to 0.03 m/s) carries it 0.36 dx in 1 s (2D, h = 1.3 dx).
 const BATH: (f64, f64, f64) = (5860.0, 0.5, 15.0);
 
-/// (h / dx, kernel) of the rungs; the quick ladder leaves out the last.
+/// (h / dx, kernel) of the rungs. The quick ladder runs the 2D scenes'
+/// setting only (h = 2 dx, Wendland C2): at h = 1.3 dx the bath's lock on
+/// the pellet's staircase can hold it for the wrong reason, and the 3D
+/// scenes' setting (1.3 dx, cubic spline) is the full ladder's 3D case.
 const RUNGS: [(f64, &str); 3] = [
     (1.3, "cubic_spline"),
     (2.0, "wendland_c2"),
@@ -65,7 +68,7 @@ const RUNGS: [(f64, &str); 3] = [
 ];
 
 fn rungs(quick: bool) -> &'static [(f64, &'static str)] {
-    if quick { &RUNGS[..2] } else { &RUNGS }
+    if quick { &RUNGS[1..2] } else { &RUNGS }
 }
 
 fn run(quick: bool) -> Vec<Row> {

@@ -1,0 +1,801 @@
+//! Discrete bubbles (`bubbles-dem`): each case builds a bath from a scene
+//! and adds the bubble phase to its scheme.
+//!
+//! - Terminal rise of a single bubble in a still slag bath (one-way, the
+//!   bath's flow off): against the Tomiyama terminal speed of the
+//!   reference data (d = 10 mm in slag rho 2800, mu 0.3, sigma 0.45:
+//!   0.228 m/s) within 5 % in 3D; in 2D (a cylinder of unit depth) against
+//!   the same drag law's own 2D terminal speed. The bubble's growth as it
+//!   rises against the ideal gas at the bath's hydrostatic pressure.
+//! - Head-on collision, no liquid: restitution and contact time of the
+//!   reference example (m* = 1, k = 1e5, e = 0.5: t_c = 1.0174e-2 s) within 1 %.
+//! - Coalescence: a pair whose contact outlasts the film-drainage time
+//!   coalesces, one whose contact is shorter bounces; gas and momentum
+//!   kept to round-off. Split: a collision above the surface-energy
+//!   threshold splits a bubble, one below does not.
+//! - Foam: a constant arrival rate R and exponential lifetimes tau give a
+//!   time-averaged foam count R tau within 10 %; the gas ledger closes.
+//! - Momentum: bubbles moving through a periodic bath without gravity;
+//!   bath plus bubbles keep their momentum to 1e-12 of the impulses
+//!   exchanged.
+
+use crate::harness::{Case, failed, row};
+use crate::report::Row;
+use crate::util;
+use bubbles_dem::{
+    BubbleConfig, BubblePhase, BubbleSourceConfig, BubbleState, Liquid, Tomiyama, terminal_speed,
+};
+use pyro_driver::Scheme;
+use sph_fluid::{ParticleKind, Real, Vector};
+use std::time::Instant;
+
+/// Single-bubble terminal rise (Tomiyama).
+pub const CASE_RISE: Case = Case {
+    name: "bubble_terminal_rise",
+    order: false,
+    full_only: false,
+    run: run_rise,
+};
+
+/// Head-on collision: restitution and contact time.
+pub const CASE_COLLISION: Case = Case {
+    name: "bubble_collision",
+    order: false,
+    full_only: false,
+    run: run_collision,
+};
+
+/// Coalescence against drainage time, and the split threshold.
+pub const CASE_EVENTS: Case = Case {
+    name: "bubble_coalesce_split",
+    order: false,
+    full_only: false,
+    run: run_events,
+};
+
+/// Foam count at steady state and the gas ledger.
+pub const CASE_FOAM: Case = Case {
+    name: "bubble_foam_steady_state_2d",
+    order: false,
+    full_only: false,
+    run: run_foam,
+};
+
+/// Momentum of bath plus bubbles.
+pub const CASE_MOMENTUM: Case = Case {
+    name: "bubble_momentum_2d",
+    order: false,
+    full_only: false,
+    run: run_momentum,
+};
+
+/// Slag of the reference data.
+const RHO: Real = 2800.0;
+const MU: Real = 0.3;
+const SIGMA: Real = 0.45;
+const T_GAS: Real = 1773.0;
+const P_AMBIENT: Real = 101_325.0;
+
+/// A still slag bath `width` wide (square in 3D) and `depth` deep in a
+/// tank, `flow` on or off.
+fn bath(dim: usize, dx: Real, width: Real, depth: Real, flow: bool, end: Real) -> String {
+    let v = |a: Real, b: Real, c: Real| {
+        if dim == 3 {
+            format!("[{a}, {b}, {c}]")
+        } else {
+            format!("[{a}, {c}]")
+        }
+    };
+    let g = if dim == 3 {
+        "[0.0, 0.0, -9.81]"
+    } else {
+        "[0.0, -9.81]"
+    };
+    format!(
+        r#"name = "bubble_bath"
+dimension = {dim}
+[particles]
+spacing = {dx}
+[physics]
+gravity = {g}
+flow = {flow}
+[time]
+end = {end}
+dt_max = 1e-3
+[[material]]
+name = "slag"
+density = {RHO}
+viscosity = {MU}
+sound_speed = 20.0
+cavitation_pressure = 0.0
+[[fluid_block]]
+material = "slag"
+lo = {lo}
+hi = {hi}
+[tank]
+lo = {lo}
+hi = {top}
+"#,
+        lo = v(0.0, 0.0, 0.0),
+        hi = v(width, width, depth),
+        top = v(width, width, depth + 0.05),
+    )
+}
+
+fn bubble_config() -> BubbleConfig {
+    BubbleConfig {
+        surface_tension: SIGMA,
+        temperature: Some(T_GAS),
+        ambient_pressure: P_AMBIENT,
+        ..BubbleConfig::default()
+    }
+}
+
+fn scheme<const D: usize>(src: &str) -> Result<Scheme<D>, String>
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
+    util::composition::<D>(src, "bubble_bath.toml")
+}
+
+fn phase<const D: usize>(sim: &Scheme<D>) -> Option<&BubblePhase<D>> {
+    sim.get::<BubblePhase<D>>()
+}
+
+fn gravity<const D: usize>() -> Vector<D> {
+    let mut g = Vector::<D>::zeros();
+    g[D - 1] = -9.81;
+    g
+}
+
+const METRIC_RISE: &str = "|U - U_T| / U_T (Tomiyama terminal speed)";
+/// The issue's criterion.
+const TOLERANCE_RISE: Real = 0.05;
+const METRIC_GROWTH: &str = "|growth - ideal gas| / ideal-gas growth, d(top)/d(bottom) - 1";
+/// The bath's pressure is the weakly-compressible one, within ~1 % of rho g
+/// depth; 10 % of the growth leaves room for it and catches a bubble that
+/// does not grow (error 1) or grows twice as fast.
+const TOLERANCE_GROWTH: Real = 0.1;
+
+fn run_rise(_quick: bool) -> Vec<Row> {
+    let mut rows = rise::<3>(0.005, 0.1, 0.16);
+    rows.extend(rise::<2>(0.0025, 0.1, 0.16));
+    rows
+}
+
+/// One bubble of d = 10 mm released at rest 30 mm above the floor, mean
+/// speed while its centre crosses [70, 110] mm.
+fn rise<const D: usize>(dx: Real, width: Real, depth: Real) -> Vec<Row>
+where
+    sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
+{
+    let name = CASE_RISE.name;
+    let liquid = Liquid {
+        density: RHO,
+        viscosity: MU,
+        surface_tension: SIGMA,
+        gravity: 9.81,
+    };
+    let d0 = 0.01;
+    let started = Instant::now();
+    let mut sim = match scheme::<D>(&bath(D, dx, width, depth, false, 1.0)) {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, dx, METRIC_RISE, TOLERANCE_RISE, e)],
+    };
+    let mut x0 = Vector::<D>::repeat(0.5 * width);
+    x0[D - 1] = 0.03;
+    let p0 = P_AMBIENT + RHO * 9.81 * (depth - 0.03);
+    let mut ph = BubblePhase::<D>::new(
+        BubbleConfig {
+            two_way: false,
+            ..bubble_config()
+        },
+        Vec::new(),
+        gravity::<D>(),
+        RHO,
+        MU,
+    );
+    ph.add_bubble(x0, Vector::<D>::zeros(), 0.5 * d0, T_GAS, p0, true);
+    sim.phases.push(Box::new(ph));
+    let (from, to) = (0.07, 0.11);
+    let mut crossed: Vec<(Real, Real, Real)> = Vec::new(); // (t, z, d)
+    let mut first_d = Real::NAN;
+    let r = sim.initialise().map_err(|e| e.to_string()).and_then(|_| {
+        util::run_until(&mut sim, 1.0, |s| {
+            if let Some(b) = phase(s).and_then(|p| p.bubbles().first()) {
+                let z = b.position[D - 1];
+                if first_d.is_nan() && s.fluid.time > 0.02 {
+                    first_d = 2.0 * b.radius;
+                }
+                if (from..=to).contains(&z) {
+                    crossed.push((s.fluid.time, z, 2.0 * b.radius));
+                }
+            }
+        })
+    });
+    let wall = started.elapsed().as_secs_f64();
+    if let Err(e) = r {
+        return vec![failed(name, dx, METRIC_RISE, TOLERANCE_RISE, e)];
+    }
+    if crossed.len() < 2 {
+        return vec![failed(
+            name,
+            dx,
+            METRIC_RISE,
+            TOLERANCE_RISE,
+            "the bubble did not cross 70-110 mm within 1 s".into(),
+        )];
+    }
+    let (t0, z0, _) = crossed[0];
+    let (t1, z1, d1) = *crossed.last().expect("two samples");
+    let u = (z1 - z0) / (t1 - t0);
+    let d_mid = crossed[crossed.len() / 2].2;
+    let u_ref = terminal_speed(&Tomiyama, &liquid, 0.5 * d_mid, D);
+    let reference = if D == 3 {
+        format!(
+            "Tomiyama at d = {:.3} mm: {u_ref:.4} m/s (reference data: 0.228 at 10 mm)",
+            1e3 * d_mid
+        )
+    } else {
+        format!(
+            "the same law for a cylinder of unit depth (area d per metre) at d = {:.3} mm: {u_ref:.4} m/s",
+            1e3 * d_mid
+        )
+    };
+    let particles = sim.fluid.particles.len();
+    let steps = sim.fluid.step;
+    // Growth from t = 0.02 s (z ~ 31 mm) to the last sample: the ideal gas
+    // at fixed moles and temperature, V ~ 1/p, p = p_a + rho g (H - z).
+    let z_first = 0.03;
+    let p_first = P_AMBIENT + RHO * 9.81 * (depth - z_first);
+    let p_last = P_AMBIENT + RHO * 9.81 * (depth - z1);
+    let exponent = 1.0 / D as Real;
+    let expected = (p_first / p_last).powf(exponent) - 1.0;
+    let got = d1 / first_d - 1.0;
+    vec![
+        row(
+            name,
+            dx,
+            particles,
+            steps,
+            wall,
+            METRIC_RISE,
+            (u / u_ref - 1.0).abs(),
+            TOLERANCE_RISE,
+            format!(
+                "{D}D, one-way, bath still (flow off), d0 = 10 mm at 30 mm in a {width} m wide, {depth} m deep slag bath \
+                 (2800, 0.3 Pa s, sigma 0.45): U = {u:.4} m/s over z {:.3}-{:.3} m; {reference}",
+                z0, z1
+            ),
+        ),
+        row(
+            name,
+            dx,
+            particles,
+            steps,
+            wall,
+            METRIC_GROWTH,
+            ((got - expected) / expected).abs(),
+            TOLERANCE_GROWTH,
+            format!(
+                "{D}D: d grew {:.4} % from z = 30 mm to {:.0} mm against {:.4} % for the ideal gas at rho g depth",
+                100.0 * got,
+                1e3 * z1,
+                100.0 * expected
+            ),
+        ),
+    ]
+}
+
+const METRIC_E: &str = "|e - e_set| / e_set, restitution";
+const METRIC_TC: &str = "|t_c - t_c,ref| / t_c,ref, contact time";
+/// The issue's criterion.
+const TOLERANCE_COLLISION: Real = 0.01;
+
+/// A far-off bath block only: the bubbles meet where no liquid reaches them.
+fn empty_tank(gravity: bool) -> String {
+    let g = if gravity { -9.81 } else { 0.0 };
+    format!(
+        r#"name = "no_liquid"
+dimension = 3
+[domain]
+lo = [0.0, 0.0, 0.0]
+hi = [1.0, 1.0, 1.0]
+[particles]
+spacing = 0.02
+[physics]
+gravity = [0.0, 0.0, {g}]
+flow = false
+[time]
+end = 1.0
+dt_max = 1e-5
+[[material]]
+name = "slag"
+density = {RHO}
+viscosity = {MU}
+sound_speed = 20.0
+[[fluid_block]]
+material = "slag"
+lo = [0.9, 0.9, 0.0]
+hi = [1.0, 1.0, 0.06]
+"#
+    )
+}
+
+/// Two bubbles of radius r meeting head-on at `speed` (each at speed/2);
+/// returns (restitution, contact time, the phase at the end).
+fn head_on(
+    config: BubbleConfig,
+    density: Real,
+    radius: Real,
+    speed: Real,
+    t_end: Real,
+) -> Result<(Real, Real, Scheme<3>), String> {
+    let mut sim = scheme::<3>(&empty_tank(false))?;
+    let mut ph = BubblePhase::<3>::new(config, Vec::new(), Vector::<3>::zeros(), density, MU);
+    let gap = 1e-4;
+    let c = Vector::<3>::new(0.4, 0.4, 0.4);
+    let dx = Vector::<3>::new(radius + 0.5 * gap, 0.0, 0.0);
+    let v = Vector::<3>::new(0.5 * speed, 0.0, 0.0);
+    ph.add_bubble(c - dx, v, radius, T_GAS, P_AMBIENT, true);
+    ph.add_bubble(c + dx, -v, radius, T_GAS, P_AMBIENT, true);
+    sim.phases.push(Box::new(ph));
+    sim.initialise().map_err(|e| e.to_string())?;
+    let (mut began, mut ended) = (Real::NAN, Real::NAN);
+    let mut prev: Option<(Real, Real)> = None; // (t, overlap)
+    let mut after = Real::NAN;
+    util::run_until(&mut sim, t_end, |s| {
+        let Some(p) = phase(s) else { return };
+        let b = p.bubbles();
+        if b.len() != 2 {
+            return;
+        }
+        let overlap = b[0].radius + b[1].radius - (b[1].position - b[0].position).norm();
+        let t = s.fluid.time;
+        if let Some((t_prev, o_prev)) = prev {
+            // The crossings of zero overlap, interpolated within the step.
+            let cross =
+                |t_prev: Real, o_prev: Real| t_prev + (t - t_prev) * o_prev / (o_prev - overlap);
+            if o_prev <= 0.0 && overlap > 0.0 && began.is_nan() {
+                began = cross(t_prev, o_prev);
+            }
+            if o_prev > 0.0 && overlap <= 0.0 && ended.is_nan() {
+                ended = cross(t_prev, o_prev);
+                after = (b[1].velocity - b[0].velocity)[0] / speed;
+            }
+        }
+        prev = Some((t, overlap));
+    })?;
+    Ok((after, ended - began, sim))
+}
+
+fn run_collision(_quick: bool) -> Vec<Row> {
+    let name = CASE_COLLISION.name;
+    // The reference example: m* = 1 with each bubble's added mass
+    // C_A rho V = 2 kg (r = 50 mm: rho = 2 / (0.5 V)), k = 1e5, e = 0.5.
+    let radius: Real = 0.05;
+    let volume = 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+    let density = 2.0 / (0.5 * volume);
+    let config = BubbleConfig {
+        contact_stiffness: Some(1.0e5),
+        restitution: 0.5,
+        coalescence: false,
+        split: false,
+        ..bubble_config()
+    };
+    let started = Instant::now();
+    match head_on(config, density, radius, 1.0, 0.03) {
+        Ok((e, tc, sim)) => {
+            let wall = started.elapsed().as_secs_f64();
+            let note = format!(
+                "two bubbles r = 50 mm, added mass 2 kg each (m* = 1.00005 with their gas), k = 1e5 N/m, \
+                 e = 0.5, 1 m/s closing, no liquid, dt 1e-5 s: e = {e:.5}, t_c = {tc:.6e} s (reference 1.0174e-2)"
+            );
+            vec![
+                row(
+                    name,
+                    0.0,
+                    0,
+                    sim.fluid.step,
+                    wall,
+                    METRIC_E,
+                    (e / 0.5 - 1.0).abs(),
+                    TOLERANCE_COLLISION,
+                    note.clone(),
+                ),
+                row(
+                    name,
+                    0.0,
+                    0,
+                    sim.fluid.step,
+                    wall,
+                    METRIC_TC,
+                    (tc / 1.0174e-2 - 1.0).abs(),
+                    TOLERANCE_COLLISION,
+                    note,
+                ),
+            ]
+        }
+        Err(e) => vec![failed(name, 0.0, METRIC_E, TOLERANCE_COLLISION, e)],
+    }
+}
+
+const METRIC_EVENT: &str = "outcome wrong (1) or right (0), and |gas or momentum change| / scale";
+/// Round-off.
+const TOLERANCE_EVENT: Real = 1e-12;
+
+fn run_events(_quick: bool) -> Vec<Row> {
+    let name = CASE_EVENTS.name;
+    let mut rows = Vec::new();
+    // 10 mm bubbles in slag: film drainage 64.2 ms. With their own Laplace
+    // stiffness (2 pi sigma) a free contact lasts ~37 ms: they bounce; at
+    // k = 0.5 N/m it lasts ~90 ms: they coalesce.
+    let r = 0.005;
+    let film = bubbles_dem::events::Film {
+        initial: 1e-4,
+        rupture: 1e-8,
+    };
+    let t_drain = bubbles_dem::events::drainage_time(r, r, RHO, SIGMA, film);
+    for (stiffness, expect_merge) in [(None, false), (Some(0.5), true)] {
+        let config = BubbleConfig {
+            contact_stiffness: stiffness,
+            split: false,
+            ..bubble_config()
+        };
+        let started = Instant::now();
+        let label = stiffness.map_or("2 pi sigma".to_owned(), |k| format!("{k} N/m"));
+        match event_run(config, r, 0.1, 0.25) {
+            Ok(o) => {
+                let merged = o.count == 1;
+                let wrong: Real = if merged == expect_merge { 0.0 } else { 1.0 };
+                rows.push(row(
+                    name,
+                    0.0,
+                    0,
+                    o.steps,
+                    started.elapsed().as_secs_f64(),
+                    METRIC_EVENT,
+                    wrong.max(o.gas_change).max(o.momentum_change),
+                    TOLERANCE_EVENT,
+                    format!(
+                        "coalescence, k = {label}: contact {:.1} ms against drainage {:.1} ms; {} bubble(s) left \
+                         ({} expected); gas change {:.1e}, momentum change {:.1e} (relative)",
+                        1e3 * o.contact_time,
+                        1e3 * t_drain,
+                        o.count,
+                        if expect_merge { 1 } else { 2 },
+                        o.gas_change,
+                        o.momentum_change
+                    ),
+                ));
+            }
+            Err(e) => rows.push(failed(name, 0.0, METRIC_EVENT, TOLERANCE_EVENT, e)),
+        }
+    }
+    // Split threshold: 1/2 m* v^2 against sigma 4 pi r^2 (2^(1/3) - 1).
+    let m_eff = 0.5 * RHO * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+    let m_star = 0.5 * m_eff;
+    let e_split = bubbles_dem::events::split_energy(r, SIGMA, 3);
+    let v_threshold = (2.0 * e_split / m_star).sqrt();
+    for (factor, expect_split) in [(0.9, false), (1.1, true)] {
+        let config = BubbleConfig {
+            coalescence: false,
+            ..bubble_config()
+        };
+        let started = Instant::now();
+        match event_run(config, r, factor * v_threshold, 0.05) {
+            Ok(o) => {
+                let split = o.splits > 0;
+                let wrong: Real = if split == expect_split { 0.0 } else { 1.0 };
+                rows.push(row(
+                    name,
+                    0.0,
+                    0,
+                    o.steps,
+                    started.elapsed().as_secs_f64(),
+                    METRIC_EVENT,
+                    wrong.max(o.gas_change).max(o.momentum_change),
+                    TOLERANCE_EVENT,
+                    format!(
+                        "split at {factor} x the threshold speed {v_threshold:.4} m/s (surface energy {e_split:.3e} J): \
+                         {} split(s) ({}), {} bubbles at the end (daughters meeting the partner split again); \
+                         gas change {:.1e}, momentum change {:.1e}",
+                        o.splits,
+                        if expect_split { "some expected" } else { "none expected" },
+                        o.count,
+                        o.gas_change,
+                        o.momentum_change
+                    ),
+                ));
+            }
+            Err(e) => rows.push(failed(name, 0.0, METRIC_EVENT, TOLERANCE_EVENT, e)),
+        }
+    }
+    rows
+}
+
+struct EventOutcome {
+    count: usize,
+    splits: u64,
+    steps: u64,
+    contact_time: Real,
+    gas_change: Real,
+    momentum_change: Real,
+}
+
+fn event_run(
+    config: BubbleConfig,
+    r: Real,
+    speed: Real,
+    t_end: Real,
+) -> Result<EventOutcome, String> {
+    let mut sim = scheme::<3>(&empty_tank(false).replace("dt_max = 1e-5", "dt_max = 1e-4"))?;
+    let mut ph = BubblePhase::<3>::new(config, Vec::new(), Vector::<3>::zeros(), RHO, MU);
+    let c = Vector::<3>::new(0.4, 0.4, 0.4);
+    let dx = Vector::<3>::new(r + 5e-5, 0.0, 0.0);
+    // Unequal speeds, so the pair's momentum is not zero.
+    ph.add_bubble(
+        c - dx,
+        Vector::<3>::new(0.7 * speed, 0.0, 0.0),
+        r,
+        T_GAS,
+        P_AMBIENT,
+        true,
+    );
+    ph.add_bubble(
+        c + dx,
+        Vector::<3>::new(-0.3 * speed, 0.0, 0.0),
+        r,
+        T_GAS,
+        P_AMBIENT,
+        true,
+    );
+    let (n0, p0) = (ph.in_bubbles(), ph.momentum());
+    let scale = ph
+        .bubbles()
+        .iter()
+        .map(|b| b.moles * 0.028 * b.velocity.norm())
+        .sum::<Real>();
+    sim.phases.push(Box::new(ph));
+    sim.initialise().map_err(|e| e.to_string())?;
+    let mut touching = 0.0;
+    util::run_until(&mut sim, t_end, |s| {
+        if let Some(p) = phase(s) {
+            let b = p.bubbles();
+            if b.len() == 2 && b[0].radius + b[1].radius > (b[1].position - b[0].position).norm() {
+                touching += s.fluid.dt;
+            }
+        }
+    })?;
+    let ph = phase(&sim).ok_or("no bubble phase")?;
+    Ok(EventOutcome {
+        count: ph.bubbles().len(),
+        splits: ph.counts().splits,
+        steps: sim.fluid.step,
+        contact_time: touching,
+        gas_change: (ph.in_bubbles() - n0).abs() / n0,
+        momentum_change: (ph.momentum() - p0).norm() / scale,
+    })
+}
+
+const METRIC_FOAM: &str = "|<N_foam> - R tau| / (R tau)";
+/// The issue's criterion.
+const TOLERANCE_FOAM: Real = 0.10;
+const METRIC_LEDGER: &str = "|injected - in bubbles - vented| / injected, gas";
+/// Round-off of the summed moles.
+const TOLERANCE_LEDGER: Real = 1e-12;
+
+fn run_foam(_quick: bool) -> Vec<Row> {
+    let name = CASE_FOAM.name;
+    let dx = 0.005;
+    // R = 100 bubbles/s (per metre of depth) of d = 6 mm over the floor of
+    // a 0.2 m wide, 0.1 m deep bath, tau = 0.25 s: R tau = 25; averaged
+    // from 5 tau after the first arrival over 20 s (2,000 arrivals).
+    let (rate, tau) = (100.0, 0.25);
+    let t_end = 22.0;
+    let started = Instant::now();
+    let src = bath(2, dx, 0.2, 0.1, false, t_end);
+    let mut sim = match scheme::<2>(&src) {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, dx, METRIC_FOAM, TOLERANCE_FOAM, e)],
+    };
+    let config = BubbleConfig {
+        coalescence: false,
+        split: false,
+        foam_lifetime: tau,
+        two_way: false,
+        ..bubble_config()
+    };
+    let source = BubbleSourceConfig {
+        position: None,
+        lo: Some(vec![0.02, 0.01]),
+        hi: Some(vec![0.18, 0.02]),
+        bubbles_per_second: Some(rate),
+        moles_per_second: None,
+        diameter: 0.006,
+        diameter_log_sd: 0.0,
+        start: 0.0,
+        end: None,
+        seed: Some(3),
+    };
+    let ph = BubblePhase::<2>::new(config, vec![source], gravity::<2>(), RHO, MU);
+    sim.phases.push(Box::new(ph));
+    let mut first_arrival = Real::NAN;
+    let (mut weighted, mut span) = (0.0, 0.0);
+    let mut arrivals_at_start = 0u64;
+    let r = sim.initialise().map_err(|e| e.to_string()).and_then(|_| {
+        util::run_until(&mut sim, t_end, |s| {
+            let Some(p) = phase(s) else { return };
+            let foam = p
+                .bubbles()
+                .iter()
+                .filter(|b| b.state == BubbleState::Foam)
+                .count();
+            if foam > 0 && first_arrival.is_nan() {
+                first_arrival = s.fluid.time;
+            }
+            if s.fluid.time >= first_arrival + 5.0 * tau {
+                if span == 0.0 {
+                    arrivals_at_start = p.counts().bursts + foam as u64;
+                }
+                weighted += foam as Real * s.fluid.dt;
+                span += s.fluid.dt;
+            }
+        })
+    });
+    let wall = started.elapsed().as_secs_f64();
+    if let Err(e) = r {
+        return vec![failed(name, dx, METRIC_FOAM, TOLERANCE_FOAM, e)];
+    }
+    let Some(p) = phase(&sim) else {
+        return vec![failed(
+            name,
+            dx,
+            METRIC_FOAM,
+            TOLERANCE_FOAM,
+            "no bubble phase".into(),
+        )];
+    };
+    let mean = weighted / span;
+    let foam_now = p
+        .bubbles()
+        .iter()
+        .filter(|b| b.state == BubbleState::Foam)
+        .count() as u64;
+    let arrivals = p.counts().bursts + foam_now - arrivals_at_start;
+    let l = p.ledger();
+    let ledger = (l.injected - p.in_bubbles() - l.vented).abs() / l.injected;
+    let expected = rate * tau;
+    let n = sim.fluid.particles.len();
+    let steps = sim.fluid.step;
+    vec![
+        row(
+            name,
+            dx,
+            n,
+            steps,
+            wall,
+            METRIC_FOAM,
+            (mean / expected - 1.0).abs(),
+            TOLERANCE_FOAM,
+            format!(
+                "R = {rate}/s of d = 6 mm, tau = {tau} s exponential, coalescence and splitting off, bath still: \
+                 <N_foam> = {mean:.2} over {span:.1} s from {:.2} s ({arrivals} arrivals) against R tau = {expected}; \
+                 {} bursts, {} births",
+                first_arrival + 5.0 * tau,
+                p.counts().bursts,
+                p.counts().births
+            ),
+        ),
+        row(
+            name,
+            dx,
+            n,
+            steps,
+            wall,
+            METRIC_LEDGER,
+            ledger,
+            TOLERANCE_LEDGER,
+            format!(
+                "injected {:.6e} mol/m = in bubbles {:.4e} + vented {:.6e}",
+                l.injected,
+                p.in_bubbles(),
+                l.vented
+            ),
+        ),
+    ]
+}
+
+const METRIC_MOMENTUM: &str = "|P(t) - P(0)| / sum of |impulses| exchanged, bath + bubbles";
+/// The issue's criterion.
+const TOLERANCE_MOMENTUM: Real = 1e-12;
+
+fn run_momentum(_quick: bool) -> Vec<Row> {
+    let name = CASE_MOMENTUM.name;
+    let dx = 0.005;
+    let src = format!(
+        r#"name = "bubble_momentum"
+dimension = 2
+[domain]
+lo = [0.0, 0.0]
+hi = [0.1, 0.1]
+periodic = [true, true]
+[particles]
+spacing = {dx}
+[physics]
+gravity = [0.0, 0.0]
+[time]
+end = 0.1
+[[material]]
+name = "slag"
+density = {RHO}
+viscosity = {MU}
+sound_speed = 20.0
+background_pressure = 2.0e4
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.1, 0.1]
+"#
+    );
+    let started = Instant::now();
+    let mut sim = match scheme::<2>(&src) {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, dx, METRIC_MOMENTUM, TOLERANCE_MOMENTUM, e)],
+    };
+    let mut ph = BubblePhase::<2>::new(bubble_config(), Vec::new(), Vector::<2>::zeros(), RHO, MU);
+    for (x, y, vx, vy) in [
+        (0.03, 0.03, 0.2, 0.1),
+        (0.07, 0.05, -0.1, 0.2),
+        (0.05, 0.08, 0.0, -0.3),
+    ] {
+        ph.add_bubble(
+            Vector::<2>::new(x, y),
+            Vector::<2>::new(vx, vy),
+            0.004,
+            T_GAS,
+            P_AMBIENT,
+            false,
+        );
+    }
+    sim.phases.push(Box::new(ph));
+    let total = |s: &Scheme<2>| -> Vector<2> {
+        let p = &s.fluid.particles;
+        let bath = (0..p.len())
+            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+            .fold(Vector::<2>::zeros(), |m, a| m + p.velocity[a] * p.mass[a]);
+        bath + phase(s).map_or(Vector::<2>::zeros(), |b| b.momentum())
+    };
+    let r = sim.initialise().map_err(|e| e.to_string());
+    if let Err(e) = r {
+        return vec![failed(name, dx, METRIC_MOMENTUM, TOLERANCE_MOMENTUM, e)];
+    }
+    let p0 = total(&sim);
+    let mut worst: Real = 0.0;
+    let r = util::run_until(&mut sim, 0.1, |s| {
+        let scale = phase(s).map_or(0.0, |b| b.exchanged_impulse());
+        if scale > 0.0 {
+            worst = worst.max((total(s) - p0).norm() / scale);
+        }
+    });
+    let wall = started.elapsed().as_secs_f64();
+    if let Err(e) = r {
+        return vec![failed(name, dx, METRIC_MOMENTUM, TOLERANCE_MOMENTUM, e)];
+    }
+    let scale = phase(&sim).map_or(0.0, |b| b.exchanged_impulse());
+    vec![row(
+        name,
+        dx,
+        sim.fluid.particles.len(),
+        sim.fluid.step,
+        wall,
+        METRIC_MOMENTUM,
+        worst,
+        TOLERANCE_MOMENTUM,
+        format!(
+            "three bubbles d = 8 mm given 0.2-0.3 m/s in a periodic 0.1 m slag square without gravity, two-way, 0.1 s: \
+             impulses exchanged {scale:.3e} N s/m; final |P - P0| = {:.2e}",
+            (total(&sim) - p0).norm()
+        ),
+    )]
+}
