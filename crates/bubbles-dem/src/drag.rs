@@ -236,7 +236,8 @@ mod tests {
         let l = slag();
         let beta = drag_per_slip(&Tomiyama, &l, 0.005, 0.0, 1.0, 3);
         let stokes = 6.0 * std::f64::consts::PI * l.viscosity * 0.005;
-        assert!((beta / stokes - 1.0).abs() < 1e-6, "{beta} vs {stokes}");
+        // Re ~ 1e-7 at the 1 nm/s floor: 0.15 Re^0.687 ~ 2e-6.
+        assert!((beta / stokes - 1.0).abs() < 1e-5, "{beta} vs {stokes}");
     }
 
     #[test]
