@@ -89,8 +89,12 @@ pub struct BubbleConfig {
     #[serde(default = "default_cohesion_range")]
     pub foam_cohesion_range: Real,
     /// The bubble's share of the bath is spread with smoothing length
-    /// `share_smoothing` x max(h, r), 1 (>= 1).
-    #[serde(default = "one")]
+    /// `share_smoothing` x max(h, r), 1 (>= 1). At 2 (the default) an 8 mm
+    /// bubble at dx = 5 mm puts at most ~0.08 into a particle's gas
+    /// fraction, and changes it at ~1/s as it rises; at 1 the peaks were 4x
+    /// that and the 2D bubble scene's bath broke down at 0.15 s (a particle
+    /// compressed 20 % by a fraction rising faster than it could swell).
+    #[serde(default = "default_share_smoothing")]
     pub share_smoothing: Real,
     /// Largest gas fraction a bath particle takes from bubbles, 1.
     #[serde(default = "default_max_fraction")]
@@ -125,8 +129,8 @@ fn default_restitution() -> Real {
 fn yes() -> bool {
     true
 }
-fn one() -> Real {
-    1.0
+fn default_share_smoothing() -> Real {
+    2.0
 }
 fn default_film_initial() -> Real {
     1e-4
@@ -187,7 +191,7 @@ fn toml_defaults() -> BubbleConfig {
         foam_lifetime: default_lifetime(),
         lifetime_distribution: LifetimeDistribution::default(),
         foam_cohesion_range: default_cohesion_range(),
-        share_smoothing: one(),
+        share_smoothing: default_share_smoothing(),
         max_fraction: default_max_fraction(),
         swelling_rate: default_swelling_rate(),
         two_way: true,

@@ -294,11 +294,17 @@ impl<const D: usize> BubblePhase<D> {
         self.shares_fresh = true;
     }
 
-    /// Writes every bubble's share into the particles' gas fraction.
-    fn write_fractions(&mut self, p: &mut Particles<D>) {
+    /// Moves the particles' gas fraction toward the bubbles' shares, by at
+    /// most `swelling_rate` dt: a weakly-compressible particle cannot
+    /// swell faster than its sound speed allows (the continuum gas's
+    /// swelling lag, gas-continuum's transport.rs). Without the lag, foam
+    /// bubbles crowding the surface raised fractions faster than the
+    /// particles could expand: the 2D bubble scene stopped at 1.3 s with a
+    /// particle's liquid compressed 50 %.
+    fn write_fractions(&mut self, p: &mut Particles<D>, dt: Real) {
         let i = p.add_scalar(GAS_FRACTION_FIELD);
-        let mut eps = std::mem::take(&mut p.scalars[i].values);
-        eps.iter_mut().for_each(|e| *e = 0.0);
+        let current = std::mem::take(&mut p.scalars[i].values);
+        let mut eps = vec![0.0; current.len()];
         for (b, s) in self.bubbles.iter().zip(&self.shares) {
             let v = self.shared_volume(b);
             for &(a, w) in &s.weights {
@@ -307,12 +313,14 @@ impl<const D: usize> BubblePhase<D> {
             }
         }
         let cap = self.config.max_fraction;
+        let step = self.config.swelling_rate * dt;
         let mut capped = 0.0;
         for (a, e) in eps.iter_mut().enumerate() {
             if *e > cap {
                 capped += (*e - cap) * p.mass[a] / p.density[a];
                 *e = cap;
             }
+            *e = current[a] + (*e - current[a]).clamp(-step, step);
         }
         self.fraction_capped = capped;
         p.scalars[i].values = eps;
@@ -641,11 +649,26 @@ impl<const D: usize> BubblePhase<D> {
             (pressure, temperature)
         };
         let mut births = Vec::new();
+        let existing: Vec<(Vector<D>, Real)> = self
+            .bubbles
+            .iter()
+            .map(|b| (b.position, b.radius))
+            .collect();
+        let free = |x: &Vector<D>, r: Real| {
+            existing
+                .iter()
+                .all(|(y, ry)| domain.displacement(x, y).norm() > r + ry)
+        };
         for src in &mut self.sources {
-            births.extend(src.births(ctx.time, dt, |d, x| {
-                let (pr, t) = site(x);
-                moles_in(0.5 * d, t, pr, D)
-            }));
+            births.extend(src.births(
+                ctx.time,
+                dt,
+                |d, x| {
+                    let (pr, t) = site(x);
+                    moles_in(0.5 * d, t, pr, D)
+                },
+                free,
+            ));
         }
         for birth in births {
             let (pressure, temperature) = site(&birth.position);
@@ -689,7 +712,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             // given: the last exchange's, or the lattice's at the start.
             let h = self.last_h;
             self.refresh_shares(particles, domain, h);
-            self.write_fractions(particles);
+            self.write_fractions(particles, dt);
         }
     }
 

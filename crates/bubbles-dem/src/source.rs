@@ -10,6 +10,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sph_fluid::{Real, Vector};
 
+/// Draws of a box source's position before it accepts an overlap.
+pub const PLACEMENT_TRIES: usize = 20;
+
 /// What a source hands the phase: a bubble to create.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Birth<const D: usize> {
@@ -104,14 +107,30 @@ impl<const D: usize> BubbleSource<D> {
         x
     }
 
+    /// A box source's position for a bubble of `diameter` (m) that does
+    /// not overlap another (`free`), in at most `PLACEMENT_TRIES` draws
+    /// (then the last draw: contacts push the pair apart).
+    fn place(&mut self, diameter: Real, free: &impl Fn(&Vector<D>, Real) -> bool) -> Vector<D> {
+        let mut x = self.draw_position();
+        for _ in 1..PLACEMENT_TRIES {
+            if self.config.position.is_some() || free(&x, 0.5 * diameter) {
+                break;
+            }
+            x = self.draw_position();
+        }
+        x
+    }
+
     /// The bubbles born over the step from `time` to `time + dt` (s).
     /// `moles_of(diameter, position)` gives a bubble's gas at its birth
-    /// site (for a source in mol/s).
+    /// site (for a source in mol/s); `free(centre, radius)` says whether a
+    /// sphere there overlaps no bubble.
     pub fn births(
         &mut self,
         time: Real,
         dt: Real,
         moles_of: impl Fn(Real, &Vector<D>) -> Real,
+        free: impl Fn(&Vector<D>, Real) -> bool,
     ) -> Vec<Birth<D>> {
         let c = &self.config;
         let end = c.end.unwrap_or(Real::INFINITY);
@@ -125,10 +144,13 @@ impl<const D: usize> BubbleSource<D> {
             while self.state.owed >= 1.0 {
                 self.state.owed -= 1.0;
                 let diameter = self.draw_diameter();
-                out.push(Birth {
-                    position: self.draw_position(),
-                    diameter,
+                let position = self.place(diameter, &|x: &Vector<D>, r| {
+                    free(x, r)
+                        && out
+                            .iter()
+                            .all(|b: &Birth<D>| (b.position - x).norm() > r + 0.5 * b.diameter)
                 });
+                out.push(Birth { position, diameter });
             }
         } else if let Some(rate) = c.moles_per_second {
             self.state.owed += rate * open;
@@ -143,10 +165,13 @@ impl<const D: usize> BubbleSource<D> {
                 }
                 self.state.owed -= need;
                 let diameter = std::mem::replace(&mut self.state.next_diameter, Real::NAN);
-                out.push(Birth {
-                    position: self.draw_position(),
-                    diameter,
+                let position = self.place(diameter, &|x: &Vector<D>, r| {
+                    free(x, r)
+                        && out
+                            .iter()
+                            .all(|b: &Birth<D>| (b.position - x).norm() > r + 0.5 * b.diameter)
                 });
+                out.push(Birth { position, diameter });
             }
         }
         out
@@ -188,7 +213,7 @@ mod tests {
         let dt = 1e-3;
         let mut n = 0;
         for k in 0..2000 {
-            let births = s.births(k as Real * dt, dt, |_, _| 1.0);
+            let births = s.births(k as Real * dt, dt, |_, _| 1.0, |_, _| true);
             for b in &births {
                 assert!(b.position[0] >= 0.0 && b.position[0] <= 0.2);
             }
@@ -204,19 +229,19 @@ mod tests {
     #[test]
     fn the_same_seed_gives_the_same_bubbles_after_a_restore() {
         let mut a = BubbleSource::<2>::new(boxed(200.0), 0);
-        let _ = a.births(0.5, 0.1, |_, _| 1.0);
+        let _ = a.births(0.5, 0.1, |_, _| 1.0, |_, _| true);
         let saved = a.state();
-        let first = a.births(0.6, 0.1, |_, _| 1.0);
+        let first = a.births(0.6, 0.1, |_, _| 1.0, |_, _| true);
         let mut b = BubbleSource::<2>::new(boxed(200.0), 0);
         b.restore(saved);
-        assert_eq!(first, b.births(0.6, 0.1, |_, _| 1.0));
+        assert_eq!(first, b.births(0.6, 0.1, |_, _| 1.0, |_, _| true));
     }
 
     #[test]
     fn log_normal_diameters_have_the_median_given() {
         let mut s = BubbleSource::<2>::new(boxed(1e5), 0);
         let mut logs: Vec<Real> = s
-            .births(0.5, 0.1, |_, _| 1.0)
+            .births(0.5, 0.1, |_, _| 1.0, |_, _| true)
             .iter()
             .map(|b| b.diameter.ln())
             .collect();

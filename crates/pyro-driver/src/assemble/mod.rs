@@ -9,6 +9,8 @@ pub mod particles;
 
 use crate::SceneDim;
 use crate::scene::{LoadedScene, SceneError};
+#[cfg(feature = "bubbles")]
+use bubbles_dem::BubblePhase;
 #[cfg(feature = "gas")]
 use gas_continuum::GasTransport;
 #[cfg(feature = "pellets")]
@@ -92,6 +94,11 @@ where
         }
         #[cfg(feature = "pellets")]
         set_body_field(&mut fluid, &bodies);
+        // Two-way bubbles put their volume into the gas fraction.
+        #[cfg(feature = "bubbles")]
+        if s.scene.bubbles.as_ref().is_some_and(|b| b.two_way) {
+            fluid.particles.add_scalar(sph_fluid::GAS_FRACTION_FIELD);
+        }
     }
     #[cfg(feature = "pellets")]
     let pellets = pellets_of(s, bodies, &fluid);
@@ -125,6 +132,10 @@ where
     #[cfg(feature = "pellets")]
     if let Some(p) = pellets {
         scheme = scheme.with_phase(Box::new(p));
+    }
+    #[cfg(feature = "bubbles")]
+    if let Some(b) = bubbles_of(s, &scheme.fluid) {
+        scheme = scheme.with_phase(Box::new(b));
     }
     if let Some((transports, phases)) = states {
         restore(&mut scheme, &transports, &phases)?;
@@ -255,6 +266,64 @@ fn gas_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option<Gas
         .and_then(|b| config.materials.iter().find(|m| m.name == b.material))
         .map_or(config.materials[0].density, |m| m.density);
     Some(spec.transport(config, bath, &s.scene.gas_sources))
+}
+
+/// The bubble phase of a scene with [bubbles]: its sources, the bath's
+/// density and viscosity (the first fluid block's material), and the
+/// solids it must stay out of (the tank's walls and the [[wall]] boxes).
+#[cfg(feature = "bubbles")]
+fn bubbles_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option<BubblePhase<D>> {
+    let sc = &s.scene;
+    let config = sc.bubbles.clone()?;
+    let fc = &fluid.config;
+    let bath = sc
+        .fluid_blocks
+        .first()
+        .and_then(|b| fc.materials.iter().find(|m| m.name == b.material))
+        .unwrap_or(&fc.materials[0]);
+    let phase = BubblePhase::new(
+        config,
+        sc.bubble_sources.clone(),
+        fc.gravity,
+        bath.density,
+        bath.viscosity,
+    );
+    Some(phase.with_solids(Box::new(wall_boxes::<D>(s, fc.gravity))))
+}
+
+/// The scene's solid boxes: the tank's walls (slabs outside its inner
+/// faces, the open top left out) and each `[[wall]]`.
+#[cfg(feature = "bubbles")]
+fn wall_boxes<const D: usize>(
+    s: &LoadedScene,
+    gravity: sph_fluid::Vector<D>,
+) -> sph_fluid::WallBoxes<D> {
+    use sph_fluid::Vector;
+    let sc = &s.scene;
+    let v = |x: &[f64]| Vector::<D>::from_fn(|a, _| x[a]);
+    let mut boxes = Vec::new();
+    if let Some(t) = &sc.tank {
+        let (lo, hi) = (v(&t.lo), v(&t.hi));
+        // Slabs as thick as the tank is large, so a centre inside one
+        // leaves by the inner face.
+        let big = (hi - lo).max() + 1.0;
+        let up = (0..D).max_by(|&a, &b| gravity[a].abs().total_cmp(&gravity[b].abs()));
+        for a in 0..D {
+            let (mut below_lo, mut below_hi) = (lo.add_scalar(-big), hi.add_scalar(big));
+            below_hi[a] = lo[a];
+            boxes.push((below_lo, below_hi));
+            let top_open = t.open_top && Some(a) == up && gravity[a] < 0.0;
+            if !top_open {
+                below_lo = lo.add_scalar(-big);
+                below_lo[a] = hi[a];
+                boxes.push((below_lo, hi.add_scalar(big)));
+            }
+        }
+    }
+    for w in &sc.walls {
+        boxes.push((v(&w.lo), v(&w.hi)));
+    }
+    sph_fluid::WallBoxes { boxes }
 }
 
 /// The pellet phase (with its reaction) of a scene with pellets.

@@ -38,6 +38,58 @@ pub fn write_frame<const D: usize>(
     Ok(name)
 }
 
+/// One VTU frame of a phase's table (`bubbles_00012.vtu`): a point per
+/// member at its `x [m]`, `y [m]` (, `z [m]`) columns, every other column
+/// a point field named as in the CSV without its unit. Returns the file name.
+pub fn write_table_frame(
+    dir: &Path,
+    phase: &str,
+    index: u64,
+    table: &sph_fluid::PhaseTable,
+) -> std::io::Result<String> {
+    let column = |name: &str| table.columns.iter().position(|c| c == name);
+    let axes: Vec<Option<usize>> = ["x [m]", "y [m]", "z [m]"]
+        .iter()
+        .map(|c| column(c))
+        .collect();
+    let positions: Vec<[f64; 3]> = table
+        .rows
+        .iter()
+        .map(|r| std::array::from_fn(|a| axes[a].map_or(0.0, |i| r[i])))
+        .collect();
+    let fields: Vec<(String, Vec<f64>)> = table
+        .columns
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !axes.contains(&Some(*i)))
+        .map(|(i, c)| {
+            let name = c
+                .split(" [")
+                .next()
+                .unwrap_or(c)
+                .split(" (")
+                .next()
+                .unwrap_or(c);
+            (
+                name.replace(' ', "_"),
+                table.rows.iter().map(|r| r[i]).collect(),
+            )
+        })
+        .collect();
+    let frame = vtu::Frame {
+        positions: &positions,
+        vectors: Vec::new(),
+        scalars: fields
+            .iter()
+            .map(|(n, v)| (n.as_str(), v.as_slice()))
+            .collect(),
+        integers: Vec::new(),
+    };
+    let name = format!("{phase}_{index:05}.vtu");
+    vtu::write_vtu(&dir.join(&name), &frame)?;
+    Ok(name)
+}
+
 /// diagnostics.csv: one header row, then one row per diagnostics time.
 pub struct DiagnosticsCsv {
     path: PathBuf,
@@ -169,11 +221,14 @@ fn field_label(field: &str) -> String {
 
 /// Draws `fluid` as a PNG picture coloured by `spec.field` into `path`
 /// (3D: the mid-plane slab across `spec.view_axis`, 1.5 spacings thick).
+/// `bubbles`: (centre, radius, in the foam) of each bubble, drawn over the
+/// particles at its radius (3D: those cutting the picture's slab).
 pub fn write_snapshot<const D: usize>(
     path: &Path,
     fluid: &FluidSystem<D>,
     spec: &crate::scene::SnapshotSpec,
     default_field: &str,
+    bubbles: &[(sph_fluid::Vector<D>, Real, bool)],
 ) -> Result<(), String> {
     let p = &fluid.particles;
     let dx = fluid.config.spacing;
@@ -201,6 +256,35 @@ pub fn write_snapshot<const D: usize>(
         .unwrap_or("blue_red")
         .parse::<snapshot::Colormap>()
         .map_err(|e| e.to_string())?;
+    let (slab, centre) = if D == 3 {
+        let a = spec.view_axis.unwrap_or(1);
+        let d = &fluid.config.domain;
+        (Some(a), 0.5 * (d.lo[a] + d.hi[a]))
+    } else {
+        (None, 0.0)
+    };
+    let discs: Vec<snapshot::Disc> = bubbles
+        .iter()
+        .filter_map(|(x, r, foam)| {
+            // The bubble's cut through the slab's mid-plane.
+            let radius = match slab {
+                Some(a) => {
+                    let off = x[a] - centre;
+                    (r * r - off * off).max(0.0).sqrt()
+                }
+                None => *r,
+            };
+            (radius > 0.0).then(|| snapshot::Disc {
+                centre: [x[u], x[v]],
+                radius,
+                fill: if *foam {
+                    snapshot::FOAM_FILL
+                } else {
+                    snapshot::SUBMERGED_FILL
+                },
+            })
+        })
+        .collect();
     let picture = snapshot::Snapshot {
         points: &points,
         values: &vals,
@@ -213,6 +297,7 @@ pub fn write_snapshot<const D: usize>(
         title: &title,
         label: &label,
         width_px: spec.width,
+        discs: &discs,
     };
     snapshot::write_png(path, &picture).map_err(|e| e.to_string())
 }

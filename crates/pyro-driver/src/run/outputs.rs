@@ -7,7 +7,7 @@ use crate::checkpoint::Schedule;
 use crate::output::{self, DiagnosticsCsv, num, vtu::PvdCollection};
 use crate::probes;
 use crate::scene::LoadedScene;
-use sph_fluid::{Scheme, VISCOSITY_FIELD};
+use sph_fluid::{Real, Scheme, VISCOSITY_FIELD};
 use std::path::{Path, PathBuf};
 
 use super::{RunError, io_at};
@@ -92,6 +92,8 @@ pub struct Outputs {
     pvd_path: PathBuf,
     /// One CSV per phase with a table, in phase order (None: no table).
     tables: Vec<Option<(DiagnosticsCsv, PathBuf)>>,
+    /// One VTU series per phase with a table (`bubbles.pvd`), when frames are on.
+    phase_series: Vec<Option<PvdCollection>>,
     snapshot_dir: PathBuf,
     default_snapshot_field: &'static str,
 }
@@ -115,15 +117,26 @@ impl Outputs {
         };
         let csv_path = dir.join("diagnostics.csv");
         let csv = open_csv(&csv_path, &diagnostics_columns(loaded, scheme))?;
-        let pvd_path = dir.join("particles.pvd");
-        let pvd = if fresh {
-            PvdCollection::new(&pvd_path)
-        } else {
-            let mut p =
-                PvdCollection::load(&pvd_path).unwrap_or_else(|_| PvdCollection::new(&pvd_path));
-            p.retain_until(scheme.fluid.time);
-            p
+        let series = |path: &Path| {
+            if fresh {
+                PvdCollection::new(path)
+            } else {
+                let mut p = PvdCollection::load(path).unwrap_or_else(|_| PvdCollection::new(path));
+                p.retain_until(scheme.fluid.time);
+                p
+            }
         };
+        let pvd_path = dir.join("particles.pvd");
+        let pvd = series(&pvd_path);
+        let phase_series = scheme
+            .phases
+            .iter()
+            .map(|phase| {
+                let has =
+                    loaded.scene.output.frames && phase.table(&scheme.fluid.context()).is_some();
+                has.then(|| series(&dir.join(format!("{}.pvd", phase.name()))))
+            })
+            .collect();
         let mut tables = Vec::new();
         for phase in &scheme.phases {
             tables.push(match phase.table(&scheme.fluid.context()) {
@@ -146,6 +159,7 @@ impl Outputs {
             pvd,
             pvd_path,
             tables,
+            phase_series,
             snapshot_dir,
             default_snapshot_field: default_snapshot_field(scheme),
         })
@@ -188,12 +202,22 @@ impl Outputs {
             let path = self
                 .snapshot_dir
                 .join(format!("frame_{:05}.png", schedule.frame_index));
-            output::write_snapshot(&path, f, spec, self.default_snapshot_field).map_err(|e| {
-                RunError::Output {
+            let bubbles = bubble_discs(scheme);
+            output::write_snapshot(&path, f, spec, self.default_snapshot_field, &bubbles).map_err(
+                |e| RunError::Output {
                     path: path.clone(),
                     source: std::io::Error::other(e),
-                }
-            })?;
+                },
+            )?;
+        }
+        for (phase, series) in scheme.phases.iter().zip(self.phase_series.iter_mut()) {
+            let (Some(pvd), Some(table)) = (series, phase.table(&f.context())) else {
+                continue;
+            };
+            let name =
+                output::write_table_frame(&self.dir, phase.name(), schedule.frame_index, &table)
+                    .map_err(io_at(&self.dir))?;
+            pvd.push(t, &name).map_err(io_at(&self.dir))?;
         }
         for (phase, slot) in scheme.phases.iter().zip(self.tables.iter_mut()) {
             let (Some((csv, path)), Some(table)) = (slot, phase.table(&f.context())) else {
@@ -230,4 +254,24 @@ fn default_snapshot_field<const D: usize>(scheme: &Scheme<D>) -> &'static str {
     } else {
         "speed"
     }
+}
+
+/// (centre, radius, in the foam) of every bubble, for the snapshots.
+fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>, Real, bool)> {
+    #[cfg(feature = "bubbles")]
+    if let Some(b) = scheme.get::<bubbles_dem::BubblePhase<D>>() {
+        return b
+            .bubbles()
+            .iter()
+            .map(|b| {
+                (
+                    b.position,
+                    b.radius,
+                    b.state == bubbles_dem::BubbleState::Foam,
+                )
+            })
+            .collect();
+    }
+    let _ = scheme;
+    Vec::new()
 }

@@ -56,7 +56,62 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     super::sizes::validate(s)?;
     validate_gas(s)?;
     validate_reaction(s)?;
+    validate_bubbles(s)?;
     validate_snapshots(s)
+}
+
+/// `[bubbles]` and `[[bubble_source]]`.
+#[cfg(feature = "bubbles")]
+fn validate_bubbles(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    let Some(bubbles) = &sc.bubbles else {
+        if !sc.bubble_sources.is_empty() {
+            return Err(s.invalid(
+                "bubble_source",
+                "a [[bubble_source]] needs the [bubbles] model",
+            ));
+        }
+        return Ok(());
+    };
+    bubbles.validate().map_err(model_error(s, "bubbles"))?;
+    for (i, src) in sc.bubble_sources.iter().enumerate() {
+        src.validate(sc.dimension)
+            .map_err(model_error(s, &format!("bubble_source[{i}]")))?;
+    }
+    if sc.gas.is_some() {
+        return Err(s.invalid(
+            "bubbles",
+            "[bubbles] with [gas] is not supported yet: the two gas models' fractions are not \
+             combined into one field; run one gas model",
+        ));
+    }
+    if !sc.pellets.is_empty() || !sc.pellet_packings.is_empty() {
+        return Err(s.invalid(
+            "bubbles",
+            "[bubbles] with pellets is not supported yet: bubbles do not touch pellets; \
+             a floating body among bubbles is the next step of this model",
+        ));
+    }
+    if bubbles.two_way && sc.physics.shifting.is_some() {
+        return Err(s.invalid(
+            "physics.shifting",
+            "particle shifting would pack the particles that carry bubbles' volume back to \
+             the liquid's spacing; it cannot run with two-way [bubbles]",
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "bubbles"))]
+fn validate_bubbles(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    if sc.bubbles.is_some() {
+        return Err(not_built(s, "bubbles", "bubbles"));
+    }
+    if !sc.bubble_sources.is_empty() {
+        return Err(not_built(s, "bubble_source", "bubbles"));
+    }
+    Ok(())
 }
 
 /// `dimension`, `name`, `[particles]` and `[physics]`.
@@ -529,7 +584,7 @@ fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> 
     let own = ["speed", "pressure", "density", "kind", "material"];
     let has = |model: &str| match model {
         "heat" => sc.heat.is_some(),
-        "gas" => sc.gas.is_some(),
+        "gas" => sc.gas.is_some() || (field == "gas_fraction" && sc.bubbles.is_some()),
         "pellets" => !sc.pellets.is_empty() || !sc.pellet_packings.is_empty(),
         _ => false,
     };
@@ -555,7 +610,7 @@ fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> 
 }
 
 /// A build without a model refuses the scene that names it.
-#[cfg(not(all(feature = "gas", feature = "pellets")))]
+#[cfg(not(all(feature = "gas", feature = "pellets", feature = "bubbles")))]
 fn not_built(s: &LoadedScene, key: &str, feature: &str) -> SceneError {
     s.invalid(
         key,
@@ -644,8 +699,14 @@ fn validate_snapshots(s: &LoadedScene) -> Result<(), SceneError> {
     if s.scene.heat.is_none() && snap.field.as_deref() == Some("temperature") {
         return Err(s.invalid("output.snapshots.field", "`temperature` needs [heat]"));
     }
-    if s.scene.gas.is_none() && snap.field.as_deref() == Some("gas_fraction") {
-        return Err(s.invalid("output.snapshots.field", "`gas_fraction` needs [gas]"));
+    if s.scene.gas.is_none()
+        && s.scene.bubbles.is_none()
+        && snap.field.as_deref() == Some("gas_fraction")
+    {
+        return Err(s.invalid(
+            "output.snapshots.field",
+            "`gas_fraction` needs [gas] or [bubbles]",
+        ));
     }
     Ok(())
 }

@@ -12,6 +12,8 @@ mod check;
 mod lines;
 pub(crate) mod sizes;
 
+#[cfg(feature = "bubbles")]
+pub use bubbles_dem::{BubbleConfig, BubbleSourceConfig};
 pub use check::validate;
 #[cfg(feature = "gas")]
 pub use gas_continuum::{BlockGasKeys, GasConfig, GasSourceConfig};
@@ -33,6 +35,12 @@ pub struct BlockGasKeys {
 /// Without the `gas` feature, `[[gas_source]]` is read only to be refused.
 #[cfg(not(feature = "gas"))]
 pub type GasSourceConfig = toml::Value;
+/// Without the `bubbles` feature, `[bubbles]` is read only to be refused by name.
+#[cfg(not(feature = "bubbles"))]
+pub type BubbleConfig = toml::Value;
+/// Without the `bubbles` feature, `[[bubble_source]]` is read only to be refused.
+#[cfg(not(feature = "bubbles"))]
+pub type BubbleSourceConfig = toml::Value;
 /// Without the `pellets` feature, `[pellets]` is read only to be refused.
 #[cfg(not(feature = "pellets"))]
 pub type PelletConfig = toml::Value;
@@ -105,6 +113,12 @@ pub struct Scene {
     /// `[reaction]`: the pellets' surface reaction; off when absent.
     #[serde(default)]
     pub reaction: Option<ReactionConfig>,
+    /// `[bubbles]`: discrete (DEM) bubbles; off when absent.
+    #[serde(default)]
+    pub bubbles: Option<BubbleConfig>,
+    /// `[[bubble_source]]`: where bubbles are injected.
+    #[serde(default, rename = "bubble_source")]
+    pub bubble_sources: Vec<BubbleSourceConfig>,
 }
 
 /// A pellet shape as a scene writes it: `shape = { kind = "ball", radius = 0.01 }`.

@@ -31,6 +31,23 @@ const NAN_GREY: Rgb = [160, 160, 160];
 const MAX_DIM: i64 = 8192;
 const N_TICKS: usize = 5;
 
+/// A disc drawn over the particles (a bubble at its radius): filled with
+/// `fill`, outlined in ink.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Disc {
+    /// Centre in world units (m), projected like `Snapshot::points`.
+    pub centre: [f64; 2],
+    /// Radius, m.
+    pub radius: f64,
+    /// Fill colour.
+    pub fill: [u8; 3],
+}
+
+/// Fill of a submerged bubble's disc.
+pub const SUBMERGED_FILL: [u8; 3] = [245, 245, 245];
+/// Fill of a foam bubble's disc.
+pub const FOAM_FILL: [u8; 3] = [250, 200, 40];
+
 /// Everything needed to render one snapshot image.
 #[derive(Debug, Clone, Copy)]
 pub struct Snapshot<'a> {
@@ -58,6 +75,8 @@ pub struct Snapshot<'a> {
     pub title: &'a str,
     /// Colour bar label, drawn above the bar, e.g. "temperature (K)".
     pub label: &'a str,
+    /// Discs drawn over the particles (bubbles); empty for none.
+    pub discs: &'a [Disc],
     /// Width of the plot area in pixels (1..=8192). The image is wider
     /// (colour bar and margins); the plot height follows the box aspect ratio.
     pub width_px: u32,
@@ -178,6 +197,7 @@ pub fn render(s: &Snapshot) -> Result<Vec<u8>, SnapshotError> {
     let lay = layout(s, vmin, vmax, degenerate);
     let mut c = Canvas::new(lay.img_w, lay.img_h);
     draw_particles(&mut c, s, &lay.plot, vmin, vmax);
+    draw_discs(&mut c, s, &lay.plot);
     c.frame(&lay.plot, lay.scale, INK);
     draw_colour_bar(&mut c, &lay, s.colormap);
     draw_text(&mut c, s.title, lay.title_pos, lay.scale, INK);
@@ -456,6 +476,38 @@ fn draw_particles(c: &mut Canvas, s: &Snapshot, plot: &Rect, vmin: f64, vmax: f6
     }
 }
 
+fn draw_discs(c: &mut Canvas, s: &Snapshot, plot: &Rect) {
+    let sx = plot.w as f64 / (s.hi[0] - s.lo[0]);
+    let sy = plot.h as f64 / (s.hi[1] - s.lo[1]);
+    let (px0, py0, px1, py1) = (plot.x, plot.y, plot.x + plot.w, plot.y + plot.h);
+    for d in s.discs {
+        let cx = plot.x as f64 + (d.centre[0] - s.lo[0]) * sx;
+        let cy = plot.y as f64 + (s.hi[1] - d.centre[1]) * sy;
+        let r = (d.radius * sx).max(1.5);
+        if !(cx.is_finite() && cy.is_finite() && r.is_finite()) {
+            continue;
+        }
+        // A ring of ~1.5 px in ink around the fill.
+        let (inner2, outer2) = ((r - 1.5).max(0.0).powi(2), r * r);
+        let x0 = ((cx - r).floor() as i64).max(px0);
+        let x1 = ((cx + r).ceil() as i64).min(px1);
+        let y0 = ((cy - r).floor() as i64).max(py0);
+        let y1 = ((cy + r).ceil() as i64).min(py1);
+        for y in y0..y1 {
+            let dy = y as f64 + 0.5 - cy;
+            for x in x0..x1 {
+                let dx = x as f64 + 0.5 - cx;
+                let q = dx * dx + dy * dy;
+                if q <= outer2 {
+                    let k = ((y * c.w + x) * 3) as usize;
+                    let col = if q >= inner2 { INK } else { d.fill };
+                    c.buf[k..k + 3].copy_from_slice(&col);
+                }
+            }
+        }
+    }
+}
+
 fn draw_colour_bar(c: &mut Canvas, lay: &Layout, cmap: Colormap) {
     let b = &lay.bar;
     // Bottom row is exactly the min colour and top row exactly the max.
@@ -491,7 +543,30 @@ mod tests {
             title: "test",
             label: "value",
             width_px: 300,
+            discs: &[],
         }
+    }
+
+    #[test]
+    fn a_disc_is_filled_and_outlined_over_the_particles() {
+        let pts = [[0.15, 0.1]];
+        let vals = [0.0];
+        let discs = [Disc {
+            centre: [0.15, 0.1],
+            radius: 0.02,
+            fill: FOAM_FILL,
+        }];
+        let s = Snapshot {
+            discs: &discs,
+            ..snap(&pts, &vals)
+        };
+        let img = decode(&render(&s).expect("render"));
+        let lay = layout_of(&s);
+        let (cx, cy) = (lay.plot.x + lay.plot.w / 2, lay.plot.y + lay.plot.h / 2);
+        assert_eq!(pixel(&img, cx, cy), FOAM_FILL);
+        // 0.02 m is 20 px at 1000 px/m: the ring is ink, outside is white.
+        assert_eq!(pixel(&img, cx + 19, cy), INK);
+        assert_eq!(pixel(&img, cx + 23, cy), WHITE);
     }
 
     /// Decoded image: width, height, RGB bytes.
