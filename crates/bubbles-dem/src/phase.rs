@@ -114,6 +114,9 @@ struct Saved<const D: usize> {
     contacts: Vec<((u64, u64), Real)>,
     lifetime_words: u128,
     sources: Vec<SourceState>,
+    /// The bath's smoothing length of the last exchange, m (the next
+    /// drift's shares use it).
+    smoothing_length: Real,
 }
 
 /// The discrete bubbles of a run.
@@ -904,6 +907,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             contacts: self.contacts.iter().map(|(k, v)| (*k, *v)).collect(),
             lifetime_words: self.lifetimes.get_word_pos(),
             sources: self.sources.iter().map(|s| s.state()).collect(),
+            smoothing_length: self.last_h,
         };
         bincode::serde::encode_to_vec(&saved, bincode::config::standard()).map_err(|e| PhaseError {
             phase: "bubbles",
@@ -935,6 +939,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.counts = saved.counts;
         self.contacts = saved.contacts.into_iter().collect();
         self.lifetimes.set_word_pos(saved.lifetime_words);
+        self.last_h = saved.smoothing_length;
         for (s, st) in self.sources.iter_mut().zip(saved.sources) {
             s.restore(st);
         }

@@ -463,6 +463,125 @@ fn gas_runs_close_the_ledger_and_resume_bit_for_bit() {
     let _ = std::fs::remove_dir_all(&split);
 }
 
+fn bubble_scene(end: f64, extra: &str) -> String {
+    format!(
+        r#"name = "bubbles"
+dimension = 2
+[particles]
+spacing = 0.01
+[physics]
+gravity = [0.0, -9.81]
+[time]
+end = {end}
+cfl = 0.4
+[output]
+interval = 0.02
+[output.snapshots]
+width = 200
+[bubbles]
+temperature = 1773.0
+foam_lifetime = 0.02
+[[bubble_source]]
+lo = [0.05, 0.045]
+hi = [0.25, 0.06]
+bubbles_per_second = 400.0
+diameter = 0.012
+diameter_log_sd = 0.2
+[[material]]
+name = "slag"
+density = 2800.0
+viscosity = 0.3
+sound_speed = 10.0
+cavitation_pressure = 0.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.3, 0.08]
+[tank]
+lo = [0.0, 0.0]
+hi = [0.3, 0.15]
+{extra}
+"#
+    )
+}
+
+/// Bubbles: born, risen, in the foam and burst within the run; the ledger
+/// closes; a resumed run (random streams, contact clocks, lagged gas
+/// fraction) is the straight run bit for bit; bubbles.csv, the VTU series
+/// and the snapshots are written.
+#[test]
+fn bubble_runs_close_the_ledger_and_resume_bit_for_bit() {
+    let (straight, split, a, b) =
+        straight_and_resumed("bubbles", |end| bubble_scene(end, ""), 0.15, 0.3);
+    assert!(
+        particle_bits(&a) == particle_bits(&b),
+        "resumed particle state differs"
+    );
+    assert_eq!(a.phases, b.phases, "resumed bubble state differs");
+    let diag = std::fs::read_to_string(straight.join("diagnostics.csv")).unwrap();
+    let header: Vec<&str> = diag.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = diag
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap_or(f64::NAN))
+        .collect();
+    let col = |name: &str| last[header.iter().position(|h| h.starts_with(name)).unwrap()];
+    let (injected, held, vented) = (
+        col("bubble_gas_injected"),
+        col("bubble_gas_in_bubbles"),
+        col("bubble_gas_vented"),
+    );
+    assert!(injected > 0.0 && vented > 0.0, "{injected} {vented}");
+    assert!(col("bursts") > 0.0, "no bubble burst");
+    assert!(
+        (injected - held - vented).abs() <= 1e-12 * injected,
+        "{injected} {held} {vented}"
+    );
+    let t = std::fs::read_to_string(straight.join("bubbles.csv")).unwrap();
+    assert!(t.lines().next().unwrap().contains("diameter [m]"));
+    assert!(straight.join("bubbles.pvd").exists());
+    assert!(straight.join("snapshots/frame_00015.png").exists());
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
+}
+
+#[test]
+fn bubble_scene_errors_name_the_key_and_line() {
+    let bad = |extra: &str| {
+        LoadedScene::from_str(&bubble_scene(0.1, extra), Path::new("b.toml"))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = bad("[gas]\ntemperature = 1773.0\n");
+    assert!(
+        e.contains("not supported yet") && e.contains("b.toml:"),
+        "{e}"
+    );
+    let e = bad("[physics.shifting]\n");
+    assert!(e.contains("shifting"), "{e}");
+    let swap = |from: &str, to: &str| {
+        LoadedScene::from_str(
+            &bubble_scene(0.1, "").replace(from, to),
+            Path::new("b.toml"),
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    let e = swap("foam_lifetime = 0.02", "foam_lifetime = -1.0");
+    assert!(e.contains("bubbles.foam_lifetime"), "{e}");
+    let e = swap("diameter = 0.012", "diameter = 0.0");
+    assert!(e.contains("bubble_source[0].diameter"), "{e}");
+    let e = swap(
+        "bubbles_per_second = 400.0",
+        "bubbles_per_second = 400.0\nmoles_per_second = 1.0",
+    );
+    assert!(e.contains("bubble_source[0].bubbles_per_second"), "{e}");
+    let e = swap("temperature = 1773.0", "temprature = 1773.0");
+    assert!(e.contains("temprature"), "{e}");
+}
+
 #[test]
 fn gas_scene_errors_name_the_key_and_line() {
     let bad = |extra: &str| {
