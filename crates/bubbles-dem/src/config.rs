@@ -342,6 +342,15 @@ impl BubbleSourceConfig {
             self.diameter_log_sd,
             "the spread of ln d",
         )?;
+        if self.diameter_log_sd > 1.0 {
+            return Err(ConfigError::new(
+                "diameter_log_sd",
+                format!(
+                    "at most 1 (diameters spread over e^{{+-3}} = 20x either way), got {}",
+                    self.diameter_log_sd
+                ),
+            ));
+        }
         finite_non_negative("start", self.start, "the start time (s)")?;
         if let Some(end) = self.end
             && !(end.is_finite() && end > self.start)

@@ -54,8 +54,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sph_fluid::heat::conduction::TEMPERATURE;
 use sph_fluid::{
-    DiscretePhase, Exchange, GAS_FRACTION_FIELD, Particles, PhaseError, PhaseTable, Real,
-    SolidContact, SolidsQuery, StepContext, Vector,
+    DiscretePhase, Exchange, GAS_FRACTION_FIELD, ParticleKind, Particles, PhaseError, PhaseTable,
+    Real, SolidContact, SolidsQuery, StepContext, Vector,
 };
 use sph_kernels::Domain;
 use std::collections::BTreeMap;
@@ -68,6 +68,12 @@ pub const FILTER_TIME: Real = 0.01;
 /// The deepest a bubble may sink into a solid, as a share of its radius:
 /// past it the bubble is put back (a bubble never ends up inside a solid).
 pub const MAX_SOLID_OVERLAP: Real = 0.5;
+
+/// The pellet a particle belongs to (`sph_fluid::fields::BODY`).
+const BODY_FIELD: &str = sph_fluid::fields::BODY.name;
+
+/// The most bubbles a run may hold (~1 kB each with their shares).
+pub const MAX_BUBBLES: usize = 2_000_000;
 
 /// The gas the bubbles have handled, mol (per metre in 2D).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -444,6 +450,73 @@ impl<const D: usize> BubblePhase<D> {
         force
     }
 
+    /// Contacts with pellets, through their SPH particles: each pellet
+    /// (`body` field) touches a bubble at its particle nearest the centre,
+    /// a sphere of radius dx/2, with the wall stiffness (R* = r). Adds the
+    /// force to `force`, returns (particle, force on it) for the reactions,
+    /// and moves a bubble sunk past `MAX_SOLID_OVERLAP` r back out.
+    fn pellet_contacts(
+        &mut self,
+        p: &Particles<D>,
+        domain: &Domain<D>,
+        spacing: Real,
+        force: &mut [Vector<D>],
+    ) -> Vec<(usize, Vector<D>)> {
+        let mut reactions = Vec::new();
+        let Some(body) = p.scalar(BODY_FIELD) else {
+            return reactions;
+        };
+        let e = self.config.restitution;
+        let grain = 0.5 * spacing;
+        for (k, b) in self.bubbles.iter_mut().enumerate() {
+            // Nearest particle of each pellet: (body, particle, distance).
+            let mut nearest: Vec<(u32, usize, Real)> = Vec::new();
+            let reach = b.radius + grain;
+            self.grid.for_each_near(domain, &b.position, |a| {
+                if p.kind[a] != ParticleKind::Rigid {
+                    return;
+                }
+                let d = domain.displacement(&b.position, &p.position[a]).norm();
+                if d >= reach {
+                    return;
+                }
+                let id = body[a] as u32;
+                match nearest.iter_mut().find(|n| n.0 == id) {
+                    Some(n) if d < n.2 => *n = (id, a, d),
+                    Some(_) => {}
+                    None => nearest.push((id, a, d)),
+                }
+            });
+            for &(_, a, d) in &nearest {
+                if d <= 0.0 {
+                    continue;
+                }
+                let normal = domain.displacement(&b.position, &p.position[a]) / d;
+                let depth = reach - d;
+                let m = self.config.added_mass_coefficient * b.liquid_density * b.volume()
+                    + b.moles * self.config.molar_mass;
+                let k_n = self
+                    .config
+                    .contact_stiffness
+                    .unwrap_or_else(|| laplace_stiffness(self.config.surface_tension, b.radius, D));
+                let law = SpringDashpot::new(k_n, e, m);
+                let approach = -(b.velocity - p.wall_velocity[a]).dot(&normal);
+                let f = normal * law.force(depth, approach);
+                force[k] += f;
+                reactions.push((a, -f));
+                let excess = depth - MAX_SOLID_OVERLAP * b.radius;
+                if excess > 0.0 {
+                    b.position += normal * excess;
+                    let into = (b.velocity - p.wall_velocity[a]).dot(&normal);
+                    if into < 0.0 {
+                        b.velocity -= normal * into;
+                    }
+                }
+            }
+        }
+        reactions
+    }
+
     fn liquid_at(&self, b: &Bubble<D>, viscosity: Real) -> Liquid {
         Liquid {
             density: b.liquid_density,
@@ -662,7 +735,8 @@ impl<const D: usize> BubblePhase<D> {
                 .iter()
                 .all(|(y, ry)| domain.displacement(x, y).norm() > r + ry)
         };
-        for src in &mut self.sources {
+        for (i, src) in self.sources.iter_mut().enumerate() {
+            let before = births.len();
             births.extend(src.births(
                 ctx.time,
                 dt,
@@ -672,6 +746,29 @@ impl<const D: usize> BubblePhase<D> {
                 },
                 free,
             ));
+            if births.len() - before >= crate::source::MAX_BIRTHS_PER_STEP {
+                self.lost = Some(PhaseError {
+                    phase: "bubbles",
+                    reason: format!(
+                        "bubble_source[{i}] makes {} or more bubbles in one step of {:.3e} s at t = {:.4} s: \
+                         lower its rate",
+                        crate::source::MAX_BIRTHS_PER_STEP,
+                        dt,
+                        ctx.time
+                    ),
+                });
+                return;
+            }
+        }
+        if self.bubbles.len() + births.len() > MAX_BUBBLES {
+            self.lost = Some(PhaseError {
+                phase: "bubbles",
+                reason: format!(
+                    "more than {MAX_BUBBLES} bubbles at t = {:.4} s: lower the sources' rates or shorten their lifetime",
+                    ctx.time
+                ),
+            });
+            return;
         }
         for birth in births {
             let (pressure, temperature) = site(&birth.position);
@@ -731,7 +828,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         if !self.shares_fresh || self.shares.len() != self.bubbles.len() {
             self.refresh_shares(p, domain, ctx.h());
         }
-        let contact = self.contact_forces(domain);
+        let mut contact = self.contact_forces(domain);
+        let pellet_reactions = self.pellet_contacts(p, domain, ctx.config.spacing, &mut contact);
         let eps = p.scalar(GAS_FRACTION_FIELD);
         let temperature_field = p.scalar(TEMPERATURE);
         let viscosities = ctx.viscosities();
@@ -826,6 +924,12 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             }
         }
         if two_way && !self.bubbles.is_empty() {
+            // The pellets feel their contacts with the bubbles through
+            // their particles (summed into the body's force and torque:
+            // this phase runs before the pellets').
+            for (a, f) in pellet_reactions {
+                back[a] += f / p.mass[a];
+            }
             out.acceleration = back;
         }
     }

@@ -13,6 +13,10 @@ use sph_fluid::{Real, Vector};
 /// Draws of a box source's position before it accepts an overlap.
 pub const PLACEMENT_TRIES: usize = 20;
 
+/// The most bubbles one source may make in one step: more is a rate no
+/// bath resolves (the phase stops the run naming the source).
+pub const MAX_BIRTHS_PER_STEP: usize = 10_000;
+
 /// What a source hands the phase: a bubble to create.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Birth<const D: usize> {
@@ -141,7 +145,7 @@ impl<const D: usize> BubbleSource<D> {
         let mut out = Vec::new();
         if let Some(rate) = c.bubbles_per_second {
             self.state.owed += rate * open;
-            while self.state.owed >= 1.0 {
+            while self.state.owed >= 1.0 && out.len() < MAX_BIRTHS_PER_STEP {
                 self.state.owed -= 1.0;
                 let diameter = self.draw_diameter();
                 let position = self.place(diameter, &|x: &Vector<D>, r| {
@@ -154,13 +158,13 @@ impl<const D: usize> BubbleSource<D> {
             }
         } else if let Some(rate) = c.moles_per_second {
             self.state.owed += rate * open;
-            loop {
+            while out.len() < MAX_BIRTHS_PER_STEP {
                 if self.state.next_diameter.is_nan() {
                     self.state.next_diameter = self.draw_diameter();
                 }
                 let position = self.draw_position_preview();
                 let need = moles_of(self.state.next_diameter, &position);
-                if self.state.owed < need {
+                if !(need > 0.0) || self.state.owed < need {
                     break;
                 }
                 self.state.owed -= need;

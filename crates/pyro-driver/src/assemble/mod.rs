@@ -129,13 +129,15 @@ where
     if let Some(g) = gas {
         scheme = scheme.with_transport(Box::new(g));
     }
-    #[cfg(feature = "pellets")]
-    if let Some(p) = pellets {
-        scheme = scheme.with_phase(Box::new(p));
-    }
+    // The bubbles before the pellets: a pellet sums the bubbles' contact
+    // reactions on its particles into its force in the same step.
     #[cfg(feature = "bubbles")]
     if let Some(b) = bubbles_of(s, &scheme.fluid) {
         scheme = scheme.with_phase(Box::new(b));
+    }
+    #[cfg(feature = "pellets")]
+    if let Some(p) = pellets {
+        scheme = scheme.with_phase(Box::new(p));
     }
     if let Some((transports, phases)) = states {
         restore(&mut scheme, &transports, &phases)?;

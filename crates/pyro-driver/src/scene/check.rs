@@ -74,22 +74,30 @@ fn validate_bubbles(s: &LoadedScene) -> Result<(), SceneError> {
         return Ok(());
     };
     bubbles.validate().map_err(model_error(s, "bubbles"))?;
+    // The bath's smallest extent: no bubble is born larger.
+    let smallest = sc
+        .fluid_blocks
+        .iter()
+        .flat_map(|b| b.lo.iter().zip(&b.hi).map(|(l, h)| h - l))
+        .fold(f64::INFINITY, f64::min);
     for (i, src) in sc.bubble_sources.iter().enumerate() {
         src.validate(sc.dimension)
             .map_err(model_error(s, &format!("bubble_source[{i}]")))?;
+        if !(src.diameter >= bubbles.min_diameter && src.diameter < smallest) {
+            return Err(s.invalid(
+                &format!("bubble_source[{i}].diameter"),
+                format!(
+                    "{} m must lie between bubbles.min_diameter ({} m) and the bath's smallest extent ({smallest} m)",
+                    src.diameter, bubbles.min_diameter
+                ),
+            ));
+        }
     }
     if sc.gas.is_some() {
         return Err(s.invalid(
             "bubbles",
             "[bubbles] with [gas] is not supported yet: the two gas models' fractions are not \
              combined into one field; run one gas model",
-        ));
-    }
-    if !sc.pellets.is_empty() || !sc.pellet_packings.is_empty() {
-        return Err(s.invalid(
-            "bubbles",
-            "[bubbles] with pellets is not supported yet: bubbles do not touch pellets; \
-             a floating body among bubbles is the next step of this model",
         ));
     }
     if bubbles.two_way && sc.physics.shifting.is_some() {
