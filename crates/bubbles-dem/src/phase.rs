@@ -75,6 +75,9 @@ const BODY_FIELD: &str = sph_fluid::fields::BODY.name;
 /// The most bubbles a run may hold (~1 kB each with their shares).
 pub const MAX_BUBBLES: usize = 2_000_000;
 
+/// Passes of the projection that puts a bubble back out of a pellet.
+const PROJECTION_PASSES: usize = 4;
+
 /// The gas the bubbles have handled, mol (per metre in 2D).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BubbleLedger {
@@ -453,8 +456,8 @@ impl<const D: usize> BubblePhase<D> {
     /// Contacts with pellets, through their SPH particles: each pellet
     /// (`body` field) touches a bubble at its particle nearest the centre,
     /// a sphere of radius dx/2, with the wall stiffness (R* = r). Adds the
-    /// force to `force`, returns (particle, force on it) for the reactions,
-    /// and moves a bubble sunk past `MAX_SOLID_OVERLAP` r back out.
+    /// force to `force` and returns (particle, force on it) for the
+    /// reactions.
     fn pellet_contacts(
         &mut self,
         p: &Particles<D>,
@@ -504,17 +507,45 @@ impl<const D: usize> BubblePhase<D> {
                 let f = normal * law.force(depth, approach);
                 force[k] += f;
                 reactions.push((a, -f));
-                let excess = depth - MAX_SOLID_OVERLAP * b.radius;
-                if excess > 0.0 {
-                    b.position += normal * excess;
-                    let into = (b.velocity - p.wall_velocity[a]).dot(&normal);
-                    if into < 0.0 {
-                        b.velocity -= normal * into;
-                    }
-                }
             }
         }
         reactions
+    }
+
+    /// Puts back every bubble sunk past `MAX_SOLID_OVERLAP` r into a
+    /// pellet, against its deepest particle (a sphere of dx/2), in a few
+    /// passes (moving off one particle can bring the next one closer), and
+    /// removes its velocity into the pellet. After the bubbles are resized.
+    fn keep_out_of_pellets(&mut self, p: &Particles<D>, domain: &Domain<D>, spacing: Real) {
+        if p.scalar(BODY_FIELD).is_none() {
+            return;
+        }
+        let grain = 0.5 * spacing;
+        for b in &mut self.bubbles {
+            let reach = b.radius + grain;
+            for _ in 0..PROJECTION_PASSES {
+                let mut deepest: Option<(usize, Real)> = None;
+                self.grid.for_each_near(domain, &b.position, |a| {
+                    if p.kind[a] == ParticleKind::Rigid {
+                        let d = domain.displacement(&b.position, &p.position[a]).norm();
+                        if deepest.is_none_or(|(_, dd)| d < dd) {
+                            deepest = Some((a, d));
+                        }
+                    }
+                });
+                let Some((a, d)) = deepest else { break };
+                let excess = reach - d - MAX_SOLID_OVERLAP * b.radius;
+                if excess <= 0.0 || d <= 0.0 {
+                    break;
+                }
+                let normal = domain.displacement(&b.position, &p.position[a]) / d;
+                b.position += normal * excess;
+                let into = (b.velocity - p.wall_velocity[a]).dot(&normal);
+                if into < 0.0 {
+                    b.velocity -= normal * into;
+                }
+            }
+        }
     }
 
     fn liquid_at(&self, b: &Bubble<D>, viscosity: Real) -> Liquid {
@@ -923,6 +954,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 }
             }
         }
+        self.keep_out_of_pellets(p, domain, ctx.config.spacing);
         if two_way && !self.bubbles.is_empty() {
             // The pellets feel their contacts with the bubbles through
             // their particles (summed into the body's force and torque:

@@ -61,6 +61,14 @@ pub const CASE_FOAM: Case = Case {
     run: run_foam,
 };
 
+/// A bubble held under a fixed plate pushes it up by its buoyancy.
+pub const CASE_UNDER_PLATE: Case = Case {
+    name: "bubble_under_plate_2d",
+    order: false,
+    full_only: false,
+    run: run_under_plate,
+};
+
 /// Momentum of bath plus bubbles.
 pub const CASE_MOMENTUM: Case = Case {
     name: "bubble_momentum_2d",
@@ -798,4 +806,126 @@ hi = [0.1, 0.1]
             (total(&sim) - p0).norm()
         ),
     )]
+}
+
+const METRIC_PLATE: &str = "|dF_plate - rho_l g V| / (rho_l g V), bubble under a fixed plate";
+/// The plate's force is the bath's noisy pressure sum; averaged over
+/// 0.25 s its scatter is a few per cent of the bubble's buoyancy.
+const TOLERANCE_PLATE: Real = 0.10;
+const METRIC_INSIDE: &str = "deepest bubble overlap with the plate / r, less the bound 0.5";
+/// The bound itself, to round-off: a bubble is put back at half its
+/// radius from its deepest particle, in up to four passes. (One pass left
+/// 1.2e-4 r: moving off one particle brought the next one closer.)
+const TOLERANCE_INSIDE: Real = 1e-9;
+
+/// The plate's mean upward force over 0.25-0.5 s, N/m, with and without a
+/// 16 mm bubble placed against its underside; and the bubble's deepest
+/// overlap with the plate's particles, as a share of its radius.
+fn run_under_plate(_quick: bool) -> Vec<Row> {
+    let name = CASE_UNDER_PLATE.name;
+    let dx = 0.0025;
+    let plate = "shape = { kind = \"cuboid\", half_extents = [0.03, 0.005] }\nposition = [0.06, 0.06]\nmotion = \"prescribed\"";
+    let src = util::pellet_tank_2d(
+        "bubble_under_plate",
+        dx,
+        0.12,
+        0.1,
+        (RHO, MU, 15.0),
+        RHO,
+        plate,
+        0.5,
+        2.0,
+    );
+    let r = 0.008;
+    let started = Instant::now();
+    let run = |with_bubble: bool| -> Result<(Real, Real, Real, u64, usize), String> {
+        let mut sim = scheme::<2>(&src)?;
+        let mut ph = BubblePhase::<2>::new(bubble_config(), Vec::new(), gravity::<2>(), RHO, MU);
+        // Touching the plate's lowest particles (y = 0.055 + dx/2).
+        let y = 0.055 + 0.5 * dx - r - 0.5 * dx;
+        let p0 = P_AMBIENT + RHO * 9.81 * (0.1 - y);
+        if with_bubble {
+            ph.add_bubble(
+                Vector::<2>::new(0.06, y),
+                Vector::<2>::zeros(),
+                r,
+                T_GAS,
+                p0,
+                false,
+            );
+        }
+        sim.phases.insert(0, Box::new(ph));
+        sim.initialise().map_err(|e| e.to_string())?;
+        let (mut sum, mut span, mut deepest) = (0.0, 0.0, 0.0_f64);
+        util::run_until(&mut sim, 0.5, |s| {
+            let p = &s.fluid.particles;
+            if let Some(b) = phase(s).and_then(|ph| ph.bubbles().first()) {
+                let nearest = (0..p.len())
+                    .filter(|&a| p.kind[a] == ParticleKind::Rigid)
+                    .map(|a| (p.position[a] - b.position).norm())
+                    .fold(Real::INFINITY, Real::min);
+                deepest = deepest.max((b.radius + 0.5 * dx - nearest) / b.radius);
+            }
+            if s.fluid.time >= 0.25 {
+                if let Some(body) = util::pellet_body(s, 0) {
+                    sum += body.fluid_force[1] * s.fluid.dt;
+                    span += s.fluid.dt;
+                }
+            }
+        })?;
+        let volume = phase(&sim)
+            .and_then(|ph| ph.bubbles().first())
+            .map_or(0.0, |b| b.volume());
+        Ok((
+            sum / span,
+            volume,
+            deepest,
+            sim.fluid.step,
+            sim.fluid.particles.len(),
+        ))
+    };
+    match (run(true), run(false)) {
+        (Ok((with, volume, deepest, steps, n)), Ok((without, _, _, _, _))) => {
+            let wall = started.elapsed().as_secs_f64();
+            let buoyancy = RHO * 9.81 * volume;
+            let rise = with - without;
+            vec![
+                row(
+                    name,
+                    dx,
+                    n,
+                    steps,
+                    wall,
+                    METRIC_PLATE,
+                    ((rise - buoyancy) / buoyancy).abs(),
+                    TOLERANCE_PLATE,
+                    format!(
+                        "a fixed 60 x 10 mm plate in a still slag bath (h = 2 dx), a d = 16 mm bubble against its \
+                         underside, two-way: the plate's upward force {with:.4} N/m against {without:.4} without \
+                         the bubble, a rise of {rise:.4} against rho_l g V = {buoyancy:.4} N/m (mean over 0.25-0.5 s)"
+                    ),
+                ),
+                row(
+                    name,
+                    dx,
+                    n,
+                    steps,
+                    wall,
+                    METRIC_INSIDE,
+                    (deepest - 0.5).max(0.0),
+                    TOLERANCE_INSIDE,
+                    format!(
+                        "deepest overlap {deepest:.3} r (contacts start at 0, the bubble is put back at 0.5 r)"
+                    ),
+                ),
+            ]
+        }
+        (a, b) => vec![failed(
+            name,
+            dx,
+            METRIC_PLATE,
+            TOLERANCE_PLATE,
+            format!("{:?} / {:?}", a.err(), b.err()),
+        )],
+    }
 }

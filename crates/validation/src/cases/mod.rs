@@ -80,6 +80,7 @@ pub fn all() -> Vec<Case> {
         bubbles::CASE_EVENTS,
         bubbles::CASE_FOAM,
         bubbles::CASE_MOMENTUM,
+        bubbles::CASE_UNDER_PLATE,
         extremes::CASE,
     ]
 }
