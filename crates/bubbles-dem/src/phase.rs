@@ -75,6 +75,16 @@ const BODY_FIELD: &str = sph_fluid::fields::BODY.name;
 /// The most bubbles a run may hold (~1 kB each with their shares).
 pub const MAX_BUBBLES: usize = 2_000_000;
 
+/// How far above rho0 a particle's liquid may be pressed by the bubbles'
+/// gas before it has expanded to hold it, 1: 5e-3, an overpressure of
+/// ~5e-3 rho0 c0^2 (5.6 kPa in slag at c0 = 20 m/s), which expands it. It
+/// must exceed the bath's own hydrostatic compression g H / c0^2 (3.7e-3
+/// for a 0.15 m bath at 20 m/s), or deep particles take no gas at all:
+/// at 1e-3 a third of the 2D scene's bubble volume found no room. At 2e-2
+/// (24 kPa) gassy particles under the foam burst out of the bath and
+/// left the tank.
+pub const SWELLING_OVERPRESSURE: Real = 5e-3;
+
 /// Passes of the projection that puts a bubble back out of a pellet.
 const PROJECTION_PASSES: usize = 4;
 
@@ -324,10 +334,19 @@ impl<const D: usize> BubblePhase<D> {
                 eps[a] += v * w * p.density[a] / p.mass[a];
             }
         }
-        let cap = self.config.max_fraction;
         let step = self.config.swelling_rate * dt;
+        let rho0 = self.default_density;
         let mut capped = 0.0;
         for (a, e) in eps.iter_mut().enumerate() {
+            // No more gas than the particle has room for: its liquid
+            // rho/(1 - eps) at most SWELLING_OVERPRESSURE above rho0, so a
+            // particle that cannot expand (a splash with few neighbours,
+            // a pocket under a body) is not compressed by the gas it is
+            // given. (Without it a splash particle among foam bubbles rose
+            // to eps 0.26 at its unexpanded density, 20 % over rho0: the
+            // 2D bubble scene stopped at 1.5 s.)
+            let room = (1.0 - p.density[a] / (rho0 * (1.0 + SWELLING_OVERPRESSURE))).max(0.0);
+            let cap = self.config.max_fraction.min(room);
             if *e > cap {
                 capped += (*e - cap) * p.mass[a] / p.density[a];
                 *e = cap;
@@ -437,6 +456,9 @@ impl<const D: usize> BubblePhase<D> {
                 }
             }
         }
+        // A solid pushes and never pulls: its dashpot's pull at the end of
+        // a contact would be handed to the bath around the bubble, toward
+        // the wall (the 2D scene's bath leaked through its walls).
         let mut found: Vec<SolidContact<D>> = Vec::new();
         for (i, b) in self.bubbles.iter().enumerate() {
             let m = self.effective_mass(b);
@@ -446,7 +468,7 @@ impl<const D: usize> BubblePhase<D> {
                 s.contacts(&b.position, b.radius, &mut found);
                 for c in &found {
                     let approach = -(b.velocity - c.velocity).dot(&c.normal);
-                    force[i] += c.normal * law.force(c.depth, approach);
+                    force[i] += c.normal * law.force(c.depth, approach).max(0.0);
                 }
             }
         }
@@ -504,7 +526,7 @@ impl<const D: usize> BubblePhase<D> {
                     .unwrap_or_else(|| laplace_stiffness(self.config.surface_tension, b.radius, D));
                 let law = SpringDashpot::new(k_n, e, m);
                 let approach = -(b.velocity - p.wall_velocity[a]).dot(&normal);
-                let f = normal * law.force(depth, approach);
+                let f = normal * law.force(depth, approach).max(0.0);
                 force[k] += f;
                 reactions.push((a, -f));
             }
@@ -918,6 +940,11 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let rho = b.liquid_density;
             let submerged = match b.state {
                 BubbleState::Submerged => 1.0,
+                // Buoyant while more than its rest share is submerged,
+                // pulled back below it (the weight of its films, which hold
+                // the foam on the bath): it rests with that share in the
+                // bath. Out of the bath's reach it still weighs. (Without
+                // the pull, bubbles pushed up from below flew off the foam.)
                 BubbleState::Foam => {
                     let phi = b.kernel_sum.clamp(0.0, 1.0);
                     let rest = self.config.foam_rest_fraction;
@@ -925,7 +952,11 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 }
             };
             b.wetted = reached;
-            let wet = if reached { 1.0 } else { 0.0 };
+            let wet = if reached || b.state == BubbleState::Foam {
+                1.0
+            } else {
+                0.0
+            };
             let pressure_force = (b.liquid_acceleration - self.gravity)
                 * ((1.0 - eps_others) * rho * volume * b.share * submerged * wet);
             let slip = u - b.velocity;
@@ -945,7 +976,17 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             b.acceleration = acc;
             let added_mass_force = (b.liquid_acceleration - acc) * (ca * rho * volume);
             self.force_scale += pressure_force.norm() + drag.norm() + added_mass_force.norm();
-            let reaction = contact_k - acc * gas_mass;
+            // A foam bubble hands the bath only its submerged share of
+            // the reaction (the rest is carried by the foam's films, which
+            // the model leaves out), so its pull and its contacts with the
+            // foam above are not pressed onto the few surface particles in
+            // its reach: handing them all back flung those particles out
+            // of the bath (the 2D scene stopped at 2.6 s).
+            let coupled = match b.state {
+                BubbleState::Submerged => 1.0,
+                BubbleState::Foam => b.kernel_sum.clamp(0.0, 1.0),
+            };
+            let reaction = (contact_k - acc * gas_mass) * coupled;
             self.back_force.push(reaction);
             if two_way {
                 for &(a, w) in &s.weights {

@@ -164,7 +164,7 @@ impl<const D: usize> BubbleSource<D> {
                 }
                 let position = self.draw_position_preview();
                 let need = moles_of(self.state.next_diameter, &position);
-                if !(need > 0.0) || self.state.owed < need {
+                if need.is_nan() || need <= 0.0 || self.state.owed < need {
                     break;
                 }
                 self.state.owed -= need;
