@@ -75,15 +75,15 @@ const BODY_FIELD: &str = sph_fluid::fields::BODY.name;
 /// The most bubbles a run may hold (~1 kB each with their shares).
 pub const MAX_BUBBLES: usize = 2_000_000;
 
-/// How far above rho0 a particle's liquid may be pressed by the bubbles'
-/// gas before it has expanded to hold it, 1: 5e-3, an overpressure of
-/// ~5e-3 rho0 c0^2 (5.6 kPa in slag at c0 = 20 m/s), which expands it. It
-/// must exceed the bath's own hydrostatic compression g H / c0^2 (3.7e-3
-/// for a 0.15 m bath at 20 m/s), or deep particles take no gas at all:
-/// at 1e-3 a third of the 2D scene's bubble volume found no room. At 2e-2
-/// (24 kPa) gassy particles under the foam burst out of the bath and
-/// left the tank.
+/// How far above rho0 the bubbles' gas may press the liquid of a surface
+/// particle, 1: 5e-3, an overpressure of ~5e-3 rho0 c0^2 (5.6 kPa in slag
+/// at c0 = 20 m/s). At 2e-2 (24 kPa) gassy particles under the foam burst
+/// out of the bath and left the tank.
 pub const SWELLING_OVERPRESSURE: Real = 5e-3;
+
+/// Kernel sum below which a particle is at a free surface (or in a
+/// splash): part of its support is empty.
+pub const SURFACE_SUM: Real = 0.9;
 
 /// Passes of the projection that puts a bubble back out of a pellet.
 const PROJECTION_PASSES: usize = 4;
@@ -152,6 +152,9 @@ pub struct BubblePhase<const D: usize> {
     /// (smaller id, larger id) -> time the contact began, s.
     contacts: BTreeMap<(u64, u64), Real>,
     shares: Vec<Share>,
+    /// The ids of the shares' particles, in the shares' order: a re-sort
+    /// of the particles between `drift` and `exchange` shows as a change.
+    share_ids: Vec<u64>,
     grid: CellGrid<D>,
     shares_fresh: bool,
     touches: Vec<Touch>,
@@ -162,6 +165,10 @@ pub struct BubblePhase<const D: usize> {
     last_h: Real,
     force_scale: Real,
     impulse_scale: Real,
+    /// Particles at a free surface or in a splash (kernel sum under
+    /// `SURFACE_SUM`) among those the bubbles share with, at the last
+    /// exchange: they cannot expand to take gas (write_fractions).
+    at_surface: Vec<bool>,
     lost: Option<PhaseError>,
 }
 
@@ -193,6 +200,7 @@ impl<const D: usize> BubblePhase<D> {
             counts: EventCounts::default(),
             contacts: BTreeMap::new(),
             shares: Vec::new(),
+            share_ids: Vec::new(),
             grid: CellGrid::default(),
             shares_fresh: false,
             touches: Vec::new(),
@@ -203,6 +211,7 @@ impl<const D: usize> BubblePhase<D> {
             last_h: 0.0,
             force_scale: 0.0,
             impulse_scale: 0.0,
+            at_surface: Vec::new(),
             lost: None,
         }
     }
@@ -313,7 +322,38 @@ impl<const D: usize> BubblePhase<D> {
             share_at(p, &self.grid, domain, &b.position, hk, s);
             b.kernel_sum = s.kernel_sum;
         }
+        self.share_ids.clear();
+        for s in &self.shares {
+            self.share_ids
+                .extend(s.weights.iter().map(|&(a, _)| p.id[a as usize]));
+        }
         self.shares_fresh = true;
+    }
+
+    /// Flags, among the particles the bubbles share with, those whose
+    /// kernel sum (self, bath, walls and pellets) is under `SURFACE_SUM`.
+    fn mark_surface(&mut self, ctx: &StepContext<D>) {
+        let p = ctx.particles;
+        self.at_surface.clear();
+        self.at_surface.resize(p.len(), false);
+        let self_weight = sph_kernels::with_kernel!(ctx.config.kernel, K => {
+            sph_kernels::Kernel::<K, D>::new(ctx.h()).w(0.0)
+        });
+        for s in &self.shares {
+            for &(a, _) in &s.weights {
+                let a = a as usize;
+                if self.at_surface[a] || a >= ctx.neighbours.particles() {
+                    continue;
+                }
+                let pairs = ctx.neighbours.of(a);
+                let mut sum = p.mass[a] / p.density[a] * self_weight;
+                for k in 0..pairs.len() {
+                    let b = pairs.index[k] as usize;
+                    sum += p.mass[b] / p.density[b] * pairs.w[k];
+                }
+                self.at_surface[a] = sum < SURFACE_SUM;
+            }
+        }
     }
 
     /// Moves the particles' gas fraction toward the bubbles' shares, by at
@@ -338,15 +378,22 @@ impl<const D: usize> BubblePhase<D> {
         let rho0 = self.default_density;
         let mut capped = 0.0;
         for (a, e) in eps.iter_mut().enumerate() {
-            // No more gas than the particle has room for: its liquid
-            // rho/(1 - eps) at most SWELLING_OVERPRESSURE above rho0, so a
-            // particle that cannot expand (a splash with few neighbours,
-            // a pocket under a body) is not compressed by the gas it is
-            // given. (Without it a splash particle among foam bubbles rose
-            // to eps 0.26 at its unexpanded density, 20 % over rho0: the
-            // 2D bubble scene stopped at 1.5 s.)
-            let room = (1.0 - p.density[a] / (rho0 * (1.0 + SWELLING_OVERPRESSURE))).max(0.0);
-            let cap = self.config.max_fraction.min(room);
+            // A particle at the surface or in a splash takes no more gas
+            // than it has room for: its liquid rho/(1 - eps) at most
+            // SWELLING_OVERPRESSURE above rho0. With few neighbours its
+            // density cannot fall as it swells, so the gas it is given
+            // compresses its liquid instead. (Without the bound a splash
+            // particle among foam bubbles rose to eps 0.26 at its
+            // unexpanded density, 20 % over rho0: the 2D bubble scene
+            // stopped at 1.5 s.) Inside the bath the pressure expands a
+            // particle as it swells, and the bound would refuse the
+            // particles the bath's own weight compresses.
+            let cap = if self.at_surface.get(a).copied().unwrap_or(false) {
+                let room = (1.0 - p.density[a] / (rho0 * (1.0 + SWELLING_OVERPRESSURE))).max(0.0);
+                self.config.max_fraction.min(room)
+            } else {
+                self.config.max_fraction
+            };
             if *e > cap {
                 capped += (*e - cap) * p.mass[a] / p.density[a];
                 *e = cap;
@@ -538,6 +585,10 @@ impl<const D: usize> BubblePhase<D> {
     /// pellet, against its deepest particle (a sphere of dx/2), in a few
     /// passes (moving off one particle can bring the next one closer), and
     /// removes its velocity into the pellet. After the bubbles are resized.
+    /// The velocity removed is not handed on: handing its impulse
+    /// m_eff dv to the pellet (and the reaction to the bath) raised the
+    /// plate's push from 0.91 to 1.51 of the bubble's buoyancy in case
+    /// bubble_under_plate_2d.
     fn keep_out_of_pellets(&mut self, p: &Particles<D>, domain: &Domain<D>, spacing: Real) {
         if p.scalar(BODY_FIELD).is_none() {
             return;
@@ -878,9 +929,19 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let p = ctx.particles;
         let domain = ctx.domain();
         self.last_h = ctx.h();
-        if !self.shares_fresh || self.shares.len() != self.bubbles.len() {
+        // The fluid re-sorts its particles between `drift` and here every
+        // `resort_interval` steps: then the shares point at other particles.
+        let same_particles = || {
+            self.shares
+                .iter()
+                .flat_map(|s| s.weights.iter())
+                .zip(&self.share_ids)
+                .all(|(&(a, _), &id)| p.id.get(a as usize) == Some(&id))
+        };
+        if !self.shares_fresh || self.shares.len() != self.bubbles.len() || !same_particles() {
             self.refresh_shares(p, domain, ctx.h());
         }
+        self.mark_surface(ctx);
         let mut contact = self.contact_forces(domain);
         let pellet_reactions = self.pellet_contacts(p, domain, ctx.config.spacing, &mut contact);
         let eps = p.scalar(GAS_FRACTION_FIELD);

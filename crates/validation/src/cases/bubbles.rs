@@ -866,11 +866,11 @@ fn run_under_plate(_quick: bool) -> Vec<Row> {
                     .fold(Real::INFINITY, Real::min);
                 deepest = deepest.max((b.radius + 0.5 * dx - nearest) / b.radius);
             }
-            if s.fluid.time >= 0.25 {
-                if let Some(body) = util::pellet_body(s, 0) {
-                    sum += body.fluid_force[1] * s.fluid.dt;
-                    span += s.fluid.dt;
-                }
+            if s.fluid.time >= 0.25
+                && let Some(body) = util::pellet_body(s, 0)
+            {
+                sum += body.fluid_force[1] * s.fluid.dt;
+                span += s.fluid.dt;
             }
         })?;
         let volume = phase(&sim)
