@@ -136,6 +136,9 @@ struct Saved<const D: usize> {
     /// The bath's smoothing length of the last exchange, m (the next
     /// drift's shares use it).
     smoothing_length: Real,
+    /// The particles marked at the surface at the last exchange (the next
+    /// drift's gas-room bound uses them), and the particle count.
+    at_surface: (Vec<u32>, usize),
 }
 
 /// The discrete bubbles of a run.
@@ -1146,6 +1149,13 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             lifetime_words: self.lifetimes.get_word_pos(),
             sources: self.sources.iter().map(|s| s.state()).collect(),
             smoothing_length: self.last_h,
+            at_surface: (
+                (0..self.at_surface.len())
+                    .filter(|&a| self.at_surface[a])
+                    .map(|a| a as u32)
+                    .collect(),
+                self.at_surface.len(),
+            ),
         };
         bincode::serde::encode_to_vec(&saved, bincode::config::standard()).map_err(|e| PhaseError {
             phase: "bubbles",
@@ -1178,6 +1188,13 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.contacts = saved.contacts.into_iter().collect();
         self.lifetimes.set_word_pos(saved.lifetime_words);
         self.last_h = saved.smoothing_length;
+        let (marked, n) = saved.at_surface;
+        self.at_surface = vec![false; n];
+        for a in marked {
+            if let Some(m) = self.at_surface.get_mut(a as usize) {
+                *m = true;
+            }
+        }
         for (s, st) in self.sources.iter_mut().zip(saved.sources) {
             s.restore(st);
         }
