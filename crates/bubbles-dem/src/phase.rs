@@ -51,6 +51,7 @@ use crate::share::{
 use crate::source::{BubbleSource, SourceState};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_fluid::heat::conduction::TEMPERATURE;
 use sph_fluid::{
@@ -85,6 +86,11 @@ pub const SWELLING_OVERPRESSURE: Real = 5e-3;
 /// splash): part of its support is empty.
 pub const SURFACE_SUM: Real = 0.9;
 
+/// The fewest bubbles one thread takes in the parallel loops: below it a
+/// few dozen bubbles run on one thread (the foam case's 30-60 bubbles took
+/// 12.4 s split across threads against 9.3 s serial).
+const PARALLEL_GRAIN: usize = 64;
+
 /// Passes of the projection that puts a bubble back out of a pellet.
 const PROJECTION_PASSES: usize = 4;
 
@@ -108,6 +114,18 @@ pub struct EventCounts {
     pub bursts: u64,
     /// Bubbles born.
     pub births: u64,
+}
+
+/// The bath at a bubble, interpolated with its share's weights.
+struct Sample<const D: usize> {
+    velocity: Vector<D>,
+    liquid_density: Real,
+    viscosity: Real,
+    /// The gas fraction at the bubble less its own share.
+    eps_others: Real,
+    acceleration: Vector<D>,
+    gauge: Real,
+    temperature: Option<Real>,
 }
 
 /// A pair in contact this step (by position in `bubbles`).
@@ -320,11 +338,16 @@ impl<const D: usize> BubblePhase<D> {
             .fold(support_of(h * factor), Real::max);
         self.grid = particle_grid(p, domain, cell);
         self.shares.resize_with(self.bubbles.len(), Share::default);
-        for (b, s) in self.bubbles.iter_mut().zip(self.shares.iter_mut()) {
-            let hk = share_smoothing_length(h, b.radius, factor);
-            share_at(p, &self.grid, domain, &b.position, hk, s);
-            b.kernel_sum = s.kernel_sum;
-        }
+        let grid = &self.grid;
+        self.bubbles
+            .par_iter_mut()
+            .zip(self.shares.par_iter_mut())
+            .with_min_len(PARALLEL_GRAIN)
+            .for_each(|(b, s)| {
+                let hk = share_smoothing_length(h, b.radius, factor);
+                share_at(p, grid, domain, &b.position, hk, s);
+                b.kernel_sum = s.kernel_sum;
+            });
         self.share_ids.clear();
         for s in &self.shares {
             self.share_ids
@@ -342,20 +365,32 @@ impl<const D: usize> BubblePhase<D> {
         let self_weight = sph_kernels::with_kernel!(ctx.config.kernel, K => {
             sph_kernels::Kernel::<K, D>::new(ctx.h()).w(0.0)
         });
+        let mut seen = vec![false; p.len()];
+        let mut marked: Vec<usize> = Vec::new();
         for s in &self.shares {
             for &(a, _) in &s.weights {
                 let a = a as usize;
-                if self.at_surface[a] || a >= ctx.neighbours.particles() {
-                    continue;
+                if !seen[a] && a < ctx.neighbours.particles() {
+                    seen[a] = true;
+                    marked.push(a);
                 }
+            }
+        }
+        let sums: Vec<(usize, bool)> = marked
+            .par_iter()
+            .with_min_len(16 * PARALLEL_GRAIN)
+            .map(|&a| {
                 let pairs = ctx.neighbours.of(a);
                 let mut sum = p.mass[a] / p.density[a] * self_weight;
                 for k in 0..pairs.len() {
                     let b = pairs.index[k] as usize;
                     sum += p.mass[b] / p.density[b] * pairs.w[k];
                 }
-                self.at_surface[a] = sum < SURFACE_SUM;
-            }
+                (a, sum < SURFACE_SUM)
+            })
+            .collect();
+        for (a, surface) in sums {
+            self.at_surface[a] = surface;
         }
     }
 
@@ -809,7 +844,7 @@ impl<const D: usize> BubblePhase<D> {
     }
 
     fn inject(&mut self, ctx: &StepContext<D>, dt: Real) {
-        if self.sources.is_empty() {
+        if !self.sources.iter().any(|s| s.active(ctx.time, dt)) {
             return;
         }
         let p = ctx.particles;
@@ -961,22 +996,22 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         } else {
             Vec::new()
         };
-        for (k, contact_k) in contact.iter().enumerate() {
-            let s = &self.shares[k];
-            let own_volume = self.shared_volume(&self.bubbles[k]);
-            let b = &mut self.bubbles[k];
-            let reached = !s.weights.is_empty();
-            let mut u = Vector::<D>::zeros();
-            let mut viscosity = self.default_viscosity;
-            let mut eps_others = 0.0;
-            if reached {
-                u = interpolate_vector(s, &p.velocity);
-                let liquid = interpolate(s, |a| sph_fluid::liquid_density(p.density[a], eps, a));
-                b.liquid_density = liquid;
-                viscosity = interpolate(s, |a| viscosities.get(a));
+        // The bath at each bubble, read in parallel (each bubble's own).
+        let two_way_share = self.config.two_way;
+        let samples: Vec<Option<Sample<D>>> = self
+            .bubbles
+            .par_iter()
+            .zip(self.shares.par_iter())
+            .with_min_len(PARALLEL_GRAIN)
+            .map(|(b, s)| {
+                if s.weights.is_empty() {
+                    return None;
+                }
+                let own_volume = self.shared_volume(b);
+                let mut eps_others = 0.0;
                 if let Some(e) = eps {
                     eps_others = interpolate(s, |a| e[a]);
-                    if self.config.two_way {
+                    if two_way_share {
                         let own: Real = s
                             .weights
                             .iter()
@@ -988,12 +1023,34 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                         eps_others = (eps_others - own).max(0.0);
                     }
                 }
-                let a_liquid = interpolate_vector(s, acceleration);
-                b.liquid_acceleration += (a_liquid - b.liquid_acceleration) * filter;
-                let gauge = interpolate(s, |a| p.pressure[a]).max(0.0);
-                b.pressure += (self.config.ambient_pressure + gauge - b.pressure) * filter;
-                if let Some(t) = temperature_field {
-                    b.temperature = interpolate(s, |a| t[a]);
+                Some(Sample {
+                    velocity: interpolate_vector(s, &p.velocity),
+                    liquid_density: interpolate(s, |a| {
+                        sph_fluid::liquid_density(p.density[a], eps, a)
+                    }),
+                    viscosity: interpolate(s, |a| viscosities.get(a)),
+                    eps_others,
+                    acceleration: interpolate_vector(s, acceleration),
+                    gauge: interpolate(s, |a| p.pressure[a]).max(0.0),
+                    temperature: temperature_field.map(|t| interpolate(s, |a| t[a])),
+                })
+            })
+            .collect();
+        for (k, contact_k) in contact.iter().enumerate() {
+            let b = &mut self.bubbles[k];
+            let reached = samples[k].is_some();
+            let mut u = Vector::<D>::zeros();
+            let mut viscosity = self.default_viscosity;
+            let mut eps_others = 0.0;
+            if let Some(sm) = &samples[k] {
+                u = sm.velocity;
+                b.liquid_density = sm.liquid_density;
+                viscosity = sm.viscosity;
+                eps_others = sm.eps_others;
+                b.liquid_acceleration += (sm.acceleration - b.liquid_acceleration) * filter;
+                b.pressure += (self.config.ambient_pressure + sm.gauge - b.pressure) * filter;
+                if let Some(t) = sm.temperature {
+                    b.temperature = t;
                 }
                 b.resize();
             }
@@ -1053,7 +1110,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let reaction = (contact_k - acc * gas_mass) * coupled;
             self.back_force.push(reaction);
             if two_way {
-                for &(a, w) in &s.weights {
+                for &(a, w) in &self.shares[k].weights {
                     let a = a as usize;
                     back[a] += reaction * (w / p.mass[a]);
                 }

@@ -125,6 +125,12 @@ impl<const D: usize> BubbleSource<D> {
         x
     }
 
+    /// Whether the source is on at some time in [time, time + dt] (s).
+    pub fn active(&self, time: Real, dt: Real) -> bool {
+        let c = &self.config;
+        (time + dt).min(c.end.unwrap_or(Real::INFINITY)) > time.max(c.start)
+    }
+
     /// The bubbles born over the step from `time` to `time + dt` (s).
     /// `moles_of(diameter, position)` gives a bubble's gas at its birth
     /// site (for a source in mol/s); `free(centre, radius)` says whether a
