@@ -163,39 +163,35 @@ fn default_seed() -> u64 {
     1
 }
 
+// Every default from the serde attributes' functions, so each is written once.
 impl Default for BubbleConfig {
     fn default() -> Self {
-        toml_defaults()
-    }
-}
-
-// Every default from the serde attributes, so they are written once.
-fn toml_defaults() -> BubbleConfig {
-    BubbleConfig {
-        drag: DragLaw::default(),
-        swarm: SwarmCorrection::default(),
-        added_mass_coefficient: default_added_mass(),
-        surface_tension: default_surface_tension(),
-        molar_mass: default_molar_mass(),
-        ambient_pressure: default_ambient_pressure(),
-        temperature: None,
-        restitution: default_restitution(),
-        contact_stiffness: None,
-        coalescence: true,
-        film_initial: default_film_initial(),
-        film_rupture: default_film_rupture(),
-        split: true,
-        min_diameter: default_min_diameter(),
-        foam_threshold: default_foam_threshold(),
-        foam_rest_fraction: default_rest_fraction(),
-        foam_lifetime: default_lifetime(),
-        lifetime_distribution: LifetimeDistribution::default(),
-        foam_cohesion_range: default_cohesion_range(),
-        share_smoothing: default_share_smoothing(),
-        max_fraction: default_max_fraction(),
-        swelling_rate: default_swelling_rate(),
-        two_way: true,
-        seed: default_seed(),
+        BubbleConfig {
+            drag: DragLaw::default(),
+            swarm: SwarmCorrection::default(),
+            added_mass_coefficient: default_added_mass(),
+            surface_tension: default_surface_tension(),
+            molar_mass: default_molar_mass(),
+            ambient_pressure: default_ambient_pressure(),
+            temperature: None,
+            restitution: default_restitution(),
+            contact_stiffness: None,
+            coalescence: true,
+            film_initial: default_film_initial(),
+            film_rupture: default_film_rupture(),
+            split: true,
+            min_diameter: default_min_diameter(),
+            foam_threshold: default_foam_threshold(),
+            foam_rest_fraction: default_rest_fraction(),
+            foam_lifetime: default_lifetime(),
+            lifetime_distribution: LifetimeDistribution::default(),
+            foam_cohesion_range: default_cohesion_range(),
+            share_smoothing: default_share_smoothing(),
+            max_fraction: default_max_fraction(),
+            swelling_rate: default_swelling_rate(),
+            two_way: true,
+            seed: default_seed(),
+        }
     }
 }
 

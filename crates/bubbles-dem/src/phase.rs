@@ -179,7 +179,6 @@ pub struct BubblePhase<const D: usize> {
     grid: CellGrid<D>,
     shares_fresh: bool,
     touches: Vec<Touch>,
-    back_force: Vec<Vector<D>>,
     default_density: Real,
     default_viscosity: Real,
     fraction_capped: Real,
@@ -225,7 +224,6 @@ impl<const D: usize> BubblePhase<D> {
             grid: CellGrid::default(),
             shares_fresh: false,
             touches: Vec::new(),
-            back_force: Vec::new(),
             default_density: bath_density,
             default_viscosity: bath_viscosity,
             fraction_capped: 0.0,
@@ -288,11 +286,6 @@ impl<const D: usize> BubblePhase<D> {
         self.counts
     }
 
-    /// The force each bubble handed the bath in the last exchange, N.
-    pub fn back_forces(&self) -> &[Vector<D>] {
-        &self.back_force
-    }
-
     /// sum over steps of dt sum_k (|F_p| + |F_D| + |F_AM|), N s: the
     /// scale of the momentum the bubbles and the bath have exchanged.
     pub fn exchanged_impulse(&self) -> Real {
@@ -311,12 +304,8 @@ impl<const D: usize> BubblePhase<D> {
         })
     }
 
-    fn gas_mass(&self, b: &Bubble<D>) -> Real {
-        b.moles * self.config.molar_mass
-    }
-
     fn effective_mass(&self, b: &Bubble<D>) -> Real {
-        self.gas_mass(b) + self.config.added_mass_coefficient * b.liquid_density * b.volume()
+        effective_mass(&self.config, b)
     }
 
     /// The share of a bubble's volume in the bath now: phased in, and
@@ -461,11 +450,7 @@ impl<const D: usize> BubblePhase<D> {
                 for c in &found {
                     let excess = c.depth - MAX_SOLID_OVERLAP * b.radius;
                     if excess > 0.0 {
-                        b.position += c.normal * excess;
-                        let into = (b.velocity - c.velocity).dot(&c.normal);
-                        if into < 0.0 {
-                            b.velocity -= c.normal * into;
-                        }
+                        push_out(b, &c.normal, excess, &c.velocity);
                     }
                 }
             }
@@ -473,9 +458,7 @@ impl<const D: usize> BubblePhase<D> {
     }
 
     fn stiffness(&self, reduced_radius: Real) -> Real {
-        self.config
-            .contact_stiffness
-            .unwrap_or_else(|| laplace_stiffness(self.config.surface_tension, reduced_radius, D))
+        stiffness::<D>(&self.config, reduced_radius)
     }
 
     /// Contact forces on every bubble, N; records the touching pairs.
@@ -603,13 +586,8 @@ impl<const D: usize> BubblePhase<D> {
                 }
                 let normal = domain.displacement(&b.position, &p.position[a]) / d;
                 let depth = reach - d;
-                let m = self.config.added_mass_coefficient * b.liquid_density * b.volume()
-                    + b.moles * self.config.molar_mass;
-                let k_n = self
-                    .config
-                    .contact_stiffness
-                    .unwrap_or_else(|| laplace_stiffness(self.config.surface_tension, b.radius, D));
-                let law = SpringDashpot::new(k_n, e, m);
+                let m = effective_mass(&self.config, b);
+                let law = SpringDashpot::new(stiffness::<D>(&self.config, b.radius), e, m);
                 let approach = -(b.velocity - p.wall_velocity[a]).dot(&normal);
                 let f = normal * law.force(depth, approach).max(0.0);
                 force[k] += f;
@@ -650,22 +628,13 @@ impl<const D: usize> BubblePhase<D> {
                     break;
                 }
                 let normal = domain.displacement(&b.position, &p.position[a]) / d;
-                b.position += normal * excess;
-                let into = (b.velocity - p.wall_velocity[a]).dot(&normal);
-                if into < 0.0 {
-                    b.velocity -= normal * into;
-                }
+                push_out(b, &normal, excess, &p.wall_velocity[a]);
             }
         }
     }
 
     fn liquid_at(&self, b: &Bubble<D>, viscosity: Real) -> Liquid {
-        Liquid {
-            density: b.liquid_density,
-            viscosity,
-            surface_tension: self.config.surface_tension,
-            gravity: self.gravity.norm(),
-        }
+        liquid(&self.config, &self.gravity, b.liquid_density, viscosity)
     }
 
     fn draw_lifetime(&mut self) -> Real {
@@ -936,6 +905,49 @@ impl<const D: usize> BubblePhase<D> {
     }
 }
 
+/// m_g + C_A rho_l V: the gas's mass and the added mass, kg (per metre in 2D).
+fn effective_mass<const D: usize>(config: &BubbleConfig, b: &Bubble<D>) -> Real {
+    b.moles * config.molar_mass + config.added_mass_coefficient * b.liquid_density * b.volume()
+}
+
+/// The contact spring at reduced radius R* (m): the scene's, or the
+/// bubbles' own Laplace stiffness (contact.rs), N/m (per metre in 2D).
+fn stiffness<const D: usize>(config: &BubbleConfig, reduced_radius: Real) -> Real {
+    config
+        .contact_stiffness
+        .unwrap_or_else(|| laplace_stiffness(config.surface_tension, reduced_radius, D))
+}
+
+/// The liquid as the drag sees it.
+fn liquid<const D: usize>(
+    config: &BubbleConfig,
+    gravity: &Vector<D>,
+    density: Real,
+    viscosity: Real,
+) -> Liquid {
+    Liquid {
+        density,
+        viscosity,
+        surface_tension: config.surface_tension,
+        gravity: gravity.norm(),
+    }
+}
+
+/// Moves a bubble `excess` (m) out of a solid along `normal` and removes
+/// its velocity into it (relative to the solid's `velocity`).
+fn push_out<const D: usize>(
+    b: &mut Bubble<D>,
+    normal: &Vector<D>,
+    excess: Real,
+    velocity: &Vector<D>,
+) {
+    b.position += normal * excess;
+    let into = (b.velocity - velocity).dot(normal);
+    if into < 0.0 {
+        b.velocity -= normal * into;
+    }
+}
+
 impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
     fn name(&self) -> &'static str {
         "bubbles"
@@ -989,7 +1001,6 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let ca = self.config.added_mass_coefficient;
         let closure = self.config.drag.closure();
         let two_way = self.config.two_way && ctx.config.flow;
-        self.back_force.clear();
         self.force_scale = 0.0;
         let mut back = if two_way {
             vec![Vector::<D>::zeros(); p.len()]
@@ -1081,17 +1092,12 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let pressure_force = (b.liquid_acceleration - self.gravity)
                 * ((1.0 - eps_others) * rho * volume * b.share * submerged * wet);
             let slip = u - b.velocity;
-            let liquid = Liquid {
-                density: rho,
-                viscosity,
-                surface_tension: self.config.surface_tension,
-                gravity: self.gravity.norm(),
-            };
+            let liquid = liquid(&self.config, &self.gravity, rho, viscosity);
             let swarm = self.config.swarm.factor(eps_others);
             let drag =
                 slip * (wet * drag_per_slip(closure, &liquid, b.radius, slip.norm(), swarm, D));
             let gas_mass = b.moles * self.config.molar_mass;
-            let m_eff = gas_mass + ca * rho * volume;
+            let m_eff = effective_mass(&self.config, b);
             let added = b.liquid_acceleration * (ca * rho * volume);
             let acc = (pressure_force + drag + contact_k + added) / m_eff;
             b.acceleration = acc;
@@ -1108,7 +1114,6 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 BubbleState::Foam => b.kernel_sum.clamp(0.0, 1.0),
             };
             let reaction = (contact_k - acc * gas_mass) * coupled;
-            self.back_force.push(reaction);
             if two_way {
                 for &(a, w) in &self.shares[k].weights {
                     let a = a as usize;

@@ -79,6 +79,26 @@ fn straight_and_resumed(
     (straight, split, a, b)
 }
 
+/// The last row of a run's diagnostics.csv, by column-name prefix.
+fn last_diagnostics(dir: &Path) -> impl Fn(&str) -> f64 {
+    let diag = std::fs::read_to_string(dir.join("diagnostics.csv")).unwrap();
+    let header: Vec<String> = diag
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_owned)
+        .collect();
+    let last: Vec<f64> = diag
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap_or(f64::NAN))
+        .collect();
+    move |name: &str| last[header.iter().position(|h| h.starts_with(name)).unwrap()]
+}
+
 /// The particles of a checkpoint, encoded: equal bytes, equal state.
 fn particle_bits(c: &checkpoint::Checkpoint<2>) -> Vec<u8> {
     bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
@@ -437,16 +457,7 @@ fn gas_runs_close_the_ledger_and_resume_bit_for_bit() {
     assert_eq!(a.phases, b.phases, "resumed pellet state differs");
     assert_eq!(a.transports, b.transports, "resumed gas state differs");
     // The ledger: generated = in bath + vented, and gas was made.
-    let diag = std::fs::read_to_string(straight.join("diagnostics.csv")).unwrap();
-    let header: Vec<&str> = diag.lines().next().unwrap().split(',').collect();
-    let last: Vec<f64> = diag
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap_or(f64::NAN))
-        .collect();
-    let col = |name: &str| last[header.iter().position(|h| h.starts_with(name)).unwrap()];
+    let col = last_diagnostics(&straight);
     let (made, bath, vented) = (col("gas_generated"), col("gas_in_bath"), col("gas_vented"));
     assert!(made > 0.0, "no gas made");
     assert!(
@@ -518,16 +529,7 @@ fn bubble_runs_close_the_ledger_and_resume_bit_for_bit() {
         "resumed particle state differs"
     );
     assert_eq!(a.phases, b.phases, "resumed bubble state differs");
-    let diag = std::fs::read_to_string(straight.join("diagnostics.csv")).unwrap();
-    let header: Vec<&str> = diag.lines().next().unwrap().split(',').collect();
-    let last: Vec<f64> = diag
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap_or(f64::NAN))
-        .collect();
-    let col = |name: &str| last[header.iter().position(|h| h.starts_with(name)).unwrap()];
+    let col = last_diagnostics(&straight);
     let (injected, held, vented) = (
         col("bubble_gas_injected"),
         col("bubble_gas_in_bubbles"),

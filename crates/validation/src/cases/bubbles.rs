@@ -454,17 +454,10 @@ fn run_events(_quick: bool) -> Vec<Row> {
         let label = stiffness.map_or("2 pi sigma".to_owned(), |k| format!("{k} N/m"));
         match event_run(config, r, 0.1, 0.25) {
             Ok(o) => {
-                let merged = o.count == 1;
-                let wrong: Real = if merged == expect_merge { 0.0 } else { 1.0 };
-                rows.push(row(
-                    name,
-                    0.0,
-                    0,
-                    o.steps,
+                rows.push(event_row(
+                    &o,
                     started.elapsed().as_secs_f64(),
-                    METRIC_EVENT,
-                    wrong.max(o.gas_change).max(o.momentum_change),
-                    TOLERANCE_EVENT,
+                    (o.count == 1) == expect_merge,
                     format!(
                         "coalescence, k = {label}: contact {:.1} ms against drainage {:.1} ms; {} bubble(s) left \
                          ({} expected); gas change {:.1e}, momentum change {:.1e} (relative)",
@@ -493,17 +486,10 @@ fn run_events(_quick: bool) -> Vec<Row> {
         let started = Instant::now();
         match event_run(config, r, factor * v_threshold, 0.05) {
             Ok(o) => {
-                let split = o.splits > 0;
-                let wrong: Real = if split == expect_split { 0.0 } else { 1.0 };
-                rows.push(row(
-                    name,
-                    0.0,
-                    0,
-                    o.steps,
+                rows.push(event_row(
+                    &o,
                     started.elapsed().as_secs_f64(),
-                    METRIC_EVENT,
-                    wrong.max(o.gas_change).max(o.momentum_change),
-                    TOLERANCE_EVENT,
+                    (o.splits > 0) == expect_split,
                     format!(
                         "split at {factor} x the threshold speed {v_threshold:.4} m/s (surface energy {e_split:.3e} J): \
                          {} split(s) ({}), {} bubbles at the end (daughters meeting the partner split again); \
@@ -520,6 +506,23 @@ fn run_events(_quick: bool) -> Vec<Row> {
         }
     }
     rows
+}
+
+/// The row of one event run: wrong outcome counts 1, else the larger of
+/// the gas's and the momentum's relative change.
+fn event_row(o: &EventOutcome, wall: Real, right: bool, note: String) -> Row {
+    let wrong: Real = if right { 0.0 } else { 1.0 };
+    row(
+        CASE_EVENTS.name,
+        0.0,
+        0,
+        o.steps,
+        wall,
+        METRIC_EVENT,
+        wrong.max(o.gas_change).max(o.momentum_change),
+        TOLERANCE_EVENT,
+        note,
+    )
 }
 
 struct EventOutcome {
