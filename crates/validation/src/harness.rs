@@ -2,6 +2,8 @@
 
 use crate::report::{self, Row};
 use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// A validation case: runs its own ladder and returns one row per
 /// (resolution, metric).
@@ -41,34 +43,99 @@ pub fn orders(cases: &[&Case], rows: &[Row]) -> Vec<(String, f64)> {
     out
 }
 
+/// How the ladder shares the machine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Workers {
+    /// Cases run at the same time.
+    pub jobs: usize,
+    /// Threads of each case's own pool.
+    pub threads_per_job: usize,
+}
+
+impl Workers {
+    /// One case per core, one thread each, but never more jobs than cases
+    /// (a lone case gets every core). The ladder's cases are small (mostly
+    /// 700-8,000 particles), where a second thread gains 1.46x at best: two
+    /// single-threaded cases side by side finish the ladder sooner, and a
+    /// case that runs on its pool's own thread never waits to be woken
+    /// between parallel loops (docs/performance.md, "The validation ladder").
+    pub fn for_cases(cases: usize) -> Self {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let jobs = cores.min(cases).max(1);
+        Self {
+            jobs,
+            threads_per_job: (cores / jobs).max(1),
+        }
+    }
+}
+
 /// Runs the selected cases, prints the table and writes the report; returns
-/// whether every row passed.
-pub fn run_cases(selected: &[&Case], quick: bool, out_dir: &Path) -> std::io::Result<bool> {
+/// whether every row passed. Cases run `workers.jobs` at a time, each inside
+/// its own thread pool; the report keeps the list's order.
+pub fn run_cases(
+    selected: &[&Case],
+    quick: bool,
+    out_dir: &Path,
+    workers: Workers,
+) -> std::io::Result<bool> {
+    let todo: Vec<&Case> = selected
+        .iter()
+        .copied()
+        .filter(|c| !(quick && c.full_only))
+        .collect();
+    let label = if quick { "quick" } else { "full" };
+    eprintln!(
+        "running {} cases ({label}), {} at a time on {} thread(s) each",
+        todo.len(),
+        workers.jobs,
+        workers.threads_per_job
+    );
+    let next = AtomicUsize::new(0);
+    let done: Mutex<Vec<Option<Vec<Row>>>> = Mutex::new(vec![None; todo.len()]);
+    let pool_error: Mutex<Option<String>> = Mutex::new(None);
+    std::thread::scope(|s| {
+        for _ in 0..workers.jobs {
+            s.spawn(|| {
+                let pool = match rayon::ThreadPoolBuilder::new()
+                    .num_threads(workers.threads_per_job)
+                    .build()
+                {
+                    Ok(p) => p,
+                    Err(e) => {
+                        *pool_error.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.to_string());
+                        return;
+                    }
+                };
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(case) = todo.get(i) else { break };
+                    // A case that panics becomes a failed row naming it; the rest still run.
+                    let got = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        pool.install(|| (case.run)(quick))
+                    }))
+                    .unwrap_or_else(|_| {
+                        vec![failed(
+                            case.name,
+                            0.0,
+                            "case ran to the end",
+                            0.0,
+                            "the case panicked (message above)".into(),
+                        )]
+                    });
+                    print_case(case.name, label, &got);
+                    done.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(got);
+                }
+            });
+        }
+    });
+    if let Some(e) = pool_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(std::io::Error::other(format!(
+            "cannot start a thread pool: {e}"
+        )));
+    }
     let mut rows: Vec<Row> = Vec::new();
-    for case in selected {
-        if quick && case.full_only {
-            continue;
-        }
-        eprintln!(
-            "== {} ({})",
-            case.name,
-            if quick { "quick" } else { "full" }
-        );
-        let got = (case.run)(quick);
-        for r in &got {
-            eprintln!(
-                "   {:<12} {:>8} particles {:>7} steps {:>8.2} s  {} = {:.4e} (tol {:.3e}) {}",
-                r.resolution,
-                r.particles,
-                r.steps,
-                r.wall_s,
-                r.metric,
-                r.error,
-                r.tolerance,
-                if r.passed { "PASS" } else { "FAIL" }
-            );
-        }
-        rows.extend(got);
+    for got in done.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        rows.extend(got.unwrap_or_default());
     }
     let orders = orders(selected, &rows);
     println!("{}", report::format_table(&rows));
@@ -92,6 +159,28 @@ pub fn run_cases(selected: &[&Case], quick: bool, out_dir: &Path) -> std::io::Re
     println!("validation: {passed} passed, {failed} failed");
     println!("report: {}", out_dir.join("report.csv").display());
     Ok(failed == 0 && !rows.is_empty())
+}
+
+/// Prints one finished case's rows as a block, so that cases running side by
+/// side do not interleave.
+fn print_case(name: &str, label: &str, rows: &[Row]) {
+    use std::fmt::Write as _;
+    let mut block = format!("== {name} ({label})\n");
+    for r in rows {
+        let _ = writeln!(
+            block,
+            "   {:<12} {:>8} particles {:>7} steps {:>8.2} s  {} = {:.4e} (tol {:.3e}) {}",
+            r.resolution,
+            r.particles,
+            r.steps,
+            r.wall_s,
+            r.metric,
+            r.error,
+            r.tolerance,
+            if r.passed { "PASS" } else { "FAIL" }
+        );
+    }
+    eprint!("{block}");
 }
 
 /// Builds a row; `passed` is error <= tolerance (and finite).
@@ -125,4 +214,86 @@ pub fn row(
 /// A row for a run that failed outright.
 pub fn failed(case: &str, dx: f64, metric: &str, tolerance: f64, why: String) -> Row {
     row(case, dx, 0, 0, 0.0, metric, f64::INFINITY, tolerance, why)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn slow_pass(_quick: bool) -> Vec<Row> {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+        vec![row("slow", 1.0, 1, 1, 0.0, "m", 0.5, 1.0, String::new())]
+    }
+    fn fast_pass(_quick: bool) -> Vec<Row> {
+        vec![row("fast", 1.0, 1, 1, 0.0, "m", 0.1, 1.0, String::new())]
+    }
+    fn panics(_quick: bool) -> Vec<Row> {
+        panic!("deliberate panic of a test case")
+    }
+
+    fn case(name: &'static str, run: fn(bool) -> Vec<Row>) -> Case {
+        Case {
+            name,
+            order: false,
+            full_only: false,
+            run,
+        }
+    }
+
+    fn out_dir(tag: &str) -> std::path::PathBuf {
+        std::env::temp_dir().join(format!("harness_test_{}_{tag}", std::process::id()))
+    }
+
+    #[test]
+    fn side_by_side_cases_report_in_list_order() {
+        let cases = [case("slow", slow_pass), case("fast", fast_pass)];
+        let sel: Vec<&Case> = cases.iter().collect();
+        let dir = out_dir("order");
+        let two = Workers {
+            jobs: 2,
+            threads_per_job: 1,
+        };
+        assert!(run_cases(&sel, true, &dir, two).unwrap());
+        let csv = std::fs::read_to_string(dir.join("report.csv")).unwrap();
+        let slow_at = csv.find("\nslow,").expect("slow row");
+        let fast_at = csv.find("\nfast,").expect("fast row");
+        assert!(
+            slow_at < fast_at,
+            "the report keeps the list's order:\n{csv}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_panicking_case_fails_by_name_and_the_rest_still_run() {
+        let cases = [case("boom", panics), case("fast", fast_pass)];
+        let sel: Vec<&Case> = cases.iter().collect();
+        let dir = out_dir("panic");
+        let one = Workers {
+            jobs: 1,
+            threads_per_job: 1,
+        };
+        assert!(!run_cases(&sel, true, &dir, one).unwrap());
+        let csv = std::fs::read_to_string(dir.join("report.csv")).unwrap();
+        assert!(
+            csv.contains("\nboom,") && csv.contains("the case panicked"),
+            "{csv}"
+        );
+        assert!(csv.contains("\nfast,"), "{csv}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn workers_never_outnumber_cases() {
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        assert_eq!(
+            Workers::for_cases(1),
+            Workers {
+                jobs: 1,
+                threads_per_job: cores
+            }
+        );
+        assert_eq!(Workers::for_cases(1000).jobs, cores);
+        assert_eq!(Workers::for_cases(0).jobs, 1);
+    }
 }

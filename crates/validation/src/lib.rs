@@ -7,5 +7,5 @@ pub mod harness;
 pub mod report;
 pub mod util;
 
-pub use harness::{Case, run_cases};
+pub use harness::{Case, Workers, run_cases};
 pub use report::Row;

@@ -11,7 +11,13 @@ fn quick_ladder_passes() {
     let cases = validation::cases::all();
     let selected: Vec<&validation::Case> = cases.iter().collect();
     let out = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../validation-report");
-    let passed = validation::run_cases(&selected, true, &out).expect("report written");
+    let passed = validation::run_cases(
+        &selected,
+        true,
+        &out,
+        validation::Workers::for_cases(selected.iter().filter(|c| !c.full_only).count()),
+    )
+    .expect("report written");
     assert!(
         passed,
         "a validation case missed its tolerance; see validation-report/report.csv"

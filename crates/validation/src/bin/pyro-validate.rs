@@ -1,6 +1,8 @@
-//! `pyro validate [CASE ...] [--quick] [--out DIR] [--list]`: runs validation
-//! cases, prints the table, writes DIR/report.csv and DIR/error_vs_runtime.svg
-//! (DIR defaults to validation-report), exits 1 when any case misses its tolerance.
+//! `pyro validate [CASE ...] [--quick] [--jobs N] [--out DIR] [--list]`: runs
+//! validation cases, prints the table, writes DIR/report.csv and
+//! DIR/error_vs_runtime.svg (DIR defaults to validation-report), exits 1 when
+//! any case misses its tolerance. Cases run N at a time (default: one per core,
+//! one thread each), each sharing the cores evenly.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,6 +11,7 @@ fn main() -> ExitCode {
     let mut quick = false;
     let mut out = PathBuf::from("validation-report");
     let mut names: Vec<String> = Vec::new();
+    let mut jobs: Option<usize> = None;
     let mut args = std::env::args().skip(1);
     let cases = validation::cases::all();
     while let Some(a) = args.next() {
@@ -18,6 +21,13 @@ fn main() -> ExitCode {
                 Some(d) => out = PathBuf::from(d),
                 None => {
                     eprintln!("error: --out needs a folder");
+                    return ExitCode::from(2);
+                }
+            },
+            "--jobs" => match args.next().and_then(|n| n.parse::<usize>().ok()) {
+                Some(n) if n >= 1 => jobs = Some(n),
+                _ => {
+                    eprintln!("error: --jobs needs a whole number of at least 1");
                     return ExitCode::from(2);
                 }
             },
@@ -36,7 +46,9 @@ fn main() -> ExitCode {
                 return ExitCode::SUCCESS;
             }
             "-h" | "--help" => {
-                println!("usage: pyro validate [CASE ...] [--quick] [--out DIR] [--list]");
+                println!(
+                    "usage: pyro validate [CASE ...] [--quick] [--jobs N] [--out DIR] [--list]"
+                );
                 return ExitCode::SUCCESS;
             }
             s if s.starts_with('-') => {
@@ -58,7 +70,19 @@ fn main() -> ExitCode {
         .iter()
         .filter(|c| names.is_empty() || names.iter().any(|n| n == c.name))
         .collect();
-    match validation::run_cases(&selected, quick, &out) {
+    let workers = match jobs {
+        None => validation::Workers::for_cases(
+            selected.iter().filter(|c| !(quick && c.full_only)).count(),
+        ),
+        Some(n) => {
+            let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+            validation::Workers {
+                jobs: n,
+                threads_per_job: (cores / n).max(1),
+            }
+        }
+    };
+    match validation::run_cases(&selected, quick, &out, workers) {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::from(1),
         Err(e) => {
