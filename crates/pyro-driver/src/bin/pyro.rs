@@ -85,6 +85,16 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // The whole command runs on a worker of the pool, so each parallel loop
+    // starts from inside it instead of waking the pool from outside and
+    // putting the main thread to sleep (docs/performance.md, "Parallel loops").
+    match rayon::ThreadPoolBuilder::new().build() {
+        Ok(pool) => pool.install(|| command(cli)),
+        Err(_) => command(cli),
+    }
+}
+
+fn command(cli: Cli) -> ExitCode {
     match cli.command {
         Command::Run {
             scene,
