@@ -101,6 +101,12 @@ impl<const D: usize> FluidConfig<D> {
     }
 }
 
+/// The Verlet skin as a fraction of the kernel support: the neighbour
+/// search finds candidates within (1 + skin) of the support and is repeated
+/// only once some particle has moved half the skin. The pairs (and so every
+/// result) do not depend on it; the cost does (docs/performance.md).
+pub const NEIGHBOUR_SKIN: Real = 0.2;
+
 /// The most neighbour cells a domain may have (two 8-byte entries each).
 pub const MAX_CELLS: usize = 1 << 31;
 
@@ -239,7 +245,7 @@ impl<const D: usize> FluidSystem<D> {
             return;
         }
         self.work.eos = self.config.materials.iter().map(TaitEos5::new).collect();
-        self.work.grid = CellGrid::new(&self.config.domain, self.config.support());
+        self.work.grid = CellGrid::new(&self.config.domain, self.search_reach());
         self.work.ready = true;
     }
 
@@ -335,11 +341,17 @@ impl<const D: usize> FluidSystem<D> {
         if interval > 0 && self.step.is_multiple_of(interval) && self.step > 0 {
             self.resort();
         }
-        self.work.grid.bin(&self.particles.position);
+        let reach = self.search_reach();
         let cfg = &self.config;
+        let x = &self.particles.position;
+        let list = &mut self.work.neighbours;
+        if list.needs_candidates(&cfg.domain, x, cfg.support()) {
+            self.work.grid.bin(x);
+            list.find_candidates(&self.work.grid, &cfg.domain, x, reach);
+        }
         with_kernel!(cfg.kernel, K => {
             let kernel = Kernel::<K, D>::new(cfg.smoothing_length);
-            self.work.neighbours.build(&self.work.grid, &cfg.domain, &kernel, &self.particles.position);
+            list.refresh(&cfg.domain, &kernel, x);
         });
         self.update_pressure();
         let states = {
@@ -413,6 +425,11 @@ impl<const D: usize> FluidSystem<D> {
         reference.map(|r| r.with_offset(offset))
     }
 
+    /// How far the neighbour search looks: the support plus the Verlet skin.
+    fn search_reach(&self) -> Real {
+        self.config.support() * (1.0 + NEIGHBOUR_SKIN)
+    }
+
     /// Builds the neighbour list if it is missing (a state restored from a
     /// checkpoint with the flow off, where `prepare` never runs). Never re-sorts.
     pub fn ensure_neighbours(&mut self) {
@@ -433,6 +450,7 @@ impl<const D: usize> FluidSystem<D> {
         self.work.grid.bin(&self.particles.position);
         let order = self.work.grid.sorted_order().to_vec();
         self.particles.permute(&order);
+        self.work.neighbours.invalidate();
         permute_vec(&mut self.acceleration, &order);
         permute_vec(&mut self.density_rate, &order);
         if self.work.v_half.len() == order.len() {

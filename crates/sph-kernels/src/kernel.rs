@@ -21,6 +21,9 @@ pub trait KernelShape: Copy + Send + Sync + 'static {
     fn f(q: Real) -> Real;
     /// df/dq for q >= 0; zero for q >= SUPPORT.
     fn df(q: Real) -> Real;
+    /// (df/dq) / q for q >= 0, finite at q = 0 (df ~ -c q there); zero for
+    /// q >= SUPPORT. Written out per shape, so the pair loop needs no division.
+    fn df_over_q(q: Real) -> Real;
     /// Normalisation sigma_d such that the integral of W over R^d is 1.
     fn sigma(d: usize) -> Real;
 }
@@ -31,27 +34,28 @@ pub struct CubicSpline;
 
 impl KernelShape for CubicSpline {
     const NAME: &'static str = "cubic_spline";
+    // The B-spline form f = (2 - q)_+^3 / 4 - (1 - q)_+^3 has no branch, so
+    // the pair loop does not stall on which shell a neighbour falls in.
     #[inline(always)]
     fn f(q: Real) -> Real {
-        if q < 1.0 {
-            1.0 - 1.5 * q * q + 0.75 * q * q * q
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            0.25 * t * t * t
-        } else {
-            0.0
-        }
+        let t2 = (2.0 - q).max(0.0);
+        let t1 = (1.0 - q).max(0.0);
+        0.25 * t2 * t2 * t2 - t1 * t1 * t1
     }
     #[inline(always)]
     fn df(q: Real) -> Real {
-        if q < 1.0 {
-            -3.0 * q + 2.25 * q * q
-        } else if q < 2.0 {
-            let t = 2.0 - q;
-            -0.75 * t * t
-        } else {
-            0.0
-        }
+        let t2 = (2.0 - q).max(0.0);
+        let t1 = (1.0 - q).max(0.0);
+        3.0 * t1 * t1 - 0.75 * t2 * t2
+    }
+    #[inline(always)]
+    fn df_over_q(q: Real) -> Real {
+        // Both shells evaluated and one selected: the inner form is exact at
+        // q = 0, where the outer one divides by zero (and is not chosen).
+        let t2 = (2.0 - q).max(0.0);
+        let inner = -3.0 + 2.25 * q;
+        let outer = -0.75 * t2 * t2 / q;
+        if q < 1.0 { inner } else { outer }
     }
     fn sigma(d: usize) -> Real {
         match d {
@@ -71,22 +75,19 @@ impl KernelShape for WendlandC2 {
     const NAME: &'static str = "wendland_c2";
     #[inline(always)]
     fn f(q: Real) -> Real {
-        if q < 2.0 {
-            let s = 1.0 - 0.5 * q;
-            let s2 = s * s;
-            s2 * s2 * (2.0 * q + 1.0)
-        } else {
-            0.0
-        }
+        let s = (1.0 - 0.5 * q).max(0.0);
+        let s2 = s * s;
+        s2 * s2 * (2.0 * q + 1.0)
     }
     #[inline(always)]
     fn df(q: Real) -> Real {
-        if q < 2.0 {
-            let s = 1.0 - 0.5 * q;
-            -5.0 * q * s * s * s
-        } else {
-            0.0
-        }
+        let s = (1.0 - 0.5 * q).max(0.0);
+        -5.0 * q * s * s * s
+    }
+    #[inline(always)]
+    fn df_over_q(q: Real) -> Real {
+        let s = (1.0 - 0.5 * q).max(0.0);
+        -5.0 * s * s * s
     }
     fn sigma(d: usize) -> Real {
         match d {
@@ -178,16 +179,10 @@ impl<K: KernelShape, const D: usize> Kernel<K, D> {
     }
 
     /// F(r) = (dW/dr) / r, so that grad_a W_ab = r_ab F(|r_ab|). Finite at r -> 0
-    /// for both shapes (df ~ -q near 0); returns the limit there.
+    /// for both shapes (df ~ -q near 0).
     #[inline(always)]
     pub fn grad_factor(&self, r: Real) -> Real {
-        let q = r * self.inv_h;
-        if q < 1e-12 {
-            // df/dq ~ c q near q = 0: F -> norm c / h^2.
-            let c = K::df(1e-6) / 1e-6;
-            return self.norm * self.inv_h * self.inv_h * c;
-        }
-        self.norm * self.inv_h * K::df(q) / q * self.inv_h
+        self.norm * self.inv_h * self.inv_h * K::df_over_q(r * self.inv_h)
     }
 
     /// grad_a W(r_a - r_b) given r_ab = r_a - r_b.
@@ -245,6 +240,16 @@ mod tests {
                 surface(r) * k.w(r) * dr
             })
             .sum()
+    }
+
+    #[test]
+    fn grad_factor_has_its_limit_at_zero() {
+        // df ~ -3 q (cubic) and -5 q (Wendland) near q = 0.
+        let h = 0.1;
+        let c = Kernel::<CubicSpline, 2>::new(h);
+        let w = Kernel::<WendlandC2, 3>::new(h);
+        assert_eq!(c.grad_factor(0.0), -3.0 * c.w(0.0) / h / h);
+        assert_eq!(w.grad_factor(0.0), -5.0 * w.w(0.0) / h / h);
     }
 
     #[test]
@@ -310,6 +315,16 @@ mod tests {
             let kw = Kernel::<WendlandC2, 2>::new(h);
             prop_assert_eq!(kw.w(q * h), 0.0);
             prop_assert_eq!(kw.grad_factor(q * h), 0.0);
+        }
+
+        #[test]
+        fn df_over_q_is_df_divided_by_q(q in 1e-6f64..2.5) {
+            for (got, want) in [
+                (CubicSpline::df_over_q(q) * q, CubicSpline::df(q)),
+                (WendlandC2::df_over_q(q) * q, WendlandC2::df(q)),
+            ] {
+                prop_assert!((got - want).abs() <= 1e-14 * (1.0 + want.abs()), "{got} vs {want} at q = {q}");
+            }
         }
 
         #[test]

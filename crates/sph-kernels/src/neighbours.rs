@@ -1,10 +1,16 @@
-//! Cell-grid neighbour search (cell edge >= kernel support, counting sort by
-//! cell) and the per-step pair list with the kernel already evaluated.
+//! Cell-grid neighbour search (cell edge >= the search reach, counting sort
+//! by cell) and the per-step pair list with the kernel already evaluated.
+//!
+//! The search is a Verlet list: the grid finds each particle's candidates
+//! within the support plus a skin, and every step keeps those of them inside
+//! the support, until some particle has moved half the skin since the
+//! candidates were found (then no pair can have entered the support unseen).
 //!
 //! The pair list is in CSR form: the neighbours of particle `a` are
-//! `index[offsets[a]..offsets[a + 1]]`, visited cell by cell in a fixed
-//! stencil order, so every gather loop over it sums in the same order on any
-//! thread count and a run is reproducible bit for bit.
+//! `index[offsets[a]..offsets[a + 1]]` in ascending index. The order depends
+//! on the positions only, not on when the candidates were found, so every
+//! gather loop sums in the same order on any thread count, with any skin, and
+//! a resumed run is the straight run bit for bit.
 
 use crate::{Domain, Kernel, KernelShape, Real, Vector};
 use rayon::prelude::*;
@@ -46,6 +52,14 @@ impl<const D: usize> CellGrid<D> {
             periodic,
             ..Default::default()
         }
+    }
+
+    /// The shortest cell edge, m: the farthest reach a 3^D stencil sees.
+    pub fn cell_edge(&self) -> Real {
+        self.inv_cell
+            .iter()
+            .map(|&i| 1.0 / i)
+            .fold(Real::INFINITY, Real::min)
     }
 
     /// Total number of cells in the grid.
@@ -183,6 +197,20 @@ impl<const D: usize> CellGrid<D> {
 pub struct NeighbourList {
     blocks: Vec<PairBlock>,
     particles: usize,
+    /// Each particle's candidates, within `reach` of it at `anchor`.
+    candidates: Vec<CandidateBlock>,
+    /// Positions when the candidates were found, D numbers a particle.
+    anchor: Vec<Real>,
+    /// Support plus skin when the candidates were found, m.
+    reach: Real,
+}
+
+#[derive(Clone, Debug, Default)]
+struct CandidateBlock {
+    /// Local CSR offsets, one more than the block's particles.
+    offsets: Vec<u32>,
+    /// Ascending within each particle.
+    index: Vec<u32>,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -220,7 +248,8 @@ impl Pairs<'_> {
 const BLOCK: usize = 256;
 
 impl NeighbourList {
-    /// Rebuilds the list for positions `x` binned in `grid`.
+    /// Finds the candidates and the pairs for positions `x` binned in `grid`,
+    /// with no skin: the candidates are the pairs.
     pub fn build<K: KernelShape, const D: usize>(
         &mut self,
         grid: &CellGrid<D>,
@@ -228,11 +257,56 @@ impl NeighbourList {
         kernel: &Kernel<K, D>,
         x: &[Vector<D>],
     ) {
-        let support2 = kernel.support() * kernel.support();
+        self.find_candidates(grid, domain, x, kernel.support());
+        self.refresh(domain, kernel, x);
+    }
+
+    /// Whether the candidates must be found anew before `refresh` for
+    /// positions `x` and kernel support `support`: none yet, another
+    /// particle count, or a particle that moved more than half the skin since.
+    pub fn needs_candidates<const D: usize>(
+        &self,
+        domain: &Domain<D>,
+        x: &[Vector<D>],
+        support: Real,
+    ) -> bool {
+        if self.anchor.len() != x.len() * D || self.reach < support {
+            return true;
+        }
+        let half_skin = 0.5 * (self.reach - support);
+        let limit2 = half_skin * half_skin;
+        x.par_iter()
+            .zip(self.anchor.par_chunks_exact(D))
+            .any(|(xa, at)| {
+                let at = Vector::<D>::from_column_slice(at);
+                domain.displacement(xa, &at).norm_squared() > limit2
+            })
+    }
+
+    /// Forgets the candidates (the particles were re-ordered or replaced).
+    pub fn invalidate(&mut self) {
+        self.anchor.clear();
+    }
+
+    /// Finds every particle's candidates within `reach` (the support plus
+    /// the skin) in `grid`, which holds `x` binned in cells no shorter than
+    /// `reach`.
+    pub fn find_candidates<const D: usize>(
+        &mut self,
+        grid: &CellGrid<D>,
+        domain: &Domain<D>,
+        x: &[Vector<D>],
+        reach: Real,
+    ) {
+        assert!(
+            grid.cell_edge() >= reach * (1.0 - 1e-12),
+            "the grid's cells ({} m) are shorter than the search reach ({reach} m)",
+            grid.cell_edge()
+        );
+        let reach2 = reach * reach;
         let nblocks = x.len().div_ceil(BLOCK);
-        self.blocks.resize_with(nblocks, Default::default);
-        self.particles = x.len();
-        self.blocks
+        self.candidates.resize_with(nblocks, Default::default);
+        self.candidates
             .par_iter_mut()
             .enumerate()
             .for_each(|(bi, blk)| {
@@ -240,27 +314,77 @@ impl NeighbourList {
                 let end = (start + BLOCK).min(x.len());
                 blk.offsets.clear();
                 blk.index.clear();
-                blk.w.clear();
-                blk.grad_factor.clear();
                 blk.offsets.push(0);
                 for (a, xa) in x.iter().enumerate().take(end).skip(start) {
+                    let first = blk.index.len();
                     grid.for_each_candidate_run(xa, |run| {
                         for &b in run {
-                            let b = b as usize;
-                            if b == a {
-                                continue;
-                            }
-                            let r2 = domain.displacement(xa, &x[b]).norm_squared();
-                            if r2 < support2 {
-                                let r = r2.sqrt();
-                                blk.index.push(b as u32);
-                                blk.w.push(kernel.w(r));
-                                blk.grad_factor.push(kernel.grad_factor(r));
+                            if b as usize != a
+                                && domain.displacement(xa, &x[b as usize]).norm_squared() < reach2
+                            {
+                                blk.index.push(b);
                             }
                         }
                     });
+                    blk.index[first..].sort_unstable();
                     blk.offsets.push(blk.index.len() as u32);
                 }
+            });
+        self.anchor.clear();
+        self.anchor
+            .extend(x.iter().flat_map(|xa| xa.iter().copied()));
+        self.reach = reach;
+    }
+
+    /// This step's pairs: the candidates inside the kernel's support at `x`,
+    /// with W and F evaluated.
+    pub fn refresh<K: KernelShape, const D: usize>(
+        &mut self,
+        domain: &Domain<D>,
+        kernel: &Kernel<K, D>,
+        x: &[Vector<D>],
+    ) {
+        assert_eq!(
+            self.anchor.len(),
+            x.len() * D,
+            "the candidates were found for another particle set"
+        );
+        let support2 = kernel.support() * kernel.support();
+        self.blocks
+            .resize_with(self.candidates.len(), Default::default);
+        self.particles = x.len();
+        self.blocks
+            .par_iter_mut()
+            .zip(self.candidates.par_iter())
+            .enumerate()
+            .for_each(|(bi, (blk, cand))| {
+                let start = bi * BLOCK;
+                // Sized for every candidate and cut back after: the loop
+                // writes by index, with no capacity check per pair.
+                let most = cand.index.len();
+                blk.index.resize(most, 0);
+                blk.w.resize(most, 0.0);
+                blk.grad_factor.resize(most, 0.0);
+                blk.offsets.clear();
+                blk.offsets.push(0);
+                let mut n = 0;
+                for (local, span) in cand.offsets.windows(2).enumerate() {
+                    let xa = &x[start + local];
+                    for &b in &cand.index[span[0] as usize..span[1] as usize] {
+                        // Written always, kept only inside the support: no
+                        // branch to mispredict (W and F vanish outside).
+                        let r2 = domain.displacement(xa, &x[b as usize]).norm_squared();
+                        let r = r2.sqrt();
+                        blk.index[n] = b;
+                        blk.w[n] = kernel.w(r);
+                        blk.grad_factor[n] = kernel.grad_factor(r);
+                        n += usize::from(r2 < support2);
+                    }
+                    blk.offsets.push(n as u32);
+                }
+                blk.index.truncate(n);
+                blk.w.truncate(n);
+                blk.grad_factor.truncate(n);
             });
     }
 
@@ -289,14 +413,21 @@ impl NeighbourList {
 
     /// Heap bytes held by the list.
     pub fn heap_bytes(&self) -> usize {
-        self.blocks
+        let pairs: usize = self
+            .blocks
             .iter()
             .map(|b| {
                 b.offsets.capacity() * 4
                     + b.index.capacity() * 4
                     + (b.w.capacity() + b.grad_factor.capacity()) * 8
             })
-            .sum()
+            .sum();
+        let candidates: usize = self
+            .candidates
+            .iter()
+            .map(|b| (b.offsets.capacity() + b.index.capacity()) * 4)
+            .sum();
+        pairs + candidates + self.anchor.capacity() * std::mem::size_of::<Real>()
     }
 }
 
@@ -377,6 +508,68 @@ mod tests {
         fn search_equals_brute_force_3d(seed in 0u64..1000, n in 1usize..300, h in 0.05f64..0.3,
                                         px in any::<bool>(), pz in any::<bool>()) {
             check::<3>(seed, n, h, [px, false, pz]);
+        }
+    }
+
+    /// Moves a cloud in small random steps, keeping the candidates while the
+    /// skin allows: every step's pairs (index, W and F) equal a fresh build's.
+    fn verlet_matches_fresh<const D: usize>(seed: u64, n: usize, h: Real, periodic: [bool; D]) {
+        let domain = Domain::<D>::new(
+            Vector::<D>::repeat(-0.3),
+            Vector::<D>::repeat(1.1),
+            periodic,
+        )
+        .unwrap();
+        let kernel = Kernel::<CubicSpline, D>::new(h);
+        let support = kernel.support();
+        let reach = 1.2 * support;
+        let mut x = cloud(seed, n, &domain);
+        let kicks = cloud(seed + 1, n, &domain);
+        let mut kept_grid = CellGrid::new(&domain, reach);
+        let mut kept = NeighbourList::default();
+        let mut searches = 0;
+        for step in 0..12 {
+            if kept.needs_candidates(&domain, &x, support) {
+                kept_grid.bin(&x);
+                kept.find_candidates(&kept_grid, &domain, &x, reach);
+                searches += 1;
+            }
+            kept.refresh(&domain, &kernel, &x);
+            let mut grid = CellGrid::new(&domain, support);
+            grid.bin(&x);
+            let mut fresh = NeighbourList::default();
+            fresh.build(&grid, &domain, &kernel, &x);
+            for a in 0..x.len() {
+                let (k, f) = (kept.of(a), fresh.of(a));
+                assert_eq!(k.index, f.index, "step {step}, particle {a}");
+                assert_eq!(k.w, f.w);
+                assert_eq!(k.grad_factor, f.grad_factor);
+            }
+            // Steps of up to 3 % of the support, wrapped into a periodic box.
+            for (xa, kick) in x.iter_mut().zip(&kicks) {
+                for axis in 0..D {
+                    let u = (kick[axis] - domain.lo[axis]) / (domain.hi[axis] - domain.lo[axis]);
+                    xa[axis] += (u - 0.5) * 0.06 * support * (1.0 + step as Real % 3.0);
+                    xa[axis] = xa[axis].clamp(domain.lo[axis], domain.hi[axis] - 1e-12);
+                }
+                domain.wrap(xa);
+            }
+        }
+        assert!(searches < 12, "the skin saved no search");
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(16))]
+        #[test]
+        fn kept_candidates_give_the_fresh_pairs_2d(seed in 0u64..1000, n in 1usize..300,
+                                                  h in 0.02f64..0.3, px in any::<bool>()) {
+            verlet_matches_fresh::<2>(seed, n, h, [px, false]);
+        }
+
+        #[test]
+        fn kept_candidates_give_the_fresh_pairs_3d(seed in 0u64..1000, n in 1usize..200,
+                                                  h in 0.05f64..0.3, pz in any::<bool>()) {
+            verlet_matches_fresh::<3>(seed, n, h, [false, true, pz]);
         }
     }
 
