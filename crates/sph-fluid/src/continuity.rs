@@ -95,12 +95,22 @@ impl ContinuityEq3 {
         // With gas, diffusion smooths the liquid's density rho/(1 - eps),
         // not the mixture's, which must differ between gassy and clear bath.
         let eps = p.scalar(crate::GAS_FRACTION_FIELD);
-        let liquid = |a: usize| crate::liquid_density(p.density[a], eps, a);
         let eos: Vec<TaitEos5> = cfg.materials.iter().map(TaitEos5::new).collect();
-        let weight = |a: usize| {
+        // Per particle once, not per pair: its volume m/rho, its liquid's
+        // density and its weighing density (zero-sized without diffusion).
+        let per_particle = |f: &(dyn Fn(usize) -> Real + Sync)| -> Vec<Real> {
+            if delta > 0.0 {
+                (0..p.len()).into_par_iter().map(f).collect()
+            } else {
+                Vec::new()
+            }
+        };
+        let volume = per_particle(&|a| p.mass[a] / p.density[a]);
+        let liquid = per_particle(&|a| crate::liquid_density(p.density[a], eps, a));
+        let weight = per_particle(&|a| {
             let rho0 = cfg.materials[p.material[a] as usize].density;
             crate::weight_density(p.density[a], eps, a, rho0)
-        };
+        });
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;
             if p.kind[a] != ParticleKind::Fluid {
@@ -111,8 +121,6 @@ impl ContinuityEq3 {
             let mut diffusion = 0.0;
             let mat_a = &cfg.materials[p.material[a] as usize];
             let eos_a = &eos[p.material[a] as usize];
-            let liquid_a = liquid(a);
-            let weight_a = weight(a);
             let pairs = nl.of(a);
             for k in 0..pairs.len() {
                 let b = pairs.index[k] as usize;
@@ -124,20 +132,18 @@ impl ContinuityEq3 {
                 sum += p.mass[b] * (va - vb).dot(&r) * pairs.grad_factor[k];
                 if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a]
                 {
-                    let liquid_b = liquid(b);
-                    let mut psi = liquid_a - liquid_b;
+                    let mut psi = liquid[a] - liquid[b];
                     if hydrostatic {
                         psi += hydrostatic_density_difference(
                             eos_a,
-                            0.5 * (liquid_a + liquid_b),
-                            0.5 * (weight_a + weight(b)),
+                            0.5 * (liquid[a] + liquid[b]),
+                            0.5 * (weight[a] + weight[b]),
                             &cfg.gravity,
                             &r,
                         );
                     }
                     let r2 = r.norm_squared();
-                    diffusion +=
-                        p.mass[b] / p.density[b] * psi * pairs.grad_factor[k] * r2 / (r2 + eta2);
+                    diffusion += volume[b] * psi * pairs.grad_factor[k] * r2 / (r2 + eta2);
                 }
             }
             let to_mixture = eps.map_or(1.0, |e| 1.0 - e[a]);

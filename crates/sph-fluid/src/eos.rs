@@ -39,7 +39,7 @@ impl TaitEos5 {
     pub fn pressure(&self, rho: Real) -> Real {
         let ratio = rho / self.rho0;
         let pow = match self.gamma_int {
-            Some(g) => ratio.powi(g),
+            Some(g) => powi_inline(ratio, g),
             None => ratio.powf(self.gamma),
         };
         (self.p0 * (pow - 1.0) + self.background).max(self.floor)
@@ -62,7 +62,7 @@ impl TaitEos5 {
     pub fn sound_speed_squared(&self, rho: Real) -> Real {
         let ratio = rho / self.rho0;
         let pow = match self.gamma_int {
-            Some(g) => ratio.powi(g - 1),
+            Some(g) => powi_inline(ratio, g - 1),
             None => ratio.powf(self.gamma - 1.0),
         };
         self.gamma * self.p0 / self.rho0 * pow
@@ -79,9 +79,43 @@ impl TaitEos5 {
     }
 }
 
+/// x^n by repeated squaring, inlined: `powi` with an exponent known only at
+/// run time is a library call on every pair of the density diffusion. The
+/// same multiplications in the same order as that call, so the same bits.
+#[inline(always)]
+fn powi_inline(mut x: Real, n: i32) -> Real {
+    let mut left = n.unsigned_abs();
+    let mut r = 1.0;
+    loop {
+        if left & 1 == 1 {
+            r *= x;
+        }
+        left /= 2;
+        if left == 0 {
+            break;
+        }
+        x *= x;
+    }
+    if n < 0 { 1.0 / r } else { r }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn inline_power_is_powi_bit_for_bit() {
+        for n in -8..=12 {
+            for x in [0.97, 1.0, 1.003_7, 1.05, 2.5] {
+                let runtime_n = std::hint::black_box(n);
+                assert_eq!(
+                    powi_inline(x, n).to_bits(),
+                    x.powi(runtime_n).to_bits(),
+                    "{x}^{n}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn inverse_round_trips_and_matches_reference() {
