@@ -121,6 +121,9 @@ pub struct BlockGasKeys {
     /// is at the bath's pressure.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_fraction: Option<Real>,
+    /// Initial dissolved gas, mol/m^3 of liquid (the [dissolved_gas] model).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dissolved_gas: Option<Real>,
 }
 
 /// `[[gas_source]]`: gas injected into the bath particles inside a box.

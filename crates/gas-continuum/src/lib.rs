@@ -17,6 +17,8 @@
 
 pub mod closure;
 pub mod config;
+pub mod dissolved;
+pub mod dissolved_config;
 pub mod ideal_gas;
 pub mod source;
 pub mod surface;
@@ -24,5 +26,7 @@ pub mod transport;
 
 pub use closure::{ConstantSlip, DragClosure, LinearDrag};
 pub use config::{BlockGasKeys, GasConfig, GasSourceConfig, PressureGradientKind, SlipClosureKind};
+pub use dissolved::{DissolvedGas, Solubility, SolubilityLaw, Solute};
+pub use dissolved_config::{DissolvedGasConfig, MaterialSoluteKeys};
 pub use source::FixedSource;
 pub use transport::{GasLedger, GasTransport};

@@ -66,6 +66,28 @@ pub const GAS_FRACTION: Field = Field {
     meaning: "gas volume fraction",
     model: "gas",
 };
+/// Gas dissolved in a bath particle's liquid, mol (per metre of depth in
+/// 2D): the dissolved-gas model's conserved field.
+pub const DISSOLVED_GAS: Field = Field {
+    name: "dissolved_gas",
+    unit: "mol",
+    meaning: "dissolved gas carried (per metre of depth in 2D)",
+    model: "dissolved_gas",
+};
+/// Concentration of the dissolved gas in a particle's liquid, mol/m^3.
+pub const DISSOLVED_CONCENTRATION: Field = Field {
+    name: "dissolved_concentration",
+    unit: "mol/m^3",
+    meaning: "dissolved gas per volume of liquid",
+    model: "dissolved_gas",
+};
+/// C / C_sat - 1 of the dissolved gas, 1 (0 without a solubility law).
+pub const SUPERSATURATION: Field = Field {
+    name: "supersaturation",
+    unit: "1",
+    meaning: "dissolved concentration over saturation, less 1",
+    model: "dissolved_gas",
+};
 /// The pellet a particle belongs to (1, 2, ...; 0: none).
 pub const BODY: Field = Field {
     name: "body",
@@ -83,6 +105,9 @@ pub const ALL: &[Field] = &[
     WALL_HEAT_FLUX,
     GAS_MOLES,
     GAS_FRACTION,
+    DISSOLVED_GAS,
+    DISSOLVED_CONCENTRATION,
+    SUPERSATURATION,
     BODY,
 ];
 

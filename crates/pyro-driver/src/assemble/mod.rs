@@ -83,6 +83,8 @@ where
     let conduction = conduction_of(s);
     #[cfg(feature = "gas")]
     let gas = gas_of::<D>(s, &fluid);
+    #[cfg(feature = "gas")]
+    let dissolved = dissolved_of(s, &fluid);
     if saved.is_none() {
         set_initial_fields(&mut fluid, &tags, conduction.as_ref());
         #[cfg(feature = "gas")]
@@ -91,6 +93,16 @@ where
             let p = &mut fluid.particles;
             let i = p.add_scalar(sph_fluid::GAS_MOLES_FIELD);
             p.scalars[i].values = moles;
+        }
+        #[cfg(feature = "gas")]
+        if let Some(d) = &dissolved {
+            let moles = d.moles_for(&fluid.particles, &tags.gas_fraction, |a| {
+                tags.dissolved_gas[a]
+            });
+            let p = &mut fluid.particles;
+            let i = p.add_scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD.0);
+            p.scalars[i].values = moles;
+            sph_fluid::ScalarTransport::<D>::update_derived(d, p);
         }
         #[cfg(feature = "pellets")]
         set_body_field(&mut fluid, &bodies);
@@ -128,6 +140,21 @@ where
     #[cfg(feature = "gas")]
     if let Some(g) = gas {
         scheme = scheme.with_transport(Box::new(g));
+    }
+    #[cfg(feature = "gas")]
+    if let Some(d) = dissolved {
+        if states.is_some()
+            && scheme
+                .fluid
+                .particles
+                .scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD.0)
+                .is_none()
+        {
+            return Err(AssembleError::State(
+                "the scene has [dissolved_gas] but the checkpoint's particles carry none".into(),
+            ));
+        }
+        scheme = scheme.with_transport(Box::new(d));
     }
     // The bubbles before the pellets: a pellet sums the bubbles' contact
     // reactions on its particles into its force in the same step.
@@ -268,6 +295,18 @@ fn gas_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option<Gas
         .and_then(|b| config.materials.iter().find(|m| m.name == b.material))
         .map_or(config.materials[0].density, |m| m.density);
     Some(spec.transport(config, bath, &s.scene.gas_sources))
+}
+
+/// The dissolved-gas transport as the scene configures it, or None without
+/// [dissolved_gas].
+#[cfg(feature = "gas")]
+fn dissolved_of<const D: usize>(
+    s: &LoadedScene,
+    fluid: &FluidSystem<D>,
+) -> Option<gas_continuum::DissolvedGas> {
+    let spec = s.scene.dissolved_gas.as_ref()?;
+    let keys: Vec<_> = s.scene.materials.iter().map(|m| m.solute.clone()).collect();
+    Some(spec.transport(&fluid.config.materials, &keys))
 }
 
 /// The bubble phase of a scene with [bubbles]: its sources, the bath's

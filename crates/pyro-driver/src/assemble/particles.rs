@@ -25,6 +25,8 @@ pub struct InitialTags {
     pub wall_heat_flux: Vec<Real>,
     /// Initial gas volume fraction, 1.
     pub gas_fraction: Vec<Real>,
+    /// Initial dissolved gas, mol/m^3 of liquid.
+    pub dissolved_gas: Vec<Real>,
     /// Initial solid fraction on a pure substance's melting jump, 1 (NaN:
     /// from the temperature).
     pub solid_fraction: Vec<Real>,
@@ -38,6 +40,7 @@ impl InitialTags {
         self.wall_heat_flux
             .extend(std::iter::repeat_n(q.unwrap_or(0.0), n));
         self.gas_fraction.extend(std::iter::repeat_n(eps, n));
+        self.dissolved_gas.extend(std::iter::repeat_n(0.0, n));
         self.solid_fraction
             .extend(std::iter::repeat_n(Real::NAN, n));
     }
@@ -53,6 +56,7 @@ impl InitialTags {
         pick(&mut self.evolving, kept);
         pick(&mut self.wall_heat_flux, kept);
         pick(&mut self.gas_fraction, kept);
+        pick(&mut self.dissolved_gas, kept);
         pick(&mut self.solid_fraction, kept);
     }
 }
@@ -186,6 +190,11 @@ fn add_blocks<const D: usize>(
             }
         }
         tags.push(n, b.heat.temperature, true, None, eps0);
+        #[cfg(feature = "gas")]
+        if let Some(c) = b.gas.dissolved_gas {
+            let len = tags.dissolved_gas.len();
+            tags.dissolved_gas[len - n..].fill(c);
+        }
         if let Some(fs) = b.heat.solid_fraction {
             let len = tags.solid_fraction.len();
             tags.solid_fraction[len - n..].fill(fs);

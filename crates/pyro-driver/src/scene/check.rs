@@ -55,6 +55,7 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     validate_pellets(s)?;
     super::sizes::validate(s)?;
     validate_gas(s)?;
+    validate_dissolved_gas(s)?;
     validate_reaction(s)?;
     validate_bubbles(s)?;
     validate_snapshots(s)
@@ -594,6 +595,7 @@ fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> 
         "heat" => sc.heat.is_some(),
         "gas" => sc.gas.is_some() || (field == "gas_fraction" && sc.bubbles.is_some()),
         "pellets" => !sc.pellets.is_empty() || !sc.pellet_packings.is_empty(),
+        "dissolved_gas" => sc.dissolved_gas.is_some(),
         _ => false,
     };
     let model_field = fields::find(field);
@@ -615,6 +617,85 @@ fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> 
                 .join(", ")
         ),
     ))
+}
+
+/// [dissolved_gas], the materials' `gas_diffusivity` and `solubility`, and
+/// the blocks' `dissolved_gas`; none of them without the section.
+#[cfg(feature = "gas")]
+fn validate_dissolved_gas(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    let Some(dg) = &sc.dissolved_gas else {
+        if let Some(i) = sc.materials.iter().position(|m| m.solute.any()) {
+            let key = if sc.materials[i].solute.gas_diffusivity.is_some() {
+                "gas_diffusivity"
+            } else {
+                "solubility"
+            };
+            return Err(s.invalid(
+                &format!("material[{i}].{key}"),
+                "a dissolved-gas property needs the [dissolved_gas] model",
+            ));
+        }
+        if let Some(i) = sc
+            .fluid_blocks
+            .iter()
+            .position(|b| b.gas.dissolved_gas.is_some())
+        {
+            return Err(s.invalid(
+                &format!("fluid_block[{i}].dissolved_gas"),
+                "an initial dissolved gas needs the [dissolved_gas] model",
+            ));
+        }
+        return Ok(());
+    };
+    for (i, m) in sc.materials.iter().enumerate() {
+        m.solute
+            .validate()
+            .map_err(model_error(s, &format!("material[{i}]")))?;
+    }
+    let any_solubility = sc.materials.iter().any(|m| m.solute.solubility.is_some());
+    dg.validate(sc.heat.is_some(), any_solubility)
+        .map_err(model_error(s, "dissolved_gas"))?;
+    if !sc
+        .materials
+        .iter()
+        .any(|m| m.solute.gas_diffusivity.is_some_and(|d| d > 0.0))
+    {
+        return Err(s.invalid(
+            "dissolved_gas",
+            "no [[material]] has a `gas_diffusivity` > 0: the dissolved gas would not move",
+        ));
+    }
+    for (i, b) in sc.fluid_blocks.iter().enumerate() {
+        if let Some(c) = b.gas.dissolved_gas {
+            gas_continuum::DissolvedGasConfig::validate_concentration(c)
+                .map_err(|reason| s.invalid(&format!("fluid_block[{i}].dissolved_gas"), reason))?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(not(feature = "gas"))]
+fn validate_dissolved_gas(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    if sc.dissolved_gas.is_some() {
+        return Err(not_built(s, "dissolved_gas", "gas"));
+    }
+    if let Some(i) = sc.materials.iter().position(|m| m.solute.any()) {
+        return Err(not_built(s, &format!("material[{i}]"), "gas"));
+    }
+    if let Some(i) = sc
+        .fluid_blocks
+        .iter()
+        .position(|b| b.gas.dissolved_gas.is_some())
+    {
+        return Err(not_built(
+            s,
+            &format!("fluid_block[{i}].dissolved_gas"),
+            "gas",
+        ));
+    }
+    Ok(())
 }
 
 /// A build without a model refuses the scene that names it.
@@ -802,6 +883,52 @@ hi = [0.3, 0.2]
         LoadedScene::from_str(src, Path::new("s.toml"))
             .unwrap_err()
             .to_string()
+    }
+
+    #[cfg(feature = "gas")]
+    #[test]
+    fn dissolved_gas_keys_are_checked_by_name() {
+        let with = |extra: &str| {
+            GOOD.replace(
+                "sound_speed = 20.0",
+                &format!("sound_speed = 20.0\n{extra}"),
+            ) + "\n[dissolved_gas]\ntemperature = 1800.0\n"
+        };
+        LoadedScene::from_str(&with("gas_diffusivity = 1e-9"), Path::new("s.toml")).unwrap();
+        let e = err(&GOOD.replace(
+            "sound_speed = 20.0",
+            "sound_speed = 20.0\ngas_diffusivity = 1e-9",
+        ));
+        assert!(
+            e.contains("material[0].gas_diffusivity") && e.contains("[dissolved_gas]"),
+            "{e}"
+        );
+        let e = err(&with("gas_diffusivity = -1.0"));
+        assert!(e.contains("material[0].gas_diffusivity"), "{e}");
+        let e = err(&with(""));
+        assert!(
+            e.contains("gas_diffusivity") && e.contains("would not move"),
+            "{e}"
+        );
+        let e = err(&with(
+            "gas_diffusivity = 1e-9\nsolubility = { law = \"henry\", constant = 1e-4, dissolution_enthalpy = 5e4 }",
+        ));
+        assert!(
+            e.contains("material[0].solubility.reference_temperature"),
+            "{e}"
+        );
+        let e = err(&with(
+            "gas_diffusivity = 1e-9\nsolubility = { law = \"dalton\", constant = 1e-4 }",
+        ));
+        assert!(e.contains("dalton"), "{e}");
+        let no_t =
+            with("gas_diffusivity = 1e-9\nsolubility = { law = \"sieverts\", constant = 0.5 }")
+                .replace("temperature = 1800.0\n", "");
+        let e = err(&no_t);
+        assert!(e.contains("dissolved_gas.temperature"), "{e}");
+        let e = err(&with("gas_diffusivity = 1e-9")
+            .replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ndissolved_gas = -2.0"));
+        assert!(e.contains("fluid_block[0].dissolved_gas"), "{e}");
     }
 
     #[test]

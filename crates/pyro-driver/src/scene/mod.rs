@@ -16,7 +16,9 @@ pub(crate) mod sizes;
 pub use bubbles_dem::{BubbleConfig, BubbleSourceConfig};
 pub use check::validate;
 #[cfg(feature = "gas")]
-pub use gas_continuum::{BlockGasKeys, GasConfig, GasSourceConfig};
+pub use gas_continuum::{
+    BlockGasKeys, DissolvedGasConfig, GasConfig, GasSourceConfig, MaterialSoluteKeys,
+};
 pub use lines::line_of;
 #[cfg(feature = "pellets")]
 pub use rigid_pellets::{PelletConfig, ReactionConfig};
@@ -24,13 +26,37 @@ pub use rigid_pellets::{PelletConfig, ReactionConfig};
 /// Without the `gas` feature, `[gas]` is read only to be refused by name.
 #[cfg(not(feature = "gas"))]
 pub type GasConfig = toml::Value;
-/// Without the `gas` feature, a block's `gas_fraction` is read only to be refused.
+/// Without the `gas` feature, a block's gas keys are read only to be refused.
 #[cfg(not(feature = "gas"))]
 #[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
 pub struct BlockGasKeys {
     /// Refused in this build.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gas_fraction: Option<toml::Value>,
+    /// Refused in this build.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dissolved_gas: Option<toml::Value>,
+}
+/// Without the `gas` feature, `[dissolved_gas]` is read only to be refused by name.
+#[cfg(not(feature = "gas"))]
+pub type DissolvedGasConfig = toml::Value;
+/// Without the `gas` feature, a material's dissolved-gas keys are read only to be refused.
+#[cfg(not(feature = "gas"))]
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct MaterialSoluteKeys {
+    /// Refused in this build.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gas_diffusivity: Option<toml::Value>,
+    /// Refused in this build.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solubility: Option<toml::Value>,
+}
+#[cfg(not(feature = "gas"))]
+impl MaterialSoluteKeys {
+    /// Whether any key is given.
+    pub fn any(&self) -> bool {
+        self.gas_diffusivity.is_some() || self.solubility.is_some()
+    }
 }
 /// Without the `gas` feature, `[[gas_source]]` is read only to be refused.
 #[cfg(not(feature = "gas"))]
@@ -110,6 +136,9 @@ pub struct Scene {
     /// `[[gas_source]]`: boxes into which gas is injected.
     #[serde(default, rename = "gas_source")]
     pub gas_sources: Vec<GasSourceConfig>,
+    /// `[dissolved_gas]`: gas dissolved in the bath; off when absent.
+    #[serde(default)]
+    pub dissolved_gas: Option<DissolvedGasConfig>,
     /// `[reaction]`: the pellets' surface reaction; off when absent.
     #[serde(default)]
     pub reaction: Option<ReactionConfig>,
@@ -506,6 +535,9 @@ pub struct MaterialSpec {
     /// The heat model's keys (conductivity, heat capacity, latent heat, ...).
     #[serde(flatten)]
     pub heat: MaterialHeatKeys,
+    /// The dissolved-gas model's keys (diffusivity, solubility).
+    #[serde(flatten)]
+    pub solute: MaterialSoluteKeys,
     /// Pa, added to eq 5 (0 for free surfaces; > 0 in closed boxes against
     /// the tensile instability).
     #[serde(default)]

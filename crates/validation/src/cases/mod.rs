@@ -4,6 +4,7 @@ pub mod bookkeeping;
 pub mod bubbles;
 pub mod channel;
 pub mod dam_break;
+pub mod dissolved_gas;
 pub mod extremes;
 pub mod frozen_shell;
 pub mod frozen_shell_moving;
@@ -52,6 +53,7 @@ pub fn all() -> Vec<Case> {
         stefan::CASE_ST01,
         stefan::CASE_ST1,
         heat_energy::CASE,
+        dissolved_gas::CASE,
         heat_flux::CASE,
         frozen_shell::CASE,
         frozen_shell_moving::CASE,

@@ -1,0 +1,349 @@
+//! Gas dissolved in the bath (behaviour 10 of the paper's list): a second
+//! diffusion equation on the SPH particles, dC/dt = div(D grad C) in the
+//! liquid, advected with it (the particles carry it).
+//!
+//! Each particle carries moles n_a (`DISSOLVED_GAS_FIELD`), so the total is
+//! conserved to round-off; its concentration in its liquid is
+//! C_a = n_a / V_l,a with V_l = (1 - eps) m / rho (mol/m^3 of liquid). The
+//! pair form is the heat model's (Cleary & Monaghan 1999, eq 7) with the
+//! harmonic-mean diffusivity, in moles:
+//!
+//! dn_a/dt = V_a sum_b V_b 4 D_a D_b / (D_a + D_b) (C_a - C_b) F_ab r_ab^2 / (r_ab^2 + eta^2),
+//!
+//! V = m/rho, grad_a W_ab = r_ab F_ab. Each pair term is the exact negative
+//! of its mirror, so the moles only move between particles. Only fluid
+//! particles of a material with a diffusivity take part: walls and pellets
+//! neither take nor give dissolved gas (their surfaces are impermeable).
+//!
+//! A material's solubility law (`Solubility`) sets the saturation
+//! concentration at the particle's liquid pressure and temperature, and
+//! with it the supersaturation C/C_sat - 1 that growth and nucleation will
+//! read. Real diffusivities (~1e-9 m^2/s) give an explicit limit
+//! 0.1 h^2/D of hours: never stiff.
+
+use crate::ideal_gas::GAS_CONSTANT as R_GAS;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sph_fluid::heat::TEMPERATURE;
+use sph_fluid::{
+    FieldId, GAS_FRACTION_FIELD, Material, ParticleKind, Particles, Real, ScalarTransport,
+    StepContext, TaitEos5,
+};
+
+/// The evolved field: dissolved gas carried by a particle, mol (per metre in 2D).
+pub const DISSOLVED_GAS_FIELD: FieldId = FieldId(sph_fluid::fields::DISSOLVED_GAS.name);
+/// Derived: the concentration in the particle's liquid, mol/m^3.
+pub const DISSOLVED_CONCENTRATION_FIELD: &str = sph_fluid::fields::DISSOLVED_CONCENTRATION.name;
+/// Derived: C / C_sat - 1 (0 where the material has no solubility law).
+pub const SUPERSATURATION_FIELD: &str = sph_fluid::fields::SUPERSATURATION.name;
+
+/// How the saturation concentration depends on the gas pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolubilityLaw {
+    /// C_sat = K p: a gas that dissolves as molecules (CO2, CO in slag).
+    Henry,
+    /// C_sat = K sqrt(p): a diatomic gas that dissolves as atoms (N2, H2 in
+    /// liquid iron).
+    Sieverts,
+}
+
+/// A material's solubility: C_sat(T, p) = K(T) p (Henry) or K(T) sqrt(p)
+/// (Sieverts), with the van 't Hoff temperature dependence
+/// K(T) = K_ref exp(-dH/R (1/T - 1/T_ref)).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solubility {
+    /// Henry or Sieverts.
+    pub law: SolubilityLaw,
+    /// K_ref: mol/(m^3 Pa) (Henry) or mol/(m^3 Pa^0.5) (Sieverts).
+    pub constant: Real,
+    /// T_ref, K, where K = K_ref (needed with an enthalpy).
+    #[serde(default)]
+    pub reference_temperature: Option<Real>,
+    /// dH of dissolution, J/mol (> 0: more soluble when hotter; 0: K fixed).
+    #[serde(default)]
+    pub dissolution_enthalpy: Real,
+}
+
+impl Solubility {
+    /// The saturation concentration at temperature `t`, K, and gas
+    /// pressure `p`, Pa: mol/m^3 of liquid.
+    pub fn saturation(&self, t: Real, p: Real) -> Real {
+        let k = match self.reference_temperature {
+            Some(t_ref) if self.dissolution_enthalpy != 0.0 => {
+                self.constant * (-self.dissolution_enthalpy / R_GAS * (1.0 / t - 1.0 / t_ref)).exp()
+            }
+            _ => self.constant,
+        };
+        let p = p.max(0.0);
+        match self.law {
+            SolubilityLaw::Henry => k * p,
+            SolubilityLaw::Sieverts => k * p.sqrt(),
+        }
+    }
+}
+
+/// A material's dissolved-gas properties.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Solute {
+    /// D, m^2/s (0: the gas does not move through this material).
+    pub diffusivity: Real,
+    /// The saturation law (None: no saturation, no supersaturation).
+    pub solubility: Option<Solubility>,
+}
+
+/// The dissolved-gas transport.
+#[derive(Clone, Debug)]
+pub struct DissolvedGas {
+    /// Per material, indexed like the fluid's material table.
+    pub solutes: Vec<Solute>,
+    eos: Vec<TaitEos5>,
+    background: Vec<Real>,
+    /// Pressure above the bath, Pa: the gas pressure of the saturation law
+    /// is this plus the liquid's gauge pressure.
+    pub ambient_pressure: Real,
+    /// The temperature without a heat model, K (NaN: read the field).
+    pub temperature: Real,
+    /// eta = eta_factor h in the pair denominator (0.1, as conduction).
+    pub eta_factor: Real,
+    /// Coefficient of the explicit limit dt <= c h^2 / D (0.1).
+    pub diffusion_number: Real,
+}
+
+impl DissolvedGas {
+    /// The transport for these fluid materials and their solutes.
+    pub fn new(materials: &[Material], solutes: Vec<Solute>) -> Self {
+        Self {
+            solutes,
+            eos: materials.iter().map(TaitEos5::new).collect(),
+            background: materials.iter().map(|m| m.background_pressure).collect(),
+            ambient_pressure: 101_325.0,
+            temperature: Real::NAN,
+            eta_factor: 0.1,
+            diffusion_number: 0.1,
+        }
+    }
+
+    /// The liquid volume of particle a, m^3 (per metre in 2D).
+    fn liquid_volume<const D: usize>(p: &Particles<D>, eps: Option<&[Real]>, a: usize) -> Real {
+        let liquid_share = eps.map_or(1.0, |e| 1.0 - e[a]);
+        liquid_share * p.mass[a] / p.density[a]
+    }
+
+    fn carries<const D: usize>(&self, p: &Particles<D>, a: usize) -> bool {
+        p.kind[a] == ParticleKind::Fluid && self.solutes[p.material[a] as usize].diffusivity > 0.0
+    }
+
+    /// The saturation concentration at particle a, mol/m^3 (NaN: no law).
+    pub fn saturation_at<const D: usize>(
+        &self,
+        p: &Particles<D>,
+        eps: Option<&[Real]>,
+        temperature: Option<&[Real]>,
+        a: usize,
+    ) -> Real {
+        let m = p.material[a] as usize;
+        let Some(law) = self.solutes[m].solubility else {
+            return Real::NAN;
+        };
+        let rho_l = sph_fluid::liquid_density(p.density[a], eps, a);
+        let gauge = self.eos[m].pressure(rho_l) - self.background[m];
+        let t = temperature.map_or(self.temperature, |t| t[a]);
+        law.saturation(t, self.ambient_pressure + gauge)
+    }
+
+    /// Moles of each particle holding concentration `c(a)` (mol/m^3 of its
+    /// liquid) where it carries dissolved gas, zero elsewhere.
+    pub fn moles_for<const D: usize>(
+        &self,
+        p: &Particles<D>,
+        eps: &[Real],
+        c: impl Fn(usize) -> Real,
+    ) -> Vec<Real> {
+        let eps = (!eps.is_empty()).then_some(eps);
+        (0..p.len())
+            .map(|a| {
+                if self.carries(p, a) {
+                    c(a) * Self::liquid_volume(p, eps, a)
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
+    /// Total dissolved gas over the fluid, mol.
+    pub fn total<const D: usize>(p: &Particles<D>) -> Real {
+        let Some(n) = p.scalar(DISSOLVED_GAS_FIELD.0) else {
+            return 0.0;
+        };
+        (0..p.len())
+            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
+            .map(|a| n[a])
+            .sum()
+    }
+}
+
+impl DissolvedGas {
+    /// dn/dt into `out` for moles `n`, mol/s.
+    fn rate_of<const D: usize>(&self, ctx: &StepContext<D>, n: &[Real], out: &mut [Real]) {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        let eps = p.scalar(GAS_FRACTION_FIELD);
+        let eta2 = (self.eta_factor * ctx.h()).powi(2);
+        // Per particle once: its volume, its concentration, its diffusivity.
+        let volume: Vec<Real> = (0..p.len())
+            .into_par_iter()
+            .map(|a| p.mass[a] / p.density[a])
+            .collect();
+        let concentration: Vec<Real> = (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                if self.carries(p, a) {
+                    n[a] / Self::liquid_volume(p, eps, a)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let diffusivity = |a: usize| {
+            if p.kind[a] == ParticleKind::Fluid {
+                self.solutes[p.material[a] as usize].diffusivity
+            } else {
+                0.0
+            }
+        };
+        out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
+            let da = diffusivity(a);
+            if da <= 0.0 {
+                return;
+            }
+            let pairs = nl.of(a);
+            let mut sum = 0.0;
+            for k in 0..pairs.len() {
+                let b = pairs.index[k] as usize;
+                let db = diffusivity(b);
+                if db <= 0.0 {
+                    continue;
+                }
+                let r2 = ctx.r_ab(a, b).norm_squared();
+                sum += volume[b] * 4.0 * da * db / (da + db)
+                    * (concentration[a] - concentration[b])
+                    * pairs.grad_factor[k]
+                    * r2
+                    / (r2 + eta2);
+            }
+            *out_a = volume[a] * sum;
+        });
+    }
+}
+
+impl<const D: usize> ScalarTransport<D> for DissolvedGas {
+    fn field(&self) -> FieldId {
+        DISSOLVED_GAS_FIELD
+    }
+
+    fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
+        if let Some(n) = ctx.particles.scalar(DISSOLVED_GAS_FIELD.0) {
+            self.rate_of(ctx, n, out);
+        }
+    }
+
+    /// One explicit step: the field is out of the particles while it runs.
+    fn integrate(&mut self, ctx: &StepContext<D>, values: &mut [Real], dt: Real) -> usize {
+        let mut rate = vec![0.0; values.len()];
+        self.rate_of(ctx, values, &mut rate);
+        values
+            .par_iter_mut()
+            .zip(rate.par_iter())
+            .for_each(|(v, r)| *v += dt * r);
+        1
+    }
+
+    fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
+        let d_max = self
+            .solutes
+            .iter()
+            .map(|s| s.diffusivity)
+            .fold(0.0, Real::max);
+        (d_max > 0.0).then(|| self.diffusion_number * ctx.h() * ctx.h() / d_max)
+    }
+
+    /// The concentration and the supersaturation, for the frames and for
+    /// the models that read them.
+    fn update_derived(&self, p: &mut Particles<D>) {
+        let Some(n) = p.scalar(DISSOLVED_GAS_FIELD.0) else {
+            return;
+        };
+        let eps = p.scalar(GAS_FRACTION_FIELD);
+        let temperature = p.scalar(TEMPERATURE);
+        let (c, s): (Vec<Real>, Vec<Real>) = (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                if !self.carries(p, a) {
+                    return (0.0, 0.0);
+                }
+                let c = n[a] / Self::liquid_volume(p, eps, a);
+                let sat = self.saturation_at(p, eps, temperature, a);
+                let s = if sat > 0.0 { c / sat - 1.0 } else { 0.0 };
+                (c, s)
+            })
+            .unzip();
+        for (name, values) in [
+            (DISSOLVED_CONCENTRATION_FIELD, c),
+            (SUPERSATURATION_FIELD, s),
+        ] {
+            let i = p.add_scalar(name);
+            p.scalars[i].values = values;
+        }
+    }
+
+    fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        let total = ctx.reduction.sum(&[Self::total(ctx.particles)]);
+        vec![("dissolved_gas [mol]".into(), total)]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn henry_and_sieverts_laws() {
+        let henry = Solubility {
+            law: SolubilityLaw::Henry,
+            constant: 2e-4,
+            reference_temperature: None,
+            dissolution_enthalpy: 0.0,
+        };
+        assert!((henry.saturation(1800.0, 1e5) - 20.0).abs() < 1e-12);
+        let sieverts = Solubility {
+            law: SolubilityLaw::Sieverts,
+            constant: 0.5,
+            reference_temperature: Some(1873.0),
+            dissolution_enthalpy: 0.0,
+        };
+        // Doubling the pressure raises C_sat by sqrt(2).
+        let ratio = sieverts.saturation(1873.0, 2e5) / sieverts.saturation(1873.0, 1e5);
+        assert!((ratio - 2f64.sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn van_t_hoff_temperature_dependence() {
+        let law = Solubility {
+            law: SolubilityLaw::Henry,
+            constant: 1e-4,
+            reference_temperature: Some(1800.0),
+            dissolution_enthalpy: 50e3,
+        };
+        assert!((law.saturation(1800.0, 1e5) - 10.0).abs() < 1e-12);
+        // ln(K2/K1) = -dH/R (1/T2 - 1/T1).
+        let expect = 10.0 * (-50e3 / R_GAS * (1.0 / 1900.0 - 1.0 / 1800.0)).exp();
+        assert!((law.saturation(1900.0, 1e5) - expect).abs() < 1e-12 * expect);
+        assert!(
+            law.saturation(1900.0, 1e5) > 10.0,
+            "endothermic: more soluble hot"
+        );
+    }
+}
