@@ -109,6 +109,17 @@ pub struct DissolvedGas {
     pub eta_factor: Real,
     /// Coefficient of the explicit limit dt <= c h^2 / D (0.1).
     pub diffusion_number: Real,
+    /// The ledger: moles at the start and fed in since (by a reaction).
+    pub ledger: DissolvedLedger,
+}
+
+/// The dissolved gas's ledger, mol (per metre in 2D): total = initial + fed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct DissolvedLedger {
+    /// Dissolved at the start of the run.
+    pub initial: Real,
+    /// Handed in by other models since (reactions; growth takes it out).
+    pub fed: Real,
 }
 
 impl DissolvedGas {
@@ -122,6 +133,7 @@ impl DissolvedGas {
             temperature: Real::NAN,
             eta_factor: 0.1,
             diffusion_number: 0.1,
+            ledger: DissolvedLedger::default(),
         }
     }
 
@@ -299,9 +311,49 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
         }
     }
 
+    /// Adds the sources, and what they hand in to the ledger.
+    fn accept_sources(
+        &mut self,
+        ctx: &StepContext<D>,
+        values: &mut [Real],
+        rate: &[Real],
+        dt: Real,
+    ) {
+        let p = ctx.particles;
+        let mut fed = 0.0;
+        for (a, (v, r)) in values.iter_mut().zip(rate).enumerate() {
+            *v += dt * r;
+            if p.kind[a] == ParticleKind::Fluid {
+                fed += dt * r;
+            }
+        }
+        self.ledger.fed += ctx.reduction.sum(&[fed]);
+    }
+
     fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
         let total = ctx.reduction.sum(&[Self::total(ctx.particles)]);
-        vec![("dissolved_gas [mol]".into(), total)]
+        let l = self.ledger;
+        vec![
+            ("dissolved_gas [mol]".into(), total),
+            ("dissolved_fed [mol]".into(), l.fed),
+            (
+                "dissolved_ledger_error [mol]".into(),
+                total - l.initial - l.fed,
+            ),
+        ]
+    }
+
+    fn save_state(&self) -> Result<Vec<u8>, String> {
+        bincode::serde::encode_to_vec(self.ledger, bincode::config::standard())
+            .map_err(|e| format!("dissolved-gas state not encodable: {e}"))
+    }
+
+    fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let (ledger, _): (DissolvedLedger, usize) =
+            bincode::serde::decode_from_slice(bytes, bincode::config::standard())
+                .map_err(|e| format!("dissolved-gas state unreadable: {e}"))?;
+        self.ledger = ledger;
+        Ok(())
     }
 }
 

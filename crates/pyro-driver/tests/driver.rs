@@ -445,16 +445,22 @@ fn pellet_scene_errors_name_the_key_and_line() {
     assert!(e.contains("temperature"), "{e}");
 }
 
-const GAS: &str = "[gas]\n[reaction]\npreset = \"carbothermic\"\nactivation_energy = 60e3\npre_exponential = 1e6\n";
+const GAS: &str = "[gas]\n[dissolved_gas]\n[reaction]\npreset = \"carbothermic\"\nactivation_energy = 60e3\npre_exponential = 1e6\ndissolved_fraction = 0.3\n";
 
-/// Reacting pellets with the continuum gas: the ledger closes in
-/// diagnostics.csv, pellets.csv carries the gas columns, and a resumed run
-/// matches the uninterrupted one bit for bit (the gas ledger, relaxed slip
-/// and swelling travel in the checkpoint).
+/// Reacting pellets with the continuum gas and 30 % of the gas dissolving:
+/// both ledgers close in diagnostics.csv, pellets.csv carries the gas
+/// columns, and a resumed run matches the uninterrupted one bit for bit
+/// (the ledgers, relaxed slip and swelling travel in the checkpoint).
 #[test]
 fn gas_runs_close_the_ledger_and_resume_bit_for_bit() {
-    let (straight, split, a, b) =
-        straight_and_resumed("gas", |end| pellet_scene(end, GAS), 0.03, 0.06);
+    let scene = |end| {
+        pellet_scene(end, GAS).replacen(
+            "conductivity = 10.0\n",
+            "conductivity = 10.0\ngas_diffusivity = 1e-6\n",
+            1,
+        )
+    };
+    let (straight, split, a, b) = straight_and_resumed("gas", scene, 0.03, 0.06);
     assert!(
         particle_bits(&a) == particle_bits(&b),
         "resumed particle state differs"
@@ -469,6 +475,13 @@ fn gas_runs_close_the_ledger_and_resume_bit_for_bit() {
         (made - bath - vented).abs() <= 1e-12 * made,
         "{made} {bath} {vented}"
     );
+    // 30 % dissolved: 0.3 / 0.7 of what the gas model took, to round-off.
+    let (dissolved, error) = (col("dissolved_gas"), col("dissolved_ledger_error"));
+    assert!(
+        (dissolved - made * 0.3 / 0.7).abs() <= 1e-9 * dissolved,
+        "{dissolved} {made}"
+    );
+    assert!(error.abs() <= 1e-12 * dissolved, "{error}");
     let t = std::fs::read_to_string(straight.join("pellets.csv")).unwrap();
     let h = t.lines().next().unwrap();
     assert!(

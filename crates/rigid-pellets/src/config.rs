@@ -94,6 +94,10 @@ pub struct ReactionConfig {
     /// Pellet materials that react (default: every pellet's).
     #[serde(default)]
     pub materials: Option<Vec<String>>,
+    /// Share of the gas made that dissolves in the bath beside the pellet
+    /// (needs [dissolved_gas]); the rest is released as gas. 1, default 0.
+    #[serde(default)]
+    pub dissolved_fraction: Option<Real>,
 }
 
 impl ReactionConfig {
@@ -112,6 +116,14 @@ impl ReactionConfig {
     /// Range checks of the section's own keys (whether pellets and a
     /// temperature exist is the scene's to check).
     pub fn validate(&self) -> Result<(), ConfigError> {
+        if let Some(f) = self.dissolved_fraction
+            && !(0.0..=1.0).contains(&f)
+        {
+            return Err(ConfigError::new(
+                "dissolved_fraction",
+                format!("must lie in [0, 1], got {f}"),
+            ));
+        }
         let preset = self.preset.is_some();
         match self.rate_law()? {
             RateLawKind::Arrhenius => {
@@ -243,6 +255,7 @@ mod tests {
             reactant_density: None,
             gas_molar_mass: None,
             materials: None,
+            dissolved_fraction: None,
         };
         c.validate().unwrap();
         let r = c.reaction();
@@ -290,6 +303,7 @@ mod tests {
             reactant_density: None,
             gas_molar_mass: None,
             materials: None,
+            dissolved_fraction: None,
         }
     }
 }

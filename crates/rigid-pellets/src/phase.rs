@@ -79,6 +79,10 @@ where
     /// The surface reaction, if the scene has one (reaction.rs).
     #[serde(default)]
     pub reaction: Option<crate::PelletReaction>,
+    /// Share of the reaction's gas that dissolves in the bath (the rest is
+    /// released as gas), 1. From the scene, so not in the checkpoint.
+    #[serde(skip)]
+    pub dissolved_fraction: Real,
     /// Per body: the frozen bath that moves with it (shell.rs); empty
     /// without a solid fraction.
     #[serde(default)]
@@ -119,6 +123,7 @@ where
             contact,
             spacing,
             near_contact: false,
+            dissolved_fraction: 0.0,
             reaction: None,
             shells: Vec::new(),
             previous_shells: Vec::new(),
@@ -185,6 +190,13 @@ where
             reaction, reactive, &counts, cell, flat,
         ));
         self.build_lookup();
+        self
+    }
+
+    /// Dissolves `fraction` of the reaction's gas in the bath (the
+    /// `DISSOLVED_GAS` field) and releases the rest.
+    pub fn with_dissolved_fraction(mut self, fraction: Real) -> Self {
+        self.dissolved_fraction = fraction;
         self
     }
 
@@ -557,7 +569,9 @@ where
                 ),
             });
         }
+        let dissolved_fraction = self.dissolved_fraction;
         *self = restored;
+        self.dissolved_fraction = dissolved_fraction;
         Ok(())
     }
 
@@ -690,7 +704,10 @@ where
         let mut heat = p
             .scalar(crate::reaction::HEAT_FIELD.0)
             .map(|_| vec![0.0; n]);
-        let mut gas = p.scalar(crate::reaction::GAS_FIELD.0).map(|_| vec![0.0; n]);
+        let dissolved = sph_fluid::fields::DISSOLVED_GAS.name;
+        let split = self.dissolved_fraction > 0.0 && p.scalar(dissolved).is_some();
+        let released = p.scalar(crate::reaction::GAS_FIELD.0).is_some();
+        let mut gas = (released || split).then(|| vec![0.0; n]);
         let lookup = &self.lookup;
         for bi in 0..self.bodies.len() {
             let local_of = |a: usize| -> Option<usize> {
@@ -714,8 +731,17 @@ where
         if let Some(h) = heat {
             out.scalar_sources.push((crate::reaction::HEAT_FIELD, h));
         }
-        if let Some(g) = gas {
-            out.scalar_sources.push((crate::reaction::GAS_FIELD, g));
+        if let Some(mut g) = gas {
+            if split {
+                let f = self.dissolved_fraction;
+                let into_liquid: Vec<Real> = g.iter().map(|&r| f * r).collect();
+                out.scalar_sources
+                    .push((sph_fluid::FieldId(dissolved), into_liquid));
+                g.iter_mut().for_each(|r| *r *= 1.0 - f);
+            }
+            if released {
+                out.scalar_sources.push((crate::reaction::GAS_FIELD, g));
+            }
         }
     }
 }

@@ -84,7 +84,7 @@ where
     #[cfg(feature = "gas")]
     let gas = gas_of::<D>(s, &fluid);
     #[cfg(feature = "gas")]
-    let dissolved = dissolved_of(s, &fluid);
+    let mut dissolved = dissolved_of(s, &fluid);
     if saved.is_none() {
         set_initial_fields(&mut fluid, &tags, conduction.as_ref());
         #[cfg(feature = "gas")]
@@ -95,14 +95,15 @@ where
             p.scalars[i].values = moles;
         }
         #[cfg(feature = "gas")]
-        if let Some(d) = &dissolved {
+        if let Some(d) = &mut dissolved {
             let moles = d.moles_for(&fluid.particles, &tags.gas_fraction, |a| {
                 tags.dissolved_gas[a]
             });
             let p = &mut fluid.particles;
             let i = p.add_scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD.0);
             p.scalars[i].values = moles;
-            sph_fluid::ScalarTransport::<D>::update_derived(d, p);
+            d.ledger.initial = gas_continuum::DissolvedGas::total(p);
+            sph_fluid::ScalarTransport::<D>::update_derived(&*d, p);
         }
         #[cfg(feature = "pellets")]
         set_body_field(&mut fluid, &bodies);
@@ -402,7 +403,8 @@ where
         })
         .collect();
     let ratio = sc.particles.smoothing_ratio;
-    let phase = with_kernel!(sc.particles.kernel(), K => phase.with_reaction::<K>(r.reaction(), reactive, ratio));
+    let phase = with_kernel!(sc.particles.kernel(), K => phase.with_reaction::<K>(r.reaction(), reactive, ratio))
+        .with_dissolved_fraction(r.dissolved_fraction.unwrap_or(0.0));
     // With heat, the rate takes the interface temperature.
     if sc.heat.is_none() {
         return Some(phase);

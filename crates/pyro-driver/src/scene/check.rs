@@ -529,6 +529,12 @@ fn validate_reaction(s: &LoadedScene) -> Result<(), SceneError> {
             material_known(s, &format!("reaction.materials[{i}]"), m)?;
         }
     }
+    if r.dissolved_fraction.is_some_and(|f| f > 0.0) && sc.dissolved_gas.is_none() {
+        return Err(s.invalid(
+            "reaction.dissolved_fraction",
+            "gas dissolved in the bath needs the [dissolved_gas] model",
+        ));
+    }
     Ok(())
 }
 

@@ -2,10 +2,11 @@
 //!
 //! - Isothermal first order (docs/references.md "source-term test"): a pellet
 //!   whose reactant reacts uniformly at dn/dt = -k n has reacted
-//!   X = 1 - exp(-k t), and the gas it has made is n0 X; the gas ledger
-//!   closes: generated = in bath + vented; the pellet's mass falls by the
-//!   mass of the gas (CO, 28 g/mol) to round-off, and the neutral ball,
-//!   lighter, rises.
+//!   X = 1 - exp(-k t), and the gas it has made is n0 X; a quarter of it
+//!   dissolves in the bath (`dissolved_fraction`) and the rest is released;
+//!   both ledgers close: released = in bath + vented, dissolved = a quarter
+//!   of the made; the pellet's mass falls by the mass of all the gas (CO,
+//!   28 g/mol) to round-off, and the neutral ball, lighter, rises.
 //! - A plume from a fixed source lifts a neutrally buoyant pellet above it
 //!   by at least half its diameter within 1 s; with the gas off, the same
 //!   pellet moves less than 0.5 dx.
@@ -39,6 +40,10 @@ const METRIC_GAS: &str = "max(|G - n0 X| / G, |G - N_bath - N_vented| / G), gas"
 /// Round-off of the summed sources.
 const TOLERANCE_GAS: f64 = 1e-10;
 const METRIC_MASS: &str = "|(M0 - M) - M_CO G| / (M_CO G), pellet mass";
+const METRIC_DISSOLVED: &str =
+    "max(|N_dissolved - f G|, |released - (1 - f) G|, dissolved ledger) / G";
+/// The share of the gas made that dissolves.
+const DISSOLVED_FRACTION: f64 = 0.25;
 /// CO, kg/mol.
 const M_GAS: f64 = 0.028;
 
@@ -59,9 +64,15 @@ fn run_first_order(quick: bool) -> Vec<Row> {
         t_end,
         1.3,
     );
+    src = src.replacen(
+        "viscosity = 0.5\n",
+        "viscosity = 0.5\ngas_diffusivity = 1e-9\n",
+        1,
+    );
     src.push_str(&format!(
-        "[gas]\ntemperature = 1773.0\n[reaction]\nlaw = \"first_order\"\nrate_constant = {k}\n\
-         reactant_density = 1.2e4\nenthalpy = 0.0\ngas_yield = 1.0\ngas_molar_mass = {M_GAS}\n"
+        "[gas]\ntemperature = 1773.0\n[dissolved_gas]\n[reaction]\nlaw = \"first_order\"\nrate_constant = {k}\n\
+         reactant_density = 1.2e4\nenthalpy = 0.0\ngas_yield = 1.0\ngas_molar_mass = {M_GAS}\n\
+         dissolved_fraction = {DISSOLVED_FRACTION}\n"
     ));
     let started = Instant::now();
     let fail = |why: String| {
@@ -80,7 +91,20 @@ fn run_first_order(quick: bool) -> Vec<Row> {
                 TOLERANCE_GAS,
                 why.clone(),
             ),
-            failed("reaction_mass_loss_2d", dx, METRIC_MASS, TOLERANCE_GAS, why),
+            failed(
+                "reaction_mass_loss_2d",
+                dx,
+                METRIC_MASS,
+                TOLERANCE_GAS,
+                why.clone(),
+            ),
+            failed(
+                "reaction_dissolved_split_2d",
+                dx,
+                METRIC_DISSOLVED,
+                TOLERANCE_GAS,
+                why,
+            ),
         ]
     };
     let mut sim = match util::initialised::<2>(&src, "reaction_first_order.toml") {
@@ -89,12 +113,14 @@ fn run_first_order(quick: bool) -> Vec<Row> {
     };
     let (m0, y0) =
         util::pellet_body(&sim, 0).map_or((f64::NAN, f64::NAN), |b| (b.mass, b.position[1]));
-    let reacted = |s: &pyro_driver::Scheme<2>| -> (f64, f64) {
+    let reaction = |s: &pyro_driver::Scheme<2>| {
         s.get::<rigid_pellets::PelletPhase<2>>()
-            .and_then(|p| p.reaction.as_ref())
-            .map_or((f64::NAN, f64::NAN), |r| {
-                (r.reacted_fraction(0), r.initial[0])
-            })
+            .and_then(|p| p.reaction.clone())
+    };
+    let reacted = |s: &pyro_driver::Scheme<2>| -> (f64, f64) {
+        reaction(s).map_or((f64::NAN, f64::NAN), |r| {
+            (r.reacted_fraction(0), r.initial[0])
+        })
     };
     let mut next = 0.1;
     let mut worst_x: f64 = 0.0;
@@ -114,11 +140,23 @@ fn run_first_order(quick: bool) -> Vec<Row> {
     let (x, n0) = reacted(&sim);
     let (m_end, y_end) =
         util::pellet_body(&sim, 0).map_or((f64::NAN, f64::NAN), |b| (b.mass, b.position[1]));
-    let generated = total(&sim, "gas_generated");
+    // All the gas the reaction made, and the released part the gas model took.
+    let generated = reaction(&sim).map_or(f64::NAN, |r| r.gas_generated.iter().sum());
+    let released = total(&sim, "gas_generated");
     let in_bath = total(&sim, "gas_in_bath");
     let vented = total(&sim, "gas_vented");
+    let dissolved = total(&sim, "dissolved_gas [mol]");
+    let dissolved_ledger = total(&sim, "dissolved_ledger_error").abs();
     let e_made = (generated - n0 * x).abs() / generated;
-    let e_ledger = (generated - in_bath - vented).abs() / generated;
+    let e_ledger = (released - in_bath - vented).abs() / generated;
+    let e_split = [
+        (dissolved - DISSOLVED_FRACTION * generated).abs(),
+        (released - (1.0 - DISSOLVED_FRACTION) * generated).abs(),
+        dissolved_ledger,
+    ]
+    .into_iter()
+    .fold(0.0, f64::max)
+        / generated;
     let wall = started.elapsed().as_secs_f64();
     let n = sim.fluid.particles.len();
     vec![
@@ -148,9 +186,25 @@ fn run_first_order(quick: bool) -> Vec<Row> {
             e_made.max(e_ledger),
             TOLERANCE_GAS,
             format!(
-                "generated {generated:.6e} mol/m, n0 X {:.6e}, in bath {in_bath:.4e} + vented {vented:.4e}; \
+                "generated {generated:.6e} mol/m, n0 X {:.6e}; released {released:.6e}: in bath {in_bath:.4e} + vented {vented:.4e}; \
                  |G - n0 X|/G = {e_made:.1e}, ledger {e_ledger:.1e}",
                 n0 * x
+            ),
+        ),
+        row(
+            "reaction_dissolved_split_2d",
+            dx,
+            n,
+            sim.fluid.step,
+            wall,
+            METRIC_DISSOLVED,
+            e_split,
+            TOLERANCE_GAS,
+            format!(
+                "f = {DISSOLVED_FRACTION}: dissolved {dissolved:.6e} mol/m against f G = {:.6e}; released {released:.6e} against {:.6e}; \
+                 dissolved ledger {dissolved_ledger:.1e} mol/m",
+                DISSOLVED_FRACTION * generated,
+                (1.0 - DISSOLVED_FRACTION) * generated
             ),
         ),
         row(
