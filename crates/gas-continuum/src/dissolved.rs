@@ -147,6 +147,21 @@ impl DissolvedGas {
         p.kind[a] == ParticleKind::Fluid && self.solutes[p.material[a] as usize].diffusivity > 0.0
     }
 
+    /// C_a = n_a / V_l,a, mol/m^3 of liquid (0 where no gas is carried).
+    fn concentration<const D: usize>(
+        &self,
+        p: &Particles<D>,
+        eps: Option<&[Real]>,
+        n: &[Real],
+        a: usize,
+    ) -> Real {
+        if self.carries(p, a) {
+            n[a] / Self::liquid_volume(p, eps, a)
+        } else {
+            0.0
+        }
+    }
+
     /// The saturation concentration at particle a, mol/m^3 (NaN: no law).
     pub fn saturation_at<const D: usize>(
         &self,
@@ -211,13 +226,7 @@ impl DissolvedGas {
             .collect();
         let concentration: Vec<Real> = (0..p.len())
             .into_par_iter()
-            .map(|a| {
-                if self.carries(p, a) {
-                    n[a] / Self::liquid_volume(p, eps, a)
-                } else {
-                    0.0
-                }
-            })
+            .map(|a| self.concentration(p, eps, n, a))
             .collect();
         let diffusivity = |a: usize| {
             if p.kind[a] == ParticleKind::Fluid {
@@ -296,7 +305,7 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
                 if !self.carries(p, a) {
                     return (0.0, 0.0);
                 }
-                let c = n[a] / Self::liquid_volume(p, eps, a);
+                let c = self.concentration(p, eps, n, a);
                 let sat = self.saturation_at(p, eps, temperature, a);
                 let s = if sat > 0.0 { c / sat - 1.0 } else { 0.0 };
                 (c, s)
