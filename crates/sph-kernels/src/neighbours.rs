@@ -220,6 +220,8 @@ struct PairBlock {
     index: Vec<u32>,
     w: Vec<Real>,
     grad_factor: Vec<Real>,
+    /// One particle's candidates with W and F, reused between particles.
+    scratch: (Vec<u32>, Vec<Real>, Vec<Real>),
 }
 
 /// The neighbours of one particle: parallel slices.
@@ -359,32 +361,44 @@ impl NeighbourList {
             .enumerate()
             .for_each(|(bi, (blk, cand))| {
                 let start = bi * BLOCK;
-                // Sized for every candidate and cut back after: the loop
-                // writes by index, with no capacity check per pair.
-                let most = cand.index.len();
-                blk.index.resize(most, 0);
-                blk.w.resize(most, 0.0);
-                blk.grad_factor.resize(most, 0.0);
                 blk.offsets.clear();
+                blk.index.clear();
+                blk.w.clear();
+                blk.grad_factor.clear();
                 blk.offsets.push(0);
-                let mut n = 0;
+                // One particle's candidates are written to a scratch sized
+                // for the most of them, by index with no capacity check,
+                // and only the kept ones copied on: the pair buffers stay
+                // the size of the pairs, not of the candidates.
+                let most = cand
+                    .offsets
+                    .windows(2)
+                    .map(|s| (s[1] - s[0]) as usize)
+                    .max()
+                    .unwrap_or(0);
+                let (mut si, mut sw, mut sf) = std::mem::take(&mut blk.scratch);
+                si.resize(most, 0);
+                sw.resize(most, 0.0);
+                sf.resize(most, 0.0);
                 for (local, span) in cand.offsets.windows(2).enumerate() {
                     let xa = &x[start + local];
+                    let mut n = 0;
                     for &b in &cand.index[span[0] as usize..span[1] as usize] {
                         // Written always, kept only inside the support: no
                         // branch to mispredict (W and F vanish outside).
                         let r2 = domain.displacement(xa, &x[b as usize]).norm_squared();
                         let r = r2.sqrt();
-                        blk.index[n] = b;
-                        blk.w[n] = kernel.w(r);
-                        blk.grad_factor[n] = kernel.grad_factor(r);
+                        si[n] = b;
+                        sw[n] = kernel.w(r);
+                        sf[n] = kernel.grad_factor(r);
                         n += usize::from(r2 < support2);
                     }
-                    blk.offsets.push(n as u32);
+                    blk.index.extend_from_slice(&si[..n]);
+                    blk.w.extend_from_slice(&sw[..n]);
+                    blk.grad_factor.extend_from_slice(&sf[..n]);
+                    blk.offsets.push(blk.index.len() as u32);
                 }
-                blk.index.truncate(n);
-                blk.w.truncate(n);
-                blk.grad_factor.truncate(n);
+                blk.scratch = (si, sw, sf);
             });
     }
 
