@@ -18,7 +18,9 @@ fn main() {
             pyro_driver::LoadedScene::from_str(&src, std::path::Path::new("b.toml")).unwrap()
         }
     };
-    if dim == 2 { go::<2>(&l) } else { go::<3>(&l) }
+    // On a worker of the pool, as `pyro run` does (docs/performance.md).
+    let pool = rayon::ThreadPoolBuilder::new().build().unwrap();
+    pool.install(|| if dim == 2 { go::<2>(&l) } else { go::<3>(&l) })
 }
 fn go<const D: usize>(l: &pyro_driver::LoadedScene)
 where
