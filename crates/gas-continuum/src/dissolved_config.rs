@@ -106,7 +106,15 @@ impl DissolvedGasConfig {
             "the ambient pressure (Pa)",
         )?;
         match (self.temperature, with_heat) {
-            (Some(t), _) => finite_positive("temperature", t, "a temperature (K)"),
+            (Some(_), true) => Err(ConfigError::new(
+                "temperature",
+                "with [heat] the solubility takes each particle's temperature: leave this key out",
+            )),
+            (Some(_), false) if !any_solubility => Err(ConfigError::new(
+                "temperature",
+                "only a material's `solubility` uses this temperature, and none has one",
+            )),
+            (Some(t), false) => finite_positive("temperature", t, "a temperature (K)"),
             (None, false) if any_solubility => Err(ConfigError::new(
                 "temperature",
                 "without [heat], a solubility law needs the bath's `temperature` (K)",

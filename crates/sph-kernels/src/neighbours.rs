@@ -55,10 +55,11 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// The shortest cell edge, m: the farthest reach a 3^D stencil sees.
+    /// A bounded axis of one cell is left out: that cell is the whole axis.
     pub fn cell_edge(&self) -> Real {
-        self.inv_cell
-            .iter()
-            .map(|&i| 1.0 / i)
+        (0..D)
+            .filter(|&a| self.periodic[a] || self.dims[a] > 1)
+            .map(|a| 1.0 / self.inv_cell[a])
             .fold(Real::INFINITY, Real::min)
     }
 
@@ -281,7 +282,9 @@ impl NeighbourList {
             .zip(self.anchor.par_chunks_exact(D))
             .any(|(xa, at)| {
                 let at = Vector::<D>::from_column_slice(at);
-                domain.displacement(xa, &at).norm_squared() > limit2
+                // A NaN position asks for a search too.
+                let d2 = domain.displacement(xa, &at).norm_squared();
+                d2 > limit2 || d2.is_nan()
             })
     }
 

@@ -90,22 +90,21 @@ pub fn run_cases(
         workers.jobs,
         workers.threads_per_job
     );
+    // The pools first: a machine that cannot start them runs nothing.
+    let pools = (0..workers.jobs.max(1))
+        .map(|_| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(workers.threads_per_job)
+                .stack_size(CASE_STACK)
+                .build()
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| std::io::Error::other(format!("cannot start a thread pool: {e}")))?;
     let next = AtomicUsize::new(0);
     let done: Mutex<Vec<Option<Vec<Row>>>> = Mutex::new(vec![None; todo.len()]);
-    let pool_error: Mutex<Option<String>> = Mutex::new(None);
     std::thread::scope(|s| {
-        for _ in 0..workers.jobs {
+        for pool in &pools {
             s.spawn(|| {
-                let pool = match rayon::ThreadPoolBuilder::new()
-                    .num_threads(workers.threads_per_job)
-                    .build()
-                {
-                    Ok(p) => p,
-                    Err(e) => {
-                        *pool_error.lock().unwrap_or_else(|p| p.into_inner()) = Some(e.to_string());
-                        return;
-                    }
-                };
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(case) = todo.get(i) else { break };
@@ -113,29 +112,27 @@ pub fn run_cases(
                     let got = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                         pool.install(|| (case.run)(quick))
                     }))
-                    .unwrap_or_else(|_| {
-                        vec![failed(
-                            case.name,
-                            0.0,
-                            "case ran to the end",
-                            0.0,
-                            "the case panicked (message above)".into(),
-                        )]
-                    });
+                    .unwrap_or_else(|payload| vec![panicked(case.name, payload.as_ref())]);
                     print_case(case.name, label, &got);
                     done.lock().unwrap_or_else(|p| p.into_inner())[i] = Some(got);
                 }
             });
         }
     });
-    if let Some(e) = pool_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        return Err(std::io::Error::other(format!(
-            "cannot start a thread pool: {e}"
-        )));
-    }
     let mut rows: Vec<Row> = Vec::new();
-    for got in done.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        rows.extend(got.unwrap_or_default());
+    for (case, got) in todo
+        .iter()
+        .zip(done.into_inner().unwrap_or_else(|p| p.into_inner()))
+    {
+        rows.extend(got.unwrap_or_else(|| {
+            vec![failed(
+                case.name,
+                0.0,
+                "case ran to the end",
+                0.0,
+                "the case left no result".into(),
+            )]
+        }));
     }
     let orders = orders(selected, &rows);
     println!("{}", report::format_table(&rows));
@@ -159,6 +156,26 @@ pub fn run_cases(
     println!("validation: {passed} passed, {failed} failed");
     println!("report: {}", out_dir.join("report.csv").display());
     Ok(failed == 0 && !rows.is_empty())
+}
+
+/// Stack of each case's threads: the main thread's usual 8 MiB, not a
+/// spawned thread's 2 MiB.
+const CASE_STACK: usize = 8 << 20;
+
+/// The failed row of a case that panicked, with the panic's message.
+fn panicked(name: &str, payload: &(dyn std::any::Any + Send)) -> Row {
+    let message = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".into());
+    failed(
+        name,
+        0.0,
+        "case ran to the end",
+        0.0,
+        format!("the case panicked: {message}"),
+    )
 }
 
 /// Prints one finished case's rows as a block, so that cases running side by
@@ -276,7 +293,8 @@ mod tests {
         assert!(!run_cases(&sel, true, &dir, one).unwrap());
         let csv = std::fs::read_to_string(dir.join("report.csv")).unwrap();
         assert!(
-            csv.contains("\nboom,") && csv.contains("the case panicked"),
+            csv.contains("\nboom,")
+                && csv.contains("the case panicked: deliberate panic of a test case"),
             "{csv}"
         );
         assert!(csv.contains("\nfast,"), "{csv}");

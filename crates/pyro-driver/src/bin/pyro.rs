@@ -88,7 +88,8 @@ fn main() -> ExitCode {
     // The whole command runs on a worker of the pool, so each parallel loop
     // starts from inside it instead of waking the pool from outside and
     // putting the main thread to sleep (docs/performance.md, "Parallel loops").
-    match rayon::ThreadPoolBuilder::new().build() {
+    // The main thread's usual 8 MiB of stack on the workers too.
+    match rayon::ThreadPoolBuilder::new().stack_size(8 << 20).build() {
         Ok(pool) => pool.install(|| command(cli)),
         Err(_) => command(cli),
     }

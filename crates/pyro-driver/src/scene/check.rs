@@ -662,14 +662,52 @@ fn validate_dissolved_gas(s: &LoadedScene) -> Result<(), SceneError> {
     let any_solubility = sc.materials.iter().any(|m| m.solute.solubility.is_some());
     dg.validate(sc.heat.is_some(), any_solubility)
         .map_err(model_error(s, "dissolved_gas"))?;
-    if !sc
-        .materials
-        .iter()
-        .any(|m| m.solute.gas_diffusivity.is_some_and(|d| d > 0.0))
-    {
+    // Only a material with a diffusivity carries dissolved gas: a key that
+    // gives gas to, or a law for, one without would be silently unused.
+    let carries = |name: &str| {
+        sc.materials
+            .iter()
+            .find(|m| m.name == name)
+            .is_some_and(|m| m.solute.gas_diffusivity.is_some_and(|d| d > 0.0))
+    };
+    if let Some(i) = sc.materials.iter().position(|m| {
+        m.solute.solubility.is_some() && !m.solute.gas_diffusivity.is_some_and(|d| d > 0.0)
+    }) {
+        return Err(s.invalid(
+            &format!("material[{i}].solubility"),
+            "a solubility needs the material's `gas_diffusivity` > 0 (a material without one carries no dissolved gas)",
+        ));
+    }
+    if !sc.fluid_blocks.iter().any(|b| carries(&b.material)) {
         return Err(s.invalid(
             "dissolved_gas",
-            "no [[material]] has a `gas_diffusivity` > 0: the dissolved gas would not move",
+            "no [[fluid_block]]'s material has a `gas_diffusivity` > 0: the bath would carry no dissolved gas",
+        ));
+    }
+    if let Some(i) = sc
+        .fluid_blocks
+        .iter()
+        .position(|b| b.gas.dissolved_gas.is_some_and(|c| c > 0.0) && !carries(&b.material))
+    {
+        return Err(s.invalid(
+            &format!("fluid_block[{i}].dissolved_gas"),
+            "the block's material has no `gas_diffusivity` > 0, so it carries no dissolved gas",
+        ));
+    }
+    // The reaction hands its dissolved share to every bath particle beside
+    // a pellet: each block's material must carry it.
+    #[cfg(feature = "pellets")]
+    if sc
+        .reaction
+        .as_ref()
+        .is_some_and(|r| r.dissolved_fraction.is_some_and(|f| f > 0.0))
+        && let Some(i) = sc.fluid_blocks.iter().position(|b| !carries(&b.material))
+    {
+        return Err(s.invalid(
+            "reaction.dissolved_fraction",
+            format!(
+                "fluid_block[{i}]'s material has no `gas_diffusivity` > 0: the dissolved gas put there would not be carried"
+            ),
         ));
     }
     for (i, b) in sc.fluid_blocks.iter().enumerate() {
@@ -898,9 +936,12 @@ hi = [0.3, 0.2]
             GOOD.replace(
                 "sound_speed = 20.0",
                 &format!("sound_speed = 20.0\n{extra}"),
-            ) + "\n[dissolved_gas]\ntemperature = 1800.0\n"
+            ) + "\n[dissolved_gas]\n"
         };
+        let henry = "gas_diffusivity = 1e-9\nsolubility = { law = \"henry\", constant = 1e-4 }";
+        let with_t = |extra: &str| with(extra) + "temperature = 1800.0\n";
         LoadedScene::from_str(&with("gas_diffusivity = 1e-9"), Path::new("s.toml")).unwrap();
+        LoadedScene::from_str(&with_t(henry), Path::new("s.toml")).unwrap();
         let e = err(&GOOD.replace(
             "sound_speed = 20.0",
             "sound_speed = 20.0\ngas_diffusivity = 1e-9",
@@ -913,25 +954,35 @@ hi = [0.3, 0.2]
         assert!(e.contains("material[0].gas_diffusivity"), "{e}");
         let e = err(&with(""));
         assert!(
-            e.contains("gas_diffusivity") && e.contains("would not move"),
+            e.contains("gas_diffusivity") && e.contains("no dissolved gas"),
             "{e}"
         );
-        let e = err(&with(
+        let e = err(&with_t("solubility = { law = \"henry\", constant = 1e-4 }"));
+        assert!(
+            e.contains("material[0].solubility") && e.contains("gas_diffusivity"),
+            "{e}"
+        );
+        let e = err(&with_t(
             "gas_diffusivity = 1e-9\nsolubility = { law = \"henry\", constant = 1e-4, dissolution_enthalpy = 5e4 }",
         ));
         assert!(
             e.contains("material[0].solubility.reference_temperature"),
             "{e}"
         );
-        let e = err(&with(
+        let e = err(&with_t(
             "gas_diffusivity = 1e-9\nsolubility = { law = \"dalton\", constant = 1e-4 }",
         ));
         assert!(e.contains("dalton"), "{e}");
-        let no_t =
-            with("gas_diffusivity = 1e-9\nsolubility = { law = \"sieverts\", constant = 0.5 }")
-                .replace("temperature = 1800.0\n", "");
-        let e = err(&no_t);
-        assert!(e.contains("dissolved_gas.temperature"), "{e}");
+        let e = err(&with(henry));
+        assert!(
+            e.contains("dissolved_gas.temperature") && e.contains("needs"),
+            "{e}"
+        );
+        let e = err(&with_t("gas_diffusivity = 1e-9"));
+        assert!(
+            e.contains("dissolved_gas.temperature") && e.contains("none has one"),
+            "{e}"
+        );
         let e = err(&with("gas_diffusivity = 1e-9")
             .replace("hi = [0.1, 0.1]", "hi = [0.1, 0.1]\ndissolved_gas = -2.0"));
         assert!(e.contains("fluid_block[0].dissolved_gas"), "{e}");
