@@ -83,7 +83,8 @@ fn default_slip_relaxation() -> Real {
 fn default_rise_speed() -> Real {
     1.0
 }
-fn default_ambient_pressure() -> Real {
+/// One atmosphere, Pa: the ambient pressure of both gas models.
+pub(crate) fn default_ambient_pressure() -> Real {
     101_325.0
 }
 fn default_max_fraction() -> Real {

@@ -129,7 +129,7 @@ impl DissolvedGas {
             solutes,
             eos: materials.iter().map(TaitEos5::new).collect(),
             background: materials.iter().map(|m| m.background_pressure).collect(),
-            ambient_pressure: 101_325.0,
+            ambient_pressure: crate::config::default_ambient_pressure(),
             temperature: Real::NAN,
             eta_factor: 0.1,
             diffusion_number: 0.1,
@@ -219,7 +219,7 @@ impl DissolvedGas {
         let nl = ctx.neighbours;
         let eps = p.scalar(GAS_FRACTION_FIELD);
         let eta2 = (self.eta_factor * ctx.h()).powi(2);
-        // Per particle once: its volume, its concentration, its diffusivity.
+        // Per particle once: its volume and its concentration.
         let volume: Vec<Real> = (0..p.len())
             .into_par_iter()
             .map(|a| p.mass[a] / p.density[a])
@@ -228,28 +228,41 @@ impl DissolvedGas {
             .into_par_iter()
             .map(|a| self.concentration(p, eps, n, a))
             .collect();
-        let diffusivity = |a: usize| {
-            if p.kind[a] == ParticleKind::Fluid {
-                self.solutes[p.material[a] as usize].diffusivity
-            } else {
-                0.0
-            }
-        };
+        // 4 D_a D_b / (D_a + D_b) per pair of materials, once per call:
+        // no division in the pair loop. Zero where either carries none.
+        let nm = self.solutes.len();
+        let pair_d: Vec<Real> = (0..nm * nm)
+            .map(|k| {
+                let (da, db) = (
+                    self.solutes[k / nm].diffusivity,
+                    self.solutes[k % nm].diffusivity,
+                );
+                if da > 0.0 && db > 0.0 {
+                    4.0 * da * db / (da + db)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
-            let da = diffusivity(a);
-            if da <= 0.0 {
+            if !self.carries(p, a) {
                 return;
             }
+            let row = &pair_d[p.material[a] as usize * nm..][..nm];
             let pairs = nl.of(a);
             let mut sum = 0.0;
             for k in 0..pairs.len() {
                 let b = pairs.index[k] as usize;
-                let db = diffusivity(b);
-                if db <= 0.0 {
+                if p.kind[b] != ParticleKind::Fluid {
+                    continue;
+                }
+                let d_ab = row[p.material[b] as usize];
+                if d_ab <= 0.0 {
                     continue;
                 }
                 let r2 = ctx.r_ab(a, b).norm_squared();
-                sum += volume[b] * 4.0 * da * db / (da + db)
+                sum += volume[b]
+                    * d_ab
                     * (concentration[a] - concentration[b])
                     * pairs.grad_factor[k]
                     * r2
@@ -328,14 +341,7 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
         rate: &[Real],
         dt: Real,
     ) {
-        let p = ctx.particles;
-        let mut fed = 0.0;
-        for (a, (v, r)) in values.iter_mut().zip(rate).enumerate() {
-            *v += dt * r;
-            if p.kind[a] == ParticleKind::Fluid {
-                fed += dt * r;
-            }
-        }
+        let fed = crate::source::add_to_bath(ctx.particles, values, rate, dt);
         self.ledger.fed += ctx.reduction.sum(&[fed]);
     }
 

@@ -3,6 +3,7 @@
 //! `[[fluid_block]]`'s initial `dissolved_gas` concentration (mol/m^3 of
 //! liquid; in `BlockGasKeys`), with their range checks.
 
+use crate::config::default_ambient_pressure;
 use crate::dissolved::{DissolvedGas, Solubility, Solute};
 use serde::{Deserialize, Serialize};
 use sph_fluid::config::{ConfigError, finite_positive};
@@ -19,10 +20,6 @@ pub struct DissolvedGasConfig {
     /// The temperature of the solubility law without [heat], K.
     #[serde(default)]
     pub temperature: Option<Real>,
-}
-
-fn default_ambient_pressure() -> Real {
-    101_325.0
 }
 
 impl Default for DissolvedGasConfig {

@@ -43,3 +43,22 @@ impl<const D: usize> FixedSource<D> {
         each * inside.len() as Real
     }
 }
+
+/// Adds `dt` times the per-particle `rate` to the bath (fluid) particles'
+/// `values` only, and returns what was added, mol: a model's sources and
+/// its ledger see the same particles.
+pub fn add_to_bath<const D: usize>(
+    p: &Particles<D>,
+    values: &mut [Real],
+    rate: &[Real],
+    dt: Real,
+) -> Real {
+    let mut total = 0.0;
+    for a in 0..p.len() {
+        if p.kind[a] == ParticleKind::Fluid {
+            values[a] += dt * rate[a];
+            total += dt * rate[a];
+        }
+    }
+    total
+}

@@ -178,7 +178,7 @@ impl<const D: usize> GasTransport<D> {
         ));
         Self {
             closure,
-            ambient_pressure: 101_325.0,
+            ambient_pressure: crate::config::default_ambient_pressure(),
             temperature: 1773.0,
             max_fraction: 0.3,
             vent: true,
@@ -715,15 +715,7 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         rate: &[Real],
         dt: Real,
     ) {
-        let p = ctx.particles;
-        let mut total = 0.0;
-        for a in 0..p.len() {
-            if p.kind[a] == ParticleKind::Fluid {
-                values[a] += dt * rate[a];
-                total += dt * rate[a];
-            }
-        }
-        self.ledger.generated += total;
+        self.ledger.generated += crate::source::add_to_bath(ctx.particles, values, rate, dt);
         self.spill(ctx, values);
     }
 

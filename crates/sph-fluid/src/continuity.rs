@@ -97,17 +97,19 @@ impl ContinuityEq3 {
         let eps = p.scalar(crate::GAS_FRACTION_FIELD);
         let eos: Vec<TaitEos5> = cfg.materials.iter().map(TaitEos5::new).collect();
         // Per particle once, not per pair: its volume m/rho, its liquid's
-        // density and its weighing density (zero-sized without diffusion).
-        let per_particle = |f: &(dyn Fn(usize) -> Real + Sync)| -> Vec<Real> {
-            if delta > 0.0 {
+        // density and its weighing density (empty where no term reads them).
+        let per_particle = |wanted: bool, f: &(dyn Fn(usize) -> Real + Sync)| -> Vec<Real> {
+            if wanted {
                 (0..p.len()).into_par_iter().map(f).collect()
             } else {
                 Vec::new()
             }
         };
-        let volume = per_particle(&|a| p.mass[a] / p.density[a]);
-        let liquid = per_particle(&|a| crate::liquid_density(p.density[a], eps, a));
-        let weight = per_particle(&|a| {
+        let diffuses = delta > 0.0;
+        let volume = per_particle(diffuses, &|a| p.mass[a] / p.density[a]);
+        let liquid = per_particle(diffuses, &|a| crate::liquid_density(p.density[a], eps, a));
+        // The weighing density only for the hydrostatic part (Fourtakas).
+        let weight = per_particle(diffuses && hydrostatic, &|a| {
             let rho0 = cfg.materials[p.material[a] as usize].density;
             crate::weight_density(p.density[a], eps, a, rho0)
         });

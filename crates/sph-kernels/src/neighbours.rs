@@ -492,13 +492,18 @@ mod tests {
             .collect()
     }
 
-    fn check<const D: usize>(seed: u64, n: usize, h: Real, periodic: [bool; D]) {
-        let domain = Domain::<D>::new(
+    /// The box [-0.3, 1.1]^D the search tests scatter their clouds in.
+    fn test_box<const D: usize>(periodic: [bool; D]) -> Domain<D> {
+        Domain::<D>::new(
             Vector::<D>::repeat(-0.3),
             Vector::<D>::repeat(1.1),
             periodic,
         )
-        .unwrap();
+        .unwrap()
+    }
+
+    fn check<const D: usize>(seed: u64, n: usize, h: Real, periodic: [bool; D]) {
+        let domain = test_box(periodic);
         let kernel = Kernel::<CubicSpline, D>::new(h);
         let x = cloud(seed, n, &domain);
         let mut grid = CellGrid::new(&domain, kernel.support());
@@ -531,12 +536,7 @@ mod tests {
     /// Moves a cloud in small random steps, keeping the candidates while the
     /// skin allows: every step's pairs (index, W and F) equal a fresh build's.
     fn verlet_matches_fresh<const D: usize>(seed: u64, n: usize, h: Real, periodic: [bool; D]) {
-        let domain = Domain::<D>::new(
-            Vector::<D>::repeat(-0.3),
-            Vector::<D>::repeat(1.1),
-            periodic,
-        )
-        .unwrap();
+        let domain = test_box(periodic);
         let kernel = Kernel::<CubicSpline, D>::new(h);
         let support = kernel.support();
         let reach = 1.2 * support;

@@ -55,6 +55,7 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     validate_pellets(s)?;
     super::sizes::validate(s)?;
     validate_gas(s)?;
+    #[cfg(feature = "gas")]
     validate_dissolved_gas(s)?;
     validate_reaction(s)?;
     validate_bubbles(s)?;
@@ -719,29 +720,6 @@ fn validate_dissolved_gas(s: &LoadedScene) -> Result<(), SceneError> {
     Ok(())
 }
 
-#[cfg(not(feature = "gas"))]
-fn validate_dissolved_gas(s: &LoadedScene) -> Result<(), SceneError> {
-    let sc = &s.scene;
-    if sc.dissolved_gas.is_some() {
-        return Err(not_built(s, "dissolved_gas", "gas"));
-    }
-    if let Some(i) = sc.materials.iter().position(|m| m.solute.any()) {
-        return Err(not_built(s, &format!("material[{i}]"), "gas"));
-    }
-    if let Some(i) = sc
-        .fluid_blocks
-        .iter()
-        .position(|b| b.gas.dissolved_gas.is_some())
-    {
-        return Err(not_built(
-            s,
-            &format!("fluid_block[{i}].dissolved_gas"),
-            "gas",
-        ));
-    }
-    Ok(())
-}
-
 /// A build without a model refuses the scene that names it.
 #[cfg(not(all(feature = "gas", feature = "pellets", feature = "bubbles")))]
 fn not_built(s: &LoadedScene, key: &str, feature: &str) -> SceneError {
@@ -770,6 +748,24 @@ fn validate_gas(s: &LoadedScene) -> Result<(), SceneError> {
         return Err(not_built(
             s,
             &format!("fluid_block[{i}].gas_fraction"),
+            "gas",
+        ));
+    }
+    // The dissolved gas is the same feature's.
+    if sc.dissolved_gas.is_some() {
+        return Err(not_built(s, "dissolved_gas", "gas"));
+    }
+    if let Some(i) = sc.materials.iter().position(|m| m.solute.any()) {
+        return Err(not_built(s, &format!("material[{i}]"), "gas"));
+    }
+    if let Some(i) = sc
+        .fluid_blocks
+        .iter()
+        .position(|b| b.gas.dissolved_gas.is_some())
+    {
+        return Err(not_built(
+            s,
+            &format!("fluid_block[{i}].dissolved_gas"),
             "gas",
         ));
     }
