@@ -117,6 +117,11 @@ pub struct BubbleConfig {
     /// shares 2 and 3, against +1.9 % and +0.7 % uncorrected).
     #[serde(default)]
     pub self_induced_correction: bool,
+    /// Submerged bubbles grow from the bath's dissolved gas, or dissolve
+    /// into it (growth.rs); needs `[dissolved_gas]` and a material with a
+    /// solubility law.
+    #[serde(default)]
+    pub mass_transfer: bool,
     /// Seed of the foam's lifetimes, 1.
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -203,6 +208,7 @@ impl Default for BubbleConfig {
             two_way: true,
             lift: false,
             self_induced_correction: false,
+            mass_transfer: false,
             seed: default_seed(),
         }
     }

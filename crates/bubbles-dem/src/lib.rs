@@ -16,6 +16,7 @@ pub mod contact;
 pub mod drag;
 pub mod events;
 pub mod grid;
+pub mod growth;
 pub mod lift;
 pub mod phase;
 pub mod self_induced;

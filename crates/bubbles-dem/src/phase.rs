@@ -44,6 +44,7 @@ use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
 use crate::drag::{Liquid, drag_per_slip, sphere_volume};
 use crate::events::{Film, daughter_radius, drainage_time, split_energy};
 use crate::grid::CellGrid;
+use crate::growth::{GrowthInputs, GrowthLedger, mass_transfer};
 use crate::lift::{horizontal_eotvos, slip_cross_vorticity, tomiyama_lift_coefficient};
 use crate::self_induced::{SelfInducedMobility, displacement_coupling, undisturbed_slip};
 use crate::share::{
@@ -54,10 +55,11 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use sph_fluid::fields::DISSOLVED_GAS;
 use sph_fluid::heat::conduction::TEMPERATURE;
 use sph_fluid::{
     DiscretePhase, Exchange, GAS_FRACTION_FIELD, ParticleKind, Particles, PhaseError, PhaseTable,
-    Real, SolidContact, SolidsQuery, StepContext, Vector,
+    Real, SolidContact, SolidsQuery, SoluteLaws, StepContext, Vector,
 };
 use sph_kernels::Domain;
 use std::collections::BTreeMap;
@@ -190,6 +192,8 @@ struct Saved<const D: usize> {
     share_origin: Vec<ShareOrigin<D>>,
     shares_fresh: bool,
     marks_due: bool,
+    /// Last, so that a checkpoint without it is refused as too short.
+    growth: GrowthLedger,
 }
 
 /// The discrete bubbles of a run.
@@ -230,6 +234,15 @@ pub struct BubblePhase<const D: usize> {
     at_surface: Vec<bool>,
     /// The induced flow's table, two-way with the correction on.
     mobility: Option<SelfInducedMobility>,
+    /// The dissolved gas's laws and the fluid's material count, with
+    /// mass transfer on.
+    solutes: Option<(Box<dyn SoluteLaws>, usize)>,
+    /// l / h_k of the share's kernel (growth.rs).
+    depletion_per_h: Real,
+    /// dn/dt of each bubble from the last exchange, mol/s (empty without
+    /// mass transfer).
+    growth_rate: Vec<Real>,
+    growth: GrowthLedger,
     lost: Option<PhaseError>,
 }
 
@@ -278,8 +291,25 @@ impl<const D: usize> BubblePhase<D> {
             impulse_scale: 0.0,
             at_surface: Vec::new(),
             mobility,
+            solutes: None,
+            depletion_per_h: 0.0,
+            growth_rate: Vec::new(),
+            growth: GrowthLedger::default(),
             lost: None,
         }
+    }
+
+    /// Lets the bubbles exchange gas with the bath's dissolved gas, whose
+    /// `laws` cover the fluid's `materials` (with `mass_transfer` on).
+    pub fn with_solutes(mut self, laws: Box<dyn SoluteLaws>, materials: usize) -> Self {
+        self.solutes = Some((laws, materials));
+        self.depletion_per_h = crate::growth::depletion_length(1.0);
+        self
+    }
+
+    /// The gas exchanged with the dissolved gas so far.
+    pub fn growth_ledger(&self) -> GrowthLedger {
+        self.growth
     }
 
     /// Adds a solid the bubbles must stay out of (walls, pellets).
@@ -912,6 +942,29 @@ impl<const D: usize> BubblePhase<D> {
         second
     }
 
+    /// Adds the last exchange's mass transfer to the bubbles (the bath got
+    /// its share as the exchange's sources); a bubble that gave all its gas
+    /// is gone.
+    fn grow(&mut self, dt: Real) {
+        if self.growth_rate.len() != self.bubbles.len() {
+            return;
+        }
+        let mut absorbed = 0.0;
+        for (b, &rate) in self.bubbles.iter_mut().zip(&self.growth_rate) {
+            if rate != 0.0 {
+                let dn = (rate * dt).max(-b.moles);
+                b.moles += dn;
+                absorbed += dn;
+                b.resize();
+            }
+        }
+        let before = self.bubbles.len();
+        self.bubbles.retain(|b| b.moles > 0.0);
+        self.growth.dissolutions += (before - self.bubbles.len()) as u64;
+        self.growth.absorbed += absorbed;
+        self.growth_rate.clear();
+    }
+
     fn foam_and_bursts(&mut self, dt: Real) {
         let threshold = self.config.foam_threshold;
         let mut vented = 0.0;
@@ -1237,6 +1290,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 Some(sm)
             })
             .collect();
+        let growing = self.config.mass_transfer && self.solutes.is_some();
+        let mut viscosity_at = Vec::with_capacity(if growing { self.bubbles.len() } else { 0 });
         for (k, contact_k) in contact.iter().enumerate() {
             let b = &mut self.bubbles[k];
             let reached = samples[k].is_some();
@@ -1304,6 +1359,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             }
             b.liquid_velocity = u;
             b.slip = slip;
+            if growing {
+                viscosity_at.push(viscosity);
+            }
             let drag = slip * drag_of(slip.norm());
             let lift_force = match (&samples[k], b.state) {
                 (Some(sm), BubbleState::Submerged) if self.config.lift => {
@@ -1341,6 +1399,26 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 }
             }
         }
+        if let (true, Some((laws, materials))) = (growing, &self.solutes) {
+            let smoothing: Vec<Real> = self
+                .bubbles
+                .iter()
+                .map(|b| share_smoothing_length(h, b.radius, factor))
+                .collect();
+            let input = GrowthInputs {
+                laws: laws.as_ref(),
+                materials: *materials,
+                surface_tension: self.config.surface_tension,
+                depletion_per_h: self.depletion_per_h,
+                smoothing_length: &smoothing,
+                viscosity: &viscosity_at,
+                dt: ctx.dt,
+            };
+            let transfer = mass_transfer(&self.bubbles, &self.shares, p, &input);
+            self.growth_rate = transfer.rate;
+            out.scalar_sources
+                .push((sph_fluid::FieldId(DISSOLVED_GAS.name), transfer.source));
+        }
         self.keep_out_of_pellets(p, domain, ctx.config.spacing);
         if two_way && !self.bubbles.is_empty() {
             // The pellets feel their contacts with the bubbles through
@@ -1360,6 +1438,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         for b in &mut self.bubbles {
             b.velocity += b.acceleration * (0.5 * dt);
         }
+        self.grow(dt);
         self.impulse_scale += self.force_scale * dt;
         let density = self.default_density;
         self.collide(ctx.time + dt, density);
@@ -1442,6 +1521,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             share_origin: self.share_origin.clone(),
             shares_fresh: self.shares_fresh,
             marks_due: self.marks_due,
+            growth: self.growth,
         };
         bincode::serde::encode_to_vec(&saved, bincode::config::standard()).map_err(|e| PhaseError {
             phase: "bubbles",
@@ -1489,6 +1569,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.share_origin = saved.share_origin;
         self.shares_fresh = saved.shares_fresh;
         self.marks_due = saved.marks_due;
+        self.growth = saved.growth;
         self.verify_shares = true;
         Ok(())
     }
@@ -1535,16 +1616,21 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
     fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
         let in_bubbles = self.in_bubbles();
         let l = self.ledger;
-        vec![
+        let absorbed = self.growth.absorbed;
+        let mut out = vec![
             ("bubble_gas_injected [mol]".into(), l.injected),
             ("bubble_gas_in_bubbles [mol]".into(), in_bubbles),
             ("bubble_gas_vented [mol]".into(), l.vented),
             (
                 "bubble_gas_ledger_error [mol]".into(),
-                l.injected - in_bubbles - l.vented,
+                l.injected + absorbed - in_bubbles - l.vented,
             ),
             ("bubble_volume_capped [m^3]".into(), self.fraction_capped),
-        ]
+        ];
+        if self.config.mass_transfer {
+            out.insert(1, ("bubble_gas_absorbed [mol]".into(), absorbed));
+        }
+        out
     }
 
     fn summary(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
@@ -1594,6 +1680,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             ("splits".into(), self.counts.splits as Real),
             ("bursts".into(), self.counts.bursts as Real),
             ("births".into(), self.counts.births as Real),
+            ("dissolutions".into(), self.growth.dissolutions as Real),
         ]
     }
 }

@@ -93,6 +93,22 @@ pub struct Solute {
     pub solubility: Option<Solubility>,
 }
 
+/// The materials' solutes as another phase reads them (growing bubbles):
+/// a copy of the transport's table.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SoluteTable(pub Vec<Solute>);
+
+impl sph_fluid::SoluteLaws for SoluteTable {
+    fn saturation(&self, material: usize, temperature: Real, pressure: Real) -> Option<Real> {
+        let law = self.0.get(material)?.solubility?;
+        Some(law.saturation(temperature, pressure))
+    }
+
+    fn diffusivity(&self, material: usize) -> Real {
+        self.0.get(material).map_or(0.0, |s| s.diffusivity)
+    }
+}
+
 /// The dissolved-gas transport.
 #[derive(Clone, Debug)]
 pub struct DissolvedGas {
@@ -135,6 +151,11 @@ impl DissolvedGas {
             diffusion_number: 0.1,
             ledger: DissolvedLedger::default(),
         }
+    }
+
+    /// The solutes for a phase that exchanges gas with this one.
+    pub fn laws(&self) -> SoluteTable {
+        SoluteTable(self.solutes.clone())
     }
 
     /// The liquid volume of particle a, m^3 (per metre in 2D).

@@ -26,7 +26,7 @@ pub mod transport;
 
 pub use closure::{ConstantSlip, DragClosure, LinearDrag};
 pub use config::{BlockGasKeys, GasConfig, GasSourceConfig, PressureGradientKind, SlipClosureKind};
-pub use dissolved::{DissolvedGas, Solubility, SolubilityLaw, Solute};
+pub use dissolved::{DissolvedGas, Solubility, SolubilityLaw, Solute, SoluteTable};
 pub use dissolved_config::{DissolvedGasConfig, MaterialSoluteKeys};
 pub use source::FixedSource;
 pub use transport::{GasLedger, GasTransport};

@@ -26,6 +26,7 @@ pub mod seams;
 pub mod setup;
 pub mod shifting;
 pub mod solids;
+pub mod solutes;
 pub mod system;
 pub mod timestep;
 pub mod viscosity;
@@ -51,6 +52,7 @@ pub use seams::{
 };
 pub use shifting::ParticleShifting;
 pub use solids::{SolidContact, SolidsQuery, WallBoxes};
+pub use solutes::SoluteLaws;
 pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};
 pub use timestep::{Limiter, TimeStepLimits};
 pub use viscosity::ClearyViscosityEq4;

@@ -142,6 +142,9 @@ where
     if let Some(g) = gas {
         scheme = scheme.with_transport(Box::new(g));
     }
+    // Growing bubbles read the dissolved gas's laws.
+    #[cfg(all(feature = "gas", feature = "bubbles"))]
+    let solutes = dissolved.as_ref().map(|d| d.laws());
     #[cfg(feature = "gas")]
     if let Some(d) = dissolved {
         if states.is_some()
@@ -161,6 +164,11 @@ where
     // reactions on its particles into its force in the same step.
     #[cfg(feature = "bubbles")]
     if let Some(b) = bubbles_of(s, &scheme.fluid) {
+        #[cfg(feature = "gas")]
+        let b = match solutes.filter(|_| b.config().mass_transfer) {
+            Some(laws) => b.with_solutes(Box::new(laws), scheme.fluid.config.materials.len()),
+            None => b,
+        };
         scheme = scheme.with_phase(Box::new(b));
     }
     #[cfg(feature = "pellets")]

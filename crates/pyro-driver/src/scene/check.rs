@@ -109,7 +109,42 @@ fn validate_bubbles(s: &LoadedScene) -> Result<(), SceneError> {
              the liquid's spacing; it cannot run with two-way [bubbles]",
         ));
     }
+    if bubbles.mass_transfer {
+        validate_mass_transfer(s)?;
+    }
     Ok(())
+}
+
+/// Bubbles that grow from the dissolved gas need it, and a saturation law
+/// for the bath they grow in.
+#[cfg(all(feature = "bubbles", feature = "gas"))]
+fn validate_mass_transfer(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    if sc.dissolved_gas.is_none() {
+        return Err(s.invalid(
+            "bubbles.mass_transfer",
+            "bubbles grow from the gas dissolved in the bath: add the [dissolved_gas] model",
+        ));
+    }
+    let with_law = |name: &str| {
+        sc.materials
+            .iter()
+            .find(|m| m.name == name)
+            .is_some_and(|m| m.solute.solubility.is_some())
+    };
+    if !sc.fluid_blocks.iter().any(|b| with_law(&b.material)) {
+        return Err(s.invalid(
+            "bubbles.mass_transfer",
+            "no [[fluid_block]]'s material has a `solubility`: without a saturation law a \
+             bubble neither grows nor dissolves",
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(all(feature = "bubbles", not(feature = "gas")))]
+fn validate_mass_transfer(s: &LoadedScene) -> Result<(), SceneError> {
+    Err(not_built(s, "bubbles.mass_transfer", "gas"))
 }
 
 #[cfg(not(feature = "bubbles"))]

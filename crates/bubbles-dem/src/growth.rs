@@ -1,0 +1,337 @@
+//! Growth of a bubble by mass transfer from the gas dissolved in the bath
+//! (behaviour 7 of the paper's list), and its dissolution in an
+//! undersaturated bath:
+//!
+//!   dn/dt = k_L A (C_u - C_sat(p_g, T)),     p_g = p_l + (D - 1) sigma / r,
+//!   k_L = Sh D_l / d,   Sh = 2 + 0.552 Re^(1/2) Sc^(1/3)
+//!
+//! (Froessling 1938, as Ranz & Marshall 1952 wrote it for mass transfer),
+//! Re = rho_l |u - v| d / mu_l, Sc = mu_l / (rho_l D_l), A = 4 pi r^2. The
+//! gas inside is at the liquid's pressure plus the Laplace pressure
+//! (2 sigma / r for a sphere, sigma / r for the 2D cylinder), so a small
+//! bubble needs a supersaturated bath to grow. In 2D a bubble is a
+//! cylinder of unit depth: A = 2 pi r per metre, and the sphere's
+//! correlation stands in for the cylinder's, which has no steady
+//! diffusive limit (say so when quoting 2D growth rates).
+//!
+//! The moles leave (or join) the bath particles of the bubble's share with
+//! its kernel weights, so bath plus bubbles conserve the gas to round-off.
+//!
+//! **The undisturbed concentration.** The Sherwood law wants the
+//! concentration far from the bubble, C_inf; the share samples the resolved
+//! bath, which the bubble's own drain has already depleted (the scalar twin
+//! of the self-induced velocity, self_induced.rs). For a steady point sink
+//! q in still liquid (3D) the depletion is q / (4 pi D_l rho); spread over
+//! the share's kernel and sampled with it, q / (4 pi D_l l) with l the
+//! kernel's self-potential length (`depletion_length`). Taking it back,
+//! C_u = C_s + q G with G = g(Pe) / (4 pi D_l l), so
+//!
+//!   q = k_L A (C_s - C_sat) / (1 - k_L A G),
+//!
+//! which for a still bubble (Sh = 2, k_L A = 4 pi r D_l) is
+//! 4 pi D_l (C_s - C_sat) / (1/r - 1/l): the diffusive resistance from r
+//! to l, the part the particles do not resolve. A slip U sweeps the
+//! depletion downstream: the sphere average at l of the steady advected
+//! point sink, exp(-U (rho - x) / (2 D)) / (4 pi D rho), is
+//! g(Pe) = (1 - e^-Pe) / Pe of the still one, Pe = U l / D_l (real baths,
+//! D ~ 1e-9 m^2/s, have Pe ~ 1e6 and no correction). k_L A G is capped at
+//! 1/2 (a bubble as large as its share). In 2D the depletion of a line
+//! sink has no steady state, and no correction is made.
+//!
+//! A particle gives at most `MAX_DRAIN` of its moles in one step to the
+//! bubbles around it, and a bubble can dissolve at most its own moles.
+
+use crate::bubble::{Bubble, BubbleState};
+use crate::share::Share;
+use serde::{Deserialize, Serialize};
+use sph_fluid::fields::DISSOLVED_GAS;
+use sph_fluid::{GAS_FRACTION_FIELD, ParticleKind, Particles, Real, SoluteLaws};
+use sph_kernels::{Kernel, KernelShape, WendlandC2};
+use std::f64::consts::PI;
+
+/// The largest share of its dissolved gas a particle gives in one step.
+pub const MAX_DRAIN: Real = 0.5;
+
+/// The largest k_L A G of the undisturbed-concentration correction.
+pub const MAX_CORRECTION: Real = 0.5;
+
+/// The gas the bubbles have exchanged with the dissolved gas.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct GrowthLedger {
+    /// Net moles taken from the bath (negative: given to it), mol (per
+    /// metre in 2D).
+    pub absorbed: Real,
+    /// Bubbles that dissolved completely.
+    pub dissolutions: u64,
+}
+
+/// Froessling's Sherwood number of a sphere, 1.
+pub fn sherwood(reynolds: Real, schmidt: Real) -> Real {
+    2.0 + 0.552 * reynolds.max(0.0).sqrt() * schmidt.max(0.0).cbrt()
+}
+
+/// The share of the still-liquid depletion a slip leaves at the share,
+/// (1 - e^-Pe) / Pe, 1.
+pub fn advected_depletion(peclet: Real) -> Real {
+    if peclet < 1e-6 {
+        1.0 - 0.5 * peclet
+    } else {
+        -(-peclet).exp_m1() / peclet
+    }
+}
+
+/// The self-potential length l of the 3D Wendland C2 kernel with smoothing
+/// length `hk`, m: 1/l = int int W(x) W(y) / |x - y| dx dy, by radial
+/// quadrature of the kernel's potential (Newton's shell theorem).
+pub fn depletion_length(hk: Real) -> Real {
+    let kernel = Kernel::<WendlandC2, 3>::new(1.0);
+    let support = WendlandC2::SUPPORT;
+    let n = 4000;
+    let ds = support / n as Real;
+    // Mass inside s, and int_s^R 4 pi s W ds, at the nodes (trapezoids).
+    let shell = |s: Real| 4.0 * PI * s * s * kernel.w(s);
+    let mut inside = vec![0.0; n + 1];
+    for i in 1..=n {
+        let (s0, s1) = ((i - 1) as Real * ds, i as Real * ds);
+        inside[i] = inside[i - 1] + 0.5 * ds * (shell(s0) + shell(s1));
+    }
+    let mut outside = vec![0.0; n + 1];
+    for i in (0..n).rev() {
+        let (s0, s1) = (i as Real * ds, (i + 1) as Real * ds);
+        outside[i] = outside[i + 1] + 0.5 * ds * 4.0 * PI * (s0 * kernel.w(s0) + s1 * kernel.w(s1));
+    }
+    let potential = |i: usize| {
+        let s = i as Real * ds;
+        if i == 0 {
+            outside[0]
+        } else {
+            inside[i] / s + outside[i]
+        }
+    };
+    let inverse: Real = (1..=n)
+        .map(|i| {
+            let (a, b) = (i - 1, i);
+            0.5 * ds * (shell(a as Real * ds) * potential(a) + shell(b as Real * ds) * potential(b))
+        })
+        .sum();
+    hk / inverse
+}
+
+/// What growth needs of the bath beyond the share's weights.
+pub struct GrowthInputs<'a> {
+    /// The materials' solubility and diffusivity.
+    pub laws: &'a dyn SoluteLaws,
+    /// Number of fluid materials.
+    pub materials: usize,
+    /// Gas-liquid surface tension, N/m.
+    pub surface_tension: Real,
+    /// l / h_k of the share's kernel (`depletion_length(1)`).
+    pub depletion_per_h: Real,
+    /// Each share's smoothing length h_k, m (by bubble).
+    pub smoothing_length: &'a [Real],
+    /// The liquid's viscosity at each bubble, Pa s.
+    pub viscosity: &'a [Real],
+    /// The step, s.
+    pub dt: Real,
+}
+
+/// The gas exchanged in one step.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Transfer {
+    /// Into each bubble, mol/s (negative: dissolving).
+    pub rate: Vec<Real>,
+    /// Into each particle, mol/s: sums to minus the bubbles' rates.
+    pub source: Vec<Real>,
+}
+
+/// The bath at one bubble for growth: C_s, and the share's carrying
+/// particles' weight per material.
+struct Sampled {
+    concentration: Real,
+    weight: Real,
+    per_material: Vec<Real>,
+}
+
+fn carries<const D: usize>(p: &Particles<D>, laws: &dyn SoluteLaws, a: usize) -> bool {
+    p.kind[a] == ParticleKind::Fluid && laws.diffusivity(p.material[a] as usize) > 0.0
+}
+
+/// dn/dt of each bubble and the matching sources on the bath particles.
+pub fn mass_transfer<const D: usize>(
+    bubbles: &[Bubble<D>],
+    shares: &[Share],
+    p: &Particles<D>,
+    input: &GrowthInputs,
+) -> Transfer {
+    let mut out = Transfer {
+        rate: vec![0.0; bubbles.len()],
+        source: Vec::new(),
+    };
+    let Some(n) = p.scalar(DISSOLVED_GAS.name) else {
+        return out;
+    };
+    let eps = p.scalar(GAS_FRACTION_FIELD);
+    let laws = input.laws;
+    let concentration = |a: usize| {
+        let liquid = eps.map_or(1.0, |e| 1.0 - e[a]) * p.mass[a] / p.density[a];
+        n[a] / liquid
+    };
+    let mut sampled = Vec::with_capacity(bubbles.len());
+    for (k, b) in bubbles.iter().enumerate() {
+        let mut s = Sampled {
+            concentration: 0.0,
+            weight: 0.0,
+            per_material: vec![0.0; input.materials],
+        };
+        for &(a, w) in &shares[k].weights {
+            let a = a as usize;
+            if carries(p, laws, a) {
+                s.weight += w;
+                s.concentration += w * concentration(a);
+                s.per_material[p.material[a] as usize] += w;
+            }
+        }
+        if s.weight > 0.0 && b.state == BubbleState::Submerged && b.wetted {
+            s.concentration /= s.weight;
+            out.rate[k] = bubble_rate(b, &s, input, k);
+        }
+        sampled.push(s);
+    }
+    // What the growing bubbles ask of each particle, capped at MAX_DRAIN
+    // of its moles; the dissolving ones give without a cap.
+    let mut drain = vec![0.0; p.len()];
+    for (k, s) in sampled.iter().enumerate() {
+        if out.rate[k] > 0.0 {
+            for &(a, w) in &shares[k].weights {
+                if carries(p, laws, a as usize) {
+                    drain[a as usize] += out.rate[k] * w / s.weight;
+                }
+            }
+        }
+    }
+    let scale: Vec<Real> = drain
+        .iter()
+        .zip(n)
+        .map(|(&d, &n_a)| {
+            if d * input.dt > MAX_DRAIN * n_a {
+                (MAX_DRAIN * n_a.max(0.0) / (d * input.dt)).min(1.0)
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    out.source = vec![0.0; p.len()];
+    for (k, s) in sampled.iter().enumerate() {
+        if out.rate[k] == 0.0 {
+            continue;
+        }
+        let growing = out.rate[k] > 0.0;
+        let mut taken = 0.0;
+        for &(a, w) in &shares[k].weights {
+            let a = a as usize;
+            if carries(p, laws, a) {
+                let each = out.rate[k] * w / s.weight * if growing { scale[a] } else { 1.0 };
+                out.source[a] -= each;
+                taken += each;
+            }
+        }
+        out.rate[k] = taken;
+    }
+    out
+}
+
+/// dn/dt of bubble k before the particles' caps, mol/s.
+fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs, k: usize) -> Real {
+    let laws = input.laws;
+    let r = b.radius;
+    let d = 2.0 * r;
+    let gas_pressure = b.pressure + (D as Real - 1.0) * input.surface_tension / r;
+    let (mut saturation, mut law_weight, mut diffusivity) = (0.0, 0.0, 0.0);
+    for (m, &w) in s.per_material.iter().enumerate() {
+        if w > 0.0 {
+            diffusivity += w * laws.diffusivity(m);
+            if let Some(c) = laws.saturation(m, b.temperature, gas_pressure) {
+                saturation += w * c;
+                law_weight += w;
+            }
+        }
+    }
+    if law_weight <= 0.0 || diffusivity <= 0.0 || r <= 0.0 {
+        return 0.0;
+    }
+    let saturation = saturation / law_weight;
+    let diffusivity = diffusivity / s.weight;
+    let rho = b.liquid_density;
+    let mu = input.viscosity[k];
+    let slip = b.slip.norm();
+    let re = rho * slip * d / mu;
+    let sc = mu / (rho * diffusivity);
+    let kl = sherwood(re, sc) * diffusivity / d;
+    let area = if D == 3 { 4.0 * PI * r * r } else { 2.0 * PI * r };
+    let conductance = kl * area;
+    let correction = if D == 3 {
+        let l = input.depletion_per_h * input.smoothing_length[k];
+        let g = advected_depletion(slip * l / diffusivity) / (4.0 * PI * diffusivity * l);
+        (conductance * g).min(MAX_CORRECTION)
+    } else {
+        0.0
+    };
+    let rate = conductance * (s.concentration - saturation) / (1.0 - correction);
+    // A dissolving bubble gives at most what it holds.
+    rate.max(-b.moles / input.dt)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_still_sphere_has_sherwood_two() {
+        assert_eq!(sherwood(0.0, 1e6), 2.0);
+        // Re = 100, Sc = 1000: 2 + 0.552 * 10 * 10.
+        assert!((sherwood(100.0, 1000.0) - 57.2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_advected_depletion_falls_from_one_as_one_over_peclet() {
+        assert!((advected_depletion(0.0) - 1.0).abs() < 1e-15);
+        assert!((advected_depletion(1e-7) - (1.0 - 0.5e-7)).abs() < 1e-14);
+        assert!((advected_depletion(1.0) - (1.0 - (-1.0f64).exp())).abs() < 1e-15);
+        assert!((advected_depletion(1e4) - 1e-4).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_depletion_length_is_the_kernels_self_potential() {
+        // A uniform ball of radius R has self-potential 6/(5R); the
+        // kernel's lies between that of balls of its support and of half
+        // of it (it is peaked in the centre).
+        let l = depletion_length(1.0);
+        let support = WendlandC2::SUPPORT;
+        let ball = |radius: Real| 5.0 * radius / 6.0;
+        assert!(l < ball(support) && l > ball(0.5 * support), "l = {l}");
+        // Independently, in Fourier space: 1/l = (2/pi) int |W^(k)|^2 dk,
+        // W^(k) = int 4 pi s^2 W(s) sin(ks)/(ks) ds.
+        let kernel = Kernel::<WendlandC2, 3>::new(1.0);
+        let ns = 400;
+        let ds = support / ns as Real;
+        let transform = |k: Real| -> Real {
+            (0..ns)
+                .map(|i| {
+                    let s = (i as Real + 0.5) * ds;
+                    let sinc = if k * s > 0.0 { (k * s).sin() / (k * s) } else { 1.0 };
+                    4.0 * PI * s * s * kernel.w(s) * sinc * ds
+                })
+                .sum()
+        };
+        let (nk, k_max) = (4000, 200.0);
+        let dk = k_max / nk as Real;
+        let inverse: Real = (0..nk)
+            .map(|i| transform((i as Real + 0.5) * dk).powi(2) * dk)
+            .sum::<Real>()
+            * 2.0
+            / PI;
+        assert!((l * inverse - 1.0).abs() < 1e-3, "l = {l}, Fourier 1/l = {inverse}");
+        // It scales with h.
+        assert!((depletion_length(0.01) / (0.01 * l) - 1.0).abs() < 1e-12);
+    }
+}
