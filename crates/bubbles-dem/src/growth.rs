@@ -35,7 +35,7 @@
 //! point sink, exp(-U (rho - x) / (2 D)) / (4 pi D rho), is
 //! g(Pe) = (1 - e^-Pe) / Pe of the still one, Pe = U l / D_l (real baths,
 //! D ~ 1e-9 m^2/s, have Pe ~ 1e6 and no correction). k_L A G is capped at
-//! 1/2 (a bubble as large as its share). In 2D the depletion of a line
+//! `MAX_CORRECTION` (a bubble nearly as large as its share). In 2D the depletion of a line
 //! sink has no steady state, and no correction is made.
 //!
 //! A particle gives at most `MAX_DRAIN` of its moles in one step to the
@@ -52,8 +52,12 @@ use std::f64::consts::PI;
 /// The largest share of its dissolved gas a particle gives in one step.
 pub const MAX_DRAIN: Real = 0.5;
 
-/// The largest k_L A G of the undisturbed-concentration correction.
-pub const MAX_CORRECTION: Real = 0.5;
+/// The largest k_L A G of the undisturbed-concentration correction. A
+/// still bubble has k_L A G = r / l, and with the share's smoothing length
+/// f max(h, r) at most 1 / (0.931 f): 0.54 at the default f = 2. The cap
+/// binds only below f = 1.43, where the share is hardly wider than the
+/// bubble.
+pub const MAX_CORRECTION: Real = 0.75;
 
 /// The gas the bubbles have exchanged with the dissolved gas.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -267,7 +271,11 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
     let re = rho * slip * d / mu;
     let sc = mu / (rho * diffusivity);
     let kl = sherwood(re, sc) * diffusivity / d;
-    let area = if D == 3 { 4.0 * PI * r * r } else { 2.0 * PI * r };
+    let area = if D == 3 {
+        4.0 * PI * r * r
+    } else {
+        2.0 * PI * r
+    };
     let conductance = kl * area;
     let correction = if D == 3 {
         let l = input.depletion_per_h * input.smoothing_length[k];
@@ -284,6 +292,121 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One material: Henry with C_sat = k p, diffusivity `d`.
+    struct Henry {
+        k: Real,
+        d: Real,
+    }
+
+    impl SoluteLaws for Henry {
+        fn saturation(&self, _m: usize, _t: Real, p: Real) -> Option<Real> {
+            Some(self.k * p)
+        }
+        fn diffusivity(&self, _m: usize) -> Real {
+            self.d
+        }
+    }
+
+    /// Four bath particles of 1e-6 m^3 holding `moles` each, and one wall
+    /// particle, two bubbles sharing the first three.
+    fn bath(moles: Real) -> (Particles<3>, Vec<Bubble<3>>, Vec<Share>) {
+        let mut p = Particles::<3>::default();
+        for a in 0..5 {
+            let kind = if a < 4 {
+                ParticleKind::Fluid
+            } else {
+                ParticleKind::Boundary
+            };
+            let x = sph_fluid::Vector::<3>::new(a as Real * 0.01, 0.0, 0.0);
+            p.push(kind, 0, 1e-3, x, x * 0.0, 1000.0, x * 0.0);
+        }
+        let i = p.add_scalar(DISSOLVED_GAS.name);
+        p.scalars[i].values = vec![moles; 5];
+        let mut bubbles = Vec::new();
+        for id in 0..2 {
+            let mut b = Bubble::<3>::new(id, p.position[1], 1e-3, 1773.0, 1e5);
+            b.wetted = true;
+            b.liquid_density = 1000.0;
+            bubbles.push(b);
+        }
+        let share = Share {
+            weights: vec![(0, 0.25), (1, 0.5), (2, 0.125), (4, 0.125)],
+            kernel_sum: 1.0,
+        };
+        (p, bubbles, vec![share.clone(), share])
+    }
+
+    fn inputs<'a>(laws: &'a Henry, h: &'a [Real], mu: &'a [Real], dt: Real) -> GrowthInputs<'a> {
+        GrowthInputs {
+            laws,
+            materials: 1,
+            surface_tension: 0.0,
+            depletion_per_h: depletion_length(1.0),
+            smoothing_length: h,
+            viscosity: mu,
+            dt,
+        }
+    }
+
+    #[test]
+    fn what_the_bubbles_take_the_bath_gives_and_no_particle_gives_more_than_half() {
+        let laws = Henry { k: 1e-5, d: 1.0 };
+        let (h, mu) = ([0.02; 2], [0.3; 2]);
+        // Supersaturated (C = 10 against C_sat = 1 mol/m^3) with a long
+        // step: the caps bind.
+        let (p, bubbles, shares) = bath(1e-5);
+        let dt = 1.0;
+        let t = mass_transfer(&bubbles, &shares, &p, &inputs(&laws, &h, &mu, dt));
+        let taken: Real = t.rate.iter().sum();
+        let given: Real = t.source.iter().sum();
+        assert!(taken > 0.0);
+        assert!((taken + given).abs() < 1e-15 * taken, "{taken} vs {given}");
+        for a in 0..4 {
+            assert!(
+                -t.source[a] * dt <= MAX_DRAIN * 1e-5 * (1.0 + 1e-12),
+                "particle {a}"
+            );
+        }
+        assert_eq!(t.source[3], 0.0, "outside the shares");
+        assert_eq!(t.source[4], 0.0, "a wall carries none");
+        // Uncapped (a short step), the rate is the law's with the
+        // correction: C_s is the carriers' mean, 10 mol/m^3.
+        let t = mass_transfer(&bubbles, &shares, &p, &inputs(&laws, &h, &mu, 1e-9));
+        let b = &bubbles[0];
+        let conductance = 4.0 * PI * b.radius * 1.0;
+        let l = depletion_length(0.02);
+        let expect = conductance * (10.0 - 1.0) / (1.0 - b.radius / l);
+        assert!(
+            (t.rate[0] / expect - 1.0).abs() < 1e-12,
+            "{} vs {expect}",
+            t.rate[0]
+        );
+    }
+
+    #[test]
+    fn a_bubble_in_a_gas_free_bath_gives_at_most_its_own_gas() {
+        let laws = Henry { k: 1e-5, d: 1.0 };
+        let (h, mu) = ([0.02; 2], [0.3; 2]);
+        let (p, bubbles, shares) = bath(0.0);
+        let dt = 10.0;
+        let t = mass_transfer(&bubbles, &shares, &p, &inputs(&laws, &h, &mu, dt));
+        for (b, &q) in bubbles.iter().zip(&t.rate) {
+            assert!(q < 0.0);
+            assert!(
+                (q * dt + b.moles).abs() < 1e-15 * b.moles,
+                "all of it, no more"
+            );
+        }
+        let given: Real = t.source.iter().sum();
+        let taken: Real = t.rate.iter().sum();
+        assert!((taken + given).abs() < 1e-15 * taken.abs());
+        // A foam bubble exchanges nothing.
+        let mut foam = bubbles.clone();
+        foam[0].state = BubbleState::Foam;
+        let t = mass_transfer(&foam, &shares, &p, &inputs(&laws, &h, &mu, dt));
+        assert_eq!(t.rate[0], 0.0);
+    }
 
     #[test]
     fn the_still_sphere_has_sherwood_two() {
@@ -318,7 +441,11 @@ mod tests {
             (0..ns)
                 .map(|i| {
                     let s = (i as Real + 0.5) * ds;
-                    let sinc = if k * s > 0.0 { (k * s).sin() / (k * s) } else { 1.0 };
+                    let sinc = if k * s > 0.0 {
+                        (k * s).sin() / (k * s)
+                    } else {
+                        1.0
+                    };
                     4.0 * PI * s * s * kernel.w(s) * sinc * ds
                 })
                 .sum()
@@ -330,7 +457,10 @@ mod tests {
             .sum::<Real>()
             * 2.0
             / PI;
-        assert!((l * inverse - 1.0).abs() < 1e-3, "l = {l}, Fourier 1/l = {inverse}");
+        assert!(
+            (l * inverse - 1.0).abs() < 1e-3,
+            "l = {l}, Fourier 1/l = {inverse}"
+        );
         // It scales with h.
         assert!((depletion_length(0.01) / (0.01 * l) - 1.0).abs() < 1e-12);
     }

@@ -570,6 +570,58 @@ fn bubble_runs_close_the_ledger_and_resume_bit_for_bit() {
     let _ = std::fs::remove_dir_all(&split);
 }
 
+/// Bubbles rising through a supersaturated bath take up its dissolved gas:
+/// both ledgers close with the exchange, the gas in all its forms is kept,
+/// and a resumed run is the straight one bit for bit.
+#[cfg(feature = "gas")]
+#[test]
+fn growing_bubbles_close_both_ledgers_and_resume_bit_for_bit() {
+    let scene = |end| {
+        bubble_scene(end, "[dissolved_gas]\ntemperature = 1773.0\n")
+            .replacen("foam_lifetime = 0.02\n", "foam_lifetime = 0.02\nmass_transfer = true\n", 1)
+            .replacen(
+                "cavitation_pressure = 0.0\n",
+                "cavitation_pressure = 0.0\ngas_diffusivity = 1e-5\nsolubility = { law = \"henry\", constant = 1e-5 }\n",
+                1,
+            )
+            .replacen("hi = [0.3, 0.08]\n", "hi = [0.3, 0.08]\ndissolved_gas = 20.0\n", 1)
+    };
+    let (straight, split, a, b) = straight_and_resumed("growing", scene, 0.1, 0.2);
+    assert!(
+        particle_bits(&a) == particle_bits(&b),
+        "resumed particle state differs"
+    );
+    assert_eq!(a.phases, b.phases, "resumed bubble state differs");
+    assert_eq!(
+        a.transports, b.transports,
+        "resumed dissolved state differs"
+    );
+    let col = last_diagnostics(&straight);
+    let (injected, absorbed, held, vented) = (
+        col("bubble_gas_injected"),
+        col("bubble_gas_absorbed"),
+        col("bubble_gas_in_bubbles"),
+        col("bubble_gas_vented"),
+    );
+    assert!(absorbed > 0.1 * injected, "{absorbed} of {injected}");
+    assert!(
+        (injected + absorbed - held - vented).abs() <= 1e-12 * injected,
+        "{injected} {absorbed} {held} {vented}"
+    );
+    let (dissolved, fed, error) = (
+        col("dissolved_gas"),
+        col("dissolved_fed"),
+        col("dissolved_ledger_error"),
+    );
+    assert!(
+        (fed + absorbed).abs() <= 1e-12 * absorbed,
+        "{fed} {absorbed}"
+    );
+    assert!(error.abs() <= 1e-12 * dissolved, "{error}");
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
+}
+
 #[test]
 fn bubble_scene_errors_name_the_key_and_line() {
     let bad = |extra: &str| {

@@ -1019,6 +1019,31 @@ hi = [0.3, 0.2]
         assert!(e.contains("fluid_block[0].dissolved_gas"), "{e}");
     }
 
+    #[cfg(all(feature = "gas", feature = "bubbles"))]
+    #[test]
+    fn bubble_mass_transfer_needs_the_dissolved_gas_and_a_solubility() {
+        let bubbles = "\n[bubbles]\nmass_transfer = true\ntemperature = 1800.0\n";
+        let e = err(&(GOOD.to_owned() + bubbles));
+        assert!(
+            e.contains("bubbles.mass_transfer") && e.contains("[dissolved_gas]"),
+            "{e}"
+        );
+        let with = |extra: &str| {
+            GOOD.replace(
+                "sound_speed = 20.0",
+                &format!("sound_speed = 20.0\n{extra}"),
+            ) + bubbles
+                + "[dissolved_gas]\ntemperature = 1800.0\n"
+        };
+        let e = err(&with("gas_diffusivity = 1e-9").replace("temperature = 1800.0\n", ""));
+        assert!(
+            e.contains("bubbles.mass_transfer") && e.contains("solubility"),
+            "{e}"
+        );
+        let henry = "gas_diffusivity = 1e-9\nsolubility = { law = \"henry\", constant = 1e-4 }";
+        LoadedScene::from_str(&with(henry), Path::new("s.toml")).unwrap();
+    }
+
     #[test]
     fn good_scene_loads() {
         LoadedScene::from_str(GOOD, Path::new("s.toml")).unwrap();

@@ -1,6 +1,7 @@
 //! The validation cases. Each file is one reference solution.
 
 pub mod bookkeeping;
+pub mod bubble_growth;
 pub mod bubbles;
 pub mod channel;
 pub mod dam_break;
@@ -54,6 +55,7 @@ pub fn all() -> Vec<Case> {
         stefan::CASE_ST1,
         heat_energy::CASE,
         dissolved_gas::CASE,
+        bubble_growth::CASE,
         heat_flux::CASE,
         frozen_shell::CASE,
         frozen_shell_moving::CASE,
