@@ -10,15 +10,24 @@ pub enum BubbleState {
     Submerged,
     /// At the free surface, in the foam: it bursts when its lifetime ends.
     Foam,
+    /// Held on the solid where it nucleated, until it reaches its
+    /// detachment diameter (nucleation.rs).
+    Attached,
 }
 
 impl BubbleState {
-    /// 0 submerged, 1 foam (for the tables and frames).
+    /// 0 submerged, 1 foam, 2 attached (for the tables and frames).
     pub fn code(self) -> Real {
         match self {
             BubbleState::Submerged => 0.0,
             BubbleState::Foam => 1.0,
+            BubbleState::Attached => 2.0,
         }
+    }
+
+    /// In the bath, rising or held: its share is whole, it exchanges gas.
+    pub fn in_bath(self) -> bool {
+        !matches!(self, BubbleState::Foam)
     }
 }
 

@@ -21,6 +21,70 @@ pub enum LifetimeDistribution {
     Fixed,
 }
 
+/// `[bubbles.nucleation]`: bubbles born from gas cavities on the solid
+/// surfaces the bath wets (nucleation.rs).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NucleationConfig {
+    /// Mouth radius r_c of the surfaces' gas cavities, m: a bubble is born
+    /// with it, and its Laplace pressure sets the supersaturation a site
+    /// needs (1e-4).
+    #[serde(default = "default_cavity_radius")]
+    pub cavity_radius: Real,
+    /// Active cavities per area of wetted solid surface, 1/m^2 (per
+    /// length in 2D, 1/m).
+    pub site_density: Real,
+    /// The gas's contact angle on the solid, degrees: it sets the Fritz
+    /// detachment diameter (90).
+    #[serde(default = "default_contact_angle")]
+    pub contact_angle: Real,
+    /// Sites on the walls (the tank and `[[wall]]`s).
+    #[serde(default = "yes")]
+    pub on_walls: bool,
+    /// Sites on the pellets.
+    #[serde(default = "yes")]
+    pub on_pellets: bool,
+}
+
+fn default_cavity_radius() -> Real {
+    1e-4
+}
+fn default_contact_angle() -> Real {
+    90.0
+}
+
+impl NucleationConfig {
+    /// Range checks; keys relative to `[bubbles.nucleation]`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        finite_positive(
+            "cavity_radius",
+            self.cavity_radius,
+            "the cavity mouth radius (m)",
+        )?;
+        finite_positive(
+            "site_density",
+            self.site_density,
+            "the site density (1/m^2, 1/m in 2D)",
+        )?;
+        if !(self.contact_angle.is_finite()
+            && self.contact_angle > 0.0
+            && self.contact_angle < 180.0)
+        {
+            return Err(ConfigError::new(
+                "contact_angle",
+                format!("must lie in (0, 180) degrees, got {}", self.contact_angle),
+            ));
+        }
+        if !(self.on_walls || self.on_pellets) {
+            return Err(ConfigError::new(
+                "on_walls",
+                "with `on_pellets` also false there is no surface to nucleate on".to_owned(),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// `[bubbles]`: discrete bubbles.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -122,6 +186,10 @@ pub struct BubbleConfig {
     /// solubility law.
     #[serde(default)]
     pub mass_transfer: bool,
+    /// `[bubbles.nucleation]`: bubbles born on the solid surfaces from the
+    /// dissolved gas (nucleation.rs); needs `mass_transfer`.
+    #[serde(default)]
+    pub nucleation: Option<NucleationConfig>,
     /// Seed of the foam's lifetimes, 1.
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -209,6 +277,7 @@ impl Default for BubbleConfig {
             lift: false,
             self_induced_correction: false,
             mass_transfer: false,
+            nucleation: None,
             seed: default_seed(),
         }
     }
@@ -289,6 +358,16 @@ impl BubbleConfig {
             self.swelling_rate,
             "the swelling rate (1/s)",
         )?;
+        if let Some(n) = &self.nucleation {
+            n.validate().map_err(|e| e.within("nucleation"))?;
+            if !self.mass_transfer {
+                return Err(ConfigError::new(
+                    "nucleation",
+                    "a nucleated bubble grows by mass transfer: set `mass_transfer = true`"
+                        .to_owned(),
+                ));
+            }
+        }
         Ok(())
     }
 }

@@ -41,7 +41,7 @@
 //! A particle gives at most `MAX_DRAIN` of its moles in one step to the
 //! bubbles around it, and a bubble can dissolve at most its own moles.
 
-use crate::bubble::{Bubble, BubbleState};
+use crate::bubble::Bubble;
 use crate::share::Share;
 use serde::{Deserialize, Serialize};
 use sph_fluid::fields::DISSOLVED_GAS;
@@ -67,6 +67,12 @@ pub struct GrowthLedger {
     pub absorbed: Real,
     /// Bubbles that dissolved completely.
     pub dissolutions: u64,
+    /// Moles taken from the bath into new bubbles on the surfaces.
+    pub nucleated: Real,
+    /// Bubbles born on the surfaces.
+    pub nucleations: u64,
+    /// Held bubbles that reached their detachment diameter.
+    pub detachments: u64,
 }
 
 /// Froessling's Sherwood number of a sphere, 1.
@@ -148,16 +154,80 @@ pub struct Transfer {
     pub source: Vec<Real>,
 }
 
-/// The bath at one bubble for growth: C_s, and the share's carrying
-/// particles' weight per material.
-struct Sampled {
-    concentration: Real,
-    weight: Real,
-    per_material: Vec<Real>,
+/// The dissolved gas at a point, read over a share: C_s, and the share's
+/// carrying particles' weight per material.
+pub(crate) struct Sampled {
+    /// mol/m^3 of liquid (the carriers' weighted mean).
+    pub concentration: Real,
+    /// The carriers' sum of weights, 1 (0: none in reach).
+    pub weight: Real,
+    pub per_material: Vec<Real>,
 }
 
-fn carries<const D: usize>(p: &Particles<D>, laws: &dyn SoluteLaws, a: usize) -> bool {
+pub(crate) fn carries<const D: usize>(p: &Particles<D>, laws: &dyn SoluteLaws, a: usize) -> bool {
     p.kind[a] == ParticleKind::Fluid && laws.diffusivity(p.material[a] as usize) > 0.0
+}
+
+/// C = n / V_l of particle a, mol/m^3 of liquid.
+pub(crate) fn concentration<const D: usize>(p: &Particles<D>, n: &[Real], a: usize) -> Real {
+    let eps = p.scalar(GAS_FRACTION_FIELD);
+    let liquid = eps.map_or(1.0, |e| 1.0 - e[a]) * p.mass[a] / p.density[a];
+    n[a] / liquid
+}
+
+/// The dissolved gas over `share`'s carrying particles.
+pub(crate) fn sample<const D: usize>(
+    share: &Share,
+    p: &Particles<D>,
+    n: &[Real],
+    laws: &dyn SoluteLaws,
+    materials: usize,
+) -> Sampled {
+    let mut s = Sampled {
+        concentration: 0.0,
+        weight: 0.0,
+        per_material: vec![0.0; materials],
+    };
+    for &(a, w) in &share.weights {
+        let a = a as usize;
+        if carries(p, laws, a) {
+            s.weight += w;
+            s.concentration += w * concentration(p, n, a);
+            s.per_material[p.material[a] as usize] += w;
+        }
+    }
+    if s.weight > 0.0 {
+        s.concentration /= s.weight;
+    }
+    s
+}
+
+/// The carriers' saturation at `temperature` (K) under gas pressure
+/// `pressure` (Pa), over the materials with a law, mol/m^3 (None: none
+/// has one).
+pub(crate) fn saturation(
+    s: &Sampled,
+    laws: &dyn SoluteLaws,
+    temperature: Real,
+    pressure: Real,
+) -> Option<Real> {
+    let (mut sum, mut weight) = (0.0, 0.0);
+    for (m, &w) in s.per_material.iter().enumerate() {
+        if w > 0.0 {
+            if let Some(c) = laws.saturation(m, temperature, pressure) {
+                sum += w * c;
+                weight += w;
+            }
+        }
+    }
+    (weight > 0.0).then(|| sum / weight)
+}
+
+/// The gas pressure inside a bubble of radius r in liquid at `pressure`:
+/// plus the Laplace pressure, 2 sigma / r (sphere) or sigma / r (2D
+/// cylinder), Pa.
+pub fn gas_pressure(pressure: Real, surface_tension: Real, radius: Real, dimension: usize) -> Real {
+    pressure + (dimension as Real - 1.0) * surface_tension / radius
 }
 
 /// dn/dt of each bubble and the matching sources on the bath particles.
@@ -174,29 +244,11 @@ pub fn mass_transfer<const D: usize>(
     let Some(n) = p.scalar(DISSOLVED_GAS.name) else {
         return out;
     };
-    let eps = p.scalar(GAS_FRACTION_FIELD);
     let laws = input.laws;
-    let concentration = |a: usize| {
-        let liquid = eps.map_or(1.0, |e| 1.0 - e[a]) * p.mass[a] / p.density[a];
-        n[a] / liquid
-    };
     let mut sampled = Vec::with_capacity(bubbles.len());
     for (k, b) in bubbles.iter().enumerate() {
-        let mut s = Sampled {
-            concentration: 0.0,
-            weight: 0.0,
-            per_material: vec![0.0; input.materials],
-        };
-        for &(a, w) in &shares[k].weights {
-            let a = a as usize;
-            if carries(p, laws, a) {
-                s.weight += w;
-                s.concentration += w * concentration(a);
-                s.per_material[p.material[a] as usize] += w;
-            }
-        }
-        if s.weight > 0.0 && b.state == BubbleState::Submerged && b.wetted {
-            s.concentration /= s.weight;
+        let s = sample(&shares[k], p, n, laws, input.materials);
+        if s.weight > 0.0 && b.state.in_bath() && b.wetted {
             out.rate[k] = bubble_rate(b, &s, input, k);
         }
         sampled.push(s);
@@ -249,22 +301,20 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
     let laws = input.laws;
     let r = b.radius;
     let d = 2.0 * r;
-    let gas_pressure = b.pressure + (D as Real - 1.0) * input.surface_tension / r;
-    let (mut saturation, mut law_weight, mut diffusivity) = (0.0, 0.0, 0.0);
-    for (m, &w) in s.per_material.iter().enumerate() {
-        if w > 0.0 {
-            diffusivity += w * laws.diffusivity(m);
-            if let Some(c) = laws.saturation(m, b.temperature, gas_pressure) {
-                saturation += w * c;
-                law_weight += w;
-            }
-        }
-    }
-    if law_weight <= 0.0 || diffusivity <= 0.0 || r <= 0.0 {
+    if r <= 0.0 {
         return 0.0;
     }
-    let saturation = saturation / law_weight;
-    let diffusivity = diffusivity / s.weight;
+    let p_gas = gas_pressure(b.pressure, input.surface_tension, r, D);
+    let Some(saturation) = saturation(s, laws, b.temperature, p_gas) else {
+        return 0.0;
+    };
+    let diffusivity = s
+        .per_material
+        .iter()
+        .enumerate()
+        .map(|(m, &w)| w * laws.diffusivity(m))
+        .sum::<Real>()
+        / s.weight;
     let rho = b.liquid_density;
     let mu = input.viscosity[k];
     let slip = b.slip.norm();
@@ -292,6 +342,7 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bubble::BubbleState;
 
     /// One material: Henry with C_sat = k p, diffusivity `d`.
     struct Henry {

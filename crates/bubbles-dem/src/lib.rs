@@ -18,13 +18,14 @@ pub mod events;
 pub mod grid;
 pub mod growth;
 pub mod lift;
+pub mod nucleation;
 pub mod phase;
 pub mod self_induced;
 pub mod share;
 pub mod source;
 
 pub use bubble::{Bubble, BubbleState};
-pub use config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution};
+pub use config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution, NucleationConfig};
 pub use contact::SpringDashpot;
 pub use drag::{
     DragClosure, DragLaw, Liquid, SchillerNaumann, SwarmCorrection, Tomiyama, terminal_speed,

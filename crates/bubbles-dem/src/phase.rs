@@ -44,7 +44,11 @@ use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
 use crate::drag::{Liquid, drag_per_slip, sphere_volume};
 use crate::events::{Film, daughter_radius, drainage_time, split_energy};
 use crate::grid::CellGrid;
-use crate::growth::{GrowthInputs, GrowthLedger, mass_transfer};
+use crate::growth::{GrowthInputs, GrowthLedger, MAX_DRAIN, mass_transfer};
+use crate::nucleation::{
+    Site, find_particle, fritz_diameter, held_centre, outward_normal, reconcile,
+    surface_particles,
+};
 use crate::lift::{horizontal_eotvos, slip_cross_vorticity, tomiyama_lift_coefficient};
 use crate::self_induced::{SelfInducedMobility, displacement_coupling, undisturbed_slip};
 use crate::share::{
@@ -102,6 +106,10 @@ const PARALLEL_GRAIN: usize = 64;
 /// few per cent at the support's edge where it is small. Finding them
 /// every step cost 0.6 of the bubble phase (2,000 bubbles, 2D).
 pub const SHARE_SKIN: Real = 0.02;
+
+/// Mixed into the seed for the draw of the nucleation sites, so that it is
+/// a stream of its own.
+const SITE_STREAM: u64 = 0x5ee_d51e;
 
 /// Passes of the projection that puts a bubble back out of a pellet.
 const PROJECTION_PASSES: usize = 4;
@@ -192,8 +200,10 @@ struct Saved<const D: usize> {
     share_origin: Vec<ShareOrigin<D>>,
     shares_fresh: bool,
     marks_due: bool,
-    /// Last, so that a checkpoint without it is refused as too short.
+    /// Last, so that a checkpoint without them is refused as too short.
     growth: GrowthLedger,
+    sites: Vec<Site<D>>,
+    sites_drawn: bool,
 }
 
 /// The discrete bubbles of a run.
@@ -243,6 +253,11 @@ pub struct BubblePhase<const D: usize> {
     /// mass transfer).
     growth_rate: Vec<Real>,
     growth: GrowthLedger,
+    /// The surfaces' cavities (nucleation.rs), drawn at the first exchange.
+    sites: Vec<Site<D>>,
+    sites_drawn: bool,
+    /// The Fritz diameter d_F at which a held bubble detaches, m.
+    detach_diameter: Real,
     lost: Option<PhaseError>,
 }
 
@@ -258,6 +273,15 @@ impl<const D: usize> BubblePhase<D> {
         bath_viscosity: Real,
     ) -> Self {
         let lifetimes = ChaCha8Rng::seed_from_u64(config.seed);
+        // The gas's density is left out of the Fritz balance (1e-4 of the bath's).
+        let detach_diameter = config.nucleation.as_ref().map_or(Real::INFINITY, |n| {
+            fritz_diameter(
+                n.contact_angle,
+                config.surface_tension,
+                gravity.norm(),
+                bath_density,
+            )
+        });
         let mobility = (config.two_way && config.self_induced_correction)
             .then(|| SelfInducedMobility::wendland(D));
         Self {
@@ -295,6 +319,9 @@ impl<const D: usize> BubblePhase<D> {
             depletion_per_h: 0.0,
             growth_rate: Vec::new(),
             growth: GrowthLedger::default(),
+            sites: Vec::new(),
+            sites_drawn: false,
+            detach_diameter,
             lost: None,
         }
     }
@@ -389,7 +416,7 @@ impl<const D: usize> BubblePhase<D> {
     /// only the submerged part of a foam bubble.
     fn shared_volume(&self, b: &Bubble<D>) -> Real {
         let submerged = match b.state {
-            BubbleState::Submerged => 1.0,
+            BubbleState::Submerged | BubbleState::Attached => 1.0,
             BubbleState::Foam => b.kernel_sum.clamp(0.0, 1.0),
         };
         b.share * submerged * b.volume()
@@ -965,6 +992,162 @@ impl<const D: usize> BubblePhase<D> {
         self.growth_rate.clear();
     }
 
+    /// Held bubbles at their Fritz diameter let go and rise.
+    fn detach(&mut self) {
+        for b in &mut self.bubbles {
+            if b.state == BubbleState::Attached && 2.0 * b.radius >= self.detach_diameter {
+                b.state = BubbleState::Submerged;
+                self.growth.detachments += 1;
+            }
+        }
+    }
+
+    /// Draws the sites at the first call; then finds each site's particle
+    /// and normal, and puts each held bubble on its site, at its velocity.
+    fn hold_attached(&mut self, ctx: &StepContext<D>) {
+        let Some(n) = &self.config.nucleation else {
+            return;
+        };
+        let p = ctx.particles;
+        let domain = ctx.domain();
+        let spacing = ctx.config.spacing;
+        if !self.sites_drawn {
+            let mut surface: Vec<(u64, usize)> = surface_particles(
+                p,
+                ctx.neighbours,
+                domain,
+                spacing,
+                n.on_walls,
+                n.on_pellets,
+            )
+            .into_iter()
+            .map(|a| (p.id[a], a))
+            .collect();
+            // In id order: the draw does not depend on the particles' order.
+            surface.sort_unstable();
+            let chance = (n.site_density * spacing.powi(D as i32 - 1)).min(1.0);
+            let mut rng = ChaCha8Rng::seed_from_u64(self.config.seed ^ SITE_STREAM);
+            for (id, a) in surface {
+                if rng.random::<Real>() < chance {
+                    self.sites.push(Site {
+                        particle: id,
+                        index: a,
+                        normal: outward_normal(p, ctx.neighbours, domain, spacing, a),
+                        bubble: None,
+                    });
+                }
+            }
+            self.sites_drawn = true;
+        }
+        for s in &mut self.sites {
+            if let Some(a) = find_particle(p, s.particle, s.index) {
+                s.index = a;
+                let normal = outward_normal(p, ctx.neighbours, domain, spacing, a);
+                // Out of the bath (a pellet lifted clear) it keeps the last.
+                if normal != Vector::<D>::zeros() {
+                    s.normal = normal;
+                }
+            }
+        }
+        reconcile(&mut self.sites, &mut self.bubbles);
+        for s in &self.sites {
+            let Some(id) = s.bubble else { continue };
+            if let Some(b) = self.bubbles.iter_mut().find(|b| b.id == id) {
+                b.position = held_centre(p, s.index, &s.normal, spacing, b.radius);
+                domain.wrap(&mut b.position);
+                b.velocity = p.velocity[s.index];
+            }
+        }
+    }
+
+    /// A bubble of the cavities' radius at each free site whose bath can
+    /// feed it (nucleation.rs), its gas taken from the site's fluid
+    /// neighbours with their kernel weights into `source` (mol/s).
+    fn nucleate(&mut self, ctx: &StepContext<D>, source: &mut [Real]) {
+        let (Some(nc), Some((laws, materials))) = (&self.config.nucleation, &self.solutes) else {
+            return;
+        };
+        let p = ctx.particles;
+        let Some(n) = p.scalar(DISSOLVED_GAS.name) else {
+            return;
+        };
+        let temperature_field = p.scalar(TEMPERATURE);
+        let (rc, dt, spacing) = (nc.cavity_radius, ctx.dt, ctx.config.spacing);
+        let mut born = Vec::new();
+        for (i, site) in self.sites.iter().enumerate() {
+            let a = site.index;
+            if site.bubble.is_some() || p.id.get(a) != Some(&site.particle) {
+                continue;
+            }
+            // The site's fluid neighbours, weighted V_b W_ab.
+            let pairs = ctx.neighbours.of(a);
+            let mut share = Share::default();
+            for k in 0..pairs.len() {
+                let b = pairs.index[k] as usize;
+                if p.kind[b] == ParticleKind::Fluid {
+                    let w = p.mass[b] / p.density[b] * pairs.w[k];
+                    share.weights.push((b as u32, w));
+                    share.kernel_sum += w;
+                }
+            }
+            if share.kernel_sum <= 0.0 {
+                continue;
+            }
+            for (_, w) in &mut share.weights {
+                *w /= share.kernel_sum;
+            }
+            let sampled = crate::growth::sample(&share, p, n, laws.as_ref(), *materials);
+            if sampled.weight <= 0.0 {
+                continue;
+            }
+            let liquid = self.config.ambient_pressure + interpolate(&share, |b| p.pressure[b]).max(0.0);
+            let t = match (temperature_field, self.config.temperature) {
+                (Some(t), _) => interpolate(&share, |b| t[b]),
+                (None, Some(t)) => t,
+                (None, None) => Real::NAN,
+            };
+            let p_gas = crate::growth::gas_pressure(liquid, self.config.surface_tension, rc, D);
+            let Some(c_sat) = crate::growth::saturation(&sampled, laws.as_ref(), t, p_gas) else {
+                continue;
+            };
+            if !(t.is_finite() && sampled.concentration > c_sat) {
+                continue;
+            }
+            // Its size by the ideal gas at the liquid's pressure, as every
+            // bubble's here.
+            let moles = moles_in(rc, t, liquid, D);
+            let carriers: Vec<(usize, Real)> = share
+                .weights
+                .iter()
+                .map(|&(b, w)| (b as usize, w))
+                .filter(|&(b, _)| crate::growth::carries(p, laws.as_ref(), b))
+                .collect();
+            let enough = carriers.iter().all(|&(b, w)| {
+                let already = (-source[b] * dt).max(0.0);
+                moles * w / sampled.weight + already <= MAX_DRAIN * n[b]
+            });
+            if !enough {
+                continue;
+            }
+            for &(b, w) in &carriers {
+                source[b] -= moles * w / sampled.weight / dt;
+            }
+            let centre = held_centre(p, a, &site.normal, spacing, rc);
+            born.push((i, centre, p.velocity[a], t, liquid, moles));
+        }
+        for (i, mut centre, velocity, t, liquid, moles) in born {
+            ctx.domain().wrap(&mut centre);
+            self.add_bubble(centre, velocity, rc, t, liquid, false);
+            let b = self.bubbles.last_mut().expect("just added");
+            b.moles = moles;
+            b.state = BubbleState::Attached;
+            self.sites[i].bubble = Some(b.id);
+            self.growth_rate.push(0.0);
+            self.growth.nucleated += moles;
+            self.growth.nucleations += 1;
+        }
+    }
+
     fn foam_and_bursts(&mut self, dt: Real) {
         let threshold = self.config.foam_threshold;
         let mut vented = 0.0;
@@ -979,6 +1162,7 @@ impl<const D: usize> BubblePhase<D> {
                     }
                 }
                 BubbleState::Foam => b.foam_age += dt,
+                BubbleState::Attached => {}
             }
         }
         for i in joined {
@@ -1206,6 +1390,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let p = ctx.particles;
         let domain = ctx.domain();
         self.last_h = ctx.h();
+        if self.config.nucleation.is_some() {
+            self.hold_attached(ctx);
+        }
         // The fluid re-sorts its particles between `drift` and here every
         // `resort_interval` steps: then the shares point at other particles.
         if !self.shares_fresh || !self.shares_match(p) {
@@ -1291,6 +1478,21 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             })
             .collect();
         let growing = self.config.mass_transfer && self.solutes.is_some();
+        // The site particle holding each attached bubble.
+        let held_at: Vec<Option<usize>> = self
+            .bubbles
+            .iter()
+            .map(|b| {
+                (b.state == BubbleState::Attached)
+                    .then(|| {
+                        self.sites
+                            .iter()
+                            .find(|s| s.bubble == Some(b.id))
+                            .map(|s| s.index)
+                    })
+                    .flatten()
+            })
+            .collect();
         let mut viscosity_at = Vec::with_capacity(if growing { self.bubbles.len() } else { 0 });
         for (k, contact_k) in contact.iter().enumerate() {
             let b = &mut self.bubbles[k];
@@ -1318,7 +1520,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let volume = b.volume();
             let rho = b.liquid_density;
             let submerged = match b.state {
-                BubbleState::Submerged => 1.0,
+                BubbleState::Submerged | BubbleState::Attached => 1.0,
                 // Buoyant while more than its rest share is submerged,
                 // pulled back below it (the weight of its films, which hold
                 // the foam on the bath): it rests with that share in the
@@ -1376,7 +1578,12 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let gas_mass = b.moles * self.config.molar_mass;
             let m_eff = effective_mass(&self.config, b);
             let added = b.liquid_acceleration * (ca * rho * volume);
-            let acc = (pressure_force + drag + lift_force + contact_k + added) / m_eff;
+            let acc = if held_at[k].is_some() {
+                // Held: the solid takes what would move it.
+                Vector::<D>::zeros()
+            } else {
+                (pressure_force + drag + lift_force + contact_k + added) / m_eff
+            };
             b.acceleration = acc;
             let added_mass_force = (b.liquid_acceleration - acc) * (ca * rho * volume);
             self.force_scale +=
@@ -1388,14 +1595,27 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             // its reach: handing them all back flung those particles out
             // of the bath (the 2D scene stopped at 2.6 s).
             let coupled = match b.state {
-                BubbleState::Submerged => 1.0,
+                BubbleState::Submerged | BubbleState::Attached => 1.0,
                 BubbleState::Foam => b.kernel_sum.clamp(0.0, 1.0),
             };
             let reaction = (contact_k - acc * gas_mass) * coupled;
             if two_way {
+                // The bath takes -(F_p + F_D + F_L + F_AM) = contact - m_g a.
+                // A held bubble's solid takes F_p + F_D + F_L + F_AM + contact,
+                // so the bath gets -(that) + contact as any bubble's.
+                let (bath_share, site) = match held_at[k] {
+                    Some(a) => {
+                        let fluid = pressure_force + drag + lift_force + added_mass_force;
+                        (-fluid, Some((a, fluid + contact_k)))
+                    }
+                    None => (reaction, None),
+                };
                 for &(a, w) in &self.shares[k].weights {
                     let a = a as usize;
-                    back[a] += reaction * (w / p.mass[a]);
+                    back[a] += bath_share * (w / p.mass[a]);
+                }
+                if let Some((a, f)) = site {
+                    back[a] += f / p.mass[a];
                 }
             }
         }
@@ -1414,8 +1634,11 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 viscosity: &viscosity_at,
                 dt: ctx.dt,
             };
-            let transfer = mass_transfer(&self.bubbles, &self.shares, p, &input);
+            let mut transfer = mass_transfer(&self.bubbles, &self.shares, p, &input);
             self.growth_rate = transfer.rate;
+            if self.config.nucleation.is_some() && !transfer.source.is_empty() {
+                self.nucleate(ctx, &mut transfer.source);
+            }
             out.scalar_sources
                 .push((sph_fluid::FieldId(DISSOLVED_GAS.name), transfer.source));
         }
@@ -1439,6 +1662,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             b.velocity += b.acceleration * (0.5 * dt);
         }
         self.grow(dt);
+        self.detach();
         self.impulse_scale += self.force_scale * dt;
         let density = self.default_density;
         self.collide(ctx.time + dt, density);
@@ -1522,6 +1746,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             shares_fresh: self.shares_fresh,
             marks_due: self.marks_due,
             growth: self.growth,
+            sites: self.sites.clone(),
+            sites_drawn: self.sites_drawn,
         };
         bincode::serde::encode_to_vec(&saved, bincode::config::standard()).map_err(|e| PhaseError {
             phase: "bubbles",
@@ -1570,6 +1796,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.shares_fresh = saved.shares_fresh;
         self.marks_due = saved.marks_due;
         self.growth = saved.growth;
+        self.sites = saved.sites;
+        self.sites_drawn = saved.sites_drawn;
         self.verify_shares = true;
         Ok(())
     }
@@ -1623,12 +1851,15 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             ("bubble_gas_vented [mol]".into(), l.vented),
             (
                 "bubble_gas_ledger_error [mol]".into(),
-                l.injected + absorbed - in_bubbles - l.vented,
+                l.injected + absorbed + self.growth.nucleated - in_bubbles - l.vented,
             ),
             ("bubble_volume_capped [m^3]".into(), self.fraction_capped),
         ];
         if self.config.mass_transfer {
             out.insert(1, ("bubble_gas_absorbed [mol]".into(), absorbed));
+        }
+        if self.config.nucleation.is_some() {
+            out.insert(2, ("bubble_gas_nucleated [mol]".into(), self.growth.nucleated));
         }
         out
     }
@@ -1681,6 +1912,15 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             ("bursts".into(), self.counts.bursts as Real),
             ("births".into(), self.counts.births as Real),
             ("dissolutions".into(), self.growth.dissolutions as Real),
+            ("nucleations".into(), self.growth.nucleations as Real),
+            ("detachments".into(), self.growth.detachments as Real),
+            (
+                "attached".into(),
+                self.bubbles
+                    .iter()
+                    .filter(|b| b.state == BubbleState::Attached)
+                    .count() as Real,
+            ),
         ]
     }
 }

@@ -1206,7 +1206,7 @@ hi = [{width}, 0.0]
             for b in ph.bubbles() {
                 let vb = std::f64::consts::PI * b.radius * b.radius;
                 match b.state {
-                    BubbleState::Submerged => {
+                    BubbleState::Submerged | BubbleState::Attached => {
                         v += vb;
                         sub += vb;
                     }
