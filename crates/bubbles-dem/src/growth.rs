@@ -39,7 +39,9 @@
 //! sink has no steady state, and no correction is made.
 //!
 //! A particle gives at most `MAX_DRAIN` of its moles in one step to the
-//! bubbles around it, and a bubble can dissolve at most its own moles.
+//! bubbles around it, a bubble can dissolve at most its own moles, and the
+//! step is limited so that no bubble's gas changes by more than
+//! `MAX_GROWTH_PER_STEP` in one.
 
 use crate::bubble::Bubble;
 use crate::share::Share;
@@ -51,6 +53,13 @@ use std::f64::consts::PI;
 
 /// The largest share of its dissolved gas a particle gives in one step.
 pub const MAX_DRAIN: Real = 0.5;
+
+/// The largest share of its gas a bubble gains or loses in one step: the
+/// phase limits the step to it (about 1.7 % of the radius). The relative
+/// rate is 3 Ja D / r^2 for a still bubble, Ja = (C - C_sat) R T / p: with
+/// real diffusivities (1e-9 m^2/s) it never binds; with the artificial
+/// ones of the validation cases it resolves the growth of small bubbles.
+pub const MAX_GROWTH_PER_STEP: Real = 0.05;
 
 /// The largest k_L A G of the undisturbed-concentration correction. A
 /// still bubble has k_L A G = r / l, and with the share's smoothing length
@@ -213,11 +222,11 @@ pub(crate) fn saturation(
 ) -> Option<Real> {
     let (mut sum, mut weight) = (0.0, 0.0);
     for (m, &w) in s.per_material.iter().enumerate() {
-        if w > 0.0 {
-            if let Some(c) = laws.saturation(m, temperature, pressure) {
-                sum += w * c;
-                weight += w;
-            }
+        if w > 0.0
+            && let Some(c) = laws.saturation(m, temperature, pressure)
+        {
+            sum += w * c;
+            weight += w;
         }
     }
     (weight > 0.0).then(|| sum / weight)

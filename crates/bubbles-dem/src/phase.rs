@@ -44,12 +44,11 @@ use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
 use crate::drag::{Liquid, drag_per_slip, sphere_volume};
 use crate::events::{Film, daughter_radius, drainage_time, split_energy};
 use crate::grid::CellGrid;
-use crate::growth::{GrowthInputs, GrowthLedger, MAX_DRAIN, mass_transfer};
-use crate::nucleation::{
-    Site, find_particle, fritz_diameter, held_centre, outward_normal, reconcile,
-    surface_particles,
-};
+use crate::growth::{GrowthInputs, GrowthLedger, MAX_DRAIN, MAX_GROWTH_PER_STEP, mass_transfer};
 use crate::lift::{horizontal_eotvos, slip_cross_vorticity, tomiyama_lift_coefficient};
+use crate::nucleation::{
+    Site, find_particle, fritz_diameter, held_centre, outward_normal, reconcile, surface_particles,
+};
 use crate::self_induced::{SelfInducedMobility, displacement_coupling, undisturbed_slip};
 use crate::share::{
     Share, interpolate, particle_grid, peak_fraction, share_at, share_smoothing_length, support_of,
@@ -253,12 +252,28 @@ pub struct BubblePhase<const D: usize> {
     /// mass transfer).
     growth_rate: Vec<Real>,
     growth: GrowthLedger,
+    /// The step at which the fastest-growing bubble of the last exchange
+    /// changes its gas by `MAX_GROWTH_PER_STEP`, s.
+    growth_limit: Real,
     /// The surfaces' cavities (nucleation.rs), drawn at the first exchange.
     sites: Vec<Site<D>>,
     sites_drawn: bool,
     /// The Fritz diameter d_F at which a held bubble detaches, m.
     detach_diameter: Real,
+    /// Births found by the last exchange, made by the next advance.
+    births: Vec<NucleationBirth<D>>,
     lost: Option<PhaseError>,
+}
+
+/// A bubble due on a site: its gas already handed from the bath.
+#[derive(Clone, Debug)]
+struct NucleationBirth<const D: usize> {
+    site: usize,
+    centre: Vector<D>,
+    velocity: Vector<D>,
+    temperature: Real,
+    pressure: Real,
+    moles: Real,
 }
 
 impl<const D: usize> BubblePhase<D> {
@@ -319,9 +334,11 @@ impl<const D: usize> BubblePhase<D> {
             depletion_per_h: 0.0,
             growth_rate: Vec::new(),
             growth: GrowthLedger::default(),
+            growth_limit: Real::INFINITY,
             sites: Vec::new(),
             sites_drawn: false,
             detach_diameter,
+            births: Vec::new(),
             lost: None,
         }
     }
@@ -332,6 +349,11 @@ impl<const D: usize> BubblePhase<D> {
         self.solutes = Some((laws, materials));
         self.depletion_per_h = crate::growth::depletion_length(1.0);
         self
+    }
+
+    /// The surfaces' nucleation sites (empty before the first exchange).
+    pub fn sites(&self) -> &[Site<D>] {
+        &self.sites
     }
 
     /// The gas exchanged with the dissolved gas so far.
@@ -985,11 +1007,16 @@ impl<const D: usize> BubblePhase<D> {
                 b.resize();
             }
         }
+        self.growth.absorbed += absorbed;
+        self.growth_rate.clear();
+    }
+
+    /// Removes the bubbles that gave all their gas to the bath (after the
+    /// collisions, whose contacts index the bubbles as they were).
+    fn remove_dissolved(&mut self) {
         let before = self.bubbles.len();
         self.bubbles.retain(|b| b.moles > 0.0);
         self.growth.dissolutions += (before - self.bubbles.len()) as u64;
-        self.growth.absorbed += absorbed;
-        self.growth_rate.clear();
     }
 
     /// Held bubbles at their Fritz diameter let go and rise.
@@ -1012,17 +1039,11 @@ impl<const D: usize> BubblePhase<D> {
         let domain = ctx.domain();
         let spacing = ctx.config.spacing;
         if !self.sites_drawn {
-            let mut surface: Vec<(u64, usize)> = surface_particles(
-                p,
-                ctx.neighbours,
-                domain,
-                spacing,
-                n.on_walls,
-                n.on_pellets,
-            )
-            .into_iter()
-            .map(|a| (p.id[a], a))
-            .collect();
+            let mut surface: Vec<(u64, usize)> =
+                surface_particles(p, ctx.neighbours, domain, spacing, n.on_walls, n.on_pellets)
+                    .into_iter()
+                    .map(|a| (p.id[a], a))
+                    .collect();
             // In id order: the draw does not depend on the particles' order.
             surface.sort_unstable();
             let chance = (n.site_density * spacing.powi(D as i32 - 1)).min(1.0);
@@ -1062,7 +1083,9 @@ impl<const D: usize> BubblePhase<D> {
 
     /// A bubble of the cavities' radius at each free site whose bath can
     /// feed it (nucleation.rs), its gas taken from the site's fluid
-    /// neighbours with their kernel weights into `source` (mol/s).
+    /// neighbours with their kernel weights into `source` (mol/s); the
+    /// bubbles are made by the step's `advance` (an exchange without one,
+    /// the scheme's first, leaves the bath as it is).
     fn nucleate(&mut self, ctx: &StepContext<D>, source: &mut [Real]) {
         let (Some(nc), Some((laws, materials))) = (&self.config.nucleation, &self.solutes) else {
             return;
@@ -1100,7 +1123,8 @@ impl<const D: usize> BubblePhase<D> {
             if sampled.weight <= 0.0 {
                 continue;
             }
-            let liquid = self.config.ambient_pressure + interpolate(&share, |b| p.pressure[b]).max(0.0);
+            let liquid =
+                self.config.ambient_pressure + interpolate(&share, |b| p.pressure[b]).max(0.0);
             let t = match (temperature_field, self.config.temperature) {
                 (Some(t), _) => interpolate(&share, |b| t[b]),
                 (None, Some(t)) => t,
@@ -1132,17 +1156,44 @@ impl<const D: usize> BubblePhase<D> {
             for &(b, w) in &carriers {
                 source[b] -= moles * w / sampled.weight / dt;
             }
-            let centre = held_centre(p, a, &site.normal, spacing, rc);
-            born.push((i, centre, p.velocity[a], t, liquid, moles));
+            born.push(NucleationBirth {
+                site: i,
+                centre: held_centre(p, a, &site.normal, spacing, rc),
+                velocity: p.velocity[a],
+                temperature: t,
+                pressure: liquid,
+                moles,
+            });
         }
-        for (i, mut centre, velocity, t, liquid, moles) in born {
-            ctx.domain().wrap(&mut centre);
-            self.add_bubble(centre, velocity, rc, t, liquid, false);
-            let b = self.bubbles.last_mut().expect("just added");
+        self.births = born;
+    }
+
+    /// The bubbles the last exchange found born (their gas left the bath
+    /// with its sources), held on their sites.
+    fn give_birth(&mut self, domain: &Domain<D>) {
+        let Some(nc) = &self.config.nucleation else {
+            return;
+        };
+        let rc = nc.cavity_radius;
+        for birth in std::mem::take(&mut self.births) {
+            let NucleationBirth {
+                site,
+                mut centre,
+                velocity,
+                temperature,
+                pressure,
+                moles,
+            } = birth;
+            domain.wrap(&mut centre);
+            let mut b = Bubble::new(self.next_id, centre, rc, temperature, pressure);
+            self.next_id += 1;
+            b.velocity = velocity;
+            b.liquid_density = self.default_density;
             b.moles = moles;
             b.state = BubbleState::Attached;
-            self.sites[i].bubble = Some(b.id);
-            self.growth_rate.push(0.0);
+            self.sites[site].bubble = Some(b.id);
+            self.bubbles.push(b);
+            self.shares_fresh = false;
             self.growth.nucleated += moles;
             self.growth.nucleations += 1;
         }
@@ -1635,6 +1686,13 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 dt: ctx.dt,
             };
             let mut transfer = mass_transfer(&self.bubbles, &self.shares, p, &input);
+            self.growth_limit = self
+                .bubbles
+                .iter()
+                .zip(&transfer.rate)
+                .filter(|(_, q)| **q != 0.0)
+                .map(|(b, q)| MAX_GROWTH_PER_STEP * b.moles / q.abs())
+                .fold(Real::INFINITY, Real::min);
             self.growth_rate = transfer.rate;
             if self.config.nucleation.is_some() && !transfer.source.is_empty() {
                 self.nucleate(ctx, &mut transfer.source);
@@ -1666,8 +1724,10 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.impulse_scale += self.force_scale * dt;
         let density = self.default_density;
         self.collide(ctx.time + dt, density);
+        self.remove_dissolved();
         self.foam_and_bursts(dt);
         self.inject(ctx, dt);
+        self.give_birth(ctx.domain());
         // Phase the shares in at the bath's swelling limit.
         let rate = self.config.swelling_rate;
         for (b, s) in self.bubbles.iter_mut().zip(&self.shares) {
@@ -1706,7 +1766,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
     }
 
     fn max_stable_dt(&self) -> Option<Real> {
-        let mut limit = Real::INFINITY;
+        let mut limit = self.growth_limit;
         let closure = self.config.drag.closure();
         for b in &self.bubbles {
             let m = self.effective_mass(b);
@@ -1859,7 +1919,10 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             out.insert(1, ("bubble_gas_absorbed [mol]".into(), absorbed));
         }
         if self.config.nucleation.is_some() {
-            out.insert(2, ("bubble_gas_nucleated [mol]".into(), self.growth.nucleated));
+            out.insert(
+                2,
+                ("bubble_gas_nucleated [mol]".into(), self.growth.nucleated),
+            );
         }
         out
     }

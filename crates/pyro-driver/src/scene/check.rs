@@ -140,7 +140,10 @@ fn validate_mass_transfer(s: &LoadedScene) -> Result<(), SceneError> {
         ));
     }
     let nucleating = sc.bubbles.as_ref().is_some_and(|b| b.nucleation.is_some());
-    if nucleating && sc.heat.is_none() && sc.bubbles.as_ref().is_some_and(|b| b.temperature.is_none()) {
+    if nucleating
+        && sc.heat.is_none()
+        && sc.bubbles.as_ref().is_some_and(|b| b.temperature.is_none())
+    {
         return Err(s.invalid(
             "bubbles.temperature",
             "a bubble born on a surface needs the gas temperature: give it, or a [heat] model",

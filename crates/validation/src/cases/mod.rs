@@ -2,6 +2,7 @@
 
 pub mod bookkeeping;
 pub mod bubble_growth;
+pub mod bubble_nucleation;
 pub mod bubbles;
 pub mod channel;
 pub mod dam_break;
@@ -56,6 +57,7 @@ pub fn all() -> Vec<Case> {
         heat_energy::CASE,
         dissolved_gas::CASE,
         bubble_growth::CASE,
+        bubble_nucleation::CASE,
         heat_flux::CASE,
         frozen_shell::CASE,
         frozen_shell_moving::CASE,

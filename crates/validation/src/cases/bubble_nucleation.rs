@@ -1,0 +1,289 @@
+//! Bubbles born on the walls of a supersaturated bath, held there while
+//! they grow, and let go at their detachment diameter (behaviour 8 of the
+//! paper's list).
+//!
+//! References:
+//! - the threshold of type IV nucleation (Jones, Evans & Galvin 1999): a
+//!   cavity of mouth radius r_c releases a bubble only where
+//!   C > C_sat(p_l + 2 sigma / r_c). A bath 1 % below the threshold at the
+//!   top of the bath (the lowest liquid pressure) must nucleate nowhere;
+//!   one 1.9x above it at the floor (the highest) must nucleate at every
+//!   site in the first step.
+//! - the Fritz detachment diameter d_F = 0.0208 theta sqrt(sigma / (g rho_l))
+//!   (Fritz 1935): a held bubble lets go in the step its diameter first
+//!   reaches d_F, so d_F <= d < d_F (1 + g) with g its diameter's growth in
+//!   that step.
+//! - the gas kept: bath + bubbles = the initial bath to round-off.
+//!
+//! 3D, flow off (the bath is still, its pressure hydrostatic), D = 1 m^2/s
+//! (artificial: the bubbles reach d_F in a few hundred steps).
+
+use crate::harness::{Case, failed, row};
+use crate::report::Row;
+use crate::util;
+use bubbles_dem::{BubblePhase, BubbleState};
+use gas_continuum::DissolvedGas;
+use sph_fluid::{Real, Scheme};
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+/// The threshold, the detachment and the gas kept.
+pub const CASE: Case = Case {
+    name: "bubble_nucleation_3d",
+    order: false,
+    full_only: false,
+    run,
+};
+
+const METRIC_BELOW: &str = "sites nucleating 1 % below the threshold / sites";
+const METRIC_ABOVE: &str = "sites empty after the first step 1.9x above the threshold / sites";
+/// The law has no tolerance: a site either may nucleate or may not.
+const TOL_SITES: Real = 0.0;
+const METRIC_DETACH: &str =
+    "max distance of d_detach outside [d_F, d_F (1 + that step's growth)] / d_F";
+/// Only round-off: the check is in the same arithmetic as the rule.
+const TOL_DETACH: Real = 1e-9;
+const METRIC_LEDGER: &str = "|bath + bubbles + vented - initial| / initial, moles";
+/// Every mole moves between particles and bubbles: round-off only.
+const TOL_LEDGER: Real = 1e-12;
+
+const DX: Real = 0.005;
+const WIDTH: Real = 0.06;
+const DEPTH: Real = 0.04;
+const RHO: Real = 2800.0;
+const SIGMA: Real = 0.45;
+const T_GAS: Real = 1773.0;
+const P_AMBIENT: Real = 101_325.0;
+const CAVITY: Real = 1e-3;
+/// m^2/s, artificial.
+const DIFFUSIVITY: Real = 1.0;
+const THETA: Real = 90.0;
+/// Henry's constant: C_sat = 1 mol/m^3 at the ambient pressure.
+const HENRY: Real = 1.0 / P_AMBIENT;
+/// A site in 20 of the wetted surface's particles.
+const SITE_DENSITY: Real = 0.05 / (DX * DX);
+
+fn scene(concentration: Real, end: Real) -> String {
+    format!(
+        r#"name = "nucleation"
+dimension = 3
+[particles]
+spacing = {DX}
+[physics]
+flow = false
+gravity = [0.0, 0.0, -9.81]
+[time]
+end = {end}
+dt_max = 1e-4
+[dissolved_gas]
+ambient_pressure = {P_AMBIENT}
+temperature = {T_GAS}
+[bubbles]
+mass_transfer = true
+temperature = {T_GAS}
+surface_tension = {SIGMA}
+ambient_pressure = {P_AMBIENT}
+[bubbles.nucleation]
+cavity_radius = {CAVITY}
+site_density = {SITE_DENSITY}
+contact_angle = {THETA}
+[[material]]
+name = "slag"
+density = {RHO}
+viscosity = 0.3
+sound_speed = 20.0
+gas_diffusivity = {DIFFUSIVITY}
+solubility = {{ law = "henry", constant = {HENRY} }}
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0, 0.0]
+hi = [{WIDTH}, {WIDTH}, {DEPTH}]
+dissolved_gas = {concentration}
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [{WIDTH}, {WIDTH}, {top}]
+"#,
+        top = DEPTH + 0.02
+    )
+}
+
+fn bubbles(s: &Scheme<3>) -> &BubblePhase<3> {
+    s.get::<BubblePhase<3>>().expect("the scene has [bubbles]")
+}
+
+fn summary(s: &Scheme<3>, key: &str) -> Real {
+    let ctx = s.fluid.context();
+    sph_fluid::DiscretePhase::summary(bubbles(s), &ctx)
+        .into_iter()
+        .find(|(k, _)| k == key)
+        .map_or(Real::NAN, |(_, v)| v)
+}
+
+fn run(_quick: bool) -> Vec<Row> {
+    let name = CASE.name;
+    let mut rows = Vec::new();
+    let threshold_top = HENRY * (P_AMBIENT + 2.0 * SIGMA / CAVITY);
+    let threshold_floor = HENRY * (P_AMBIENT + RHO * 9.81 * DEPTH + 2.0 * SIGMA / CAVITY);
+    // Below: 50 steps, nothing may be born.
+    let started = Instant::now();
+    match util::composition::<3>(&scene(0.99 * threshold_top, 50.0 * 4e-6), "below.toml") {
+        Err(e) => rows.push(failed(name, DX, METRIC_BELOW, TOL_SITES, e)),
+        Ok(mut sim) => {
+            let result = sim
+                .initialise()
+                .map_err(|e| e.to_string())
+                .and_then(|_| util::run_until(&mut sim, 50.0 * 4e-6, |_| {}));
+            match result {
+                Err(e) => rows.push(failed(name, DX, METRIC_BELOW, TOL_SITES, e)),
+                Ok(()) => {
+                    let sites = bubbles(&sim).sites().len() as Real;
+                    let born = summary(&sim, "nucleations");
+                    rows.push(row(
+                        name,
+                        DX,
+                        sim.fluid.particles.len(),
+                        sim.fluid.step,
+                        started.elapsed().as_secs_f64(),
+                        METRIC_BELOW,
+                        if sites > 0.0 {
+                            born / sites
+                        } else {
+                            Real::INFINITY
+                        },
+                        TOL_SITES,
+                        format!(
+                            "C0 = {:.5} mol/m^3 against C_th = {threshold_top:.5} at the top; {sites} sites, {born} born",
+                            0.99 * threshold_top
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    rows.extend(above(1.9 * threshold_floor));
+    rows
+}
+
+fn above(concentration: Real) -> Vec<Row> {
+    let name = CASE.name;
+    let started = Instant::now();
+    let t_end = 2e-3;
+    let mut sim = match util::composition::<3>(&scene(concentration, t_end), "above.toml") {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e)],
+    };
+    if let Err(e) = sim.initialise() {
+        return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e.to_string())];
+    }
+    let initial = DissolvedGas::total(&sim.fluid.particles);
+    let d_fritz = 0.0208 * THETA * (SIGMA / (9.81 * RHO)).sqrt();
+    let (mut empty_after_first, mut first) = (Real::NAN, true);
+    // id -> diameter while held, at the last step.
+    let mut held: BTreeMap<u64, Real> = BTreeMap::new();
+    let (mut worst, mut detached, mut ledger) = (0.0f64, 0usize, 0.0f64);
+    let mut first_detach = Real::NAN;
+    let result = util::run_until(&mut sim, t_end, |s| {
+        let ph = bubbles(s);
+        if first {
+            let sites = ph.sites();
+            let empty = sites.iter().filter(|x| x.bubble.is_none()).count();
+            empty_after_first = if sites.is_empty() {
+                Real::INFINITY
+            } else {
+                empty as Real / sites.len() as Real
+            };
+            first = false;
+        }
+        let mut now = BTreeMap::new();
+        for b in ph.bubbles() {
+            let d = 2.0 * b.radius;
+            match (b.state, held.get(&b.id)) {
+                (BubbleState::Attached, _) => {
+                    now.insert(b.id, d);
+                }
+                (_, Some(&d_prev)) => {
+                    let growth = d / d_prev - 1.0;
+                    let low = (1.0 - d / d_fritz).max(0.0);
+                    let high = (d / d_fritz - 1.0 - growth).max(0.0);
+                    worst = worst.max(low.max(high));
+                    detached += 1;
+                    if first_detach.is_nan() {
+                        first_detach = s.fluid.time;
+                    }
+                }
+                _ => {}
+            }
+        }
+        held = now;
+        let total = DissolvedGas::total(&s.fluid.particles) + ph.in_bubbles() + ph.ledger().vented;
+        ledger = ledger.max((total - initial).abs() / initial);
+    });
+    if let Err(e) = result {
+        return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e)];
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let n = sim.fluid.particles.len();
+    let steps = sim.fluid.step;
+    let sites = bubbles(&sim).sites().len();
+    let note = format!(
+        "C0 = {concentration:.4} mol/m^3 (1.9 C_th at the floor); {sites} sites, {} born, {detached} detached; first at {:.3} ms against {:.3} ms for a sphere on a plane wall (not asserted: the bubbles share the bath); d_F = {:.3} mm",
+        summary(&sim, "nucleations"),
+        first_detach * 1e3,
+        wall_sphere_growth_time(concentration, d_fritz) * 1e3,
+        d_fritz * 1e3
+    );
+    vec![
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_ABOVE,
+            empty_after_first,
+            TOL_SITES,
+            note.clone(),
+        ),
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_DETACH,
+            if detached > 0 { worst } else { Real::INFINITY },
+            TOL_DETACH,
+            note.clone(),
+        ),
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_LEDGER,
+            ledger,
+            TOL_LEDGER,
+            note,
+        ),
+    ]
+}
+
+/// The quasi-steady time for a bubble held on the floor to grow from the
+/// cavity's radius to d_F/2: a sphere touching an impermeable plane takes
+/// up ln 2 of a lone sphere's 4 pi r D (C - C_sat) (by images, half the
+/// capacitance of two touching spheres, 2 ln 2 4 pi r), so
+/// dr/dt = ln 2 D R T (C - C_sat(p + 2 sigma / r)) / (p r) at the floor.
+fn wall_sphere_growth_time(concentration: Real, d_fritz: Real) -> Real {
+    let p = P_AMBIENT + RHO * 9.81 * DEPTH;
+    let rt = sph_fluid::GAS_CONSTANT * T_GAS;
+    let steps = 10_000;
+    let dr = (0.5 * d_fritz - CAVITY) / steps as Real;
+    (0..steps)
+        .map(|i| {
+            let r = CAVITY + (i as Real + 0.5) * dr;
+            let excess = concentration - HENRY * (p + 2.0 * SIGMA / r);
+            dr * p * r / (std::f64::consts::LN_2 * DIFFUSIVITY * rt * excess)
+        })
+        .sum::<Real>()
+}
