@@ -190,6 +190,9 @@ pub struct BubbleConfig {
     /// dissolved gas (nucleation.rs); needs `mass_transfer`.
     #[serde(default)]
     pub nucleation: Option<NucleationConfig>,
+    /// `[bubbles.breakup]`: bubbles break in high shear (breakup.rs).
+    #[serde(default)]
+    pub breakup: Option<crate::breakup::BreakupConfig>,
     /// Seed of the foam's lifetimes, 1.
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -278,6 +281,7 @@ impl Default for BubbleConfig {
             self_induced_correction: false,
             mass_transfer: false,
             nucleation: None,
+            breakup: None,
             seed: default_seed(),
         }
     }
@@ -358,6 +362,9 @@ impl BubbleConfig {
             self.swelling_rate,
             "the swelling rate (1/s)",
         )?;
+        if let Some(b) = &self.breakup {
+            b.validate().map_err(|e| e.within("breakup"))?;
+        }
         if let Some(n) = &self.nucleation {
             n.validate().map_err(|e| e.within("nucleation"))?;
             if !self.mass_transfer {

@@ -10,6 +10,7 @@
 //! Depends on `sph-kernels` and `sph-fluid` only: solids reach it through
 //! `sph_fluid::SolidsQuery`.
 
+pub mod breakup;
 pub mod bubble;
 pub mod config;
 pub mod contact;
@@ -24,6 +25,7 @@ pub mod self_induced;
 pub mod share;
 pub mod source;
 
+pub use breakup::BreakupConfig;
 pub use bubble::{Bubble, BubbleState};
 pub use config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution, NucleationConfig};
 pub use contact::SpringDashpot;

@@ -38,6 +38,7 @@
 //! (10 mm in slag: 12 ms and 36 ms against ~0.1 ms), so the bubbles take
 //! the bath's step without sub-steps.
 
+use crate::breakup::strain_of;
 use crate::bubble::{Bubble, BubbleState, moles_in};
 use crate::config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution};
 use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
@@ -150,6 +151,9 @@ struct Sample<const D: usize> {
     acceleration: Vector<D>,
     gauge: Real,
     temperature: Option<Real>,
+    /// sqrt(2 S:S), 1/s, and the stretching axis; zero without breakup.
+    strain_rate: Real,
+    stretch: [Real; 3],
 }
 
 /// Where a bubble was when its share was found, and how far its
@@ -203,6 +207,7 @@ struct Saved<const D: usize> {
     growth: GrowthLedger,
     sites: Vec<Site<D>>,
     sites_drawn: bool,
+    breakup_count: u64,
 }
 
 /// The discrete bubbles of a run.
@@ -262,6 +267,13 @@ pub struct BubblePhase<const D: usize> {
     detach_diameter: Real,
     /// Births found by the last exchange, made by the next advance.
     births: Vec<NucleationBirth<D>>,
+    /// Bubbles (by id) the last exchange found breaking, and their
+    /// stretching axes; broken by the next advance.
+    breakups: Vec<(u64, [Real; 3])>,
+    breakup_count: u64,
+    /// Each bubble's strain rate at the last exchange, 1/s (empty without
+    /// breakup).
+    strain_rates: Vec<Real>,
     lost: Option<PhaseError>,
 }
 
@@ -339,6 +351,9 @@ impl<const D: usize> BubblePhase<D> {
             sites_drawn: false,
             detach_diameter,
             births: Vec::new(),
+            breakups: Vec::new(),
+            breakup_count: 0,
+            strain_rates: Vec::new(),
             lost: None,
         }
     }
@@ -349,6 +364,12 @@ impl<const D: usize> BubblePhase<D> {
         self.solutes = Some((laws, materials));
         self.depletion_per_h = crate::growth::depletion_length(1.0);
         self
+    }
+
+    /// Each bubble's strain rate sqrt(2 S:S) at the last exchange, 1/s
+    /// (with breakup; empty without).
+    pub fn strain_rates(&self) -> &[Real] {
+        &self.strain_rates
     }
 
     /// The surfaces' nucleation sites (empty before the first exchange).
@@ -974,6 +995,12 @@ impl<const D: usize> BubblePhase<D> {
             across[0] = -n[1];
             across[1] = n[0];
         }
+        self.split_along(k, across)
+    }
+
+    /// Splits bubble k into two equal daughters at +-r_d along `across`
+    /// (x if zero); returns the second (the first replaces k).
+    fn split_along(&mut self, k: usize, mut across: Vector<D>) -> Bubble<D> {
         if across.norm() == 0.0 {
             across[0] = 1.0;
         }
@@ -1017,6 +1044,23 @@ impl<const D: usize> BubblePhase<D> {
         let before = self.bubbles.len();
         self.bubbles.retain(|b| b.moles > 0.0);
         self.growth.dissolutions += (before - self.bubbles.len()) as u64;
+    }
+
+    /// The breakups the last exchange found: each bubble into two equal
+    /// daughters along its stretching axis (breakup.rs).
+    fn break_up(&mut self) {
+        for (id, axis) in std::mem::take(&mut self.breakups) {
+            let Some(k) = self.bubbles.iter().position(|b| b.id == id) else {
+                continue;
+            };
+            if self.bubbles[k].state != BubbleState::Submerged {
+                continue;
+            }
+            let across = Vector::<D>::from_fn(|a, _| axis[a]);
+            let second = self.split_along(k, across);
+            self.bubbles.push(second);
+            self.breakup_count += 1;
+        }
     }
 
     /// Held bubbles at their Fritz diameter let go and rise.
@@ -1340,21 +1384,35 @@ fn vorticity_at<const D: usize>(
     mean_velocity: &Vector<D>,
     hk: Real,
 ) -> [Real; 3] {
+    let g = velocity_gradient_at(p, domain, b, share, mean_velocity, hk);
+    [g[2][1] - g[1][2], g[0][2] - g[2][0], g[1][0] - g[0][1]]
+}
+
+/// The liquid's velocity gradient G_ij = du_i/dx_j at bubble `b`, the
+/// kernel gradient over its share's particles in difference form,
+/// sum_a V_a (u_a - u~)_i d_j W(x_k - x_a) at smoothing length `hk`.
+fn velocity_gradient_at<const D: usize>(
+    p: &Particles<D>,
+    domain: &Domain<D>,
+    b: &Bubble<D>,
+    share: &Share,
+    mean_velocity: &Vector<D>,
+    hk: Real,
+) -> [[Real; 3]; 3] {
     let kernel = sph_kernels::Kernel::<sph_kernels::WendlandC2, D>::new(hk);
-    let mut w = [0.0; 3];
+    let mut g = [[0.0; 3]; 3];
     for &(a, _) in &share.weights {
         let a = a as usize;
         let r = domain.displacement(&b.position, &p.position[a]);
-        let g = kernel.grad(&r) * (p.mass[a] / p.density[a]);
+        let grad = kernel.grad(&r) * (p.mass[a] / p.density[a]);
         let du = p.velocity[a] - mean_velocity;
-        let (mut gv, mut uv) = ([0.0; 3], [0.0; 3]);
-        gv[..D].copy_from_slice(g.as_slice());
-        uv[..D].copy_from_slice(du.as_slice());
-        w[0] += gv[1] * uv[2] - gv[2] * uv[1];
-        w[1] += gv[2] * uv[0] - gv[0] * uv[2];
-        w[2] += gv[0] * uv[1] - gv[1] * uv[0];
+        for (i, row) in g.iter_mut().enumerate().take(D) {
+            for (j, gij) in row.iter_mut().enumerate().take(D) {
+                *gij += du[i] * grad[j];
+            }
+        }
     }
-    w
+    g
 }
 
 /// m_g + C_A rho_l V: the gas's mass and the added mass, kg (per metre in 2D).
@@ -1479,6 +1537,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         // The bath at each bubble, read in parallel (each bubble's own).
         let two_way_share = self.config.two_way;
         let lift = self.config.lift;
+        let breaking = self.config.breakup.is_some();
         let factor = self.config.share_smoothing;
         let lift_h = |b: &Bubble<D>| share_smoothing_length(h, b.radius, factor);
         let samples: Vec<Option<Sample<D>>> = self
@@ -1502,6 +1561,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     acceleration: Vector::<D>::zeros(),
                     gauge: 0.0,
                     temperature: temperature_field.map(|_| 0.0),
+                    strain_rate: 0.0,
+                    stretch: [0.0; 3],
                 };
                 for &(a, w) in &s.weights {
                     let a = a as usize;
@@ -1523,12 +1584,18 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 if lift {
                     sm.vorticity = vorticity_at(p, domain, b, s, &sm.velocity, lift_h(b));
                 }
+                if breaking && b.state == BubbleState::Submerged {
+                    let g = velocity_gradient_at(p, domain, b, s, &sm.velocity, lift_h(b));
+                    (sm.strain_rate, sm.stretch) = strain_of(&g, D);
+                }
                 sm.gauge = sm.gauge.max(0.0);
                 sm.eps_others = (sm.eps_others - sm.eps_own).max(0.0);
                 Some(sm)
             })
             .collect();
         let growing = self.config.mass_transfer && self.solutes.is_some();
+        self.breakups.clear();
+        self.strain_rates.clear();
         // The site particle holding each attached bubble.
         let held_at: Vec<Option<usize>> = self
             .bubbles
@@ -1612,6 +1679,23 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             }
             b.liquid_velocity = u;
             b.slip = slip;
+            if breaking {
+                self.strain_rates
+                    .push(samples[k].as_ref().map_or(0.0, |sm| sm.strain_rate));
+            }
+            if let (Some(bc), Some(sm)) = (&self.config.breakup, &samples[k])
+                && b.state == BubbleState::Submerged
+                && 2.0 * daughter_radius(b.radius, D) >= self.config.min_diameter
+                && bc.breaks(
+                    b.radius,
+                    viscosity,
+                    rho,
+                    sm.strain_rate,
+                    self.config.surface_tension,
+                )
+            {
+                self.breakups.push((b.id, sm.stretch));
+            }
             if growing {
                 viscosity_at.push(viscosity);
             }
@@ -1728,6 +1812,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.foam_and_bursts(dt);
         self.inject(ctx, dt);
         self.give_birth(ctx.domain());
+        self.break_up();
         // Phase the shares in at the bath's swelling limit.
         let rate = self.config.swelling_rate;
         for (b, s) in self.bubbles.iter_mut().zip(&self.shares) {
@@ -1808,6 +1893,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             growth: self.growth,
             sites: self.sites.clone(),
             sites_drawn: self.sites_drawn,
+            breakup_count: self.breakup_count,
         };
         bincode::serde::encode_to_vec(&saved, bincode::config::standard()).map_err(|e| PhaseError {
             phase: "bubbles",
@@ -1858,6 +1944,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.growth = saved.growth;
         self.sites = saved.sites;
         self.sites_drawn = saved.sites_drawn;
+        self.breakup_count = saved.breakup_count;
         self.verify_shares = true;
         Ok(())
     }
@@ -1976,6 +2063,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             ("births".into(), self.counts.births as Real),
             ("dissolutions".into(), self.growth.dissolutions as Real),
             ("nucleations".into(), self.growth.nucleations as Real),
+            ("breakups".into(), self.breakup_count as Real),
             ("detachments".into(), self.growth.detachments as Real),
             (
                 "attached".into(),
@@ -1992,6 +2080,27 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
 mod tests {
     use super::*;
     use crate::share::{Share, particle_grid, share_at, support_of};
+
+    #[test]
+    fn a_broken_bubble_gives_two_equal_daughters_along_its_stretch_at_its_velocity() {
+        let config = BubbleConfig::default();
+        let mut ph = BubblePhase::<3>::new(config, Vec::new(), Vector::<3>::zeros(), 2800.0, 0.3);
+        let v = Vector::<3>::new(0.1, -0.2, 0.3);
+        let id = ph.add_bubble(Vector::<3>::zeros(), v, 0.005, 1773.0, 1e5, true);
+        let (n, momentum) = (ph.bubbles[0].moles, v * ph.bubbles[0].moles);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        ph.breakups.push((id, [h, h, 0.0]));
+        ph.break_up();
+        assert_eq!(ph.bubbles.len(), 2);
+        assert_eq!(ph.breakup_count, 1);
+        let (a, b) = (&ph.bubbles[0], &ph.bubbles[1]);
+        assert!((a.moles + b.moles - n).abs() < 1e-18 && a.moles == b.moles);
+        let m = a.velocity * a.moles + b.velocity * b.moles;
+        assert!((m - momentum).norm() < 1e-15 * momentum.norm());
+        let apart = (a.position - b.position).normalize();
+        assert!((apart.dot(&Vector::<3>::new(h, h, 0.0)).abs() - 1.0).abs() < 1e-12);
+        assert!((a.radius / (0.005 / Real::cbrt(2.0)) - 1.0).abs() < 1e-12);
+    }
 
     #[test]
     fn the_share_curl_of_a_linear_shear_is_its_vorticity() {

@@ -1,6 +1,7 @@
 //! The validation cases. Each file is one reference solution.
 
 pub mod bookkeeping;
+pub mod bubble_breakup;
 pub mod bubble_growth;
 pub mod bubble_nucleation;
 pub mod bubbles;
@@ -58,6 +59,7 @@ pub fn all() -> Vec<Case> {
         dissolved_gas::CASE,
         bubble_growth::CASE,
         bubble_nucleation::CASE,
+        bubble_breakup::CASE,
         heat_flux::CASE,
         frozen_shell::CASE,
         frozen_shell_moving::CASE,
