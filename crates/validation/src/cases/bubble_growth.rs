@@ -18,6 +18,9 @@
 //! L^2 / (4 pi^2 D)): the window is t in [0.1, 0.3] L^2 / D, after four
 //! of those times.
 //!
+//! The same bubble in an undersaturated bath (C0 = 0.046 against 0.05)
+//! dissolves by the same law, with the sign reversed.
+//!
 //! The resolved bath is depleted around the bubble by its own uptake;
 //! the model takes that back (growth.rs, "the undisturbed
 //! concentration"). Without it the uptake is low by about r / l ~ 25 %
@@ -42,6 +45,14 @@ pub const CASE: Case = Case {
 };
 
 const METRIC_RATE: &str = "max |q / q_ref - 1| over t in [0.1, 0.3] L^2/D (quasi-steady uptake)";
+const METRIC_RATE_OUT: &str =
+    "max |q / q_ref - 1| over t in [0.1, 0.3] L^2/D, dissolving (C0 < C_sat)";
+const METRIC_RADIUS: &str = "|r(t_end) / r_ref(t_end) - 1|, the law's ODE from t = 0.1 L^2/D";
+const METRIC_RADIUS_OUT: &str =
+    "|r(t_end) / r_ref(t_end) - 1|, the law's ODE from t = 0.1 L^2/D, dissolving";
+/// The issue's criterion; looser than the rate's (a 2 % rate error moves
+/// the radius over the window by ~0.2 %).
+const TOL_RADIUS: Real = 0.02;
 /// The share's depletion is taken back with the continuous kernel's
 /// self-potential, while the particles resolve it with the SPH Laplacian
 /// at 2-5 dx: that difference, and what is left of the transient (under
@@ -61,14 +72,15 @@ const T_GAS: Real = 1773.0;
 const P_AMBIENT: Real = 101_325.0;
 const SIGMA: Real = 0.45;
 const R0: Real = 0.003;
-/// The bath's initial concentration and the saturation at the ambient
-/// pressure, mol/m^3.
+/// The bath's initial concentration, growing and dissolving, and the
+/// saturation at the ambient pressure, mol/m^3.
 const C0: Real = 0.064;
+const C0_OUT: Real = 0.046;
 const C_SAT: Real = 0.05;
 /// The periodic Green's function's constant of the simple cubic lattice.
 const XI: Real = 2.837297;
 
-fn scene(dx: Real) -> String {
+fn scene(dx: Real, c0: Real) -> String {
     format!(
         r#"name = "bubble_growth"
 dimension = 3
@@ -104,7 +116,7 @@ solubility = {{ law = "henry", constant = {k} }}
 material = "slag"
 lo = [0.0, 0.0, 0.0]
 hi = [{L}, {L}, {L}]
-dissolved_gas = {C0}
+dissolved_gas = {c0}
 "#,
         k = C_SAT / P_AMBIENT
     )
@@ -112,15 +124,23 @@ dissolved_gas = {C0}
 
 fn run(quick: bool) -> Vec<Row> {
     let ladder: &[Real] = if quick { &[0.005] } else { &[0.005, 0.0025] };
-    ladder.iter().flat_map(|&dx| at(dx)).collect()
+    let mut rows: Vec<Row> = ladder.iter().flat_map(|&dx| at(dx, C0)).collect();
+    rows.extend(at(ladder[0], C0_OUT));
+    rows
 }
 
-fn at(dx: Real) -> Vec<Row> {
+fn at(dx: Real, c0: Real) -> Vec<Row> {
     let name = CASE.name;
     let started = Instant::now();
-    let mut sim = match util::composition::<3>(&scene(dx), "bubble_growth.toml") {
+    let growing = c0 > C_SAT;
+    let (metric_rate, metric_radius) = if growing {
+        (METRIC_RATE, METRIC_RADIUS)
+    } else {
+        (METRIC_RATE_OUT, METRIC_RADIUS_OUT)
+    };
+    let mut sim = match util::composition::<3>(&scene(dx, c0), "bubble_growth.toml") {
         Ok(s) => s,
-        Err(e) => return vec![failed(name, dx, METRIC_RATE, TOL_RATE, e)],
+        Err(e) => return vec![failed(name, dx, metric_rate, TOL_RATE, e)],
     };
     // Off the lattice's symmetry points, as a bubble would be.
     let centre = Vector::<3>::new(0.513 * L, 0.487 * L, 0.502 * L);
@@ -128,14 +148,14 @@ fn at(dx: Real) -> Vec<Row> {
         return vec![failed(
             name,
             dx,
-            METRIC_RATE,
+            metric_rate,
             TOL_RATE,
             "no bubble phase".into(),
         )];
     };
     phase.add_bubble(centre, Vector::<3>::zeros(), R0, T_GAS, P_AMBIENT, true);
     if let Err(e) = sim.initialise() {
-        return vec![failed(name, dx, METRIC_RATE, TOL_RATE, e.to_string())];
+        return vec![failed(name, dx, metric_rate, TOL_RATE, e.to_string())];
     }
     let p = &sim.fluid.particles;
     let liquid: Real = (0..p.len())
@@ -159,7 +179,7 @@ fn at(dx: Real) -> Vec<Row> {
         }
     });
     if let Err(e) = result {
-        return vec![failed(name, dx, METRIC_RATE, TOL_RATE, e)];
+        return vec![failed(name, dx, metric_rate, TOL_RATE, e)];
     }
     let wall = started.elapsed().as_secs_f64();
     let steps = history.len() as u64;
@@ -184,6 +204,21 @@ fn at(dx: Real) -> Vec<Row> {
     }
     let metric = if count > 0 { worst } else { Real::INFINITY };
     let r_end = history.last().map_or(Real::NAN, |h| h.2);
+    let radius_error = match history.iter().find(|h| h.0 >= 0.1 * L * L / D) {
+        Some(&(t1, n1, r1, pr, bath1)) => {
+            let r_ref = reference_radius(
+                t1,
+                n1,
+                r1,
+                pr,
+                bath1,
+                liquid,
+                history.last().map_or(t1, |h| h.0),
+            );
+            (r_end / r_ref - 1.0).abs()
+        }
+        None => Real::INFINITY,
+    };
     let note = format!(
         "{steps} steps; r {:.2} -> {:.2} mm, q / q_ref - 1 from {first:+.4} to {last:+.4}; D = {D} m^2/s (artificial)",
         R0 * 1e3,
@@ -196,9 +231,20 @@ fn at(dx: Real) -> Vec<Row> {
             n,
             steps,
             wall,
-            METRIC_RATE,
+            metric_rate,
             metric,
             TOL_RATE,
+            note.clone(),
+        ),
+        row(
+            name,
+            dx,
+            n,
+            steps,
+            wall,
+            metric_radius,
+            radius_error,
+            TOL_RADIUS,
             note.clone(),
         ),
         row(
@@ -213,4 +259,37 @@ fn at(dx: Real) -> Vec<Row> {
             note,
         ),
     ]
+}
+
+/// The radius at `t_end` by the quasi-steady law's ODE (RK4, 2,000
+/// steps) from the run's state at t1: moles n1 at radius r1 and liquid
+/// pressure `pressure`, the bath holding `bath1` in `liquid` m^3; the gas
+/// at the liquid's pressure fixes the radius, as in the model.
+fn reference_radius(
+    t1: Real,
+    n1: Real,
+    r1: Real,
+    pressure: Real,
+    bath1: Real,
+    liquid: Real,
+    t_end: Real,
+) -> Real {
+    let radius = |n: Real| r1 * (n / n1).cbrt();
+    let rate = |n: Real| {
+        let r = radius(n);
+        let bath = bath1 - (n - n1);
+        let saturation = C_SAT / P_AMBIENT * (pressure + 2.0 * SIGMA / r);
+        4.0 * PI * r * D * (bath / liquid - saturation) / (1.0 - XI * r / L)
+    };
+    let steps = 2000;
+    let h = (t_end - t1) / steps as Real;
+    let mut n = n1;
+    for _ in 0..steps {
+        let k1 = rate(n);
+        let k2 = rate(n + 0.5 * h * k1);
+        let k3 = rate(n + 0.5 * h * k2);
+        let k4 = rate(n + h * k3);
+        n += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    radius(n)
 }
