@@ -48,8 +48,9 @@ use crate::share::Share;
 use serde::{Deserialize, Serialize};
 use sph_fluid::fields::DISSOLVED_GAS;
 use sph_fluid::{GAS_FRACTION_FIELD, ParticleKind, Particles, Real, SoluteLaws};
+use sph_kernels::special::erfc;
 use sph_kernels::{Kernel, KernelShape, WendlandC2};
-use std::f64::consts::PI;
+use std::f64::consts::{LN_2, PI};
 
 /// The largest share of its dissolved gas a particle gives in one step.
 pub const MAX_DRAIN: Real = 0.5;
@@ -99,41 +100,143 @@ pub fn advected_depletion(peclet: Real) -> Real {
     }
 }
 
-/// The self-potential length l of the 3D Wendland C2 kernel with smoothing
-/// length `hk`, m: 1/l = int int W(x) W(y) / |x - y| dx dy, by radial
-/// quadrature of the kernel's potential (Newton's shell theorem).
-pub fn depletion_length(hk: Real) -> Real {
-    let kernel = Kernel::<WendlandC2, 3>::new(1.0);
-    let support = WendlandC2::SUPPORT;
-    let n = 4000;
-    let ds = support / n as Real;
-    // Mass inside s, and int_s^R 4 pi s W ds, at the nodes (trapezoids).
-    let shell = |s: Real| 4.0 * PI * s * s * kernel.w(s);
-    let mut inside = vec![0.0; n + 1];
-    for i in 1..=n {
-        let (s0, s1) = ((i - 1) as Real * ds, i as Real * ds);
-        inside[i] = inside[i - 1] + 0.5 * ds * (shell(s0) + shell(s1));
-    }
-    let mut outside = vec![0.0; n + 1];
-    for i in (0..n).rev() {
-        let (s0, s1) = (i as Real * ds, (i + 1) as Real * ds);
-        outside[i] = outside[i + 1] + 0.5 * ds * 4.0 * PI * (s0 * kernel.w(s0) + s1 * kernel.w(s1));
-    }
-    let potential = |i: usize| {
-        let s = i as Real * ds;
-        if i == 0 {
-            outside[0]
-        } else {
-            inside[i] / s + outside[i]
+/// The 3D Wendland C2 kernel's self-potential and its build-up, at unit
+/// smoothing length, by radial quadrature (Newton's shell theorem): the
+/// share's own depletion of the resolved bath, sampled with the share, is
+/// q Phi / (4 pi D) once steady, Phi = int int W(x) W(y) / |x - y| dx dy
+/// = 1 / l.
+#[derive(Clone, Debug)]
+pub struct KernelPotential {
+    /// Phi at h = 1.
+    inverse_length: Real,
+    /// The share of Phi built up at a = 2 sqrt(D tau) / h, at
+    /// a = exp(ln A0 + j dln) (`build_up`).
+    built: Vec<Real>,
+}
+
+/// The build-up table's range of a = 2 sqrt(D tau) / h.
+const BUILD_A0: Real = 0.01;
+const BUILD_A1: Real = 100.0;
+
+impl KernelPotential {
+    /// The tables (a few milliseconds).
+    pub fn wendland() -> Self {
+        let kernel = Kernel::<WendlandC2, 3>::new(1.0);
+        let support = WendlandC2::SUPPORT;
+        let n = 2000;
+        let ds = support / n as Real;
+        let t = |i: usize| i as Real * ds;
+        let shell = |s: Real| 4.0 * PI * s * s * kernel.w(s);
+        // The kernel's potential phi(t) from the mass inside t and
+        // int_t^R 4 pi s W ds (trapezoids), then Phi = int 4 pi t^2 W phi.
+        let mut inside = vec![0.0; n + 1];
+        for i in 1..=n {
+            inside[i] = inside[i - 1] + 0.5 * ds * (shell(t(i - 1)) + shell(t(i)));
         }
-    };
-    let inverse: Real = (1..=n)
-        .map(|i| {
-            let (a, b) = (i - 1, i);
-            0.5 * ds * (shell(a as Real * ds) * potential(a) + shell(b as Real * ds) * potential(b))
-        })
-        .sum();
-    hk / inverse
+        let mut outside = vec![0.0; n + 1];
+        for i in (0..n).rev() {
+            outside[i] = outside[i + 1]
+                + 0.5 * ds * 4.0 * PI * (t(i) * kernel.w(t(i)) + t(i + 1) * kernel.w(t(i + 1)));
+        }
+        let phi = |i: usize| {
+            if i == 0 {
+                outside[0]
+            } else {
+                inside[i] / t(i) + outside[i]
+            }
+        };
+        let inverse_length = (1..=n)
+            .map(|i| 0.5 * ds * (shell(t(i - 1)) * phi(i - 1) + shell(t(i)) * phi(i)))
+            .sum();
+        // The kernel's autocorrelation A(d) = int W(x) W(x + d) dx, from
+        // the angular means of W (cumulative int_0^t W(u) u du), and with
+        // it the separations' density 4 pi d^2 A(d): a point sink switched
+        // on tau ago depletes at distance d by erfc(d / 2 sqrt(D tau)) of
+        // the steady 1/d, so the sampled share is
+        // int 4 pi d A(d) erfc(d / a) dd of Phi(0) = int 4 pi d A(d) dd.
+        let mut cumulative = vec![0.0; n + 1];
+        for i in 1..=n {
+            cumulative[i] = cumulative[i - 1]
+                + 0.5 * ds * (kernel.w(t(i - 1)) * t(i - 1) + kernel.w(t(i)) * t(i));
+        }
+        let w_cum = |x: Real| {
+            let x = x.min(support) / ds;
+            let i = (x as usize).min(n - 1);
+            let f = x - i as Real;
+            cumulative[i] * (1.0 - f) + cumulative[i + 1] * f
+        };
+        // On a coarser grid of m nodes (the table is a smooth share).
+        let m = 400;
+        let dc = support / m as Real;
+        let c = |i: usize| i as Real * dc;
+        let autocorrelation: Vec<Real> = (0..=2 * m)
+            .map(|j| {
+                let d = c(j);
+                let f = |i: usize| {
+                    let s = c(i);
+                    let mean = if s * d < 1e-12 {
+                        kernel.w(s.max(d))
+                    } else {
+                        (w_cum(d + s) - w_cum((d - s).abs())) / (2.0 * s * d)
+                    };
+                    shell(s) * mean
+                };
+                (1..=m).map(|i| 0.5 * dc * (f(i - 1) + f(i))).sum()
+            })
+            .collect();
+        let steps = 200;
+        let dln = (BUILD_A1 / BUILD_A0).ln() / steps as Real;
+        let full: Real = (1..=2 * m)
+            .map(|j| 4.0 * PI * c(j) * autocorrelation[j] * dc)
+            .sum();
+        let built = (0..=steps)
+            .map(|k| {
+                let a = BUILD_A0 * (k as Real * dln).exp();
+                (1..=2 * m)
+                    .map(|j| 4.0 * PI * c(j) * autocorrelation[j] * erfc(c(j) / a) * dc)
+                    .sum::<Real>()
+                    / full
+            })
+            .collect();
+        Self {
+            inverse_length,
+            built,
+        }
+    }
+
+    /// The share of the steady self-depletion the resolved bath has built
+    /// up tau (s) after a sink of smoothing length `hk` (m) was switched on
+    /// in liquid of diffusivity D (m^2/s), 1.
+    pub fn build_up(&self, diffusivity: Real, tau: Real, hk: Real) -> Real {
+        let a = 2.0 * (diffusivity * tau).max(0.0).sqrt() / hk;
+        if a <= BUILD_A0 {
+            return 0.0;
+        }
+        let steps = self.built.len() - 1;
+        let x = (a / BUILD_A0).ln() / (BUILD_A1 / BUILD_A0).ln() * steps as Real;
+        if x >= steps as Real {
+            return 1.0;
+        }
+        let j = x as usize;
+        let f = x - j as Real;
+        self.built[j] * (1.0 - f) + self.built[j + 1] * f
+    }
+
+    /// Phi at smoothing length `hk` (m), 1/m.
+    pub fn self_potential(&self, hk: Real) -> Real {
+        self.inverse_length / hk
+    }
+
+    /// The self-potential length l = 1 / Phi at smoothing length `hk`, m.
+    pub fn depletion_length(&self, hk: Real) -> Real {
+        hk / self.inverse_length
+    }
+}
+
+/// The self-potential length l of the 3D Wendland C2 kernel with smoothing
+/// length `hk`, m (`KernelPotential`).
+pub fn depletion_length(hk: Real) -> Real {
+    KernelPotential::wendland().depletion_length(hk)
 }
 
 /// What growth needs of the bath beyond the share's weights.
@@ -144,8 +247,10 @@ pub struct GrowthInputs<'a> {
     pub materials: usize,
     /// Gas-liquid surface tension, N/m.
     pub surface_tension: Real,
-    /// l / h_k of the share's kernel (`depletion_length(1)`).
-    pub depletion_per_h: Real,
+    /// The share kernel's potentials.
+    pub potential: &'a KernelPotential,
+    /// Whether each bubble is held on a solid (nucleation.rs).
+    pub held: &'a [bool],
     /// Each share's smoothing length h_k, m (by bubble).
     pub smoothing_length: &'a [Real],
     /// The liquid's viscosity at each bubble, Pa s.
@@ -329,7 +434,23 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
     let slip = b.slip.norm();
     let re = rho * slip * d / mu;
     let sc = mu / (rho * diffusivity);
-    let kl = sherwood(re, sc) * diffusivity / d;
+    // In 3D the diffusive boundary layer is young after the birth:
+    // Epstein & Plesset's still sphere takes up 4 pi r D (1 + r / sqrt(pi D
+    // tau)) dC. Its 1/sqrt(tau) tail is the resolved bath's own (the
+    // build-up below has the same one), so the part under the share
+    // settles to the steady one.
+    let tau = b.age + 0.5 * input.dt;
+    let young = if D == 3 {
+        r / (PI * diffusivity * tau).sqrt()
+    } else {
+        0.0
+    };
+    let held = input.held.get(k).copied().unwrap_or(false);
+    // A still sphere touching an impermeable plane takes up ln 2 of a free
+    // one's (by images: half the capacitance of two touching spheres); the
+    // young layer covers it all the same.
+    let steady = sherwood(re, sc) * if D == 3 && held { LN_2 } else { 1.0 };
+    let kl = (steady + 2.0 * young) * diffusivity / d;
     let area = if D == 3 {
         4.0 * PI * r * r
     } else {
@@ -337,8 +458,13 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
     };
     let conductance = kl * area;
     let correction = if D == 3 {
-        let l = input.depletion_per_h * input.smoothing_length[k];
-        let g = advected_depletion(slip * l / diffusivity) / (4.0 * PI * diffusivity * l);
+        let hk = input.smoothing_length[k];
+        let l = input.potential.depletion_length(hk);
+        // The resolved depletion builds up from the bubble's birth.
+        let built = input.potential.build_up(diffusivity, b.age, hk);
+        let g =
+            built * advected_depletion(slip * l / diffusivity) * input.potential.self_potential(hk)
+                / (4.0 * PI * diffusivity);
         (conductance * g).min(MAX_CORRECTION)
     } else {
         0.0
@@ -397,12 +523,19 @@ mod tests {
         (p, bubbles, vec![share.clone(), share])
     }
 
-    fn inputs<'a>(laws: &'a Henry, h: &'a [Real], mu: &'a [Real], dt: Real) -> GrowthInputs<'a> {
+    fn inputs<'a>(
+        laws: &'a Henry,
+        potential: &'a KernelPotential,
+        h: &'a [Real],
+        mu: &'a [Real],
+        dt: Real,
+    ) -> GrowthInputs<'a> {
         GrowthInputs {
             laws,
             materials: 1,
             surface_tension: 0.0,
-            depletion_per_h: depletion_length(1.0),
+            potential,
+            held: &[],
             smoothing_length: h,
             viscosity: mu,
             dt,
@@ -412,12 +545,18 @@ mod tests {
     #[test]
     fn what_the_bubbles_take_the_bath_gives_and_no_particle_gives_more_than_half() {
         let laws = Henry { k: 1e-5, d: 1.0 };
+        let potential = KernelPotential::wendland();
         let (h, mu) = ([0.02; 2], [0.3; 2]);
         // Supersaturated (C = 10 against C_sat = 1 mol/m^3) with a long
         // step: the caps bind.
         let (p, bubbles, shares) = bath(1e-5);
         let dt = 1.0;
-        let t = mass_transfer(&bubbles, &shares, &p, &inputs(&laws, &h, &mu, dt));
+        let t = mass_transfer(
+            &bubbles,
+            &shares,
+            &p,
+            &inputs(&laws, &potential, &h, &mu, dt),
+        );
         let taken: Real = t.rate.iter().sum();
         let given: Real = t.source.iter().sum();
         assert!(taken > 0.0);
@@ -430,16 +569,32 @@ mod tests {
         }
         assert_eq!(t.source[3], 0.0, "outside the shares");
         assert_eq!(t.source[4], 0.0, "a wall carries none");
-        // Uncapped (a short step), the rate is the law's with the
-        // correction: C_s is the carriers' mean, 10 mol/m^3.
-        let t = mass_transfer(&bubbles, &shares, &p, &inputs(&laws, &h, &mu, 1e-9));
-        let b = &bubbles[0];
-        let conductance = 4.0 * PI * b.radius * 1.0;
+        // Uncapped (a short step), old bubbles (the young layer gone, the
+        // depletion built up): the law with the steady correction; C_s is
+        // the carriers' mean, 10 mol/m^3.
+        let mut old_ones = bubbles.clone();
+        for b in &mut old_ones {
+            b.age = 1e9;
+        }
+        let short = inputs(&laws, &potential, &h, &mu, 1e-9);
+        let t = mass_transfer(&old_ones, &shares, &p, &short);
+        let b = &old_ones[0];
+        let young = b.radius / (PI * 1e9).sqrt();
+        let conductance = 4.0 * PI * b.radius * (1.0 + young);
         let l = depletion_length(0.02);
-        let expect = conductance * (10.0 - 1.0) / (1.0 - b.radius / l);
+        let expect = conductance * (10.0 - 1.0) / (1.0 - conductance / (4.0 * PI * l));
         assert!(
-            (t.rate[0] / expect - 1.0).abs() < 1e-12,
+            (t.rate[0] / expect - 1.0).abs() < 1e-6,
             "{} vs {expect}",
+            t.rate[0]
+        );
+        // Newborn: nothing built up, the layer as young as half a step.
+        let t = mass_transfer(&bubbles, &shares, &p, &short);
+        let conductance = 4.0 * PI * b.radius * (1.0 + b.radius / (PI * 0.5e-9).sqrt());
+        let newborn = conductance * (10.0 - 1.0);
+        assert!(
+            (t.rate[0] / newborn - 1.0).abs() < 1e-9,
+            "{} vs {newborn}",
             t.rate[0]
         );
     }
@@ -447,10 +602,16 @@ mod tests {
     #[test]
     fn a_bubble_in_a_gas_free_bath_gives_at_most_its_own_gas() {
         let laws = Henry { k: 1e-5, d: 1.0 };
+        let potential = KernelPotential::wendland();
         let (h, mu) = ([0.02; 2], [0.3; 2]);
         let (p, bubbles, shares) = bath(0.0);
         let dt = 10.0;
-        let t = mass_transfer(&bubbles, &shares, &p, &inputs(&laws, &h, &mu, dt));
+        let t = mass_transfer(
+            &bubbles,
+            &shares,
+            &p,
+            &inputs(&laws, &potential, &h, &mu, dt),
+        );
         for (b, &q) in bubbles.iter().zip(&t.rate) {
             assert!(q < 0.0);
             assert!(
@@ -464,7 +625,7 @@ mod tests {
         // A foam bubble exchanges nothing.
         let mut foam = bubbles.clone();
         foam[0].state = BubbleState::Foam;
-        let t = mass_transfer(&foam, &shares, &p, &inputs(&laws, &h, &mu, dt));
+        let t = mass_transfer(&foam, &shares, &p, &inputs(&laws, &potential, &h, &mu, dt));
         assert_eq!(t.rate[0], 0.0);
     }
 

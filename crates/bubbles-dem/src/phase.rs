@@ -45,7 +45,9 @@ use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
 use crate::drag::{Liquid, drag_per_slip, sphere_volume};
 use crate::events::{Film, daughter_radius, drainage_time, split_energy};
 use crate::grid::CellGrid;
-use crate::growth::{GrowthInputs, GrowthLedger, MAX_DRAIN, MAX_GROWTH_PER_STEP, mass_transfer};
+use crate::growth::{
+    GrowthInputs, GrowthLedger, KernelPotential, MAX_DRAIN, MAX_GROWTH_PER_STEP, mass_transfer,
+};
 use crate::lift::{horizontal_eotvos, slip_cross_vorticity, tomiyama_lift_coefficient};
 use crate::nucleation::{
     Site, find_particle, fritz_diameter, held_centre, outward_normal, reconcile, surface_particles,
@@ -251,8 +253,8 @@ pub struct BubblePhase<const D: usize> {
     /// The dissolved gas's laws and the fluid's material count, with
     /// mass transfer on.
     solutes: Option<(Box<dyn SoluteLaws>, usize)>,
-    /// l / h_k of the share's kernel (growth.rs).
-    depletion_per_h: Real,
+    /// The share kernel's potentials (growth.rs), with mass transfer.
+    potential: Option<KernelPotential>,
     /// dn/dt of each bubble from the last exchange, mol/s (empty without
     /// mass transfer).
     growth_rate: Vec<Real>,
@@ -343,7 +345,7 @@ impl<const D: usize> BubblePhase<D> {
             at_surface: Vec::new(),
             mobility,
             solutes: None,
-            depletion_per_h: 0.0,
+            potential: None,
             growth_rate: Vec::new(),
             growth: GrowthLedger::default(),
             growth_limit: Real::INFINITY,
@@ -362,8 +364,20 @@ impl<const D: usize> BubblePhase<D> {
     /// `laws` cover the fluid's `materials` (with `mass_transfer` on).
     pub fn with_solutes(mut self, laws: Box<dyn SoluteLaws>, materials: usize) -> Self {
         self.solutes = Some((laws, materials));
-        self.depletion_per_h = crate::growth::depletion_length(1.0);
+        self.potential = Some(KernelPotential::wendland());
         self
+    }
+
+    /// Makes the solid particle at `index` (id `id`) a nucleation site, in
+    /// place of the drawn ones (for controlled set-ups; with nucleation on).
+    pub fn add_site(&mut self, id: u64, index: usize) {
+        self.sites.push(Site {
+            particle: id,
+            index,
+            normal: Vector::<D>::zeros(),
+            bubble: None,
+        });
+        self.sites_drawn = true;
     }
 
     /// Each bubble's strain rate sqrt(2 S:S) at the last exchange, 1/s
@@ -1754,17 +1768,21 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 }
             }
         }
-        if let (true, Some((laws, materials))) = (growing, &self.solutes) {
+        if let (true, Some((laws, materials)), Some(potential)) =
+            (growing, &self.solutes, &self.potential)
+        {
             let smoothing: Vec<Real> = self
                 .bubbles
                 .iter()
                 .map(|b| share_smoothing_length(h, b.radius, factor))
                 .collect();
+            let held: Vec<bool> = held_at.iter().map(Option::is_some).collect();
             let input = GrowthInputs {
                 laws: laws.as_ref(),
                 materials: *materials,
                 surface_tension: self.config.surface_tension,
-                depletion_per_h: self.depletion_per_h,
+                potential,
+                held: &held,
                 smoothing_length: &smoothing,
                 viscosity: &viscosity_at,
                 dt: ctx.dt,

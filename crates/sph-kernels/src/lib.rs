@@ -6,6 +6,7 @@ pub mod dim;
 pub mod domain;
 pub mod kernel;
 pub mod neighbours;
+pub mod special;
 
 pub use dim::{Dim, Space};
 pub use domain::{Domain, DomainError};

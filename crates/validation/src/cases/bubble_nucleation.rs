@@ -13,6 +13,10 @@
 //!   (Fritz 1935): a held bubble lets go in the step its diameter first
 //!   reaches d_F, so d_F <= d < d_F (1 + g) with g its diameter's growth in
 //!   that step.
+//! - the rate law: one site at the floor's middle, 5 % above its
+//!   threshold, releases its first bubble when the wall sphere's uptake
+//!   (4 pi r D (ln 2 + r / sqrt(pi D tau)) (C - C_sat), the bath's mean
+//!   depleting) has grown it from r_c to d_F / 2.
 //! - the gas kept: bath + bubbles = the initial bath to round-off.
 //!
 //! 3D, flow off (the bath is still, its pressure hydrostatic), D = 1 m^2/s
@@ -43,6 +47,10 @@ const METRIC_DETACH: &str =
     "max distance of d_detach outside [d_F, d_F (1 + that step's growth)] / d_F";
 /// Only round-off: the check is in the same arithmetic as the rule.
 const TOL_DETACH: Real = 1e-9;
+const METRIC_COUNT: &str =
+    "|t_1 / t_1,ref - 1|, one site's first detachment (and a second one due)";
+/// The issue's criterion.
+const TOL_COUNT: Real = 0.05;
 const METRIC_LEDGER: &str = "|bath + bubbles + vented - initial| / initial, moles";
 /// Every mole moves between particles and bubbles: round-off only.
 const TOL_LEDGER: Real = 1e-12;
@@ -57,13 +65,16 @@ const P_AMBIENT: Real = 101_325.0;
 const CAVITY: Real = 1e-3;
 /// m^2/s, artificial.
 const DIFFUSIVITY: Real = 1.0;
+/// For the one-site run, m^2/s (artificial): a cycle of ~1.2 s, against
+/// the ~0.3 s a detached bubble takes to rise clear of the site's share.
+const SLOW: Real = 1e-3;
 const THETA: Real = 90.0;
 /// Henry's constant: C_sat = 1 mol/m^3 at the ambient pressure.
 const HENRY: Real = 1.0 / P_AMBIENT;
 /// A site in 20 of the wetted surface's particles.
 const SITE_DENSITY: Real = 0.05 / (DX * DX);
 
-fn scene(concentration: Real, end: Real) -> String {
+fn scene(concentration: Real, end: Real, diffusivity: Real) -> String {
     format!(
         r#"name = "nucleation"
 dimension = 3
@@ -74,7 +85,7 @@ flow = false
 gravity = [0.0, 0.0, -9.81]
 [time]
 end = {end}
-dt_max = 1e-4
+dt_max = 1e-3
 [dissolved_gas]
 ambient_pressure = {P_AMBIENT}
 temperature = {T_GAS}
@@ -92,7 +103,7 @@ name = "slag"
 density = {RHO}
 viscosity = 0.3
 sound_speed = 20.0
-gas_diffusivity = {DIFFUSIVITY}
+gas_diffusivity = {diffusivity}
 solubility = {{ law = "henry", constant = {HENRY} }}
 [[fluid_block]]
 material = "slag"
@@ -126,7 +137,10 @@ fn run(_quick: bool) -> Vec<Row> {
     let threshold_floor = HENRY * (P_AMBIENT + RHO * 9.81 * DEPTH + 2.0 * SIGMA / CAVITY);
     // Below: 50 steps, nothing may be born.
     let started = Instant::now();
-    match util::composition::<3>(&scene(0.99 * threshold_top, 50.0 * 4e-6), "below.toml") {
+    match util::composition::<3>(
+        &scene(0.99 * threshold_top, 50.0 * 4e-6, DIFFUSIVITY),
+        "below.toml",
+    ) {
         Err(e) => rows.push(failed(name, DX, METRIC_BELOW, TOL_SITES, e)),
         Ok(mut sim) => {
             let result = sim
@@ -161,22 +175,101 @@ fn run(_quick: bool) -> Vec<Row> {
         }
     }
     rows.extend(above(1.9 * threshold_floor));
+    rows.extend(one_site(1.05 * threshold_floor));
     rows
+}
+
+/// One site at the middle of the floor in a bath 5 % above its threshold
+/// (Ja = 0.007: quasi-steady): its bubbles' detachment times against the
+/// rate law, k t_cycle for the k-th with t_cycle the wall-sphere growth
+/// time from r_c to d_F / 2.
+fn one_site(concentration: Real) -> Vec<Row> {
+    let name = CASE.name;
+    let started = Instant::now();
+    let t_cycle = wall_sphere_growth_time(concentration, fritz(), SLOW);
+    let t_end = 3.0 * t_cycle;
+    let mut sim = match util::composition::<3>(&scene(concentration, t_end, SLOW), "one_site.toml")
+    {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e)],
+    };
+    let p = &sim.fluid.particles;
+    let target = sph_fluid::Vector::<3>::new(0.5 * WIDTH + 0.3 * DX, 0.5 * WIDTH - 0.2 * DX, 0.0);
+    let site = (0..p.len())
+        .filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Boundary)
+        .min_by(|&a, &b| {
+            (p.position[a] - target)
+                .norm()
+                .total_cmp(&(p.position[b] - target).norm())
+        });
+    let Some(a) = site else {
+        return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, "no floor".into())];
+    };
+    let id = p.id[a];
+    if let Some(ph) = sim.get_mut::<BubblePhase<3>>() {
+        ph.add_site(id, a);
+    }
+    if let Err(e) = sim.initialise() {
+        return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e.to_string())];
+    }
+    let mut detachments: Vec<Real> = Vec::new();
+    let mut last = 0.0;
+    let result = util::run_until(&mut sim, t_end, |s| {
+        let d = summary(s, "detachments");
+        if d > last {
+            detachments.push(s.fluid.time);
+            last = d;
+        }
+    });
+    if let Err(e) = result {
+        return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e)];
+    }
+    let liquid = WIDTH * WIDTH * DEPTH;
+    let reference = cycle_times(concentration, liquid, 2);
+    // The first cycle only: a bubble held in a uniform bath. The next ones
+    // grow in a bath the rising predecessors still drain near the site,
+    // which the law does not know (reported in the note).
+    let metric = match detachments.first() {
+        Some(&t) if detachments.len() >= 2 => (t / reference[0] - 1.0).abs(),
+        _ => Real::INFINITY,
+    };
+    let times: Vec<String> = detachments.iter().map(|t| format!("{t:.3}")).collect();
+    let expected: Vec<String> = reference.iter().map(|t| format!("{t:.3}")).collect();
+    vec![row(
+        name,
+        DX,
+        sim.fluid.particles.len(),
+        sim.fluid.step,
+        started.elapsed().as_secs_f64(),
+        METRIC_COUNT,
+        metric,
+        TOL_COUNT,
+        format!(
+            "one floor site, C0 = 1.05 C_th, D = {SLOW} m^2/s: detached at [{}] s against the law's [{}] s (quasi-steady alone: {t_cycle:.3} s)",
+            times.join(", "),
+            expected.join(", "),
+        ),
+    )]
+}
+
+fn fritz() -> Real {
+    0.0208 * THETA * (SIGMA / (9.81 * RHO)).sqrt()
 }
 
 fn above(concentration: Real) -> Vec<Row> {
     let name = CASE.name;
     let started = Instant::now();
     let t_end = 2e-3;
-    let mut sim = match util::composition::<3>(&scene(concentration, t_end), "above.toml") {
-        Ok(s) => s,
-        Err(e) => return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e)],
-    };
+    let mut sim =
+        match util::composition::<3>(&scene(concentration, t_end, DIFFUSIVITY), "above.toml") {
+            Ok(s) => s,
+            Err(e) => return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e)],
+        };
     if let Err(e) = sim.initialise() {
         return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e.to_string())];
     }
     let initial = DissolvedGas::total(&sim.fluid.particles);
-    let d_fritz = 0.0208 * THETA * (SIGMA / (9.81 * RHO)).sqrt();
+    let d_fritz = fritz();
     let (mut empty_after_first, mut first) = (Real::NAN, true);
     // id -> diameter while held, at the last step.
     let mut held: BTreeMap<u64, Real> = BTreeMap::new();
@@ -229,7 +322,7 @@ fn above(concentration: Real) -> Vec<Row> {
         "C0 = {concentration:.4} mol/m^3 (1.9 C_th at the floor); {sites} sites, {} born, {detached} detached; first at {:.3} ms against {:.3} ms for a sphere on a plane wall (not asserted: the bubbles share the bath); d_F = {:.3} mm",
         summary(&sim, "nucleations"),
         first_detach * 1e3,
-        wall_sphere_growth_time(concentration, d_fritz) * 1e3,
+        wall_sphere_growth_time(concentration, d_fritz, DIFFUSIVITY) * 1e3,
         d_fritz * 1e3
     );
     vec![
@@ -274,7 +367,7 @@ fn above(concentration: Real) -> Vec<Row> {
 /// up ln 2 of a lone sphere's 4 pi r D (C - C_sat) (by images, half the
 /// capacitance of two touching spheres, 2 ln 2 4 pi r), so
 /// dr/dt = ln 2 D R T (C - C_sat(p + 2 sigma / r)) / (p r) at the floor.
-fn wall_sphere_growth_time(concentration: Real, d_fritz: Real) -> Real {
+fn wall_sphere_growth_time(concentration: Real, d_fritz: Real, diffusivity: Real) -> Real {
     let p = P_AMBIENT + RHO * 9.81 * DEPTH;
     let rt = sph_fluid::GAS_CONSTANT * T_GAS;
     let steps = 10_000;
@@ -283,7 +376,46 @@ fn wall_sphere_growth_time(concentration: Real, d_fritz: Real) -> Real {
         .map(|i| {
             let r = CAVITY + (i as Real + 0.5) * dr;
             let excess = concentration - HENRY * (p + 2.0 * SIGMA / r);
-            dr * p * r / (std::f64::consts::LN_2 * DIFFUSIVITY * rt * excess)
+            dr * p * r / (std::f64::consts::LN_2 * diffusivity * rt * excess)
         })
         .sum::<Real>()
+}
+
+/// The rate law's detachment times of one floor site's first `cycles`
+/// bubbles, s: each born at r_c with its gas taken from the bath, grown by
+/// the wall sphere's uptake 4 pi r D (ln 2 + r / sqrt(pi D tau))
+/// (C - C_sat(p + 2 sigma / r)): ln 2 of a free sphere's once steady, and
+/// Epstein & Plesset's start-up term, whose thin layer covers the whole
+/// sphere, tau since its birth, in the bath's mean concentration C as the bubbles deplete it
+/// (the liquid holds `liquid` m^3), to d_F / 2; then the next is born.
+fn cycle_times(concentration: Real, liquid: Real, cycles: usize) -> Vec<Real> {
+    let p = P_AMBIENT + RHO * 9.81 * DEPTH;
+    let rt = sph_fluid::GAS_CONSTANT * T_GAS;
+    let moles = |r: Real| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3) * p / rt;
+    let r_detach = 0.5 * fritz();
+    let mut bath = concentration * liquid;
+    let (mut t, mut out) = (0.0, Vec::new());
+    let dt = 1e-4;
+    for _ in 0..cycles {
+        let mut n = moles(CAVITY);
+        bath -= n;
+        let mut tau = 0.0;
+        while (n * rt / p * 3.0 / (4.0 * std::f64::consts::PI)).cbrt() < r_detach {
+            let r = (n * rt / p * 3.0 / (4.0 * std::f64::consts::PI)).cbrt();
+            let excess = bath / liquid - HENRY * (p + 2.0 * SIGMA / r);
+            let start_up = r / (std::f64::consts::PI * SLOW * (tau + 0.5 * dt)).sqrt();
+            let q = 4.0
+                * std::f64::consts::PI
+                * r
+                * SLOW
+                * excess
+                * (std::f64::consts::LN_2 + start_up);
+            n += q * dt;
+            bath -= q * dt;
+            tau += dt;
+            t += dt;
+        }
+        out.push(t);
+    }
+    out
 }

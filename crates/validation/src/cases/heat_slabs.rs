@@ -43,46 +43,7 @@ const T1: f64 = 2.0;
 const T2: f64 = 1.0;
 const T_END: f64 = 0.01;
 
-/// erf by Abramowitz & Stegun 7.1.26 is too coarse (1.5e-7 is fine for
-/// plotting, not for a convergence study): use the series / continued
-/// fraction via the complementary function, accurate to ~1e-15.
-pub fn erf(x: f64) -> f64 {
-    if x < 0.0 {
-        return -erf(-x);
-    }
-    if x < 2.5 {
-        // Maclaurin series: erf x = 2/sqrt(pi) sum (-1)^n x^(2n+1) / (n! (2n+1)).
-        let mut term = x;
-        let mut sum = x;
-        let x2 = x * x;
-        for n in 1..200 {
-            term *= -x2 / n as f64;
-            let add = term / (2 * n + 1) as f64;
-            sum += add;
-            if add.abs() < 1e-17 * sum.abs() {
-                break;
-            }
-        }
-        2.0 / std::f64::consts::PI.sqrt() * sum
-    } else {
-        // Continued fraction for erfc (Lentz), converges fast for x >= 2.5.
-        let mut f = x;
-        let mut c = x;
-        let mut d = 0.0;
-        for n in 1..200 {
-            let an = n as f64 / 2.0;
-            d = x + an * d;
-            d = 1.0 / d;
-            c = x + an / c;
-            let delta = c * d;
-            f *= delta;
-            if (delta - 1.0).abs() < 1e-16 {
-                break;
-            }
-        }
-        1.0 - (-x * x).exp() / (f * std::f64::consts::PI.sqrt())
-    }
-}
+pub use sph_kernels::special::erf;
 
 fn scene(dx: f64, k2: f64, rho_c2: f64) -> String {
     let ly = 8.0 * dx;
