@@ -53,7 +53,7 @@ impl<const D: usize> CellGrid<D> {
         keep: impl Fn(usize) -> bool,
     ) -> Self {
         assert!((1..=2).contains(&reach), "reach {reach} is not 1 or 2");
-        let cell = radius / reach as Real;
+        let mut cell = radius / reach as Real;
         // A bounded axis spans only the points (a few bubbles in a large
         // domain need few cells); a periodic one the whole period.
         let mut origin = domain.lo;
@@ -71,6 +71,22 @@ impl<const D: usize> CellGrid<D> {
             if lo <= hi {
                 origin[a] = lo;
                 extent[a] = hi - lo;
+            }
+        }
+        // At most ~64 cells a point (and 4,096): tiny radii over a wide
+        // cloud (near-zero bubbles) would ask for ~1e18. A coarser cell
+        // still finds every point within `radius`.
+        let limit = (64 * points.len()).max(4096) as Real;
+        let count = |cell: Real| -> Real {
+            (0..D)
+                .map(|a| (extent[a] / cell).ceil().max(1.0) + 1.0)
+                .product()
+        };
+        if !(cell > 0.0) || count(cell) > limit {
+            let widest = extent.max().max(Real::MIN_POSITIVE);
+            cell = cell.max(widest / limit);
+            while count(cell) > limit {
+                cell *= 2.0;
             }
         }
         let mut cells = [1usize; D];

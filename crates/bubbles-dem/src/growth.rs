@@ -39,9 +39,13 @@
 //! sink has no steady state, and no correction is made.
 //!
 //! A particle gives at most `MAX_DRAIN` of its moles in one step to the
-//! bubbles around it, a bubble can dissolve at most its own moles, and the
-//! step is limited so that no bubble's gas changes by more than
-//! `MAX_GROWTH_PER_STEP` in one.
+//! bubbles around it; a bubble can dissolve at most its own moles, and one
+//! under `min_diameter` dissolves at once; the step is limited so that no
+//! growing bubble's gas grows by more than `MAX_GROWTH_PER_STEP` in one.
+//!
+//! A bubble held on a solid takes ln 2 of the free sphere's Sherwood
+//! number (the still sphere on an impermeable plane, by images); its
+//! convective part is scaled the same, which is justified only at rest.
 
 use crate::bubble::Bubble;
 use crate::share::Share;
@@ -55,8 +59,9 @@ use std::f64::consts::{LN_2, PI};
 /// The largest share of its dissolved gas a particle gives in one step.
 pub const MAX_DRAIN: Real = 0.5;
 
-/// The largest share of its gas a bubble gains or loses in one step: the
-/// phase limits the step to it (about 1.7 % of the radius). The relative
+/// The largest share of its gas a growing bubble gains in one step: the
+/// phase limits the step to it (about 1.7 % of the radius; a dissolving
+/// one may vanish within a step). The relative
 /// rate is 3 Ja D / r^2 for a still bubble, Ja = (C - C_sat) R T / p: with
 /// real diffusivities (1e-9 m^2/s) it never binds; with the artificial
 /// ones of the validation cases it resolves the growth of small bubbles.
@@ -257,6 +262,8 @@ pub struct GrowthInputs<'a> {
     pub viscosity: &'a [Real],
     /// The step, s.
     pub dt: Real,
+    /// A dissolving bubble under this diameter dissolves at once, m.
+    pub min_diameter: Real,
 }
 
 /// The gas exchanged in one step.
@@ -461,7 +468,7 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
         let hk = input.smoothing_length[k];
         let l = input.potential.depletion_length(hk);
         // The resolved depletion builds up from the bubble's birth.
-        let built = input.potential.build_up(diffusivity, b.age, hk);
+        let built = input.potential.build_up(diffusivity, tau, hk);
         let g =
             built * advected_depletion(slip * l / diffusivity) * input.potential.self_potential(hk)
                 / (4.0 * PI * diffusivity);
@@ -470,7 +477,13 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
         0.0
     };
     let rate = conductance * (s.concentration - saturation) / (1.0 - correction);
-    // A dissolving bubble gives at most what it holds.
+    // A dissolving bubble gives at most what it holds, and a free one
+    // shrunk under the smallest diameter gives the rest at once: its
+    // relative rate, and its drag's relaxation, would otherwise collapse
+    // the step as it vanishes (a held one is not integrated).
+    if rate < 0.0 && 2.0 * r < input.min_diameter && !held {
+        return -b.moles / input.dt;
+    }
     rate.max(-b.moles / input.dt)
 }
 

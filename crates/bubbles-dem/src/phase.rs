@@ -271,7 +271,7 @@ pub struct BubblePhase<const D: usize> {
     births: Vec<NucleationBirth<D>>,
     /// Bubbles (by id) the last exchange found breaking, and their
     /// stretching axes; broken by the next advance.
-    breakups: Vec<(u64, [Real; 3])>,
+    breakups: Vec<(u64, Real, [Real; 3])>,
     breakup_count: u64,
     /// Each bubble's strain rate at the last exchange, 1/s (empty without
     /// breakup).
@@ -719,6 +719,7 @@ impl<const D: usize> BubblePhase<D> {
             return force;
         }
         let r_max = self.bubbles.iter().map(|b| b.radius).fold(0.0, Real::max);
+
         let reach = 2.0 * r_max * (1.0 + self.config.foam_cohesion_range);
         let positions: Vec<Vector<D>> = self.bubbles.iter().map(|b| b.position).collect();
         let grid = CellGrid::build(domain, reach, &positions, |_| true);
@@ -1042,7 +1043,12 @@ impl<const D: usize> BubblePhase<D> {
         let mut absorbed = 0.0;
         for (b, &rate) in self.bubbles.iter_mut().zip(&self.growth_rate) {
             if rate != 0.0 {
-                let dn = (rate * dt).max(-b.moles);
+                // All of it when the rate asks for all (round-off left none).
+                let dn = if rate * dt <= -b.moles * (1.0 - 1e-9) {
+                    -b.moles
+                } else {
+                    rate * dt
+                };
                 b.moles += dn;
                 absorbed += dn;
                 b.resize();
@@ -1063,11 +1069,17 @@ impl<const D: usize> BubblePhase<D> {
     /// The breakups the last exchange found: each bubble into two equal
     /// daughters along its stretching axis (breakup.rs).
     fn break_up(&mut self) {
-        for (id, axis) in std::mem::take(&mut self.breakups) {
+        for (id, moles, axis) in std::mem::take(&mut self.breakups) {
             let Some(k) = self.bubbles.iter().position(|b| b.id == id) else {
                 continue;
             };
-            if self.bubbles[k].state != BubbleState::Submerged {
+            // Already split, merged or grown by the collisions: the next
+            // exchange judges it anew.
+            let b = &self.bubbles[k];
+            if b.state != BubbleState::Submerged
+                || b.moles != moles
+                || self.bubbles.len() >= MAX_BUBBLES
+            {
                 continue;
             }
             let across = Vector::<D>::from_fn(|a, _| axis[a]);
@@ -1154,28 +1166,36 @@ impl<const D: usize> BubblePhase<D> {
         };
         let temperature_field = p.scalar(TEMPERATURE);
         let (rc, dt, spacing) = (nc.cavity_radius, ctx.dt, ctx.config.spacing);
+        let hk = share_smoothing_length(ctx.h(), rc, self.config.share_smoothing);
+        let mut grid = None;
         let mut born = Vec::new();
         for (i, site) in self.sites.iter().enumerate() {
             let a = site.index;
-            if site.bubble.is_some() || p.id.get(a) != Some(&site.particle) {
+            if site.bubble.is_some()
+                || p.id.get(a) != Some(&site.particle)
+                || site.normal == Vector::<D>::zeros()
+            {
                 continue;
             }
-            // The site's fluid neighbours, weighted V_b W_ab.
-            let pairs = ctx.neighbours.of(a);
+            // Not inside a bubble (the one that just left still covers
+            // its site for a while).
+            let centre = held_centre(p, a, &site.normal, spacing, rc);
+            let domain = ctx.domain();
+            if self
+                .bubbles
+                .iter()
+                .any(|b| domain.displacement(&b.position, &centre).norm() < b.radius + rc)
+            {
+                continue;
+            }
+            // Over the share the new bubble will have: its growth reads the
+            // same bath (a narrower read next to a reacting pellet saw more
+            // gas than the bubble then found, and it dissolved at once).
+            let grid = grid.get_or_insert_with(|| particle_grid(p, domain, support_of(hk)));
             let mut share = Share::default();
-            for k in 0..pairs.len() {
-                let b = pairs.index[k] as usize;
-                if p.kind[b] == ParticleKind::Fluid {
-                    let w = p.mass[b] / p.density[b] * pairs.w[k];
-                    share.weights.push((b as u32, w));
-                    share.kernel_sum += w;
-                }
-            }
-            if share.kernel_sum <= 0.0 {
+            share_at(p, grid, domain, &centre, hk, &mut share);
+            if share.weights.is_empty() {
                 continue;
-            }
-            for (_, w) in &mut share.weights {
-                *w /= share.kernel_sum;
             }
             let sampled = crate::growth::sample(&share, p, n, laws.as_ref(), *materials);
             if sampled.weight <= 0.0 {
@@ -1216,7 +1236,7 @@ impl<const D: usize> BubblePhase<D> {
             }
             born.push(NucleationBirth {
                 site: i,
-                centre: held_centre(p, a, &site.normal, spacing, rc),
+                centre,
                 velocity: p.velocity[a],
                 temperature: t,
                 pressure: liquid,
@@ -1234,6 +1254,9 @@ impl<const D: usize> BubblePhase<D> {
         };
         let rc = nc.cavity_radius;
         for birth in std::mem::take(&mut self.births) {
+            if self.bubbles.len() >= MAX_BUBBLES {
+                break;
+            }
             let NucleationBirth {
                 site,
                 mut centre,
@@ -1708,7 +1731,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     self.config.surface_tension,
                 )
             {
-                self.breakups.push((b.id, sm.stretch));
+                self.breakups.push((b.id, b.moles, sm.stretch));
             }
             if growing {
                 viscosity_at.push(viscosity);
@@ -1786,13 +1809,14 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 smoothing_length: &smoothing,
                 viscosity: &viscosity_at,
                 dt: ctx.dt,
+                min_diameter: self.config.min_diameter,
             };
             let mut transfer = mass_transfer(&self.bubbles, &self.shares, p, &input);
             self.growth_limit = self
                 .bubbles
                 .iter()
                 .zip(&transfer.rate)
-                .filter(|(_, q)| **q != 0.0)
+                .filter(|(_, q)| **q > 0.0)
                 .map(|(b, q)| MAX_GROWTH_PER_STEP * b.moles / q.abs())
                 .fold(Real::INFINITY, Real::min);
             self.growth_rate = transfer.rate;
@@ -1871,7 +1895,12 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
     fn max_stable_dt(&self) -> Option<Real> {
         let mut limit = self.growth_limit;
         let closure = self.config.drag.closure();
-        for b in &self.bubbles {
+        // A held bubble is not integrated: it moves with its site.
+        for b in self
+            .bubbles
+            .iter()
+            .filter(|b| b.state != BubbleState::Attached)
+        {
             let m = self.effective_mass(b);
             let liquid = self.liquid_at(b, self.default_viscosity);
             let slip = (b.velocity.norm()).max(1e-3);
@@ -2107,7 +2136,7 @@ mod tests {
         let id = ph.add_bubble(Vector::<3>::zeros(), v, 0.005, 1773.0, 1e5, true);
         let (n, momentum) = (ph.bubbles[0].moles, v * ph.bubbles[0].moles);
         let h = std::f64::consts::FRAC_1_SQRT_2;
-        ph.breakups.push((id, [h, h, 0.0]));
+        ph.breakups.push((id, n, [h, h, 0.0]));
         ph.break_up();
         assert_eq!(ph.bubbles.len(), 2);
         assert_eq!(ph.breakup_count, 1);

@@ -50,9 +50,11 @@ const METRIC_RATE_OUT: &str =
 const METRIC_RADIUS: &str = "|r(t_end) / r_ref(t_end) - 1|, the law's ODE from t = 0.1 L^2/D";
 const METRIC_RADIUS_OUT: &str =
     "|r(t_end) / r_ref(t_end) - 1|, the law's ODE from t = 0.1 L^2/D, dissolving";
-/// The issue's criterion; looser than the rate's (a 2 % rate error moves
-/// the radius over the window by ~0.2 %).
-const TOL_RADIUS: Real = 0.02;
+/// A rate error e moves the radius over the window by about e / 6 (the
+/// window grows r by ~30 %, and r ~ n^(1/3)): 0.5 % fails a rate ~3 % off
+/// all through the window. (The issue asks 2 %, which only a rate ~12 %
+/// off would fail.) Measured 0.35 %, 0.32 % dissolving.
+const TOL_RADIUS: Real = 0.005;
 /// The share's depletion is taken back with the continuous kernel's
 /// self-potential, while the particles resolve it with the SPH Laplacian
 /// at 2-5 dx: that difference, and what is left of the transient (under

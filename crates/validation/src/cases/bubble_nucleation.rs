@@ -39,8 +39,8 @@ pub const CASE: Case = Case {
     run,
 };
 
-const METRIC_BELOW: &str = "sites nucleating 1 % below the threshold / sites";
-const METRIC_ABOVE: &str = "sites empty after the first step 1.9x above the threshold / sites";
+const METRIC_BELOW: &str = "births in 20 steps at one floor site 1 % below its threshold";
+const METRIC_ABOVE: &str = "steps after the first to the first birth, 1 % above the threshold";
 /// The law has no tolerance: a site either may nucleate or may not.
 const TOL_SITES: Real = 0.0;
 const METRIC_DETACH: &str =
@@ -63,6 +63,9 @@ const SIGMA: Real = 0.45;
 const T_GAS: Real = 1773.0;
 const P_AMBIENT: Real = 101_325.0;
 const CAVITY: Real = 1e-3;
+/// The threshold rows' cavity: its Laplace pressure 2 sigma / r_c = 0.89 p,
+/// so that the law's 1 % margin is the Laplace term's, not the solubility's.
+const FINE: Real = 1e-5;
 /// m^2/s, artificial.
 const DIFFUSIVITY: Real = 1.0;
 /// For the one-site run, m^2/s (artificial): a cycle of ~1.2 s, against
@@ -74,7 +77,7 @@ const HENRY: Real = 1.0 / P_AMBIENT;
 /// A site in 20 of the wetted surface's particles.
 const SITE_DENSITY: Real = 0.05 / (DX * DX);
 
-fn scene(concentration: Real, end: Real, diffusivity: Real) -> String {
+fn scene(concentration: Real, end: Real, diffusivity: Real, cavity: Real) -> String {
     format!(
         r#"name = "nucleation"
 dimension = 3
@@ -95,7 +98,7 @@ temperature = {T_GAS}
 surface_tension = {SIGMA}
 ambient_pressure = {P_AMBIENT}
 [bubbles.nucleation]
-cavity_radius = {CAVITY}
+cavity_radius = {cavity}
 site_density = {SITE_DENSITY}
 contact_angle = {THETA}
 [[material]]
@@ -133,48 +136,54 @@ fn summary(s: &Scheme<3>, key: &str) -> Real {
 fn run(_quick: bool) -> Vec<Row> {
     let name = CASE.name;
     let mut rows = Vec::new();
-    let threshold_top = HENRY * (P_AMBIENT + 2.0 * SIGMA / CAVITY);
     let threshold_floor = HENRY * (P_AMBIENT + RHO * 9.81 * DEPTH + 2.0 * SIGMA / CAVITY);
-    // Below: 50 steps, nothing may be born.
-    let started = Instant::now();
-    match util::composition::<3>(
-        &scene(0.99 * threshold_top, 50.0 * 4e-6, DIFFUSIVITY),
-        "below.toml",
-    ) {
-        Err(e) => rows.push(failed(name, DX, METRIC_BELOW, TOL_SITES, e)),
-        Ok(mut sim) => {
-            let result = sim
-                .initialise()
-                .map_err(|e| e.to_string())
-                .and_then(|_| util::run_until(&mut sim, 50.0 * 4e-6, |_| {}));
-            match result {
-                Err(e) => rows.push(failed(name, DX, METRIC_BELOW, TOL_SITES, e)),
-                Ok(()) => {
-                    let sites = bubbles(&sim).sites().len() as Real;
-                    let born = summary(&sim, "nucleations");
-                    rows.push(row(
-                        name,
-                        DX,
-                        sim.fluid.particles.len(),
-                        sim.fluid.step,
-                        started.elapsed().as_secs_f64(),
-                        METRIC_BELOW,
-                        if sites > 0.0 {
-                            born / sites
-                        } else {
-                            Real::INFINITY
-                        },
-                        TOL_SITES,
-                        format!(
-                            "C0 = {:.5} mol/m^3 against C_th = {threshold_top:.5} at the top; {sites} sites, {born} born",
-                            0.99 * threshold_top
-                        ),
-                    ));
+    // The threshold at one floor site, its fluid neighbours ~dx up (their
+    // spread, rho g dx = 137 Pa, is 0.07 % of the gas pressure).
+    let threshold_site = HENRY * (P_AMBIENT + RHO * 9.81 * (DEPTH - DX) + 2.0 * SIGMA / FINE);
+    for (factor, metric) in [(0.99, METRIC_BELOW), (1.01, METRIC_ABOVE)] {
+        let started = Instant::now();
+        let c0 = factor * threshold_site;
+        let run = || -> Result<(Scheme<3>, Option<u64>), String> {
+            let mut sim =
+                util::composition::<3>(&scene(c0, 1.0, DIFFUSIVITY, FINE), "threshold.toml")?;
+            add_floor_site(&mut sim)?;
+            sim.initialise().map_err(|e| e.to_string())?;
+            let mut first = None;
+            util::run_until(&mut sim, 20.0 * 4e-6, |s| {
+                if first.is_none() && summary(s, "nucleations") > 0.0 {
+                    first = Some(s.fluid.step);
                 }
+            })?;
+            Ok((sim, first))
+        };
+        match run() {
+            Err(e) => rows.push(failed(name, DX, metric, TOL_SITES, e)),
+            Ok((sim, first)) => {
+                // Below: none may be born; above: at the first step.
+                let error = match (factor < 1.0, first) {
+                    (true, None) => 0.0,
+                    (true, Some(_)) => 1.0,
+                    (false, Some(step)) => (step - 1) as Real,
+                    (false, None) => Real::INFINITY,
+                };
+                rows.push(row(
+                    name,
+                    DX,
+                    sim.fluid.particles.len(),
+                    sim.fluid.step,
+                    started.elapsed().as_secs_f64(),
+                    metric,
+                    error,
+                    TOL_SITES,
+                    format!(
+                        "C0 = {c0:.5} mol/m^3 against C_th = {threshold_site:.5} (r_c = {FINE} m: 2 sigma / r_c = {:.0} Pa); first birth at step {first:?}",
+                        2.0 * SIGMA / FINE
+                    ),
+                ));
             }
         }
     }
-    rows.extend(above(1.9 * threshold_floor));
+    rows.extend(detachments(1.9 * threshold_floor));
     rows.extend(one_site(1.05 * threshold_floor));
     rows
 }
@@ -188,26 +197,13 @@ fn one_site(concentration: Real) -> Vec<Row> {
     let started = Instant::now();
     let t_cycle = wall_sphere_growth_time(concentration, fritz(), SLOW);
     let t_end = 3.0 * t_cycle;
-    let mut sim = match util::composition::<3>(&scene(concentration, t_end, SLOW), "one_site.toml")
-    {
-        Ok(s) => s,
-        Err(e) => return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e)],
-    };
-    let p = &sim.fluid.particles;
-    let target = sph_fluid::Vector::<3>::new(0.5 * WIDTH + 0.3 * DX, 0.5 * WIDTH - 0.2 * DX, 0.0);
-    let site = (0..p.len())
-        .filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Boundary)
-        .min_by(|&a, &b| {
-            (p.position[a] - target)
-                .norm()
-                .total_cmp(&(p.position[b] - target).norm())
-        });
-    let Some(a) = site else {
-        return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, "no floor".into())];
-    };
-    let id = p.id[a];
-    if let Some(ph) = sim.get_mut::<BubblePhase<3>>() {
-        ph.add_site(id, a);
+    let mut sim =
+        match util::composition::<3>(&scene(concentration, t_end, SLOW, CAVITY), "one_site.toml") {
+            Ok(s) => s,
+            Err(e) => return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e)],
+        };
+    if let Err(e) = add_floor_site(&mut sim) {
+        return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e)];
     }
     if let Err(e) = sim.initialise() {
         return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e.to_string())];
@@ -252,41 +248,52 @@ fn one_site(concentration: Real) -> Vec<Row> {
     )]
 }
 
+/// Makes the floor particle nearest the tank's middle (a little off the
+/// lattice's symmetry) the only nucleation site.
+fn add_floor_site(sim: &mut Scheme<3>) -> Result<(), String> {
+    let p = &sim.fluid.particles;
+    let target = sph_fluid::Vector::<3>::new(0.5 * WIDTH + 0.3 * DX, 0.5 * WIDTH - 0.2 * DX, 0.0);
+    let a = (0..p.len())
+        .filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Boundary)
+        .min_by(|&a, &b| {
+            (p.position[a] - target)
+                .norm()
+                .total_cmp(&(p.position[b] - target).norm())
+        })
+        .ok_or("no floor")?;
+    let id = p.id[a];
+    sim.get_mut::<BubblePhase<3>>()
+        .ok_or("no bubble phase")?
+        .add_site(id, a);
+    Ok(())
+}
+
 fn fritz() -> Real {
     0.0208 * THETA * (SIGMA / (9.81 * RHO)).sqrt()
 }
 
-fn above(concentration: Real) -> Vec<Row> {
+fn detachments(concentration: Real) -> Vec<Row> {
     let name = CASE.name;
     let started = Instant::now();
     let t_end = 2e-3;
-    let mut sim =
-        match util::composition::<3>(&scene(concentration, t_end, DIFFUSIVITY), "above.toml") {
-            Ok(s) => s,
-            Err(e) => return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e)],
-        };
+    let mut sim = match util::composition::<3>(
+        &scene(concentration, t_end, DIFFUSIVITY, CAVITY),
+        "above.toml",
+    ) {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, DX, METRIC_DETACH, TOL_DETACH, e)],
+    };
     if let Err(e) = sim.initialise() {
-        return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e.to_string())];
+        return vec![failed(name, DX, METRIC_DETACH, TOL_DETACH, e.to_string())];
     }
     let initial = DissolvedGas::total(&sim.fluid.particles);
     let d_fritz = fritz();
-    let (mut empty_after_first, mut first) = (Real::NAN, true);
     // id -> diameter while held, at the last step.
     let mut held: BTreeMap<u64, Real> = BTreeMap::new();
     let (mut worst, mut detached, mut ledger) = (0.0f64, 0usize, 0.0f64);
     let mut first_detach = Real::NAN;
     let result = util::run_until(&mut sim, t_end, |s| {
         let ph = bubbles(s);
-        if first {
-            let sites = ph.sites();
-            let empty = sites.iter().filter(|x| x.bubble.is_none()).count();
-            empty_after_first = if sites.is_empty() {
-                Real::INFINITY
-            } else {
-                empty as Real / sites.len() as Real
-            };
-            first = false;
-        }
         let mut now = BTreeMap::new();
         for b in ph.bubbles() {
             let d = 2.0 * b.radius;
@@ -312,7 +319,7 @@ fn above(concentration: Real) -> Vec<Row> {
         ledger = ledger.max((total - initial).abs() / initial);
     });
     if let Err(e) = result {
-        return vec![failed(name, DX, METRIC_ABOVE, TOL_SITES, e)];
+        return vec![failed(name, DX, METRIC_DETACH, TOL_DETACH, e)];
     }
     let wall = started.elapsed().as_secs_f64();
     let n = sim.fluid.particles.len();
@@ -326,17 +333,6 @@ fn above(concentration: Real) -> Vec<Row> {
         d_fritz * 1e3
     );
     vec![
-        row(
-            name,
-            DX,
-            n,
-            steps,
-            wall,
-            METRIC_ABOVE,
-            empty_after_first,
-            TOL_SITES,
-            note.clone(),
-        ),
         row(
             name,
             DX,
