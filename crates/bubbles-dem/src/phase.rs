@@ -472,9 +472,11 @@ impl<const D: usize> BubblePhase<D> {
     /// The share of a bubble's volume in the bath now: phased in, and
     /// only the submerged part of a foam bubble.
     fn shared_volume(&self, b: &Bubble<D>) -> Real {
+        // A held bubble may sit on a pellet floating at the surface: only
+        // its part in the bath, as a foam bubble's.
         let submerged = match b.state {
-            BubbleState::Submerged | BubbleState::Attached => 1.0,
-            BubbleState::Foam => b.kernel_sum.clamp(0.0, 1.0),
+            BubbleState::Submerged => 1.0,
+            BubbleState::Foam | BubbleState::Attached => b.kernel_sum.clamp(0.0, 1.0),
         };
         b.share * submerged * b.volume()
     }
@@ -1089,10 +1091,22 @@ impl<const D: usize> BubblePhase<D> {
         }
     }
 
-    /// Held bubbles at their Fritz diameter let go and rise.
+    /// Held bubbles at their Fritz diameter let go and rise; one whose
+    /// site has come to the free surface (a pellet floating up) opens
+    /// there and bursts in this step (`foam_and_bursts`): released as a
+    /// free bubble of the cavity's size it would rise nowhere and, far
+    /// below the flow's scales, limit the step.
     fn detach(&mut self) {
+        let surface = self.config.foam_threshold;
         for b in &mut self.bubbles {
-            if b.state == BubbleState::Attached && 2.0 * b.radius >= self.detach_diameter {
+            if b.state != BubbleState::Attached {
+                continue;
+            }
+            if b.wetted && b.kernel_sum < surface {
+                b.state = BubbleState::Foam;
+                b.foam_age = 0.0;
+                b.lifetime = 0.0;
+            } else if 2.0 * b.radius >= self.detach_diameter {
                 b.state = BubbleState::Submerged;
                 self.growth.detachments += 1;
             }
@@ -1194,7 +1208,8 @@ impl<const D: usize> BubblePhase<D> {
             let grid = grid.get_or_insert_with(|| particle_grid(p, domain, support_of(hk)));
             let mut share = Share::default();
             share_at(p, grid, domain, &centre, hk, &mut share);
-            if share.weights.is_empty() {
+            // Not at the free surface: there the gas vents.
+            if share.weights.is_empty() || share.kernel_sum < self.config.foam_threshold {
                 continue;
             }
             let sampled = crate::growth::sample(&share, p, n, laws.as_ref(), *materials);
@@ -1675,7 +1690,10 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let volume = b.volume();
             let rho = b.liquid_density;
             let submerged = match b.state {
-                BubbleState::Submerged | BubbleState::Attached => 1.0,
+                BubbleState::Submerged => 1.0,
+                // Held: the part of it in the bath (on a pellet at the
+                // surface, about half).
+                BubbleState::Attached => b.kernel_sum.clamp(0.0, 1.0),
                 // Buoyant while more than its rest share is submerged,
                 // pulled back below it (the weight of its films, which hold
                 // the foam on the bath): it rests with that share in the
@@ -1767,8 +1785,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             // its reach: handing them all back flung those particles out
             // of the bath (the 2D scene stopped at 2.6 s).
             let coupled = match b.state {
-                BubbleState::Submerged | BubbleState::Attached => 1.0,
-                BubbleState::Foam => b.kernel_sum.clamp(0.0, 1.0),
+                BubbleState::Submerged => 1.0,
+                BubbleState::Foam | BubbleState::Attached => b.kernel_sum.clamp(0.0, 1.0),
             };
             let reaction = (contact_k - acc * gas_mass) * coupled;
             if two_way {
@@ -1816,7 +1834,11 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 .bubbles
                 .iter()
                 .zip(&transfer.rate)
-                .filter(|(_, q)| **q > 0.0)
+                // Held newborns, far smaller than the flow's scales, grow
+                // in the steps the flow sets (the particles' cap bounds
+                // what they take): limiting to them stalled the paper
+                // scene at ~1e-6 s steps.
+                .filter(|(b, q)| **q > 0.0 && b.state != BubbleState::Attached)
                 .map(|(b, q)| MAX_GROWTH_PER_STEP * b.moles / q.abs())
                 .fold(Real::INFINITY, Real::min);
             self.growth_rate = transfer.rate;
