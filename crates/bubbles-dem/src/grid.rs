@@ -82,7 +82,7 @@ impl<const D: usize> CellGrid<D> {
                 .map(|a| (extent[a] / cell).ceil().max(1.0) + 1.0)
                 .product()
         };
-        if !(cell > 0.0) || count(cell) > limit {
+        if cell.is_nan() || cell <= 0.0 || count(cell) > limit {
             let widest = extent.max().max(Real::MIN_POSITIVE);
             cell = cell.max(widest / limit);
             while count(cell) > limit {
@@ -203,6 +203,24 @@ impl<const D: usize> CellGrid<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_vanishing_radius_over_a_wide_cloud_keeps_the_grid_small() {
+        let domain = Domain::<2>::new(
+            Vector::<2>::new(0.0, 0.0),
+            Vector::<2>::new(1.0, 1.0),
+            [false, false],
+        )
+        .unwrap();
+        let points = vec![Vector::<2>::new(0.1, 0.1), Vector::<2>::new(0.9, 0.8)];
+        for radius in [1e-20, 0.0] {
+            let grid = CellGrid::build(&domain, radius, &points, |_| true);
+            assert!(grid.cells.iter().product::<usize>() <= 4096 + 1);
+            let mut found = Vec::new();
+            grid.for_each_near(&domain, &points[0], |j| found.push(j));
+            assert!(found.contains(&0), "a point finds itself");
+        }
+    }
 
     #[test]
     fn finds_every_point_within_the_cell_edge_across_a_periodic_axis() {

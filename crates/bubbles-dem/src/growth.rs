@@ -552,6 +552,7 @@ mod tests {
             smoothing_length: h,
             viscosity: mu,
             dt,
+            min_diameter: 1e-3,
         }
     }
 
