@@ -238,12 +238,6 @@ impl KernelPotential {
     }
 }
 
-/// The self-potential length l of the 3D Wendland C2 kernel with smoothing
-/// length `hk`, m (`KernelPotential`).
-pub fn depletion_length(hk: Real) -> Real {
-    KernelPotential::wendland().depletion_length(hk)
-}
-
 /// What growth needs of the bath beyond the share's weights.
 pub struct GrowthInputs<'a> {
     /// The materials' solubility and diffusivity.
@@ -595,7 +589,7 @@ mod tests {
         let b = &old_ones[0];
         let young = b.radius / (PI * 1e9).sqrt();
         let conductance = 4.0 * PI * b.radius * (1.0 + young);
-        let l = depletion_length(0.02);
+        let l = potential.depletion_length(0.02);
         let expect = conductance * (10.0 - 1.0) / (1.0 - conductance / (4.0 * PI * l));
         assert!(
             (t.rate[0] / expect - 1.0).abs() < 1e-6,
@@ -663,7 +657,8 @@ mod tests {
         // A uniform ball of radius R has self-potential 6/(5R); the
         // kernel's lies between that of balls of its support and of half
         // of it (it is peaked in the centre).
-        let l = depletion_length(1.0);
+        let potential = KernelPotential::wendland();
+        let l = potential.depletion_length(1.0);
         let support = WendlandC2::SUPPORT;
         let ball = |radius: Real| 5.0 * radius / 6.0;
         assert!(l < ball(support) && l > ball(0.5 * support), "l = {l}");
@@ -697,6 +692,6 @@ mod tests {
             "l = {l}, Fourier 1/l = {inverse}"
         );
         // It scales with h.
-        assert!((depletion_length(0.01) / (0.01 * l) - 1.0).abs() < 1e-12);
+        assert!((potential.depletion_length(0.01) / (0.01 * l) - 1.0).abs() < 1e-12);
     }
 }

@@ -1648,10 +1648,13 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let growing = self.config.mass_transfer && self.solutes.is_some();
         self.breakups.clear();
         self.strain_rates.clear();
-        // The site particle holding each attached bubble.
+        // The site particle holding each attached bubble (none without
+        // nucleation: no lookup then).
+        let nucleating = self.config.nucleation.is_some();
         let held_at: Vec<Option<usize>> = self
             .bubbles
             .iter()
+            .filter(|_| nucleating)
             .map(|b| {
                 (b.state == BubbleState::Attached)
                     .then(|| {
@@ -1768,7 +1771,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let gas_mass = b.moles * self.config.molar_mass;
             let m_eff = effective_mass(&self.config, b);
             let added = b.liquid_acceleration * (ca * rho * volume);
-            let acc = if held_at[k].is_some() {
+            let held = held_at.get(k).copied().flatten();
+            let acc = if held.is_some() {
                 // Held: the solid takes what would move it.
                 Vector::<D>::zeros()
             } else {
@@ -1793,7 +1797,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 // The bath takes -(F_p + F_D + F_L + F_AM) = contact - m_g a.
                 // A held bubble's solid takes F_p + F_D + F_L + F_AM + contact,
                 // so the bath gets -(that) + contact as any bubble's.
-                let (bath_share, site) = match held_at[k] {
+                let (bath_share, site) = match held {
                     Some(a) => {
                         let fluid = pressure_force + drag + lift_force + added_mass_force;
                         (-fluid, Some((a, fluid + contact_k)))

@@ -1052,6 +1052,18 @@ hi = [0.3, 0.2]
         );
         let henry = "gas_diffusivity = 1e-9\nsolubility = { law = \"henry\", constant = 1e-4 }";
         LoadedScene::from_str(&with(henry), Path::new("s.toml")).unwrap();
+        // Nucleation needs mass transfer, and a gas temperature without [heat].
+        let nucleating = "[bubbles.nucleation]\nsite_density = 100.0\n";
+        let e = err(&(with(henry).replace("mass_transfer = true\n", "") + nucleating));
+        assert!(
+            e.contains("bubbles.nucleation") && e.contains("mass_transfer"),
+            "{e}"
+        );
+        let e = err(&(with(henry)
+            .replace("temperature = 1800.0\n[dissolved_gas]", "[dissolved_gas]")
+            + nucleating));
+        assert!(e.contains("bubbles.temperature"), "{e}");
+        LoadedScene::from_str(&(with(henry) + nucleating), Path::new("s.toml")).unwrap();
     }
 
     #[test]

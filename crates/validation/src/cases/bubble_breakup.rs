@@ -17,6 +17,7 @@
 //! shear the bubbles read is the kernel gradient of a known field; its
 //! error is a row of its own.
 
+use crate::cases::bubbles::{MU, P_AMBIENT, RHO, SIGMA, T_GAS};
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
@@ -50,14 +51,9 @@ const TOL_KEPT: Real = 1e-12;
 
 const DX: Real = 0.005;
 const L: Real = 0.08;
-const MU: Real = 0.3;
-const RHO: Real = 2800.0;
-const SIGMA: Real = 0.45;
 const MU_GAS: Real = 5e-5;
 const GAMMA: Real = 5000.0;
 const EPSILON: Real = 0.15;
-const T_GAS: Real = 1773.0;
-const P_AMBIENT: Real = 101_325.0;
 
 fn scene(turbulent: bool) -> String {
     let eps = if turbulent {

@@ -27,6 +27,7 @@
 //! at the start. D = 1 m^2/s is artificial, as in the diffusion case: the
 //! run sees only sqrt(D t) / dx.
 
+use crate::cases::bubbles::{P_AMBIENT, SIGMA, T_GAS};
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
@@ -70,9 +71,6 @@ const TOL_LEDGER: Real = 1e-10;
 
 const L: Real = 0.1;
 const D: Real = 1.0;
-const T_GAS: Real = 1773.0;
-const P_AMBIENT: Real = 101_325.0;
-const SIGMA: Real = 0.45;
 const R0: Real = 0.003;
 /// The bath's initial concentration, growing and dissolving, and the
 /// saturation at the ambient pressure, mol/m^3.

@@ -22,6 +22,7 @@
 //! 3D, flow off (the bath is still, its pressure hydrostatic), D = 1 m^2/s
 //! (artificial: the bubbles reach d_F in a few hundred steps).
 
+use crate::cases::bubbles::{P_AMBIENT, RHO, SIGMA, T_GAS};
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
@@ -58,10 +59,6 @@ const TOL_LEDGER: Real = 1e-12;
 const DX: Real = 0.005;
 const WIDTH: Real = 0.06;
 const DEPTH: Real = 0.04;
-const RHO: Real = 2800.0;
-const SIGMA: Real = 0.45;
-const T_GAS: Real = 1773.0;
-const P_AMBIENT: Real = 101_325.0;
 const CAVITY: Real = 1e-3;
 /// The threshold rows' cavity: its Laplace pressure 2 sigma / r_c = 0.89 p,
 /// so that the law's 1 % margin is the Laplace term's, not the solubility's.

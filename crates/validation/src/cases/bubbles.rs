@@ -103,12 +103,12 @@ pub const CASE_MOMENTUM: Case = Case {
     run: run_momentum,
 };
 
-/// Slag of the reference data.
-const RHO: Real = 2800.0;
-const MU: Real = 0.3;
-const SIGMA: Real = 0.45;
-const T_GAS: Real = 1773.0;
-const P_AMBIENT: Real = 101_325.0;
+/// Slag of the reference data (shared by the bubble cases), and its gas.
+pub(crate) const RHO: Real = 2800.0;
+pub(crate) const MU: Real = 0.3;
+pub(crate) const SIGMA: Real = 0.45;
+pub(crate) const T_GAS: Real = 1773.0;
+pub(crate) const P_AMBIENT: Real = 101_325.0;
 
 /// The `[[material]]` table of the slag of the reference data, at
 /// `sound_speed` (m/s), with `extra` keys (each line ending in a newline).
