@@ -193,6 +193,10 @@ pub struct BubbleConfig {
     /// `[bubbles.breakup]`: bubbles break in high shear (breakup.rs).
     #[serde(default)]
     pub breakup: Option<crate::breakup::BreakupConfig>,
+    /// `[bubbles.from_continuum]`: the continuum gas held beyond the
+    /// largest gas fraction becomes bubbles (handover.rs); needs `[gas]`.
+    #[serde(default)]
+    pub from_continuum: Option<crate::handover::FromContinuumConfig>,
     /// Seed of the foam's lifetimes, 1.
     #[serde(default = "default_seed")]
     pub seed: u64,
@@ -282,6 +286,7 @@ impl Default for BubbleConfig {
             mass_transfer: false,
             nucleation: None,
             breakup: None,
+            from_continuum: None,
             seed: default_seed(),
         }
     }
@@ -364,6 +369,10 @@ impl BubbleConfig {
         )?;
         if let Some(b) = &self.breakup {
             b.validate().map_err(|e| e.within("breakup"))?;
+        }
+        if let Some(f) = &self.from_continuum {
+            f.validate(self.min_diameter)
+                .map_err(|e| e.within("from_continuum"))?;
         }
         if let Some(n) = &self.nucleation {
             n.validate().map_err(|e| e.within("nucleation"))?;

@@ -18,6 +18,7 @@ pub mod drag;
 pub mod events;
 pub mod grid;
 pub mod growth;
+pub mod handover;
 pub mod lift;
 pub mod nucleation;
 pub mod phase;
@@ -32,5 +33,6 @@ pub use contact::SpringDashpot;
 pub use drag::{
     DragClosure, DragLaw, Liquid, SchillerNaumann, SwarmCorrection, Tomiyama, terminal_speed,
 };
+pub use handover::FromContinuumConfig;
 pub use phase::{BubbleLedger, BubblePhase, EventCounts};
 pub use source::BubbleSource;

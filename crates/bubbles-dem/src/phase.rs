@@ -48,6 +48,7 @@ use crate::grid::CellGrid;
 use crate::growth::{
     GrowthInputs, GrowthLedger, KernelPotential, MAX_DRAIN, MAX_GROWTH_PER_STEP, mass_transfer,
 };
+use crate::handover::{HandOverBirth, hand_over};
 use crate::lift::{horizontal_eotvos, slip_cross_vorticity, tomiyama_lift_coefficient};
 use crate::nucleation::{
     Site, find_particle, fritz_diameter, held_centre, outward_normal, reconcile, surface_particles,
@@ -61,11 +62,11 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sph_fluid::fields::DISSOLVED_GAS;
+use sph_fluid::fields::{DISSOLVED_GAS, GAS_EXCESS};
 use sph_fluid::heat::conduction::TEMPERATURE;
 use sph_fluid::{
-    DiscretePhase, Exchange, GAS_FRACTION_FIELD, ParticleKind, Particles, PhaseError, PhaseTable,
-    Real, SolidContact, SolidsQuery, SoluteLaws, StepContext, Vector,
+    DiscretePhase, Exchange, GAS_FRACTION_FIELD, GAS_MOLES_FIELD, GasForm, ParticleKind, Particles,
+    PhaseError, PhaseTable, Real, SolidContact, SolidsQuery, SoluteLaws, StepContext, Vector,
 };
 use sph_kernels::Domain;
 use std::collections::BTreeMap;
@@ -123,6 +124,9 @@ pub struct BubbleLedger {
     pub injected: Real,
     /// Released to the atmosphere by bursting.
     pub vented: Real,
+    /// Taken from the continuum gas held beyond its largest fraction
+    /// (handover.rs).
+    pub from_continuum: Real,
 }
 
 /// How many events of each kind have happened.
@@ -136,6 +140,8 @@ pub struct EventCounts {
     pub bursts: u64,
     /// Bubbles born.
     pub births: u64,
+    /// Bubbles made of held continuum gas (handover.rs).
+    pub handovers: u64,
 }
 
 /// The bath at a bubble, interpolated with its share's weights.
@@ -269,6 +275,9 @@ pub struct BubblePhase<const D: usize> {
     detach_diameter: Real,
     /// Births found by the last exchange, made by the next advance.
     births: Vec<NucleationBirth<D>>,
+    /// Bubbles of held continuum gas the last exchange found, made by the
+    /// next advance (their gas left the bath with the sources).
+    handed_over: Vec<HandOverBirth<D>>,
     /// Bubbles (by id) the last exchange found breaking, and their
     /// stretching axes; broken by the next advance.
     breakups: Vec<(u64, Real, [Real; 3])>,
@@ -353,6 +362,7 @@ impl<const D: usize> BubblePhase<D> {
             sites_drawn: false,
             detach_diameter,
             births: Vec::new(),
+            handed_over: Vec::new(),
             breakups: Vec::new(),
             breakup_count: 0,
             strain_rates: Vec::new(),
@@ -643,8 +653,7 @@ impl<const D: usize> BubblePhase<D> {
     /// particles could expand: the 2D bubble scene stopped at 1.3 s with a
     /// particle's liquid compressed 50 %.
     fn write_fractions(&mut self, p: &mut Particles<D>, dt: Real) {
-        let i = p.add_scalar(GAS_FRACTION_FIELD);
-        let current = std::mem::take(&mut p.scalars[i].values);
+        let current = sph_fluid::take_gas_fraction_part(p, GasForm::Bubbles);
         let mut eps = vec![0.0; current.len()];
         for (b, s) in self.bubbles.iter().zip(&self.shares) {
             let v = self.shared_volume(b);
@@ -656,6 +665,7 @@ impl<const D: usize> BubblePhase<D> {
         let step = self.config.swelling_rate * dt;
         let rho0 = self.default_density;
         let mut capped = 0.0;
+        let continuum = sph_fluid::other_gas_fraction_part(p, GasForm::Bubbles);
         for (a, e) in eps.iter_mut().enumerate() {
             // A particle at the surface or in a splash takes no more gas
             // than it has room for: its liquid rho/(1 - eps) at most
@@ -673,6 +683,11 @@ impl<const D: usize> BubblePhase<D> {
             } else {
                 self.config.max_fraction
             };
+            // With the continuum gas beside, the sum stays within the cap.
+            let cap = match continuum {
+                Some(c) => (cap - c[a]).max(0.0),
+                None => cap,
+            };
             if *e > cap {
                 capped += (*e - cap) * p.mass[a] / p.density[a];
                 *e = cap;
@@ -680,7 +695,7 @@ impl<const D: usize> BubblePhase<D> {
             *e = current[a] + (*e - current[a]).clamp(-step, step);
         }
         self.fraction_capped = capped;
-        p.scalars[i].values = eps;
+        sph_fluid::set_gas_fraction_part(p, GasForm::Bubbles, eps);
     }
 
     fn open_and_drift(&mut self, domain: &Domain<D>, dt: Real) {
@@ -1295,6 +1310,32 @@ impl<const D: usize> BubblePhase<D> {
         }
     }
 
+    /// The bubbles of held continuum gas the last exchange found (their
+    /// gas left the continuum with its sinks).
+    fn make_handed_over(&mut self, domain: &Domain<D>) {
+        for birth in std::mem::take(&mut self.handed_over) {
+            let HandOverBirth {
+                mut centre,
+                velocity,
+                temperature,
+                pressure,
+                moles,
+            } = birth;
+            domain.wrap(&mut centre);
+            let volume = crate::bubble::gas_volume(moles, temperature, pressure);
+            let radius = crate::bubble::radius_of(volume, D);
+            let mut b = Bubble::new(self.next_id, centre, radius, temperature, pressure);
+            self.next_id += 1;
+            b.velocity = velocity;
+            b.liquid_density = self.default_density;
+            b.moles = moles;
+            self.bubbles.push(b);
+            self.shares_fresh = false;
+            self.ledger.from_continuum += moles;
+            self.counts.handovers += 1;
+        }
+    }
+
     fn foam_and_bursts(&mut self, dt: Real) {
         let threshold = self.config.foam_threshold;
         let mut vented = 0.0;
@@ -1852,6 +1893,29 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             out.scalar_sources
                 .push((sph_fluid::FieldId(DISSOLVED_GAS.name), transfer.source));
         }
+        if let (Some(fc), Some(excess)) = (&self.config.from_continuum, p.scalar(GAS_EXCESS.name)) {
+            let (births, sink) = hand_over(
+                ctx,
+                excess,
+                fc,
+                self.config.temperature,
+                self.config.ambient_pressure,
+            );
+            if self.bubbles.len() + births.len() > MAX_BUBBLES {
+                self.lost = Some(PhaseError {
+                    phase: "bubbles",
+                    reason: format!(
+                        "the held continuum gas would make {} bubbles at t = {} s, past the {MAX_BUBBLES} a run may hold: give bubbles.from_continuum a larger diameter",
+                        births.len(),
+                        ctx.time
+                    ),
+                });
+            } else if !births.is_empty() {
+                out.scalar_sources
+                    .push((sph_fluid::FieldId(GAS_MOLES_FIELD), sink));
+                self.handed_over = births;
+            }
+        }
         self.keep_out_of_pellets(p, domain, ctx.config.spacing);
         if two_way && !self.bubbles.is_empty() {
             // The pellets feel their contacts with the bubbles through
@@ -1880,6 +1944,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.foam_and_bursts(dt);
         self.inject(ctx, dt);
         self.give_birth(ctx.domain());
+        self.make_handed_over(ctx.domain());
         self.break_up();
         // Phase the shares in at the bath's swelling limit.
         let rate = self.config.swelling_rate;
@@ -2071,12 +2136,20 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             ("bubble_gas_vented [mol]".into(), l.vented),
             (
                 "bubble_gas_ledger_error [mol]".into(),
-                l.injected + absorbed + self.growth.nucleated - in_bubbles - l.vented,
+                l.injected + absorbed + self.growth.nucleated + l.from_continuum
+                    - in_bubbles
+                    - l.vented,
             ),
             ("bubble_volume_capped [m^3]".into(), self.fraction_capped),
         ];
         if self.config.mass_transfer {
             out.insert(1, ("bubble_gas_absorbed [mol]".into(), absorbed));
+        }
+        if self.config.from_continuum.is_some() {
+            out.insert(
+                1,
+                ("bubble_gas_from_continuum [mol]".into(), l.from_continuum),
+            );
         }
         if self.config.nucleation.is_some() {
             out.insert(
@@ -2134,6 +2207,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             ("splits".into(), self.counts.splits as Real),
             ("bursts".into(), self.counts.bursts as Real),
             ("births".into(), self.counts.births as Real),
+            ("handovers".into(), self.counts.handovers as Real),
             ("dissolutions".into(), self.growth.dissolutions as Real),
             ("nucleations".into(), self.growth.nucleations as Real),
             ("breakups".into(), self.breakup_count as Real),

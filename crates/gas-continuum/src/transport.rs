@@ -67,10 +67,11 @@ use crate::surface::{DEFAULT_SURFACE_THRESHOLD, is_free_surface};
 use crate::{DragClosure, FixedSource};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use sph_fluid::fields::GAS_EXCESS;
 use sph_fluid::heat::conduction::TEMPERATURE;
 use sph_fluid::{
-    FieldId, GAS_FRACTION_FIELD, GAS_MOLES_FIELD, Material, ParticleKind, Particles, Real,
-    ScalarTransport, StepContext, Vector,
+    FieldId, GAS_FRACTION_FIELD, GAS_MOLES_FIELD, GasForm, Material, ParticleKind, Particles, Real,
+    ScalarTransport, StepContext, Vector, gas_fraction_part, set_gas_fraction_part,
 };
 use sph_kernels::{Kernel, KernelKind, KernelShape, lattice_sum, with_kernel};
 
@@ -81,6 +82,17 @@ pub struct GasLedger {
     pub generated: Real,
     /// Sum of every particle's venting over time.
     pub vented: Real,
+    /// Handed to the discrete bubbles (`[bubbles.from_continuum]`): the
+    /// sinks they asked of the particles, summed.
+    pub to_bubbles: Real,
+    /// What those sinks asked beyond a particle's moles (0 unless the gas
+    /// left the particle between the ask and the take): gas the hand-over
+    /// made, a ledger error, reported on its own.
+    pub overdrawn: Real,
+    /// In the bath at the start of the run (the blocks' `gas_fraction`).
+    pub initial: Real,
+    /// The part of `generated` the fixed sources (`[[gas_source]]`) made.
+    pub fixed: Real,
 }
 
 /// Per-particle state of one transport evaluation (fluid particles only).
@@ -157,6 +169,9 @@ pub struct GasTransport<const D: usize> {
     kappa: Real,
     /// W(0) at the run's smoothing length, 1/m^D.
     w_self: Real,
+    /// Publish the moles held beyond each particle's capacity
+    /// (`GAS_EXCESS`) for the bubbles to take (`[bubbles.from_continuum]`).
+    pub hand_over: bool,
 }
 
 impl<const D: usize> GasTransport<D> {
@@ -198,6 +213,7 @@ impl<const D: usize> GasTransport<D> {
             background_pressure: materials.iter().map(|m| m.background_pressure).collect(),
             kappa,
             w_self,
+            hand_over: false,
         }
     }
 
@@ -494,6 +510,11 @@ impl<const D: usize> GasTransport<D> {
     /// room, in proportion to W_ab times the room; what finds no room stays
     /// (held). Conservative: each pair's transfer is computed once.
     fn spill(&self, ctx: &StepContext<D>, n: &mut [Real]) {
+        if self.hand_over {
+            // The held gas becomes bubbles where it is made (handover.rs
+            // of bubbles-dem) instead of spreading sideways.
+            return;
+        }
         let p = ctx.particles;
         let temperature = p.scalar(TEMPERATURE);
         let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
@@ -615,7 +636,7 @@ impl<const D: usize> GasTransport<D> {
     fn advance_swelling(&mut self, p: &Particles<D>, n: &[Real], dt: Real) {
         let target = self.fractions(p, n);
         let step = self.swelling_rate * dt;
-        self.swelling = match p.scalar(GAS_FRACTION_FIELD) {
+        self.swelling = match gas_fraction_part(p, GasForm::Continuum) {
             Some(current) if step.is_finite() => target
                 .par_iter()
                 .zip(current.par_iter())
@@ -701,6 +722,7 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
             }
             values.iter_mut().zip(&rate).for_each(|(v, r)| *v += dt * r);
             self.ledger.generated += dt * placed;
+            self.ledger.fixed += dt * placed;
             self.spill(ctx, values);
         }
         self.advance_swelling(p, values, dt);
@@ -715,7 +737,26 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         rate: &[Real],
         dt: Real,
     ) {
-        self.ledger.generated += crate::source::add_to_bath(ctx.particles, values, rate, dt);
+        let p = ctx.particles;
+        // Sinks are the bubbles taking held gas (the hand-over); sources,
+        // reactions. Each is accumulated on its own.
+        let (mut added, mut taken, mut overdrawn) = (0.0, 0.0, 0.0);
+        for a in 0..p.len() {
+            if p.kind[a] != ParticleKind::Fluid || rate[a] == 0.0 {
+                continue;
+            }
+            let dn = dt * rate[a];
+            if dn > 0.0 {
+                added += dn;
+            } else {
+                taken -= dn;
+                overdrawn += (-dn - values[a]).max(0.0);
+            }
+            values[a] = (values[a] + dn).max(0.0);
+        }
+        self.ledger.generated += added;
+        self.ledger.to_bubbles += taken;
+        self.ledger.overdrawn += overdrawn;
         self.spill(ctx, values);
     }
 
@@ -723,16 +764,33 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         let Some(n) = particles.scalar(GAS_MOLES_FIELD) else {
             return;
         };
+        if self.hand_over {
+            let temperature = particles.scalar(TEMPERATURE);
+            let excess: Vec<Real> = (0..particles.len())
+                .into_par_iter()
+                .map(|a| {
+                    if particles.kind[a] == ParticleKind::Fluid {
+                        (n[a] - self.capacity(particles, temperature, a)).max(0.0)
+                    } else {
+                        0.0
+                    }
+                })
+                .collect();
+            let i = particles.add_scalar(GAS_EXCESS.name);
+            particles.scalars[i].values = excess;
+        }
+        let Some(n) = particles.scalar(GAS_MOLES_FIELD) else {
+            return;
+        };
         let eps = if self.swelling.len() == particles.len() {
             self.swelling.clone()
-        } else if particles.scalar(GAS_FRACTION_FIELD).is_some() {
+        } else if gas_fraction_part(particles, GasForm::Continuum).is_some() {
             // Restored from a checkpoint: the field is the lag's state.
             return;
         } else {
             self.fractions(particles, n)
         };
-        let i = particles.add_scalar(GAS_FRACTION_FIELD);
-        particles.scalars[i].values = eps;
+        set_gas_fraction_part(particles, GasForm::Continuum, eps);
     }
 
     fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
@@ -754,19 +812,24 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
             }
         }
         let l = self.ledger;
-        vec![
+        let mut out = vec![
             ("gas_generated [mol]".into(), l.generated),
             ("gas_in_bath [mol]".into(), in_bath),
             ("gas_vented [mol]".into(), l.vented),
             (
                 "gas_ledger_error [mol]".into(),
-                l.generated - in_bath - l.vented,
+                l.initial + l.generated - in_bath - l.vented - l.to_bubbles,
             ),
             ("gas_volume [m^3]".into(), volume),
             ("gas_fraction_max".into(), eps_max),
             ("gas_held [mol]".into(), held),
             ("gas_substeps".into(), self.last_substeps as Real),
-        ]
+        ];
+        if self.hand_over {
+            out.insert(3, ("gas_to_bubbles [mol]".into(), l.to_bubbles));
+            out.insert(4, ("gas_overdrawn [mol]".into(), l.overdrawn));
+        }
+        out
     }
 
     fn save_state(&self) -> Result<Vec<u8>, String> {

@@ -8,6 +8,7 @@ pub mod assemble;
 pub mod bench;
 pub mod checkpoint;
 mod dimension;
+pub mod gas_ledger;
 pub mod output;
 #[cfg(feature = "pellets")]
 pub mod pellets;

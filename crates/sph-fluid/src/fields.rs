@@ -66,6 +66,31 @@ pub const GAS_FRACTION: Field = Field {
     meaning: "gas volume fraction",
     model: "gas",
 };
+/// The continuum gas's part of the gas fraction, 1: present only when both
+/// gas models run (gas_fraction.rs).
+pub const GAS_FRACTION_CONTINUUM: Field = Field {
+    name: "gas_fraction_continuum",
+    unit: "1",
+    meaning: "gas volume fraction of the continuum gas",
+    model: "gas",
+};
+/// The discrete bubbles' part of the gas fraction, 1: present only when
+/// both gas models run (gas_fraction.rs).
+pub const GAS_FRACTION_BUBBLES: Field = Field {
+    name: "gas_fraction_bubbles",
+    unit: "1",
+    meaning: "gas volume fraction of the discrete bubbles",
+    model: "bubbles",
+};
+/// Continuum gas held in a bath particle beyond its capacity at the
+/// largest gas fraction, mol (per metre of depth in 2D): what the hand-over
+/// makes into bubbles (present only with `[bubbles.from_continuum]`).
+pub const GAS_EXCESS: Field = Field {
+    name: "gas_excess",
+    unit: "mol",
+    meaning: "continuum gas held beyond the largest gas fraction (per metre of depth in 2D)",
+    model: "gas",
+};
 /// Gas dissolved in a bath particle's liquid, mol (per metre of depth in
 /// 2D): the dissolved-gas model's conserved field.
 pub const DISSOLVED_GAS: Field = Field {
@@ -105,6 +130,9 @@ pub const ALL: &[Field] = &[
     WALL_HEAT_FLUX,
     GAS_MOLES,
     GAS_FRACTION,
+    GAS_FRACTION_CONTINUUM,
+    GAS_FRACTION_BUBBLES,
+    GAS_EXCESS,
     DISSOLVED_GAS,
     DISSOLVED_CONCENTRATION,
     SUPERSATURATION,

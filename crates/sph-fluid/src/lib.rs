@@ -14,6 +14,7 @@ pub mod diagnostics;
 pub mod eos;
 pub mod error;
 pub mod fields;
+pub mod gas_fraction;
 pub mod gravity;
 pub mod heat;
 pub mod hydrostatic;
@@ -38,6 +39,10 @@ pub use continuity::{ContinuityEq3, DensityDiffusion, DiffusionKind};
 pub use diagnostics::Diagnostics;
 pub use eos::TaitEos5;
 pub use error::FluidError;
+pub use gas_fraction::{
+    GasForm, gas_fraction_part, other_gas_fraction_part, set_gas_fraction_part,
+    take_gas_fraction_part,
+};
 pub use gravity::Gravity;
 pub use hydrostatic::{HydrostaticReference, HydrostaticSplit};
 pub use material::Material;

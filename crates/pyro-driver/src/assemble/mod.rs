@@ -82,14 +82,24 @@ where
     } = particles::build::<D>(s)?;
     let conduction = conduction_of(s);
     #[cfg(feature = "gas")]
-    let gas = gas_of::<D>(s, &fluid);
+    let mut gas = gas_of::<D>(s, &fluid);
+    // The bubbles take the continuum's held gas (handover.rs).
+    #[cfg(all(feature = "gas", feature = "bubbles"))]
+    if let Some(g) = &mut gas {
+        g.hand_over = s
+            .scene
+            .bubbles
+            .as_ref()
+            .is_some_and(|b| b.from_continuum.is_some());
+    }
     #[cfg(feature = "gas")]
     let mut dissolved = dissolved_of(s, &fluid);
     if saved.is_none() {
         set_initial_fields(&mut fluid, &tags, conduction.as_ref());
         #[cfg(feature = "gas")]
-        if let Some(g) = &gas {
+        if let Some(g) = &mut gas {
             let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
+            g.ledger.initial = GasTransport::in_bath(&fluid.particles, &moles);
             let p = &mut fluid.particles;
             let i = p.add_scalar(sph_fluid::GAS_MOLES_FIELD);
             p.scalars[i].values = moles;
@@ -107,9 +117,10 @@ where
         }
         #[cfg(feature = "pellets")]
         set_body_field(&mut fluid, &bodies);
-        // Two-way bubbles put their volume into the gas fraction.
+        // Two-way bubbles put their volume into the gas fraction (beside
+        // the continuum gas, into their part of it: below).
         #[cfg(feature = "bubbles")]
-        if s.scene.bubbles.as_ref().is_some_and(|b| b.two_way) {
+        if s.scene.bubbles.as_ref().is_some_and(|b| b.two_way) && s.scene.gas.is_none() {
             fluid.particles.add_scalar(sph_fluid::GAS_FRACTION_FIELD);
         }
     }
@@ -141,6 +152,22 @@ where
     #[cfg(feature = "gas")]
     if let Some(g) = gas {
         scheme = scheme.with_transport(Box::new(g));
+    }
+    // Beside two-way bubbles each gas model owns a part of the gas
+    // fraction (sph_fluid::gas_fraction): the continuum's starts as the
+    // fraction its transport just wrote, the bubbles' at zero.
+    #[cfg(all(feature = "gas", feature = "bubbles"))]
+    if states.is_none()
+        && s.scene.gas.is_some()
+        && s.scene.bubbles.as_ref().is_some_and(|b| b.two_way)
+    {
+        let p = &mut scheme.fluid.particles;
+        let eps = p
+            .scalar(sph_fluid::GAS_FRACTION_FIELD)
+            .map_or_else(|| vec![0.0; p.len()], <[Real]>::to_vec);
+        p.add_scalar(sph_fluid::fields::GAS_FRACTION_CONTINUUM.name);
+        p.add_scalar(sph_fluid::fields::GAS_FRACTION_BUBBLES.name);
+        sph_fluid::set_gas_fraction_part(p, sph_fluid::GasForm::Continuum, eps);
     }
     // Growing bubbles read the dissolved gas's laws.
     #[cfg(all(feature = "gas", feature = "bubbles"))]
@@ -324,7 +351,12 @@ fn dissolved_of<const D: usize>(
 #[cfg(feature = "bubbles")]
 fn bubbles_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option<BubblePhase<D>> {
     let sc = &s.scene;
-    let config = sc.bubbles.clone()?;
+    let mut config = sc.bubbles.clone()?;
+    // Beside the continuum gas, one gas temperature (scene check).
+    #[cfg(feature = "gas")]
+    if let Some(g) = &sc.gas {
+        config.temperature = config.temperature.or(g.temperature);
+    }
     let fc = &fluid.config;
     let bath = sc
         .fluid_blocks

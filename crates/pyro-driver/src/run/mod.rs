@@ -311,7 +311,10 @@ fn write_due<const D: usize>(
     scheme: &Scheme<D>,
     schedule: &mut Schedule,
     last: bool,
-) -> Result<(), RunError> {
+) -> Result<(), RunError>
+where
+    Space<D>: crate::SceneDim<D>,
+{
     let o = &loaded.scene.output;
     let t = scheme.fluid.time;
     let diag_dt = o.diagnostics_interval.unwrap_or(o.interval / 10.0);

@@ -46,18 +46,26 @@ fn stiff_viscosity<const D: usize>(scheme: &Scheme<D>) -> bool {
 }
 
 /// Every column: the fluid's, the probes', then each model's.
-pub fn diagnostics_columns<const D: usize>(
-    loaded: &LoadedScene,
-    scheme: &Scheme<D>,
-) -> Vec<String> {
+pub fn diagnostics_columns<const D: usize>(loaded: &LoadedScene, scheme: &Scheme<D>) -> Vec<String>
+where
+    sph_kernels::Space<D>: crate::SceneDim<D>,
+{
     let mut c = fluid_columns(scheme);
     c.extend(loaded.scene.probes.iter().map(|p| p.name.clone()));
     c.extend(scheme.model_diagnostics().into_iter().map(|(name, _)| name));
+    c.extend(
+        crate::gas_ledger::columns(scheme)
+            .into_iter()
+            .map(|(name, _)| name),
+    );
     c
 }
 
 /// One row in the order of `diagnostics_columns`.
-pub fn diagnostics_row<const D: usize>(loaded: &LoadedScene, scheme: &Scheme<D>) -> Vec<String> {
+pub fn diagnostics_row<const D: usize>(loaded: &LoadedScene, scheme: &Scheme<D>) -> Vec<String>
+where
+    sph_kernels::Space<D>: crate::SceneDim<D>,
+{
     let f = &scheme.fluid;
     let d = f.diagnostics();
     let mut row = vec![
@@ -82,6 +90,11 @@ pub fn diagnostics_row<const D: usize>(loaded: &LoadedScene, scheme: &Scheme<D>)
         row.push(num(probes::evaluate(f, p)));
     }
     row.extend(scheme.model_diagnostics().into_iter().map(|(_, v)| num(v)));
+    row.extend(
+        crate::gas_ledger::columns(scheme)
+            .into_iter()
+            .map(|(_, v)| num(v)),
+    );
     row
 }
 
@@ -107,7 +120,10 @@ impl Outputs {
         loaded: &LoadedScene,
         scheme: &Scheme<D>,
         dir: &Path,
-    ) -> Result<Self, RunError> {
+    ) -> Result<Self, RunError>
+    where
+        sph_kernels::Space<D>: crate::SceneDim<D>,
+    {
         let fresh = scheme.fluid.step == 0;
         std::fs::create_dir_all(dir).map_err(io_at(dir))?;
         let open_csv = |path: &Path, columns: &[String]| {
@@ -195,7 +211,10 @@ impl Outputs {
         &mut self,
         loaded: &LoadedScene,
         scheme: &Scheme<D>,
-    ) -> Result<(), RunError> {
+    ) -> Result<(), RunError>
+    where
+        sph_kernels::Space<D>: crate::SceneDim<D>,
+    {
         let path = self.csv.path().to_owned();
         self.csv
             .row(&diagnostics_row(loaded, scheme))

@@ -96,10 +96,11 @@ fn validate_bubbles(s: &LoadedScene) -> Result<(), SceneError> {
         }
     }
     if sc.gas.is_some() {
+        validate_both_gas_models(s, bubbles)?;
+    } else if bubbles.from_continuum.is_some() {
         return Err(s.invalid(
-            "bubbles",
-            "[bubbles] with [gas] is not supported yet: the two gas models' fractions are not \
-             combined into one field; run one gas model",
+            "bubbles.from_continuum",
+            "the bubbles take their gas from the continuum gas model: add [gas]",
         ));
     }
     if bubbles.two_way && sc.physics.shifting.is_some() {
@@ -112,6 +113,47 @@ fn validate_bubbles(s: &LoadedScene) -> Result<(), SceneError> {
     if bubbles.mass_transfer {
         validate_mass_transfer(s)?;
     }
+    Ok(())
+}
+
+/// The continuum gas and the bubbles in one bath: one gas, at one ambient
+/// pressure and (without [heat]) one temperature, so a mole handed from
+/// one to the other keeps its volume.
+#[cfg(all(feature = "bubbles", feature = "gas"))]
+fn validate_both_gas_models(
+    s: &LoadedScene,
+    bubbles: &bubbles_dem::BubbleConfig,
+) -> Result<(), SceneError> {
+    let Some(gas) = &s.scene.gas else {
+        return Ok(());
+    };
+    if bubbles.ambient_pressure != gas.ambient_pressure {
+        return Err(s.invalid(
+            "bubbles.ambient_pressure",
+            format!(
+                "{} Pa differs from gas.ambient_pressure ({} Pa): one bath has one pressure above it",
+                bubbles.ambient_pressure, gas.ambient_pressure
+            ),
+        ));
+    }
+    if let (Some(tb), Some(tg)) = (bubbles.temperature, gas.temperature)
+        && tb != tg
+    {
+        return Err(s.invalid(
+            "bubbles.temperature",
+            format!(
+                "{tb} K differs from gas.temperature ({tg} K): leave it out and the bubbles take the gas's"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(all(feature = "bubbles", not(feature = "gas")))]
+fn validate_both_gas_models(
+    _s: &LoadedScene,
+    _bubbles: &bubbles_dem::BubbleConfig,
+) -> Result<(), SceneError> {
     Ok(())
 }
 
