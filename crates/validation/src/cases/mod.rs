@@ -11,6 +11,7 @@ pub mod dissolved_gas;
 pub mod extremes;
 pub mod frozen_shell;
 pub mod frozen_shell_moving;
+pub mod gas_handover;
 pub mod gas_reaction;
 pub mod gas_transport;
 pub mod heat_energy;
@@ -78,6 +79,7 @@ pub fn all() -> Vec<Case> {
         gas_transport::CASE_CLOSED,
         gas_transport::CASE_KYNCH,
         gas_transport::CASE_LEVEL,
+        gas_handover::CASE,
         gas_reaction::CASE_FIRST_ORDER,
         shrinking_core::CASE,
         shrinking_core::CASE_CONVERGENCE,

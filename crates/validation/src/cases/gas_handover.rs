@@ -1,0 +1,213 @@
+//! The continuum-to-discrete hand-over (`[bubbles.from_continuum]`): gas
+//! made faster than the continuum can carry it becomes bubbles, so the
+//! bath vents what it is given.
+//!
+//! Set-up: a 2D slag bath 60 mm wide and deep, filled at the start with
+//! continuum gas at eps = 0.29 (just under its largest fraction, 0.3) that
+//! rises at a constant slip u_s = 0.05 m/s, and a lance over the whole
+//! width 10-15 mm above the floor that injects Q = 0.0128 mol/(s m). The
+//! continuum at its largest fraction carries at most
+//! eps_max u_s W / V_m = 0.3 x 0.05 x 0.06 / 0.143 = 6.3e-3 mol/(s m)
+//! (Kynch flux; V_m the molar volume at 1773 K and ~1.03e5 Pa), half of Q:
+//! without the hand-over the rest is held at the lance and piles up
+//! (measured: the vented rate over 1-3 s was 0.34 Q and the held gas grew
+//! linearly). With it, the held gas becomes 5 mm bubbles that rise and
+//! burst at the surface.
+//!
+//! References:
+//! - mass balance at steady state: once the bath has settled (the bubbles'
+//!   transit and the foam's 0.05 s lifetime take well under 1 s) the
+//!   vented rate, continuum plus bursts, equals Q. The rate is the
+//!   least-squares slope of the cumulative vented gas over 1-3 s (bursts
+//!   come in lumps of one bubble, ~1e-4 mol: the slope over 2 s averages
+//!   ~300 of them); the issue's tolerance, 5 %.
+//! - the ledger across the forms (pyro_driver::gas_ledger): made =
+//!   continuum + bubbles + vented, each term its model's own, to
+//!   round-off; and the moles the continuum gave equal those the bubbles
+//!   took, counted apart on each side, with nothing overdrawn.
+
+use crate::harness::{Case, failed, row};
+use crate::report::Row;
+use crate::util;
+use bubbles_dem::BubblePhase;
+use gas_continuum::GasTransport;
+use sph_fluid::{Real, Scheme};
+use std::time::Instant;
+
+/// The vented rate and the ledgers with the hand-over on.
+pub const CASE: Case = Case {
+    name: "gas_handover_2d",
+    order: false,
+    full_only: false,
+    run,
+};
+
+const METRIC_RATE: &str = "|vented rate / generated rate - 1| over 1-3 s";
+/// The issue's criterion.
+const TOL_RATE: Real = 0.05;
+const METRIC_LEDGER: &str = "|made - continuum - bubbles - vented| / made, moles";
+/// Every mole moves between the forms: round-off only.
+const TOL_LEDGER: Real = 1e-12;
+const METRIC_HANDED: &str =
+    "(|given - taken| + overdrawn) / taken, continuum to bubbles, moles";
+/// Two sums of the same moles: round-off only.
+const TOL_HANDED: Real = 1e-12;
+
+const DX: Real = 0.0025;
+const RATE: Real = 0.0128;
+const START: Real = 1.0;
+const END: Real = 3.0;
+
+fn scene() -> String {
+    format!(
+        r#"name = "gas_handover"
+dimension = 2
+[particles]
+spacing = {DX}
+[physics]
+gravity = [0.0, -9.81]
+density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
+[time]
+end = {END}
+cfl = 0.4
+[gas]
+closure = "constant_slip"
+rise_speed = 0.05
+temperature = 1773.0
+[[gas_source]]
+lo = [0.0, 0.01]
+hi = [0.06, 0.015]
+rate = {RATE}
+[bubbles]
+foam_lifetime = 0.05
+lifetime_distribution = "fixed"
+[bubbles.from_continuum]
+diameter = 0.005
+[[material]]
+name = "slag"
+density = 2800.0
+viscosity = 0.5
+sound_speed = 20.0
+cavitation_pressure = 0.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.06, 0.06]
+gas_fraction = 0.29
+[tank]
+lo = [0.0, 0.0]
+hi = [0.06, 0.12]
+"#
+    )
+}
+
+/// Cumulative vented gas, continuum and bursts, mol/m.
+fn vented(sim: &Scheme<2>) -> Real {
+    let continuum = sim
+        .get::<GasTransport<2>>()
+        .map_or(Real::NAN, |g| g.ledger.vented);
+    let bubbles = sim
+        .get::<BubblePhase<2>>()
+        .map_or(Real::NAN, |b| b.ledger().vented);
+    continuum + bubbles
+}
+
+/// The least-squares slope of y over t.
+fn slope(samples: &[(Real, Real)]) -> Real {
+    let n = samples.len() as Real;
+    let (mt, my) = samples
+        .iter()
+        .fold((0.0, 0.0), |(a, b), &(t, y)| (a + t / n, b + y / n));
+    let (num, den) = samples.iter().fold((0.0, 0.0), |(a, b), &(t, y)| {
+        (a + (t - mt) * (y - my), b + (t - mt) * (t - mt))
+    });
+    num / den
+}
+
+fn run(_quick: bool) -> Vec<Row> {
+    let name = CASE.name;
+    let started = Instant::now();
+    let mut sim = match util::initialised::<2>(&scene(), "gas_handover.toml") {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, DX, METRIC_RATE, TOL_RATE, e)],
+    };
+    let mut samples = Vec::new();
+    let mut next = START;
+    let stepped = util::run_until(&mut sim, END, |s| {
+        if s.fluid.time >= next {
+            samples.push((s.fluid.time, vented(s)));
+            next += 0.01;
+        }
+    });
+    if let Err(e) = stepped {
+        return vec![failed(name, DX, METRIC_RATE, TOL_RATE, e)];
+    }
+    let wall = started.elapsed().as_secs_f64();
+    let (n, steps) = (sim.fluid.particles.len(), sim.fluid.step);
+    let rate = slope(&samples);
+    let (Some(g), Some(b), Some(l)) = (
+        sim.get::<GasTransport<2>>(),
+        sim.get::<BubblePhase<2>>(),
+        pyro_driver::gas_ledger::gas_across_forms(&sim),
+    ) else {
+        return vec![failed(
+            name,
+            DX,
+            METRIC_RATE,
+            TOL_RATE,
+            "the scene lacks a gas model".into(),
+        )];
+    };
+    let (given, taken) = (g.ledger.to_bubbles, b.ledger().from_continuum);
+    let counts = b.counts();
+    vec![
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_RATE,
+            (rate / RATE - 1.0).abs(),
+            TOL_RATE,
+            format!(
+                "60 x 60 mm slag bath at eps 0.29, u_s 0.05 m/s, lance Q = {RATE} mol/(s m), twice the continuum's \
+                 6.3e-3; vented {rate:.4e} mol/(s m) over {START}-{END} s; {} bubbles handed over, {} coalescences, \
+                 {} bursts",
+                counts.handovers, counts.coalescences, counts.bursts
+            ),
+        ),
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_LEDGER,
+            l.error().abs() / l.made,
+            TOL_LEDGER,
+            format!(
+                "made {:.4e} mol/m = continuum {:.4e} + bubbles {:.4e} + vented {:.4e} (error {:.1e})",
+                l.made,
+                l.continuum,
+                l.bubbles,
+                l.vented,
+                l.error()
+            ),
+        ),
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_HANDED,
+            ((given - taken).abs() + g.ledger.overdrawn) / taken,
+            TOL_HANDED,
+            format!(
+                "the continuum gave {given:.6e} mol/m, the bubbles took {taken:.6e}, overdrawn {:.1e}",
+                g.ledger.overdrawn
+            ),
+        ),
+    ]
+}
