@@ -41,6 +41,7 @@ use crate::bubble::{Bubble, BubbleState};
 use serde::{Deserialize, Serialize};
 use sph_fluid::{ParticleKind, Particles, Real, Vector};
 use sph_kernels::{Domain, NeighbourList};
+use std::collections::HashSet;
 
 /// A cavity on a solid surface.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -134,30 +135,61 @@ pub fn held_centre<const D: usize>(
     p.position[a] + normal * (0.5 * spacing + radius)
 }
 
-/// The index of the particle with `id`: the cached one when it still
-/// holds it (between re-sorts), else by search.
-pub fn find_particle<const D: usize>(p: &Particles<D>, id: u64, cached: usize) -> Option<usize> {
-    if p.id.get(cached) == Some(&id) {
-        return Some(cached);
+/// Finds particles by id: at the cached index while it still holds the
+/// particle (between re-sorts), else through a map of every id built at
+/// the first miss and kept for the finder's life, so a re-sort costs one
+/// pass over the particles, not one per site.
+pub struct ParticleFinder<'a, const D: usize> {
+    particles: &'a Particles<D>,
+    by_id: Option<Vec<u32>>,
+}
+
+impl<'a, const D: usize> ParticleFinder<'a, D> {
+    /// A finder over `particles`.
+    pub fn new(particles: &'a Particles<D>) -> Self {
+        Self {
+            particles,
+            by_id: None,
+        }
     }
-    p.id.iter().position(|&x| x == id)
+
+    /// The index of the particle with `id` (`cached`: where it was).
+    pub fn find(&mut self, id: u64, cached: usize) -> Option<usize> {
+        let p = self.particles;
+        if p.id.get(cached) == Some(&id) {
+            return Some(cached);
+        }
+        let map = self.by_id.get_or_insert_with(|| {
+            let top = p.id.iter().copied().max().map_or(0, |m| m as usize + 1);
+            let mut map = vec![u32::MAX; top];
+            for (a, &i) in p.id.iter().enumerate() {
+                map[i as usize] = a as u32;
+            }
+            map
+        });
+        map.get(id as usize)
+            .copied()
+            .filter(|&a| a != u32::MAX)
+            .map(|a| a as usize)
+    }
 }
 
 /// Frees the sites whose bubble is gone or no longer attached, and lets
 /// go of attached bubbles no site holds (a split's second daughter).
 pub fn reconcile<const D: usize>(sites: &mut [Site<D>], bubbles: &mut [Bubble<D>]) {
-    let attached = |id: u64, bubbles: &[Bubble<D>]| {
-        bubbles
-            .iter()
-            .any(|b| b.id == id && b.state == BubbleState::Attached)
-    };
+    let attached: HashSet<u64> = bubbles
+        .iter()
+        .filter(|b| b.state == BubbleState::Attached)
+        .map(|b| b.id)
+        .collect();
     for s in sites.iter_mut() {
-        if s.bubble.is_some_and(|id| !attached(id, bubbles)) {
+        if s.bubble.is_some_and(|id| !attached.contains(&id)) {
             s.bubble = None;
         }
     }
+    let held: HashSet<u64> = sites.iter().filter_map(|s| s.bubble).collect();
     for b in bubbles.iter_mut() {
-        if b.state == BubbleState::Attached && !sites.iter().any(|s| s.bubble == Some(b.id)) {
+        if b.state == BubbleState::Attached && !held.contains(&b.id) {
             b.state = BubbleState::Submerged;
         }
     }
@@ -205,5 +237,30 @@ mod tests {
         bubbles[0].state = BubbleState::Submerged;
         reconcile(&mut sites, &mut bubbles);
         assert_eq!(sites[0].bubble, None);
+    }
+
+    #[test]
+    fn the_finder_follows_a_re_sort_and_misses_what_is_gone() {
+        let mut p = Particles::<2>::default();
+        let zero = Vector::<2>::zeros();
+        for _ in 0..5 {
+            p.push(
+                sph_fluid::ParticleKind::Fluid,
+                0,
+                1.0,
+                zero,
+                zero,
+                1.0,
+                zero,
+            );
+        }
+        // Re-sorted: ids 4, 3, 2, 1, 0; id 2 then dropped.
+        p.id = vec![4, 3, 1, 0];
+        let mut f = ParticleFinder::new(&p);
+        assert_eq!(f.find(3, 1), Some(1), "the cached index still holds it");
+        assert_eq!(f.find(0, 0), Some(3));
+        assert_eq!(f.find(4, 2), Some(0));
+        assert_eq!(f.find(2, 2), None);
+        assert_eq!(f.find(99, 0), None);
     }
 }

@@ -48,10 +48,10 @@ use crate::grid::CellGrid;
 use crate::growth::{
     GrowthInputs, GrowthLedger, KernelPotential, MAX_DRAIN, MAX_GROWTH_PER_STEP, mass_transfer,
 };
-use crate::handover::{HandOverBirth, hand_over};
+use crate::handover::{HandOverBirth, HeldGas, hand_over};
 use crate::lift::{horizontal_eotvos, slip_cross_vorticity, tomiyama_lift_coefficient};
 use crate::nucleation::{
-    Site, find_particle, fritz_diameter, held_centre, outward_normal, reconcile, surface_particles,
+    ParticleFinder, Site, fritz_diameter, held_centre, outward_normal, reconcile, surface_particles,
 };
 use crate::self_induced::{SelfInducedMobility, displacement_coupling, undisturbed_slip};
 use crate::share::{
@@ -69,7 +69,7 @@ use sph_fluid::{
     PhaseError, PhaseTable, Real, SolidContact, SolidsQuery, SoluteLaws, StepContext, Vector,
 };
 use sph_kernels::Domain;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 
 /// Time over which the liquid's acceleration and pressure at a bubble are
 /// averaged, s: a weakly-compressible bath's acoustic noise (periods
@@ -1159,8 +1159,9 @@ impl<const D: usize> BubblePhase<D> {
             }
             self.sites_drawn = true;
         }
+        let mut finder = ParticleFinder::new(p);
         for s in &mut self.sites {
-            if let Some(a) = find_particle(p, s.particle, s.index) {
+            if let Some(a) = finder.find(s.particle, s.index) {
                 s.index = a;
                 let normal = outward_normal(p, ctx.neighbours, domain, spacing, a);
                 // Out of the bath (a pellet lifted clear) it keeps the last.
@@ -1170,9 +1171,17 @@ impl<const D: usize> BubblePhase<D> {
             }
         }
         reconcile(&mut self.sites, &mut self.bubbles);
+        let by_id: HashMap<u64, usize> = self
+            .bubbles
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.state == BubbleState::Attached)
+            .map(|(k, b)| (b.id, k))
+            .collect();
         for s in &self.sites {
             let Some(id) = s.bubble else { continue };
-            if let Some(b) = self.bubbles.iter_mut().find(|b| b.id == id) {
+            if let Some(&k) = by_id.get(&id) {
+                let b = &mut self.bubbles[k];
                 b.position = held_centre(p, s.index, &s.normal, spacing, b.radius);
                 domain.wrap(&mut b.position);
                 b.velocity = p.velocity[s.index];
@@ -1894,13 +1903,16 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 .push((sph_fluid::FieldId(DISSOLVED_GAS.name), transfer.source));
         }
         if let (Some(fc), Some(excess)) = (&self.config.from_continuum, p.scalar(GAS_EXCESS.name)) {
-            let (births, sink) = hand_over(
-                ctx,
+            let held = HeldGas {
+                particles: p,
+                neighbours: ctx.neighbours,
+                domain,
                 excess,
-                fc,
-                self.config.temperature,
-                self.config.ambient_pressure,
-            );
+                temperature: self.config.temperature,
+                ambient: self.config.ambient_pressure,
+                dt: ctx.dt,
+            };
+            let (births, sink) = hand_over(&held, fc);
             if self.bubbles.len() + births.len() > MAX_BUBBLES {
                 self.lost = Some(PhaseError {
                     phase: "bubbles",
@@ -1910,9 +1922,13 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                         ctx.time
                     ),
                 });
-            } else if !births.is_empty() {
-                out.scalar_sources
-                    .push((sph_fluid::FieldId(GAS_MOLES_FIELD), sink));
+            } else {
+                // Always the last exchange's: the scheme's first exchange
+                // (at initialise) drops its sinks, and its births with them.
+                if !births.is_empty() {
+                    out.scalar_sources
+                        .push((sph_fluid::FieldId(GAS_MOLES_FIELD), sink));
+                }
                 self.handed_over = births;
             }
         }

@@ -351,12 +351,16 @@ fn dissolved_of<const D: usize>(
 #[cfg(feature = "bubbles")]
 fn bubbles_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option<BubblePhase<D>> {
     let sc = &s.scene;
-    let mut config = sc.bubbles.clone()?;
+    let config = sc.bubbles.clone()?;
     // Beside the continuum gas, one gas temperature (scene check).
     #[cfg(feature = "gas")]
-    if let Some(g) = &sc.gas {
-        config.temperature = config.temperature.or(g.temperature);
-    }
+    let config = match &sc.gas {
+        Some(g) => bubbles_dem::BubbleConfig {
+            temperature: config.temperature.or(g.temperature),
+            ..config
+        },
+        None => config,
+    };
     let fc = &fluid.config;
     let bath = sc
         .fluid_blocks

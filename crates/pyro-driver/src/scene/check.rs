@@ -1108,6 +1108,32 @@ hi = [0.3, 0.2]
         LoadedScene::from_str(&(with(henry) + nucleating), Path::new("s.toml")).unwrap();
     }
 
+    #[cfg(all(feature = "gas", feature = "bubbles"))]
+    #[test]
+    fn both_gas_models_share_one_gas_and_the_hand_over_needs_the_continuum() {
+        let handover =
+            "\n[bubbles]\ntemperature = 1800.0\n[bubbles.from_continuum]\ndiameter = 0.005\n";
+        let e = err(&(GOOD.to_owned() + handover));
+        assert!(
+            e.contains("bubbles.from_continuum") && e.contains("[gas]"),
+            "{e}"
+        );
+        let gas = "\n[gas]\ntemperature = 1800.0\n";
+        let good = GOOD.replace("[time]", "[physics]\ngravity = [0.0, -9.81]\n\n[time]");
+        LoadedScene::from_str(&(good.clone() + gas + handover), Path::new("s.toml")).unwrap();
+        let e = err(&(good.clone() + gas + &handover.replace("1800.0", "1700.0")));
+        assert!(
+            e.contains("bubbles.temperature") && e.contains("1800"),
+            "{e}"
+        );
+        let e = err(&(good.clone()
+            + gas
+            + &handover.replace("[bubbles]\n", "[bubbles]\nambient_pressure = 2e5\n")));
+        assert!(e.contains("bubbles.ambient_pressure"), "{e}");
+        let e = err(&(good.clone() + gas + &handover.replace("0.005", "1e-5")));
+        assert!(e.contains("bubbles.from_continuum.diameter"), "{e}");
+    }
+
     #[test]
     fn good_scene_loads() {
         LoadedScene::from_str(GOOD, Path::new("s.toml")).unwrap();

@@ -48,8 +48,7 @@ const TOL_RATE: Real = 0.05;
 const METRIC_LEDGER: &str = "|made - continuum - bubbles - vented| / made, moles";
 /// Every mole moves between the forms: round-off only.
 const TOL_LEDGER: Real = 1e-12;
-const METRIC_HANDED: &str =
-    "(|given - taken| + overdrawn) / taken, continuum to bubbles, moles";
+const METRIC_HANDED: &str = "(|given - taken| + overdrawn) / taken, continuum to bubbles, moles";
 /// Two sums of the same moles: round-off only.
 const TOL_HANDED: Real = 1e-12;
 
