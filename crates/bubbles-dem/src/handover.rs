@@ -111,8 +111,9 @@ pub fn hand_over<const D: usize>(
     if order.is_empty() {
         return (Vec::new(), Vec::new());
     }
-    // Most excess first; ties by index, so the draw is reproducible.
-    order.sort_by(|&a, &b| excess[b].total_cmp(&excess[a]).then(a.cmp(&b)));
+    // Most excess first; ties by particle id, so the draw does not depend
+    // on the particles' storage order.
+    order.sort_by(|&a, &b| excess[b].total_cmp(&excess[a]).then(p.id[a].cmp(&p.id[b])));
     let field = p.scalar(TEMPERATURE);
     let mut drawn = vec![false; p.len()];
     let mut sink = vec![0.0; p.len()];

@@ -2056,13 +2056,22 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
     }
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), PhaseError> {
-        let (saved, _): (Saved<D>, usize) =
+        let (saved, read): (Saved<D>, usize) =
             bincode::serde::decode_from_slice(bytes, bincode::config::standard()).map_err(|e| {
                 PhaseError {
                     phase: "bubbles",
                     reason: format!("checkpoint's bubble state unreadable: {e}"),
                 }
             })?;
+        if read != bytes.len() {
+            return Err(PhaseError {
+                phase: "bubbles",
+                reason: format!(
+                    "checkpoint's bubble state is {} bytes, of which a state reads {read}: another version's",
+                    bytes.len()
+                ),
+            });
+        }
         if saved.sources.len() != self.sources.len() {
             return Err(PhaseError {
                 phase: "bubbles",

@@ -70,8 +70,8 @@ use serde::{Deserialize, Serialize};
 use sph_fluid::fields::GAS_EXCESS;
 use sph_fluid::heat::conduction::TEMPERATURE;
 use sph_fluid::{
-    FieldId, GAS_FRACTION_FIELD, GAS_MOLES_FIELD, GasForm, Material, ParticleKind, Particles, Real,
-    ScalarTransport, StepContext, Vector, gas_fraction_part, set_gas_fraction_part,
+    FieldId, GAS_MOLES_FIELD, GasForm, Material, ParticleKind, Particles, Real, ScalarTransport,
+    StepContext, Vector, gas_fraction_part, set_gas_fraction_part,
 };
 use sph_kernels::{Kernel, KernelKind, KernelShape, lattice_sum, with_kernel};
 
@@ -82,12 +82,13 @@ pub struct GasLedger {
     pub generated: Real,
     /// Sum of every particle's venting over time.
     pub vented: Real,
-    /// Handed to the discrete bubbles (`[bubbles.from_continuum]`): the
-    /// sinks they asked of the particles, summed.
+    /// Handed to the discrete bubbles (`[bubbles.from_continuum]`): what
+    /// their sinks took from the particles, summed.
     pub to_bubbles: Real,
     /// What those sinks asked beyond a particle's moles (0 unless the gas
-    /// left the particle between the ask and the take): gas the hand-over
-    /// made, a ledger error, reported on its own.
+    /// left the particle between the ask and the take): gas the bubbles
+    /// got that the continuum did not give, shown by the ledger across the
+    /// forms, reported on its own.
     pub overdrawn: Real,
     /// In the bath at the start of the run (the blocks' `gas_fraction`).
     pub initial: Real,
@@ -749,8 +750,10 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
             if dn > 0.0 {
                 added += dn;
             } else {
-                taken -= dn;
-                overdrawn += (-dn - values[a]).max(0.0);
+                // What the particle has to give is what it gives.
+                let short = (-dn - values[a]).max(0.0);
+                taken -= dn + short;
+                overdrawn += short;
             }
             values[a] = (values[a] + dn).max(0.0);
         }
@@ -801,7 +804,7 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         let mut volume = 0.0;
         let mut held = 0.0;
         let mut eps_max: Real = 0.0;
-        let eps = p.scalar(GAS_FRACTION_FIELD);
+        let eps = gas_fraction_part(p, GasForm::Continuum);
         for a in 0..p.len() {
             if p.kind[a] == ParticleKind::Fluid {
                 volume += n[a] * self.molar_volume_at(p, temperature, a);
@@ -841,9 +844,15 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
 
     fn load_state(&mut self, bytes: &[u8]) -> Result<(), String> {
         type State<const D: usize> = (GasLedger, Vec<Vector<D>>, (Real, Real));
-        let ((ledger, slip, (pending, k_max)), _): (State<D>, usize) =
+        let ((ledger, slip, (pending, k_max)), read): (State<D>, usize) =
             bincode::serde::decode_from_slice(bytes, bincode::config::standard())
                 .map_err(|e| format!("gas state unreadable: {e}"))?;
+        if read != bytes.len() {
+            return Err(format!(
+                "gas state is {} bytes, of which a state reads {read}: another version's",
+                bytes.len()
+            ));
+        }
         self.ledger = ledger;
         self.relaxed_slip = slip;
         self.pending = pending;

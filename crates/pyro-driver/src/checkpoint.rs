@@ -10,7 +10,9 @@ use std::path::{Path, PathBuf};
 const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 2: discrete phases' states (pellets) added.
 // 3: scalar transports' states (the gas ledger) added.
-const FORMAT: u32 = 3;
+// 4: the gas ledger's hand-over, initial and fixed terms, the bubbles'
+//    from-continuum ledger and hand-over count.
+const FORMAT: u32 = 4;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.

@@ -66,12 +66,25 @@ where
         l.made += b.ledger().injected;
         l.vented += b.ledger().vented;
     }
+    // A reaction's gas: the share it dissolves (`dissolved_fraction`) where
+    // the bath carries dissolved gas, the rest where it carries the
+    // continuum's (the pellets place each only where its field exists; a
+    // share with no field to go to is not made into any form here).
     #[cfg(feature = "pellets")]
-    if let Some(r) = scheme
-        .get::<rigid_pellets::PelletPhase<D>>()
-        .and_then(|ph| ph.reaction.as_ref())
+    if let Some(ph) = scheme.get::<rigid_pellets::PelletPhase<D>>()
+        && let Some(r) = ph.reaction.as_ref()
     {
-        l.made += r.gas_generated.iter().sum::<Real>();
+        let total: Real = r.gas_generated.iter().sum();
+        let f = ph.dissolved_fraction;
+        let dissolves = f > 0.0 && p.scalar(sph_fluid::fields::DISSOLVED_GAS.name).is_some();
+        let releases = p.scalar(sph_fluid::GAS_MOLES_FIELD).is_some();
+        let share = match (dissolves, releases) {
+            (true, true) => 1.0,
+            (true, false) => f,
+            (false, true) => 1.0,
+            (false, false) => 0.0,
+        };
+        l.made += share * total;
     }
     (forms >= 2).then_some(l)
 }

@@ -570,6 +570,57 @@ fn bubble_runs_close_the_ledger_and_resume_bit_for_bit() {
     let _ = std::fs::remove_dir_all(&split);
 }
 
+/// Both gas models in one bath, the continuum's held gas handed to
+/// bubbles: the two parts of the gas fraction, both ledgers and the ledger
+/// across the forms close, and a resumed run is the straight one bit for
+/// bit.
+#[cfg(feature = "gas")]
+#[test]
+fn handed_over_gas_closes_every_ledger_and_resumes_bit_for_bit() {
+    let scene = |end| {
+        bubble_scene(
+            end,
+            "[gas]\nclosure = \"constant_slip\"\nrise_speed = 0.05\ntemperature = 1773.0\n\
+             [[gas_source]]\nlo = [0.05, 0.01]\nhi = [0.25, 0.03]\nrate = 0.1\n\
+             [bubbles.from_continuum]\ndiameter = 0.012\n",
+        )
+    };
+    let (straight, split, a, b) = straight_and_resumed("handover", scene, 0.15, 0.3);
+    assert!(
+        particle_bits(&a) == particle_bits(&b),
+        "resumed particle state differs"
+    );
+    assert_eq!(a.phases, b.phases, "resumed bubble state differs");
+    assert_eq!(a.transports, b.transports, "resumed gas state differs");
+    let p = &a.fluid.particles;
+    for part in [
+        "gas_fraction_continuum",
+        "gas_fraction_bubbles",
+        "gas_excess",
+    ] {
+        assert!(p.scalar(part).is_some(), "no {part}");
+    }
+    let col = last_diagnostics(&straight);
+    let (given, taken, made) = (
+        col("gas_to_bubbles"),
+        col("bubble_gas_from_continuum"),
+        col("gas_made"),
+    );
+    assert!(taken > 0.0, "no gas was handed over");
+    assert!((given - taken).abs() <= 1e-12 * taken, "{given} {taken}");
+    assert!(col("gas_overdrawn") == 0.0);
+    for error in [
+        "gas_ledger_error",
+        "bubble_gas_ledger_error",
+        "gas_all_forms_error",
+    ] {
+        assert!(col(error).abs() <= 1e-12 * made, "{error}: {}", col(error));
+    }
+    assert!(last_row(&straight.join("bubbles.csv"))("handovers") > 0.0);
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
+}
+
 /// Bubbles rising through a supersaturated bath take up its dissolved gas:
 /// both ledgers close with the exchange, the gas in all its forms is kept,
 /// and a resumed run is the straight one bit for bit.
@@ -629,9 +680,10 @@ fn bubble_scene_errors_name_the_key_and_line() {
             .unwrap_err()
             .to_string()
     };
-    let e = bad("[gas]\ntemperature = 1773.0\n");
+    // Beside the continuum gas: one gas, at one pressure above the bath.
+    let e = bad("[gas]\ntemperature = 1773.0\nambient_pressure = 2e5\n");
     assert!(
-        e.contains("not supported yet") && e.contains("b.toml:"),
+        e.contains("bubbles.ambient_pressure") && e.contains("b.toml:"),
         "{e}"
     );
     let e = bad("[physics.shifting]\n");

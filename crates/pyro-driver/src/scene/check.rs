@@ -136,13 +136,23 @@ fn validate_both_gas_models(
             ),
         ));
     }
-    if let (Some(tb), Some(tg)) = (bubbles.temperature, gas.temperature)
+    if let (None, Some(tb), Some(tg)) = (&s.scene.heat, bubbles.temperature, gas.temperature)
         && tb != tg
     {
         return Err(s.invalid(
             "bubbles.temperature",
             format!(
                 "{tb} K differs from gas.temperature ({tg} K): leave it out and the bubbles take the gas's"
+            ),
+        ));
+    }
+    if bubbles.from_continuum.is_some() && bubbles.max_fraction <= gas.max_fraction {
+        return Err(s.invalid(
+            "bubbles.max_fraction",
+            format!(
+                "{} must exceed gas.max_fraction ({}): the hand-over's bubbles are born where the \
+                 continuum fills the bath to its cap, and would find no room",
+                bubbles.max_fraction, gas.max_fraction
             ),
         ));
     }
@@ -679,17 +689,38 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
     Ok(())
 }
 
+/// Whether the scene's bubbles are two-way and take the continuum's held
+/// gas (both false without the bubble model built).
+#[cfg(feature = "bubbles")]
+fn bubble_fields(s: &LoadedScene) -> (bool, bool) {
+    s.scene
+        .bubbles
+        .as_ref()
+        .map_or((false, false), |b| (b.two_way, b.from_continuum.is_some()))
+}
+
+#[cfg(not(feature = "bubbles"))]
+fn bubble_fields(_s: &LoadedScene) -> (bool, bool) {
+    (false, false)
+}
+
 /// A snapshot field the run will carry: one of the fluid's own, or a model
 /// field (`sph_fluid::fields`) of a model the scene has.
 fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> {
     use sph_fluid::fields;
     let sc = &s.scene;
     let own = ["speed", "pressure", "density", "kind", "material"];
-    let has = |model: &str| match model {
-        "heat" => sc.heat.is_some(),
-        "gas" => sc.gas.is_some() || (field == "gas_fraction" && sc.bubbles.is_some()),
-        "pellets" => !sc.pellets.is_empty() || !sc.pellet_packings.is_empty(),
-        "dissolved_gas" => sc.dissolved_gas.is_some(),
+    let (two_way_bubbles, hand_over) = bubble_fields(s);
+    let has = |model: &str| match (model, field) {
+        // The parts exist only where both gas models share the fraction.
+        (_, "gas_fraction_continuum" | "gas_fraction_bubbles") => {
+            sc.gas.is_some() && two_way_bubbles
+        }
+        (_, "gas_excess") => sc.gas.is_some() && hand_over,
+        ("heat", _) => sc.heat.is_some(),
+        ("gas", _) => sc.gas.is_some() || (field == "gas_fraction" && sc.bubbles.is_some()),
+        ("pellets", _) => !sc.pellets.is_empty() || !sc.pellet_packings.is_empty(),
+        ("dissolved_gas", _) => sc.dissolved_gas.is_some(),
         _ => false,
     };
     let model_field = fields::find(field);
@@ -1132,6 +1163,27 @@ hi = [0.3, 0.2]
         assert!(e.contains("bubbles.ambient_pressure"), "{e}");
         let e = err(&(good.clone() + gas + &handover.replace("0.005", "1e-5")));
         assert!(e.contains("bubbles.from_continuum.diameter"), "{e}");
+        // The hand-over's bubbles need room where the continuum is full.
+        let full = "\n[gas]\ntemperature = 1800.0\nmax_fraction = 0.5\n";
+        let e = err(&(good.clone() + full + handover));
+        assert!(e.contains("bubbles.max_fraction"), "{e}");
+        // The fields of the hand-over and of the parts exist only with it.
+        let snap = |f: &str| format!("\n[output.snapshots]\nfield = \"{f}\"\n");
+        let e = err(&(good.clone() + gas + &snap("gas_excess")));
+        assert!(e.contains("gas_excess"), "{e}");
+        let e = err(&(good.clone() + gas + &snap("gas_fraction_bubbles")));
+        assert!(e.contains("gas_fraction_bubbles"), "{e}");
+        for f in [
+            "gas_excess",
+            "gas_fraction_bubbles",
+            "gas_fraction_continuum",
+        ] {
+            LoadedScene::from_str(
+                &(good.clone() + gas + handover + &snap(f)),
+                Path::new("s.toml"),
+            )
+            .unwrap();
+        }
     }
 
     #[test]
