@@ -1304,19 +1304,44 @@ impl<const D: usize> BubblePhase<D> {
                 pressure,
                 moles,
             } = birth;
-            domain.wrap(&mut centre);
-            let mut b = Bubble::new(self.next_id, centre, rc, temperature, pressure);
-            self.next_id += 1;
-            b.velocity = velocity;
-            b.liquid_density = self.default_density;
-            b.moles = moles;
-            b.state = BubbleState::Attached;
-            self.sites[site].bubble = Some(b.id);
-            self.bubbles.push(b);
-            self.shares_fresh = false;
+            let id = self.add_born(
+                domain,
+                &mut centre,
+                rc,
+                velocity,
+                (temperature, pressure),
+                moles,
+            );
+            if let Some(b) = self.bubbles.last_mut() {
+                b.state = BubbleState::Attached;
+            }
+            self.sites[site].bubble = Some(id);
             self.growth.nucleated += moles;
             self.growth.nucleations += 1;
         }
+    }
+
+    /// Adds a newborn submerged bubble of `moles` at `centre` (wrapped into
+    /// the domain), of radius r, at the liquid's (temperature K, pressure
+    /// Pa); returns its id.
+    fn add_born(
+        &mut self,
+        domain: &Domain<D>,
+        centre: &mut Vector<D>,
+        radius: Real,
+        velocity: Vector<D>,
+        (temperature, pressure): (Real, Real),
+        moles: Real,
+    ) -> u64 {
+        domain.wrap(centre);
+        let mut b = Bubble::new(self.next_id, *centre, radius, temperature, pressure);
+        self.next_id += 1;
+        b.velocity = velocity;
+        b.liquid_density = self.default_density;
+        b.moles = moles;
+        self.bubbles.push(b);
+        self.shares_fresh = false;
+        self.next_id - 1
     }
 
     /// The bubbles of held continuum gas the last exchange found (their
@@ -1330,16 +1355,16 @@ impl<const D: usize> BubblePhase<D> {
                 pressure,
                 moles,
             } = birth;
-            domain.wrap(&mut centre);
             let volume = crate::bubble::gas_volume(moles, temperature, pressure);
             let radius = crate::bubble::radius_of(volume, D);
-            let mut b = Bubble::new(self.next_id, centre, radius, temperature, pressure);
-            self.next_id += 1;
-            b.velocity = velocity;
-            b.liquid_density = self.default_density;
-            b.moles = moles;
-            self.bubbles.push(b);
-            self.shares_fresh = false;
+            self.add_born(
+                domain,
+                &mut centre,
+                radius,
+                velocity,
+                (temperature, pressure),
+                moles,
+            );
             self.ledger.from_continuum += moles;
             self.counts.handovers += 1;
         }
