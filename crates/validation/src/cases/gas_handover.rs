@@ -10,9 +10,10 @@
 //! eps_max u_s W / V_m = 0.3 x 0.05 x 0.06 / 0.143 = 6.3e-3 mol/(s m)
 //! (Kynch flux; V_m the molar volume at 1773 K and ~1.03e5 Pa), half of Q:
 //! without the hand-over the rest is held at the lance and piles up
-//! (measured: the vented rate over 1-3 s was 0.34 Q and the held gas grew
-//! linearly). With it, the held gas becomes 5 mm bubbles that rise and
-//! burst at the surface.
+//! (measured, this bath without `[bubbles.from_continuum]`: the vented
+//! rate over 1-3 s was 0.40 Q, and the held gas grew from 8.4e-3 to
+//! 2.4e-2 mol/m). With it, the held gas becomes 5 mm bubbles that rise
+//! and burst at the surface (the held gas stayed at 1.2e-3 mol/m).
 //!
 //! References:
 //! - mass balance at steady state: once the bath has settled (the bubbles'
@@ -20,7 +21,11 @@
 //!   vented rate, continuum plus bursts, equals Q. The rate is the
 //!   least-squares slope of the cumulative vented gas over 1-3 s (bursts
 //!   come in lumps of one bubble, ~1e-4 mol: the slope over 2 s averages
-//!   ~300 of them); the tolerance, 5 %.
+//!   ~300 of them); the tolerance, 5 %. That is the scatter of
+//!   the lumps (a 15 mm coalesced bubble is 4.7 % of the window's gas), and
+//!   the bath's inventory still creeps up by ~3 % of it over the window:
+//!   measured 3.9 % low here, and 4.2 % low with c0 = 12 m/s. If another
+//!   change moves it past 5 %, lengthen the run, not the tolerance.
 //! - the ledger across the forms (pyro_driver::gas_ledger): made =
 //!   continuum + bubbles + vented, each term its model's own, to
 //!   round-off; and the moles the continuum gave equal those the bubbles
