@@ -57,6 +57,10 @@
 //! Bounds: a donor never gives more than it holds (its outflows scale
 //! down), and a receiver never fills past eps_max (inflows to it scale
 //! down, and the gas stays with its donors): gas is held, never deleted.
+//! With the hand-over (`hand_over`, `[bubbles.from_continuum]`) the held
+//! gas is not spilled: `update_derived` publishes it as `GAS_EXCESS`, the
+//! bubbles take it as sinks on this field (`accept_sources` books them as
+//! `to_bubbles`), and it leaves as discrete bubbles.
 //! The explicit update is monotone for dt k_a <= 1 with k_a the
 //! particle's outflow coefficient; the transport sub-cycles to keep
 //! dt k_a <= 1/2 instead of limiting the flow step (a weak drag or a fast
