@@ -19,13 +19,13 @@
 //! - mass balance at steady state: once the bath has settled (the bubbles'
 //!   transit and the foam's 0.05 s lifetime take well under 1 s) the
 //!   vented rate, continuum plus bursts, equals Q. The rate is the
-//!   least-squares slope of the cumulative vented gas over 1-3 s (bursts
-//!   come in lumps of one bubble, ~1e-4 mol: the slope over 2 s averages
-//!   ~300 of them); the issue's tolerance, 5 %. That is the scatter of
-//!   the lumps (a 15 mm coalesced bubble is 4.7 % of the window's gas), and
-//!   the bath's inventory still creeps up by ~3 % of it over the window:
-//!   measured 3.9 % low here, and 4.2 % low with c0 = 12 m/s. If another
-//!   change moves it past 5 %, lengthen the run, not the tolerance.
+//!   least-squares slope of the cumulative vented gas from 1 s to the end
+//!   (3 s; 6 s in the full ladder); the issue's tolerance, 5 %. Bursts come
+//!   in lumps: a 15 mm coalesced bubble holds ~1e-3 mol, 4.7 % of the
+//!   quick window's gas, and the bath's inventory still creeps up by ~3 %
+//!   of it over that window: measured 3.9 % low at c0 = 20 m/s and 4.2 %
+//!   low at 12 m/s. If another change moves it past 5 %, lengthen the
+//!   run, not the tolerance.
 //! - the ledger across the forms (pyro_driver::gas_ledger): made =
 //!   continuum + bubbles + vented, each term its model's own, to
 //!   round-off; and the moles the continuum gave equal those the bubbles
@@ -47,7 +47,7 @@ pub const CASE: Case = Case {
     run,
 };
 
-const METRIC_RATE: &str = "|vented rate / generated rate - 1| over 1-3 s";
+const METRIC_RATE: &str = "|vented rate / generated rate - 1| from 1 s to the end (3 s; full 6 s)";
 /// The issue's criterion.
 const TOL_RATE: Real = 0.05;
 const METRIC_LEDGER: &str = "|made - continuum - bubbles - vented| / made, moles";
@@ -60,9 +60,11 @@ const TOL_HANDED: Real = 1e-12;
 const DX: Real = 0.0025;
 const RATE: Real = 0.0128;
 const START: Real = 1.0;
-const END: Real = 3.0;
+/// The end of the quick run, s; the full ladder's averages twice as long.
+const END_QUICK: Real = 3.0;
+const END_FULL: Real = 6.0;
 
-fn scene() -> String {
+fn scene(end: Real) -> String {
     format!(
         r#"name = "gas_handover"
 dimension = 2
@@ -72,7 +74,7 @@ spacing = {DX}
 gravity = [0.0, -9.81]
 density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
 [time]
-end = {END}
+end = {end}
 cfl = 0.4
 [gas]
 closure = "constant_slip"
@@ -128,16 +130,17 @@ fn slope(samples: &[(Real, Real)]) -> Real {
     num / den
 }
 
-fn run(_quick: bool) -> Vec<Row> {
+fn run(quick: bool) -> Vec<Row> {
+    let end = if quick { END_QUICK } else { END_FULL };
     let name = CASE.name;
     let started = Instant::now();
-    let mut sim = match util::initialised::<2>(&scene(), "gas_handover.toml") {
+    let mut sim = match util::initialised::<2>(&scene(end), "gas_handover.toml") {
         Ok(s) => s,
         Err(e) => return vec![failed(name, DX, METRIC_RATE, TOL_RATE, e)],
     };
     let mut samples = Vec::new();
     let mut next = START;
-    let stepped = util::run_until(&mut sim, END, |s| {
+    let stepped = util::run_until(&mut sim, end, |s| {
         if s.fluid.time >= next {
             samples.push((s.fluid.time, vented(s)));
             next += 0.01;
@@ -176,7 +179,7 @@ fn run(_quick: bool) -> Vec<Row> {
             TOL_RATE,
             format!(
                 "60 x 60 mm slag bath at eps 0.29, u_s 0.05 m/s, lance Q = {RATE} mol/(s m), twice the continuum's \
-                 6.3e-3; vented {rate:.4e} mol/(s m) over {START}-{END} s; {} bubbles handed over, {} coalescences, \
+                 6.3e-3; vented {rate:.4e} mol/(s m) over {START}-{end} s; {} bubbles handed over, {} coalescences, \
                  {} bursts",
                 counts.handovers, counts.coalescences, counts.bursts
             ),
