@@ -31,6 +31,7 @@
 //!   round-off; and the moles the continuum gave equal those the bubbles
 //!   took, counted apart on each side, with nothing overdrawn.
 
+use crate::cases::gas_transport::slag_bath;
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
@@ -65,45 +66,22 @@ const END_QUICK: Real = 3.0;
 const END_FULL: Real = 6.0;
 
 fn scene(end: Real) -> String {
-    format!(
-        r#"name = "gas_handover"
-dimension = 2
-[particles]
-spacing = {DX}
-[physics]
-gravity = [0.0, -9.81]
-density_diffusion = {{ kind = "fourtakas", delta = 0.1 }}
-[time]
-end = {end}
-cfl = 0.4
-[gas]
-closure = "constant_slip"
-rise_speed = 0.05
-temperature = 1773.0
-[[gas_source]]
-lo = [0.0, 0.01]
-hi = [0.06, 0.015]
-rate = {RATE}
-[bubbles]
-foam_lifetime = 0.05
-lifetime_distribution = "fixed"
-[bubbles.from_continuum]
-diameter = 0.005
-[[material]]
-name = "slag"
-density = 2800.0
-viscosity = 0.5
-sound_speed = 20.0
-cavitation_pressure = 0.0
-[[fluid_block]]
-material = "slag"
-lo = [0.0, 0.0]
-hi = [0.06, 0.06]
-gas_fraction = 0.29
-[tank]
-lo = [0.0, 0.0]
-hi = [0.06, 0.12]
-"#
+    let models = format!(
+        "[gas]\nclosure = \"constant_slip\"\nrise_speed = 0.05\ntemperature = 1773.0\n\
+         [[gas_source]]\nlo = [0.0, 0.01]\nhi = [0.06, 0.015]\nrate = {RATE}\n\
+         [bubbles]\nfoam_lifetime = 0.05\nlifetime_distribution = \"fixed\"\n\
+         [bubbles.from_continuum]\ndiameter = 0.005"
+    );
+    slag_bath(
+        "gas_handover",
+        DX,
+        0.5,
+        end,
+        [0.06, 0.06],
+        [0.06, 0.12],
+        &models,
+        "gas_fraction = 0.29",
+        "",
     )
 }
 

@@ -51,7 +51,7 @@ pub fn total<const D: usize>(sim: &Scheme<D>, name: &str) -> f64 {
 /// to `end`. `gas` holds the [gas] table and any [[gas_source]]; `block`
 /// keys may follow in `block_keys`, and `tank_keys` in the tank.
 #[allow(clippy::too_many_arguments)]
-fn slag_bath(
+pub(crate) fn slag_bath(
     name: &str,
     dx: f64,
     mu: f64,
