@@ -31,6 +31,22 @@ impl BubbleState {
     }
 }
 
+/// A bubble due at the next advance, its gas already taken from the bath
+/// (by nucleation or the hand-over).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Newborn<const D: usize> {
+    /// m.
+    pub centre: Vector<D>,
+    /// m/s.
+    pub velocity: Vector<D>,
+    /// Gas temperature, K.
+    pub temperature: Real,
+    /// Absolute pressure of the liquid, Pa.
+    pub pressure: Real,
+    /// mol (per metre in 2D).
+    pub moles: Real,
+}
+
 /// A spherical bubble (a cylinder of unit depth in 2D).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Bubble<const D: usize> {

@@ -24,7 +24,7 @@
 //! continuum's transport has moved some on before it takes the sink; what
 //! a take would overdraw is counted apart (`gas_overdrawn`).
 
-use crate::bubble::moles_in;
+use crate::bubble::{Newborn, moles_in};
 use sph_fluid::heat::conduction::TEMPERATURE;
 use sph_fluid::{ParticleKind, Particles, Real, Vector};
 use sph_kernels::{Domain, NeighbourList};
@@ -57,21 +57,6 @@ impl FromContinuumConfig {
     }
 }
 
-/// A bubble made of held continuum gas, due at the next advance.
-#[derive(Clone, Debug, PartialEq)]
-pub struct HandOverBirth<const D: usize> {
-    /// m.
-    pub centre: Vector<D>,
-    /// m/s.
-    pub velocity: Vector<D>,
-    /// Gas temperature, K.
-    pub temperature: Real,
-    /// Absolute pressure of the liquid, Pa.
-    pub pressure: Real,
-    /// mol (per metre in 2D).
-    pub moles: Real,
-}
-
 /// Where the held gas is and what it is at.
 pub struct HeldGas<'a, const D: usize> {
     /// The bath particles.
@@ -96,7 +81,7 @@ pub struct HeldGas<'a, const D: usize> {
 pub fn hand_over<const D: usize>(
     held: &HeldGas<D>,
     config: &FromContinuumConfig,
-) -> (Vec<HandOverBirth<D>>, Vec<Real>) {
+) -> (Vec<Newborn<D>>, Vec<Real>) {
     let &HeldGas {
         particles: p,
         neighbours: nl,
@@ -154,7 +139,7 @@ pub fn hand_over<const D: usize>(
         }
         let mut centre = p.position[a] + offset;
         domain.wrap(&mut centre);
-        births.push(HandOverBirth {
+        births.push(Newborn {
             centre,
             velocity,
             temperature: t,

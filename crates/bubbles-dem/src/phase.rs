@@ -39,7 +39,7 @@
 //! the bath's step without sub-steps.
 
 use crate::breakup::strain_of;
-use crate::bubble::{Bubble, BubbleState, moles_in};
+use crate::bubble::{Bubble, BubbleState, Newborn, moles_in};
 use crate::config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution};
 use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
 use crate::drag::{Liquid, drag_per_slip, sphere_volume};
@@ -48,7 +48,7 @@ use crate::grid::CellGrid;
 use crate::growth::{
     GrowthInputs, GrowthLedger, KernelPotential, MAX_DRAIN, MAX_GROWTH_PER_STEP, mass_transfer,
 };
-use crate::handover::{HandOverBirth, HeldGas, hand_over};
+use crate::handover::{HeldGas, hand_over};
 use crate::lift::{horizontal_eotvos, slip_cross_vorticity, tomiyama_lift_coefficient};
 use crate::nucleation::{
     ParticleFinder, Site, fritz_diameter, held_centre, outward_normal, reconcile, surface_particles,
@@ -274,10 +274,10 @@ pub struct BubblePhase<const D: usize> {
     /// The Fritz diameter d_F at which a held bubble detaches, m.
     detach_diameter: Real,
     /// Births found by the last exchange, made by the next advance.
-    births: Vec<NucleationBirth<D>>,
+    births: Vec<(usize, Newborn<D>)>,
     /// Bubbles of held continuum gas the last exchange found, made by the
     /// next advance (their gas left the bath with the sources).
-    handed_over: Vec<HandOverBirth<D>>,
+    handed_over: Vec<Newborn<D>>,
     /// Bubbles (by id) the last exchange found breaking, and their
     /// stretching axes; broken by the next advance.
     breakups: Vec<(u64, Real, [Real; 3])>,
@@ -286,17 +286,6 @@ pub struct BubblePhase<const D: usize> {
     /// breakup).
     strain_rates: Vec<Real>,
     lost: Option<PhaseError>,
-}
-
-/// A bubble due on a site: its gas already handed from the bath.
-#[derive(Clone, Debug)]
-struct NucleationBirth<const D: usize> {
-    site: usize,
-    centre: Vector<D>,
-    velocity: Vector<D>,
-    temperature: Real,
-    pressure: Real,
-    moles: Real,
 }
 
 impl<const D: usize> BubblePhase<D> {
@@ -1273,14 +1262,16 @@ impl<const D: usize> BubblePhase<D> {
             for &(b, w) in &carriers {
                 source[b] -= moles * w / sampled.weight / dt;
             }
-            born.push(NucleationBirth {
-                site: i,
-                centre,
-                velocity: p.velocity[a],
-                temperature: t,
-                pressure: liquid,
-                moles,
-            });
+            born.push((
+                i,
+                Newborn {
+                    centre,
+                    velocity: p.velocity[a],
+                    temperature: t,
+                    pressure: liquid,
+                    moles,
+                },
+            ));
         }
         self.births = born;
     }
@@ -1292,26 +1283,12 @@ impl<const D: usize> BubblePhase<D> {
             return;
         };
         let rc = nc.cavity_radius;
-        for birth in std::mem::take(&mut self.births) {
+        for (site, birth) in std::mem::take(&mut self.births) {
             if self.bubbles.len() >= MAX_BUBBLES {
                 break;
             }
-            let NucleationBirth {
-                site,
-                mut centre,
-                velocity,
-                temperature,
-                pressure,
-                moles,
-            } = birth;
-            let id = self.add_born(
-                domain,
-                &mut centre,
-                rc,
-                velocity,
-                (temperature, pressure),
-                moles,
-            );
+            let moles = birth.moles;
+            let id = self.add_born(domain, &birth, rc);
             if let Some(b) = self.bubbles.last_mut() {
                 b.state = BubbleState::Attached;
             }
@@ -1321,24 +1298,22 @@ impl<const D: usize> BubblePhase<D> {
         }
     }
 
-    /// Adds a newborn submerged bubble of `moles` at `centre` (wrapped into
-    /// the domain), of radius r, at the liquid's (temperature K, pressure
-    /// Pa); returns its id.
-    fn add_born(
-        &mut self,
-        domain: &Domain<D>,
-        centre: &mut Vector<D>,
-        radius: Real,
-        velocity: Vector<D>,
-        (temperature, pressure): (Real, Real),
-        moles: Real,
-    ) -> u64 {
-        domain.wrap(centre);
-        let mut b = Bubble::new(self.next_id, *centre, radius, temperature, pressure);
+    /// Adds `birth` as a submerged bubble of radius r (m), its centre
+    /// wrapped into the domain; returns its id.
+    fn add_born(&mut self, domain: &Domain<D>, birth: &Newborn<D>, radius: Real) -> u64 {
+        let mut centre = birth.centre;
+        domain.wrap(&mut centre);
+        let mut b = Bubble::new(
+            self.next_id,
+            centre,
+            radius,
+            birth.temperature,
+            birth.pressure,
+        );
         self.next_id += 1;
-        b.velocity = velocity;
+        b.velocity = birth.velocity;
         b.liquid_density = self.default_density;
-        b.moles = moles;
+        b.moles = birth.moles;
         self.bubbles.push(b);
         self.shares_fresh = false;
         self.next_id - 1
@@ -1348,24 +1323,10 @@ impl<const D: usize> BubblePhase<D> {
     /// gas left the continuum with its sinks).
     fn make_handed_over(&mut self, domain: &Domain<D>) {
         for birth in std::mem::take(&mut self.handed_over) {
-            let HandOverBirth {
-                mut centre,
-                velocity,
-                temperature,
-                pressure,
-                moles,
-            } = birth;
-            let volume = crate::bubble::gas_volume(moles, temperature, pressure);
+            let volume = crate::bubble::gas_volume(birth.moles, birth.temperature, birth.pressure);
             let radius = crate::bubble::radius_of(volume, D);
-            self.add_born(
-                domain,
-                &mut centre,
-                radius,
-                velocity,
-                (temperature, pressure),
-                moles,
-            );
-            self.ledger.from_continuum += moles;
+            self.add_born(domain, &birth, radius);
+            self.ledger.from_continuum += birth.moles;
             self.counts.handovers += 1;
         }
     }
