@@ -197,7 +197,12 @@ pub struct BubbleConfig {
     /// largest gas fraction becomes bubbles (handover.rs); needs `[gas]`.
     #[serde(default)]
     pub from_continuum: Option<crate::handover::FromContinuumConfig>,
-    /// Seed of the foam's lifetimes, 1.
+    /// `[bubbles.fines]`: fine solids the bath carries and the bubbles
+    /// float (fines.rs); none: no fines.
+    #[serde(default)]
+    pub fines: Option<crate::fines::FinesConfig>,
+    /// Seed of the foam's lifetimes, the nucleation sites and the fines'
+    /// placement and attachments, 1.
     #[serde(default = "default_seed")]
     pub seed: u64,
 }
@@ -287,6 +292,7 @@ impl Default for BubbleConfig {
             nucleation: None,
             breakup: None,
             from_continuum: None,
+            fines: None,
             seed: default_seed(),
         }
     }

@@ -158,21 +158,27 @@ impl<const D: usize> CellGrid<D> {
     }
 
     /// Calls `visit(i)` for every binned point in the cells within one cell
-    /// of `x` (a superset of those within the cell edge of `x`).
+    /// of `x` (a superset of those within the cell edge of `x`), cell by
+    /// cell with x fastest.
     pub fn for_each_near(&self, domain: &Domain<D>, x: &Vector<D>, mut visit: impl FnMut(usize)) {
         if self.start.is_empty() {
             return;
         }
         let centre = self.coords(x);
+        let reach = self.reach as i64;
         let side = 2 * self.reach + 1;
-        let offsets = side.pow(D as u32);
-        let mut seen: [i64; 125] = [-1; 125];
-        for o in 0..offsets {
+        // The cells along x within reach are contiguous in the binning: a
+        // row of them is one slice of `items` (visiting them one by one
+        // cost 0.6 of a fine's bath sample).
+        let rows = side.pow(D as u32 - 1);
+        let n0 = self.cells[0] as i64;
+        let mut seen: [i64; 25] = [-1; 25];
+        for o in 0..rows {
             let mut c = centre;
             let mut rest = o;
             let mut valid = true;
-            for (a, ca) in c.iter_mut().enumerate() {
-                let d = (rest % side) as i64 - self.reach as i64;
+            for (a, ca) in c.iter_mut().enumerate().skip(1) {
+                let d = (rest % side) as i64 - reach;
                 rest /= side;
                 let n = self.cells[a] as i64;
                 let mut v = *ca + d;
@@ -186,15 +192,41 @@ impl<const D: usize> CellGrid<D> {
             if !valid {
                 continue;
             }
-            let k = self.linear(&c) as i64;
-            // A periodic axis of fewer than 3 cells visits a cell twice.
-            if seen[..o].contains(&k) {
+            c[0] = 0;
+            let base = self.linear(&c) as i64;
+            // A periodic axis of fewer than `side` cells meets a row twice.
+            if seen[..o].contains(&base) {
                 continue;
             }
-            seen[o] = k;
-            let k = k as usize;
-            for &i in &self.items[self.start[k] as usize..self.start[k + 1] as usize] {
-                visit(i as usize);
+            seen[o] = base;
+            let mut slice = |lo: i64, hi: i64| {
+                let (a, b) = ((base + lo) as usize, (base + hi) as usize + 1);
+                for &i in &self.items[self.start[a] as usize..self.start[b] as usize] {
+                    visit(i as usize);
+                }
+            };
+            let (lo, hi) = (centre[0] - reach, centre[0] + reach);
+            if !domain.is_periodic(0) {
+                slice(lo.max(0), hi.min(n0 - 1));
+            } else if n0 < side as i64 {
+                // Every cell of the row, once, in the order the offsets
+                // first reach them.
+                let mut met = [false; 5];
+                for v in lo..=hi {
+                    let w = v.rem_euclid(n0);
+                    if !met[w as usize] {
+                        met[w as usize] = true;
+                        slice(w, w);
+                    }
+                }
+            } else if lo < 0 {
+                slice(lo + n0, n0 - 1);
+                slice(0, hi);
+            } else if hi >= n0 {
+                slice(lo, n0 - 1);
+                slice(0, hi - n0);
+            } else {
+                slice(lo, hi);
             }
         }
     }
@@ -250,6 +282,44 @@ mod tests {
                 found.sort_unstable();
                 found.dedup();
                 assert!(found.len() < points.len());
+            }
+        }
+    }
+
+    #[test]
+    fn visits_each_point_once_on_short_periodic_axes_in_2d_and_3d() {
+        // Periodic axes of 1 to 4 cells, where a reach-2 stencil wraps onto
+        // itself: every point within reach is found, none twice.
+        for (len, reach) in [(0.25, 2), (0.35, 2), (0.45, 2), (0.25, 1), (0.3, 1)] {
+            let domain = Domain::<3>::new(
+                Vector::<3>::zeros(),
+                Vector::<3>::new(len, 1.0, len),
+                [true, false, true],
+            )
+            .unwrap();
+            let points: Vec<Vector<3>> = (0..300)
+                .map(|i| {
+                    let u = |k: usize| ((i * (2 * k + 7) * 37) % 101) as Real / 101.0;
+                    Vector::<3>::new(u(0) * len, u(1), u(2) * len)
+                })
+                .collect();
+            let r = 0.1;
+            let grid = CellGrid::build_with_reach(&domain, r, reach, &points, |_| true);
+            for x in [
+                Vector::<3>::new(0.01, 0.5, 0.2),
+                Vector::<3>::new(0.2, 0.95, 0.01),
+            ] {
+                let mut found = Vec::new();
+                grid.for_each_near(&domain, &x, |i| found.push(i));
+                let all = found.len();
+                found.sort_unstable();
+                found.dedup();
+                assert_eq!(found.len(), all, "len {len} reach {reach}: a point twice");
+                for (i, p) in points.iter().enumerate() {
+                    if domain.displacement(&x, p).norm() < r {
+                        assert!(found.binary_search(&i).is_ok(), "missed {i}");
+                    }
+                }
             }
         }
     }

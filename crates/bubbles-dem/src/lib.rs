@@ -16,6 +16,7 @@ pub mod config;
 pub mod contact;
 pub mod drag;
 pub mod events;
+pub mod fines;
 pub mod grid;
 pub mod growth;
 pub mod handover;
@@ -33,6 +34,7 @@ pub use contact::SpringDashpot;
 pub use drag::{
     DragClosure, DragLaw, Liquid, SchillerNaumann, SwarmCorrection, Tomiyama, terminal_speed,
 };
+pub use fines::{Fine, FineCounts, FinesConfig};
 pub use handover::FromContinuumConfig;
 pub use phase::{BubbleLedger, BubblePhase, EventCounts};
 pub use source::BubbleSource;

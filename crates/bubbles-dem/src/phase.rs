@@ -44,6 +44,7 @@ use crate::config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution};
 use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
 use crate::drag::{Liquid, drag_per_slip, sphere_volume};
 use crate::events::{Film, daughter_radius, drainage_time, split_energy};
+use crate::fines::{Fines, FinesState, collision_efficiency};
 use crate::grid::CellGrid;
 use crate::growth::{
     GrowthInputs, GrowthLedger, KernelPotential, MAX_DRAIN, MAX_GROWTH_PER_STEP, mass_transfer,
@@ -216,6 +217,7 @@ struct Saved<const D: usize> {
     sites: Vec<Site<D>>,
     sites_drawn: bool,
     breakup_count: u64,
+    fines: Option<FinesState<D>>,
 }
 
 /// The discrete bubbles of a run.
@@ -285,6 +287,10 @@ pub struct BubblePhase<const D: usize> {
     /// Each bubble's strain rate at the last exchange, 1/s (empty without
     /// breakup).
     strain_rates: Vec<Real>,
+    /// The fines the bath carries and the bubbles float, with fines on.
+    fines: Option<Fines<D>>,
+    /// (absorbed id, into id) of this step's coalescences, for the fines.
+    merged: Vec<(u64, u64)>,
     lost: Option<PhaseError>,
 }
 
@@ -311,6 +317,7 @@ impl<const D: usize> BubblePhase<D> {
         });
         let mobility = (config.two_way && config.self_induced_correction)
             .then(|| SelfInducedMobility::wendland(D));
+        let fines = config.fines.clone().map(|f| Fines::new(f, config.seed));
         Self {
             sources: sources
                 .into_iter()
@@ -355,6 +362,8 @@ impl<const D: usize> BubblePhase<D> {
             breakups: Vec::new(),
             breakup_count: 0,
             strain_rates: Vec::new(),
+            fines,
+            merged: Vec::new(),
             lost: None,
         }
     }
@@ -424,6 +433,11 @@ impl<const D: usize> BubblePhase<D> {
         self.bubbles.push(b);
         self.shares_fresh = false;
         self.next_id - 1
+    }
+
+    /// The fines, with fines on.
+    pub fn fines(&self) -> Option<&Fines<D>> {
+        self.fines.as_ref()
     }
 
     /// The bubbles.
@@ -688,12 +702,18 @@ impl<const D: usize> BubblePhase<D> {
     }
 
     fn open_and_drift(&mut self, domain: &Domain<D>, dt: Real) {
+        if let Some(f) = &mut self.fines {
+            f.before_drift(&self.bubbles);
+        }
         for b in &mut self.bubbles {
             b.velocity += b.acceleration * (0.5 * dt);
             b.position += b.velocity * dt;
             domain.wrap(&mut b.position);
         }
         self.keep_out_of_solids();
+        if let Some(f) = &mut self.fines {
+            f.drift(&self.bubbles, &self.solids, domain, dt);
+        }
     }
 
     fn keep_out_of_solids(&mut self) {
@@ -965,6 +985,7 @@ impl<const D: usize> BubblePhase<D> {
         self.contacts = in_contact;
         let mut remove = vec![false; self.bubbles.len()];
         for (i, j) in merges {
+            self.merged.push((self.bubbles[j].id, self.bubbles[i].id));
             self.merge(i, j);
             remove[j] = true;
             self.counts.coalescences += 1;
@@ -1605,6 +1626,36 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             self.mark_surface(ctx);
             self.marks_due = false;
         }
+        let riders = match &mut self.fines {
+            Some(f) => {
+                // E_c of each bubble at its slip of the last exchange.
+                let viscosities = ctx.viscosities();
+                let fine_diameter = f.config().diameter;
+                let efficiency: Vec<Real> = self
+                    .bubbles
+                    .iter()
+                    .zip(&self.shares)
+                    .map(|(b, s)| {
+                        let mu = if s.weights.is_empty() {
+                            self.default_viscosity
+                        } else {
+                            interpolate(s, |a| viscosities.get(a))
+                        };
+                        let rho = if b.liquid_density > 0.0 {
+                            b.liquid_density
+                        } else {
+                            self.default_density
+                        };
+                        let d = 2.0 * b.radius;
+                        collision_efficiency(fine_diameter, d, rho * b.slip.norm() * d / mu)
+                    })
+                    .collect();
+                f.encounter(&self.bubbles, &efficiency, domain);
+                f.relax(ctx, &self.gravity, ctx.dt);
+                f.riders(&self.bubbles)
+            }
+            None => Vec::new(),
+        };
         let mut contact = self.contact_forces(domain);
         let pellet_reactions = self.pellet_contacts(p, domain, ctx.config.spacing, &mut contact);
         let eps = p.scalar(GAS_FRACTION_FIELD);
@@ -1806,13 +1857,19 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             };
             let gas_mass = b.moles * self.config.molar_mass;
             let m_eff = effective_mass(&self.config, b);
+            // The riding fines' mass and weight less buoyancy (fines.rs).
+            let (load_mass, load_weight) = match (&self.fines, riders.get(k)) {
+                (Some(f), Some(&n)) => crate::fines::load(f.config(), n, b, &self.gravity),
+                _ => (0.0, Vector::<D>::zeros()),
+            };
             let added = b.liquid_acceleration * (ca * rho * volume);
             let held = held_at.get(k).copied().flatten();
             let acc = if held.is_some() {
                 // Held: the solid takes what would move it.
                 Vector::<D>::zeros()
             } else {
-                (pressure_force + drag + lift_force + contact_k + added) / m_eff
+                (pressure_force + drag + lift_force + contact_k + added + load_weight)
+                    / (m_eff + load_mass)
             };
             b.acceleration = acc;
             let added_mass_force = (b.liquid_acceleration - acc) * (ca * rho * volume);
@@ -1828,9 +1885,10 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 BubbleState::Submerged => 1.0,
                 BubbleState::Foam | BubbleState::Attached => b.kernel_sum.clamp(0.0, 1.0),
             };
-            let reaction = (contact_k - acc * gas_mass) * coupled;
+            let reaction = (contact_k + load_weight - acc * (gas_mass + load_mass)) * coupled;
             if two_way {
-                // The bath takes -(F_p + F_D + F_L + F_AM) = contact - m_g a.
+                // The bath takes -(F_p + F_D + F_L + F_AM) = contact + W_f
+                // - (m_g + m_f) a, W_f and m_f the riding fines'.
                 // A held bubble's solid takes F_p + F_D + F_L + F_AM + contact,
                 // so the bath gets -(that) + contact as any bubble's.
                 let (bath_share, site) = match held {
@@ -1948,6 +2006,10 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.give_birth(ctx.domain());
         self.make_handed_over(ctx.domain());
         self.break_up();
+        if let Some(f) = &mut self.fines {
+            f.seat_riders(&self.bubbles, &self.merged);
+        }
+        self.merged.clear();
         // Phase the shares in at the bath's swelling limit.
         let rate = self.config.swelling_rate;
         for (b, s) in self.bubbles.iter_mut().zip(&self.shares) {
@@ -2034,6 +2096,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             sites: self.sites.clone(),
             sites_drawn: self.sites_drawn,
             breakup_count: self.breakup_count,
+            fines: self.fines.as_ref().map(Fines::save),
         };
         bincode::serde::encode_to_vec(&saved, bincode::config::standard()).map_err(|e| PhaseError {
             phase: "bubbles",
@@ -2057,6 +2120,23 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     bytes.len()
                 ),
             });
+        }
+        match (&mut self.fines, saved.fines) {
+            (Some(f), Some(state)) => f.load(state).map_err(|reason| PhaseError {
+                phase: "bubbles",
+                reason,
+            })?,
+            (None, None) => {}
+            (mine, _) => {
+                return Err(PhaseError {
+                    phase: "bubbles",
+                    reason: format!(
+                        "the checkpoint {} fines and the scene {}: resume with the scene it was written with",
+                        if mine.is_some() { "has no" } else { "has" },
+                        if mine.is_some() { "has" } else { "has none" }
+                    ),
+                });
+            }
         }
         if saved.sources.len() != self.sources.len() {
             return Err(PhaseError {
@@ -2108,7 +2188,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             [
                 "diameter [m]",
                 "moles [mol]",
-                "state (0 submerged, 1 foam)",
+                "state (0 submerged, 1 foam, 2 held)",
                 "age [s]",
                 "pressure [Pa]",
                 "temperature [K]",
@@ -2207,7 +2287,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             .iter()
             .map(|b| sphere_volume(b.radius, D))
             .sum();
-        vec![
+        let mut out: Vec<(String, Real)> = vec![
             ("submerged".into(), (n - foam.len()) as Real),
             ("in_foam".into(), foam.len() as Real),
             ("mean_diameter [m]".into(), mean_d),
@@ -2230,7 +2310,24 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     .filter(|b| b.state == BubbleState::Attached)
                     .count() as Real,
             ),
-        ]
+        ];
+        if let Some(f) = &self.fines {
+            let c = f.counts();
+            out.extend([
+                ("fines_riding".into(), f.riding() as Real),
+                ("fine_encounters".into(), c.encounters as Real),
+                ("fine_attachments".into(), c.attachments as Real),
+                ("fine_releases".into(), c.releases as Real),
+            ]);
+        }
+        out
+    }
+
+    fn member_series(&self, _ctx: &StepContext<D>) -> Vec<(&'static str, PhaseTable)> {
+        self.fines
+            .as_ref()
+            .map(|f| vec![("fines", f.table())])
+            .unwrap_or_default()
     }
 }
 

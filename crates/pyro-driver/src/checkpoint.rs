@@ -12,7 +12,8 @@ const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 3: scalar transports' states (the gas ledger) added.
 // 4: the gas ledger's hand-over, initial and fixed terms, the bubbles'
 //    from-continuum ledger and hand-over count.
-const FORMAT: u32 = 4;
+// 5: the bubbles' fines.
+const FORMAT: u32 = 5;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.

@@ -336,6 +336,12 @@ pub trait DiscretePhase<const D: usize>: Any + Send + Sync {
     fn table(&self, _ctx: &StepContext<D>) -> Option<PhaseTable> {
         None
     }
+    /// Further member tables with frame series of their own (the fines a
+    /// bubble phase carries: `fines.pvd`), as (name, table); the set of
+    /// names must not change over a run. Empty: none.
+    fn member_series(&self, _ctx: &StepContext<D>) -> Vec<(&'static str, PhaseTable)> {
+        Vec::new()
+    }
     /// Named totals for `diagnostics.csv`, evaluated on request.
     fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
         Vec::new()

@@ -110,6 +110,8 @@ pub struct Outputs {
     summaries: Vec<Option<(DiagnosticsCsv, PathBuf)>>,
     /// One VTU series per phase with a table (`bubbles.pvd`), when frames are on.
     phase_series: Vec<Option<PvdCollection>>,
+    /// The phases' further member series (the fines), by name.
+    member_series: Vec<(String, PvdCollection)>,
     snapshot_dir: PathBuf,
     default_snapshot_field: &'static str,
 }
@@ -156,6 +158,17 @@ impl Outputs {
                 has.then(|| series(&dir.join(format!("{}.pvd", phase.name()))))
             })
             .collect();
+        let member_series = if loaded.scene.output.frames {
+            let ctx = scheme.fluid.context();
+            scheme
+                .phases
+                .iter()
+                .flat_map(|phase| phase.member_series(&ctx))
+                .map(|(name, _)| (name.to_owned(), series(&dir.join(format!("{name}.pvd")))))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let mut tables = Vec::new();
         let mut summaries = Vec::new();
         let ctx = scheme.fluid.context();
@@ -195,6 +208,7 @@ impl Outputs {
             tables,
             summaries,
             phase_series,
+            member_series,
             snapshot_dir,
             default_snapshot_field: default_snapshot_field(scheme),
         })
@@ -265,6 +279,16 @@ impl Outputs {
                 output::write_table_frame(&self.dir, phase.name(), schedule.frame_index, &table)
                     .map_err(io_at(&self.dir))?;
             pvd.push(t, &name).map_err(io_at(&self.dir))?;
+        }
+        let ctx = f.context();
+        let members = scheme
+            .phases
+            .iter()
+            .flat_map(|phase| phase.member_series(&ctx));
+        for ((name, pvd), (_, table)) in self.member_series.iter_mut().zip(members) {
+            let file = output::write_table_frame(&self.dir, name, schedule.frame_index, &table)
+                .map_err(io_at(&self.dir))?;
+            pvd.push(t, &file).map_err(io_at(&self.dir))?;
         }
         for (phase, slot) in scheme.phases.iter().zip(self.tables.iter_mut()) {
             let (Some((csv, path)), Some(table)) = (slot, phase.table(&f.context())) else {

@@ -76,6 +76,11 @@ fn validate_bubbles(s: &LoadedScene) -> Result<(), SceneError> {
         return Ok(());
     };
     bubbles.validate().map_err(model_error(s, "bubbles"))?;
+    if let Some(fines) = &bubbles.fines {
+        fines
+            .validate(sc.dimension)
+            .map_err(model_error(s, "bubbles.fines"))?;
+    }
     // The bath's smallest extent: no bubble is born larger.
     let smallest = sc
         .fluid_blocks

@@ -9,6 +9,7 @@ pub mod channel;
 pub mod dam_break;
 pub mod dissolved_gas;
 pub mod extremes;
+pub mod flotation;
 pub mod frozen_shell;
 pub mod frozen_shell_moving;
 pub mod gas_handover;
@@ -94,6 +95,7 @@ pub fn all() -> Vec<Case> {
         bubbles::CASE_UNDER_PLATE,
         bubbles::CASE_COLUMN,
         bubbles::CASE_LIFT,
+        flotation::CASE,
         extremes::CASE,
     ]
 }

@@ -1,0 +1,306 @@
+//! Flotation of fines (behaviour 5 of the paper's list): a row of bubbles
+//! rising through a uniform cloud of fines in a still slag bath.
+//!
+//! References:
+//! - the efficiency model (fines.rs): a fine in a bubble's swept strip,
+//!   within r_b + r_p of its path, attaches with probability
+//!   E_c(d_p, d_b, Re_b) E_a, E_c of Yoon and Luttrell (1989) at the
+//!   bubble's Reynolds number when it passes. With the bath still and the
+//!   fines neutrally buoyant, the fines stay where they were placed and
+//!   each bubble rises straight up, so the expected number of attachments
+//!   is sum over the fines in the strips of E_c E_a, with the radius and
+//!   slip the bubble had at each fine's height. Binomial noise on ~850
+//!   attachments is 3.3 %; the issue's tolerance, 10 %, is 3 of it.
+//! - the geometric encounters: exactly the fines in the strips (only a
+//!   fine that the radius's growth over one step swallows at the strip's
+//!   edge can differ), 1 %.
+//! - the release: every fine that attached is let go when its bubble
+//!   bursts in the foam (an exact count).
+//!
+//! 2D, flow off (the bath still, its pressure hydrostatic), one-way bubbles
+//! 5 mm across, fines 1.5 mm across (d_p / d_b = 0.3, coarse for fines and
+//! past the d_p << d_b the formula was derived for, so that ~850 of 14,000
+//! attach: E_c scales as (d_p / d_b)^2; the case checks the mechanics of
+//! the model, not its physics) at E_a = 0.5.
+
+use crate::cases::bubbles::{MU, P_AMBIENT, RHO, SIGMA, T_GAS};
+use crate::harness::{Case, failed, row};
+use crate::report::Row;
+use crate::util;
+use bubbles_dem::BubblePhase;
+use bubbles_dem::fines::collision_efficiency;
+use sph_fluid::{Real, Scheme, Vector};
+use std::time::Instant;
+
+/// Attachments, encounters and releases.
+pub const CASE: Case = Case {
+    name: "flotation_2d",
+    order: false,
+    full_only: false,
+    run,
+};
+
+const METRIC_ATTACHED: &str = "|attached / sum of E_c E_a over the fines in the swept strips - 1|";
+/// The issue's criterion (3 binomial standard deviations here).
+const TOL_ATTACHED: Real = 0.10;
+const METRIC_ENCOUNTERS: &str = "|encounters / fines within r_b + r_p of a path - 1|";
+/// Geometry only: fines at a strip's edge within one step's growth of it.
+const TOL_ENCOUNTERS: Real = 0.01;
+const METRIC_RELEASED: &str = "|released - attached| once every bubble has burst, fines";
+/// A count: exact.
+const TOL_RELEASED: Real = 0.0;
+
+const DX: Real = 0.004;
+const WIDTH: Real = 0.12;
+const DEPTH: Real = 0.07;
+const BUBBLE_D: Real = 0.005;
+const FINE_D: Real = 0.0015;
+const E_A: Real = 0.5;
+const BUBBLES: usize = 10;
+const FINES: usize = 14_000;
+/// The cloud's box, m: the bubbles reach their terminal speed below it.
+const CLOUD_LO: [Real; 2] = [0.005, 0.02];
+const CLOUD_HI: [Real; 2] = [0.115, 0.06];
+/// Where the bubbles start, m.
+const START_Y: Real = 0.005;
+
+fn scene(end: Real) -> String {
+    format!(
+        r#"name = "flotation"
+dimension = 2
+[particles]
+spacing = {DX}
+[physics]
+flow = false
+gravity = [0.0, -9.81]
+[time]
+end = {end}
+dt_max = 1e-3
+[bubbles]
+two_way = false
+coalescence = false
+split = false
+temperature = {T_GAS}
+surface_tension = {SIGMA}
+ambient_pressure = {P_AMBIENT}
+foam_lifetime = 0.05
+lifetime_distribution = "fixed"
+[bubbles.fines]
+diameter = {FINE_D}
+density = {RHO}
+count = {FINES}
+lo = [{}, {}]
+hi = [{}, {}]
+attachment_probability = {E_A}
+[[material]]
+name = "slag"
+density = {RHO}
+viscosity = {MU}
+sound_speed = 20.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [{WIDTH}, {DEPTH}]
+[tank]
+lo = [0.0, 0.0]
+hi = [{WIDTH}, {top}]
+"#,
+        CLOUD_LO[0],
+        CLOUD_LO[1],
+        CLOUD_HI[0],
+        CLOUD_HI[1],
+        top = DEPTH + 0.03
+    )
+}
+
+fn phase(s: &Scheme<2>) -> &BubblePhase<2> {
+    s.get::<BubblePhase<2>>().expect("the scene has [bubbles]")
+}
+
+/// The bubbles' paths: x of each, m.
+fn paths() -> Vec<Real> {
+    let pitch = (CLOUD_HI[0] - CLOUD_LO[0]) / BUBBLES as Real;
+    (0..BUBBLES)
+        .map(|i| CLOUD_LO[0] + (i as Real + 0.5) * pitch)
+        .collect()
+}
+
+fn run(_quick: bool) -> Vec<Row> {
+    let name = CASE.name;
+    let started = Instant::now();
+    // The bubbles reach the surface at ~0.6 s and burst 0.05 s later.
+    let t_end = 2.0;
+    let mut sim = match util::composition::<2>(&scene(t_end), "flotation.toml") {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, DX, METRIC_ATTACHED, TOL_ATTACHED, e)],
+    };
+    let Some(ph) = sim.get_mut::<BubblePhase<2>>() else {
+        return vec![failed(
+            name,
+            DX,
+            METRIC_ATTACHED,
+            TOL_ATTACHED,
+            "no bubble phase".into(),
+        )];
+    };
+    for &x in &paths() {
+        let p = P_AMBIENT + RHO * 9.81 * (DEPTH - START_Y);
+        ph.add_bubble(
+            Vector::<2>::new(x, START_Y),
+            Vector::<2>::zeros(),
+            0.5 * BUBBLE_D,
+            T_GAS,
+            p,
+            true,
+        );
+    }
+    if let Err(e) = sim.initialise() {
+        return vec![failed(
+            name,
+            DX,
+            METRIC_ATTACHED,
+            TOL_ATTACHED,
+            e.to_string(),
+        )];
+    }
+    let fines0: Vec<Vector<2>> = phase(&sim)
+        .fines()
+        .map(|f| f.fines().iter().map(|f| f.position).collect())
+        .unwrap_or_default();
+    // Each bubble's (height, radius, |slip|) as it rises, to the cloud's top.
+    let mut tracks: Vec<Vec<(Real, Real, Real)>> = vec![Vec::new(); BUBBLES];
+    let mut passed_at = None;
+    let mut result = Ok(());
+    while sim.fluid.time < t_end && phase(&sim).counts().bursts < BUBBLES as u64 {
+        if let Err(e) = sim.step() {
+            result = Err(e.to_string());
+            break;
+        }
+        let s = &sim;
+        let bubbles = phase(s).bubbles();
+        for b in bubbles {
+            let k = (b.id - 1) as usize;
+            if k < BUBBLES {
+                tracks[k].push((b.position[1], b.radius, b.slip.norm()));
+            }
+        }
+        if passed_at.is_none()
+            && bubbles
+                .iter()
+                .all(|b| b.position[1] - b.radius > CLOUD_HI[1] + FINE_D)
+        {
+            passed_at = Some(phase(s).fines().map_or(Default::default(), |f| f.counts()));
+        }
+    }
+    if let Err(e) = result {
+        return vec![failed(name, DX, METRIC_ATTACHED, TOL_ATTACHED, e)];
+    }
+    let Some(counts) = passed_at else {
+        return vec![failed(
+            name,
+            DX,
+            METRIC_ATTACHED,
+            TOL_ATTACHED,
+            format!("the bubbles had not all passed the cloud by t = {t_end} s"),
+        )];
+    };
+    // The expectation from the tracks.
+    let mut in_strips = 0usize;
+    let mut expected = 0.0;
+    for (k, &x) in paths().iter().enumerate() {
+        let track = &tracks[k];
+        if track.len() < 2 {
+            return vec![failed(
+                name,
+                DX,
+                METRIC_ATTACHED,
+                TOL_ATTACHED,
+                format!("bubble {k} has no track"),
+            )];
+        }
+        let ys: Vec<Real> = track.iter().map(|t| t.0).collect();
+        let at = |y: Real, f: fn(&(Real, Real, Real)) -> Real| {
+            let vals: Vec<Real> = track.iter().map(f).collect();
+            util::interp(&ys, &vals, y)
+        };
+        for f in &fines0 {
+            let r = at(f[1], |t| t.1);
+            if (f[0] - x).abs() > r + 0.5 * FINE_D {
+                continue;
+            }
+            in_strips += 1;
+            let slip = at(f[1], |t| t.2);
+            let re = RHO * slip * 2.0 * r / MU;
+            expected += collision_efficiency(FINE_D, 2.0 * r, re) * E_A;
+        }
+    }
+    let end = phase(&sim)
+        .fines()
+        .map(|f| (f.counts(), f.riding()))
+        .unwrap_or_default();
+    let (final_counts, riding) = end;
+    let bursts = phase(&sim).counts().bursts;
+    let (r_mid, slip_mid) = {
+        let t = &tracks[0];
+        let y = 0.5 * (CLOUD_LO[1] + CLOUD_HI[1]);
+        let ys: Vec<Real> = t.iter().map(|t| t.0).collect();
+        let rs: Vec<Real> = t.iter().map(|t| t.1).collect();
+        let vs: Vec<Real> = t.iter().map(|t| t.2).collect();
+        (util::interp(&ys, &rs, y), util::interp(&ys, &vs, y))
+    };
+    let re_mid = RHO * slip_mid * 2.0 * r_mid / MU;
+    let particles = sim.fluid.particles.len();
+    let steps = sim.fluid.step;
+    let wall = started.elapsed().as_secs_f64();
+    vec![
+        row(
+            name,
+            DX,
+            particles,
+            steps,
+            wall,
+            METRIC_ATTACHED,
+            (counts.attachments as Real / expected - 1.0).abs(),
+            TOL_ATTACHED,
+            format!(
+                "{} attached against {expected:.1} expected ({} fines in the strips of {BUBBLES} bubbles); mid-cloud d_b = {:.3} mm, u = {slip_mid:.4} m/s, Re_b = {re_mid:.2}, E_c = {:.4}, E_a = {E_A}",
+                counts.attachments,
+                in_strips,
+                2e3 * r_mid,
+                collision_efficiency(FINE_D, 2.0 * r_mid, re_mid)
+            ),
+        ),
+        row(
+            name,
+            DX,
+            particles,
+            steps,
+            wall,
+            METRIC_ENCOUNTERS,
+            (counts.encounters as Real / in_strips as Real - 1.0).abs(),
+            TOL_ENCOUNTERS,
+            format!(
+                "{} encounters, {in_strips} fines in the strips",
+                counts.encounters
+            ),
+        ),
+        row(
+            name,
+            DX,
+            particles,
+            steps,
+            wall,
+            METRIC_RELEASED,
+            if bursts as usize == BUBBLES && riding == 0 {
+                (final_counts.releases as Real - final_counts.attachments as Real).abs()
+            } else {
+                Real::INFINITY
+            },
+            TOL_RELEASED,
+            format!(
+                "{bursts} of {BUBBLES} bubbles burst by t = {t_end} s; {} released of {} attached, {riding} riding",
+                final_counts.releases, final_counts.attachments
+            ),
+        ),
+    ]
+}
