@@ -570,6 +570,38 @@ fn bubble_runs_close_the_ledger_and_resume_bit_for_bit() {
     let _ = std::fs::remove_dir_all(&split);
 }
 
+/// Fines in the bubble scene: the bubbles meet and carry some, let them go
+/// as they burst, the counts add up, fines.pvd is written, and a resumed
+/// run (the fines, their carriers and the draws' stream) is the straight
+/// one bit for bit.
+#[test]
+fn floated_fines_ride_and_drop_and_resume_bit_for_bit() {
+    let fines = "[bubbles.fines]\ndiameter = 0.002\ndensity = 4000.0\ncount = 3000\n\
+                 lo = [0.02, 0.06]\nhi = [0.28, 0.08]\nattachment_probability = 1.0\n";
+    let (straight, split, a, b) =
+        straight_and_resumed("fines", |end| bubble_scene(end, fines), 0.15, 0.3);
+    assert!(
+        particle_bits(&a) == particle_bits(&b),
+        "resumed particle state differs"
+    );
+    assert_eq!(a.phases, b.phases, "resumed bubble and fine state differs");
+    let population = last_row(&straight.join("bubbles.csv"));
+    let (met, stuck, dropped, riding) = (
+        population("fine_encounters"),
+        population("fine_attachments"),
+        population("fine_releases"),
+        population("fines_riding"),
+    );
+    assert!(stuck > 0.0 && dropped > 0.0, "{stuck} {dropped}");
+    assert!(met >= stuck, "{met} {stuck}");
+    assert_eq!(stuck - dropped, riding);
+    let series = std::fs::read_to_string(straight.join("fines.pvd")).unwrap();
+    assert!(series.matches("<DataSet").count() >= 15, "{series}");
+    assert!(straight.join("fines_00001.vtu").exists());
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
+}
+
 /// Both gas models in one bath, the continuum's held gas handed to
 /// bubbles: the two parts of the gas fraction, both ledgers and the ledger
 /// across the forms close, and a resumed run is the straight one bit for
@@ -707,6 +739,21 @@ fn bubble_scene_errors_name_the_key_and_line() {
     assert!(e.contains("bubble_source[0].bubbles_per_second"), "{e}");
     let e = swap("temperature = 1773.0", "temprature = 1773.0");
     assert!(e.contains("temprature"), "{e}");
+    let fines = |extra: &str| {
+        bad(&format!(
+            "[bubbles.fines]\ndiameter = 1e-4\ndensity = 4000.0\ncount = 10\n\
+             lo = [0.0, 0.0]\nhi = [0.1, 0.1]\n{extra}"
+        ))
+    };
+    let e = fines("attachment_probability = 1.5\n");
+    assert!(
+        e.contains("bubbles.fines.attachment_probability") && e.contains("b.toml:"),
+        "{e}"
+    );
+    let e = fines("attachment_probability = 0.5\nsize = 2\n");
+    assert!(e.contains("size"), "{e}");
+    let e = fines("").to_string();
+    assert!(e.contains("attachment_probability"), "{e}");
 }
 
 #[test]

@@ -27,8 +27,9 @@ use crate::cases::bubbles::{MU, P_AMBIENT, RHO, SIGMA, T_GAS};
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
-use bubbles_dem::BubblePhase;
+use bubbles_dem::drag::{Liquid, drag_per_slip, sphere_volume};
 use bubbles_dem::fines::collision_efficiency;
+use bubbles_dem::{BubblePhase, DragLaw};
 use sph_fluid::{Real, Scheme, Vector};
 use std::time::Instant;
 
@@ -46,9 +47,15 @@ const TOL_ATTACHED: Real = 0.10;
 const METRIC_ENCOUNTERS: &str = "|encounters / fines within r_b + r_p of a path - 1|";
 /// Geometry only: fines at a strip's edge within one step's growth of it.
 const TOL_ENCOUNTERS: Real = 0.01;
-const METRIC_RELEASED: &str = "|released - attached| once every bubble has burst, fines";
+const METRIC_RELEASED: &str = "|released - attached| in fines once every bubble has burst";
 /// A count: exact.
 const TOL_RELEASED: Real = 0.0;
+const METRIC_LOADED: &str =
+    "|u / u_T - 1|, u_T where drag balances buoyancy less the riding fines' weight (3D)";
+/// The balance is the model's own; what is left is the bubble's lag
+/// behind its slowly changing terminal speed (its radius grows 0.1 % per
+/// cm of rise; drag relaxation ~10 ms) and the filtered pressure's.
+const TOL_LOADED: Real = 0.02;
 
 const DX: Real = 0.004;
 const WIDTH: Real = 0.12;
@@ -113,6 +120,144 @@ hi = [{WIDTH}, {top}]
     )
 }
 
+/// One bubble in a 3D still bath rising through a cloud of heavy fines.
+fn loaded_scene() -> String {
+    format!(
+        r#"name = "loaded"
+dimension = 3
+[particles]
+spacing = {DX}
+[physics]
+flow = false
+gravity = [0.0, 0.0, -9.81]
+[time]
+end = 1.0
+dt_max = 1e-3
+[bubbles]
+two_way = false
+temperature = {T_GAS}
+surface_tension = {SIGMA}
+ambient_pressure = {P_AMBIENT}
+[bubbles.fines]
+diameter = 0.001
+density = {HEAVY}
+count = 3000
+lo = [0.014, 0.014, 0.015]
+hi = [0.026, 0.026, 0.035]
+attachment_probability = 1.0
+[[material]]
+name = "slag"
+density = {RHO}
+viscosity = {MU}
+sound_speed = 20.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0, 0.0]
+hi = [0.04, 0.04, {LOADED_DEPTH}]
+[tank]
+lo = [0.0, 0.0, 0.0]
+hi = [0.04, 0.04, 0.1]
+"#
+    )
+}
+
+const HEAVY: Real = 7000.0;
+const LOADED_DEPTH: Real = 0.08;
+/// Where the loaded bubble's speed is read, m: 2 cm above the cloud.
+const READ_AT: Real = 0.055;
+
+/// The loaded bubble's rise speed against the balance with its riders.
+fn loaded_rise() -> Row {
+    let name = CASE.name;
+    let started = Instant::now();
+    let mut sim = match util::composition::<3>(&loaded_scene(), "loaded.toml") {
+        Ok(s) => s,
+        Err(e) => return failed(name, DX, METRIC_LOADED, TOL_LOADED, e),
+    };
+    let Some(ph) = sim.get_mut::<BubblePhase<3>>() else {
+        return failed(
+            name,
+            DX,
+            METRIC_LOADED,
+            TOL_LOADED,
+            "no bubble phase".into(),
+        );
+    };
+    let z0 = 0.006;
+    ph.add_bubble(
+        Vector::<3>::new(0.0203, 0.0197, z0),
+        Vector::<3>::zeros(),
+        0.5 * BUBBLE_D,
+        T_GAS,
+        P_AMBIENT + RHO * 9.81 * (LOADED_DEPTH - z0),
+        true,
+    );
+    if let Err(e) = sim.initialise() {
+        return failed(name, DX, METRIC_LOADED, TOL_LOADED, e.to_string());
+    }
+    let mut read = None;
+    while read.is_none() && sim.fluid.time < 1.0 {
+        if let Err(e) = sim.step() {
+            return failed(name, DX, METRIC_LOADED, TOL_LOADED, e.to_string());
+        }
+        let ph = sim
+            .get::<BubblePhase<3>>()
+            .expect("the scene has [bubbles]");
+        if let (Some(b), Some(f)) = (ph.bubbles().first(), ph.fines())
+            && b.position[2] > READ_AT
+        {
+            read = Some((b.clone(), f.riding(), f.config().clone()));
+        }
+    }
+    let Some((b, riders, fines)) = read else {
+        return failed(
+            name,
+            DX,
+            METRIC_LOADED,
+            TOL_LOADED,
+            format!("the bubble did not reach z = {READ_AT} m"),
+        );
+    };
+    let liquid = Liquid {
+        density: b.liquid_density,
+        viscosity: MU,
+        surface_tension: SIGMA,
+        gravity: 9.81,
+    };
+    let closure = DragLaw::default().closure();
+    let lift = |load: Real| {
+        let buoyancy = liquid.density * 9.81 * sphere_volume(b.radius, 3) - load;
+        let excess = |u: Real| buoyancy - drag_per_slip(closure, &liquid, b.radius, u, 1.0, 3) * u;
+        let (mut lo, mut hi) = (0.0, 1.0);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let weight = riders as Real * fines.volume() * (fines.density - liquid.density) * 9.81;
+    let (loaded, free) = (lift(weight), lift(0.0));
+    let u = b.slip.norm();
+    row(
+        name,
+        DX,
+        sim.fluid.particles.len(),
+        sim.fluid.step,
+        started.elapsed().as_secs_f64(),
+        METRIC_LOADED,
+        (u / loaded - 1.0).abs(),
+        TOL_LOADED,
+        format!(
+            "{riders} fines of {HEAVY} kg/m^3 ride it: u = {u:.4} m/s against u_T = {loaded:.4} m/s ({free:.4} m/s unloaded) at d_b = {:.3} mm",
+            2e3 * b.radius
+        ),
+    )
+}
+
 fn phase(s: &Scheme<2>) -> &BubblePhase<2> {
     s.get::<BubblePhase<2>>().expect("the scene has [bubbles]")
 }
@@ -126,6 +271,13 @@ fn paths() -> Vec<Real> {
 }
 
 fn run(_quick: bool) -> Vec<Row> {
+    let mut rows = cloud();
+    rows.push(loaded_rise());
+    rows
+}
+
+/// The row of bubbles through the cloud.
+fn cloud() -> Vec<Row> {
     let name = CASE.name;
     let started = Instant::now();
     // The bubbles reach the surface at ~0.6 s and burst 0.05 s later.
