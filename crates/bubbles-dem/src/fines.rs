@@ -57,17 +57,17 @@
 use crate::bubble::{Bubble, BubbleState};
 use crate::drag::sphere_volume;
 use crate::grid::CellGrid;
-use crate::share::{Share, particle_grid, share_at, support_of};
+use crate::share::{particle_grid, support_of};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sph_fluid::config::{boxed, finite_positive};
 use sph_fluid::{
-    ConfigError, GAS_FRACTION_FIELD, PhaseTable, Real, SolidContact, SolidsQuery, StepContext,
-    Vector,
+    ConfigError, GAS_FRACTION_FIELD, ParticleKind, PhaseTable, Real, SolidContact, SolidsQuery,
+    StepContext, Vector,
 };
-use sph_kernels::Domain;
+use sph_kernels::{Domain, Kernel, WendlandC2};
 use std::collections::HashMap;
 
 /// The added-mass coefficient of a sphere, 1.
@@ -81,6 +81,13 @@ pub const MAX_FINES: usize = 1_000_000;
 /// attachment draws, two streams of their own.
 const PLACEMENT_STREAM: u64 = 0x00f1_9e50_1ace;
 const DRAW_STREAM: u64 = 0x000f_19e5_d4a3;
+
+/// How far a fine and the bath's particles may move apart, as a share of
+/// h, before the bath is sampled at it again, 0.1. Between, the last sample
+/// serves (the bath's velocity is then off by ~0.1 h |grad u|, under the
+/// kernel interpolation's own error). Sampling every step cost 5x the
+/// rest of a 2D bubble scene's step at 20,000 fines.
+pub const FINE_SKIN: Real = 0.1;
 
 /// Fines per parallel task.
 const GRAIN: usize = 256;
@@ -186,6 +193,11 @@ pub struct Fine<const D: usize> {
     pub carrier: Option<u64>,
     /// Unit vector from its carrier's centre to it.
     pub seat: Vector<D>,
+    /// The bath at it when last sampled (none: out of the bath's reach).
+    pub bath: Option<BathAt<D>>,
+    /// How far it and the bath's particles may have moved apart since,
+    /// m (infinite: never sampled).
+    pub travel: Real,
 }
 
 /// What the fines have done so far.
@@ -208,12 +220,20 @@ pub struct FinesState<const D: usize> {
 }
 
 /// The bath at a free fine.
-#[derive(Clone, Copy)]
-struct BathAt<const D: usize> {
-    velocity: Vector<D>,
-    liquid_density: Real,
-    viscosity: Real,
-    kernel_sum: Real,
+/// The bath at a free fine, kernel-interpolated.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BathAt<const D: usize> {
+    /// The liquid's velocity, m/s.
+    pub velocity: Vector<D>,
+    /// kg/m^3.
+    pub liquid_density: Real,
+    /// Pa s.
+    pub viscosity: Real,
+    /// phi, the kernel sum over every particle (walls too), at most 1.
+    pub kernel_sum: Real,
+    /// The fine's response time there at its slip then, s (its drag
+    /// factor f changes little once it has relaxed to its settling).
+    pub response_time: Real,
 }
 
 /// The fines of a run, inside the bubble phase.
@@ -247,6 +267,8 @@ impl<const D: usize> Fines<D> {
                     velocity: Vector::<D>::zeros(),
                     carrier: None,
                     seat: Vector::<D>::zeros(),
+                    bath: None,
+                    travel: Real::INFINITY,
                 }
             })
             .collect();
@@ -365,6 +387,8 @@ impl<const D: usize> Fines<D> {
                 }
                 None => {
                     f.carrier = None;
+                    // Its last sample is from before it was caught.
+                    f.travel = Real::INFINITY;
                     released += 1;
                 }
             }
@@ -469,9 +493,11 @@ impl<const D: usize> Fines<D> {
         }
     }
 
-    /// Steps the free fines' velocities over `dt` in the bath as it is now
-    /// (the exact solution of their equation with the bath held); out of
-    /// the bath's reach a fine falls freely.
+    /// Steps the free fines' velocities over `dt` in the bath (the exact
+    /// solution of their equation with the bath held): the bath is sampled
+    /// anew at a fine once it and the particles may have moved apart by
+    /// `FINE_SKIN` h since the last sample. Out of the bath's reach a fine
+    /// falls freely.
     pub fn relax(&mut self, ctx: &StepContext<D>, gravity: &Vector<D>, dt: Real) {
         if dt <= 0.0 || self.fines.iter().all(|f| f.carrier.is_some()) {
             return;
@@ -479,41 +505,95 @@ impl<const D: usize> Fines<D> {
         let p = ctx.particles;
         let domain = ctx.domain();
         let h = ctx.h();
-        let grid = particle_grid(p, domain, support_of(h));
+        // The fastest bath particle bounds how far any moved in the step.
+        let fastest = p
+            .velocity
+            .par_iter()
+            .zip(p.kind.par_iter())
+            .filter(|(_, k)| **k == ParticleKind::Fluid)
+            .map(|(v, _)| v.norm_squared())
+            .reduce(|| 0.0, Real::max)
+            .sqrt();
+        let skin = FINE_SKIN * h;
+        for f in self.fines.iter_mut().filter(|f| f.carrier.is_none()) {
+            f.travel += (f.velocity.norm() + fastest) * dt;
+        }
+        let stale = self
+            .fines
+            .iter()
+            .any(|f| f.carrier.is_none() && f.travel > skin);
+        let grid = if stale {
+            particle_grid(p, domain, support_of(h))
+        } else {
+            CellGrid::default()
+        };
         let viscosities = ctx.viscosities();
         let eps = p.scalar(GAS_FRACTION_FIELD);
         let config = &self.config;
-        let bath_at = |x: &Vector<D>, share: &mut Share| -> Option<BathAt<D>> {
-            share_at(p, &grid, domain, x, h, share);
-            if share.weights.is_empty() {
-                return None;
-            }
+        let kernel = Kernel::<WendlandC2, D>::new(h);
+        let support_squared = kernel.support().powi(2);
+        // One pass over the particles near the fine, every field at once
+        // (the share's weights, kept for a bubble, are not needed here:
+        // gathering them first cost 0.3 of the sample).
+        let bath_at = |x: &Vector<D>, v: &Vector<D>| -> Option<BathAt<D>> {
             let mut at = BathAt {
                 velocity: Vector::<D>::zeros(),
                 liquid_density: 0.0,
                 viscosity: 0.0,
-                kernel_sum: share.kernel_sum.clamp(0.0, 1.0),
+                kernel_sum: 0.0,
+                response_time: 0.0,
             };
-            for &(a, w) in &share.weights {
-                let a = a as usize;
-                at.velocity += p.velocity[a] * w;
-                at.liquid_density += w * sph_fluid::liquid_density(p.density[a], eps, a);
-                at.viscosity += w * viscosities.get(a);
-            }
-            Some(at)
+            let mut fluid = 0.0;
+            grid.for_each_near(domain, x, |a| {
+                let r2 = domain.displacement(x, &p.position[a]).norm_squared();
+                if r2 >= support_squared {
+                    return;
+                }
+                let vw = p.mass[a] / p.density[a] * kernel.w(r2.sqrt());
+                at.kernel_sum += vw;
+                if p.kind[a] == ParticleKind::Fluid && vw > 0.0 {
+                    fluid += vw;
+                    at.velocity += p.velocity[a] * vw;
+                    at.liquid_density += vw * sph_fluid::liquid_density(p.density[a], eps, a);
+                    at.viscosity += vw * viscosities.get(a);
+                }
+            });
+            (fluid > 0.0).then(|| {
+                let velocity = at.velocity / fluid;
+                let liquid_density = at.liquid_density / fluid;
+                let viscosity = at.viscosity / fluid;
+                let kernel_sum = at.kernel_sum.clamp(0.0, 1.0);
+                let slip = (velocity - v).norm();
+                BathAt {
+                    velocity,
+                    liquid_density,
+                    viscosity,
+                    kernel_sum,
+                    response_time: response_time(
+                        config,
+                        liquid_density,
+                        viscosity,
+                        kernel_sum,
+                        slip,
+                    ),
+                }
+            })
         };
         self.fines
             .par_iter_mut()
             .with_min_len(GRAIN)
             .filter(|f| f.carrier.is_none())
-            .for_each_init(Share::default, |share, f| {
-                match bath_at(&f.position, share) {
+            .for_each(|f| {
+                if f.travel > skin {
+                    f.bath = bath_at(&f.position, &f.velocity);
+                    f.travel = 0.0;
+                }
+                match f.bath {
                     None => f.velocity += gravity * dt,
                     Some(at) => {
                         let phi = at.kernel_sum;
                         let rho = at.liquid_density;
-                        let slip = (at.velocity - f.velocity).norm();
-                        let tau = response_time(config, rho, at.viscosity, phi, slip);
+                        let tau = at.response_time;
                         let inertia = config.density + FINE_ADDED_MASS * phi * rho;
                         let settled =
                             at.velocity + gravity * ((config.density - phi * rho) / inertia * tau);

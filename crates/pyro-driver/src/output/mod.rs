@@ -221,14 +221,14 @@ fn field_label(field: &str) -> String {
 
 /// Draws `fluid` as a PNG picture coloured by `spec.field` into `path`
 /// (3D: the mid-plane slab across `spec.view_axis`, 1.5 spacings thick).
-/// `bubbles`: (centre, radius, in the foam) of each bubble, drawn over the
-/// particles at its radius (3D: those cutting the picture's slab).
+/// `discs`: (centre, radius, fill) of each bubble or fine, drawn over the
+/// particles at its radius in order (3D: those cutting the picture's slab).
 pub fn write_snapshot<const D: usize>(
     path: &Path,
     fluid: &FluidSystem<D>,
     spec: &crate::scene::SnapshotSpec,
     default_field: &str,
-    bubbles: &[(sph_fluid::Vector<D>, Real, bool)],
+    discs: &[(sph_fluid::Vector<D>, Real, [u8; 3])],
 ) -> Result<(), String> {
     let p = &fluid.particles;
     let dx = fluid.config.spacing;
@@ -263,9 +263,9 @@ pub fn write_snapshot<const D: usize>(
     } else {
         (None, 0.0)
     };
-    let discs: Vec<snapshot::Disc> = bubbles
+    let discs: Vec<snapshot::Disc> = discs
         .iter()
-        .filter_map(|(x, r, foam)| {
+        .filter_map(|(x, r, fill)| {
             // The bubble's cut through the slab's mid-plane.
             let radius = match slab {
                 Some(a) => {
@@ -277,11 +277,7 @@ pub fn write_snapshot<const D: usize>(
             (radius > 0.0).then(|| snapshot::Disc {
                 centre: [x[u], x[v]],
                 radius,
-                fill: if *foam {
-                    snapshot::FOAM_FILL
-                } else {
-                    snapshot::SUBMERGED_FILL
-                },
+                fill: *fill,
             })
         })
         .collect();

@@ -327,21 +327,35 @@ fn default_snapshot_field<const D: usize>(scheme: &Scheme<D>) -> &'static str {
     }
 }
 
-/// (centre, radius, in the foam) of every bubble, for the snapshots.
-fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>, Real, bool)> {
+/// (centre, radius, fill) of every bubble and fine, for the snapshots:
+/// bubbles at their radius, submerged white and foam yellow; fines over
+/// them as dots of at least 0.15 dx (a 0.5 mm fine is under a pixel),
+/// free grey and riding red.
+fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>, Real, [u8; 3])> {
     #[cfg(feature = "bubbles")]
     if let Some(b) = scheme.get::<bubbles_dem::BubblePhase<D>>() {
-        return b
+        use crate::output::snapshot::{FINE_FILL, FOAM_FILL, RIDING_FINE_FILL, SUBMERGED_FILL};
+        let mut discs: Vec<_> = b
             .bubbles()
             .iter()
             .map(|b| {
-                (
-                    b.position,
-                    b.radius,
-                    b.state == bubbles_dem::BubbleState::Foam,
-                )
+                let foam = b.state == bubbles_dem::BubbleState::Foam;
+                let fill = if foam { FOAM_FILL } else { SUBMERGED_FILL };
+                (b.position, b.radius, fill)
             })
             .collect();
+        if let Some(f) = b.fines() {
+            let dot = (0.5 * f.config().diameter).max(0.15 * scheme.fluid.config.spacing);
+            discs.extend(f.fines().iter().map(|f| {
+                let fill = if f.carrier.is_some() {
+                    RIDING_FINE_FILL
+                } else {
+                    FINE_FILL
+                };
+                (f.position, dot, fill)
+            }));
+        }
+        return discs;
     }
     let _ = scheme;
     Vec::new()

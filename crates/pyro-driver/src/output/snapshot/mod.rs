@@ -47,6 +47,10 @@ pub struct Disc {
 pub const SUBMERGED_FILL: [u8; 3] = [245, 245, 245];
 /// Fill of a foam bubble's disc.
 pub const FOAM_FILL: [u8; 3] = [250, 200, 40];
+/// Fill of a free fine's dot.
+pub const FINE_FILL: [u8; 3] = [70, 70, 70];
+/// Fill of a fine riding a bubble.
+pub const RIDING_FINE_FILL: [u8; 3] = [220, 30, 30];
 
 /// Everything needed to render one snapshot image.
 #[derive(Debug, Clone, Copy)]
