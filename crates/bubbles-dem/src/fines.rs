@@ -86,7 +86,8 @@ const DRAW_STREAM: u64 = 0x000f_19e5_d4a3;
 /// h, before the bath is sampled at it again, 0.1. Between, the last sample
 /// serves (the bath's velocity is then off by ~0.1 h |grad u|, under the
 /// kernel interpolation's own error). Sampling every step cost 5x the
-/// rest of a 2D bubble scene's step at 20,000 fines.
+/// rest of a 2D bubble scene's step at 20,000 fines. The bath's motion at
+/// a fine is bounded by the fastest particle of its last sample.
 pub const FINE_SKIN: Real = 0.1;
 
 /// Fines per parallel task.
@@ -234,6 +235,9 @@ pub struct BathAt<const D: usize> {
     /// The fine's response time there at its slip then, s (its drag
     /// factor f changes little once it has relaxed to its settling).
     pub response_time: Real,
+    /// The fastest of the bath particles sampled, m/s: how fast the bath
+    /// there moves away from the sample.
+    pub fastest: Real,
 }
 
 /// The fines of a run, inside the bubble phase.
@@ -505,18 +509,13 @@ impl<const D: usize> Fines<D> {
         let p = ctx.particles;
         let domain = ctx.domain();
         let h = ctx.h();
-        // The fastest bath particle bounds how far any moved in the step.
-        let fastest = p
-            .velocity
-            .par_iter()
-            .zip(p.kind.par_iter())
-            .filter(|(_, k)| **k == ParticleKind::Fluid)
-            .map(|(v, _)| v.norm_squared())
-            .reduce(|| 0.0, Real::max)
-            .sqrt();
+        // The fastest particle of its last sample stands for the bath's
+        // motion at a fine (the fastest anywhere, a splash at 1.2 m/s in
+        // the 2D scene, made every fine sample 3x as often).
         let skin = FINE_SKIN * h;
         for f in self.fines.iter_mut().filter(|f| f.carrier.is_none()) {
-            f.travel += (f.velocity.norm() + fastest) * dt;
+            let bath = f.bath.map_or(0.0, |b| b.fastest);
+            f.travel += (f.velocity.norm() + bath) * dt;
         }
         let stale = self
             .fines
@@ -542,6 +541,7 @@ impl<const D: usize> Fines<D> {
                 viscosity: 0.0,
                 kernel_sum: 0.0,
                 response_time: 0.0,
+                fastest: 0.0,
             };
             let mut fluid = 0.0;
             grid.for_each_near(domain, x, |a| {
@@ -556,6 +556,7 @@ impl<const D: usize> Fines<D> {
                     at.velocity += p.velocity[a] * vw;
                     at.liquid_density += vw * sph_fluid::liquid_density(p.density[a], eps, a);
                     at.viscosity += vw * viscosities.get(a);
+                    at.fastest = at.fastest.max(p.velocity[a].norm_squared());
                 }
             });
             (fluid > 0.0).then(|| {
@@ -576,6 +577,7 @@ impl<const D: usize> Fines<D> {
                         kernel_sum,
                         slip,
                     ),
+                    fastest: at.fastest.sqrt(),
                 }
             })
         };

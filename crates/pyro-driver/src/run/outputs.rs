@@ -329,7 +329,7 @@ fn default_snapshot_field<const D: usize>(scheme: &Scheme<D>) -> &'static str {
 
 /// (centre, radius, fill) of every bubble and fine, for the snapshots:
 /// bubbles at their radius, submerged white and foam yellow; fines over
-/// them as dots of at least 0.15 dx (a 0.5 mm fine is under a pixel),
+/// them as dots of at least 0.2 dx (a 0.5 mm fine is under a pixel),
 /// free grey and riding red.
 fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>, Real, [u8; 3])> {
     #[cfg(feature = "bubbles")]
@@ -345,7 +345,7 @@ fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>
             })
             .collect();
         if let Some(f) = b.fines() {
-            let dot = (0.5 * f.config().diameter).max(0.15 * scheme.fluid.config.spacing);
+            let dot = (0.5 * f.config().diameter).max(0.2 * scheme.fluid.config.spacing);
             discs.extend(f.fines().iter().map(|f| {
                 let fill = if f.carrier.is_some() {
                     RIDING_FINE_FILL

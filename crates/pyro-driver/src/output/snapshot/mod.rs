@@ -491,8 +491,14 @@ fn draw_discs(c: &mut Canvas, s: &Snapshot, plot: &Rect) {
         if !(cx.is_finite() && cy.is_finite() && r.is_finite()) {
             continue;
         }
-        // A ring of ~1.5 px in ink around the fill.
-        let (inner2, outer2) = ((r - 1.5).max(0.0).powi(2), r * r);
+        // A ring of ~1.5 px in ink around the fill; a dot of 3 px or less
+        // is all fill (all ink, it would show no colour).
+        let outer2 = r * r;
+        let inner2 = if r > 3.0 {
+            (r - 1.5).powi(2)
+        } else {
+            f64::INFINITY
+        };
         let x0 = ((cx - r).floor() as i64).max(px0);
         let x1 = ((cx + r).ceil() as i64).min(px1);
         let y0 = ((cy - r).floor() as i64).max(py0);
