@@ -44,6 +44,10 @@ pub struct NucleationConfig {
     /// Sites on the pellets.
     #[serde(default = "yes")]
     pub on_pellets: bool,
+    /// Every free fine a site too (`[bubbles.fines]`): its bubble, free at
+    /// once, carries it off (fines.rs).
+    #[serde(default)]
+    pub on_fines: bool,
 }
 
 fn default_cavity_radius() -> Real {
@@ -75,10 +79,11 @@ impl NucleationConfig {
                 format!("must lie in (0, 180) degrees, got {}", self.contact_angle),
             ));
         }
-        if !(self.on_walls || self.on_pellets) {
+        if !(self.on_walls || self.on_pellets || self.on_fines) {
             return Err(ConfigError::new(
                 "on_walls",
-                "with `on_pellets` also false there is no surface to nucleate on".to_owned(),
+                "with `on_pellets` and `on_fines` also false there is no surface to nucleate on"
+                    .to_owned(),
             ));
         }
         Ok(())
@@ -382,6 +387,12 @@ impl BubbleConfig {
         }
         if let Some(n) = &self.nucleation {
             n.validate().map_err(|e| e.within("nucleation"))?;
+            if n.on_fines && self.fines.is_none() {
+                return Err(ConfigError::new(
+                    "nucleation.on_fines",
+                    "there are no fines to nucleate on: add [bubbles.fines]".to_owned(),
+                ));
+            }
             if !self.mass_transfer {
                 return Err(ConfigError::new(
                     "nucleation",

@@ -199,6 +199,9 @@ pub struct Fine<const D: usize> {
     /// How far it and the bath's particles may have moved apart since,
     /// m (infinite: never sampled).
     pub travel: Real,
+    /// Its bath has been sampled since it was last judged as a nucleation
+    /// site (`nucleation.on_fines`).
+    pub nucleation_due: bool,
 }
 
 /// What the fines have done so far.
@@ -210,6 +213,8 @@ pub struct FineCounts {
     pub attachments: u64,
     /// Fines let go by a bubble that burst or dissolved.
     pub releases: u64,
+    /// Bubbles born on a fine (`nucleation.on_fines`), which carry it off.
+    pub nucleations: u64,
 }
 
 /// What the checkpoint carries.
@@ -273,6 +278,7 @@ impl<const D: usize> Fines<D> {
                     seat: Vector::<D>::zeros(),
                     bath: None,
                     travel: Real::INFINITY,
+                    nucleation_due: true,
                 }
             })
             .collect();
@@ -398,6 +404,41 @@ impl<const D: usize> Fines<D> {
             }
         }
         self.counts.releases += released;
+    }
+
+    /// The fine `id`, if still free, rides `bubble` (born on it) with its
+    /// seat toward `seat`, a unit vector (zero: below, along the last axis).
+    pub fn carry_off(&mut self, id: u64, bubble: &Bubble<D>, seat: Vector<D>) {
+        let radius = 0.5 * self.config.diameter;
+        let seat = if seat.norm() > 0.0 {
+            seat
+        } else {
+            Vector::<D>::from_fn(|a, _| if a == D - 1 { -1.0 } else { 0.0 })
+        };
+        // Ids are 1..=count in order.
+        let Some(f) = self.fines.get_mut((id as usize).wrapping_sub(1)) else {
+            return;
+        };
+        if f.id != id || f.carrier.is_some() {
+            return;
+        }
+        f.carrier = Some(bubble.id);
+        f.seat = seat;
+        f.position = bubble.position + seat * (bubble.radius + radius);
+        f.velocity = bubble.velocity;
+        self.counts.nucleations += 1;
+    }
+
+    /// The fines `ids` have been judged as nucleation sites on their last
+    /// sample (in id order, as `fines` holds them).
+    pub fn judged(&mut self, ids: &[u64]) {
+        for &id in ids {
+            if let Some(f) = self.fines.get_mut((id as usize).wrapping_sub(1))
+                && f.id == id
+            {
+                f.nucleation_due = false;
+            }
+        }
     }
 
     /// The riding fines of each bubble (by position in `bubbles`).
@@ -589,6 +630,7 @@ impl<const D: usize> Fines<D> {
                 if f.travel > skin {
                     f.bath = bath_at(&f.position, &f.velocity);
                     f.travel = 0.0;
+                    f.nucleation_due = true;
                 }
                 match f.bath {
                     None => f.velocity += gravity * dt,

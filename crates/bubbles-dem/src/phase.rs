@@ -165,6 +165,15 @@ struct Sample<const D: usize> {
     stretch: [Real; 3],
 }
 
+/// Where a nucleated bubble is born.
+#[derive(Clone, Copy, Debug)]
+enum BirthSite {
+    /// At the surface site of this index, held there.
+    Surface(usize),
+    /// On the fine of this id, which it carries off.
+    Fine(u64),
+}
+
 /// Where a bubble was when its share was found, and how far its
 /// particles may have moved relative to it since.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -276,7 +285,7 @@ pub struct BubblePhase<const D: usize> {
     /// The Fritz diameter d_F at which a held bubble detaches, m.
     detach_diameter: Real,
     /// Births found by the last exchange, made by the next advance.
-    births: Vec<(usize, Newborn<D>)>,
+    births: Vec<(BirthSite, Newborn<D>)>,
     /// Bubbles of held continuum gas the last exchange found, made by the
     /// next advance (their gas left the bath with the sources).
     handed_over: Vec<Newborn<D>>,
@@ -291,6 +300,8 @@ pub struct BubblePhase<const D: usize> {
     fines: Option<Fines<D>>,
     /// (absorbed id, into id) of this step's coalescences, for the fines.
     merged: Vec<(u64, u64)>,
+    /// The fines the last exchange judged as nucleation sites.
+    fines_judged: Vec<u64>,
     lost: Option<PhaseError>,
 }
 
@@ -364,6 +375,7 @@ impl<const D: usize> BubblePhase<D> {
             strain_rates: Vec::new(),
             fines,
             merged: Vec::new(),
+            fines_judged: Vec::new(),
             lost: None,
         }
     }
@@ -1215,26 +1227,20 @@ impl<const D: usize> BubblePhase<D> {
         let temperature_field = p.scalar(TEMPERATURE);
         let (rc, dt, spacing) = (nc.cavity_radius, ctx.dt, ctx.config.spacing);
         let hk = share_smoothing_length(ctx.h(), rc, self.config.share_smoothing);
+        let domain = ctx.domain();
         let mut grid = None;
-        let mut born = Vec::new();
-        for (i, site) in self.sites.iter().enumerate() {
-            let a = site.index;
-            if site.bubble.is_some()
-                || p.id.get(a) != Some(&site.particle)
-                || site.normal == Vector::<D>::zeros()
-            {
-                continue;
-            }
+        let bubbles = &self.bubbles;
+        let config = &self.config;
+        // A bubble of radius r_c at `centre` if the bath there can feed it:
+        // its gas leaves the particles around into `source`.
+        let mut try_birth = |centre: Vector<D>, velocity: Vector<D>, source: &mut [Real]| {
             // Not inside a bubble (the one that just left still covers
             // its site for a while).
-            let centre = held_centre(p, a, &site.normal, spacing, rc);
-            let domain = ctx.domain();
-            if self
-                .bubbles
+            if bubbles
                 .iter()
                 .any(|b| domain.displacement(&b.position, &centre).norm() < b.radius + rc)
             {
-                continue;
+                return None;
             }
             // Over the share the new bubble will have: its growth reads the
             // same bath (a narrower read next to a reacting pellet saw more
@@ -1243,26 +1249,23 @@ impl<const D: usize> BubblePhase<D> {
             let mut share = Share::default();
             share_at(p, grid, domain, &centre, hk, &mut share);
             // Not at the free surface: there the gas vents.
-            if share.weights.is_empty() || share.kernel_sum < self.config.foam_threshold {
-                continue;
+            if share.weights.is_empty() || share.kernel_sum < config.foam_threshold {
+                return None;
             }
             let sampled = crate::growth::sample(&share, p, n, laws.as_ref(), *materials);
             if sampled.weight <= 0.0 {
-                continue;
+                return None;
             }
-            let liquid =
-                self.config.ambient_pressure + interpolate(&share, |b| p.pressure[b]).max(0.0);
-            let t = match (temperature_field, self.config.temperature) {
+            let liquid = config.ambient_pressure + interpolate(&share, |b| p.pressure[b]).max(0.0);
+            let t = match (temperature_field, config.temperature) {
                 (Some(t), _) => interpolate(&share, |b| t[b]),
                 (None, Some(t)) => t,
                 (None, None) => Real::NAN,
             };
-            let p_gas = crate::growth::gas_pressure(liquid, self.config.surface_tension, rc, D);
-            let Some(c_sat) = crate::growth::saturation(&sampled, laws.as_ref(), t, p_gas) else {
-                continue;
-            };
+            let p_gas = crate::growth::gas_pressure(liquid, config.surface_tension, rc, D);
+            let c_sat = crate::growth::saturation(&sampled, laws.as_ref(), t, p_gas)?;
             if !(t.is_finite() && sampled.concentration > c_sat) {
-                continue;
+                return None;
             }
             // Its size by the ideal gas at the liquid's pressure, as every
             // bubble's here.
@@ -1278,21 +1281,54 @@ impl<const D: usize> BubblePhase<D> {
                 moles * w / sampled.weight + already <= MAX_DRAIN * n[b]
             });
             if !enough {
-                continue;
+                return None;
             }
             for &(b, w) in &carriers {
                 source[b] -= moles * w / sampled.weight / dt;
             }
-            born.push((
-                i,
-                Newborn {
-                    centre,
-                    velocity: p.velocity[a],
-                    temperature: t,
-                    pressure: liquid,
-                    moles,
-                },
-            ));
+            Some(Newborn {
+                centre,
+                velocity,
+                temperature: t,
+                pressure: liquid,
+                moles,
+            })
+        };
+        let mut born = Vec::new();
+        for (i, site) in self.sites.iter().enumerate() {
+            let a = site.index;
+            if site.bubble.is_some()
+                || p.id.get(a) != Some(&site.particle)
+                || site.normal == Vector::<D>::zeros()
+            {
+                continue;
+            }
+            let centre = held_centre(p, a, &site.normal, spacing, rc);
+            if let Some(b) = try_birth(centre, p.velocity[a], source) {
+                born.push((BirthSite::Surface(i), b));
+            }
+        }
+        if let (true, Some(fines)) = (nc.on_fines, &self.fines) {
+            // A free fine whose bath was sampled this step (fines.rs), its
+            // bubble above it.
+            let up = if self.gravity.norm() > 0.0 {
+                -self.gravity.normalize()
+            } else {
+                Vector::<D>::from_fn(|a, _| if a == D - 1 { 1.0 } else { 0.0 })
+            };
+            let r_p = 0.5 * fines.config().diameter;
+            self.fines_judged.clear();
+            for f in fines.fines() {
+                if f.carrier.is_some() || f.bath.is_none() || !f.nucleation_due {
+                    continue;
+                }
+                // Judged once a sample: the bath there changes as it moves.
+                self.fines_judged.push(f.id);
+                let centre = f.position + up * (rc + r_p);
+                if let Some(b) = try_birth(centre, f.velocity, source) {
+                    born.push((BirthSite::Fine(f.id), b));
+                }
+            }
         }
         self.births = born;
     }
@@ -1304,16 +1340,34 @@ impl<const D: usize> BubblePhase<D> {
             return;
         };
         let rc = nc.cavity_radius;
+        // The fines judged by the exchange whose births these are (the
+        // scheme's first exchange has no advance: its judgement is made anew).
+        if let Some(f) = &mut self.fines {
+            f.judged(&std::mem::take(&mut self.fines_judged));
+        }
         for (site, birth) in std::mem::take(&mut self.births) {
             if self.bubbles.len() >= MAX_BUBBLES {
                 break;
             }
             let moles = birth.moles;
             let id = self.add_born(domain, &birth, rc);
-            if let Some(b) = self.bubbles.last_mut() {
-                b.state = BubbleState::Attached;
+            match site {
+                BirthSite::Surface(i) => {
+                    if let Some(b) = self.bubbles.last_mut() {
+                        b.state = BubbleState::Attached;
+                    }
+                    self.sites[i].bubble = Some(id);
+                }
+                BirthSite::Fine(fine) => {
+                    let down = self
+                        .gravity
+                        .try_normalize(0.0)
+                        .unwrap_or_else(Vector::<D>::zeros);
+                    if let (Some(f), Some(b)) = (&mut self.fines, self.bubbles.last()) {
+                        f.carry_off(fine, b, down);
+                    }
+                }
             }
-            self.sites[site].bubble = Some(id);
             self.growth.nucleated += moles;
             self.growth.nucleations += 1;
         }
@@ -2319,6 +2373,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 ("fine_attachments".into(), c.attachments as Real),
                 ("fine_releases".into(), c.releases as Real),
             ]);
+            if self.config.nucleation.as_ref().is_some_and(|n| n.on_fines) {
+                out.push(("fine_nucleations".into(), c.nucleations as Real));
+            }
         }
         out
     }

@@ -273,6 +273,137 @@ fn paths() -> Vec<Real> {
 fn run(_quick: bool) -> Vec<Row> {
     let mut rows = cloud();
     rows.push(loaded_rise());
+    rows.extend(nucleation_on_fines());
+    rows
+}
+
+const METRIC_BELOW: &str = "births on 200 fines in 5 steps, 1 % below their threshold";
+const METRIC_ABOVE: &str = "fines without a bubble after 5 steps, 1 % above their threshold";
+/// The law has no tolerance: a fine either may nucleate or may not.
+const TOL_SITES: Real = 0.0;
+/// The threshold rows' cavity: its Laplace pressure sigma / r_c (2D) =
+/// 0.44 p, so that the law's 1 % margin is the Laplace term's.
+const CAVITY: Real = 1e-5;
+const BAND: [Real; 2] = [0.03, 0.032];
+
+/// A still 2D bath, C0 uniform, with 200 free fines in a thin band: each
+/// is a nucleation site (`on_fines`), its threshold C_th = K (p_l +
+/// sigma / r_c) at the liquid's pressure there (nucleation.rs).
+fn fines_scene(concentration: Real) -> String {
+    format!(
+        r#"name = "fine_sites"
+dimension = 2
+[particles]
+spacing = {DX}
+[physics]
+flow = false
+gravity = [0.0, -9.81]
+[time]
+end = 1.0
+dt_max = 1e-5
+[dissolved_gas]
+ambient_pressure = {P_AMBIENT}
+temperature = {T_GAS}
+[bubbles]
+two_way = false
+mass_transfer = true
+temperature = {T_GAS}
+surface_tension = {SIGMA}
+ambient_pressure = {P_AMBIENT}
+[bubbles.nucleation]
+cavity_radius = {CAVITY}
+site_density = 1.0
+on_walls = false
+on_pellets = false
+on_fines = true
+[bubbles.fines]
+diameter = 1e-4
+density = {RHO}
+count = 200
+lo = [0.01, {}]
+hi = [0.05, {}]
+attachment_probability = 1.0
+[[material]]
+name = "slag"
+density = {RHO}
+viscosity = {MU}
+sound_speed = 20.0
+gas_diffusivity = 1e-9
+solubility = {{ law = "henry", constant = {henry} }}
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.06, {FINE_BATH}]
+dissolved_gas = {concentration}
+[tank]
+lo = [0.0, 0.0]
+hi = [0.06, 0.08]
+"#,
+        BAND[0],
+        BAND[1],
+        henry = 1.0 / P_AMBIENT,
+    )
+}
+
+const FINE_BATH: Real = 0.06;
+
+/// No fine nucleates 1 % below the lowest threshold of the band (its
+/// top: the least pressure), every one 1 % above the highest (its floor),
+/// each carried off by its bubble.
+fn nucleation_on_fines() -> Vec<Row> {
+    let name = CASE.name;
+    let threshold =
+        |y: Real| (P_AMBIENT + RHO * 9.81 * (FINE_BATH - y) + SIGMA / CAVITY) / P_AMBIENT;
+    let mut rows = Vec::new();
+    for (c0, metric) in [
+        (0.99 * threshold(BAND[1]), METRIC_BELOW),
+        (1.01 * threshold(BAND[0]), METRIC_ABOVE),
+    ] {
+        let started = Instant::now();
+        let mut sim = match util::initialised::<2>(&fines_scene(c0), "fine_sites.toml") {
+            Ok(s) => s,
+            Err(e) => {
+                rows.push(failed(name, DX, metric, TOL_SITES, e));
+                continue;
+            }
+        };
+        let mut error = None;
+        for _ in 0..5 {
+            if let Err(e) = sim.step() {
+                error = Some(e.to_string());
+                break;
+            }
+        }
+        if let Some(e) = error {
+            rows.push(failed(name, DX, metric, TOL_SITES, e));
+            continue;
+        }
+        let ph = phase(&sim);
+        let (born, riding) = ph
+            .fines()
+            .map_or((0, 0), |f| (f.counts().nucleations, f.riding()));
+        let below = metric == METRIC_BELOW;
+        let miss = if below {
+            born as Real
+        } else {
+            (200 - born.min(200)) as Real
+        };
+        rows.push(row(
+            name,
+            DX,
+            sim.fluid.particles.len(),
+            sim.fluid.step,
+            started.elapsed().as_secs_f64(),
+            metric,
+            miss,
+            TOL_SITES,
+            format!(
+                "C0 = {c0:.5} mol/m^3 (C_th = {:.5} to {:.5} over the band); {born} bubbles born on fines, {riding} fines riding",
+                threshold(BAND[1]),
+                threshold(BAND[0])
+            ),
+        ));
+    }
     rows
 }
 
