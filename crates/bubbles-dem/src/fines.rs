@@ -17,8 +17,9 @@
 //! the added mass C_A = 1/2 of a sphere, is stepped exactly over a step with
 //! u, f and phi held, so a fine whose response time is 1e-5 s needs no
 //! smaller step: v relaxes to u plus its settling velocity. (A fine lighter
-//! than the bath floats where phi = rho_p / rho_l.) Solids push it out, and
-//! take its velocity into them.
+//! than the bath floats where phi = rho_p / rho_l.) Walls push it out, and
+//! take its velocity into them; pellets do not yet (a fine inside one finds
+//! no bath and falls through it).
 //!
 //! The encounter: the bubbles are under the bath's spacing too, so the
 //! bath does not resolve the flow around them. A fine's path relative to
@@ -43,7 +44,10 @@
 //! moves with it. Its weight less its buoyancy, (rho_p - phi rho_l) V_p g,
 //! and its mass join the bubble's equation (phase.rs); the bath takes the
 //! reaction as it takes the bubble's other forces, so bath plus bubbles
-//! plus riding fines keep their momentum as before. A merged bubble keeps
+//! keep their momentum as before, the riders' weight an outside force on
+//! them. A fine's own momentum is outside that budget (one-way): caught,
+//! it takes its bubble's velocity, and a merge weighs the velocities by
+//! the gas as before, not by the riders. A merged bubble keeps
 //! the fines of both; a split one leaves them on the daughter that keeps
 //! its identity. When its bubble bursts (or dissolves) the fine is let go
 //! where it is, at its bubble's velocity: free again, it settles back into
@@ -89,6 +93,12 @@ const DRAW_STREAM: u64 = 0x000f_19e5_d4a3;
 /// rest of a 2D bubble scene's step at 20,000 fines. The bath's motion at
 /// a fine is bounded by the fastest particle of its last sample.
 pub const FINE_SKIN: Real = 0.1;
+
+/// The oldest a fine's sample may be, s: a bath spinning up from rest, or
+/// its dissolved gas building up, changes at a fine that neither moves;
+/// the bubbles' view of the bath is averaged over the same time
+/// (phase.rs's FILTER_TIME).
+pub const FINE_MAX_AGE: Real = crate::phase::FILTER_TIME;
 
 /// Fines per parallel task.
 const GRAIN: usize = 256;
@@ -202,6 +212,8 @@ pub struct Fine<const D: usize> {
     /// Its bath has been sampled since it was last judged as a nucleation
     /// site (`nucleation.on_fines`).
     pub nucleation_due: bool,
+    /// Time since that sample, s.
+    pub age: Real,
 }
 
 /// What the fines have done so far.
@@ -223,6 +235,11 @@ pub struct FinesState<const D: usize> {
     fines: Vec<Fine<D>>,
     counts: FineCounts,
     draw_words: u128,
+    /// The last drift's record, still to be judged when the flow is off
+    /// (its drift closes the step there).
+    start: Vec<Vector<D>>,
+    carriers_start: Vec<(u64, Vector<D>)>,
+    drifted: bool,
 }
 
 /// The bath at a free fine.
@@ -266,9 +283,15 @@ impl<const D: usize> Fines<D> {
         let mut place = ChaCha8Rng::seed_from_u64(seed ^ PLACEMENT_STREAM);
         let fines = (0..config.count)
             .map(|i| {
+                // `validate` checked the corners' length for a scene; in code
+                // a short one places along the missing axes at 0.
                 let position = Vector::<D>::from_fn(|a, _| {
                     let u: Real = place.random();
-                    config.lo[a] + u * (config.hi[a] - config.lo[a])
+                    let (lo, hi) = (
+                        config.lo.get(a).copied().unwrap_or(0.0),
+                        config.hi.get(a).copied().unwrap_or(0.0),
+                    );
+                    lo + u * (hi - lo)
                 });
                 Fine {
                     id: i as u64 + 1,
@@ -279,6 +302,7 @@ impl<const D: usize> Fines<D> {
                     bath: None,
                     travel: Real::INFINITY,
                     nucleation_due: true,
+                    age: 0.0,
                 }
             })
             .collect();
@@ -361,13 +385,18 @@ impl<const D: usize> Fines<D> {
                     }
                 }
             });
-        self.seat_riders(bubbles, &[]);
+        self.seat_riders(bubbles, &[], domain);
         self.drifted = true;
     }
 
     /// Puts each riding fine on its bubble (following `merged`, (absorbed
     /// id, into id) in order), and lets go of those whose bubble is gone.
-    pub fn seat_riders(&mut self, bubbles: &[Bubble<D>], merged: &[(u64, u64)]) {
+    pub fn seat_riders(
+        &mut self,
+        bubbles: &[Bubble<D>],
+        merged: &[(u64, u64)],
+        domain: &Domain<D>,
+    ) {
         if !self.fines.iter().any(|f| f.carrier.is_some()) {
             return;
         }
@@ -393,6 +422,7 @@ impl<const D: usize> Fines<D> {
                     let b = &bubbles[k];
                     f.carrier = Some(id);
                     f.position = b.position + f.seat * (b.radius + radius);
+                    domain.wrap(&mut f.position);
                     f.velocity = b.velocity;
                 }
                 None => {
@@ -408,7 +438,7 @@ impl<const D: usize> Fines<D> {
 
     /// The fine `id`, if still free, rides `bubble` (born on it) with its
     /// seat toward `seat`, a unit vector (zero: below, along the last axis).
-    pub fn carry_off(&mut self, id: u64, bubble: &Bubble<D>, seat: Vector<D>) {
+    pub fn carry_off(&mut self, id: u64, bubble: &Bubble<D>, seat: Vector<D>, domain: &Domain<D>) {
         let radius = 0.5 * self.config.diameter;
         let seat = if seat.norm() > 0.0 {
             seat
@@ -425,6 +455,7 @@ impl<const D: usize> Fines<D> {
         f.carrier = Some(bubble.id);
         f.seat = seat;
         f.position = bubble.position + seat * (bubble.radius + radius);
+        domain.wrap(&mut f.position);
         f.velocity = bubble.velocity;
         self.counts.nucleations += 1;
     }
@@ -527,11 +558,12 @@ impl<const D: usize> Fines<D> {
             };
             self.counts.encounters += 1;
             let u: Real = self.draws.random();
-            if u < efficiency[k] * p_attach {
+            if u < efficiency.get(k).copied().unwrap_or(0.0) * p_attach {
                 let b = &bubbles[k];
                 f.carrier = Some(b.id);
                 f.seat = seat;
                 f.position = b.position + seat * (b.radius + radius);
+                domain.wrap(&mut f.position);
                 f.velocity = b.velocity;
                 self.counts.attachments += 1;
             }
@@ -557,11 +589,10 @@ impl<const D: usize> Fines<D> {
         for f in self.fines.iter_mut().filter(|f| f.carrier.is_none()) {
             let bath = f.bath.map_or(0.0, |b| b.fastest);
             f.travel += (f.velocity.norm() + bath) * dt;
+            f.age += dt;
         }
-        let stale = self
-            .fines
-            .iter()
-            .any(|f| f.carrier.is_none() && f.travel > skin);
+        let due = |f: &Fine<D>| f.travel > skin || f.age > FINE_MAX_AGE;
+        let stale = self.fines.iter().any(|f| f.carrier.is_none() && due(f));
         let grid = if stale {
             particle_grid(p, domain, support_of(h))
         } else {
@@ -627,9 +658,10 @@ impl<const D: usize> Fines<D> {
             .with_min_len(GRAIN)
             .filter(|f| f.carrier.is_none())
             .for_each(|f| {
-                if f.travel > skin {
+                if due(f) {
                     f.bath = bath_at(&f.position, &f.velocity);
                     f.travel = 0.0;
+                    f.age = 0.0;
                     f.nucleation_due = true;
                 }
                 match f.bath {
@@ -639,9 +671,14 @@ impl<const D: usize> Fines<D> {
                         let rho = at.liquid_density;
                         let tau = at.response_time;
                         let inertia = config.density + FINE_ADDED_MASS * phi * rho;
-                        let settled =
-                            at.velocity + gravity * ((config.density - phi * rho) / inertia * tau);
-                        f.velocity = settled + (f.velocity - settled) * (-dt / tau).exp();
+                        let weight = gravity * ((config.density - phi * rho) / inertia);
+                        if tau.is_finite() && tau > 0.0 {
+                            let settled = at.velocity + weight * tau;
+                            f.velocity = settled + (f.velocity - settled) * (-dt / tau).exp();
+                        } else {
+                            // An inviscid bath (viscosity 0) has no drag.
+                            f.velocity += weight * dt;
+                        }
                     }
                 }
             });
@@ -653,6 +690,9 @@ impl<const D: usize> Fines<D> {
             fines: self.fines.clone(),
             counts: self.counts,
             draw_words: self.draws.get_word_pos(),
+            start: self.start.clone(),
+            carriers_start: self.carriers_start.clone(),
+            drifted: self.drifted,
         }
     }
 
@@ -668,9 +708,9 @@ impl<const D: usize> Fines<D> {
         self.fines = state.fines;
         self.counts = state.counts;
         self.draws.set_word_pos(state.draw_words);
-        self.start.clear();
-        self.carriers_start.clear();
-        self.drifted = false;
+        self.start = state.start;
+        self.carriers_start = state.carriers_start;
+        self.drifted = state.drifted;
         Ok(())
     }
 

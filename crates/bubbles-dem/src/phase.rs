@@ -1364,7 +1364,7 @@ impl<const D: usize> BubblePhase<D> {
                         .try_normalize(0.0)
                         .unwrap_or_else(Vector::<D>::zeros);
                     if let (Some(f), Some(b)) = (&mut self.fines, self.bubbles.last()) {
-                        f.carry_off(fine, b, down);
+                        f.carry_off(fine, b, down, domain);
                     }
                 }
             }
@@ -1943,12 +1943,13 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             if two_way {
                 // The bath takes -(F_p + F_D + F_L + F_AM) = contact + W_f
                 // - (m_g + m_f) a, W_f and m_f the riding fines'.
-                // A held bubble's solid takes F_p + F_D + F_L + F_AM + contact,
-                // so the bath gets -(that) + contact as any bubble's.
+                // A held bubble's solid takes F_p + F_D + F_L + F_AM + contact
+                // (+ its riders' weight), so the bath gets -(F_p + F_D + F_L +
+                // F_AM) as from any bubble.
                 let (bath_share, site) = match held {
                     Some(a) => {
                         let fluid = pressure_force + drag + lift_force + added_mass_force;
-                        (-fluid, Some((a, fluid + contact_k)))
+                        (-fluid, Some((a, fluid + contact_k + load_weight)))
                     }
                     None => (reaction, None),
                 };
@@ -2061,7 +2062,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.make_handed_over(ctx.domain());
         self.break_up();
         if let Some(f) = &mut self.fines {
-            f.seat_riders(&self.bubbles, &self.merged);
+            f.seat_riders(&self.bubbles, &self.merged, ctx.domain());
         }
         self.merged.clear();
         // Phase the shares in at the bath's swelling limit.

@@ -600,6 +600,21 @@ fn floated_fines_ride_and_drop_and_resume_bit_for_bit() {
     assert!(straight.join("fines_00001.vtu").exists());
     let _ = std::fs::remove_dir_all(&straight);
     let _ = std::fs::remove_dir_all(&split);
+    // With the flow off the drift closes the step: its encounters are
+    // judged by the next one, across a checkpoint too.
+    let still = |end| {
+        bubble_scene(end, fines)
+            .replacen("[physics]\n", "[physics]\nflow = false\n", 1)
+            .replacen("cfl = 0.4\n", "dt_max = 2e-4\n", 1)
+    };
+    let (straight, split, a, b) = straight_and_resumed("fines_still", still, 0.15, 0.3);
+    assert_eq!(
+        a.phases, b.phases,
+        "resumed bubble and fine state differs (flow off)"
+    );
+    assert!(last_row(&straight.join("bubbles.csv"))("fine_attachments") > 0.0);
+    let _ = std::fs::remove_dir_all(&straight);
+    let _ = std::fs::remove_dir_all(&split);
 }
 
 /// Both gas models in one bath, the continuum's held gas handed to

@@ -221,14 +221,15 @@ fn field_label(field: &str) -> String {
 
 /// Draws `fluid` as a PNG picture coloured by `spec.field` into `path`
 /// (3D: the mid-plane slab across `spec.view_axis`, 1.5 spacings thick).
-/// `discs`: (centre, radius, fill) of each bubble or fine, drawn over the
-/// particles at its radius in order (3D: those cutting the picture's slab).
+/// `discs`: (centre, radius, fill, dot) of each bubble or fine, drawn over
+/// the particles at its radius in order; 3D: a bubble's cut through the
+/// slab's mid-plane, a dot (a fine) whole when its centre is in the slab.
 pub fn write_snapshot<const D: usize>(
     path: &Path,
     fluid: &FluidSystem<D>,
     spec: &crate::scene::SnapshotSpec,
     default_field: &str,
-    discs: &[(sph_fluid::Vector<D>, Real, [u8; 3])],
+    discs: &[(sph_fluid::Vector<D>, Real, [u8; 3], bool)],
 ) -> Result<(), String> {
     let p = &fluid.particles;
     let dx = fluid.config.spacing;
@@ -265,9 +266,17 @@ pub fn write_snapshot<const D: usize>(
     };
     let discs: Vec<snapshot::Disc> = discs
         .iter()
-        .filter_map(|(x, r, fill)| {
-            // The bubble's cut through the slab's mid-plane.
+        .filter_map(|(x, r, fill, dot)| {
+            // The bubble's cut through the slab's mid-plane; a dot whole
+            // within the slab drawn (1.5 dx thick).
             let radius = match slab {
+                Some(a) if *dot => {
+                    if (x[a] - centre).abs() <= 0.75 * dx {
+                        *r
+                    } else {
+                        0.0
+                    }
+                }
                 Some(a) => {
                     let off = x[a] - centre;
                     (r * r - off * off).max(0.0).sqrt()
@@ -278,6 +287,7 @@ pub fn write_snapshot<const D: usize>(
                 centre: [x[u], x[v]],
                 radius,
                 fill: *fill,
+                outline: !*dot,
             })
         })
         .collect();

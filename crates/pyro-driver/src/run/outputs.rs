@@ -327,11 +327,13 @@ fn default_snapshot_field<const D: usize>(scheme: &Scheme<D>) -> &'static str {
     }
 }
 
-/// (centre, radius, fill) of every bubble and fine, for the snapshots:
+/// (centre, radius, fill, dot) of every bubble and fine, for the snapshots:
 /// bubbles at their radius, submerged white and foam yellow; fines over
 /// them as dots of at least 0.2 dx (a 0.5 mm fine is under a pixel),
 /// free grey and riding red.
-fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>, Real, [u8; 3])> {
+fn bubble_discs<const D: usize>(
+    scheme: &Scheme<D>,
+) -> Vec<(sph_fluid::Vector<D>, Real, [u8; 3], bool)> {
     #[cfg(feature = "bubbles")]
     if let Some(b) = scheme.get::<bubbles_dem::BubblePhase<D>>() {
         use crate::output::snapshot::{FINE_FILL, FOAM_FILL, RIDING_FINE_FILL, SUBMERGED_FILL};
@@ -341,7 +343,7 @@ fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>
             .map(|b| {
                 let foam = b.state == bubbles_dem::BubbleState::Foam;
                 let fill = if foam { FOAM_FILL } else { SUBMERGED_FILL };
-                (b.position, b.radius, fill)
+                (b.position, b.radius, fill, false)
             })
             .collect();
         if let Some(f) = b.fines() {
@@ -352,7 +354,7 @@ fn bubble_discs<const D: usize>(scheme: &Scheme<D>) -> Vec<(sph_fluid::Vector<D>
                 } else {
                     FINE_FILL
                 };
-                (f.position, dot, fill)
+                (f.position, dot, fill, true)
             }));
         }
         return discs;

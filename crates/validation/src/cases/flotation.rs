@@ -47,8 +47,11 @@ const TOL_ATTACHED: Real = 0.10;
 const METRIC_ENCOUNTERS: &str = "|encounters / fines within r_b + r_p of a path - 1|";
 /// Geometry only: fines at a strip's edge within one step's growth of it.
 const TOL_ENCOUNTERS: Real = 0.01;
-const METRIC_RELEASED: &str = "|released - attached| in fines once every bubble has burst";
-/// A count: exact.
+const METRIC_RELEASED: &str =
+    "fines that rode and are not free within 2 d_b of the surface once every bubble has burst";
+/// A count: a fine is let go where its bubble bursts, in the foam at the
+/// surface (its rim 1.5 d_b from its centre at most), and a neutral fine
+/// then sinks ~0.5 mm in the 0.1 s left.
 const TOL_RELEASED: Real = 0.0;
 const METRIC_LOADED: &str =
     "|u / u_T - 1|, u_T where drag balances buoyancy less the riding fines' weight (3D)";
@@ -453,6 +456,8 @@ fn cloud() -> Vec<Row> {
     // Each bubble's (height, radius, |slip|) as it rises, to the cloud's top.
     let mut tracks: Vec<Vec<(Real, Real, Real)>> = vec![Vec::new(); BUBBLES];
     let mut passed_at = None;
+    // Every fine that rode a bubble at the end of some step.
+    let mut rode: std::collections::BTreeSet<u64> = std::collections::BTreeSet::new();
     let mut result = Ok(());
     while sim.fluid.time < t_end && phase(&sim).counts().bursts < BUBBLES as u64 {
         if let Err(e) = sim.step() {
@@ -460,6 +465,14 @@ fn cloud() -> Vec<Row> {
             break;
         }
         let s = &sim;
+        if let Some(f) = phase(s).fines() {
+            rode.extend(
+                f.fines()
+                    .iter()
+                    .filter(|f| f.carrier.is_some())
+                    .map(|f| f.id),
+            );
+        }
         let bubbles = phase(s).bubbles();
         for b in bubbles {
             let k = (b.id - 1) as usize;
@@ -523,6 +536,18 @@ fn cloud() -> Vec<Row> {
         .unwrap_or_default();
     let (final_counts, riding) = end;
     let bursts = phase(&sim).counts().bursts;
+    let (astray, lowest) = phase(&sim).fines().map_or((usize::MAX, Real::NAN), |f| {
+        let rode: Vec<_> = f.fines().iter().filter(|f| rode.contains(&f.id)).collect();
+        let astray = rode
+            .iter()
+            .filter(|f| f.carrier.is_some() || (f.position[1] - DEPTH).abs() > 2.0 * BUBBLE_D)
+            .count();
+        let lowest = rode
+            .iter()
+            .map(|f| f.position[1])
+            .fold(Real::INFINITY, Real::min);
+        (astray, lowest)
+    });
     let (r_mid, slip_mid) = {
         let t = &tracks[0];
         let y = 0.5 * (CLOUD_LO[1] + CLOUD_HI[1]);
@@ -574,15 +599,17 @@ fn cloud() -> Vec<Row> {
             steps,
             wall,
             METRIC_RELEASED,
-            if bursts as usize == BUBBLES && riding == 0 {
-                (final_counts.releases as Real - final_counts.attachments as Real).abs()
+            if bursts as usize == BUBBLES && !rode.is_empty() {
+                astray as Real
             } else {
                 Real::INFINITY
             },
             TOL_RELEASED,
             format!(
-                "{bursts} of {BUBBLES} bubbles burst by t = {t_end} s; {} released of {} attached, {riding} riding",
-                final_counts.releases, final_counts.attachments
+                "{bursts} of {BUBBLES} bubbles burst by t = {t_end} s; {} released of {} attached, {riding} riding; of the {} that rode, {astray} astray, lowest at {lowest:.4} m (surface {DEPTH} m)",
+                final_counts.releases,
+                final_counts.attachments,
+                rode.len()
             ),
         ),
     ]

@@ -41,6 +41,8 @@ pub struct Disc {
     pub radius: f64,
     /// Fill colour.
     pub fill: [u8; 3],
+    /// Ringed in ink (a bubble); a dot (a fine) is all fill.
+    pub outline: bool,
 }
 
 /// Fill of a submerged bubble's disc.
@@ -491,11 +493,11 @@ fn draw_discs(c: &mut Canvas, s: &Snapshot, plot: &Rect) {
         if !(cx.is_finite() && cy.is_finite() && r.is_finite()) {
             continue;
         }
-        // A ring of ~1.5 px in ink around the fill; a dot of 3 px or less
-        // is all fill (all ink, it would show no colour).
+        // A ring of ~1.5 px in ink around the fill; a dot is all fill (a
+        // ring would leave a 2-3 px dot all ink).
         let outer2 = r * r;
-        let inner2 = if r > 3.0 {
-            (r - 1.5).powi(2)
+        let inner2 = if d.outline {
+            (r - 1.5).max(0.0).powi(2)
         } else {
             f64::INFINITY
         };
@@ -565,6 +567,7 @@ mod tests {
             centre: [0.15, 0.1],
             radius: 0.02,
             fill: FOAM_FILL,
+            outline: true,
         }];
         let s = Snapshot {
             discs: &discs,
