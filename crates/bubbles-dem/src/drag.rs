@@ -164,7 +164,19 @@ pub fn terminal_speed(
     radius: Real,
     dimension: usize,
 ) -> Real {
-    let buoyancy = liquid.density * liquid.gravity * sphere_volume(radius, dimension);
+    loaded_terminal_speed(closure, liquid, radius, dimension, 0.0)
+}
+
+/// The terminal rise speed of a bubble carrying a `load` (N, downward: the
+/// weight less buoyancy of the fines riding it), m/s; below the buoyancy.
+pub fn loaded_terminal_speed(
+    closure: &dyn DragClosure,
+    liquid: &Liquid,
+    radius: Real,
+    dimension: usize,
+    load: Real,
+) -> Real {
+    let buoyancy = liquid.density * liquid.gravity * sphere_volume(radius, dimension) - load;
     let excess = |u: Real| buoyancy - drag_per_slip(closure, liquid, radius, u, 1.0, dimension) * u;
     let (mut lo, mut hi) = (0.0, 1.0);
     while excess(hi) > 0.0 {

@@ -229,20 +229,27 @@ pub struct FineCounts {
     pub nucleations: u64,
 }
 
-/// What the checkpoint carries.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct FinesState<const D: usize> {
+/// The fines and what a step hands the next: all of it the checkpoint's.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct Cloud<const D: usize> {
     fines: Vec<Fine<D>>,
     counts: FineCounts,
-    draw_words: u128,
-    /// The last drift's record, still to be judged when the flow is off
-    /// (its drift closes the step there).
+    /// Free fines' positions at the start of the last drift (by index).
     start: Vec<Vector<D>>,
+    /// (id, centre) of every bubble at the start of the last drift.
     carriers_start: Vec<(u64, Vector<D>)>,
+    /// A drift has been recorded and not yet judged for encounters (with
+    /// the flow off the drift closes the step, so it crosses a checkpoint).
     drifted: bool,
 }
 
-/// The bath at a free fine.
+/// What the checkpoint carries.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct FinesState<const D: usize> {
+    cloud: Cloud<D>,
+    draw_words: u128,
+}
+
 /// The bath at a free fine, kernel-interpolated.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BathAt<const D: usize> {
@@ -265,15 +272,8 @@ pub struct BathAt<const D: usize> {
 /// The fines of a run, inside the bubble phase.
 pub struct Fines<const D: usize> {
     config: FinesConfig,
-    fines: Vec<Fine<D>>,
-    counts: FineCounts,
+    cloud: Cloud<D>,
     draws: ChaCha8Rng,
-    /// Free fines' positions at the start of the last drift (by index).
-    start: Vec<Vector<D>>,
-    /// (id, centre) of every bubble at the start of the last drift.
-    carriers_start: Vec<(u64, Vector<D>)>,
-    /// A drift has been recorded and not yet judged for encounters.
-    drifted: bool,
 }
 
 impl<const D: usize> Fines<D> {
@@ -309,17 +309,16 @@ impl<const D: usize> Fines<D> {
         Self {
             draws: ChaCha8Rng::seed_from_u64(seed ^ DRAW_STREAM),
             config,
-            fines,
-            counts: FineCounts::default(),
-            start: Vec::new(),
-            carriers_start: Vec::new(),
-            drifted: false,
+            cloud: Cloud {
+                fines,
+                ..Cloud::default()
+            },
         }
     }
 
     /// The fines.
     pub fn fines(&self) -> &[Fine<D>] {
-        &self.fines
+        &self.cloud.fines
     }
 
     /// The configuration.
@@ -329,18 +328,23 @@ impl<const D: usize> Fines<D> {
 
     /// The counts so far.
     pub fn counts(&self) -> FineCounts {
-        self.counts
+        self.cloud.counts
     }
 
     /// How many fines ride a bubble now.
     pub fn riding(&self) -> usize {
-        self.fines.iter().filter(|f| f.carrier.is_some()).count()
+        self.cloud
+            .fines
+            .iter()
+            .filter(|f| f.carrier.is_some())
+            .count()
     }
 
     /// Notes where the bubbles are before they drift.
     pub fn before_drift(&mut self, bubbles: &[Bubble<D>]) {
-        self.carriers_start.clear();
-        self.carriers_start
+        self.cloud.carriers_start.clear();
+        self.cloud
+            .carriers_start
             .extend(bubbles.iter().map(|b| (b.id, b.position)));
     }
 
@@ -355,9 +359,12 @@ impl<const D: usize> Fines<D> {
         dt: Real,
     ) {
         let radius = 0.5 * self.config.diameter;
-        self.start.clear();
-        self.start.extend(self.fines.iter().map(|f| f.position));
-        self.fines
+        self.cloud.start.clear();
+        self.cloud
+            .start
+            .extend(self.cloud.fines.iter().map(|f| f.position));
+        self.cloud
+            .fines
             .par_iter_mut()
             .with_min_len(GRAIN)
             .filter(|f| f.carrier.is_none())
@@ -386,7 +393,7 @@ impl<const D: usize> Fines<D> {
                 }
             });
         self.seat_riders(bubbles, &[], domain);
-        self.drifted = true;
+        self.cloud.drifted = true;
     }
 
     /// Puts each riding fine on its bubble (following `merged`, (absorbed
@@ -397,7 +404,7 @@ impl<const D: usize> Fines<D> {
         merged: &[(u64, u64)],
         domain: &Domain<D>,
     ) {
-        if !self.fines.iter().any(|f| f.carrier.is_some()) {
+        if !self.cloud.fines.iter().any(|f| f.carrier.is_some()) {
             return;
         }
         let index: HashMap<u64, usize> =
@@ -405,7 +412,7 @@ impl<const D: usize> Fines<D> {
         let into: HashMap<u64, u64> = merged.iter().copied().collect();
         let radius = 0.5 * self.config.diameter;
         let mut released = 0;
-        for f in &mut self.fines {
+        for f in &mut self.cloud.fines {
             let Some(mut id) = f.carrier else {
                 continue;
             };
@@ -433,7 +440,7 @@ impl<const D: usize> Fines<D> {
                 }
             }
         }
-        self.counts.releases += released;
+        self.cloud.counts.releases += released;
     }
 
     /// The fine `id`, if still free, rides `bubble` (born on it) with its
@@ -446,7 +453,7 @@ impl<const D: usize> Fines<D> {
             Vector::<D>::from_fn(|a, _| if a == D - 1 { -1.0 } else { 0.0 })
         };
         // Ids are 1..=count in order.
-        let Some(f) = self.fines.get_mut((id as usize).wrapping_sub(1)) else {
+        let Some(f) = self.cloud.fines.get_mut((id as usize).wrapping_sub(1)) else {
             return;
         };
         if f.id != id || f.carrier.is_some() {
@@ -457,14 +464,14 @@ impl<const D: usize> Fines<D> {
         f.position = bubble.position + seat * (bubble.radius + radius);
         domain.wrap(&mut f.position);
         f.velocity = bubble.velocity;
-        self.counts.nucleations += 1;
+        self.cloud.counts.nucleations += 1;
     }
 
     /// The fines `ids` have been judged as nucleation sites on their last
     /// sample (in id order, as `fines` holds them).
     pub fn judged(&mut self, ids: &[u64]) {
         for &id in ids {
-            if let Some(f) = self.fines.get_mut((id as usize).wrapping_sub(1))
+            if let Some(f) = self.cloud.fines.get_mut((id as usize).wrapping_sub(1))
                 && f.id == id
             {
                 f.nucleation_due = false;
@@ -475,12 +482,12 @@ impl<const D: usize> Fines<D> {
     /// The riding fines of each bubble (by position in `bubbles`).
     pub fn riders(&self, bubbles: &[Bubble<D>]) -> Vec<u32> {
         let mut count = vec![0; bubbles.len()];
-        if !self.fines.iter().any(|f| f.carrier.is_some()) {
+        if !self.cloud.fines.iter().any(|f| f.carrier.is_some()) {
             return count;
         }
         let index: HashMap<u64, usize> =
             bubbles.iter().enumerate().map(|(k, b)| (b.id, k)).collect();
-        for f in &self.fines {
+        for f in &self.cloud.fines {
             if let Some(k) = f.carrier.and_then(|id| index.get(&id)) {
                 count[*k] += 1;
             }
@@ -494,20 +501,22 @@ impl<const D: usize> Fines<D> {
     /// probability `efficiency[k]` E_a (E_c of bubble k). In fine order, so
     /// that the draws are the same on any thread count.
     pub fn encounter(&mut self, bubbles: &[Bubble<D>], efficiency: &[Real], domain: &Domain<D>) {
-        if !std::mem::take(&mut self.drifted) {
+        if !std::mem::take(&mut self.cloud.drifted) {
             return;
         }
-        let same = self.carriers_start.len() == bubbles.len()
+        let same = self.cloud.carriers_start.len() == bubbles.len()
             && self
+                .cloud
                 .carriers_start
                 .iter()
                 .zip(bubbles)
                 .all(|((id, _), b)| *id == b.id);
-        if !same || bubbles.is_empty() || self.start.len() != self.fines.len() {
+        if !same || bubbles.is_empty() || self.cloud.start.len() != self.cloud.fines.len() {
             return;
         }
         let radius = 0.5 * self.config.diameter;
         let moved: Vec<Vector<D>> = self
+            .cloud
             .carriers_start
             .iter()
             .zip(bubbles)
@@ -515,9 +524,10 @@ impl<const D: usize> Fines<D> {
             .collect();
         let bubble_reach = moved.iter().map(|d| d.norm()).fold(0.0, Real::max);
         let fine_reach = self
+            .cloud
             .fines
             .iter()
-            .zip(&self.start)
+            .zip(&self.cloud.start)
             .filter(|(f, _)| f.carrier.is_none())
             .map(|(f, x0)| domain.displacement(&f.position, x0).norm())
             .fold(0.0, Real::max);
@@ -526,9 +536,10 @@ impl<const D: usize> Fines<D> {
         let centres: Vec<Vector<D>> = bubbles.iter().map(|b| b.position).collect();
         let grid = CellGrid::build(domain, cell, &centres, |k| bubbles[k].state.in_bath());
         let hits: Vec<Option<(usize, Vector<D>)>> = self
+            .cloud
             .fines
             .par_iter()
-            .zip(self.start.par_iter())
+            .zip(self.cloud.start.par_iter())
             .with_min_len(GRAIN)
             .map(|(f, x0)| {
                 if f.carrier.is_some() {
@@ -552,11 +563,11 @@ impl<const D: usize> Fines<D> {
             })
             .collect();
         let p_attach = self.config.attachment_probability;
-        for (f, hit) in self.fines.iter_mut().zip(hits) {
+        for (f, hit) in self.cloud.fines.iter_mut().zip(hits) {
             let Some((k, seat)) = hit else {
                 continue;
             };
-            self.counts.encounters += 1;
+            self.cloud.counts.encounters += 1;
             let u: Real = self.draws.random();
             if u < efficiency.get(k).copied().unwrap_or(0.0) * p_attach {
                 let b = &bubbles[k];
@@ -565,7 +576,7 @@ impl<const D: usize> Fines<D> {
                 f.position = b.position + seat * (b.radius + radius);
                 domain.wrap(&mut f.position);
                 f.velocity = b.velocity;
-                self.counts.attachments += 1;
+                self.cloud.counts.attachments += 1;
             }
         }
     }
@@ -576,7 +587,7 @@ impl<const D: usize> Fines<D> {
     /// `FINE_SKIN` h since the last sample. Out of the bath's reach a fine
     /// falls freely.
     pub fn relax(&mut self, ctx: &StepContext<D>, gravity: &Vector<D>, dt: Real) {
-        if dt <= 0.0 || self.fines.iter().all(|f| f.carrier.is_some()) {
+        if dt <= 0.0 || self.cloud.fines.iter().all(|f| f.carrier.is_some()) {
             return;
         }
         let p = ctx.particles;
@@ -586,13 +597,17 @@ impl<const D: usize> Fines<D> {
         // motion at a fine (the fastest anywhere, a splash at 1.2 m/s in
         // the 2D scene, made every fine sample 3x as often).
         let skin = FINE_SKIN * h;
-        for f in self.fines.iter_mut().filter(|f| f.carrier.is_none()) {
+        for f in self.cloud.fines.iter_mut().filter(|f| f.carrier.is_none()) {
             let bath = f.bath.map_or(0.0, |b| b.fastest);
             f.travel += (f.velocity.norm() + bath) * dt;
             f.age += dt;
         }
         let due = |f: &Fine<D>| f.travel > skin || f.age > FINE_MAX_AGE;
-        let stale = self.fines.iter().any(|f| f.carrier.is_none() && due(f));
+        let stale = self
+            .cloud
+            .fines
+            .iter()
+            .any(|f| f.carrier.is_none() && due(f));
         let grid = if stale {
             particle_grid(p, domain, support_of(h))
         } else {
@@ -653,7 +668,8 @@ impl<const D: usize> Fines<D> {
                 }
             })
         };
-        self.fines
+        self.cloud
+            .fines
             .par_iter_mut()
             .with_min_len(GRAIN)
             .filter(|f| f.carrier.is_none())
@@ -687,30 +703,22 @@ impl<const D: usize> Fines<D> {
     /// The state for a checkpoint.
     pub fn save(&self) -> FinesState<D> {
         FinesState {
-            fines: self.fines.clone(),
-            counts: self.counts,
+            cloud: self.cloud.clone(),
             draw_words: self.draws.get_word_pos(),
-            start: self.start.clone(),
-            carriers_start: self.carriers_start.clone(),
-            drifted: self.drifted,
         }
     }
 
     /// Restores what `save` wrote; refuses one of another cloud.
     pub fn load(&mut self, state: FinesState<D>) -> Result<(), String> {
-        if state.fines.len() != self.config.count {
+        if state.cloud.fines.len() != self.config.count {
             return Err(format!(
                 "the checkpoint holds {} fines, the scene {}",
-                state.fines.len(),
+                state.cloud.fines.len(),
                 self.config.count
             ));
         }
-        self.fines = state.fines;
-        self.counts = state.counts;
+        self.cloud = state.cloud;
         self.draws.set_word_pos(state.draw_words);
-        self.start = state.start;
-        self.carriers_start = state.carriers_start;
-        self.drifted = state.drifted;
         Ok(())
     }
 
@@ -723,6 +731,7 @@ impl<const D: usize> Fines<D> {
         columns.push("carrier (bubble id, 0 free)".to_owned());
         columns.push("diameter [m]".to_owned());
         let rows = self
+            .cloud
             .fines
             .iter()
             .map(|f| {

@@ -27,7 +27,7 @@ use crate::cases::bubbles::{MU, P_AMBIENT, RHO, SIGMA, T_GAS};
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
-use bubbles_dem::drag::{Liquid, drag_per_slip, sphere_volume};
+use bubbles_dem::drag::{Liquid, loaded_terminal_speed};
 use bubbles_dem::fines::collision_efficiency;
 use bubbles_dem::{BubblePhase, DragLaw};
 use sph_fluid::{Real, Scheme, Vector};
@@ -228,20 +228,7 @@ fn loaded_rise() -> Row {
         gravity: 9.81,
     };
     let closure = DragLaw::default().closure();
-    let lift = |load: Real| {
-        let buoyancy = liquid.density * 9.81 * sphere_volume(b.radius, 3) - load;
-        let excess = |u: Real| buoyancy - drag_per_slip(closure, &liquid, b.radius, u, 1.0, 3) * u;
-        let (mut lo, mut hi) = (0.0, 1.0);
-        for _ in 0..100 {
-            let mid = 0.5 * (lo + hi);
-            if excess(mid) > 0.0 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        0.5 * (lo + hi)
-    };
+    let lift = |load: Real| loaded_terminal_speed(closure, &liquid, b.radius, 3, load);
     let weight = riders as Real * fines.volume() * (fines.density - liquid.density) * 9.81;
     let (loaded, free) = (lift(weight), lift(0.0));
     let u = b.slip.norm();
