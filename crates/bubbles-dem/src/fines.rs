@@ -243,6 +243,31 @@ struct Cloud<const D: usize> {
     drifted: bool,
 }
 
+impl<const D: usize> Cloud<D> {
+    /// The fine of `id` (ids are 1..=count, in order).
+    fn fine_mut(&mut self, id: u64) -> Option<&mut Fine<D>> {
+        self.fines
+            .get_mut((id as usize).wrapping_sub(1))
+            .filter(|f| f.id == id)
+    }
+}
+
+/// Puts fine `f` (radius `radius`, m) on `bubble`'s surface along the
+/// unit vector `seat` from its centre, moving with it.
+fn ride<const D: usize>(
+    f: &mut Fine<D>,
+    bubble: &Bubble<D>,
+    seat: Vector<D>,
+    radius: Real,
+    domain: &Domain<D>,
+) {
+    f.carrier = Some(bubble.id);
+    f.seat = seat;
+    f.position = bubble.position + seat * (bubble.radius + radius);
+    domain.wrap(&mut f.position);
+    f.velocity = bubble.velocity;
+}
+
 /// What the checkpoint carries.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FinesState<const D: usize> {
@@ -425,13 +450,7 @@ impl<const D: usize> Fines<D> {
                 }
             }
             match index.get(&id) {
-                Some(&k) => {
-                    let b = &bubbles[k];
-                    f.carrier = Some(id);
-                    f.position = b.position + f.seat * (b.radius + radius);
-                    domain.wrap(&mut f.position);
-                    f.velocity = b.velocity;
-                }
+                Some(&k) => ride(f, &bubbles[k], f.seat, radius, domain),
                 None => {
                     f.carrier = None;
                     // Its last sample is from before it was caught.
@@ -452,18 +471,13 @@ impl<const D: usize> Fines<D> {
         } else {
             Vector::<D>::from_fn(|a, _| if a == D - 1 { -1.0 } else { 0.0 })
         };
-        // Ids are 1..=count in order.
-        let Some(f) = self.cloud.fines.get_mut((id as usize).wrapping_sub(1)) else {
+        let Some(f) = self.cloud.fine_mut(id) else {
             return;
         };
-        if f.id != id || f.carrier.is_some() {
+        if f.carrier.is_some() {
             return;
         }
-        f.carrier = Some(bubble.id);
-        f.seat = seat;
-        f.position = bubble.position + seat * (bubble.radius + radius);
-        domain.wrap(&mut f.position);
-        f.velocity = bubble.velocity;
+        ride(f, bubble, seat, radius, domain);
         self.cloud.counts.nucleations += 1;
     }
 
@@ -471,9 +485,7 @@ impl<const D: usize> Fines<D> {
     /// sample (in id order, as `fines` holds them).
     pub fn judged(&mut self, ids: &[u64]) {
         for &id in ids {
-            if let Some(f) = self.cloud.fines.get_mut((id as usize).wrapping_sub(1))
-                && f.id == id
-            {
+            if let Some(f) = self.cloud.fine_mut(id) {
                 f.nucleation_due = false;
             }
         }
@@ -570,12 +582,7 @@ impl<const D: usize> Fines<D> {
             self.cloud.counts.encounters += 1;
             let u: Real = self.draws.random();
             if u < efficiency.get(k).copied().unwrap_or(0.0) * p_attach {
-                let b = &bubbles[k];
-                f.carrier = Some(b.id);
-                f.seat = seat;
-                f.position = b.position + seat * (b.radius + radius);
-                domain.wrap(&mut f.position);
-                f.velocity = b.velocity;
+                ride(f, &bubbles[k], seat, radius, domain);
                 self.cloud.counts.attachments += 1;
             }
         }

@@ -112,7 +112,7 @@ pub(crate) const P_AMBIENT: Real = 101_325.0;
 
 /// The `[[material]]` table of the slag of the reference data, at
 /// `sound_speed` (m/s), with `extra` keys (each line ending in a newline).
-fn slag_material(sound_speed: Real, extra: &str) -> String {
+pub(crate) fn slag_material(sound_speed: Real, extra: &str) -> String {
     format!(
         "[[material]]\nname = \"slag\"\ndensity = {RHO}\nviscosity = {MU}\nsound_speed = {sound_speed}\n{extra}"
     )

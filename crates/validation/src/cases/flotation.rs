@@ -23,7 +23,7 @@
 //! attach: E_c scales as (d_p / d_b)^2; the case checks the mechanics of
 //! the model, not its physics) at E_a = 0.5.
 
-use crate::cases::bubbles::{MU, P_AMBIENT, RHO, SIGMA, T_GAS};
+use crate::cases::bubbles::{MU, P_AMBIENT, RHO, SIGMA, T_GAS, slag_material};
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
@@ -102,12 +102,7 @@ count = {FINES}
 lo = [{}, {}]
 hi = [{}, {}]
 attachment_probability = {E_A}
-[[material]]
-name = "slag"
-density = {RHO}
-viscosity = {MU}
-sound_speed = 20.0
-[[fluid_block]]
+{slag}[[fluid_block]]
 material = "slag"
 lo = [0.0, 0.0]
 hi = [{WIDTH}, {DEPTH}]
@@ -119,7 +114,8 @@ hi = [{WIDTH}, {top}]
         CLOUD_LO[1],
         CLOUD_HI[0],
         CLOUD_HI[1],
-        top = DEPTH + 0.03
+        top = DEPTH + 0.03,
+        slag = slag_material(20.0, ""),
     )
 }
 
@@ -148,19 +144,15 @@ count = 3000
 lo = [0.014, 0.014, 0.015]
 hi = [0.026, 0.026, 0.035]
 attachment_probability = 1.0
-[[material]]
-name = "slag"
-density = {RHO}
-viscosity = {MU}
-sound_speed = 20.0
-[[fluid_block]]
+{slag}[[fluid_block]]
 material = "slag"
 lo = [0.0, 0.0, 0.0]
 hi = [0.04, 0.04, {LOADED_DEPTH}]
 [tank]
 lo = [0.0, 0.0, 0.0]
 hi = [0.04, 0.04, 0.1]
-"#
+"#,
+        slag = slag_material(20.0, ""),
     )
 }
 
@@ -313,14 +305,7 @@ count = 200
 lo = [0.01, {}]
 hi = [0.05, {}]
 attachment_probability = 1.0
-[[material]]
-name = "slag"
-density = {RHO}
-viscosity = {MU}
-sound_speed = 20.0
-gas_diffusivity = 1e-9
-solubility = {{ law = "henry", constant = {henry} }}
-[[fluid_block]]
+{slag}[[fluid_block]]
 material = "slag"
 lo = [0.0, 0.0]
 hi = [0.06, {FINE_BATH}]
@@ -331,7 +316,13 @@ hi = [0.06, 0.08]
 "#,
         BAND[0],
         BAND[1],
-        henry = 1.0 / P_AMBIENT,
+        slag = slag_material(
+            20.0,
+            &format!(
+                "gas_diffusivity = 1e-9\nsolubility = {{ law = \"henry\", constant = {} }}\n",
+                1.0 / P_AMBIENT
+            )
+        ),
     )
 }
 
