@@ -105,7 +105,7 @@ fn run(quick: bool) -> Vec<Row> {
     ));
     rows.extend(labelled(
         "rho_p / rho_f = 0.1",
-        super::pellet_float::floating(CASE.name, 586.0, 0.015),
+        super::pellet_float::floating(CASE.name, 586.0, 0.015, (0.9, 1.2)),
     ));
     rows.extend(sinking_pellet());
     rows.extend(labelled(

@@ -72,6 +72,8 @@ fn scene(end: Real) -> String {
          [bubbles]\nfoam_lifetime = 0.05\nlifetime_distribution = \"fixed\"\n\
          [bubbles.from_continuum]\ndiameter = 0.005"
     );
+    // c0 12 m/s: 15x sqrt(g H) of the 60 mm bath and ~50x its bubbles'
+    // rise; 40 % fewer steps than slag_bath's 20 m/s.
     slag_bath(
         "gas_handover",
         DX,
@@ -83,6 +85,7 @@ fn scene(end: Real) -> String {
         "gas_fraction = 0.29",
         "",
     )
+    .replace("sound_speed = 20.0", "sound_speed = 12.0")
 }
 
 /// Cumulative vented gas, continuum and bursts, mol/m.

@@ -231,9 +231,10 @@ const TOLERANCE_PLUME: f64 = 1.0;
 fn run_plume(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
     let diameter = 0.02;
-    // The quick ladder stops at 0.6 s (the lift criterion is the same; with
-    // Wendland C2 the ball has risen ~6x that by 1 s).
-    let t_end = if quick { 0.6 } else { 1.0 };
+    // The quick ladder stops at 0.4 s (the lift criterion is the same; the
+    // ball had risen 13 mm by 0.3 s, 22 mm by 0.4 s and 44 mm by 0.6 s,
+    // measured).
+    let t_end = if quick { 0.4 } else { 1.0 };
     let base = util::pellet_tank_2d(
         "gas_plume",
         dx,

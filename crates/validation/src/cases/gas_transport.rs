@@ -267,22 +267,25 @@ fn level(sim: &Scheme<2>, width: f64, dx: f64) -> f64 {
     middle.iter().sum::<f64>() / middle.len() as f64
 }
 
-fn run_level(_quick: bool) -> Vec<Row> {
+fn run_level(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
     let width = 0.1;
     let depth = 0.1;
-    // 0.5 s of a uniform source in the whole bath, gas held (slip 1e-9
-    // m/s, vent off), then 0.3 s to settle.
-    let rate = 0.012;
+    // A uniform source in the whole bath, gas held (slip 1e-9 m/s, vent
+    // off), then time to settle: 0.5 s of it and 0.3 s (full ladder), or
+    // the same gas in 0.25 s and 0.15 s (quick). At dx = 5 mm the rise was
+    // 9.5 % over V/A: the coarse rung is not in the asymptotic range.
+    let (source_end, end) = if quick { (0.25, 0.4) } else { (0.5, 0.8) };
+    let rate = 0.006 / source_end;
     let gas = format!(
         "[gas]\nclosure = \"constant_slip\"\nrise_speed = 1e-9\ntemperature = 1773.0\nvent = false\n\
-         [[gas_source]]\nlo = [0.0, 0.0]\nhi = [{width}, {depth}]\nrate = RATE\nend = 0.5"
+         [[gas_source]]\nlo = [0.0, 0.0]\nhi = [{width}, {depth}]\nrate = RATE\nend = {source_end}"
     );
     let src = slag_bath(
         "gas_level",
         dx,
         0.5,
-        0.8,
+        end,
         [width, depth],
         [width, 0.15],
         &gas,
@@ -297,7 +300,7 @@ fn run_level(_quick: bool) -> Vec<Row> {
         let mut sim =
             util::initialised::<2>(&src.replace("RATE", &rate.to_string()), "gas_level.toml")?;
         let h0 = level(&sim, width, dx);
-        util::run_until(&mut sim, 0.8, |_| {})?;
+        util::run_until(&mut sim, end, |_| {})?;
         Ok((level(&sim, width, dx) - h0, sim))
     };
     let (with_gas, control) = match (run(rate), run(0.0)) {
@@ -331,7 +334,7 @@ fn run_level(_quick: bool) -> Vec<Row> {
         (rise - expected).abs() / expected,
         TOLERANCE_LEVEL,
         format!(
-            "{depth} m deep, {width} m wide still slag bath, {rate} mol/(s m) for 0.5 s spread over it, held; \
+            "{depth} m deep, {width} m wide still slag bath, {rate} mol/(s m) for {source_end} s spread over it, held; \
              top-row rise {:.3} mm (less {:.3} mm of settling without gas) against (1 - dx/2D) V/A = {:.3} mm ({:.1} dx)",
             1e3 * rise,
             1e3 * control,

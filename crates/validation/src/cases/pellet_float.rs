@@ -47,12 +47,18 @@ pub const CASE_RISE: Case = Case {
 const METRIC_F: &str = "|submerged fraction - rho_p/rho_f|";
 
 fn run_float(quick: bool) -> Vec<Row> {
-    // The quick ladder floats the paper's light pellet; the full one also
-    // a half-density one (the draft is linear in the density ratio).
-    let densities: &[f64] = if quick { &[1860.0] } else { &[1860.0, 2930.0] };
+    // The quick ladder floats the paper's light pellet, averaged over
+    // 0.4-0.6 s (it is released at its draft; its error was 4.7e-4 over
+    // 0.9-1.2 s, measured); the full one also a half-density one (the
+    // draft is linear in the density ratio), over 0.9-1.2 s.
+    let (densities, window): (&[f64], _) = if quick {
+        (&[1860.0], (0.4, 0.6))
+    } else {
+        (&[1860.0, 2930.0], (0.9, 1.2))
+    };
     densities
         .iter()
-        .flat_map(|&rho_p| floating(CASE_FLOAT.name, rho_p, 0.0125))
+        .flat_map(|&rho_p| floating(CASE_FLOAT.name, rho_p, 0.0125, window))
         .collect()
 }
 
@@ -60,8 +66,9 @@ fn run_float(quick: bool) -> Vec<Row> {
 /// a bath of 5860 kg/m^3 (dx = 2.5 mm): its submerged fraction against
 /// rho_p / rho_f, within 0.03 once the slab is at least 10 particles tall
 /// (the issue's criterion), within dx / (2 half_h) below that (the surface
-/// is resolved to about a particle). Rows named `name`.
-pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
+/// is resolved to about a particle), averaged over the `(from, end)`
+/// window of time, s. Rows named `name`.
+pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64, (from, end): (f64, f64)) -> Vec<Row> {
     let dx = 0.0025;
     let half_w = 0.03;
     let rho_f = 5860.0;
@@ -82,7 +89,7 @@ pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
             (rho_f, 0.2, 12.0),
             rho_p,
             &pellet,
-            1.2,
+            end,
             1.3,
         );
         let tolerance = if 2.0 * half_h >= 10.0 * dx - 1e-12 {
@@ -99,9 +106,9 @@ pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
             return vec![failed(name, dx, METRIC_F, tolerance, e.to_string())];
         }
         let (mut sum, mut n, mut k) = (0.0, 0usize, 0u64);
-        let r = util::run_until(&mut sim, 1.2, |sim| {
+        let r = util::run_until(&mut sim, end, |sim| {
             k += 1;
-            if sim.fluid.time < 0.9 || !k.is_multiple_of(10) {
+            if sim.fluid.time < from || !k.is_multiple_of(10) {
                 return;
             }
             let p = &sim.fluid.particles;
@@ -150,7 +157,7 @@ pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64) -> Vec<Row> {
             (fraction - s).abs(),
             tolerance,
             format!(
-                "rho_p/rho_f = {s:.3}: measured {fraction:.3} (mean of {n} samples, t 0.9-1.2 s); \
+                "rho_p/rho_f = {s:.3}: measured {fraction:.3} (mean of {n} samples, t {from}-{end} s); \
                  tilt at the end {tilt:.2e} rad; H = {:.0} dx",
                 2.0 * half_h / dx
             ),
