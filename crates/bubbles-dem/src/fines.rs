@@ -18,8 +18,13 @@
 //! u, f and phi held, so a fine whose response time is 1e-5 s needs no
 //! smaller step: v relaxes to u plus its settling velocity. (A fine lighter
 //! than the bath floats where phi = rho_p / rho_l.) Walls push it out, and
-//! take its velocity into them; pellets do not yet (a fine inside one finds
-//! no bath and falls through it).
+//! take its velocity into them. So do pellets, seen through their SPH
+//! particles: the pellets' share s of the kernel sum at a fine is 1/2 on a
+//! pellet's surface, and a sample that finds the fine's surface past it
+//! (s - 1/2) / |grad s| + r_p > 0 moves it out along -grad s by that much
+//! (case flotation_2d: fines settling onto a fixed plate rest on it, the
+//! deepest 0.02 dx in). A fine placed deep inside a pellet, out of the
+//! bath's reach, moves with the pellet.
 //!
 //! The encounter: the bubbles are under the bath's spacing too, so the
 //! bath does not resolve the flow around them. A fine's path relative to
@@ -289,9 +294,62 @@ pub struct BathAt<const D: usize> {
     /// The fine's response time there at its slip then, s (its drag
     /// factor f changes little once it has relaxed to its settling).
     pub response_time: Real,
-    /// The fastest of the bath particles sampled, m/s: how fast the bath
-    /// there moves away from the sample.
+    /// The fastest of the bath and pellet particles sampled, m/s: how fast
+    /// they there move away from the sample.
     pub fastest: Real,
+    /// The pellets in reach (none: no pellet particle within the support).
+    pub solid: Option<SolidAt<D>>,
+}
+
+impl<const D: usize> BathAt<D> {
+    /// Whether any liquid was in reach (a fine deep inside a pellet, out of
+    /// the bath's reach, has none: it moves with the pellet).
+    pub fn has_liquid(&self) -> bool {
+        self.liquid_density > 0.0
+    }
+}
+
+/// The pellets at a fine, from their SPH particles: the share s of the
+/// kernel sum that is a pellet's, 1/2 on its surface (the particles sit
+/// dx/2 inside it, the bath's dx/2 outside), and its gradient, which points
+/// into the pellet.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SolidAt<const D: usize> {
+    /// s, in [0, 1].
+    pub share: Real,
+    /// grad s, 1/m.
+    pub share_gradient: Vector<D>,
+    /// The pellet particles' kernel-weighted velocity, m/s.
+    pub velocity: Vector<D>,
+}
+
+impl<const D: usize> SolidAt<D> {
+    /// How deep a sphere of `radius` there is inside the pellet, m, from the
+    /// share's first-order distance to 1/2 (negative: clear of it), and the
+    /// outward normal; none where the share is flat (deep inside).
+    pub fn overlap(&self, radius: Real) -> Option<(Real, Vector<D>)> {
+        let g = self.share_gradient.norm();
+        (g > 0.0).then(|| ((self.share - 0.5) / g + radius, -self.share_gradient / g))
+    }
+}
+
+/// Moves a fine whose fresh sample finds it inside a pellet out along the
+/// share's gradient to the surface, and takes its velocity into the pellet
+/// (the pellet's own velocity there kept); the next step samples it anew.
+fn push_out_of_pellet<const D: usize>(f: &mut Fine<D>, radius: Real, domain: &Domain<D>) {
+    let Some(solid) = f.bath.and_then(|at| at.solid) else {
+        return;
+    };
+    let Some((depth, n)) = solid.overlap(radius).filter(|&(depth, _)| depth > 0.0) else {
+        return;
+    };
+    f.position += n * depth;
+    domain.wrap(&mut f.position);
+    let into = (f.velocity - solid.velocity).dot(&n);
+    if into < 0.0 {
+        f.velocity -= n * into;
+    }
+    f.travel = Real::INFINITY;
 }
 
 /// The fines of a run, inside the bubble phase.
@@ -592,7 +650,10 @@ impl<const D: usize> Fines<D> {
     /// solution of their equation with the bath held): the bath is sampled
     /// anew at a fine once it and the particles may have moved apart by
     /// `FINE_SKIN` h since the last sample. Out of the bath's reach a fine
-    /// falls freely.
+    /// falls freely. A pellet pushes a fine out when a sample finds it
+    /// inside (its share of the kernel sum past 1/2 at the fine's surface),
+    /// taking the fine's velocity into it; a fine deep inside one, out of
+    /// the bath's reach (placed there), moves with it.
     pub fn relax(&mut self, ctx: &StepContext<D>, gravity: &Vector<D>, dt: Real) {
         if dt <= 0.0 || self.cloud.fines.iter().all(|f| f.carrier.is_some()) {
             return;
@@ -623,6 +684,7 @@ impl<const D: usize> Fines<D> {
         let viscosities = ctx.viscosities();
         let eps = p.scalar(GAS_FRACTION_FIELD);
         let config = &self.config;
+        let radius = 0.5 * config.diameter;
         let kernel = Kernel::<WendlandC2, D>::new(h);
         let support_squared = kernel.support().powi(2);
         // One pass over the particles near the fine, every field at once
@@ -636,23 +698,62 @@ impl<const D: usize> Fines<D> {
                 kernel_sum: 0.0,
                 response_time: 0.0,
                 fastest: 0.0,
+                solid: None,
             };
             let mut fluid = 0.0;
+            // The pellets' kernel sum S, its gradient, their velocity, and
+            // the gradient of the whole sum K (for grad (S / K)).
+            let (mut solid, mut solid_gradient, mut solid_velocity, mut sum_gradient) = (
+                0.0,
+                Vector::<D>::zeros(),
+                Vector::<D>::zeros(),
+                Vector::<D>::zeros(),
+            );
             grid.for_each_near(domain, x, |a| {
-                let r2 = domain.displacement(x, &p.position[a]).norm_squared();
+                let r = domain.displacement(x, &p.position[a]);
+                let r2 = r.norm_squared();
                 if r2 >= support_squared {
                     return;
                 }
-                let vw = p.mass[a] / p.density[a] * kernel.w(r2.sqrt());
+                let volume = p.mass[a] / p.density[a];
+                let vw = volume * kernel.w(r2.sqrt());
                 at.kernel_sum += vw;
-                if p.kind[a] == ParticleKind::Fluid && vw > 0.0 {
-                    fluid += vw;
-                    at.velocity += p.velocity[a] * vw;
-                    at.liquid_density += vw * sph_fluid::liquid_density(p.density[a], eps, a);
-                    at.viscosity += vw * viscosities.get(a);
-                    at.fastest = at.fastest.max(p.velocity[a].norm_squared());
+                match p.kind[a] {
+                    ParticleKind::Fluid if vw > 0.0 => {
+                        fluid += vw;
+                        at.velocity += p.velocity[a] * vw;
+                        at.liquid_density += vw * sph_fluid::liquid_density(p.density[a], eps, a);
+                        at.viscosity += vw * viscosities.get(a);
+                        at.fastest = at.fastest.max(p.velocity[a].norm_squared());
+                    }
+                    ParticleKind::Rigid => {
+                        let vg = kernel.grad(&r) * volume;
+                        solid += vw;
+                        solid_gradient += vg;
+                        solid_velocity += p.wall_velocity[a] * vw;
+                        at.fastest = at.fastest.max(p.wall_velocity[a].norm_squared());
+                    }
+                    _ => {}
+                }
+                sum_gradient += kernel.grad(&r) * volume;
+            });
+            let solid = (solid > 0.0).then(|| {
+                let k = at.kernel_sum;
+                SolidAt {
+                    share: (solid / k).clamp(0.0, 1.0),
+                    share_gradient: (solid_gradient * k - sum_gradient * solid) / (k * k),
+                    velocity: solid_velocity / solid,
                 }
             });
+            if fluid <= 0.0 {
+                // Deep inside a pellet: it carries the fine.
+                return solid.map(|s| BathAt {
+                    velocity: s.velocity,
+                    fastest: at.fastest.sqrt(),
+                    solid: Some(s),
+                    ..at
+                });
+            }
             (fluid > 0.0).then(|| {
                 let velocity = at.velocity / fluid;
                 let liquid_density = at.liquid_density / fluid;
@@ -672,6 +773,7 @@ impl<const D: usize> Fines<D> {
                         slip,
                     ),
                     fastest: at.fastest.sqrt(),
+                    solid,
                 }
             })
         };
@@ -686,9 +788,11 @@ impl<const D: usize> Fines<D> {
                     f.travel = 0.0;
                     f.age = 0.0;
                     f.nucleation_due = true;
+                    push_out_of_pellet(f, radius, domain);
                 }
                 match f.bath {
                     None => f.velocity += gravity * dt,
+                    Some(at) if !at.has_liquid() => f.velocity = at.velocity,
                     Some(at) => {
                         let phi = at.kernel_sum;
                         let rho = at.liquid_density;
@@ -863,6 +967,32 @@ mod tests {
                 .all(|f| (0..2).all(|k| (0.0..=0.1).contains(&f.position[k])))
         );
         assert_ne!(a.fines(), Fines::<2>::new(config(), 8).fines());
+    }
+
+    #[test]
+    fn a_pellets_share_past_one_half_gives_the_depth_and_the_outward_normal() {
+        // s = 1/2 - 40 (y - y_surface): 0.6 at 2.5 mm under the surface.
+        let solid = SolidAt::<2> {
+            share: 0.6,
+            share_gradient: Vector::<2>::new(0.0, -40.0),
+            velocity: Vector::<2>::zeros(),
+        };
+        let (depth, n) = solid.overlap(5e-4).expect("a gradient");
+        assert!((depth - (0.1 / 40.0 + 5e-4)).abs() < 1e-15, "{depth}");
+        assert_eq!(n, Vector::<2>::new(0.0, 1.0));
+        // Clear of it by more than the radius: negative.
+        let clear = SolidAt::<2> {
+            share: 0.1,
+            ..solid
+        };
+        assert!(clear.overlap(5e-4).expect("a gradient").0 < 0.0);
+        // Deep inside, flat: no direction to leave by.
+        let deep = SolidAt::<2> {
+            share: 1.0,
+            share_gradient: Vector::<2>::zeros(),
+            ..solid
+        };
+        assert!(deep.overlap(5e-4).is_none());
     }
 
     #[test]

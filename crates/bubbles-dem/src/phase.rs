@@ -1319,7 +1319,10 @@ impl<const D: usize> BubblePhase<D> {
             let r_p = 0.5 * fines.config().diameter;
             self.fines_judged.clear();
             for f in fines.fines() {
-                if f.carrier.is_some() || f.bath.is_none() || !f.nucleation_due {
+                if f.carrier.is_some()
+                    || f.bath.is_none_or(|b| !b.has_liquid())
+                    || !f.nucleation_due
+                {
                     continue;
                 }
                 // Judged once a sample: the bath there changes as it moves.

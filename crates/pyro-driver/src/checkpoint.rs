@@ -13,7 +13,8 @@ const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 4: the gas ledger's hand-over, initial and fixed terms, the bubbles'
 //    from-continuum ledger and hand-over count.
 // 5: the bubbles' fines.
-const FORMAT: u32 = 5;
+// 6: the pellets at a fine in its bath sample.
+const FORMAT: u32 = 6;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.

@@ -256,7 +256,140 @@ fn run(_quick: bool) -> Vec<Row> {
     let mut rows = cloud();
     rows.push(loaded_rise());
     rows.extend(nucleation_on_fines());
+    rows.extend(fines_on_a_plate());
     rows
+}
+
+const METRIC_INSIDE: &str = "deepest fine inside a fixed plate, (top + r_p - y) / dx, at any step";
+/// A sample pushes a fine out to the pellet's share of 1/2; between
+/// samples a settling fine moves at most FINE_SKIN h = 0.13 dx; the share's
+/// first-order distance to its contour is off by ~0.1 dx on a lattice.
+const TOL_INSIDE: Real = 0.25;
+const METRIC_LANDED: &str = "fines over the plate not resting on it at the end";
+const TOL_LANDED: Real = 0.0;
+/// The plate's top, m, and its half width.
+const PLATE_TOP: Real = 0.036;
+const PLATE_HALF_W: Real = 0.03;
+
+/// Heavy fines settling in a still bath (flow off) onto a fixed plate
+/// (a prescribed pellet at rest, 60 x 12 mm): none may sink into it, and
+/// each comes to rest on its top, r_p above the plate's sampled surface.
+/// Without the pellet's push they fell through it (a fine inside a pellet
+/// found no bath and fell freely).
+fn fines_on_a_plate() -> Vec<Row> {
+    let name = CASE.name;
+    let (d, rho_p) = (0.001, HEAVY);
+    let src = format!(
+        r#"name = "fines_on_a_plate"
+dimension = 2
+[particles]
+spacing = {DX}
+[physics]
+flow = false
+gravity = [0.0, -9.81]
+[time]
+end = 2.0
+dt_max = 2e-3
+[bubbles]
+temperature = {T_GAS}
+surface_tension = {SIGMA}
+ambient_pressure = {P_AMBIENT}
+[bubbles.fines]
+diameter = {d}
+density = {rho_p}
+count = 400
+lo = [0.035, 0.04]
+hi = [0.085, 0.05]
+attachment_probability = 1.0
+{slag}[[material]]
+name = "steel"
+density = 7800.0
+sound_speed = 20.0
+[[pellet]]
+material = "steel"
+shape = {{ kind = "cuboid", half_extents = [{PLATE_HALF_W}, 0.006] }}
+position = [0.06, {}]
+motion = "prescribed"
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.12, 0.08]
+[tank]
+lo = [0.0, 0.0]
+hi = [0.12, 0.1]
+"#,
+        PLATE_TOP - 0.006,
+        slag = slag_material(20.0, ""),
+    );
+    let started = Instant::now();
+    let mut sim = match util::initialised::<2>(&src, "fines_on_a_plate.toml") {
+        Ok(s) => s,
+        Err(e) => return vec![failed(name, DX, METRIC_INSIDE, TOL_INSIDE, e)],
+    };
+    let r_p = 0.5 * d;
+    let over = |x: &Vector<2>| (x[0] - 0.06).abs() < PLATE_HALF_W - 2.0 * r_p;
+    let mut deepest = Real::NEG_INFINITY;
+    let stepped = util::run_until(&mut sim, 2.0, |s| {
+        for f in phase(s).fines().map_or(&[][..], |f| f.fines()) {
+            if over(&f.position) && f.position[1] > PLATE_TOP - 0.012 {
+                deepest = deepest.max((PLATE_TOP + r_p - f.position[1]) / DX);
+            }
+        }
+    });
+    if let Err(e) = stepped {
+        return vec![failed(name, DX, METRIC_INSIDE, TOL_INSIDE, e)];
+    }
+    let fines = phase(&sim).fines().map_or(&[][..], |f| f.fines());
+    let resting = |y: Real| (y - (PLATE_TOP + r_p)).abs() <= TOL_INSIDE * DX;
+    let above: Vec<_> = fines.iter().filter(|f| over(&f.position)).collect();
+    let astray = above.iter().filter(|f| !resting(f.position[1])).count();
+    let lowest = above
+        .iter()
+        .map(|f| f.position[1])
+        .fold(Real::INFINITY, Real::min);
+    let (n, steps, wall) = (
+        sim.fluid.particles.len(),
+        sim.fluid.step,
+        started.elapsed().as_secs_f64(),
+    );
+    // Stokes: (rho_p - rho_l) g d^2 / (18 mu).
+    let settling = (rho_p - RHO) * 9.81 * d * d / (18.0 * MU);
+    let note = format!(
+        "400 fines (1 mm, {rho_p} kg/m^3, Stokes settling {:.1} mm/s) released 4-14 mm over a fixed 60 x 12 mm \
+         plate in a still slag bath, 2 s: {} over it at the end, lowest at {:.2} mm (top + r_p = {:.2} mm)",
+        1e3 * settling,
+        above.len(),
+        1e3 * lowest,
+        1e3 * (PLATE_TOP + r_p)
+    );
+    vec![
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_INSIDE,
+            deepest,
+            TOL_INSIDE,
+            note.clone(),
+        ),
+        row(
+            name,
+            DX,
+            n,
+            steps,
+            wall,
+            METRIC_LANDED,
+            if above.is_empty() {
+                Real::INFINITY
+            } else {
+                astray as Real
+            },
+            TOL_LANDED,
+            note,
+        ),
+    ]
 }
 
 const METRIC_BELOW: &str = "births on 200 fines in 5 steps, 1 % below their threshold";
