@@ -668,6 +668,119 @@ fn handed_over_gas_closes_every_ledger_and_resumes_bit_for_bit() {
     let _ = std::fs::remove_dir_all(&split);
 }
 
+/// Every form the gas takes in one bath and every hand-over between them:
+/// a reacting pellet splits its gas between the dissolved and the
+/// continuum gas, a lance over-fills the continuum, whose held gas becomes
+/// bubbles, the supersaturated bath nucleates bubbles on the pellet and
+/// feeds them by mass transfer, and both the continuum and the bursting
+/// bubbles vent. The ledger across the forms closes to round-off.
+#[cfg(all(feature = "gas", feature = "pellets"))]
+#[test]
+fn gas_in_all_four_forms_closes_the_ledger_across_them() {
+    let scene = r#"name = "all_forms"
+dimension = 2
+[particles]
+spacing = 0.005
+smoothing_ratio = 2.0
+[physics]
+gravity = [0.0, -9.81]
+[time]
+end = 0.7
+cfl = 0.4
+[output]
+interval = 0.05
+diagnostics_interval = 0.01
+[gas]
+closure = "constant_slip"
+rise_speed = 0.05
+temperature = 1773.0
+[[gas_source]]
+lo = [0.0, 0.04]
+hi = [0.1, 0.045]
+rate = 0.02
+[dissolved_gas]
+temperature = 1773.0
+[bubbles]
+temperature = 1773.0
+surface_tension = 0.45
+mass_transfer = true
+foam_lifetime = 0.02
+lifetime_distribution = "fixed"
+[bubbles.from_continuum]
+diameter = 0.008
+[bubbles.nucleation]
+site_density = 100.0
+cavity_radius = 1e-4
+contact_angle = 90.0
+on_walls = false
+[reaction]
+law = "first_order"
+rate_constant = 0.01
+reactant_density = 1.2e4
+enthalpy = 0.0
+gas_yield = 1.0
+gas_molar_mass = 0.028
+dissolved_fraction = 0.5
+[[material]]
+name = "slag"
+density = 3000.0
+viscosity = 0.5
+sound_speed = 15.0
+cavitation_pressure = 0.0
+gas_diffusivity = 1e-5
+solubility = { law = "henry", constant = 1e-5 }
+[[material]]
+name = "pellet"
+density = 3000.0
+sound_speed = 15.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.1, 0.06]
+gas_fraction = 0.1
+dissolved_gas = 2.0
+[tank]
+lo = [0.0, 0.0]
+hi = [0.1, 0.1]
+[[pellet]]
+material = "pellet"
+shape = { kind = "ball", radius = 0.01 }
+position = [0.05, 0.02]
+"#;
+    let out = temp("all_forms");
+    run::run_scene(
+        &load(scene),
+        &RunOptions {
+            out: out.clone(),
+            progress: false,
+            max_steps: None,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let col = last_diagnostics(&out);
+    let made = col("gas_made");
+    assert!(made > 0.0);
+    let error = col("gas_all_forms_error");
+    assert!(
+        error.abs() <= 1e-12 * made,
+        "all forms: {error} of {made} mol/m"
+    );
+    let bubbles = last_row(&out.join("bubbles.csv"));
+    for (what, n) in [
+        ("hand-overs", bubbles("handovers")),
+        ("nucleations", bubbles("nucleations")),
+        ("bursts", bubbles("bursts")),
+        ("bubble gas absorbed", col("bubble_gas_absorbed")),
+        ("continuum vented", col("gas_vented")),
+        ("bubble gas vented", col("bubble_gas_vented")),
+        ("dissolved", col("dissolved_gas [")),
+        ("continuum", col("gas_in_bath")),
+    ] {
+        assert!(n > 0.0, "no {what}: {n}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// Bubbles rising through a supersaturated bath take up its dissolved gas:
 /// both ledgers close with the exchange, the gas in all its forms is kept,
 /// and a resumed run is the straight one bit for bit.
