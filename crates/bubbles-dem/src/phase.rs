@@ -1233,12 +1233,19 @@ impl<const D: usize> BubblePhase<D> {
         let config = &self.config;
         // A bubble of radius r_c at `centre` if the bath there can feed it:
         // its gas leaves the particles around into `source`.
-        let mut try_birth = |centre: Vector<D>, velocity: Vector<D>, source: &mut [Real]| {
+        let mut try_birth = |centre: Vector<D>,
+                             velocity: Vector<D>,
+                             source: &mut [Real],
+                             born: &[(BirthSite, Newborn<D>)]| {
             // Not inside a bubble (the one that just left still covers
-            // its site for a while).
+            // its site for a while), nor inside one born this step (two
+            // fines closer than 2 r_c).
             if bubbles
                 .iter()
                 .any(|b| domain.displacement(&b.position, &centre).norm() < b.radius + rc)
+                || born
+                    .iter()
+                    .any(|(_, nb)| domain.displacement(&nb.centre, &centre).norm() < 2.0 * rc)
             {
                 return None;
             }
@@ -1304,7 +1311,7 @@ impl<const D: usize> BubblePhase<D> {
                 continue;
             }
             let centre = held_centre(p, a, &site.normal, spacing, rc);
-            if let Some(b) = try_birth(centre, p.velocity[a], source) {
+            if let Some(b) = try_birth(centre, p.velocity[a], source, &born) {
                 born.push((BirthSite::Surface(i), b));
             }
         }
@@ -1328,7 +1335,7 @@ impl<const D: usize> BubblePhase<D> {
                 // Judged once a sample: the bath there changes as it moves.
                 self.fines_judged.push(f.id);
                 let centre = f.position + up * (rc + r_p);
-                if let Some(b) = try_birth(centre, f.velocity, source) {
+                if let Some(b) = try_birth(centre, f.velocity, source, &born) {
                     born.push((BirthSite::Fine(f.id), b));
                 }
             }
