@@ -668,6 +668,39 @@ fn handed_over_gas_closes_every_ledger_and_resumes_bit_for_bit() {
     let _ = std::fs::remove_dir_all(&split);
 }
 
+/// A gassy block starts in balance: its liquid carries the mixture's
+/// weight, (1 - eps0) rho0 g depth, and its first gas fraction is eps0, not
+/// the gas's volume at the ambient pressure (which over-compressed the
+/// liquid: 6.8 kPa at the floor of this bath against 1.1 kPa).
+#[cfg(feature = "gas")]
+#[test]
+fn a_gassy_block_starts_at_the_mixtures_hydrostatic_pressure() {
+    let eps0 = 0.29;
+    let src = format!(
+        "name = \"still_gas\"\ndimension = 2\n[particles]\nspacing = 0.004\n[physics]\ngravity = [0.0, -9.81]\n\
+         [time]\nend = 0.1\n[gas]\ntemperature = 1773.0\n[[material]]\nname = \"slag\"\ndensity = 2800.0\n\
+         viscosity = 0.5\nsound_speed = 20.0\n[[fluid_block]]\nmaterial = \"slag\"\nlo = [0.0, 0.0]\n\
+         hi = [0.06, 0.06]\ngas_fraction = {eps0}\n[tank]\nlo = [0.0, 0.0]\nhi = [0.06, 0.12]\n"
+    );
+    let mut sim = pyro_driver::assemble::scheme::<2>(&load(&src)).unwrap();
+    sim.initialise().unwrap();
+    let p = &sim.fluid.particles;
+    let eps = p.scalar("gas_fraction").expect("a gas fraction");
+    let mut worst: f64 = 0.0;
+    for a in (0..p.len()).filter(|&a| p.is_fluid(a)) {
+        assert!(
+            (eps[a] - eps0).abs() < 1e-9,
+            "eps {} at {}",
+            eps[a],
+            p.position[a]
+        );
+        let head = (1.0 - eps0) * 2800.0 * 9.81 * (0.06 - p.position[a][1]);
+        worst = worst.max((p.pressure[a] - head).abs());
+    }
+    // The EOS's curvature over a 0.04 % compression: well under a pascal.
+    assert!(worst < 1.0, "pressure off the mixture's head by {worst} Pa");
+}
+
 /// Every form the gas takes in one bath and every hand-over between them:
 /// a reacting pellet splits its gas between the dissolved and the
 /// continuum gas, a lance over-fills the continuum, whose held gas becomes

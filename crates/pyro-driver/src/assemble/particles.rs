@@ -168,6 +168,18 @@ fn add_blocks<const D: usize>(
             });
             (*gravity, corners.fold(Real::NEG_INFINITY, Real::max))
         });
+        // A gassy block is a mixture: its liquid carries the mixture's
+        // weight, a head of (1 - eps0) rho0 g depth, and each particle's
+        // liquid mass and density are (1 - eps0) of the pure liquid's in the
+        // same volume, so its liquid is at the bath's pressure and the level
+        // holds the gas. The pressure is set with it: the gas's first volume
+        // fraction is taken at the particle's pressure, as its moles were
+        // (gas_continuum's initial_moles); at zero the gas at depth came out
+        // 1.6 % too large, its liquid over-compressed, and a still 60 mm bath
+        // at eps0 0.29 started with 6.8 kPa at its floor (the mixture's
+        // weight is 1.1 kPa) and sloshed.
+        let eps0 = block_gas_fraction(b);
+        let hydro = hydro.map(|(g, top)| (g * (1.0 - eps0), top));
         let n = add_fluid_block(
             particles,
             &lo,
@@ -178,13 +190,10 @@ fn add_blocks<const D: usize>(
             velocity,
             hydro,
         );
-        // A gassy block is a mixture: each particle's liquid mass and
-        // density are (1 - eps0) of the pure liquid's in the same volume,
-        // so its liquid is at the bath's pressure and the level holds the gas.
-        let eps0 = block_gas_fraction(b);
         if eps0 > 0.0 {
             let from = particles.len() - n;
             for a in from..particles.len() {
+                particles.pressure[a] = eos[m as usize].pressure(particles.density[a]);
                 particles.mass[a] *= 1.0 - eps0;
                 particles.density[a] *= 1.0 - eps0;
             }

@@ -22,9 +22,11 @@
 //!   least-squares slope of the cumulative vented gas from 1 s to the end
 //!   (3 s; 6 s in the full ladder); the tolerance, 5 %. Bursts come
 //!   in lumps: a 15 mm coalesced bubble holds ~1e-3 mol, 4.7 % of the
-//!   quick window's gas, and the bath's inventory still creeps up by ~3 %
-//!   of it over that window: measured 3.9 % low at c0 = 20 m/s and 4.2 %
-//!   low at 12 m/s. If another change moves it past 5 %, lengthen the
+//!   quick window's gas. Measured 0.7 % low at c0 = 12 m/s once the gassy
+//!   bath started in balance (2026-12-23); before, its floor started at
+//!   6x the mixture's weight, the bath sloshed, its inventory crept up by
+//!   ~3 % of the window's gas, and the rate was 3.9 % low at c0 = 20 m/s
+//!   and 4.2 % at 12. If another change moves it past 5 %, lengthen the
 //!   run, not the tolerance.
 //! - the ledger across the forms (pyro_driver::gas_ledger): made =
 //!   continuum + bubbles + vented, each term its model's own, to
