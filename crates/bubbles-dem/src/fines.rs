@@ -21,10 +21,11 @@
 //! take its velocity into them. So do pellets, seen through their SPH
 //! particles: the pellets' share s of the kernel sum at a fine is 1/2 on a
 //! pellet's surface, and a sample that finds the fine's surface past it
-//! (s - 1/2) / |grad s| + r_p > 0 moves it out along -grad s by that much
-//! (case flotation_2d: fines settling onto a fixed plate rest on it, the
-//! deepest 0.02 dx in). A fine placed deep inside a pellet, out of the
-//! bath's reach, moves with the pellet.
+//! (s - 1/2) / |grad s| + r_p > 0 moves it out along -grad s by that much,
+//! at most the skin a sample (case flotation_2d: fines settling onto a
+//! fixed plate rest on it, the deepest 0.03 dx in; fines placed inside it
+//! leave it). A fine inside a pellet out of the bath's reach moves with
+//! the pellet until a sample reaches the bath.
 //!
 //! The encounter: the bubbles are under the bath's spacing too, so the
 //! bath does not resolve the flow around them. A fine's path relative to
@@ -336,20 +337,34 @@ impl<const D: usize> SolidAt<D> {
 /// Moves a fine whose fresh sample finds it inside a pellet out along the
 /// share's gradient to the surface, and takes its velocity into the pellet
 /// (the pellet's own velocity there kept); the next step samples it anew.
-fn push_out_of_pellet<const D: usize>(f: &mut Fine<D>, radius: Real, domain: &Domain<D>) {
+///
+/// The share's first-order distance holds near its 1/2 contour only (its
+/// gradient fades as the bath leaves the support: at 1.5 dx deep it read
+/// 14 dx), so one sample moves a fine at most `max_move` (the skin); a
+/// deeper one leaves over a few samples. A move past the skin makes the
+/// next step sample it anew.
+fn push_out_of_pellet<const D: usize>(
+    f: &mut Fine<D>,
+    radius: Real,
+    max_move: Real,
+    domain: &Domain<D>,
+) {
     let Some(solid) = f.bath.and_then(|at| at.solid) else {
         return;
     };
     let Some((depth, n)) = solid.overlap(radius).filter(|&(depth, _)| depth > 0.0) else {
         return;
     };
-    f.position += n * depth;
+    let moved = depth.min(max_move);
+    f.position += n * moved;
     domain.wrap(&mut f.position);
     let into = (f.velocity - solid.velocity).dot(&n);
     if into < 0.0 {
         f.velocity -= n * into;
     }
-    f.travel = Real::INFINITY;
+    if moved >= max_move {
+        f.travel = Real::INFINITY;
+    }
 }
 
 /// The fines of a run, inside the bubble phase.
@@ -737,44 +752,49 @@ impl<const D: usize> Fines<D> {
                 }
                 sum_gradient += kernel.grad(&r) * volume;
             });
+            // s = S / max(K, 1): S / K in the bath, S itself where the
+            // kernel sum is short (in the air by a dry pellet, where S / K
+            // would be 1 everywhere), so it is 1/2 on a pellet's surface
+            // either way.
             let solid = (solid > 0.0).then(|| {
                 let k = at.kernel_sum;
+                let (share, share_gradient) = if k > 1.0 {
+                    (
+                        solid / k,
+                        (solid_gradient * k - sum_gradient * solid) / (k * k),
+                    )
+                } else {
+                    (solid, solid_gradient)
+                };
                 SolidAt {
-                    share: (solid / k).clamp(0.0, 1.0),
-                    share_gradient: (solid_gradient * k - sum_gradient * solid) / (k * k),
+                    share: share.clamp(0.0, 1.0),
+                    share_gradient,
                     velocity: solid_velocity / solid,
                 }
             });
             if fluid <= 0.0 {
-                // Deep inside a pellet: it carries the fine.
-                return solid.map(|s| BathAt {
+                // Inside a pellet out of the bath's reach, it carries the
+                // fine; in the air beside one, the fine falls freely.
+                return solid.filter(|s| s.share >= 0.5).map(|s| BathAt {
                     velocity: s.velocity,
                     fastest: at.fastest.sqrt(),
                     solid: Some(s),
                     ..at
                 });
             }
-            (fluid > 0.0).then(|| {
-                let velocity = at.velocity / fluid;
-                let liquid_density = at.liquid_density / fluid;
-                let viscosity = at.viscosity / fluid;
-                let kernel_sum = at.kernel_sum.clamp(0.0, 1.0);
-                let slip = (velocity - v).norm();
-                BathAt {
-                    velocity,
-                    liquid_density,
-                    viscosity,
-                    kernel_sum,
-                    response_time: response_time(
-                        config,
-                        liquid_density,
-                        viscosity,
-                        kernel_sum,
-                        slip,
-                    ),
-                    fastest: at.fastest.sqrt(),
-                    solid,
-                }
+            let velocity = at.velocity / fluid;
+            let liquid_density = at.liquid_density / fluid;
+            let viscosity = at.viscosity / fluid;
+            let kernel_sum = at.kernel_sum.clamp(0.0, 1.0);
+            let slip = (velocity - v).norm();
+            Some(BathAt {
+                velocity,
+                liquid_density,
+                viscosity,
+                kernel_sum,
+                response_time: response_time(config, liquid_density, viscosity, kernel_sum, slip),
+                fastest: at.fastest.sqrt(),
+                solid,
             })
         };
         self.cloud
@@ -788,7 +808,7 @@ impl<const D: usize> Fines<D> {
                     f.travel = 0.0;
                     f.age = 0.0;
                     f.nucleation_due = true;
-                    push_out_of_pellet(f, radius, domain);
+                    push_out_of_pellet(f, radius, skin, domain);
                 }
                 match f.bath {
                     None => f.velocity += gravity * dt,

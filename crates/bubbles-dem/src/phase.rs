@@ -1238,8 +1238,8 @@ impl<const D: usize> BubblePhase<D> {
                              source: &mut [Real],
                              born: &[(BirthSite, Newborn<D>)]| {
             // Not inside a bubble (the one that just left still covers
-            // its site for a while), nor inside one born this step (two
-            // fines closer than 2 r_c).
+            // its site for a while), nor overlapping one born this step
+            // (two fines closer than 2 r_c).
             if bubbles
                 .iter()
                 .any(|b| domain.displacement(&b.position, &centre).norm() < b.radius + rc)

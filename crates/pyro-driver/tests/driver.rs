@@ -697,8 +697,11 @@ fn a_gassy_block_starts_at_the_mixtures_hydrostatic_pressure() {
         let head = (1.0 - eps0) * 2800.0 * 9.81 * (0.06 - p.position[a][1]);
         worst = worst.max((p.pressure[a] - head).abs());
     }
-    // The EOS's curvature over a 0.04 % compression: well under a pascal.
-    assert!(worst < 1.0, "pressure off the mixture's head by {worst} Pa");
+    // The EOS's round trip and eps = eps0 to round-off.
+    assert!(
+        worst < 1e-3,
+        "pressure off the mixture's head by {worst} Pa"
+    );
 }
 
 /// Every form the gas takes in one bath and every hand-over between them:
@@ -707,7 +710,7 @@ fn a_gassy_block_starts_at_the_mixtures_hydrostatic_pressure() {
 /// bubbles, the supersaturated bath nucleates bubbles on the pellet and
 /// feeds them by mass transfer, and both the continuum and the bursting
 /// bubbles vent. The ledger across the forms closes to round-off.
-#[cfg(all(feature = "gas", feature = "pellets"))]
+#[cfg(all(feature = "gas", feature = "pellets", feature = "bubbles"))]
 #[test]
 fn gas_in_all_four_forms_closes_the_ledger_across_them() {
     let scene = r#"name = "all_forms"
@@ -800,6 +803,7 @@ position = [0.05, 0.02]
     );
     let bubbles = last_row(&out.join("bubbles.csv"));
     for (what, n) in [
+        ("reaction gas", col("reaction_gas")),
         ("hand-overs", bubbles("handovers")),
         ("nucleations", bubbles("nucleations")),
         ("bursts", bubbles("bursts")),

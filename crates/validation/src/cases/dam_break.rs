@@ -174,8 +174,9 @@ where
     let name = if D == 2 { CASE.name } else { CASE_3D.name };
     // From 25 particles across the column up. At dx = 0.02 (12 across) the
     // front is 0.11 from the finest on average (measured), past TOL_SELF.
-    // The quick ladder keeps the 0.01 rung (8 s against 61 s for 0.005,
-    // whose rows and the self-convergence are the full ladder's).
+    // The quick ladder keeps the 0.01 rung (7.7 s against 61 s for 0.005
+    // in one quick ladder on 2 jobs, 2026-12-23; the 0.005 rows and the
+    // self-convergence are the full ladder's).
     let ladder: &[f64] = match (D, quick) {
         (2, true) => &[0.01],
         (2, false) => &[0.01, 0.005, 0.0025],

@@ -271,15 +271,11 @@ const TOL_LANDED: Real = 0.0;
 const PLATE_TOP: Real = 0.036;
 const PLATE_HALF_W: Real = 0.03;
 
-/// Heavy fines settling in a still bath (flow off) onto a fixed plate
-/// (a prescribed pellet at rest, 60 x 12 mm): none may sink into it, and
-/// each comes to rest on its top, r_p above the plate's sampled surface.
-/// Without the pellet's push they fell through it (a fine inside a pellet
-/// found no bath and fell freely).
-fn fines_on_a_plate() -> Vec<Row> {
-    let name = CASE.name;
-    let (d, rho_p) = (0.001, HEAVY);
-    let src = format!(
+/// A still slag bath (flow off) with a fixed plate (a prescribed pellet at
+/// rest, 60 x 12 mm) and 400 heavy fines (1 mm, 7000 kg/m^3) placed in
+/// [lo, hi], run for 2 s.
+fn plate_scene(lo: [Real; 2], hi: [Real; 2]) -> String {
+    format!(
         r#"name = "fines_on_a_plate"
 dimension = 2
 [particles]
@@ -295,11 +291,11 @@ temperature = {T_GAS}
 surface_tension = {SIGMA}
 ambient_pressure = {P_AMBIENT}
 [bubbles.fines]
-diameter = {d}
-density = {rho_p}
+diameter = {PLATE_FINE_D}
+density = {HEAVY}
 count = 400
-lo = [0.035, 0.04]
-hi = [0.085, 0.05]
+lo = [{}, {}]
+hi = [{}, {}]
 attachment_probability = 1.0
 {slag}[[material]]
 name = "steel"
@@ -307,7 +303,7 @@ density = 7800.0
 sound_speed = 20.0
 [[pellet]]
 material = "steel"
-shape = {{ kind = "cuboid", half_extents = [{PLATE_HALF_W}, 0.006] }}
+shape = {{ kind = "cuboid", half_extents = [{PLATE_HALF_W}, {PLATE_HALF_H}] }}
 position = [0.06, {}]
 motion = "prescribed"
 [[fluid_block]]
@@ -318,20 +314,53 @@ hi = [0.12, 0.08]
 lo = [0.0, 0.0]
 hi = [0.12, 0.1]
 "#,
-        PLATE_TOP - 0.006,
+        lo[0],
+        lo[1],
+        hi[0],
+        hi[1],
+        PLATE_TOP - PLATE_HALF_H,
         slag = slag_material(20.0, ""),
-    );
+    )
+}
+
+const PLATE_FINE_D: Real = 0.001;
+const PLATE_HALF_H: Real = 0.006;
+const METRIC_LEFT: &str = "fines placed inside the plate still deeper than 0.25 dx in it at 2 s";
+const TOL_LEFT: Real = 0.0;
+const METRIC_STRIDE: &str = "largest move of a fine in one step / dx, placed inside the plate";
+/// A step moves a fine by its settling (15 um here) and at most one push
+/// of the skin, 0.1 h = 0.13 dx (the share's distance read 14 dx at 1.5 dx
+/// deep: uncapped, such a fine was thrown across the tank).
+const TOL_STRIDE: Real = 0.25;
+
+/// How deep the point `x` is inside the plate, m (negative: outside).
+fn plate_depth(x: &Vector<2>) -> Real {
+    let dx_ = PLATE_HALF_W - (x[0] - 0.06).abs();
+    let dy = PLATE_HALF_H - (x[1] - (PLATE_TOP - PLATE_HALF_H)).abs();
+    dx_.min(dy)
+}
+
+/// Heavy fines settling in a still bath (flow off) onto a fixed plate:
+/// none may sink into it, and each comes to rest on its top, r_p above the
+/// plate's sampled surface. Without the pellet's push they fell through it
+/// (a fine inside a pellet found no bath and fell freely). And fines placed
+/// inside the plate leave it in steps no longer than the skin.
+fn fines_on_a_plate() -> Vec<Row> {
+    let name = CASE.name;
+    let r_p = 0.5 * PLATE_FINE_D;
     let started = Instant::now();
-    let mut sim = match util::initialised::<2>(&src, "fines_on_a_plate.toml") {
+    let mut sim = match util::initialised::<2>(
+        &plate_scene([0.035, 0.04], [0.085, 0.05]),
+        "fines_on_a_plate.toml",
+    ) {
         Ok(s) => s,
         Err(e) => return vec![failed(name, DX, METRIC_INSIDE, TOL_INSIDE, e)],
     };
-    let r_p = 0.5 * d;
     let over = |x: &Vector<2>| (x[0] - 0.06).abs() < PLATE_HALF_W - 2.0 * r_p;
     let mut deepest = Real::NEG_INFINITY;
     let stepped = util::run_until(&mut sim, 2.0, |s| {
         for f in phase(s).fines().map_or(&[][..], |f| f.fines()) {
-            if over(&f.position) && f.position[1] > PLATE_TOP - 0.012 {
+            if over(&f.position) && f.position[1] > PLATE_TOP - 2.0 * PLATE_HALF_H {
                 deepest = deepest.max((PLATE_TOP + r_p - f.position[1]) / DX);
             }
         }
@@ -353,16 +382,16 @@ hi = [0.12, 0.1]
         started.elapsed().as_secs_f64(),
     );
     // Stokes: (rho_p - rho_l) g d^2 / (18 mu).
-    let settling = (rho_p - RHO) * 9.81 * d * d / (18.0 * MU);
+    let settling = (HEAVY - RHO) * 9.81 * PLATE_FINE_D.powi(2) / (18.0 * MU);
     let note = format!(
-        "400 fines (1 mm, {rho_p} kg/m^3, Stokes settling {:.1} mm/s) released 4-14 mm over a fixed 60 x 12 mm \
+        "400 fines (1 mm, {HEAVY} kg/m^3, Stokes settling {:.1} mm/s) released 4-14 mm over a fixed 60 x 12 mm \
          plate in a still slag bath, 2 s: {} over it at the end, lowest at {:.2} mm (top + r_p = {:.2} mm)",
         1e3 * settling,
         above.len(),
         1e3 * lowest,
         1e3 * (PLATE_TOP + r_p)
     );
-    vec![
+    let mut rows = vec![
         row(
             name,
             DX,
@@ -389,7 +418,77 @@ hi = [0.12, 0.1]
             TOL_LANDED,
             note,
         ),
-    ]
+    ];
+    // Placed inside the plate (a cloud box overlapping a pellet).
+    let started = Instant::now();
+    let inside = plate_scene(
+        [
+            0.06 - PLATE_HALF_W + 0.002,
+            PLATE_TOP - 2.0 * PLATE_HALF_H + 0.001,
+        ],
+        [0.06 + PLATE_HALF_W - 0.002, PLATE_TOP - 0.001],
+    );
+    let mut sim = match util::initialised::<2>(&inside, "fines_in_a_plate.toml") {
+        Ok(s) => s,
+        Err(e) => {
+            rows.push(failed(name, DX, METRIC_LEFT, TOL_LEFT, e));
+            return rows;
+        }
+    };
+    let positions = |s: &Scheme<2>| -> Vec<Vector<2>> {
+        phase(s).fines().map_or(Vec::new(), |f| {
+            f.fines().iter().map(|f| f.position).collect()
+        })
+    };
+    let mut last = positions(&sim);
+    let mut stride: Real = 0.0;
+    let stepped = util::run_until(&mut sim, 2.0, |s| {
+        let now = positions(s);
+        for (a, b) in now.iter().zip(&last) {
+            stride = stride.max((a - b).norm() / DX);
+        }
+        last = now;
+    });
+    if let Err(e) = stepped {
+        rows.push(failed(name, DX, METRIC_LEFT, TOL_LEFT, e));
+        return rows;
+    }
+    let still_in = last
+        .iter()
+        .filter(|x| plate_depth(x) > TOL_INSIDE * DX)
+        .count();
+    let on_top = last.iter().filter(|x| resting(x[1]) && over(x)).count();
+    let note = format!(
+        "400 of the same fines placed inside the plate: {still_in} still inside at 2 s, {on_top} resting on its top"
+    );
+    let (n, steps, wall) = (
+        sim.fluid.particles.len(),
+        sim.fluid.step,
+        started.elapsed().as_secs_f64(),
+    );
+    rows.push(row(
+        name,
+        DX,
+        n,
+        steps,
+        wall,
+        METRIC_LEFT,
+        still_in as Real,
+        TOL_LEFT,
+        note.clone(),
+    ));
+    rows.push(row(
+        name,
+        DX,
+        n,
+        steps,
+        wall,
+        METRIC_STRIDE,
+        stride,
+        TOL_STRIDE,
+        note,
+    ));
+    rows
 }
 
 const METRIC_BELOW: &str = "births on 200 fines in 5 steps, 1 % below their threshold";

@@ -74,8 +74,8 @@ fn scene(end: Real) -> String {
          [bubbles]\nfoam_lifetime = 0.05\nlifetime_distribution = \"fixed\"\n\
          [bubbles.from_continuum]\ndiameter = 0.005"
     );
-    // c0 12 m/s: 15x sqrt(g H) of the 60 mm bath and ~50x its bubbles'
-    // rise; 40 % fewer steps than slag_bath's 20 m/s.
+    // c0 12 m/s: 15x sqrt(g H) of the 60 mm bath and ~100x a 5 mm
+    // bubble's rise (0.11 m/s); 40 % fewer steps than slag_bath's 20 m/s.
     slag_bath(
         "gas_handover",
         DX,

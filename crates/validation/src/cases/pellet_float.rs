@@ -48,8 +48,9 @@ const METRIC_F: &str = "|submerged fraction - rho_p/rho_f|";
 
 fn run_float(quick: bool) -> Vec<Row> {
     // The quick ladder floats the paper's light pellet, averaged over
-    // 0.4-0.6 s (it is released at its draft; its error was 4.7e-4 over
-    // 0.9-1.2 s, measured); the full one also a half-density one (the
+    // 0.4-0.6 s (it is released at its draft; its error was 3.8e-3 there
+    // against 4.7e-4 over 0.9-1.2 s, measured); the full one also a
+    // half-density one (the
     // draft is linear in the density ratio), over 0.9-1.2 s.
     let (densities, window): (&[f64], _) = if quick {
         (&[1860.0], (0.4, 0.6))
