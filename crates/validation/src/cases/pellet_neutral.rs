@@ -1,8 +1,8 @@
 //! A neutrally buoyant pellet at rest in a still bath stays put (docs/references.md,
 //! "Model notes"): the pressure forces on its
 //! particles sum to the weight of the displaced bath (phase.rs), so the net
-//! force is only the bath's residual noise. Drift over 1 s (0.5 s in 3D)
-//! under 0.1 dx, at h = 1.3 dx (cubic spline) and at h = 2 dx (Wendland
+//! force is only the bath's residual noise. Drift over 1 s (0.5 s in 3D
+//! and in the quick ladder) under 0.1 dx, at h = 1.3 dx (cubic spline) and at h = 2 dx (Wendland
 //! C2): at 1.3 dx the bath's lattice once locked onto the pellet's
 //! staircase and pinned pellets, so a pass there alone could be for the
 //! wrong reason; at 2 dx there is no lock and the pellet is free to drift.
@@ -73,6 +73,10 @@ fn rungs(quick: bool) -> &'static [(f64, &'static str)] {
 
 fn run(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
+    // The quick sentinel over 0.5 s (a 1 % imbalance of buoyancy and
+    // weight, at the light disc's drag scaled down, ~5 mm/s, moves the ball
+    // ~1 dx in that time, 10x the tolerance); the full ladder over 1 s.
+    let t_end = if quick { 0.5 } else { 1.0 };
     rungs(quick)
         .iter()
         .map(|&(ratio, kernel)| {
@@ -84,11 +88,18 @@ fn run(quick: bool) -> Vec<Row> {
                 BATH,
                 BATH.0,
                 "shape = { kind = \"ball\", radius = 0.0125 }\nposition = [0.06, 0.05]",
-                1.0,
+                t_end,
                 ratio,
             );
             let src = util::with_kernel(&src, kernel);
-            drift::<2>(CASE.name, &src, dx, (ratio, kernel), 1.0, "ball D = 10 dx")
+            drift::<2>(
+                CASE.name,
+                &src,
+                dx,
+                (ratio, kernel),
+                t_end,
+                "ball D = 10 dx",
+            )
         })
         .collect()
 }
