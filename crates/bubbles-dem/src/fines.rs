@@ -716,14 +716,9 @@ impl<const D: usize> Fines<D> {
                 solid: None,
             };
             let mut fluid = 0.0;
-            // The pellets' kernel sum S, its gradient, their velocity, and
-            // the gradient of the whole sum K (for grad (S / K)).
-            let (mut solid, mut solid_gradient, mut solid_velocity, mut sum_gradient) = (
-                0.0,
-                Vector::<D>::zeros(),
-                Vector::<D>::zeros(),
-                Vector::<D>::zeros(),
-            );
+            // The pellets' kernel sum S, its gradient and their velocity.
+            let (mut solid, mut solid_gradient, mut solid_velocity) =
+                (0.0, Vector::<D>::zeros(), Vector::<D>::zeros());
             grid.for_each_near(domain, x, |a| {
                 let r = domain.displacement(x, &p.position[a]);
                 let r2 = r.norm_squared();
@@ -750,7 +745,6 @@ impl<const D: usize> Fines<D> {
                     }
                     _ => {}
                 }
-                sum_gradient += kernel.grad(&r) * volume;
             });
             // s = S / max(K, 1): S / K in the bath, S itself where the
             // kernel sum is short (in the air by a dry pellet, where S / K
@@ -759,6 +753,14 @@ impl<const D: usize> Fines<D> {
             let solid = (solid > 0.0).then(|| {
                 let k = at.kernel_sum;
                 let (share, share_gradient) = if k > 1.0 {
+                    // grad K, in a second pass only by a pellet.
+                    let mut sum_gradient = Vector::<D>::zeros();
+                    grid.for_each_near(domain, x, |a| {
+                        let r = domain.displacement(x, &p.position[a]);
+                        if r.norm_squared() < support_squared {
+                            sum_gradient += kernel.grad(&r) * (p.mass[a] / p.density[a]);
+                        }
+                    });
                     (
                         solid / k,
                         (solid_gradient * k - sum_gradient * solid) / (k * k),
