@@ -75,11 +75,11 @@ fn scene(end: Real) -> String {
          [bubbles.from_continuum]\ndiameter = 0.005"
     );
     // c0 12 m/s: 15x sqrt(g H) of the 60 mm bath and ~100x a 5 mm
-    // bubble's rise (0.11 m/s); 40 % fewer steps than slag_bath's 20 m/s.
+    // bubble's rise (0.11 m/s); 40 % fewer steps than the other slag baths' SLAG_C0, 20 m/s.
     slag_bath(
         "gas_handover",
         DX,
-        0.5,
+        (0.5, 12.0),
         end,
         [0.06, 0.06],
         [0.06, 0.12],
@@ -87,7 +87,6 @@ fn scene(end: Real) -> String {
         "gas_fraction = 0.29",
         "",
     )
-    .replace("sound_speed = 20.0", "sound_speed = 12.0")
 }
 
 /// Cumulative vented gas, continuum and bursts, mol/m.

@@ -46,7 +46,7 @@ pub fn total<const D: usize>(sim: &Scheme<D>, name: &str) -> f64 {
         .map_or(f64::NAN, |(_, v)| v)
 }
 
-/// A 2D slag bath (2800 kg/m^3, c0 20 m/s, viscosity `mu`, no tension)
+/// A 2D slag bath (2800 kg/m^3, viscosity `mu`, sound speed `c0`, no tension)
 /// filling [0, block] of a tank [0, tank], Fourtakas density diffusion, run
 /// to `end`. `gas` holds the [gas] table and any [[gas_source]]; `block`
 /// keys may follow in `block_keys`, and `tank_keys` in the tank.
@@ -54,7 +54,7 @@ pub fn total<const D: usize>(sim: &Scheme<D>, name: &str) -> f64 {
 pub(crate) fn slag_bath(
     name: &str,
     dx: f64,
-    mu: f64,
+    (mu, c0): (f64, f64),
     end: f64,
     block: [f64; 2],
     tank: [f64; 2],
@@ -78,7 +78,7 @@ cfl = 0.4
 name = "slag"
 density = 2800.0
 viscosity = {mu}
-sound_speed = 20.0
+sound_speed = {c0}
 cavitation_pressure = 0.0
 [[fluid_block]]
 material = "slag"
@@ -93,6 +93,9 @@ hi = [{}, {}]
         block[0], block[1], tank[0], tank[1]
     )
 }
+
+/// The slag baths' sound speed, m/s: 10 sqrt(g H) for H up to 0.4 m.
+pub(crate) const SLAG_C0: f64 = 20.0;
 
 const METRIC_CLOSED: &str = "max |N(t) - N(0)| / N(0), gas in the bath";
 /// Round-off of ~1e3 pair fluxes per particle over 2000 steps.
@@ -112,7 +115,7 @@ pub(crate) fn closed_box(name: &str, eps0: f64) -> Vec<Row> {
     let src = slag_bath(
         "gas_closed_box",
         dx,
-        0.1,
+        (0.1, SLAG_C0),
         0.5,
         [0.1, 0.1],
         [0.25, 0.15],
@@ -172,7 +175,7 @@ fn run_kynch(_quick: bool) -> Vec<Row> {
     let src = slag_bath(
         "gas_kynch",
         dx,
-        0.5,
+        (0.5, SLAG_C0),
         0.3,
         [width, depth],
         [width, 0.15],
@@ -285,7 +288,7 @@ fn run_level(quick: bool) -> Vec<Row> {
     let src = slag_bath(
         "gas_level",
         dx,
-        0.5,
+        (0.5, SLAG_C0),
         end,
         [width, depth],
         [width, 0.15],
