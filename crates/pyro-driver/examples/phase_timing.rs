@@ -47,18 +47,14 @@ where
         let c = Instant::now();
         f.prepare();
         t[1] += c.elapsed().as_secs_f64();
-        let c = Instant::now();
+        // Each force on its own: the first is the neighbour loop of
+        // continuity, pressure and viscosity (`pair_loop`).
         let mut drho = vec![0.0; f.particles.len()];
-        sph_fluid::ContinuityEq3 {
-            diffusion: f.config.density_diffusion,
-        }
-        .density_rate(&f.context(), &mut drho);
-        t[2] += c.elapsed().as_secs_f64();
         let mut acc = vec![sph_fluid::Vector::<D>::zeros(); f.particles.len()];
         for (i, force) in forces.iter().enumerate() {
             let c = Instant::now();
-            force.add_accelerations(&f.context(), &mut acc);
-            t[3 + i.min(2)] += c.elapsed().as_secs_f64();
+            force.add_rates(&f.context(), &mut acc, &mut drho);
+            t[2 + i.min(3)] += c.elapsed().as_secs_f64();
         }
         let c = Instant::now();
         f.compute_rates(forces);
@@ -71,10 +67,10 @@ where
     let names = [
         "kick_drift",
         "prepare(bin+list+eos+walls)",
-        "continuity",
-        "pressure",
-        "viscosity",
+        "neighbour loop (eq 3, 4)",
         "gravity",
+        "third force",
+        "further forces",
         "compute_rates(all)",
         "kick+finish",
     ];

@@ -4,7 +4,8 @@
 //! Boundary neighbours enter with their prescribed wall velocity, so a fluid
 //! particle approaching a wall compresses and is pushed back by pressure.
 
-use crate::{ParticleKind, Real, StepContext, TaitEos5, Vector};
+use crate::pair_loop::{Pair, PairTerm, ParticleRates};
+use crate::{ActsOn, ParticleKind, Real, StepContext, TaitEos5, Vector};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -83,10 +84,51 @@ pub struct ContinuityEq3 {
 impl ContinuityEq3 {
     /// d(rho)/dt, kg/(m^3 s), for every fluid particle into `out` (boundary: 0).
     pub fn density_rate<const D: usize>(&self, ctx: &StepContext<D>, out: &mut [Real]) {
+        out.fill(0.0);
+        crate::pair_loop::run_pair_term(self, ctx, &mut [], out);
+    }
+}
+
+/// What continuity computes once per step.
+pub struct ContinuitySetup<'c> {
+    delta: Real,
+    hydrostatic: bool,
+    eta2: Real,
+    eps: Option<&'c [Real]>,
+    eos: Vec<TaitEos5>,
+    /// Per particle once, not per pair: its volume m/rho, its liquid's
+    /// density and its weighing density (empty where no term reads them).
+    volume: Vec<Real>,
+    liquid: Vec<Real>,
+    weight: Vec<Real>,
+}
+
+/// Particle a's part of the continuity sums.
+pub struct ContinuityLocal<const D: usize> {
+    va: Vector<D>,
+    sum: Real,
+    diffusion: Real,
+}
+
+impl<const D: usize> PairTerm<D> for ContinuityEq3 {
+    type Setup<'c> = ContinuitySetup<'c>;
+    type Local = ContinuityLocal<D>;
+
+    fn names(&self) -> Vec<&'static str> {
+        vec!["continuity"]
+    }
+
+    fn acts_on(&self) -> ActsOn {
+        ActsOn::Fluid
+    }
+
+    fn writes_density_rate(&self) -> bool {
+        true
+    }
+
+    fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
         let p = ctx.particles;
-        let nl = ctx.neighbours;
         let cfg = ctx.config;
-        let eta2 = cfg.eta2();
         let (delta, hydrostatic) = match self.diffusion.kind {
             DiffusionKind::None => (0.0, false),
             DiffusionKind::MolteniColagrossi => (self.diffusion.delta, false),
@@ -95,9 +137,6 @@ impl ContinuityEq3 {
         // With gas, diffusion smooths the liquid's density rho/(1 - eps),
         // not the mixture's, which must differ between gassy and clear bath.
         let eps = p.scalar(crate::GAS_FRACTION_FIELD);
-        let eos: Vec<TaitEos5> = cfg.materials.iter().map(TaitEos5::new).collect();
-        // Per particle once, not per pair: its volume m/rho, its liquid's
-        // density and its weighing density (empty where no term reads them).
         let per_particle = |wanted: bool, f: &(dyn Fn(usize) -> Real + Sync)| -> Vec<Real> {
             if wanted {
                 (0..p.len()).into_par_iter().map(f).collect()
@@ -113,45 +152,75 @@ impl ContinuityEq3 {
             let rho0 = cfg.materials[p.material[a] as usize].density;
             crate::weight_density(p.density[a], eps, a, rho0)
         });
-        out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
-            *out_a = 0.0;
-            if p.kind[a] != ParticleKind::Fluid {
-                return;
+        ContinuitySetup {
+            delta,
+            hydrostatic,
+            eta2: cfg.eta2(),
+            eps,
+            eos: cfg.materials.iter().map(TaitEos5::new).collect(),
+            volume,
+            liquid,
+            weight,
+        }
+    }
+
+    #[inline(always)]
+    fn begin(&self, ctx: &StepContext<D>, _: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
+        let p = ctx.particles;
+        (p.kind[a] == ParticleKind::Fluid).then(|| ContinuityLocal {
+            va: p.velocity[a],
+            sum: 0.0,
+            diffusion: 0.0,
+        })
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        ctx: &StepContext<D>,
+        s: &Self::Setup<'_>,
+        a: usize,
+        l: &mut Self::Local,
+        pair: &Pair<D>,
+    ) {
+        let p = ctx.particles;
+        let b = pair.b;
+        let r = pair.r;
+        let vb = match p.kind[b] {
+            ParticleKind::Fluid => p.velocity[b],
+            ParticleKind::Boundary | ParticleKind::Rigid => p.wall_velocity[b],
+        };
+        l.sum += p.mass[b] * (l.va - vb).dot(&r) * pair.grad_factor;
+        if s.delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a] {
+            let mut psi = s.liquid[a] - s.liquid[b];
+            if s.hydrostatic {
+                psi += hydrostatic_density_difference(
+                    &s.eos[p.material[a] as usize],
+                    0.5 * (s.liquid[a] + s.liquid[b]),
+                    0.5 * (s.weight[a] + s.weight[b]),
+                    &ctx.config.gravity,
+                    &r,
+                );
             }
-            let va = p.velocity[a];
-            let mut sum = 0.0;
-            let mut diffusion = 0.0;
-            let mat_a = &cfg.materials[p.material[a] as usize];
-            let eos_a = &eos[p.material[a] as usize];
-            let pairs = nl.of(a);
-            for k in 0..pairs.len() {
-                let b = pairs.index[k] as usize;
-                let r = ctx.r_ab(a, b);
-                let vb = match p.kind[b] {
-                    ParticleKind::Fluid => p.velocity[b],
-                    ParticleKind::Boundary | ParticleKind::Rigid => p.wall_velocity[b],
-                };
-                sum += p.mass[b] * (va - vb).dot(&r) * pairs.grad_factor[k];
-                if delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a]
-                {
-                    let mut psi = liquid[a] - liquid[b];
-                    if hydrostatic {
-                        psi += hydrostatic_density_difference(
-                            eos_a,
-                            0.5 * (liquid[a] + liquid[b]),
-                            0.5 * (weight[a] + weight[b]),
-                            &cfg.gravity,
-                            &r,
-                        );
-                    }
-                    let r2 = r.norm_squared();
-                    diffusion += volume[b] * psi * pairs.grad_factor[k] * r2 / (r2 + eta2);
-                }
-            }
-            let to_mixture = eps.map_or(1.0, |e| 1.0 - e[a]);
-            *out_a = sum
-                + 2.0 * delta * cfg.smoothing_length * mat_a.sound_speed * diffusion * to_mixture;
-        });
+            let r2 = r.norm_squared();
+            l.diffusion += s.volume[b] * psi * pair.grad_factor * r2 / (r2 + s.eta2);
+        }
+    }
+
+    #[inline(always)]
+    fn end(
+        &self,
+        ctx: &StepContext<D>,
+        s: &Self::Setup<'_>,
+        a: usize,
+        l: Self::Local,
+        out: &mut ParticleRates<D>,
+    ) {
+        let cfg = ctx.config;
+        let mat_a = &cfg.materials[ctx.particles.material[a] as usize];
+        let to_mixture = s.eps.map_or(1.0, |e| 1.0 - e[a]);
+        *out.density_rate = l.sum
+            + 2.0 * s.delta * cfg.smoothing_length * mat_a.sound_speed * l.diffusion * to_mixture;
     }
 }
 

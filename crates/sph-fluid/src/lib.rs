@@ -19,6 +19,7 @@ pub mod gravity;
 pub mod heat;
 pub mod hydrostatic;
 pub mod material;
+pub mod pair_loop;
 pub mod particles;
 pub mod pressure;
 pub mod reduction;
@@ -46,6 +47,7 @@ pub use gas_fraction::{
 pub use gravity::Gravity;
 pub use hydrostatic::{HydrostaticReference, HydrostaticSplit};
 pub use material::Material;
+pub use pair_loop::{NeighbourLoop, Pair, PairTerm, ParticleRates};
 pub use particles::{ParticleKind, Particles, ScalarField};
 pub use pressure::PressureGradientEq4;
 pub use reduction::{Reduction, ReversedOrder, SingleProcess};

@@ -15,66 +15,107 @@
 //! With `physics.hydrostatic_split` the pair term acts on p - p_ref and the
 //! reference's gradient is added analytically (hydrostatic.rs).
 
-use crate::{ActsOn, ForceContributor, Real, Role, StepContext, Vector, role};
+use crate::pair_loop::{Pair, PairTerm, ParticleRates};
+use crate::{ActsOn, Real, Role, StepContext, Vector, role};
 use rayon::prelude::*;
 
 /// The pressure gradient of eq 4, in its symmetric form.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct PressureGradientEq4;
 
-impl<const D: usize> ForceContributor<D> for PressureGradientEq4 {
-    fn name(&self) -> &'static str {
-        "pressure"
+crate::pair_term_force!(PressureGradientEq4);
+
+/// Particle a's part of the pressure sum.
+pub struct PressureLocal<const D: usize> {
+    rigid: bool,
+    /// (p_a - p_ref,a) / rho_a^2, Pa m^6/kg^2.
+    pa: Real,
+    /// The same with p_a clamped at 0 (a pair with a solid).
+    pa_clamped: Real,
+    /// -grad p_ref at a, Pa/m.
+    grad_ref: Vector<D>,
+    sum: Vector<D>,
+}
+
+impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
+    /// p_ref at each particle, Pa, when the split is on.
+    type Setup<'c> = Option<Vec<Real>>;
+    type Local = PressureLocal<D>;
+
+    fn names(&self) -> Vec<&'static str> {
+        vec!["pressure"]
     }
 
     fn acts_on(&self) -> ActsOn {
         ActsOn::FluidAndBodies
     }
 
-    fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
-        let p = ctx.particles;
-        let nl = ctx.neighbours;
-        let acts_on = ForceContributor::<D>::acts_on(self);
+    fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
         // p' = p - p_ref and -grad p_ref / rho_a (hydrostatic.rs); without
         // the split p_ref = 0 and this is eq 4 as printed.
         // p_ref once per particle, not once per pair.
-        let reference: Option<Vec<Real>> = ctx
-            .hydrostatic
-            .map(|r| p.position.par_iter().map(|x| r.at(x).0).collect());
-        let reference = reference.as_deref();
-        acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            let Some(role) = role(acts_on, p.kind[a]) else {
-                return;
-            };
-            let rigid = role == Role::Body;
-            let (ref_a, grad_ref_a) = match &ctx.hydrostatic {
-                Some(r) => r.at(&p.position[a]),
-                None => (0.0, Vector::<D>::zeros()),
-            };
-            let inv_a = 1.0 / (p.density[a] * p.density[a]);
-            let mut sum = Vector::<D>::zeros();
-            let pairs = nl.of(a);
-            for k in 0..pairs.len() {
-                let b = pairs.index[k] as usize;
-                let b_solid = p.kind[b].is_solid();
-                if rigid && b_solid {
-                    continue;
-                }
-                // A fluid-solid pair has no tension (see the module comment):
-                // the clamp is on the absolute pressure.
-                let (pa, pb) = if rigid {
-                    (p.pressure[a], p.pressure[b].max(0.0))
-                } else if b_solid {
-                    (p.pressure[a].max(0.0), p.pressure[b])
-                } else {
-                    (p.pressure[a], p.pressure[b])
-                };
-                let ref_b = reference.map_or(0.0, |r| r[b]);
-                let pb = (pb - ref_b) / (p.density[b] * p.density[b]);
-                let pa = (pa - ref_a) * inv_a;
-                sum += ctx.r_ab(a, b) * (p.mass[b] * (pa + pb) * pairs.grad_factor[k]);
-            }
-            *acc_a -= sum + grad_ref_a / p.density[a];
-        });
+        let p = ctx.particles;
+        ctx.hydrostatic
+            .map(|r| p.position.par_iter().map(|x| r.at(x).0).collect())
+    }
+
+    #[inline(always)]
+    fn begin(&self, ctx: &StepContext<D>, _: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
+        let p = ctx.particles;
+        let role = role(ActsOn::FluidAndBodies, p.kind[a])?;
+        let rigid = role == Role::Body;
+        let (ref_a, grad_ref) = match &ctx.hydrostatic {
+            Some(r) => r.at(&p.position[a]),
+            None => (0.0, Vector::<D>::zeros()),
+        };
+        let inv_a = 1.0 / (p.density[a] * p.density[a]);
+        Some(PressureLocal {
+            rigid,
+            pa: (p.pressure[a] - ref_a) * inv_a,
+            pa_clamped: (p.pressure[a].max(0.0) - ref_a) * inv_a,
+            grad_ref,
+            sum: Vector::<D>::zeros(),
+        })
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        ctx: &StepContext<D>,
+        reference: &Self::Setup<'_>,
+        _: usize,
+        l: &mut Self::Local,
+        pair: &Pair<D>,
+    ) {
+        let p = ctx.particles;
+        let b = pair.b;
+        let b_solid = p.kind[b].is_solid();
+        if l.rigid && b_solid {
+            return;
+        }
+        // A fluid-solid pair has no tension (see the module comment): the
+        // clamp is on the absolute pressure.
+        let (pa, pb) = if l.rigid {
+            (l.pa, p.pressure[b].max(0.0))
+        } else if b_solid {
+            (l.pa_clamped, p.pressure[b])
+        } else {
+            (l.pa, p.pressure[b])
+        };
+        let ref_b = reference.as_ref().map_or(0.0, |r| r[b]);
+        let pb = (pb - ref_b) / (p.density[b] * p.density[b]);
+        l.sum += pair.r * (p.mass[b] * (pa + pb) * pair.grad_factor);
+    }
+
+    #[inline(always)]
+    fn end(
+        &self,
+        ctx: &StepContext<D>,
+        _: &Self::Setup<'_>,
+        a: usize,
+        l: Self::Local,
+        out: &mut ParticleRates<D>,
+    ) {
+        *out.acceleration -= l.sum + l.grad_ref / ctx.particles.density[a];
     }
 }

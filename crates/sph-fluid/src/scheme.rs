@@ -140,8 +140,16 @@ impl<const D: usize> Scheme<D> {
 
     /// Names of every model this scheme runs, in step order.
     pub fn models(&self) -> Vec<String> {
-        let mut names = vec!["continuity".to_owned()];
-        names.extend(self.forces.iter().map(|f| f.name().to_owned()));
+        let mut names = Vec::new();
+        if !self.forces.iter().any(|f| f.writes_density_rate()) {
+            names.push("continuity".to_owned());
+        }
+        names.extend(
+            self.forces
+                .iter()
+                .flat_map(|f| f.members())
+                .map(str::to_owned),
+        );
         names.extend(self.transports.iter().map(|t| t.field().0.to_owned()));
         names.extend(self.phases.iter().map(|p| p.name().to_owned()));
         names

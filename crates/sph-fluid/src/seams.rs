@@ -27,7 +27,7 @@ pub struct StepContext<'a, const D: usize> {
     pub hydrostatic: Option<crate::HydrostaticReference<D>>,
 }
 
-impl<const D: usize> StepContext<'_, D> {
+impl<'a, const D: usize> StepContext<'a, D> {
     /// The domain the particles live in.
     pub fn domain(&self) -> &Domain<D> {
         &self.config.domain
@@ -65,7 +65,7 @@ impl<const D: usize> StepContext<'_, D> {
 
     /// Per-particle dynamic viscosity: the `viscosity` field when a model
     /// sets one (solidification), else the material's.
-    pub fn viscosities(&self) -> Viscosities<'_> {
+    pub fn viscosities(&self) -> Viscosities<'a> {
         Viscosities {
             field: self.particles.scalar(VISCOSITY_FIELD),
             materials: &self.config.materials,
@@ -200,6 +200,31 @@ pub trait ForceContributor<const D: usize>: Any + Send + Sync {
     /// The largest step this force alone is stable for, s.
     fn max_stable_dt(&self, _ctx: &StepContext<D>) -> Option<Real> {
         None
+    }
+    /// The models this force is made of, in order: itself, or the terms of
+    /// a neighbour-loop group (`pair_loop::NeighbourLoop`).
+    fn members(&self) -> Vec<&'static str> {
+        vec![self.name()]
+    }
+    /// Its step limits, (model, s): by default `max_stable_dt` under the
+    /// force's name; a group gives each term's under the term's.
+    fn step_limits(&self, ctx: &StepContext<D>) -> Vec<(&'static str, Real)> {
+        self.max_stable_dt(ctx)
+            .map(|dt| (self.name(), dt))
+            .into_iter()
+            .collect()
+    }
+    /// True for a group that computes the density rate (eq 3) in its loop;
+    /// the fluid then runs no continuity of its own.
+    fn writes_density_rate(&self) -> bool {
+        false
+    }
+    /// Adds this force's accelerations and, for a group that computes it,
+    /// writes the density rate, kg/(m^3 s) (zeroed by the caller). The
+    /// default is `add_accelerations`.
+    fn add_rates(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>], density_rate: &mut [Real]) {
+        let _ = density_rate;
+        self.add_accelerations(ctx, acc);
     }
     /// For a force that is stiff on some particles: their velocity update
     /// over `ctx.dt`, done implicitly after the kick (and left out of

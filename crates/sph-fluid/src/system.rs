@@ -12,7 +12,7 @@
 use crate::timestep::{self, Limiter, TimeStepLimits};
 use crate::{
     AdamiWalls, ContinuityEq3, DensityDiffusion, FluidError, ForceContributor, Material,
-    ParticleKind, Particles, Real, Reduction, StepContext, TaitEos5, Vector,
+    NeighbourLoop, ParticleKind, Particles, Real, Reduction, StepContext, TaitEos5, Vector,
     particles::permute_vec,
 };
 use rayon::prelude::*;
@@ -216,24 +216,43 @@ impl<const D: usize> FluidSystem<D> {
         Ok(s)
     }
 
-    /// The standard forces of eq 4: pressure, Cleary viscosity, gravity.
+    /// The standard rates of eq 3 and 4: continuity, pressure and the
+    /// viscous term in one neighbour loop (`pair_loop`), then gravity.
     pub fn standard_forces(config: &FluidConfig<D>) -> Vec<Box<dyn ForceContributor<D>>> {
-        let mut forces: Vec<Box<dyn ForceContributor<D>>> =
-            vec![Box::new(crate::PressureGradientEq4)];
-        if config.materials.iter().any(|m| m.viscosity > 0.0) {
-            let walls_no_slip = config.wall_condition == WallCondition::NoSlip;
-            let factor = config.viscous_factor;
-            forces.push(match config.viscous_operator {
-                ViscousOperator::Cleary => Box::new(crate::ClearyViscosityEq4 {
-                    factor,
-                    walls_no_slip,
-                }),
-                ViscousOperator::Morris => Box::new(crate::MorrisViscosity {
-                    factor,
-                    walls_no_slip,
-                }),
-            });
-        }
+        let continuity = ContinuityEq3 {
+            diffusion: config.density_diffusion,
+        };
+        let pressure = crate::PressureGradientEq4;
+        let viscous = config.materials.iter().any(|m| m.viscosity > 0.0);
+        let walls_no_slip = config.wall_condition == WallCondition::NoSlip;
+        let factor = config.viscous_factor;
+        let group: Box<dyn ForceContributor<D>> = match (viscous, config.viscous_operator) {
+            (false, _) => Box::new(NeighbourLoop::new((
+                continuity,
+                (pressure, None::<crate::ClearyViscosityEq4>),
+            ))),
+            (true, ViscousOperator::Cleary) => Box::new(NeighbourLoop::new((
+                continuity,
+                (
+                    pressure,
+                    Some(crate::ClearyViscosityEq4 {
+                        factor,
+                        walls_no_slip,
+                    }),
+                ),
+            ))),
+            (true, ViscousOperator::Morris) => Box::new(NeighbourLoop::new((
+                continuity,
+                (
+                    pressure,
+                    Some(crate::MorrisViscosity {
+                        factor,
+                        walls_no_slip,
+                    }),
+                ),
+            ))),
+        };
+        let mut forces = vec![group];
         if config.gravity.norm() > 0.0 {
             forces.push(Box::new(crate::Gravity { g: config.gravity }));
         }
@@ -482,22 +501,27 @@ impl<const D: usize> FluidSystem<D> {
         self.reduction.as_ref()
     }
 
-    /// Density rate (eq 3) and accelerations (every contributor, summed in order).
+    /// Density rate (eq 3) and accelerations (every contributor, summed in
+    /// order). Continuity runs on its own only when no force's neighbour
+    /// loop includes it (a hand-made force list).
     pub fn compute_rates(&mut self, forces: &[Box<dyn ForceContributor<D>>]) {
         let n = self.particles.len();
         let mut acc = std::mem::take(&mut self.acceleration);
         let mut drho = std::mem::take(&mut self.density_rate);
         acc.clear();
         acc.resize(n, Vector::<D>::zeros());
+        drho.clear();
         drho.resize(n, 0.0);
         {
             let ctx = self.context();
-            ContinuityEq3 {
-                diffusion: self.config.density_diffusion,
+            if !forces.iter().any(|f| f.writes_density_rate()) {
+                ContinuityEq3 {
+                    diffusion: self.config.density_diffusion,
+                }
+                .density_rate(&ctx, &mut drho);
             }
-            .density_rate(&ctx, &mut drho);
             for f in forces {
-                f.add_accelerations(&ctx, &mut acc);
+                f.add_rates(&ctx, &mut acc, &mut drho);
             }
         }
         self.acceleration = acc;
@@ -626,9 +650,9 @@ impl<const D: usize> FluidSystem<D> {
         if self.config.flow {
             let ctx = self.context();
             for f in forces {
-                if let Some(dt) = f.max_stable_dt(&ctx) {
+                for (name, dt) in f.step_limits(&ctx) {
                     let dt = self.reduction.min(dt);
-                    candidates.push((Limiter::Other(f.name().to_owned()), dt));
+                    candidates.push((Limiter::Other(name.to_owned()), dt));
                 }
             }
         }

@@ -21,9 +21,8 @@
 //! neighbours keep their explicit term, whose pair viscosity
 //! 4 mu_a mu_b / (mu_a + mu_b) <= 4 min(mu_a, mu_b) stays bounded by theirs.
 
-use crate::{
-    ActsOn, ForceContributor, ParticleKind, Real, Role, StepContext, StiffUpdate, Vector, role,
-};
+use crate::pair_loop::{Pair, PairTerm, ParticleRates};
+use crate::{ActsOn, ParticleKind, Real, Role, StepContext, StiffUpdate, Vector, role};
 use nalgebra::SMatrix;
 use rayon::prelude::*;
 use sph_kernels::KernelShape;
@@ -68,9 +67,29 @@ pub(crate) fn pair_viscosities<const D: usize>(
     Some((mu.get(a), mu.get(b)))
 }
 
-impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
-    fn name(&self) -> &'static str {
-        "viscosity"
+crate::pair_term_force!(ClearyViscosityEq4);
+
+/// What a viscous term computes once per step.
+#[derive(Clone, Copy)]
+pub struct ViscousSetup<'c> {
+    pub(crate) mu: crate::Viscosities<'c>,
+    pub(crate) eta2: Real,
+    /// Kinematic viscosity above which a particle is stiff, m^2/s.
+    pub(crate) stiff_nu: Real,
+}
+
+/// Particle a's part of a viscous sum.
+pub struct ViscousLocal<const D: usize> {
+    pub(crate) rigid: bool,
+    pub(crate) sum: Vector<D>,
+}
+
+impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
+    type Setup<'c> = ViscousSetup<'c>;
+    type Local = ViscousLocal<D>;
+
+    fn names(&self) -> Vec<&'static str> {
+        vec!["viscosity"]
     }
 
     /// A body feels the bath's viscous reaction where its surface is no-slip.
@@ -82,46 +101,81 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
         }
     }
 
-    fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
-        let acts_on = ForceContributor::<D>::acts_on(self);
-        let p = ctx.particles;
-        let nl = ctx.neighbours;
-        let mu = ctx.viscosities();
-        let eta2 = ctx.config.eta2();
-        let stiff_nu = self.stiff_threshold::<D>(ctx);
-        acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            let Some(role) = role(acts_on, p.kind[a]) else {
-                return;
-            };
-            let rigid = role == Role::Body;
-            let mu_a = mu.get(a);
-            if !rigid && self.is_stiff(ctx, mu_a, a, stiff_nu) {
-                return;
-            }
-            let mut sum = Vector::<D>::zeros();
-            let pairs = nl.of(a);
-            for k in 0..pairs.len() {
-                let b = pairs.index[k] as usize;
-                let Some((mu_a, mu_b)) = pair_viscosities(p, &mu, self.walls_no_slip, a, b, rigid)
-                else {
-                    continue;
-                };
-                let mu_sum = mu_a + mu_b;
-                if mu_sum <= 0.0 {
-                    continue;
-                }
-                let r = ctx.r_ab(a, b);
-                let v_ab = p.velocity[a] - p.velocity[b];
-                let mu_pair = 4.0 * mu_a * mu_b / mu_sum;
-                let s = p.mass[b] * mu_pair * v_ab.dot(&r)
-                    / (p.density[a] * p.density[b] * (r.norm_squared() + eta2));
-                sum += r * (s * pairs.grad_factor[k]);
-            }
-            *acc_a += sum * self.factor;
-        });
+    fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
+        ViscousSetup {
+            mu: ctx.viscosities(),
+            eta2: ctx.config.eta2(),
+            stiff_nu: self.stiff_threshold::<D>(ctx),
+        }
     }
 
-    fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
+    #[inline(always)]
+    fn begin(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
+        let role = role(PairTerm::<D>::acts_on(self), ctx.particles.kind[a])?;
+        let rigid = role == Role::Body;
+        if !rigid && self.is_stiff(ctx, s.mu.get(a), a, s.stiff_nu) {
+            return None;
+        }
+        Some(ViscousLocal {
+            rigid,
+            sum: Vector::<D>::zeros(),
+        })
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        ctx: &StepContext<D>,
+        s: &Self::Setup<'_>,
+        a: usize,
+        l: &mut Self::Local,
+        pair: &Pair<D>,
+    ) {
+        let p = ctx.particles;
+        let b = pair.b;
+        let Some((mu_a, mu_b)) = pair_viscosities(p, &s.mu, self.walls_no_slip, a, b, l.rigid)
+        else {
+            return;
+        };
+        let mu_sum = mu_a + mu_b;
+        if mu_sum <= 0.0 {
+            return;
+        }
+        let r = pair.r;
+        let v_ab = p.velocity[a] - p.velocity[b];
+        let mu_pair = 4.0 * mu_a * mu_b / mu_sum;
+        let f = p.mass[b] * mu_pair * v_ab.dot(&r)
+            / (p.density[a] * p.density[b] * (r.norm_squared() + s.eta2));
+        l.sum += r * (f * pair.grad_factor);
+    }
+
+    #[inline(always)]
+    fn end(
+        &self,
+        _: &StepContext<D>,
+        _: &Self::Setup<'_>,
+        _: usize,
+        l: Self::Local,
+        out: &mut ParticleRates<D>,
+    ) {
+        *out.acceleration += l.sum * self.factor;
+    }
+
+    fn step_limits(&self, ctx: &StepContext<D>) -> Vec<(&'static str, Real)> {
+        self.max_stable_dt(ctx)
+            .map(|dt| ("viscosity", dt))
+            .into_iter()
+            .collect()
+    }
+
+    fn stiff_update(&self, ctx: &StepContext<D>) -> StiffUpdate<D> {
+        self.implicit_update(ctx)
+    }
+}
+
+impl ClearyViscosityEq4 {
+    /// The explicit limit dt <= C h^2 / nu_eff, s (None: no viscosity).
+    pub fn max_stable_dt<const D: usize>(&self, ctx: &StepContext<D>) -> Option<Real> {
         // Morris et al. (1997): dt <= 0.125 h^2 / nu.
         let nu = ctx
             .fluid_materials()
@@ -133,7 +187,8 @@ impl<const D: usize> ForceContributor<D> for ClearyViscosityEq4 {
         (nu > 0.0).then(|| ctx.config.limits.viscous_number * h * h / nu_eff)
     }
 
-    fn stiff_update(&self, ctx: &StepContext<D>) -> StiffUpdate<D> {
+    /// The point-implicit update of the stiff particles (module comment).
+    pub fn implicit_update<const D: usize>(&self, ctx: &StepContext<D>) -> StiffUpdate<D> {
         let mu = ctx.viscosities();
         if !mu.varies() {
             return StiffUpdate::default();

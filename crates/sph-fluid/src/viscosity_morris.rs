@@ -11,8 +11,9 @@
 //! It has no implicit treatment of stiff (solidifying) particles yet: use
 //! Cleary's operator for freezing scenes.
 
-use crate::{ActsOn, ForceContributor, Real, Role, StepContext, Vector, role};
-use rayon::prelude::*;
+use crate::pair_loop::{Pair, PairTerm, ParticleRates};
+use crate::viscosity::{ViscousLocal, ViscousSetup};
+use crate::{ActsOn, Real, Role, StepContext, Vector, role};
 use sph_kernels::KernelShape;
 
 /// The viscous term of Morris, Fox & Zhu (1997).
@@ -24,9 +25,14 @@ pub struct MorrisViscosity {
     pub walls_no_slip: bool,
 }
 
-impl<const D: usize> ForceContributor<D> for MorrisViscosity {
-    fn name(&self) -> &'static str {
-        "viscosity"
+crate::pair_term_force!(MorrisViscosity);
+
+impl<const D: usize> PairTerm<D> for MorrisViscosity {
+    type Setup<'c> = ViscousSetup<'c>;
+    type Local = ViscousLocal<D>;
+
+    fn names(&self) -> Vec<&'static str> {
+        vec!["viscosity"]
     }
 
     /// A body feels the bath's viscous reaction where its surface is no-slip.
@@ -38,43 +44,73 @@ impl<const D: usize> ForceContributor<D> for MorrisViscosity {
         }
     }
 
-    fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
-        let acts_on = ForceContributor::<D>::acts_on(self);
-        let p = ctx.particles;
-        let nl = ctx.neighbours;
-        let mu = ctx.viscosities();
-        let eta2 = ctx.config.eta2();
-        acc.par_iter_mut().enumerate().for_each(|(a, acc_a)| {
-            let Some(role) = role(acts_on, p.kind[a]) else {
-                return;
-            };
-            let rigid = role == Role::Body;
-            let mut sum = Vector::<D>::zeros();
-            let pairs = nl.of(a);
-            for k in 0..pairs.len() {
-                let b = pairs.index[k] as usize;
-                // Walls and rigid particles take the fluid's viscosity.
-                let Some((mu_a, mu_b)) =
-                    crate::viscosity::pair_viscosities(p, &mu, self.walls_no_slip, a, b, rigid)
-                else {
-                    continue;
-                };
-                let r2 = ctx.r_ab(a, b).norm_squared();
-                let s = p.mass[b] * (mu_a + mu_b) * r2 * pairs.grad_factor[k]
-                    / (p.density[a] * p.density[b] * (r2 + eta2));
-                sum += (p.velocity[a] - p.velocity[b]) * s;
-            }
-            *acc_a += sum * self.factor;
-        });
+    fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
+        ViscousSetup {
+            mu: ctx.viscosities(),
+            eta2: ctx.config.eta2(),
+            stiff_nu: Real::INFINITY,
+        }
     }
 
-    fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<Real> {
+    #[inline(always)]
+    fn begin(&self, ctx: &StepContext<D>, _: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
+        let role = role(PairTerm::<D>::acts_on(self), ctx.particles.kind[a])?;
+        Some(ViscousLocal {
+            rigid: role == Role::Body,
+            sum: Vector::<D>::zeros(),
+        })
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        ctx: &StepContext<D>,
+        s: &Self::Setup<'_>,
+        a: usize,
+        l: &mut Self::Local,
+        pair: &Pair<D>,
+    ) {
+        let p = ctx.particles;
+        let b = pair.b;
+        // Walls and rigid particles take the fluid's viscosity.
+        let Some((mu_a, mu_b)) =
+            crate::viscosity::pair_viscosities(p, &s.mu, self.walls_no_slip, a, b, l.rigid)
+        else {
+            return;
+        };
+        let r2 = pair.r.norm_squared();
+        let f = p.mass[b] * (mu_a + mu_b) * r2 * pair.grad_factor
+            / (p.density[a] * p.density[b] * (r2 + s.eta2));
+        l.sum += (p.velocity[a] - p.velocity[b]) * f;
+    }
+
+    #[inline(always)]
+    fn end(
+        &self,
+        _: &StepContext<D>,
+        _: &Self::Setup<'_>,
+        _: usize,
+        l: Self::Local,
+        out: &mut ParticleRates<D>,
+    ) {
+        *out.acceleration += l.sum * self.factor;
+    }
+
+    fn step_limits(&self, ctx: &StepContext<D>) -> Vec<(&'static str, Real)> {
         let nu = ctx
             .fluid_materials()
             .map(|m| m.kinematic_viscosity())
             .fold(0.0, Real::max);
         let h = ctx.h();
-        (nu > 0.0).then(|| ctx.config.limits.viscous_number * h * h / (nu * self.factor))
+        (nu > 0.0)
+            .then(|| {
+                (
+                    "viscosity",
+                    ctx.config.limits.viscous_number * h * h / (nu * self.factor),
+                )
+            })
+            .into_iter()
+            .collect()
     }
 }
 

@@ -267,3 +267,107 @@ fn forces_declare_what_they_act_on() {
     assert_eq!(f(&cleary(true)), ActsOn::FluidAndBodies);
     assert_eq!(f(&cleary(false)), ActsOn::Fluid);
 }
+
+/// The neighbour loop of `standard_forces` (continuity, pressure and the
+/// viscous term in one walk of the list) gives the same bits as the three
+/// terms run one after the other, for fluid, wall and rigid-body particles,
+/// with the hydrostatic split and a gas fraction on: each term keeps its own
+/// sums and writes in the same order.
+#[test]
+fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
+    for operator in [ViscousOperator::Cleary, ViscousOperator::Morris] {
+        let dx = 0.02;
+        let g = Vector::<2>::new(0.0, -9.81);
+        let domain = Domain::<2>::new(
+            Vector::<2>::new(-0.1, -0.1),
+            Vector::<2>::new(0.3, 0.4),
+            [false, false],
+        )
+        .unwrap();
+        let mut cfg = config(domain, dx, g, water(20.0, 1e-2));
+        cfg.viscous_operator = operator;
+        cfg.hydrostatic_split = Some(HydrostaticSplit::default());
+        let eos = TaitEos5::new(&cfg.materials[0]);
+        let mut p = Particles::<2>::default();
+        let lo = Vector::<2>::zeros();
+        let hi = Vector::<2>::new(0.2, 0.2);
+        add_fluid_block(
+            &mut p,
+            &lo,
+            &hi,
+            dx,
+            0,
+            &eos,
+            Vector::<2>::zeros(),
+            Some((g, 0.2)),
+        );
+        add_tank(
+            &mut p,
+            &lo,
+            &Vector::<2>::new(0.2, 0.3),
+            dx,
+            3,
+            [false, false],
+            Some(1),
+            0,
+            1000.0,
+        );
+        let mut eps = vec![0.0; p.len()];
+        for (a, eps_a) in eps.iter_mut().enumerate() {
+            let s = (a as Real * 12.9898).sin() * 43758.5453;
+            if p.kind[a] == ParticleKind::Fluid {
+                p.velocity[a] = Vector::<2>::new(s.fract(), (3.0 * s).fract()) * 0.1;
+                p.density[a] *= 1.0 + 0.002 * (7.0 * s).fract();
+                *eps_a = 0.05 * (5.0 * s).fract().abs();
+                // A few fluid particles become a body's.
+                if a % 17 == 0 {
+                    p.kind[a] = ParticleKind::Rigid;
+                    p.wall_velocity[a] = Vector::<2>::new(0.01, -0.02);
+                }
+            }
+        }
+        let i = p.add_scalar(GAS_FRACTION_FIELD);
+        p.scalars[i].values = eps;
+        let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
+        fluid.update_pressure();
+        fluid.prepare();
+        let ctx = fluid.context();
+        let n = ctx.particles.len();
+        let forces = FluidSystem::standard_forces(&cfg);
+        assert!(forces[0].writes_density_rate());
+        assert_eq!(forces[0].members(), ["continuity", "pressure", "viscosity"]);
+        let (mut acc, mut drho) = (vec![Vector::<2>::zeros(); n], vec![0.0; n]);
+        forces[0].add_rates(&ctx, &mut acc, &mut drho);
+
+        let (mut acc1, mut drho1) = (vec![Vector::<2>::zeros(); n], vec![0.0; n]);
+        ContinuityEq3 {
+            diffusion: cfg.density_diffusion,
+        }
+        .density_rate(&ctx, &mut drho1);
+        PressureGradientEq4.add_accelerations(&ctx, &mut acc1);
+        let walls_no_slip = true;
+        match operator {
+            ViscousOperator::Cleary => ClearyViscosityEq4 {
+                factor: cfg.viscous_factor,
+                walls_no_slip,
+            }
+            .add_accelerations(&ctx, &mut acc1),
+            ViscousOperator::Morris => MorrisViscosity {
+                factor: cfg.viscous_factor,
+                walls_no_slip,
+            }
+            .add_accelerations(&ctx, &mut acc1),
+        }
+        assert!(ctx.hydrostatic.is_some(), "the split is on");
+        let moving = acc.iter().filter(|x| x.norm() > 0.0).count();
+        assert!(moving > n / 3, "{moving} of {n} particles accelerated");
+        for a in 0..n {
+            assert_eq!(
+                acc[a], acc1[a],
+                "acceleration of {a} ({:?})",
+                ctx.particles.kind[a]
+            );
+            assert_eq!(drho[a], drho1[a], "density rate of {a}");
+        }
+    }
+}
