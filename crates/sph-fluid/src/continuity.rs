@@ -192,18 +192,23 @@ impl<const D: usize> PairTerm<D> for ContinuityEq3 {
         };
         l.sum += p.mass[b] * (l.va - vb).dot(&r) * pair.grad_factor;
         if s.delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a] {
-            let mut psi = s.liquid[a] - s.liquid[b];
-            if s.hydrostatic {
-                psi += hydrostatic_density_difference(
+            let r2 = r.norm_squared();
+            let psi = s.liquid[a] - s.liquid[b];
+            let weight = s.volume[b] * pair.grad_factor * r2;
+            l.diffusion += if s.hydrostatic {
+                // psi + dp_H / c^2 over (r^2 + eta^2), as one division
+                // (`hydrostatic_pressure_difference`).
+                let (dp, c2) = hydrostatic_pressure_difference(
                     &s.eos[p.material[a] as usize],
                     0.5 * (s.liquid[a] + s.liquid[b]),
                     0.5 * (s.weight[a] + s.weight[b]),
                     &ctx.config.gravity,
                     &r,
                 );
-            }
-            let r2 = r.norm_squared();
-            l.diffusion += s.volume[b] * psi * pair.grad_factor * r2 / (r2 + s.eta2);
+                weight * (psi * c2 + dp) / (c2 * (r2 + s.eta2))
+            } else {
+                weight * psi / (r2 + s.eta2)
+            };
         }
     }
 
@@ -238,15 +243,21 @@ impl<const D: usize> PairTerm<D> for ContinuityEq3 {
 /// linearised form there: the still bath's pressure at mid-depth 1.44 % and
 /// at the floor 2.8 % above rho0 g (H - z), as that profile predicts
 /// (1.46 % and 3.2 %); the `still_bath` validation case.
+///
+/// Returned as (p_b - p_a, c^2), Pa and m^2/s^2, so the pair loop divides
+/// once for the whole diffusion term.
 #[inline(always)]
-fn hydrostatic_density_difference<const D: usize>(
+fn hydrostatic_pressure_difference<const D: usize>(
     eos: &TaitEos5,
     liquid_density: Real,
     weight_density: Real,
     g: &Vector<D>,
     r_ab: &Vector<D>,
-) -> Real {
-    -weight_density * g.dot(r_ab) / eos.sound_speed_squared(liquid_density)
+) -> (Real, Real) {
+    (
+        -weight_density * g.dot(r_ab),
+        eos.sound_speed_squared(liquid_density),
+    )
 }
 
 #[cfg(test)]

@@ -17,6 +17,10 @@ pub struct TaitEos5 {
     gamma_int: Option<i32>,
     /// Lowest pressure, Pa (-inf: unlimited tension).
     floor: Real,
+    /// 1 / rho0 and c0^2 = gamma P0 / rho0, for `sound_speed_squared`
+    /// without a division (it runs once per pair of the density diffusion).
+    inv_rho0: Real,
+    c0_squared: Real,
 }
 
 impl TaitEos5 {
@@ -24,13 +28,16 @@ impl TaitEos5 {
     /// cavitation pressures of material `m`.
     pub fn new(m: &Material) -> Self {
         let gamma_int = (m.gamma.fract() == 0.0 && m.gamma.abs() < 32.0).then_some(m.gamma as i32);
+        let p0 = m.density * m.sound_speed * m.sound_speed / m.gamma;
         Self {
             rho0: m.density,
-            p0: m.density * m.sound_speed * m.sound_speed / m.gamma,
+            p0,
             gamma: m.gamma,
             background: m.background_pressure,
             gamma_int,
             floor: m.cavitation_pressure.unwrap_or(Real::NEG_INFINITY),
+            inv_rho0: 1.0 / m.density,
+            c0_squared: m.gamma * p0 / m.density,
         }
     }
 
@@ -60,12 +67,12 @@ impl TaitEos5 {
     /// sound speed at density `rho` (eq 5 differentiated; the floor ignored).
     #[inline(always)]
     pub fn sound_speed_squared(&self, rho: Real) -> Real {
-        let ratio = rho / self.rho0;
+        let ratio = rho * self.inv_rho0;
         let pow = match self.gamma_int {
             Some(g) => powi_inline(ratio, g - 1),
             None => ratio.powf(self.gamma - 1.0),
         };
-        self.gamma * self.p0 / self.rho0 * pow
+        self.c0_squared * pow
     }
 
     /// Background pressure p_b, Pa.

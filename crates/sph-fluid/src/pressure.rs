@@ -38,8 +38,9 @@ pub struct PressureLocal<const D: usize> {
 }
 
 impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
-    /// p_ref at each particle, Pa, when the split is on.
-    type Setup<'c> = Option<Vec<Real>>;
+    /// (p_b - p_ref,b) / rho_b^2 of every particle, Pa m^6/kg^2: once per
+    /// particle, not once per pair.
+    type Setup<'c> = Vec<Real>;
     type Local = PressureLocal<D>;
 
     fn names(&self) -> Vec<&'static str> {
@@ -53,10 +54,15 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
     fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
         // p' = p - p_ref and -grad p_ref / rho_a (hydrostatic.rs); without
         // the split p_ref = 0 and this is eq 4 as printed.
-        // p_ref once per particle, not once per pair.
         let p = ctx.particles;
-        ctx.hydrostatic
-            .map(|r| p.position.par_iter().map(|x| r.at(x).0).collect())
+        let reference = ctx.hydrostatic;
+        (0..p.len())
+            .into_par_iter()
+            .map(|b| {
+                let ref_b = reference.map_or(0.0, |r| r.at(&p.position[b]).0);
+                (p.pressure[b] - ref_b) / (p.density[b] * p.density[b])
+            })
+            .collect()
     }
 
     #[inline(always)]
@@ -82,7 +88,7 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
     fn pair(
         &self,
         ctx: &StepContext<D>,
-        reference: &Self::Setup<'_>,
+        reduced: &Self::Setup<'_>,
         _: usize,
         l: &mut Self::Local,
         pair: &Pair<D>,
@@ -95,15 +101,15 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
         }
         // A fluid-solid pair has no tension (see the module comment): the
         // clamp is on the absolute pressure.
-        let (pa, pb) = if l.rigid {
-            (l.pa, p.pressure[b].max(0.0))
-        } else if b_solid {
-            (l.pa_clamped, p.pressure[b])
+        let pa = if b_solid { l.pa_clamped } else { l.pa };
+        let pb = if l.rigid {
+            // The fluid's tension is clamped here (the module comment): the
+            // rare case pays its own division.
+            let ref_b = ctx.hydrostatic.map_or(0.0, |r| r.at(&p.position[b]).0);
+            (p.pressure[b].max(0.0) - ref_b) / (p.density[b] * p.density[b])
         } else {
-            (l.pa, p.pressure[b])
+            reduced[b]
         };
-        let ref_b = reference.as_ref().map_or(0.0, |r| r[b]);
-        let pb = (pb - ref_b) / (p.density[b] * p.density[b]);
         l.sum += pair.r * (p.mass[b] * (pa + pb) * pair.grad_factor);
     }
 

@@ -143,9 +143,10 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
         }
         let r = pair.r;
         let v_ab = p.velocity[a] - p.velocity[b];
-        let mu_pair = 4.0 * mu_a * mu_b / mu_sum;
-        let f = p.mass[b] * mu_pair * v_ab.dot(&r)
-            / (p.density[a] * p.density[b] * (r.norm_squared() + s.eta2));
+        // mu_ab = 4 mu_a mu_b / (mu_a + mu_b), its division shared with the
+        // rest of the term's.
+        let f = p.mass[b] * 4.0 * mu_a * mu_b * v_ab.dot(&r)
+            / (mu_sum * p.density[a] * p.density[b] * (r.norm_squared() + s.eta2));
         l.sum += r * (f * pair.grad_factor);
     }
 
