@@ -31,6 +31,10 @@ impl<const D: usize> ForceContributor<D> for Gravity<D> {
         });
     }
 
+    fn reads_wall_wall_pairs(&self) -> bool {
+        false
+    }
+
     fn max_stable_dt(&self, ctx: &StepContext<D>) -> Option<crate::Real> {
         // Force criterion dt <= 0.25 sqrt(h / |f|) for the body force alone.
         let g = self.g.norm();

@@ -184,6 +184,12 @@ impl<const D: usize, T: PairTerm<D> + 'static> ForceContributor<D> for Neighbour
         self.terms.writes_density_rate()
     }
 
+    /// The fluid's pair terms read wall particles only as neighbours of
+    /// fluid or body particles.
+    fn reads_wall_wall_pairs(&self) -> bool {
+        false
+    }
+
     fn add_rates(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>], density_rate: &mut [Real]) {
         run_pair_term(&self.terms, ctx, acc, density_rate);
     }
@@ -366,6 +372,9 @@ macro_rules! pair_term_force {
             }
             fn acts_on(&self) -> $crate::ActsOn {
                 $crate::pair_loop::PairTerm::<D>::acts_on(self)
+            }
+            fn reads_wall_wall_pairs(&self) -> bool {
+                false
             }
             fn add_accelerations(
                 &self,

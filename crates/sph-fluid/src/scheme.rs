@@ -155,8 +155,17 @@ impl<const D: usize> Scheme<D> {
         names
     }
 
+    /// Whether some model reads pairs of two wall particles.
+    fn reads_wall_wall_pairs(&self) -> bool {
+        self.forces.iter().any(|f| f.reads_wall_wall_pairs())
+            || self.transports.iter().any(|t| t.reads_wall_wall_pairs())
+            || self.phases.iter().any(|p| p.reads_wall_wall_pairs())
+    }
+
     /// Evaluates the initial rates and the first step size.
     pub fn initialise(&mut self) -> Result<(), SchemeError> {
+        let keep = self.reads_wall_wall_pairs();
+        self.fluid.set_wall_wall_pairs(keep);
         for t in &self.transports {
             t.update_derived(&mut self.fluid.particles);
         }
@@ -213,6 +222,9 @@ impl<const D: usize> Scheme<D> {
     pub fn step(&mut self) -> Result<(), SchemeError> {
         let dt = self.fluid.dt;
         let flow = self.fluid.config.flow;
+        // The lists are public: a model added since the last step counts.
+        let keep = self.reads_wall_wall_pairs();
+        self.fluid.set_wall_wall_pairs(keep);
         if flow {
             self.fluid.kick_drift();
             let domain = self.fluid.config.domain.clone();

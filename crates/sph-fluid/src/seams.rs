@@ -219,6 +219,12 @@ pub trait ForceContributor<const D: usize>: Any + Send + Sync {
     fn writes_density_rate(&self) -> bool {
         false
     }
+    /// True when the force reads pairs of two wall particles from the
+    /// neighbour list (`FluidSystem::set_wall_wall_pairs`). The default,
+    /// true, is safe; a force that reads none says false.
+    fn reads_wall_wall_pairs(&self) -> bool {
+        true
+    }
     /// Adds this force's accelerations and, for a group that computes it,
     /// writes the density rate, kg/(m^3 s) (zeroed by the caller). The
     /// default is `add_accelerations`.
@@ -269,6 +275,11 @@ pub trait ScalarTransport<const D: usize>: Any + Send + Sync {
     ) {
         let _ = ctx;
         values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r);
+    }
+    /// True when the transport reads pairs of two wall particles (heat
+    /// conducted inside a wall); the default, true, is safe.
+    fn reads_wall_wall_pairs(&self) -> bool {
+        true
     }
     /// Refreshes fields derived from this one (temperature from enthalpy, ...).
     fn update_derived(&self, _particles: &mut Particles<D>) {}
@@ -349,6 +360,11 @@ pub trait DiscretePhase<const D: usize>: Any + Send + Sync {
     fn advance(&mut self, ctx: &StepContext<D>, dt: Real) -> Result<(), PhaseError>;
     /// The largest step the phase is stable for, s (`None`: no limit).
     fn max_stable_dt(&self) -> Option<Real>;
+    /// True when the phase reads pairs of two wall particles from the
+    /// fluid's neighbour list; the default, true, is safe.
+    fn reads_wall_wall_pairs(&self) -> bool {
+        true
+    }
     /// The phase's evolving state, for a checkpoint (empty: stateless).
     fn save_state(&self) -> Result<Vec<u8>, PhaseError> {
         Ok(Vec::new())

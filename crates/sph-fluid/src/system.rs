@@ -120,6 +120,9 @@ struct Work<const D: usize> {
     eos: Vec<TaitEos5>,
     hydrostatic: Option<crate::HydrostaticReference<D>>,
     ready: bool,
+    /// Leave the pairs of two wall particles out of the neighbour list
+    /// (`FluidSystem::set_wall_wall_pairs`).
+    without_wall_wall_pairs: bool,
 }
 
 /// The fluid's full state. Serialisable: a checkpoint is this plus the driver's own state.
@@ -366,7 +369,14 @@ impl<const D: usize> FluidSystem<D> {
         let list = &mut self.work.neighbours;
         if list.needs_candidates(&cfg.domain, x, cfg.support()) {
             self.work.grid.bin(x);
-            list.find_candidates(&self.work.grid, &cfg.domain, x, reach);
+            if self.work.without_wall_wall_pairs {
+                let kind = &self.particles.kind;
+                list.find_candidates_except(&self.work.grid, &cfg.domain, x, reach, |a| {
+                    kind[a] == ParticleKind::Boundary
+                });
+            } else {
+                list.find_candidates(&self.work.grid, &cfg.domain, x, reach);
+            }
         }
         with_kernel!(cfg.kernel, K => {
             let kernel = Kernel::<K, D>::new(cfg.smoothing_length);
@@ -442,6 +452,19 @@ impl<const D: usize> FluidSystem<D> {
             0.0
         };
         reference.map(|r| r.with_offset(offset))
+    }
+
+    /// Whether the neighbour list holds the pairs of two wall particles.
+    /// Walls that only mirror the fluid (Adami et al.) read their fluid
+    /// neighbours alone, and no fluid equation reads a wall-wall pair; a
+    /// model that does (conduction inside a wall) needs them. Without them
+    /// a tank's walls cost the list a third of its pairs in 2D. The
+    /// `Scheme` asks its models; on its own a fluid keeps them.
+    pub fn set_wall_wall_pairs(&mut self, keep: bool) {
+        if self.work.without_wall_wall_pairs == keep {
+            self.work.without_wall_wall_pairs = !keep;
+            self.work.neighbours.invalidate();
+        }
     }
 
     /// How far the neighbour search looks: the support plus the Verlet skin.

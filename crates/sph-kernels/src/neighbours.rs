@@ -303,6 +303,21 @@ impl NeighbourList {
         x: &[Vector<D>],
         reach: Real,
     ) {
+        self.find_candidates_except(grid, domain, x, reach, |_| false);
+    }
+
+    /// `find_candidates`, leaving out the pairs of two particles that are
+    /// both `inert`: pairs no model reads (two wall particles of a scene
+    /// whose walls only mirror the fluid), which would otherwise be
+    /// refreshed every step. The list stays symmetric.
+    pub fn find_candidates_except<const D: usize, F: Fn(usize) -> bool + Sync>(
+        &mut self,
+        grid: &CellGrid<D>,
+        domain: &Domain<D>,
+        x: &[Vector<D>],
+        reach: Real,
+        inert: F,
+    ) {
         assert!(
             grid.cell_edge() >= reach * (1.0 - 1e-12),
             "the grid's cells ({} m) are shorter than the search reach ({reach} m)",
@@ -322,10 +337,12 @@ impl NeighbourList {
                 blk.offsets.push(0);
                 for (a, xa) in x.iter().enumerate().take(end).skip(start) {
                     let first = blk.index.len();
+                    let a_inert = inert(a);
                     grid.for_each_candidate_run(xa, |run| {
                         for &b in run {
                             if b as usize != a
                                 && domain.displacement(xa, &x[b as usize]).norm_squared() < reach2
+                                && !(a_inert && inert(b as usize))
                             {
                                 blk.index.push(b);
                             }
@@ -518,8 +535,50 @@ mod tests {
         }
     }
 
+    /// Leaving out the pairs of two inert particles (every third one here)
+    /// drops exactly those pairs: the rest, with W and F, are the full list's.
+    fn except_drops_only_inert_pairs<const D: usize>(seed: u64, n: usize, h: Real) {
+        let domain = test_box([false; D]);
+        let kernel = Kernel::<CubicSpline, D>::new(h);
+        let x = cloud(seed, n, &domain);
+        let mut grid = CellGrid::new(&domain, kernel.support());
+        grid.bin(&x);
+        let mut full = NeighbourList::default();
+        full.build(&grid, &domain, &kernel, &x);
+        let inert = |a: usize| a % 3 == 0;
+        let mut kept = NeighbourList::default();
+        kept.find_candidates_except(&grid, &domain, &x, kernel.support(), inert);
+        kept.refresh(&domain, &kernel, &x);
+        let mut dropped = 0;
+        for a in 0..n {
+            let (f, k) = (full.of(a), kept.of(a));
+            let expect: Vec<usize> = (0..f.len())
+                .filter(|&i| !(inert(a) && inert(f.index[i] as usize)))
+                .collect();
+            dropped += f.len() - expect.len();
+            assert_eq!(k.len(), expect.len(), "particle {a}");
+            for (j, &i) in expect.iter().enumerate() {
+                assert_eq!(
+                    (k.index[j], k.w[j], k.grad_factor[j]),
+                    (f.index[i], f.w[i], f.grad_factor[i])
+                );
+            }
+        }
+        assert!(n < 50 || dropped > 0, "nothing was inert");
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn inert_pairs_are_left_out(seed in 0u64..1000, n in 1usize..300, h in 0.05f64..0.3,
+                                    three in any::<bool>()) {
+            if three {
+                except_drops_only_inert_pairs::<3>(seed, n, h);
+            } else {
+                except_drops_only_inert_pairs::<2>(seed, n, h);
+            }
+        }
+
         #[test]
         fn search_equals_brute_force_2d(seed in 0u64..1000, n in 1usize..300, h in 0.02f64..0.3,
                                         px in any::<bool>(), py in any::<bool>()) {
