@@ -340,9 +340,11 @@ impl NeighbourList {
                     let a_inert = inert(a);
                     grid.for_each_candidate_run(xa, |run| {
                         for &b in run {
+                            // The cheap test first: a wall particle's
+                            // candidates are mostly walls.
                             if b as usize != a
-                                && domain.displacement(xa, &x[b as usize]).norm_squared() < reach2
                                 && !(a_inert && inert(b as usize))
+                                && domain.displacement(xa, &x[b as usize]).norm_squared() < reach2
                             {
                                 blk.index.push(b);
                             }
