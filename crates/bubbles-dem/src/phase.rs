@@ -1636,6 +1636,11 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         "bubbles"
     }
 
+    /// Reads wall particles only as neighbours of fluid particles (shares, hand-over) or walls' fluid neighbours (nucleation).
+    fn reads_wall_wall_pairs(&self, _: &sph_fluid::Particles<D>) -> bool {
+        false
+    }
+
     fn drift(
         &mut self,
         particles: &mut Particles<D>,

@@ -299,6 +299,11 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
         DISSOLVED_GAS_FIELD
     }
 
+    /// Reads wall particles only as neighbours of fluid particles.
+    fn reads_wall_wall_pairs(&self, _: &sph_fluid::Particles<D>) -> bool {
+        false
+    }
+
     fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
         if let Some(n) = ctx.particles.scalar(DISSOLVED_GAS_FIELD.0) {
             self.rate_of(ctx, n, out);

@@ -670,6 +670,11 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         FieldId(GAS_MOLES_FIELD)
     }
 
+    /// Reads wall particles only as neighbours of fluid particles (a wall holds no gas: its spill terms vanish).
+    fn reads_wall_wall_pairs(&self, _: &sph_fluid::Particles<D>) -> bool {
+        false
+    }
+
     fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
         // The instantaneous rate with no limiting (for inspection; the step uses `integrate`).
         let p = ctx.particles;

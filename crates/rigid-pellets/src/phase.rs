@@ -425,6 +425,11 @@ where
         "pellets"
     }
 
+    /// Reads wall particles only as neighbours of a pellet's own particles.
+    fn reads_wall_wall_pairs(&self, _: &sph_fluid::Particles<D>) -> bool {
+        false
+    }
+
     fn drift(
         &mut self,
         p: &mut Particles<D>,

@@ -31,7 +31,7 @@ impl<const D: usize> ForceContributor<D> for Gravity<D> {
         });
     }
 
-    fn reads_wall_wall_pairs(&self) -> bool {
+    fn reads_wall_wall_pairs(&self, _: &crate::Particles<D>) -> bool {
         false
     }
 

@@ -186,7 +186,7 @@ impl<const D: usize, T: PairTerm<D> + 'static> ForceContributor<D> for Neighbour
 
     /// The fluid's pair terms read wall particles only as neighbours of
     /// fluid or body particles.
-    fn reads_wall_wall_pairs(&self) -> bool {
+    fn reads_wall_wall_pairs(&self, _: &crate::Particles<D>) -> bool {
         false
     }
 
@@ -373,7 +373,7 @@ macro_rules! pair_term_force {
             fn acts_on(&self) -> $crate::ActsOn {
                 $crate::pair_loop::PairTerm::<D>::acts_on(self)
             }
-            fn reads_wall_wall_pairs(&self) -> bool {
+            fn reads_wall_wall_pairs(&self, _: &$crate::Particles<D>) -> bool {
                 false
             }
             fn add_accelerations(

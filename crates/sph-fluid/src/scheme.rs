@@ -157,9 +157,18 @@ impl<const D: usize> Scheme<D> {
 
     /// Whether some model reads pairs of two wall particles.
     fn reads_wall_wall_pairs(&self) -> bool {
-        self.forces.iter().any(|f| f.reads_wall_wall_pairs())
-            || self.transports.iter().any(|t| t.reads_wall_wall_pairs())
-            || self.phases.iter().any(|p| p.reads_wall_wall_pairs())
+        let particles = &self.fluid.particles;
+        self.forces
+            .iter()
+            .any(|f| f.reads_wall_wall_pairs(particles))
+            || self
+                .transports
+                .iter()
+                .any(|t| t.reads_wall_wall_pairs(particles))
+            || self
+                .phases
+                .iter()
+                .any(|p| p.reads_wall_wall_pairs(particles))
     }
 
     /// Evaluates the initial rates and the first step size.

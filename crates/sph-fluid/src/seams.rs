@@ -220,9 +220,10 @@ pub trait ForceContributor<const D: usize>: Any + Send + Sync {
         false
     }
     /// True when the force reads pairs of two wall particles from the
-    /// neighbour list (`FluidSystem::set_wall_wall_pairs`). The default,
-    /// true, is safe; a force that reads none says false.
-    fn reads_wall_wall_pairs(&self) -> bool {
+    /// neighbour list (`FluidSystem::set_wall_wall_pairs`) for these
+    /// particles. The default, true, is safe; a force that reads none says
+    /// false.
+    fn reads_wall_wall_pairs(&self, _particles: &Particles<D>) -> bool {
         true
     }
     /// Adds this force's accelerations and, for a group that computes it,
@@ -277,8 +278,9 @@ pub trait ScalarTransport<const D: usize>: Any + Send + Sync {
         values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r);
     }
     /// True when the transport reads pairs of two wall particles (heat
-    /// conducted inside a wall); the default, true, is safe.
-    fn reads_wall_wall_pairs(&self) -> bool {
+    /// conducted inside a wall) for these particles; the default, true, is
+    /// safe.
+    fn reads_wall_wall_pairs(&self, _particles: &Particles<D>) -> bool {
         true
     }
     /// Refreshes fields derived from this one (temperature from enthalpy, ...).
@@ -362,7 +364,7 @@ pub trait DiscretePhase<const D: usize>: Any + Send + Sync {
     fn max_stable_dt(&self) -> Option<Real>;
     /// True when the phase reads pairs of two wall particles from the
     /// fluid's neighbour list; the default, true, is safe.
-    fn reads_wall_wall_pairs(&self) -> bool {
+    fn reads_wall_wall_pairs(&self, _particles: &Particles<D>) -> bool {
         true
     }
     /// The phase's evolving state, for a checkpoint (empty: stateless).

@@ -547,7 +547,7 @@ mod tests {
         grid.bin(&x);
         let mut full = NeighbourList::default();
         full.build(&grid, &domain, &kernel, &x);
-        let inert = |a: usize| a % 3 == 0;
+        let inert = |a: usize| a.is_multiple_of(3);
         let mut kept = NeighbourList::default();
         kept.find_candidates_except(&grid, &domain, &x, kernel.support(), inert);
         kept.refresh(&domain, &kernel, &x);

@@ -46,6 +46,11 @@ impl<const D: usize> ForceContributor<D> for ThermalBuoyancy<D> {
         "thermal_buoyancy"
     }
 
+    /// A per-particle force: it reads no pairs.
+    fn reads_wall_wall_pairs(&self, _: &crate::Particles<D>) -> bool {
+        false
+    }
+
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
         let acts_on = self.acts_on();
         let p = ctx.particles;

@@ -293,6 +293,16 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
         ENTHALPY
     }
 
+    /// Only a conducting wall (a wall particle whose enthalpy evolves)
+    /// sums over its wall neighbours; walls held at a temperature or
+    /// insulated are read from the fluid's side only.
+    fn reads_wall_wall_pairs(&self, p: &Particles<D>) -> bool {
+        let Some(h) = p.scalar(ENTHALPY.0) else {
+            return false;
+        };
+        (0..p.len()).any(|a| p.kind[a] == ParticleKind::Boundary && h[a].is_finite())
+    }
+
     fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
         let h = ctx.particles.scalar(ENTHALPY.0).unwrap_or(&[]);
         self.rate_of(ctx, h, out);
