@@ -176,8 +176,15 @@ impl<const D: usize, T: PairTerm<D> + 'static> ForceContributor<D> for Neighbour
         self.terms.acts_on()
     }
 
+    /// The accelerations alone: a group with continuity computes its
+    /// density rate into a scratch buffer and drops it (`add_rates` keeps it).
     fn add_accelerations(&self, ctx: &StepContext<D>, acc: &mut [Vector<D>]) {
-        run_pair_term(&self.terms, ctx, acc, &mut []);
+        let mut density_rate = if self.terms.writes_density_rate() {
+            vec![0.0; acc.len()]
+        } else {
+            Vec::new()
+        };
+        run_pair_term(&self.terms, ctx, acc, &mut density_rate);
     }
 
     fn writes_density_rate(&self) -> bool {

@@ -476,7 +476,16 @@ impl<const D: usize> FluidSystem<D> {
     /// checkpoint with the flow off, where `prepare` never runs). Never re-sorts.
     pub fn ensure_neighbours(&mut self) {
         self.ensure_work();
-        if self.work.neighbours.particles() == self.particles.len() {
+        // Also after an invalidation (`set_wall_wall_pairs`: a model that
+        // reads wall-wall pairs joined a run with the flow off).
+        let support = self.config.support();
+        if self.work.neighbours.particles() == self.particles.len()
+            && !self.work.neighbours.needs_candidates(
+                &self.config.domain,
+                &self.particles.position,
+                support,
+            )
+        {
             return;
         }
         self.work.grid.bin(&self.particles.position);

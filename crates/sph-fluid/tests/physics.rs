@@ -338,6 +338,10 @@ fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
         assert_eq!(forces[0].members(), ["continuity", "pressure", "viscosity"]);
         let (mut acc, mut drho) = (vec![Vector::<2>::zeros(); n], vec![0.0; n]);
         forces[0].add_rates(&ctx, &mut acc, &mut drho);
+        // The accelerations alone (the density rate computed and dropped).
+        let mut acc_only = vec![Vector::<2>::zeros(); n];
+        forces[0].add_accelerations(&ctx, &mut acc_only);
+        assert_eq!(acc_only, acc);
 
         let (mut acc1, mut drho1) = (vec![Vector::<2>::zeros(); n], vec![0.0; n]);
         ContinuityEq3 {
@@ -370,4 +374,70 @@ fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
             assert_eq!(drho[a], drho1[a], "density rate of {a}");
         }
     }
+}
+
+/// Pairs of two wall particles leave the list when no model reads them and
+/// come back when one asks, with the flow off too (where only
+/// `ensure_neighbours` keeps the list).
+#[test]
+fn wall_wall_pairs_come_back_when_a_model_asks() {
+    let dx = 0.02;
+    let g = Vector::<2>::new(0.0, -9.81);
+    let domain = Domain::<2>::new(
+        Vector::<2>::new(-0.1, -0.1),
+        Vector::<2>::new(0.3, 0.4),
+        [false, false],
+    )
+    .unwrap();
+    let mut cfg = config(domain, dx, g, water(20.0, 1e-3));
+    cfg.flow = false;
+    cfg.limits.dt_max = 1e-4;
+    let eos = TaitEos5::new(&cfg.materials[0]);
+    let mut p = Particles::<2>::default();
+    let lo = Vector::<2>::zeros();
+    let hi = Vector::<2>::new(0.2, 0.2);
+    add_fluid_block(
+        &mut p,
+        &lo,
+        &hi,
+        dx,
+        0,
+        &eos,
+        Vector::<2>::zeros(),
+        Some((g, 0.2)),
+    );
+    add_tank(
+        &mut p,
+        &lo,
+        &Vector::<2>::new(0.2, 0.3),
+        dx,
+        3,
+        [false, false],
+        Some(1),
+        0,
+        1000.0,
+    );
+    let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
+    let wall_pairs = |f: &FluidSystem<2>| {
+        let p = &f.particles;
+        (0..p.len())
+            .filter(|&a| p.kind[a] == ParticleKind::Boundary)
+            .map(|a| {
+                let pairs = f.neighbours().of(a);
+                (0..pairs.len())
+                    .filter(|&k| p.kind[pairs.index[k] as usize] == ParticleKind::Boundary)
+                    .count()
+            })
+            .sum::<usize>()
+    };
+    fluid.set_wall_wall_pairs(false);
+    fluid
+        .initialise(&FluidSystem::standard_forces(&cfg))
+        .unwrap();
+    assert_eq!(wall_pairs(&fluid), 0);
+    let fluid_pairs = fluid.neighbours().pairs();
+    fluid.set_wall_wall_pairs(true);
+    fluid.ensure_neighbours();
+    assert!(wall_pairs(&fluid) > 0);
+    assert!(fluid.neighbours().pairs() > fluid_pairs);
 }
