@@ -24,8 +24,6 @@ pub struct Pair<const D: usize> {
     pub b: usize,
     /// r_ab = r_a - r_b (minimum image), m.
     pub r: Vector<D>,
-    /// W(|r_ab|), 1/m^D.
-    pub w: Real,
     /// F(|r_ab|) with grad_a W_ab = r_ab F, 1/m^(D+2).
     pub grad_factor: Real,
 }
@@ -110,7 +108,6 @@ pub fn run_pair_term<const D: usize, T: PairTerm<D>>(
             let pair = Pair {
                 b,
                 r: ctx.r_ab(a, b),
-                w: pairs.w[k],
                 grad_factor: pairs.grad_factor[k],
             };
             term.pair(ctx, &setup, a, &mut local, &pair);

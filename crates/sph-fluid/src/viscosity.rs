@@ -69,6 +69,16 @@ pub(crate) fn pair_viscosities<const D: usize>(
 
 crate::pair_term_force!(ClearyViscosityEq4);
 
+/// What a viscous term acts on: a body feels the bath's viscous reaction
+/// where its surface is no-slip.
+pub(crate) fn viscous_acts_on(walls_no_slip: bool) -> ActsOn {
+    if walls_no_slip {
+        ActsOn::FluidAndBodies
+    } else {
+        ActsOn::Fluid
+    }
+}
+
 /// What a viscous term computes once per step.
 #[derive(Clone, Copy)]
 pub struct ViscousSetup<'c> {
@@ -92,13 +102,8 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
         vec!["viscosity"]
     }
 
-    /// A body feels the bath's viscous reaction where its surface is no-slip.
     fn acts_on(&self) -> ActsOn {
-        if self.walls_no_slip {
-            ActsOn::FluidAndBodies
-        } else {
-            ActsOn::Fluid
-        }
+        viscous_acts_on(self.walls_no_slip)
     }
 
     fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {

@@ -35,13 +35,8 @@ impl<const D: usize> PairTerm<D> for MorrisViscosity {
         vec!["viscosity"]
     }
 
-    /// A body feels the bath's viscous reaction where its surface is no-slip.
     fn acts_on(&self) -> ActsOn {
-        if self.walls_no_slip {
-            ActsOn::FluidAndBodies
-        } else {
-            ActsOn::Fluid
-        }
+        crate::viscosity::viscous_acts_on(self.walls_no_slip)
     }
 
     fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {

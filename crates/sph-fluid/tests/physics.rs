@@ -287,31 +287,7 @@ fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
         let mut cfg = config(domain, dx, g, water(20.0, 1e-2));
         cfg.viscous_operator = operator;
         cfg.hydrostatic_split = Some(HydrostaticSplit::default());
-        let eos = TaitEos5::new(&cfg.materials[0]);
-        let mut p = Particles::<2>::default();
-        let lo = Vector::<2>::zeros();
-        let hi = Vector::<2>::new(0.2, 0.2);
-        add_fluid_block(
-            &mut p,
-            &lo,
-            &hi,
-            dx,
-            0,
-            &eos,
-            Vector::<2>::zeros(),
-            Some((g, 0.2)),
-        );
-        add_tank(
-            &mut p,
-            &lo,
-            &Vector::<2>::new(0.2, 0.3),
-            dx,
-            3,
-            [false, false],
-            Some(1),
-            0,
-            1000.0,
-        );
+        let mut p = still_tank(&cfg, g);
         let mut eps = vec![0.0; p.len()];
         for (a, eps_a) in eps.iter_mut().enumerate() {
             let s = (a as Real * 12.9898).sin() * 43758.5453;
@@ -392,31 +368,7 @@ fn wall_wall_pairs_come_back_when_a_model_asks() {
     let mut cfg = config(domain, dx, g, water(20.0, 1e-3));
     cfg.flow = false;
     cfg.limits.dt_max = 1e-4;
-    let eos = TaitEos5::new(&cfg.materials[0]);
-    let mut p = Particles::<2>::default();
-    let lo = Vector::<2>::zeros();
-    let hi = Vector::<2>::new(0.2, 0.2);
-    add_fluid_block(
-        &mut p,
-        &lo,
-        &hi,
-        dx,
-        0,
-        &eos,
-        Vector::<2>::zeros(),
-        Some((g, 0.2)),
-    );
-    add_tank(
-        &mut p,
-        &lo,
-        &Vector::<2>::new(0.2, 0.3),
-        dx,
-        3,
-        [false, false],
-        Some(1),
-        0,
-        1000.0,
-    );
+    let p = still_tank(&cfg, g);
     let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
     let wall_pairs = |f: &FluidSystem<2>| {
         let p = &f.particles;
@@ -440,4 +392,35 @@ fn wall_wall_pairs_come_back_when_a_model_asks() {
     fluid.ensure_neighbours();
     assert!(wall_pairs(&fluid) > 0);
     assert!(fluid.neighbours().pairs() > fluid_pairs);
+}
+
+/// A 0.2 m square bath at its hydrostatic density in an open 3-layer tank
+/// 0.3 m high, at `cfg`'s spacing (the fused-loop and wall-pair tests).
+fn still_tank(cfg: &FluidConfig<2>, g: Vector<2>) -> Particles<2> {
+    let dx = cfg.spacing;
+    let eos = TaitEos5::new(&cfg.materials[0]);
+    let mut p = Particles::<2>::default();
+    let lo = Vector::<2>::zeros();
+    add_fluid_block(
+        &mut p,
+        &lo,
+        &Vector::<2>::new(0.2, 0.2),
+        dx,
+        0,
+        &eos,
+        Vector::<2>::zeros(),
+        Some((g, 0.2)),
+    );
+    add_tank(
+        &mut p,
+        &lo,
+        &Vector::<2>::new(0.2, 0.3),
+        dx,
+        3,
+        [false, false],
+        Some(1),
+        0,
+        1000.0,
+    );
+    p
 }

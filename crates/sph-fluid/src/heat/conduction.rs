@@ -300,7 +300,9 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
         let Some(h) = p.scalar(ENTHALPY.0) else {
             return false;
         };
-        (0..p.len()).any(|a| p.kind[a] == ParticleKind::Boundary && h[a].is_finite())
+        (0..p.len())
+            .into_par_iter()
+            .any(|a| p.kind[a] == ParticleKind::Boundary && h[a].is_finite())
     }
 
     fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
