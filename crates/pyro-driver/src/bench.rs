@@ -215,3 +215,81 @@ pub fn run_all(quick: bool, steps: u64) -> Result<String, String> {
     }
     Ok(table)
 }
+
+/// Wall time of each phase of a step, ms, averaged over `steps` steps
+/// after `warm` untimed ones (a developed flow), on the current thread
+/// pool; a table. The scene is `scene`'s file, or with `None` the
+/// benchmark dam break of about `particles` in `dim` dimensions. Each
+/// force's own time is measured apart from the step (so the step's
+/// `compute_rates` is timed once more, whole).
+pub fn phases(
+    scene: Option<&Path>,
+    (dim, particles): (usize, usize),
+    warm: u64,
+    steps: u64,
+) -> Result<String, String> {
+    let loaded = match scene {
+        Some(path) => LoadedScene::from_file(path).map_err(|e| e.to_string())?,
+        None => {
+            let src = dam_break_scene(dim, particles);
+            LoadedScene::from_str(&src, Path::new("bench.toml")).map_err(|e| e.to_string())?
+        }
+    };
+    fn go<const D: usize>(l: &LoadedScene, warm: u64, steps: u64) -> Result<String, String>
+    where
+        sph_kernels::Space<D>: crate::SceneDim<D>,
+    {
+        let mut sim = crate::assemble::scheme::<D>(l).map_err(|e| e.to_string())?;
+        sim.initialise().map_err(|e| e.to_string())?;
+        for _ in 0..warm {
+            sim.step().map_err(|e| e.to_string())?;
+        }
+        let f = &mut sim.fluid;
+        let forces = &sim.forces;
+        let mut names: Vec<String> = vec!["kick_drift".into(), "prepare (list, EOS, walls)".into()];
+        names.extend(forces.iter().map(|force| format!("force: {}", force.name())));
+        names.extend([
+            "compute_rates (all forces)".into(),
+            "kick + finish_step".into(),
+        ]);
+        let mut t = vec![0.0f64; names.len()];
+        let k = forces.len();
+        let n = f.particles.len();
+        let mut drho = vec![0.0; n];
+        let mut acc = vec![sph_fluid::Vector::<D>::zeros(); n];
+        for _ in 0..steps {
+            let c = Instant::now();
+            f.kick_drift();
+            t[0] += c.elapsed().as_secs_f64();
+            let c = Instant::now();
+            f.prepare();
+            t[1] += c.elapsed().as_secs_f64();
+            drho.resize(f.particles.len(), 0.0);
+            acc.resize(f.particles.len(), sph_fluid::Vector::<D>::zeros());
+            for (i, force) in forces.iter().enumerate() {
+                let c = Instant::now();
+                force.add_rates(&f.context(), &mut acc, &mut drho);
+                t[2 + i] += c.elapsed().as_secs_f64();
+            }
+            let c = Instant::now();
+            f.compute_rates(forces);
+            t[2 + k] += c.elapsed().as_secs_f64();
+            let c = Instant::now();
+            f.kick();
+            f.finish_step(forces, &[]).map_err(|e| e.to_string())?;
+            t[3 + k] += c.elapsed().as_secs_f64();
+        }
+        let mut table = format!(
+            "{} particles, {:.1} pairs a particle, {} timed steps after {} (the fluid's phases only: transports and phases are not timed)\n| phase | ms a step |\n|---|---|\n",
+            f.particles.len(),
+            f.neighbours().pairs() as f64 / f.particles.len().max(1) as f64,
+            steps,
+            warm
+        );
+        for (name, x) in names.iter().zip(t) {
+            table.push_str(&format!("| {name} | {:.3} |\n", 1e3 * x / steps as f64));
+        }
+        Ok(table)
+    }
+    crate::dimension::dispatch!(loaded.scene.dimension, D => go::<D>(&loaded, warm, steps))
+}

@@ -37,6 +37,35 @@ pub struct WallBoxes<const D: usize> {
     pub boxes: Vec<(Vector<D>, Vector<D>)>,
 }
 
+impl<const D: usize> WallBoxes<D> {
+    /// Puts a point that lies strictly inside a box back onto that box's
+    /// nearest face, box by box, and calls `pushed` with each face's outward
+    /// unit normal; returns whether any box held it. A point on a face is
+    /// outside, so a point put back is not moved again.
+    pub fn push_out(&self, x: &mut Vector<D>, mut pushed: impl FnMut(&Vector<D>)) -> bool {
+        let mut any = false;
+        for (lo, hi) in &self.boxes {
+            if !(0..D).all(|a| lo[a] < x[a] && x[a] < hi[a]) {
+                continue;
+            }
+            let (mut axis, mut side, mut inside) = (0, 1.0, Real::INFINITY);
+            for a in 0..D {
+                for (s, d) in [(-1.0, x[a] - lo[a]), (1.0, hi[a] - x[a])] {
+                    if d < inside {
+                        (axis, side, inside) = (a, s, d);
+                    }
+                }
+            }
+            x[axis] = if side > 0.0 { hi[axis] } else { lo[axis] };
+            let mut normal = Vector::<D>::zeros();
+            normal[axis] = side;
+            pushed(&normal);
+            any = true;
+        }
+        any
+    }
+}
+
 impl<const D: usize> SolidsQuery<D> for WallBoxes<D> {
     fn contacts(&self, centre: &Vector<D>, radius: Real, out: &mut Vec<SolidContact<D>>) {
         for (lo, hi) in &self.boxes {
@@ -97,6 +126,27 @@ mod tests {
         out.clear();
         floor().contacts(&Vector::<2>::new(0.5, 0.006), 0.005, &mut out);
         assert!(out.is_empty());
+    }
+
+    #[test]
+    fn a_point_inside_is_put_back_on_the_nearest_face_and_stays() {
+        let mut x = Vector::<2>::new(0.5, -0.002);
+        let mut normals = Vec::new();
+        assert!(floor().push_out(&mut x, |n| normals.push(*n)));
+        assert_eq!(x, Vector::<2>::new(0.5, 0.0));
+        assert_eq!(normals, vec![Vector::<2>::new(0.0, 1.0)]);
+        // On the face it is outside: not moved again.
+        assert!(!floor().push_out(&mut x, |_| panic!("moved twice")));
+        // A corner of two slabs: out of each in turn.
+        let corner = WallBoxes {
+            boxes: vec![
+                (Vector::<2>::new(-1.0, -1.0), Vector::<2>::new(2.0, 0.0)),
+                (Vector::<2>::new(-1.0, -1.0), Vector::<2>::new(0.0, 2.0)),
+            ],
+        };
+        let mut x = Vector::<2>::new(-0.001, -0.003);
+        assert!(corner.push_out(&mut x, |_| {}));
+        assert_eq!(x, Vector::<2>::new(0.0, 0.0));
     }
 
     #[test]

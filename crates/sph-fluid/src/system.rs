@@ -123,6 +123,12 @@ struct Work<const D: usize> {
     /// Leave the pairs of two wall particles out of the neighbour list
     /// (`FluidSystem::set_wall_wall_pairs`).
     without_wall_wall_pairs: bool,
+    /// The fixed solids that fluid particles must not enter
+    /// (`FluidSystem::set_solid_walls`).
+    solid_walls: crate::WallBoxes<D>,
+    /// Fluid particles the wall guard put back since the system was built
+    /// or restored.
+    wall_guard_moves: u64,
 }
 
 /// The fluid's full state. Serialisable: a checkpoint is this plus the driver's own state.
@@ -346,6 +352,36 @@ impl<const D: usize> FluidSystem<D> {
                     }
                 }
             });
+        self.guard_walls();
+    }
+
+    /// Puts fluid particles that the drift carried into a solid wall back
+    /// onto its face, their velocity into it removed (`set_solid_walls`).
+    fn guard_walls(&mut self) {
+        let walls = &self.work.solid_walls;
+        if walls.boxes.is_empty() {
+            return;
+        }
+        let p = &mut self.particles;
+        let moved: u64 = (&mut p.position, &mut p.velocity, &mut self.work.v_half)
+            .into_par_iter()
+            .zip(&p.kind)
+            .map(|((x, v, vh), &kind)| {
+                if kind != ParticleKind::Fluid {
+                    return 0;
+                }
+                let put_back = walls.push_out(x, |n| {
+                    for u in [&mut *v, &mut *vh] {
+                        let into = u.dot(n);
+                        if into < 0.0 {
+                            *u -= n * into;
+                        }
+                    }
+                });
+                u64::from(put_back)
+            })
+            .sum();
+        self.work.wall_guard_moves += moved;
     }
 
     /// The particles and their half-step velocities (valid between
@@ -465,6 +501,27 @@ impl<const D: usize> FluidSystem<D> {
             self.work.without_wall_wall_pairs = !keep;
             self.work.neighbours.invalidate();
         }
+    }
+
+    /// The fixed solid boxes (a tank's walls, fixed `[[wall]]` blocks) whose
+    /// inside no fluid particle may enter: the guard of `kick_drift`. The
+    /// walls' particles repel the fluid by their pressure alone (Adami et
+    /// al.), and a particle that has crossed into a wall sets the pressure
+    /// of the wall particles around it itself, so nothing pushes it back:
+    /// with the bubbles' reaction on it a bath leaked through its floor.
+    /// The guard puts a particle found inside a box back onto the box's
+    /// face and takes away its velocity into the box (a perfectly
+    /// inelastic wall, which a resolved flow never meets: its particles
+    /// keep about dx / 2 from the face). Not state: the assembly sets it on
+    /// new and resumed runs alike. Moving walls are not boxes here.
+    pub fn set_solid_walls(&mut self, walls: crate::WallBoxes<D>) {
+        self.work.solid_walls = walls;
+    }
+
+    /// Fluid particles the wall guard put back (`set_solid_walls`) since
+    /// this system was built or restored: 0 in a resolved flow.
+    pub fn wall_guard_moves(&self) -> u64 {
+        self.work.wall_guard_moves
     }
 
     /// How far the neighbour search looks: the support plus the Verlet skin.

@@ -394,6 +394,51 @@ fn wall_wall_pairs_come_back_when_a_model_asks() {
     assert!(fluid.neighbours().pairs() > fluid_pairs);
 }
 
+/// A fluid particle that the drift carries into the floor is put back onto
+/// the floor's face with its velocity into it removed and the tangential
+/// one kept; without the guard it would end inside the wall.
+#[test]
+fn the_wall_guard_keeps_fluid_out_of_the_floor() {
+    let dx = 0.02;
+    let g = Vector::<2>::new(0.0, -9.81);
+    let domain = Domain::<2>::new(
+        Vector::<2>::new(-0.1, -0.1),
+        Vector::<2>::new(0.3, 0.4),
+        [false, false],
+    )
+    .unwrap();
+    let cfg = config(domain, dx, g, water(20.0, 1e-3));
+    let floor = WallBoxes {
+        boxes: vec![(Vector::<2>::new(-1.0, -1.0), Vector::<2>::new(1.2, 0.0))],
+    };
+    let drift = |guard: bool| {
+        let mut fluid = FluidSystem::new(cfg.clone(), still_tank(&cfg, g)).unwrap();
+        if guard {
+            fluid.set_solid_walls(floor.clone());
+        }
+        fluid
+            .initialise(&FluidSystem::standard_forces(&cfg))
+            .unwrap();
+        let p = &mut fluid.particles;
+        let a = (0..p.len())
+            .find(|&a| p.kind[a] == ParticleKind::Fluid)
+            .unwrap();
+        p.position[a] = Vector::<2>::new(0.1, 0.001);
+        p.velocity[a] = Vector::<2>::new(0.2, -20.0);
+        fluid.dt = 1e-4;
+        fluid.kick_drift();
+        (fluid.particles.position[a], fluid.particles.velocity[a], fluid.wall_guard_moves())
+    };
+    let (x, _, moves) = drift(false);
+    assert!(x[1] < -5e-4, "the control run does enter the wall: y = {}", x[1]);
+    assert_eq!(moves, 0);
+    let (x, v, moves) = drift(true);
+    assert_eq!(x[1], 0.0);
+    assert_eq!(v[1], 0.0);
+    assert!((v[0] - 0.2).abs() < 0.01, "tangential speed kept: {}", v[0]);
+    assert_eq!(moves, 1);
+}
+
 /// A 0.2 m square bath at its hydrostatic density in an open 3-layer tank
 /// 0.3 m high, at `cfg`'s spacing (the fused-loop and wall-pair tests).
 fn still_tank(cfg: &FluidConfig<2>, g: Vector<2>) -> Particles<2> {

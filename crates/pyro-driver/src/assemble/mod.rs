@@ -141,6 +141,13 @@ where
             "the scene has [gas] but the checkpoint's particles carry no gas".into(),
         ));
     }
+    // The wall guard (FluidSystem::set_solid_walls), on new and resumed runs.
+    let mut fluid = fluid;
+    let fixed = wall_boxes::<D>(s, fluid.config.gravity, false);
+    if states.is_none() {
+        check_no_fluid_inside(s, &fluid, &fixed)?;
+    }
+    fluid.set_solid_walls(fixed);
     let mut forces = FluidSystem::standard_forces(&fluid.config);
     if let Some(b) = buoyancy_of(s, fluid.config.gravity)? {
         forces.push(Box::new(b));
@@ -374,15 +381,41 @@ fn bubbles_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option
         bath.density,
         bath.viscosity,
     );
-    Some(phase.with_solids(Box::new(wall_boxes::<D>(s, fc.gravity))))
+    Some(phase.with_solids(Box::new(wall_boxes::<D>(s, fc.gravity, true))))
+}
+
+/// A new run's fluid particles all lie outside the fixed walls: a block
+/// that overlaps a wall would otherwise be piled onto the wall's face by
+/// the wall guard in the first step.
+fn check_no_fluid_inside<const D: usize>(
+    s: &LoadedScene,
+    fluid: &FluidSystem<D>,
+    walls: &sph_fluid::WallBoxes<D>,
+) -> Result<(), AssembleError> {
+    let p = &fluid.particles;
+    let inside = (0..p.len()).find(|&a| {
+        p.kind[a] == sph_fluid::ParticleKind::Fluid
+            && walls.push_out(&mut p.position[a].clone(), |_| {})
+    });
+    match inside {
+        Some(a) => Err(AssembleError::Scene(s.invalid(
+            "fluid_block",
+            format!(
+                "a fluid particle at {:?} lies inside the tank's walls or a fixed [[wall]]: the blocks must stay clear of the solids",
+                p.position[a].as_slice()
+            ),
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// The scene's solid boxes: the tank's walls (slabs outside its inner
-/// faces, the open top left out) and each `[[wall]]`.
-#[cfg(feature = "bubbles")]
+/// faces, the open top left out) and each `[[wall]]`, the moving ones only
+/// with `moving`.
 fn wall_boxes<const D: usize>(
     s: &LoadedScene,
     gravity: sph_fluid::Vector<D>,
+    moving: bool,
 ) -> sph_fluid::WallBoxes<D> {
     use sph_fluid::Vector;
     let sc = &s.scene;
@@ -393,12 +426,15 @@ fn wall_boxes<const D: usize>(
         // Slabs as thick as the tank is large, so a centre inside one
         // leaves by the inner face.
         let big = (hi - lo).max() + 1.0;
-        let up = (0..D).max_by(|&a, &b| gravity[a].abs().total_cmp(&gravity[b].abs()));
-        for a in 0..D {
+        // The faces `particles::add_walls` builds: none on a periodic axis,
+        // the open top on gravity's main axis.
+        let up = (gravity.norm() > 0.0).then(|| gravity.iamax());
+        let periodic = particles::periodic::<D>(s);
+        for a in (0..D).filter(|&a| !periodic[a]) {
             let (mut below_lo, mut below_hi) = (lo.add_scalar(-big), hi.add_scalar(big));
             below_hi[a] = lo[a];
             boxes.push((below_lo, below_hi));
-            let top_open = t.open_top && Some(a) == up && gravity[a] < 0.0;
+            let top_open = t.open_top && Some(a) == up;
             if !top_open {
                 below_lo = lo.add_scalar(-big);
                 below_lo[a] = hi[a];
@@ -407,7 +443,13 @@ fn wall_boxes<const D: usize>(
         }
     }
     for w in &sc.walls {
-        boxes.push((v(&w.lo), v(&w.hi)));
+        let fixed = w
+            .velocity
+            .as_ref()
+            .is_none_or(|u| u.iter().all(|&c| c == 0.0));
+        if fixed || moving {
+            boxes.push((v(&w.lo), v(&w.hi)));
+        }
     }
     sph_fluid::WallBoxes { boxes }
 }

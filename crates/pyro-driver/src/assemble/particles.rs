@@ -121,7 +121,7 @@ fn gravity<const D: usize>(s: &LoadedScene) -> Vector<D> {
         .unwrap_or_else(Vector::<D>::zeros)
 }
 
-fn periodic<const D: usize>(s: &LoadedScene) -> [bool; D] {
+pub(super) fn periodic<const D: usize>(s: &LoadedScene) -> [bool; D] {
     std::array::from_fn(|a| {
         s.scene
             .domain

@@ -1,6 +1,6 @@
 //! `pyro`: run, check and resume scenes; `pyro validate` runs the validation
 //! harness (`pyro-validate`, built by the validation crate); `pyro bench`
-//! measures throughput.
+//! measures throughput; `pyro profile` times the phases of a step.
 
 use clap::{Parser, Subcommand};
 use pyro_driver::run::{self, RunOptions};
@@ -68,6 +68,24 @@ enum Command {
         /// Steps per measurement.
         #[arg(long, default_value_t = 40)]
         steps: u64,
+    },
+    /// Where a step's time goes: the wall time of each phase of the fluid's
+    /// step, ms, on a scene (or on the benchmark dam break).
+    Profile {
+        /// The scene; the benchmark dam break when absent.
+        scene: Option<PathBuf>,
+        /// Untimed steps first (a developed flow).
+        #[arg(long, default_value_t = 0)]
+        warm: u64,
+        /// Timed steps.
+        #[arg(long, default_value_t = 20)]
+        steps: u64,
+        /// The benchmark dam break's size (without a scene).
+        #[arg(long, default_value_t = 50_000)]
+        particles: usize,
+        /// The benchmark dam break's dimension (without a scene).
+        #[arg(long, default_value_t = 2)]
+        dim: usize,
     },
     /// One benchmark measurement in this process (used by `pyro bench`).
     #[command(hide = true)]
@@ -146,6 +164,26 @@ fn command(cli: Cli) -> ExitCode {
             ExitCode::from(2)
         }
         Command::Bench { quick, steps } => match pyro_driver::bench::run_all(quick, steps) {
+            Ok(table) => {
+                println!("{table}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(1)
+            }
+        },
+        Command::Profile { steps: 0, .. } => {
+            eprintln!("error: --steps must be at least 1");
+            ExitCode::from(2)
+        }
+        Command::Profile {
+            scene,
+            warm,
+            steps,
+            particles,
+            dim,
+        } => match pyro_driver::bench::phases(scene.as_deref(), (dim, particles), warm, steps) {
             Ok(table) => {
                 println!("{table}");
                 ExitCode::SUCCESS

@@ -362,7 +362,8 @@ fn mach_warning<const D: usize>(scheme: &Scheme<D>) -> Option<String> {
 
 /// The Mach warning, checked every 20 steps until it has been given once.
 fn mach_warning_due<const D: usize>(scheme: &Scheme<D>, given: &[String]) -> Option<String> {
-    (given.is_empty() && scheme.fluid.step.is_multiple_of(20))
+    let mach_given = given.iter().any(|w| w.contains("moves at Mach"));
+    (!mach_given && scheme.fluid.step.is_multiple_of(20))
         .then(|| mach_warning(scheme))
         .flatten()
 }
@@ -417,6 +418,7 @@ where
     let mut progress = Progress::new(opts.progress, end, scheme.fluid.time);
     let mut failure: Option<SchemeError> = None;
     let first_step = scheme.fluid.step;
+    let mut guard_warned = false;
     loop {
         let t = scheme.fluid.time;
         let budget_spent = opts
@@ -438,6 +440,16 @@ where
         }
         progress.update(scheme.fluid.time, scheme.fluid.step);
         if let Some(w) = mach_warning_due(&scheme, &warnings) {
+            eprintln!("warning: {w}");
+            warnings.push(w);
+            record(&scheme, "running", &warnings)?;
+        }
+        if !guard_warned && scheme.fluid.wall_guard_moves() > 0 {
+            guard_warned = true;
+            let w = format!(
+                "at t = {:.4} s (step {}) the wall guard put a fluid particle back out of a solid wall: the flow there is under-resolved (diagnostics column `wall_guard_moves` counts them)",
+                scheme.fluid.time, scheme.fluid.step
+            );
             eprintln!("warning: {w}");
             warnings.push(w);
             record(&scheme, "running", &warnings)?;

@@ -32,6 +32,7 @@ fn fluid_columns<const D: usize>(scheme: &Scheme<D>) -> Vec<String> {
     for a in 0..D {
         c.push(format!("momentum_{}", ["x", "y", "z"][a]));
     }
+    c.push("wall_guard_moves".into());
     if stiff_viscosity(scheme) {
         c.push("stiff_viscous_particles".into());
         c.push("explicit_viscous_steps".into());
@@ -82,6 +83,7 @@ where
     for a in 0..D {
         row.push(num(d.momentum[a]));
     }
+    row.push(f.wall_guard_moves().to_string());
     if stiff_viscosity(scheme) {
         row.push(f.stiff_particles.to_string());
         row.push(num(f.explicit_viscous_steps));

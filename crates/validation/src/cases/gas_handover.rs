@@ -60,6 +60,15 @@ const METRIC_HANDED: &str = "(|given - taken| + overdrawn) / taken, continuum to
 /// Two sums of the same moles: round-off only.
 const TOL_HANDED: Real = 1e-12;
 
+/// The floor of a bath with two-way bubbles holds (the wall guard,
+/// `sph_fluid::FluidSystem::set_solid_walls`).
+pub const CASE_FLOOR: Case = Case {
+    name: "gas_handover_floor_2d",
+    order: false,
+    full_only: false,
+    run: run_floor,
+};
+
 const DX: Real = 0.0025;
 const RATE: Real = 0.0128;
 const START: Real = 1.0;
@@ -68,6 +77,10 @@ const END_QUICK: Real = 3.0;
 const END_FULL: Real = 6.0;
 
 fn scene(end: Real) -> String {
+    scene_at(DX, 12.0, end)
+}
+
+fn scene_at(dx: Real, c0: Real, end: Real) -> String {
     let models = format!(
         "[gas]\nclosure = \"constant_slip\"\nrise_speed = 0.05\ntemperature = 1773.0\n\
          [[gas_source]]\nlo = [0.0, 0.01]\nhi = [0.06, 0.015]\nrate = {RATE}\n\
@@ -78,8 +91,8 @@ fn scene(end: Real) -> String {
     // bubble's rise (0.11 m/s); 40 % fewer steps than the other slag baths' SLAG_C0, 20 m/s.
     slag_bath(
         "gas_handover",
-        DX,
-        (0.5, 12.0),
+        dx,
+        (0.5, c0),
         end,
         [0.06, 0.06],
         [0.06, 0.12],
@@ -199,4 +212,48 @@ fn run(quick: bool) -> Vec<Row> {
             ),
         ),
     ]
+}
+
+const METRIC_FLOOR: &str = "fluid particles outside the tank, dx 4 mm, c0 20 m/s, to 2.5 s";
+
+/// The hand-over bath at dx = 4 mm and c0 = 20 m/s, where a particle left
+/// through the floor before the wall guard: at 1.79 s with the build of
+/// 2026-12-24 before it (`pyro run` of this scene to 5.4 s; at 5.37 s and
+/// 2.71 s in earlier sessions' builds, the run being chaotic). With the
+/// guard the same run reaches 5.4 s, the guard putting back ~3 particles
+/// a step: the floor is soft under the lance's swelling at 15 particles
+/// of depth (an open question, not a passed one). Tolerance: none may leave.
+fn run_floor(_quick: bool) -> Vec<Row> {
+    let (dx, end) = (0.004, 2.5);
+    let name = CASE_FLOOR.name;
+    let started = Instant::now();
+    let run = util::initialised::<2>(&scene_at(dx, 20.0, end), "gas_handover_floor.toml")
+        .and_then(|mut sim| util::run_until(&mut sim, end, |_| {}).map(|()| sim));
+    let sim = match run {
+        Ok(sim) => sim,
+        Err(e) => return vec![failed(name, dx, METRIC_FLOOR, 0.0, e)],
+    };
+    let p = &sim.fluid.particles;
+    let outside = (0..p.len())
+        .filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Fluid)
+        .filter(|&a| {
+            let x = p.position[a];
+            !(0.0..=0.06).contains(&x[0]) || x[1] < 0.0
+        })
+        .count();
+    vec![row(
+        name,
+        dx,
+        p.len(),
+        sim.fluid.step,
+        started.elapsed().as_secs_f64(),
+        METRIC_FLOOR,
+        outside as Real,
+        0.0,
+        format!(
+            "{} wall-guard put-backs in {} steps",
+            sim.fluid.wall_guard_moves(),
+            sim.fluid.step
+        ),
+    )]
 }

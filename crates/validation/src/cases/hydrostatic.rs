@@ -134,7 +134,9 @@ where
             let pressure = p_sum / samples.max(1) as f64;
             let all_rows = all_sum / samples.max(1) as f64;
             let expect = 2800.0 * 9.81 * (depth - z);
-            let lost = fluid.len() - inside;
+            // A still bath never needs the wall guard: a put-back fails the row too.
+            let guarded = sim.fluid.wall_guard_moves();
+            let lost = fluid.len() - inside + guarded as usize;
             let error = if lost > 0 { f64::INFINITY } else { (pressure / expect - 1.0).abs() };
             row(
                 name,
@@ -147,8 +149,9 @@ where
                 TOLERANCE,
                 format!(
                     "p_bottom = {pressure:.1} Pa vs {expect:.1} Pa at z = {z:.4} m averaged over {:.2}-{settle} s \
-                     (whole bottom row incl. wall edges: {all_rows:.1} Pa); {lost} particles outside the tank",
-                    0.8 * settle
+                     (whole bottom row incl. wall edges: {all_rows:.1} Pa); {} particles outside the tank, {guarded} wall-guard put-backs",
+                    0.8 * settle,
+                    fluid.len() - inside
                 ),
             )
         })

@@ -81,6 +81,7 @@ pub fn all() -> Vec<Case> {
         gas_transport::CASE_KYNCH,
         gas_transport::CASE_LEVEL,
         gas_handover::CASE,
+        gas_handover::CASE_FLOOR,
         gas_reaction::CASE_FIRST_ORDER,
         shrinking_core::CASE,
         shrinking_core::CASE_CONVERGENCE,
