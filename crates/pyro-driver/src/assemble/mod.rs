@@ -384,9 +384,10 @@ fn bubbles_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option
     Some(phase.with_solids(Box::new(wall_boxes::<D>(s, fc.gravity, true))))
 }
 
-/// A new run's fluid particles all lie outside the fixed walls: a block
-/// that overlaps a wall would otherwise be piled onto the wall's face by
-/// the wall guard in the first step.
+/// A new run's fluid particles all lie outside the fixed walls (the
+/// `[[wall]]` blocks displaced theirs: `particles::add_walls`), so a block
+/// that reaches into the tank's walls is refused rather than piled onto
+/// their faces by the wall guard in the first step.
 fn check_no_fluid_inside<const D: usize>(
     s: &LoadedScene,
     fluid: &FluidSystem<D>,
@@ -401,7 +402,7 @@ fn check_no_fluid_inside<const D: usize>(
         Some(a) => Err(AssembleError::Scene(s.invalid(
             "fluid_block",
             format!(
-                "a fluid particle at {:?} lies inside the tank's walls or a fixed [[wall]]: the blocks must stay clear of the solids",
+                "a fluid particle at {:?} lies inside the tank's walls: the blocks must stay within the tank's `lo` and `hi`",
                 p.position[a].as_slice()
             ),
         ))),

@@ -5,7 +5,8 @@ use crate::SceneDim;
 use crate::scene::{LoadedScene, SceneError};
 use sph_fluid::setup::{add_fluid_block, add_tank, add_wall_block};
 use sph_fluid::{
-    FluidConfig, FluidSystem, Material, Particles, Real, TaitEos5, TimeStepLimits, Vector,
+    FluidConfig, FluidSystem, Material, ParticleKind, Particles, Real, TaitEos5, TimeStepLimits,
+    Vector,
 };
 use sph_kernels::{Domain, Space, with_kernel};
 
@@ -265,6 +266,37 @@ fn add_walls<const D: usize>(
             w.heat.heat_flux,
             0.0,
         );
+    }
+    displace_fluid_by_walls(s, particles, tags);
+}
+
+/// A `[[wall]]` displaces the fluid blocks it overlaps, as a pellet does:
+/// the fluid particles whose centres lie inside its box are left out (they
+/// sat on the wall's own lattice sites before 2026-12-24, a second particle
+/// on each, and the wall guard would now pile them onto the faces).
+fn displace_fluid_by_walls<const D: usize>(
+    s: &LoadedScene,
+    particles: &mut Particles<D>,
+    tags: &mut InitialTags,
+) {
+    let boxes: Vec<(Vector<D>, Vector<D>)> = s
+        .scene
+        .walls
+        .iter()
+        .map(|w| (vec_d::<D>(&w.lo), vec_d::<D>(&w.hi)))
+        .collect();
+    let inside = |x: &Vector<D>| {
+        boxes
+            .iter()
+            .any(|(lo, hi)| (0..D).all(|a| lo[a] < x[a] && x[a] < hi[a]))
+    };
+    let kept: Vec<u32> = (0..particles.len())
+        .filter(|&a| !(particles.kind[a] == ParticleKind::Fluid && inside(&particles.position[a])))
+        .map(|a| a as u32)
+        .collect();
+    if kept.len() < particles.len() {
+        particles.select(&kept);
+        tags.select(&kept);
     }
 }
 
