@@ -247,7 +247,11 @@ pub fn phases(
         let f = &mut sim.fluid;
         let forces = &sim.forces;
         let mut names: Vec<String> = vec!["kick_drift".into(), "prepare (list, EOS, walls)".into()];
-        names.extend(forces.iter().map(|force| format!("force: {}", force.name())));
+        names.extend(
+            forces
+                .iter()
+                .map(|force| format!("force: {}", force.name())),
+        );
         names.extend([
             "compute_rates (all forces)".into(),
             "kick + finish_step".into(),

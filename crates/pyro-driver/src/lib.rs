@@ -7,6 +7,7 @@
 pub mod assemble;
 pub mod bench;
 pub mod checkpoint;
+pub mod compiled;
 mod dimension;
 pub mod gas_ledger;
 pub mod output;

@@ -111,7 +111,7 @@ fn particle_bits(c: &checkpoint::Checkpoint<2>) -> Vec<u8> {
 
 #[test]
 fn pure_fluid_scene_builds_only_the_fluid() {
-    let sim = pyro_driver::assemble::scheme::<2>(&load(&scene(0.1))).unwrap();
+    let sim = pyro_driver::compiled::scheme::<2>(&load(&scene(0.1))).unwrap();
     assert_eq!(
         sim.models(),
         ["continuity", "pressure", "viscosity", "gravity"]
@@ -682,8 +682,8 @@ fn a_gassy_block_starts_at_the_mixtures_hydrostatic_pressure() {
          viscosity = 0.5\nsound_speed = 20.0\n[[fluid_block]]\nmaterial = \"slag\"\nlo = [0.0, 0.0]\n\
          hi = [0.06, 0.06]\ngas_fraction = {eps0}\n[tank]\nlo = [0.0, 0.0]\nhi = [0.06, 0.12]\n"
     );
-    let mut sim = pyro_driver::assemble::scheme::<2>(&load(&src)).unwrap();
-    sim.initialise().unwrap();
+    let mut sim = pyro_driver::compiled::scheme::<2>(&load(&src)).unwrap();
+    pyro_driver::compiled::initialise(&mut sim).unwrap();
     let p = &sim.fluid.particles;
     let eps = p.scalar("gas_fraction").expect("a gas fraction");
     let mut worst: f64 = 0.0;

@@ -427,10 +427,18 @@ fn the_wall_guard_keeps_fluid_out_of_the_floor() {
         p.velocity[a] = Vector::<2>::new(0.2, -20.0);
         fluid.dt = 1e-4;
         fluid.kick_drift();
-        (fluid.particles.position[a], fluid.particles.velocity[a], fluid.wall_guard_moves())
+        (
+            fluid.particles.position[a],
+            fluid.particles.velocity[a],
+            fluid.wall_guard_moves(),
+        )
     };
     let (x, _, moves) = drift(false);
-    assert!(x[1] < -5e-4, "the control run does enter the wall: y = {}", x[1]);
+    assert!(
+        x[1] < -5e-4,
+        "the control run does enter the wall: y = {}",
+        x[1]
+    );
     assert_eq!(moves, 0);
     let (x, v, moves) = drift(true);
     assert_eq!(x[1], 0.0);

@@ -1,7 +1,6 @@
 //! Helpers shared by the cases: building a scene from TOML text, stepping to a time.
 
 use pyro_driver::Scheme;
-use pyro_driver::assemble;
 use pyro_driver::scene::LoadedScene;
 use std::path::Path;
 
@@ -11,7 +10,7 @@ where
     sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
 {
     let loaded = LoadedScene::from_str(toml, Path::new(name)).map_err(|e| e.to_string())?;
-    assemble::scheme::<D>(&loaded).map_err(|e| e.to_string())
+    pyro_driver::compiled::scheme::<D>(&loaded).map_err(|e| e.to_string())
 }
 
 /// The scene with plain eq 3 (no density diffusion) unless it names a
@@ -49,7 +48,7 @@ where
     sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
 {
     let mut sim = composition::<D>(toml, name)?;
-    sim.initialise().map_err(|e| e.to_string())?;
+    pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
     Ok(sim)
 }
 
@@ -60,7 +59,7 @@ pub fn run_until<const D: usize>(
     mut each: impl FnMut(&Scheme<D>),
 ) -> Result<(), String> {
     while sim.fluid.time < t {
-        sim.step().map_err(|e| e.to_string())?;
+        pyro_driver::compiled::step(sim).map_err(|e| e.to_string())?;
         each(sim);
     }
     Ok(())

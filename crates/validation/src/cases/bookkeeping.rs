@@ -82,7 +82,7 @@ fn run(_quick: bool) -> Vec<Row> {
                 1.0 + (2.0 * PI * x[0]).sin() * (2.0 * PI * x[1]).cos(),
             );
         }
-        sim.initialise().map_err(|e| e.to_string())?;
+        pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
         Ok(sim)
     };
     let result = (|| -> Result<(usize, usize, u64, usize), String> {
@@ -98,7 +98,7 @@ fn run(_quick: bool) -> Vec<Row> {
             .map(|x| x[0])
             .collect();
         for _ in 0..n_split {
-            interrupted.step().map_err(|e| e.to_string())?;
+            pyro_driver::compiled::step(&mut interrupted).map_err(|e| e.to_string())?;
         }
         // Checkpoint through the real encoder and decoder.
         let bytes = checkpoint::encode(&Checkpoint {
@@ -116,10 +116,10 @@ fn run(_quick: bool) -> Vec<Row> {
         let forces = sph_fluid::FluidSystem::standard_forces(&restored.fluid.config);
         let mut resumed = Scheme::new(restored.fluid, forces);
         for _ in n_split..n_total {
-            resumed.step().map_err(|e| e.to_string())?;
+            pyro_driver::compiled::step(&mut resumed).map_err(|e| e.to_string())?;
         }
         for _ in 0..n_total {
-            straight.step().map_err(|e| e.to_string())?;
+            pyro_driver::compiled::step(&mut straight).map_err(|e| e.to_string())?;
         }
         // Every id once.
         let mut ids = straight.fluid.particles.id.clone();

@@ -147,7 +147,7 @@ fn thresholds(turbulent: bool, r_c: Real) -> Vec<Row> {
         .map(|b| (b.id, b.moles, b.radius))
         .collect();
     let n0 = moles(phase(&sim));
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(name, DX, METRIC_WRONG, TOL_WRONG, e.to_string())];
     }
     let mut steps = 0u64;

@@ -154,7 +154,7 @@ fn at(dx: Real, c0: Real) -> Vec<Row> {
         )];
     };
     phase.add_bubble(centre, Vector::<3>::zeros(), R0, T_GAS, P_AMBIENT, true);
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(name, dx, metric_rate, TOL_RATE, e.to_string())];
     }
     let p = &sim.fluid.particles;

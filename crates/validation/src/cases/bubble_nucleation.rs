@@ -144,7 +144,7 @@ fn run(_quick: bool) -> Vec<Row> {
             let mut sim =
                 util::composition::<3>(&scene(c0, 1.0, DIFFUSIVITY, FINE), "threshold.toml")?;
             add_floor_site(&mut sim)?;
-            sim.initialise().map_err(|e| e.to_string())?;
+            pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
             let mut first = None;
             util::run_until(&mut sim, 20.0 * 4e-6, |s| {
                 if first.is_none() && summary(s, "nucleations") > 0.0 {
@@ -202,7 +202,7 @@ fn one_site(concentration: Real) -> Vec<Row> {
     if let Err(e) = add_floor_site(&mut sim) {
         return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e)];
     }
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(name, DX, METRIC_COUNT, TOL_COUNT, e.to_string())];
     }
     let mut detachments: Vec<Real> = Vec::new();
@@ -280,7 +280,7 @@ fn detachments(concentration: Real) -> Vec<Row> {
         Ok(s) => s,
         Err(e) => return vec![failed(name, DX, METRIC_DETACH, TOL_DETACH, e)],
     };
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(name, DX, METRIC_DETACH, TOL_DETACH, e.to_string())];
     }
     let initial = DissolvedGas::total(&sim.fluid.particles);

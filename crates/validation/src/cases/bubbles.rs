@@ -259,10 +259,10 @@ where
     // The liquid's velocity at the bubble and the drag's slip, along up.
     let (mut liquid_sum, mut slip_sum, mut samples) = (0.0, 0.0, 0.0);
     let mut acceleration_sum = 0.0;
-    sim.initialise().map_err(|e| e.to_string())?;
+    pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
     // Until the bubble has crossed the window (or 1 s).
     while sim.fluid.time < 1.0 {
-        sim.step().map_err(|e| e.to_string())?;
+        pyro_driver::compiled::step(&mut sim).map_err(|e| e.to_string())?;
         let Some(b) = phase(&sim).and_then(|p| p.bubbles().first()) else {
             break;
         };
@@ -507,7 +507,7 @@ fn head_on(
     ph.add_bubble(c - dx, v, radius, T_GAS, P_AMBIENT, true);
     ph.add_bubble(c + dx, -v, radius, T_GAS, P_AMBIENT, true);
     sim.phases.push(Box::new(ph));
-    sim.initialise().map_err(|e| e.to_string())?;
+    pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
     let (mut began, mut ended) = (Real::NAN, Real::NAN);
     let mut prev: Option<(Real, Real)> = None; // (t, overlap)
     let mut after = Real::NAN;
@@ -727,7 +727,7 @@ fn event_run(
         .map(|b| b.moles * 0.028 * b.velocity.norm())
         .sum::<Real>();
     sim.phases.push(Box::new(ph));
-    sim.initialise().map_err(|e| e.to_string())?;
+    pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
     let mut touching = 0.0;
     util::run_until(&mut sim, t_end, |s| {
         if let Some(p) = phase(s) {
@@ -793,26 +793,28 @@ fn run_foam(_quick: bool) -> Vec<Row> {
     let mut first_arrival = Real::NAN;
     let (mut weighted, mut span) = (0.0, 0.0);
     let mut arrivals_at_start = 0u64;
-    let r = sim.initialise().map_err(|e| e.to_string()).and_then(|_| {
-        util::run_until(&mut sim, t_end, |s| {
-            let Some(p) = phase(s) else { return };
-            let foam = p
-                .bubbles()
-                .iter()
-                .filter(|b| b.state == BubbleState::Foam)
-                .count();
-            if foam > 0 && first_arrival.is_nan() {
-                first_arrival = s.fluid.time;
-            }
-            if s.fluid.time >= first_arrival + 5.0 * tau {
-                if span == 0.0 {
-                    arrivals_at_start = p.counts().bursts + foam as u64;
+    let r = pyro_driver::compiled::initialise(&mut sim)
+        .map_err(|e| e.to_string())
+        .and_then(|_| {
+            util::run_until(&mut sim, t_end, |s| {
+                let Some(p) = phase(s) else { return };
+                let foam = p
+                    .bubbles()
+                    .iter()
+                    .filter(|b| b.state == BubbleState::Foam)
+                    .count();
+                if foam > 0 && first_arrival.is_nan() {
+                    first_arrival = s.fluid.time;
                 }
-                weighted += foam as Real * s.fluid.dt;
-                span += s.fluid.dt;
-            }
-        })
-    });
+                if s.fluid.time >= first_arrival + 5.0 * tau {
+                    if span == 0.0 {
+                        arrivals_at_start = p.counts().bursts + foam as u64;
+                    }
+                    weighted += foam as Real * s.fluid.dt;
+                    span += s.fluid.dt;
+                }
+            })
+        });
     let wall = started.elapsed().as_secs_f64();
     if let Err(e) = r {
         return vec![failed(name, dx, METRIC_FOAM, TOLERANCE_FOAM, e)];
@@ -931,7 +933,7 @@ hi = [0.1, 0.1]
             .fold(Vector::<2>::zeros(), |m, a| m + p.velocity[a] * p.mass[a]);
         bath + phase(s).map_or(Vector::<2>::zeros(), |b| b.momentum())
     };
-    let r = sim.initialise().map_err(|e| e.to_string());
+    let r = pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string());
     if let Err(e) = r {
         return vec![failed(name, dx, METRIC_MOMENTUM, TOLERANCE_MOMENTUM, e)];
     }
@@ -1012,7 +1014,7 @@ fn run_under_plate(_quick: bool) -> Vec<Row> {
             );
         }
         sim.phases.insert(0, Box::new(ph));
-        sim.initialise().map_err(|e| e.to_string())?;
+        pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
         let (mut sum, mut span, mut deepest) = (0.0, 0.0, 0.0_f64);
         util::run_until(&mut sim, 0.5, |s| {
             let p = &s.fluid.particles;
@@ -1218,16 +1220,18 @@ hi = [{width}, 0.0]
         }
         w.time += dt;
     };
-    let r = sim.initialise().map_err(|e| e.to_string()).and_then(|_| {
-        util::run_until(&mut sim, t_end, |s| {
-            let t = s.fluid.time;
-            if (0.1..start).contains(&t) {
-                sample(s, &mut before);
-            } else if t >= from {
-                sample(s, &mut during);
-            }
-        })
-    });
+    let r = pyro_driver::compiled::initialise(&mut sim)
+        .map_err(|e| e.to_string())
+        .and_then(|_| {
+            util::run_until(&mut sim, t_end, |s| {
+                let t = s.fluid.time;
+                if (0.1..start).contains(&t) {
+                    sample(s, &mut before);
+                } else if t >= from {
+                    sample(s, &mut during);
+                }
+            })
+        });
     let wall = started.elapsed().as_secs_f64();
     if let Err(e) = r {
         return vec![failed(name, dx, METRIC_FLOOR, TOLERANCE_FLOOR, e)];
@@ -1348,24 +1352,26 @@ fn run_lift(_quick: bool) -> Vec<Row> {
         );
         sim.phases.push(Box::new(ph));
         let (mut slip_x, mut up, mut d, mut n) = (0.0, 0.0, 0.0, 0.0);
-        let r = sim.initialise().map_err(|e| e.to_string()).and_then(|_| {
-            while sim.fluid.time < 2.0 {
-                sim.step().map_err(|e| e.to_string())?;
-                let Some(b) = phase(&sim).and_then(|p| p.bubbles().first()) else {
-                    return Err("the bubble was lost".to_owned());
-                };
-                let z = b.position[1];
-                if (0.05..=0.09).contains(&z) {
-                    slip_x += b.liquid_velocity[0] - b.velocity[0];
-                    up += b.velocity[1];
-                    d += 2.0 * b.radius;
-                    n += 1.0;
-                } else if z > 0.09 {
-                    return Ok(());
+        let r = pyro_driver::compiled::initialise(&mut sim)
+            .map_err(|e| e.to_string())
+            .and_then(|_| {
+                while sim.fluid.time < 2.0 {
+                    pyro_driver::compiled::step(&mut sim).map_err(|e| e.to_string())?;
+                    let Some(b) = phase(&sim).and_then(|p| p.bubbles().first()) else {
+                        return Err("the bubble was lost".to_owned());
+                    };
+                    let z = b.position[1];
+                    if (0.05..=0.09).contains(&z) {
+                        slip_x += b.liquid_velocity[0] - b.velocity[0];
+                        up += b.velocity[1];
+                        d += 2.0 * b.radius;
+                        n += 1.0;
+                    } else if z > 0.09 {
+                        return Ok(());
+                    }
                 }
-            }
-            Err("the bubble did not cross 50-90 mm within 2 s".to_owned())
-        });
+                Err("the bubble did not cross 50-90 mm within 2 s".to_owned())
+            });
         if let Err(e) = r {
             return vec![failed(name, dx, METRIC_LIFT, TOLERANCE_LIFT, e)];
         }

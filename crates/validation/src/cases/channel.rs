@@ -175,7 +175,7 @@ pub(crate) fn ladder_of(ch: &Channel, flow: Flow, name: &str, ladder: &[usize]) 
                 Ok(s) => s,
                 Err(e) => return failed(name, dx, METRIC, TOLERANCE, e),
             };
-            if let Err(e) = sim.initialise() {
+            if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
                 return failed(name, dx, METRIC, TOLERANCE, e.to_string());
             }
             let (mut num, mut den) = (0.0, 0.0);

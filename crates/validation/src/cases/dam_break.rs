@@ -109,7 +109,7 @@ where
 {
     let started = Instant::now();
     let mut sim = util::composition::<D>(&scene(D, dx), "dam_break.toml")?;
-    sim.initialise().map_err(|e| e.to_string())?;
+    pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
     let time_scale = (2.0 * 9.81 / A).sqrt();
     let front = |s: &pyro_driver::Scheme<D>| {
         let p = &s.fluid.particles;

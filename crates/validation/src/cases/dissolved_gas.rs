@@ -97,7 +97,7 @@ fn run(quick: bool) -> Vec<Row> {
                 continue;
             }
         };
-        if let Err(e) = sim.initialise() {
+        if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
             rows.push(failed(name, dx, METRIC_L2, tol, e.to_string()));
             continue;
         }

@@ -187,12 +187,12 @@ fn loaded_rise() -> Row {
         P_AMBIENT + RHO * 9.81 * (LOADED_DEPTH - z0),
         true,
     );
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return failed(name, DX, METRIC_LOADED, TOL_LOADED, e.to_string());
     }
     let mut read = None;
     while read.is_none() && sim.fluid.time < 1.0 {
-        if let Err(e) = sim.step() {
+        if let Err(e) = pyro_driver::compiled::step(&mut sim) {
             return failed(name, DX, METRIC_LOADED, TOL_LOADED, e.to_string());
         }
         let ph = sim
@@ -582,7 +582,7 @@ fn nucleation_on_fines() -> Vec<Row> {
         };
         let mut error = None;
         for _ in 0..5 {
-            if let Err(e) = sim.step() {
+            if let Err(e) = pyro_driver::compiled::step(&mut sim) {
                 error = Some(e.to_string());
                 break;
             }
@@ -650,7 +650,7 @@ fn cloud() -> Vec<Row> {
             true,
         );
     }
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(
             name,
             DX,
@@ -670,7 +670,7 @@ fn cloud() -> Vec<Row> {
     let mut rode: std::collections::BTreeSet<u64> = std::collections::BTreeSet::new();
     let mut result = Ok(());
     while sim.fluid.time < t_end && phase(&sim).counts().bursts < BUBBLES as u64 {
-        if let Err(e) = sim.step() {
+        if let Err(e) = pyro_driver::compiled::step(&mut sim) {
             result = Err(e.to_string());
             break;
         }

@@ -31,7 +31,7 @@ fn run(quick: bool) -> Vec<Row> {
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, metric_remelt, 1e-3, e)],
     };
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(CASE.name, dx, metric_remelt, 1e-3, e.to_string())];
     }
     let totals = |s: &pyro_driver::Scheme<2>| {

@@ -71,7 +71,7 @@ open_top = false
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e)],
     };
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
     }
     let totals = |s: &pyro_driver::Scheme<2>| {
@@ -94,7 +94,7 @@ open_top = false
     };
     let (e0, scale, _) = totals(&sim);
     for _ in 0..400 {
-        if let Err(e) = sim.step() {
+        if let Err(e) = pyro_driver::compiled::step(&mut sim) {
             return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
         }
     }

@@ -76,8 +76,7 @@ heat_flux = {Q}
         };
         let mut substeps = 0usize;
         let e0 = energy(&sim);
-        if let Err(e) = sim
-            .initialise()
+        if let Err(e) = pyro_driver::compiled::initialise(&mut sim)
             .map_err(|e| e.to_string())
             .and_then(|_| util::run_until(&mut sim, T_END - 1e-15, |s| substeps += s.last_substeps))
         {

@@ -112,7 +112,7 @@ pub(crate) fn contrast(name: &str, ladder: &[f64], k2: f64, rho_c2: f64) -> Vec<
                 continue;
             }
         };
-        if let Err(e) = sim.initialise() {
+        if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
             rows.push(failed(name, dx, METRIC_L2, TOL_L2, e.to_string()));
             continue;
         }

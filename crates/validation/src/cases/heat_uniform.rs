@@ -99,9 +99,12 @@ temperature = 10.0
                 p.scalars[hi].values[a] = 10.0 + (2.0 * PI * x).sin();
             }
             let mut substeps = 0usize;
-            if let Err(e) = sim.initialise().map_err(|e| e.to_string()).and_then(|_| {
-                util::run_until(&mut sim, T_END - 1e-15, |s| substeps += s.last_substeps)
-            }) {
+            if let Err(e) = pyro_driver::compiled::initialise(&mut sim)
+                .map_err(|e| e.to_string())
+                .and_then(|_| {
+                    util::run_until(&mut sim, T_END - 1e-15, |s| substeps += s.last_substeps)
+                })
+            {
                 return failed(name, dx, metric, tolerance, e);
             }
             let p = &sim.fluid.particles;

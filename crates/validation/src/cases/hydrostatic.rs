@@ -108,8 +108,7 @@ where
                 )
             };
             let (mut p_sum, mut z_sum, mut all_sum, mut samples) = (0.0, 0.0, 0.0, 0usize);
-            if let Err(e) = sim
-                .initialise()
+            if let Err(e) = pyro_driver::compiled::initialise(&mut sim)
                 .map_err(|e| e.to_string())
                 .and_then(|_| util::run_until(&mut sim, 0.8 * settle, |_| {}))
                 .and_then(|_| {

@@ -56,7 +56,7 @@ hi = [1.0, 1.0]
         p.velocity[a] = nalgebra::Vector2::new(s.fract(), t.fract());
         p.density[a] *= 1.0 + 0.01 * (3.0 * s).fract();
     }
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
     }
     let p0 = sim.fluid.diagnostics().momentum;
@@ -64,7 +64,7 @@ hi = [1.0, 1.0]
         .map(|a| sim.fluid.particles.mass[a] * sim.fluid.particles.velocity[a].norm())
         .sum();
     for _ in 0..500 {
-        if let Err(e) = sim.step() {
+        if let Err(e) = pyro_driver::compiled::step(&mut sim) {
             return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
         }
     }

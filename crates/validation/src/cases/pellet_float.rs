@@ -103,7 +103,7 @@ pub(crate) fn floating(name: &str, rho_p: f64, half_h: f64, (from, end): (f64, f
             Ok(s) => s,
             Err(e) => return vec![failed(name, dx, METRIC_F, tolerance, e)],
         };
-        if let Err(e) = sim.initialise() {
+        if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
             return vec![failed(name, dx, METRIC_F, tolerance, e.to_string())];
         }
         let (mut sum, mut n, mut k) = (0.0, 0usize, 0u64);
@@ -233,7 +233,7 @@ fn rise(
     );
     let started = Instant::now();
     let mut sim = util::composition::<2>(&src, "pellet_rise.toml")?;
-    sim.initialise().map_err(|e| e.to_string())?;
+    pyro_driver::compiled::initialise(&mut sim).map_err(|e| e.to_string())?;
     // (y, t) where the centre first passed y_from and y_to.
     let mut from: Option<(f64, f64)> = None;
     let mut to: Option<(f64, f64)> = None;
@@ -241,7 +241,7 @@ fn rise(
     // Until the centre has passed y_to (the pellet then breaks the surface,
     // whose splash is no business of this case) or t_end.
     while to.is_none() && sim.fluid.time < t_end {
-        sim.step().map_err(|e| e.to_string())?;
+        pyro_driver::compiled::step(&mut sim).map_err(|e| e.to_string())?;
         if let Some(b) = util::pellet_body(&sim, 0) {
             let (y, t) = (b.position[1], sim.fluid.time);
             if y >= y_from && from.is_none() {

@@ -56,7 +56,7 @@ material = "pellet"
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC, 0.0, e)],
     };
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(CASE.name, dx, METRIC, 0.0, e.to_string())];
     }
     let state = |sim: &pyro_driver::Scheme<3>| {

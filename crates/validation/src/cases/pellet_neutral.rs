@@ -234,7 +234,7 @@ material = "pellet"
             Ok(s) => s,
             Err(e) => return vec![failed(CASE_MOMENTUM.name, dx, METRIC_P, TOLERANCE_P, e)],
         };
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(
             CASE_MOMENTUM.name,
             dx,
@@ -259,7 +259,7 @@ material = "pellet"
     let (p0, scale) = total(&sim);
     let mut peak_fluid = 0.0f64;
     for _ in 0..400 {
-        if let Err(e) = sim.step() {
+        if let Err(e) = pyro_driver::compiled::step(&mut sim) {
             return vec![failed(
                 CASE_MOMENTUM.name,
                 dx,

@@ -79,7 +79,7 @@ material = "light"
         Ok(s) => s,
         Err(e) => return vec![failed(CASE.name, dx, METRIC, 0.0, e)],
     };
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(CASE.name, dx, METRIC, 0.0, e.to_string())];
     }
     let body = |s: &pyro_driver::Scheme<2>| -> Vec<f64> {

@@ -159,7 +159,7 @@ fn rise(s: &Riser) -> Row {
         let (mut from, mut to) = (None, None);
         let mut sway: f64 = 0.0;
         while to.is_none() && sim.fluid.time < 1.0 {
-            sim.step().map_err(|e| e.to_string())?;
+            pyro_driver::compiled::step(&mut sim).map_err(|e| e.to_string())?;
             if let Some(b) = util::pellet_body(&sim, 0) {
                 let (z, t) = (b.position[2], sim.fluid.time);
                 if z >= z_from && from.is_none() {

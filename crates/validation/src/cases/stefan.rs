@@ -112,7 +112,7 @@ temperature = {TW}
             }
         };
         // The block starts solid at Tm (the default at a melting point).
-        if let Err(e) = sim.initialise() {
+        if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
             rows.push(failed(name, dx, METRIC_FRONT, TOL_FRONT, e.to_string()));
             continue;
         }

@@ -122,8 +122,7 @@ hi = [1.0, 1.0]
                 p.velocity[a] = nalgebra::Vector2::new(u, v);
                 p.density[a] = eos.density(-250.0 * ((4.0 * PI * x).cos() + (4.0 * PI * y).cos()));
             }
-            if let Err(e) = sim
-                .initialise()
+            if let Err(e) = pyro_driver::compiled::initialise(&mut sim)
                 .map_err(|e| e.to_string())
                 .and_then(|_| util::run_until(&mut sim, 1.0, |_| {}))
             {

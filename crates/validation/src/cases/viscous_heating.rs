@@ -62,7 +62,7 @@ temperature = 300.0
         let y = sim.fluid.particles.position[a][1];
         sim.fluid.particles.velocity[a] = nalgebra::Vector2::new((2.0 * PI * y).sin(), 0.0);
     }
-    if let Err(e) = sim.initialise() {
+    if let Err(e) = pyro_driver::compiled::initialise(&mut sim) {
         return vec![failed(CASE.name, dx, METRIC, TOLERANCE, e.to_string())];
     }
     let energies = |s: &pyro_driver::Scheme<2>| {
