@@ -109,6 +109,20 @@ fn particle_bits(c: &checkpoint::Checkpoint<2>) -> Vec<u8> {
     bincode::serde::encode_to_vec(&c.fluid.particles, bincode::config::standard()).unwrap()
 }
 
+/// A `[[wall]]` inside a fluid block displaces the block's particles
+/// there (0.04 x 0.04 m at dx 0.02: 4 sites).
+#[test]
+fn a_wall_displaces_the_fluid_it_overlaps() {
+    let fluid = |src: &str| {
+        let sim = pyro_driver::compiled::scheme::<2>(&load(src)).unwrap();
+        let p = &sim.fluid.particles;
+        (0..p.len()).filter(|&a| p.is_fluid(a)).count()
+    };
+    let plain = scene(0.1);
+    let walled = format!("{plain}[[wall]]\nlo = [0.04, 0.08]\nhi = [0.08, 0.12]\n");
+    assert_eq!(fluid(&plain) - fluid(&walled), 4);
+}
+
 #[test]
 fn pure_fluid_scene_builds_only_the_fluid() {
     let sim = pyro_driver::compiled::scheme::<2>(&load(&scene(0.1))).unwrap();

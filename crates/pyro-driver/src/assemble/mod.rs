@@ -385,9 +385,10 @@ fn bubbles_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option
 }
 
 /// A new run's fluid particles all lie outside the fixed walls (the
-/// `[[wall]]` blocks displaced theirs: `particles::add_walls`), so a block
-/// that reaches into the tank's walls is refused rather than piled onto
-/// their faces by the wall guard in the first step.
+/// `[[wall]]` blocks displaced theirs: `particles::add_walls`; the scene
+/// check refuses a block outside the tank), so that the wall guard never
+/// piles a block onto a face in the first step. A second line behind the
+/// scene check.
 fn check_no_fluid_inside<const D: usize>(
     s: &LoadedScene,
     fluid: &FluidSystem<D>,
