@@ -14,7 +14,9 @@ const MAGIC: &[u8; 8] = b"PYROCKPT";
 //    from-continuum ledger and hand-over count.
 // 5: the bubbles' fines.
 // 6: the pellets at a fine in its bath sample.
-const FORMAT: u32 = 6;
+// 7: the fluid's wall-guard count; [[wall]] blocks displace fluid (a
+//    format-6 state of such a scene holds fluid inside its walls).
+const FORMAT: u32 = 7;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.

@@ -15,6 +15,15 @@ use std::any::Any;
 
 /// Builds a scene's scheme (`assemble::scheme`), from this crate's copy.
 pub fn scheme<const D: usize>(s: &LoadedScene) -> Result<Scheme<D>, SceneError> {
+    if s.scene.dimension != D {
+        return Err(s.invalid(
+            "dimension",
+            format!(
+                "the scene is {}-dimensional, built here as {D}-dimensional",
+                s.scene.dimension
+            ),
+        ));
+    }
     let mut out: Option<Result<Scheme<D>, SceneError>> = None;
     let slot = &mut out as &mut dyn Any;
     if let Some(o) = slot.downcast_mut::<Option<Result<Scheme<2>, SceneError>>>() {
@@ -33,7 +42,10 @@ pub fn initialise<const D: usize>(sim: &mut Scheme<D>) -> Result<(), SchemeError
     }
     match any.downcast_mut::<Scheme<3>>() {
         Some(s) => initialise_3d(s),
-        None => unreachable!("a scheme is built in 2 or 3 dimensions only"),
+        // Another dimension (built by hand from the physics crates) calls
+        // `Scheme::initialise` itself: a generic fallback here would be
+        // compiled into every caller, the cost this module saves.
+        None => Err(not_2_or_3(D)),
     }
 }
 
@@ -45,7 +57,7 @@ pub fn step<const D: usize>(sim: &mut Scheme<D>) -> Result<(), SchemeError> {
     }
     match any.downcast_mut::<Scheme<3>>() {
         Some(s) => step_3d(s),
-        None => unreachable!("a scheme is built in 2 or 3 dimensions only"),
+        None => Err(not_2_or_3(D)),
     }
 }
 
@@ -77,4 +89,10 @@ fn step_2d(s: &mut Scheme<2>) -> Result<(), SchemeError> {
 #[inline(never)]
 fn step_3d(s: &mut Scheme<3>) -> Result<(), SchemeError> {
     s.step()
+}
+
+fn not_2_or_3(d: usize) -> SchemeError {
+    SchemeError::Fluid(sph_fluid::FluidError::Setup(format!(
+        "pyro_driver::compiled steps 2- and 3-dimensional schemes, not {d}-dimensional ones: call Scheme::step"
+    )))
 }

@@ -126,9 +126,6 @@ struct Work<const D: usize> {
     /// The fixed solids that fluid particles must not enter
     /// (`FluidSystem::set_solid_walls`).
     solid_walls: crate::WallBoxes<D>,
-    /// Fluid particles the wall guard put back since the system was built
-    /// or restored.
-    wall_guard_moves: u64,
 }
 
 /// The fluid's full state. Serialisable: a checkpoint is this plus the driver's own state.
@@ -156,6 +153,9 @@ pub struct FluidSystem<const D: usize> {
     /// Steps the explicit viscous limit of every particle would have taken so far.
     #[serde(default)]
     pub explicit_viscous_steps: Real,
+    /// Fluid particles the wall guard has put back (`set_solid_walls`).
+    #[serde(default)]
+    guard_moves: u64,
     #[serde(skip)]
     work: Work<D>,
     /// How global quantities are combined (`reduction.rs`); not state.
@@ -218,6 +218,7 @@ impl<const D: usize> FluidSystem<D> {
             limiter: Limiter::Acoustic,
             stiff_particles: 0,
             explicit_viscous_steps: 0.0,
+            guard_moves: 0,
             work: Work::default(),
             reduction: single_process(),
         };
@@ -381,7 +382,7 @@ impl<const D: usize> FluidSystem<D> {
                 u64::from(put_back)
             })
             .sum();
-        self.work.wall_guard_moves += moved;
+        self.guard_moves += moved;
     }
 
     /// The particles and their half-step velocities (valid between
@@ -518,10 +519,10 @@ impl<const D: usize> FluidSystem<D> {
         self.work.solid_walls = walls;
     }
 
-    /// Fluid particles the wall guard put back (`set_solid_walls`) since
-    /// this system was built or restored: 0 in a resolved flow.
+    /// Fluid particles the wall guard has put back in the run so far
+    /// (`set_solid_walls`; kept across a checkpoint).
     pub fn wall_guard_moves(&self) -> u64 {
-        self.work.wall_guard_moves
+        self.guard_moves
     }
 
     /// How far the neighbour search looks: the support plus the Verlet skin.

@@ -143,7 +143,9 @@ where
     }
     // The wall guard (FluidSystem::set_solid_walls), on new and resumed runs.
     let mut fluid = fluid;
-    let fixed = wall_boxes::<D>(s, fluid.config.gravity, false);
+    let fixed = guard_boxes::<D>(s, fluid.config.gravity);
+    // A restored state is the guard's own (format 7 on): not checked, as
+    // a phase may have placed a particle on a face since.
     if states.is_none() {
         check_no_fluid_inside(s, &fluid, &fixed)?;
     }
@@ -381,7 +383,7 @@ fn bubbles_of<const D: usize>(s: &LoadedScene, fluid: &FluidSystem<D>) -> Option
         bath.density,
         bath.viscosity,
     );
-    Some(phase.with_solids(Box::new(wall_boxes::<D>(s, fc.gravity, true))))
+    Some(phase.with_solids(Box::new(wall_boxes::<D>(s, fc.gravity))))
 }
 
 /// A new run's fluid particles all lie outside the fixed walls (the
@@ -411,13 +413,12 @@ fn check_no_fluid_inside<const D: usize>(
     }
 }
 
-/// The scene's solid boxes: the tank's walls (slabs outside its inner
-/// faces, the open top left out) and each `[[wall]]`, the moving ones only
-/// with `moving`.
+/// The scene's solid boxes for the bubbles: the tank's walls (slabs outside
+/// its inner faces, the open top left out) and each `[[wall]]`.
+#[cfg(feature = "bubbles")]
 fn wall_boxes<const D: usize>(
     s: &LoadedScene,
     gravity: sph_fluid::Vector<D>,
-    moving: bool,
 ) -> sph_fluid::WallBoxes<D> {
     use sph_fluid::Vector;
     let sc = &s.scene;
@@ -428,16 +429,12 @@ fn wall_boxes<const D: usize>(
         // Slabs as thick as the tank is large, so a centre inside one
         // leaves by the inner face.
         let big = (hi - lo).max() + 1.0;
-        // The faces `particles::add_walls` builds: none on a periodic axis,
-        // the open top on gravity's main axis.
-        let up = (gravity.norm() > 0.0).then(|| gravity.iamax());
-        let periodic = particles::periodic::<D>(s);
+        let (periodic, open) = tank_faces(s, t, &gravity);
         for a in (0..D).filter(|&a| !periodic[a]) {
             let (mut below_lo, mut below_hi) = (lo.add_scalar(-big), hi.add_scalar(big));
             below_hi[a] = lo[a];
             boxes.push((below_lo, below_hi));
-            let top_open = t.open_top && Some(a) == up;
-            if !top_open {
+            if open != Some(a) {
                 below_lo = lo.add_scalar(-big);
                 below_lo[a] = hi[a];
                 boxes.push((below_lo, hi.add_scalar(big)));
@@ -445,12 +442,77 @@ fn wall_boxes<const D: usize>(
         }
     }
     for w in &sc.walls {
-        let fixed = w
+        boxes.push((v(&w.lo), v(&w.hi)));
+    }
+    sph_fluid::WallBoxes { boxes }
+}
+
+/// The tank's periodic axes and its open face (the `hi` face of gravity's
+/// main axis, with `open_top`), as `particles::add_walls` builds them.
+fn tank_faces<const D: usize>(
+    s: &LoadedScene,
+    t: &crate::scene::TankSpec,
+    gravity: &sph_fluid::Vector<D>,
+) -> ([bool; D], Option<usize>) {
+    let up = (gravity.norm() > 0.0).then(|| gravity.iamax());
+    (
+        particles::periodic::<D>(s),
+        if t.open_top { up } else { None },
+    )
+}
+
+/// The solids the wall guard keeps fluid out of
+/// (`FluidSystem::set_solid_walls`): exactly the cells of the tank's wall
+/// particles (`setup::add_tank`: `layers` thick, none on a periodic axis,
+/// the open top open) and of each fixed `[[wall]]` (its lattice: `lo` plus
+/// whole spacings, so a block whose size is no multiple of dx is guarded
+/// where its particles are). Only the walls' own cells: fluid that splashed
+/// over an open tank's rim falls past the walls' outside as before.
+fn guard_boxes<const D: usize>(
+    s: &LoadedScene,
+    gravity: sph_fluid::Vector<D>,
+) -> sph_fluid::WallBoxes<D> {
+    use sph_fluid::Vector;
+    let sc = &s.scene;
+    let dx = sc.particles.spacing;
+    let v = |x: &[f64]| Vector::<D>::from_fn(|a, _| x[a]);
+    let mut boxes = Vec::new();
+    if let Some(t) = &sc.tank {
+        let (lo, hi) = (v(&t.lo), v(&t.hi));
+        let thick = particles::tank_layers(s, t) as f64 * dx;
+        let (periodic, open) = tank_faces(s, t, &gravity);
+        // A periodic axis wraps: the slabs span it whole.
+        let big = (hi - lo).max() + 1.0;
+        let (mut outer_lo, mut outer_hi) = (lo, hi);
+        for a in 0..D {
+            if periodic[a] {
+                outer_lo[a] -= big;
+                outer_hi[a] += big;
+            } else {
+                outer_lo[a] -= thick;
+                if open != Some(a) {
+                    outer_hi[a] += thick;
+                }
+            }
+        }
+        for a in (0..D).filter(|&a| !periodic[a]) {
+            let mut below = outer_hi;
+            below[a] = lo[a];
+            boxes.push((outer_lo, below));
+            if open != Some(a) {
+                let mut above = outer_lo;
+                above[a] = hi[a];
+                boxes.push((above, outer_hi));
+            }
+        }
+    }
+    for w in &sc.walls {
+        let moving = w
             .velocity
             .as_ref()
-            .is_none_or(|u| u.iter().all(|&c| c == 0.0));
-        if fixed || moving {
-            boxes.push((v(&w.lo), v(&w.hi)));
+            .is_some_and(|u| u.iter().any(|&c| c != 0.0));
+        if !moving {
+            boxes.push(particles::wall_cells::<D>(&w.lo, &w.hi, dx));
         }
     }
     sph_fluid::WallBoxes { boxes }

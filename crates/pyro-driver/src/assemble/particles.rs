@@ -212,6 +212,27 @@ fn add_blocks<const D: usize>(
     }
 }
 
+/// The box a `[[wall]]` block's particles fill: `lo` plus whole spacings
+/// (`setup::lattice`), up to `hi`.
+pub(super) fn wall_cells<const D: usize>(
+    lo: &[Real],
+    hi: &[Real],
+    dx: Real,
+) -> (Vector<D>, Vector<D>) {
+    let lo = vec_d::<D>(lo);
+    let hi = Vector::<D>::from_fn(|a, _| lo[a] + ((hi[a] - lo[a]) / dx + 1e-9).floor() * dx);
+    (lo, hi)
+}
+
+/// The tank's wall thickness in particles: as given, or enough to cover
+/// the kernel support.
+pub(super) fn tank_layers(s: &LoadedScene, t: &crate::scene::TankSpec) -> usize {
+    let dx = s.scene.particles.spacing;
+    let support = 2.0 * s.scene.particles.smoothing_ratio * dx;
+    t.layers
+        .unwrap_or_else(|| (support / dx - 1e-9).ceil() as usize)
+}
+
 /// The tank and the wall blocks, of the bath's flow mass.
 fn add_walls<const D: usize>(
     s: &LoadedScene,
@@ -222,11 +243,8 @@ fn add_walls<const D: usize>(
 ) {
     let sc = &s.scene;
     let dx = sc.particles.spacing;
-    let support = 2.0 * sc.particles.smoothing_ratio * dx;
     if let Some(t) = &sc.tank {
-        let layers = t
-            .layers
-            .unwrap_or_else(|| (support / dx - 1e-9).ceil() as usize);
+        let layers = tank_layers(s, t);
         let m = t.material.as_deref().map_or(0, |n| material_id(s, n));
         let up_axis = (gravity.norm() > 0.0).then(|| gravity.iamax());
         let open = if t.open_top { up_axis } else { None };
@@ -279,11 +297,12 @@ fn displace_fluid_by_walls<const D: usize>(
     particles: &mut Particles<D>,
     tags: &mut InitialTags,
 ) {
+    let dx = s.scene.particles.spacing;
     let boxes: Vec<(Vector<D>, Vector<D>)> = s
         .scene
         .walls
         .iter()
-        .map(|w| (vec_d::<D>(&w.lo), vec_d::<D>(&w.hi)))
+        .map(|w| wall_cells::<D>(&w.lo, &w.hi, dx))
         .collect();
     let inside = |x: &Vector<D>| {
         boxes

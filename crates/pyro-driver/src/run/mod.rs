@@ -418,7 +418,8 @@ where
     let mut progress = Progress::new(opts.progress, end, scheme.fluid.time);
     let mut failure: Option<SchemeError> = None;
     let first_step = scheme.fluid.step;
-    let mut guard_warned = false;
+    // A resumed run warned before if the guard had acted by then.
+    let mut guard_warned = scheme.fluid.wall_guard_moves() > 0;
     loop {
         let t = scheme.fluid.time;
         let budget_spent = opts
