@@ -37,6 +37,28 @@ pub struct WallBoxes<const D: usize> {
     pub boxes: Vec<(Vector<D>, Vector<D>)>,
 }
 
+/// For a point inside the box `lo`-`hi`: the point moved onto the nearest
+/// face, that face's outward unit normal, and the point's depth below it, m.
+fn nearest_face<const D: usize>(
+    x: &Vector<D>,
+    lo: &Vector<D>,
+    hi: &Vector<D>,
+) -> (Vector<D>, Vector<D>, Real) {
+    let (mut axis, mut side, mut inside) = (0, 1.0, Real::INFINITY);
+    for a in 0..D {
+        for (s, d) in [(-1.0, x[a] - lo[a]), (1.0, hi[a] - x[a])] {
+            if d < inside {
+                (axis, side, inside) = (a, s, d);
+            }
+        }
+    }
+    let mut normal = Vector::<D>::zeros();
+    normal[axis] = side;
+    let mut face = *x;
+    face[axis] = if side > 0.0 { hi[axis] } else { lo[axis] };
+    (face, normal, inside)
+}
+
 impl<const D: usize> WallBoxes<D> {
     /// Puts a point that lies strictly inside a box back onto that box's
     /// nearest face, box by box, and calls `pushed` with each face's outward
@@ -48,17 +70,8 @@ impl<const D: usize> WallBoxes<D> {
             if !(0..D).all(|a| lo[a] < x[a] && x[a] < hi[a]) {
                 continue;
             }
-            let (mut axis, mut side, mut inside) = (0, 1.0, Real::INFINITY);
-            for a in 0..D {
-                for (s, d) in [(-1.0, x[a] - lo[a]), (1.0, hi[a] - x[a])] {
-                    if d < inside {
-                        (axis, side, inside) = (a, s, d);
-                    }
-                }
-            }
-            x[axis] = if side > 0.0 { hi[axis] } else { lo[axis] };
-            let mut normal = Vector::<D>::zeros();
-            normal[axis] = side;
+            let (face, normal, _) = nearest_face(x, lo, hi);
+            *x = face;
             pushed(&normal);
             any = true;
         }
@@ -84,18 +97,7 @@ impl<const D: usize> SolidsQuery<D> for WallBoxes<D> {
                 continue;
             }
             // The centre is inside the box: out through the nearest face.
-            let (mut axis, mut side, mut inside) = (0, 1.0, Real::INFINITY);
-            for a in 0..D {
-                for (s, d) in [(-1.0, centre[a] - lo[a]), (1.0, hi[a] - centre[a])] {
-                    if d < inside {
-                        (axis, side, inside) = (a, s, d);
-                    }
-                }
-            }
-            let mut normal = Vector::<D>::zeros();
-            normal[axis] = side;
-            let mut point = *centre;
-            point[axis] = if side > 0.0 { hi[axis] } else { lo[axis] };
+            let (point, normal, inside) = nearest_face(centre, lo, hi);
             out.push(SolidContact {
                 point,
                 normal,

@@ -276,15 +276,7 @@ fn forces_declare_what_they_act_on() {
 #[test]
 fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
     for operator in [ViscousOperator::Cleary, ViscousOperator::Morris] {
-        let dx = 0.02;
-        let g = Vector::<2>::new(0.0, -9.81);
-        let domain = Domain::<2>::new(
-            Vector::<2>::new(-0.1, -0.1),
-            Vector::<2>::new(0.3, 0.4),
-            [false, false],
-        )
-        .unwrap();
-        let mut cfg = config(domain, dx, g, water(20.0, 1e-2));
+        let (mut cfg, g) = still_tank_config(1e-2);
         cfg.viscous_operator = operator;
         cfg.hydrostatic_split = Some(HydrostaticSplit::default());
         let mut p = still_tank(&cfg, g);
@@ -357,15 +349,7 @@ fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
 /// `ensure_neighbours` keeps the list).
 #[test]
 fn wall_wall_pairs_come_back_when_a_model_asks() {
-    let dx = 0.02;
-    let g = Vector::<2>::new(0.0, -9.81);
-    let domain = Domain::<2>::new(
-        Vector::<2>::new(-0.1, -0.1),
-        Vector::<2>::new(0.3, 0.4),
-        [false, false],
-    )
-    .unwrap();
-    let mut cfg = config(domain, dx, g, water(20.0, 1e-3));
+    let (mut cfg, g) = still_tank_config(1e-3);
     cfg.flow = false;
     cfg.limits.dt_max = 1e-4;
     let p = still_tank(&cfg, g);
@@ -399,15 +383,7 @@ fn wall_wall_pairs_come_back_when_a_model_asks() {
 /// one kept; without the guard it would end inside the wall.
 #[test]
 fn the_wall_guard_keeps_fluid_out_of_the_floor() {
-    let dx = 0.02;
-    let g = Vector::<2>::new(0.0, -9.81);
-    let domain = Domain::<2>::new(
-        Vector::<2>::new(-0.1, -0.1),
-        Vector::<2>::new(0.3, 0.4),
-        [false, false],
-    )
-    .unwrap();
-    let cfg = config(domain, dx, g, water(20.0, 1e-3));
+    let (cfg, g) = still_tank_config(1e-3);
     let floor = WallBoxes {
         boxes: vec![(Vector::<2>::new(-1.0, -1.0), Vector::<2>::new(1.2, 0.0))],
     };
@@ -445,6 +421,19 @@ fn the_wall_guard_keeps_fluid_out_of_the_floor() {
     assert_eq!(v[1], 0.0);
     assert!((v[0] - 0.2).abs() < 0.01, "tangential speed kept: {}", v[0]);
     assert_eq!(moves, 1);
+}
+
+/// Water of `viscosity` (Pa s) at dx = 0.02 m under gravity in a domain
+/// around `still_tank`'s tank, and the gravity.
+fn still_tank_config(viscosity: Real) -> (FluidConfig<2>, Vector<2>) {
+    let g = Vector::<2>::new(0.0, -9.81);
+    let domain = Domain::<2>::new(
+        Vector::<2>::new(-0.1, -0.1),
+        Vector::<2>::new(0.3, 0.4),
+        [false, false],
+    )
+    .unwrap();
+    (config(domain, 0.02, g, water(20.0, viscosity)), g)
 }
 
 /// A 0.2 m square bath at its hydrostatic density in an open 3-layer tank

@@ -163,16 +163,7 @@ fn command(cli: Cli) -> ExitCode {
             eprintln!("error: --steps must be at least 1");
             ExitCode::from(2)
         }
-        Command::Bench { quick, steps } => match pyro_driver::bench::run_all(quick, steps) {
-            Ok(table) => {
-                println!("{table}");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(1)
-            }
-        },
+        Command::Bench { quick, steps } => print_table(pyro_driver::bench::run_all(quick, steps)),
         Command::Profile { steps: 0, .. } => {
             eprintln!("error: --steps must be at least 1");
             ExitCode::from(2)
@@ -183,16 +174,12 @@ fn command(cli: Cli) -> ExitCode {
             steps,
             particles,
             dim,
-        } => match pyro_driver::bench::phases(scene.as_deref(), (dim, particles), warm, steps) {
-            Ok(table) => {
-                println!("{table}");
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::from(1)
-            }
-        },
+        } => print_table(pyro_driver::bench::phases(
+            scene.as_deref(),
+            (dim, particles),
+            warm,
+            steps,
+        )),
         Command::BenchCase {
             dim,
             particles,
@@ -208,6 +195,20 @@ fn command(cli: Cli) -> ExitCode {
                 ExitCode::from(1)
             }
         },
+    }
+}
+
+/// Prints a benchmark's table, or its error (exit code 1).
+fn print_table(result: Result<String, String>) -> ExitCode {
+    match result {
+        Ok(table) => {
+            println!("{table}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
     }
 }
 
