@@ -512,9 +512,10 @@ impl<const D: usize> FluidSystem<D> {
     /// with the bubbles' reaction on it a bath leaked through its floor.
     /// The guard puts a particle found inside a box back onto the box's
     /// face and takes away its velocity into the box (a perfectly
-    /// inelastic wall, which a resolved flow never meets: its particles
-    /// keep about dx / 2 from the face). Not state: the assembly sets it on
-    /// new and resumed runs alike. Moving walls are not boxes here.
+    /// inelastic wall; a still bath or the dam break never meets it, its
+    /// particles keeping about dx / 2 from the face). Not state: the
+    /// assembly sets it on new and resumed runs alike. Moving walls are not
+    /// boxes here.
     pub fn set_solid_walls(&mut self, walls: crate::WallBoxes<D>) {
         self.work.solid_walls = walls;
     }
