@@ -103,30 +103,7 @@ fn hydrostatic_tank_stays_put() {
     )
     .unwrap();
     let cfg = config(domain, dx, g, water(c0, 1e-2));
-    let eos = TaitEos5::new(&cfg.materials[0]);
-    let mut p = Particles::<2>::default();
-    let lo = Vector::<2>::zeros();
-    add_fluid_block(
-        &mut p,
-        &lo,
-        &Vector::<2>::new(w, h),
-        dx,
-        0,
-        &eos,
-        Vector::<2>::zeros(),
-        Some((g, h)),
-    );
-    add_tank(
-        &mut p,
-        &lo,
-        &Vector::<2>::new(w, 0.35),
-        dx,
-        3,
-        [false, false],
-        Some(1),
-        0,
-        1000.0,
-    );
+    let p = still_tank(&cfg, g, 0.35);
     let fluid = FluidSystem::new(cfg.clone(), p).unwrap();
     let mut scheme = Scheme::new(fluid, FluidSystem::standard_forces(&cfg));
     scheme.initialise().unwrap();
@@ -279,7 +256,7 @@ fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
         let (mut cfg, g) = still_tank_config(1e-2);
         cfg.viscous_operator = operator;
         cfg.hydrostatic_split = Some(HydrostaticSplit::default());
-        let mut p = still_tank(&cfg, g);
+        let mut p = still_tank(&cfg, g, 0.3);
         let mut eps = vec![0.0; p.len()];
         for (a, eps_a) in eps.iter_mut().enumerate() {
             let s = (a as Real * 12.9898).sin() * 43758.5453;
@@ -352,7 +329,7 @@ fn wall_wall_pairs_come_back_when_a_model_asks() {
     let (mut cfg, g) = still_tank_config(1e-3);
     cfg.flow = false;
     cfg.limits.dt_max = 1e-4;
-    let p = still_tank(&cfg, g);
+    let p = still_tank(&cfg, g, 0.3);
     let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
     let wall_pairs = |f: &FluidSystem<2>| {
         let p = &f.particles;
@@ -388,7 +365,7 @@ fn the_wall_guard_keeps_fluid_out_of_the_floor() {
         boxes: vec![(Vector::<2>::new(-1.0, -1.0), Vector::<2>::new(1.2, 0.0))],
     };
     let drift = |guard: bool| {
-        let mut fluid = FluidSystem::new(cfg.clone(), still_tank(&cfg, g)).unwrap();
+        let mut fluid = FluidSystem::new(cfg.clone(), still_tank(&cfg, g, 0.3)).unwrap();
         if guard {
             fluid.set_solid_walls(floor.clone());
         }
@@ -437,8 +414,8 @@ fn still_tank_config(viscosity: Real) -> (FluidConfig<2>, Vector<2>) {
 }
 
 /// A 0.2 m square bath at its hydrostatic density in an open 3-layer tank
-/// 0.3 m high, at `cfg`'s spacing (the fused-loop and wall-pair tests).
-fn still_tank(cfg: &FluidConfig<2>, g: Vector<2>) -> Particles<2> {
+/// `height` m high, at `cfg`'s spacing.
+fn still_tank(cfg: &FluidConfig<2>, g: Vector<2>, height: Real) -> Particles<2> {
     let dx = cfg.spacing;
     let eos = TaitEos5::new(&cfg.materials[0]);
     let mut p = Particles::<2>::default();
@@ -456,7 +433,7 @@ fn still_tank(cfg: &FluidConfig<2>, g: Vector<2>) -> Particles<2> {
     add_tank(
         &mut p,
         &lo,
-        &Vector::<2>::new(0.2, 0.3),
+        &Vector::<2>::new(0.2, height),
         dx,
         3,
         [false, false],
