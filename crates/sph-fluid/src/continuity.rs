@@ -6,7 +6,6 @@
 
 use crate::pair_loop::{Pair, PairTerm, ParticleRates};
 use crate::{ActsOn, ParticleKind, Real, StepContext, TaitEos5, Vector};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Density diffusion D_a added to eq 3, fluid-fluid pairs of one material:
@@ -96,23 +95,67 @@ pub struct ContinuitySetup<'c> {
     eta2: Real,
     eps: Option<&'c [Real]>,
     eos: Vec<TaitEos5>,
-    /// Per particle once, not per pair: its volume m/rho, its liquid's
-    /// density and its weighing density (empty where no term reads them).
-    volume: Vec<Real>,
-    liquid: Vec<Real>,
-    weight: Vec<Real>,
+}
+
+/// What continuity reads of a neighbour b, once per particle, not per pair.
+#[derive(Clone, Copy, Debug)]
+pub struct ContinuityNeighbour<const D: usize> {
+    /// The velocity b moves with: a wall's own, not its extrapolation, m/s.
+    velocity: Vector<D>,
+    /// Its volume m/rho, m^3 (0 where no diffusion reads it).
+    volume: Real,
+    /// Its liquid's density, kg/m^3 (0 where no diffusion reads it).
+    liquid: Real,
+    /// Its weighing density, kg/m^3 (0 where no hydrostatic part reads it).
+    weight: Real,
 }
 
 /// Particle a's part of the continuity sums.
 pub struct ContinuityLocal<const D: usize> {
     va: Vector<D>,
+    material: u16,
+    liquid: Real,
+    weight: Real,
     sum: Real,
     diffusion: Real,
+}
+
+impl<const D: usize> Default for ContinuityNeighbour<D> {
+    fn default() -> Self {
+        Self {
+            velocity: Vector::<D>::zeros(),
+            volume: 0.0,
+            liquid: 0.0,
+            weight: 0.0,
+        }
+    }
+}
+
+impl ContinuitySetup<'_> {
+    /// The diffusion's per-particle densities of particle a: (liquid,
+    /// weighing), 0 where no term reads them.
+    #[inline(always)]
+    fn densities<const D: usize>(&self, ctx: &StepContext<D>, a: usize) -> (Real, Real) {
+        if self.delta <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let p = ctx.particles;
+        let liquid = crate::liquid_density(p.density[a], self.eps, a);
+        // The weighing density only for the hydrostatic part (Fourtakas).
+        let weight = if self.hydrostatic {
+            let rho0 = ctx.config.materials[p.material[a] as usize].density;
+            crate::weight_density(p.density[a], self.eps, a, rho0)
+        } else {
+            0.0
+        };
+        (liquid, weight)
+    }
 }
 
 impl<const D: usize> PairTerm<D> for ContinuityEq3 {
     type Setup<'c> = ContinuitySetup<'c>;
     type Local = ContinuityLocal<D>;
+    type Neighbour = ContinuityNeighbour<D>;
 
     fn names(&self) -> Vec<&'static str> {
         vec!["continuity"]
@@ -127,50 +170,56 @@ impl<const D: usize> PairTerm<D> for ContinuityEq3 {
     }
 
     fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
-        let p = ctx.particles;
-        let cfg = ctx.config;
         let (delta, hydrostatic) = match self.diffusion.kind {
             DiffusionKind::None => (0.0, false),
             DiffusionKind::MolteniColagrossi => (self.diffusion.delta, false),
             DiffusionKind::Fourtakas => (self.diffusion.delta, true),
         };
-        // With gas, diffusion smooths the liquid's density rho/(1 - eps),
-        // not the mixture's, which must differ between gassy and clear bath.
-        let eps = p.scalar(crate::GAS_FRACTION_FIELD);
-        let per_particle = |wanted: bool, f: &(dyn Fn(usize) -> Real + Sync)| -> Vec<Real> {
-            if wanted {
-                (0..p.len()).into_par_iter().map(f).collect()
-            } else {
-                Vec::new()
-            }
-        };
-        let diffuses = delta > 0.0;
-        let volume = per_particle(diffuses, &|a| p.mass[a] / p.density[a]);
-        let liquid = per_particle(diffuses, &|a| crate::liquid_density(p.density[a], eps, a));
-        // The weighing density only for the hydrostatic part (Fourtakas).
-        let weight = per_particle(diffuses && hydrostatic, &|a| {
-            let rho0 = cfg.materials[p.material[a] as usize].density;
-            crate::weight_density(p.density[a], eps, a, rho0)
-        });
+        let cfg = ctx.config;
         ContinuitySetup {
             delta,
             hydrostatic,
             eta2: cfg.eta2(),
-            eps,
+            // With gas, diffusion smooths the liquid's density
+            // rho/(1 - eps), not the mixture's, which must differ between
+            // gassy and clear bath.
+            eps: ctx.particles.scalar(crate::GAS_FRACTION_FIELD),
             eos: cfg.materials.iter().map(TaitEos5::new).collect(),
-            volume,
+        }
+    }
+
+    #[inline(always)]
+    fn neighbour(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Self::Neighbour {
+        let p = ctx.particles;
+        let (liquid, weight) = s.densities(ctx, b);
+        ContinuityNeighbour {
+            velocity: match p.kind[b] {
+                ParticleKind::Fluid => p.velocity[b],
+                ParticleKind::Boundary | ParticleKind::Rigid => p.wall_velocity[b],
+            },
+            volume: if s.delta > 0.0 {
+                p.mass[b] / p.density[b]
+            } else {
+                0.0
+            },
             liquid,
             weight,
         }
     }
 
     #[inline(always)]
-    fn begin(&self, ctx: &StepContext<D>, _: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
+    fn begin(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
         let p = ctx.particles;
-        (p.kind[a] == ParticleKind::Fluid).then(|| ContinuityLocal {
-            va: p.velocity[a],
-            sum: 0.0,
-            diffusion: 0.0,
+        (p.kind[a] == ParticleKind::Fluid).then(|| {
+            let (liquid, weight) = s.densities(ctx, a);
+            ContinuityLocal {
+                va: p.velocity[a],
+                material: p.material[a],
+                liquid,
+                weight,
+                sum: 0.0,
+                diffusion: 0.0,
+            }
         })
     }
 
@@ -179,29 +228,25 @@ impl<const D: usize> PairTerm<D> for ContinuityEq3 {
         &self,
         ctx: &StepContext<D>,
         s: &Self::Setup<'_>,
-        a: usize,
+        _: usize,
         l: &mut Self::Local,
         pair: &Pair<D>,
+        nb: &Self::Neighbour,
     ) {
-        let p = ctx.particles;
-        let b = pair.b;
+        let state = pair.state;
         let r = pair.r;
-        let vb = match p.kind[b] {
-            ParticleKind::Fluid => p.velocity[b],
-            ParticleKind::Boundary | ParticleKind::Rigid => p.wall_velocity[b],
-        };
-        l.sum += p.mass[b] * (l.va - vb).dot(&r) * pair.grad_factor;
-        if s.delta > 0.0 && p.kind[b] == ParticleKind::Fluid && p.material[b] == p.material[a] {
+        l.sum += state.mass * (l.va - nb.velocity).dot(&r) * pair.grad_factor;
+        if s.delta > 0.0 && state.kind == ParticleKind::Fluid && state.material == l.material {
             let r2 = r.norm_squared();
-            let psi = s.liquid[a] - s.liquid[b];
-            let weight = s.volume[b] * pair.grad_factor * r2;
+            let psi = l.liquid - nb.liquid;
+            let weight = nb.volume * pair.grad_factor * r2;
             l.diffusion += if s.hydrostatic {
                 // psi + dp_H / c^2 over (r^2 + eta^2), as one division
                 // (`hydrostatic_pressure_difference`).
                 let (dp, c2) = hydrostatic_pressure_difference(
-                    &s.eos[p.material[a] as usize],
-                    0.5 * (s.liquid[a] + s.liquid[b]),
-                    0.5 * (s.weight[a] + s.weight[b]),
+                    &s.eos[l.material as usize],
+                    0.5 * (l.liquid + nb.liquid),
+                    0.5 * (l.weight + nb.weight),
                     &ctx.config.gravity,
                     &r,
                 );

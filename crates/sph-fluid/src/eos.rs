@@ -91,6 +91,12 @@ impl TaitEos5 {
 /// same multiplications in the same order as that call, so the same bits.
 #[inline(always)]
 fn powi_inline(mut x: Real, n: i32) -> Real {
+    if n == 6 {
+        // gamma = 7, the fluids' usual exponent, unrolled: the loop's
+        // products (x^2 (x^2)^2) without its branches.
+        let x2 = x * x;
+        return x2 * (x2 * x2);
+    }
     let mut left = n.unsigned_abs();
     let mut r = 1.0;
     loop {

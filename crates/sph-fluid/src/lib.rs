@@ -47,7 +47,7 @@ pub use gas_fraction::{
 pub use gravity::Gravity;
 pub use hydrostatic::{HydrostaticReference, HydrostaticSplit};
 pub use material::Material;
-pub use pair_loop::{NeighbourLoop, Pair, PairTerm, ParticleRates};
+pub use pair_loop::{NeighbourLoop, NeighbourState, Pair, PairTerm, ParticleRates};
 pub use particles::{ParticleKind, Particles, ScalarField};
 pub use pressure::PressureGradientEq4;
 pub use reduction::{Reduction, ReversedOrder, SingleProcess};

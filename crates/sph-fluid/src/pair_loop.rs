@@ -13,19 +13,61 @@
 //!
 //! Each term keeps its own accumulator and writes in the group's order, so
 //! a fused group gives the same bits as its terms run one by one.
+//!
+//! What a pair reads of its neighbour b is gathered once per step into one
+//! record per particle (`NeighbourState` and each term's own
+//! `PairTerm::Neighbour`), so a pair loads one contiguous record instead of
+//! a dozen arrays, each with its own bounds check. Counted by cachegrind on
+//! the 2D dam break's first 120 steps, the fused loop fell from ~300 to ~215
+//! instructions a pair, with the same bits (docs/performance.md).
 
-use crate::{ActsOn, ForceContributor, Real, StepContext, StiffUpdate, Vector};
+use crate::{ActsOn, ForceContributor, ParticleKind, Real, StepContext, StiffUpdate, Vector};
 use rayon::prelude::*;
+
+/// What every term may read of a neighbour b: its entry of the step's
+/// neighbour table.
+#[derive(Clone, Copy, Debug)]
+pub struct NeighbourState<const D: usize> {
+    /// r_b, m.
+    pub position: Vector<D>,
+    /// v_b (a wall's: the Adami extrapolation), m/s.
+    pub velocity: Vector<D>,
+    /// m_b, kg (per unit depth in 2D).
+    pub mass: Real,
+    /// rho_b, kg/m^3.
+    pub density: Real,
+    /// Its material.
+    pub material: u16,
+    /// What it is.
+    pub kind: ParticleKind,
+}
+
+impl<const D: usize> NeighbourState<D> {
+    /// Particle b's state.
+    #[inline(always)]
+    pub fn of(p: &crate::Particles<D>, b: usize) -> Self {
+        Self {
+            position: p.position[b],
+            velocity: p.velocity[b],
+            mass: p.mass[b],
+            density: p.density[b],
+            material: p.material[b],
+            kind: p.kind[b],
+        }
+    }
+}
 
 /// One pair (a, b) of particle a's neighbour list, as every term sees it.
 #[derive(Clone, Copy, Debug)]
-pub struct Pair<const D: usize> {
+pub struct Pair<'n, const D: usize> {
     /// The neighbour b.
     pub b: usize,
     /// r_ab = r_a - r_b (minimum image), m.
     pub r: Vector<D>,
     /// F(|r_ab|) with grad_a W_ab = r_ab F, 1/m^(D+2).
     pub grad_factor: Real,
+    /// b's state.
+    pub state: &'n NeighbourState<D>,
 }
 
 /// Where a term writes particle a's rates.
@@ -44,16 +86,22 @@ pub trait PairTerm<const D: usize>: Send + Sync {
     type Setup<'c>: Sync;
     /// The term's state for one particle a: what it read of a, and its sums.
     type Local;
+    /// What the term reads of a neighbour b beyond its `NeighbourState`,
+    /// computed once per particle per step (`neighbour`).
+    type Neighbour: Copy + Default + Send + Sync;
     /// The names of the terms, in order (`run.json`'s model list).
     fn names(&self) -> Vec<&'static str>;
     /// Which particles the term acts on (the union, for a group).
     fn acts_on(&self) -> ActsOn;
     /// The step's set-up.
     fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c>;
+    /// Particle b's entry of the term's neighbour table.
+    fn neighbour(&self, ctx: &StepContext<D>, setup: &Self::Setup<'_>, b: usize)
+    -> Self::Neighbour;
     /// Particle a's state, or `None` when the term does not act on a.
     fn begin(&self, ctx: &StepContext<D>, setup: &Self::Setup<'_>, a: usize)
     -> Option<Self::Local>;
-    /// Adds pair (a, b)'s share.
+    /// Adds pair (a, b)'s share; `nb` is b's entry of the neighbour table.
     fn pair(
         &self,
         ctx: &StepContext<D>,
@@ -61,6 +109,7 @@ pub trait PairTerm<const D: usize>: Send + Sync {
         a: usize,
         local: &mut Self::Local,
         pair: &Pair<D>,
+        nb: &Self::Neighbour,
     );
     /// Writes a's result.
     fn end(
@@ -97,20 +146,29 @@ pub fn run_pair_term<const D: usize, T: PairTerm<D>>(
 ) {
     let setup = term.setup(ctx);
     let nl = ctx.neighbours;
-    let n = ctx.particles.len();
+    let p = ctx.particles;
+    let n = p.len();
+    let domain = &ctx.config.domain;
+    let table: Vec<(NeighbourState<D>, T::Neighbour)> = (0..n)
+        .into_par_iter()
+        .map(|b| (NeighbourState::of(p, b), term.neighbour(ctx, &setup, b)))
+        .collect();
     let one = |a: usize, acceleration: &mut Vector<D>, density_rate: &mut Real| {
         let Some(mut local) = term.begin(ctx, &setup, a) else {
             return;
         };
         let pairs = nl.of(a);
-        for k in 0..pairs.len() {
-            let b = pairs.index[k] as usize;
+        let xa = p.position[a];
+        for (&b, &grad_factor) in pairs.index.iter().zip(pairs.grad_factor) {
+            let b = b as usize;
+            let (state, nb) = &table[b];
             let pair = Pair {
                 b,
-                r: ctx.r_ab(a, b),
-                grad_factor: pairs.grad_factor[k],
+                r: domain.displacement(&xa, &state.position),
+                grad_factor,
+                state,
             };
-            term.pair(ctx, &setup, a, &mut local, &pair);
+            term.pair(ctx, &setup, a, &mut local, &pair, nb);
         }
         let mut out = ParticleRates {
             acceleration,
@@ -220,6 +278,7 @@ fn union(a: ActsOn, b: ActsOn) -> ActsOn {
 impl<const D: usize, A: PairTerm<D>, B: PairTerm<D>> PairTerm<D> for (A, B) {
     type Setup<'c> = (A::Setup<'c>, B::Setup<'c>);
     type Local = (Option<A::Local>, Option<B::Local>);
+    type Neighbour = (A::Neighbour, B::Neighbour);
 
     fn names(&self) -> Vec<&'static str> {
         let mut n = self.0.names();
@@ -236,6 +295,14 @@ impl<const D: usize, A: PairTerm<D>, B: PairTerm<D>> PairTerm<D> for (A, B) {
     }
 
     #[inline(always)]
+    fn neighbour(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Self::Neighbour {
+        (
+            self.0.neighbour(ctx, &s.0, b),
+            self.1.neighbour(ctx, &s.1, b),
+        )
+    }
+
+    #[inline(always)]
     fn begin(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
         let local = (self.0.begin(ctx, &s.0, a), self.1.begin(ctx, &s.1, a));
         (local.0.is_some() || local.1.is_some()).then_some(local)
@@ -249,12 +316,13 @@ impl<const D: usize, A: PairTerm<D>, B: PairTerm<D>> PairTerm<D> for (A, B) {
         a: usize,
         local: &mut Self::Local,
         pair: &Pair<D>,
+        nb: &Self::Neighbour,
     ) {
         if let Some(l) = &mut local.0 {
-            self.0.pair(ctx, &s.0, a, l, pair);
+            self.0.pair(ctx, &s.0, a, l, pair, &nb.0);
         }
         if let Some(l) = &mut local.1 {
-            self.1.pair(ctx, &s.1, a, l, pair);
+            self.1.pair(ctx, &s.1, a, l, pair, &nb.1);
         }
     }
 
@@ -302,6 +370,7 @@ impl<const D: usize, A: PairTerm<D>, B: PairTerm<D>> PairTerm<D> for (A, B) {
 impl<const D: usize, T: PairTerm<D>> PairTerm<D> for Option<T> {
     type Setup<'c> = Option<T::Setup<'c>>;
     type Local = T::Local;
+    type Neighbour = T::Neighbour;
 
     fn names(&self) -> Vec<&'static str> {
         self.as_ref().map_or_else(Vec::new, |t| t.names())
@@ -313,6 +382,14 @@ impl<const D: usize, T: PairTerm<D>> PairTerm<D> for Option<T> {
 
     fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
         self.as_ref().map(|t| t.setup(ctx))
+    }
+
+    #[inline(always)]
+    fn neighbour(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Self::Neighbour {
+        match (self, s) {
+            (Some(t), Some(s)) => t.neighbour(ctx, s, b),
+            _ => T::Neighbour::default(),
+        }
     }
 
     #[inline(always)]
@@ -331,9 +408,10 @@ impl<const D: usize, T: PairTerm<D>> PairTerm<D> for Option<T> {
         a: usize,
         local: &mut Self::Local,
         pair: &Pair<D>,
+        nb: &Self::Neighbour,
     ) {
         if let (Some(t), Some(s)) = (self, s) {
-            t.pair(ctx, s, a, local, pair);
+            t.pair(ctx, s, a, local, pair, nb);
         }
     }
 

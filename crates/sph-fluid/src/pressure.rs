@@ -17,7 +17,6 @@
 
 use crate::pair_loop::{Pair, PairTerm, ParticleRates};
 use crate::{ActsOn, Real, Role, StepContext, Vector, role};
-use rayon::prelude::*;
 
 /// The pressure gradient of eq 4, in its symmetric form.
 #[derive(Clone, Copy, Debug, Default)]
@@ -38,10 +37,11 @@ pub struct PressureLocal<const D: usize> {
 }
 
 impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
-    /// (p_b - p_ref,b) / rho_b^2 of every particle, Pa m^6/kg^2: once per
-    /// particle, not once per pair.
-    type Setup<'c> = Vec<Real>;
+    type Setup<'c> = ();
     type Local = PressureLocal<D>;
+    /// (p_b - p_ref,b) / rho_b^2, Pa m^6/kg^2: once per particle, not once
+    /// per pair.
+    type Neighbour = Real;
 
     fn names(&self) -> Vec<&'static str> {
         vec!["pressure"]
@@ -51,18 +51,15 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
         ActsOn::FluidAndBodies
     }
 
-    fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
+    fn setup<'c>(&self, _: &StepContext<'c, D>) -> Self::Setup<'c> {}
+
+    #[inline(always)]
+    fn neighbour(&self, ctx: &StepContext<D>, _: &(), b: usize) -> Real {
         // p' = p - p_ref and -grad p_ref / rho_a (hydrostatic.rs); without
         // the split p_ref = 0 and this is eq 4 as printed.
         let p = ctx.particles;
-        let reference = ctx.hydrostatic;
-        (0..p.len())
-            .into_par_iter()
-            .map(|b| {
-                let ref_b = reference.map_or(0.0, |r| r.at(&p.position[b]).0);
-                (p.pressure[b] - ref_b) / (p.density[b] * p.density[b])
-            })
-            .collect()
+        let ref_b = ctx.hydrostatic.map_or(0.0, |r| r.at(&p.position[b]).0);
+        (p.pressure[b] - ref_b) / (p.density[b] * p.density[b])
     }
 
     #[inline(always)]
@@ -88,14 +85,15 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
     fn pair(
         &self,
         ctx: &StepContext<D>,
-        reduced: &Self::Setup<'_>,
+        _: &(),
         _: usize,
         l: &mut Self::Local,
         pair: &Pair<D>,
+        reduced_b: &Real,
     ) {
         let p = ctx.particles;
         let b = pair.b;
-        let b_solid = p.kind[b].is_solid();
+        let b_solid = pair.state.kind.is_solid();
         if l.rigid && b_solid {
             return;
         }
@@ -108,9 +106,9 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
             let ref_b = ctx.hydrostatic.map_or(0.0, |r| r.at(&p.position[b]).0);
             (p.pressure[b].max(0.0) - ref_b) / (p.density[b] * p.density[b])
         } else {
-            reduced[b]
+            *reduced_b
         };
-        l.sum += pair.r * (p.mass[b] * (pa + pb) * pair.grad_factor);
+        l.sum += pair.r * (pair.state.mass * (pa + pb) * pair.grad_factor);
     }
 
     #[inline(always)]

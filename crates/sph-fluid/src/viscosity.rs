@@ -49,22 +49,37 @@ pub(crate) fn pair_viscosities<const D: usize>(
     b: usize,
     rigid: bool,
 ) -> Option<(Real, Real)> {
-    let b_solid = p.kind[b].is_solid();
+    pair_mu(
+        mu.get(a),
+        mu.get(b),
+        p.kind[b].is_solid(),
+        walls_no_slip,
+        rigid,
+    )
+}
+
+/// `pair_viscosities` from a's and b's own viscosities, Pa s.
+#[inline(always)]
+pub(crate) fn pair_mu(
+    mu_a: Real,
+    mu_b: Real,
+    b_solid: bool,
+    walls_no_slip: bool,
+    rigid: bool,
+) -> Option<(Real, Real)> {
     if rigid {
         if b_solid {
             return None;
         }
-        let mu_b = mu.get(b);
         return Some((mu_b, mu_b));
     }
     if b_solid {
         if !walls_no_slip {
             return None;
         }
-        let mu_a = mu.get(a);
         return Some((mu_a, mu_a));
     }
-    Some((mu.get(a), mu.get(b)))
+    Some((mu_a, mu_b))
 }
 
 crate::pair_term_force!(ClearyViscosityEq4);
@@ -91,12 +106,20 @@ pub struct ViscousSetup<'c> {
 /// Particle a's part of a viscous sum.
 pub struct ViscousLocal<const D: usize> {
     pub(crate) rigid: bool,
+    /// mu_a, Pa s.
+    pub(crate) mu: Real,
+    /// rho_a, kg/m^3.
+    pub(crate) density: Real,
+    /// v_a, m/s.
+    pub(crate) velocity: Vector<D>,
     pub(crate) sum: Vector<D>,
 }
 
 impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
     type Setup<'c> = ViscousSetup<'c>;
     type Local = ViscousLocal<D>;
+    /// mu_b, Pa s.
+    type Neighbour = Real;
 
     fn names(&self) -> Vec<&'static str> {
         vec!["viscosity"]
@@ -115,14 +138,23 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
     }
 
     #[inline(always)]
+    fn neighbour(&self, _: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Real {
+        s.mu.get(b)
+    }
+
+    #[inline(always)]
     fn begin(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
         let role = role(PairTerm::<D>::acts_on(self), ctx.particles.kind[a])?;
         let rigid = role == Role::Body;
-        if !rigid && self.is_stiff(ctx, s.mu.get(a), a, s.stiff_nu) {
+        let mu = s.mu.get(a);
+        if !rigid && self.is_stiff(ctx, mu, a, s.stiff_nu) {
             return None;
         }
         Some(ViscousLocal {
             rigid,
+            mu,
+            density: ctx.particles.density[a],
+            velocity: ctx.particles.velocity[a],
             sum: Vector::<D>::zeros(),
         })
     }
@@ -130,15 +162,16 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
     #[inline(always)]
     fn pair(
         &self,
-        ctx: &StepContext<D>,
+        _: &StepContext<D>,
         s: &Self::Setup<'_>,
-        a: usize,
+        _: usize,
         l: &mut Self::Local,
         pair: &Pair<D>,
+        mu_b: &Real,
     ) {
-        let p = ctx.particles;
-        let b = pair.b;
-        let Some((mu_a, mu_b)) = pair_viscosities(p, &s.mu, self.walls_no_slip, a, b, l.rigid)
+        let nb = pair.state;
+        let Some((mu_a, mu_b)) =
+            pair_mu(l.mu, *mu_b, nb.kind.is_solid(), self.walls_no_slip, l.rigid)
         else {
             return;
         };
@@ -147,11 +180,11 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
             return;
         }
         let r = pair.r;
-        let v_ab = p.velocity[a] - p.velocity[b];
+        let v_ab = l.velocity - nb.velocity;
         // mu_ab = 4 mu_a mu_b / (mu_a + mu_b), its division shared with the
         // rest of the term's.
-        let f = p.mass[b] * 4.0 * mu_a * mu_b * v_ab.dot(&r)
-            / (mu_sum * p.density[a] * p.density[b] * (r.norm_squared() + s.eta2));
+        let f = nb.mass * 4.0 * mu_a * mu_b * v_ab.dot(&r)
+            / (mu_sum * l.density * nb.density * (r.norm_squared() + s.eta2));
         l.sum += r * (f * pair.grad_factor);
     }
 

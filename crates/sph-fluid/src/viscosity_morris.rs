@@ -30,6 +30,8 @@ crate::pair_term_force!(MorrisViscosity);
 impl<const D: usize> PairTerm<D> for MorrisViscosity {
     type Setup<'c> = ViscousSetup<'c>;
     type Local = ViscousLocal<D>;
+    /// mu_b, Pa s.
+    type Neighbour = Real;
 
     fn names(&self) -> Vec<&'static str> {
         vec!["viscosity"]
@@ -48,10 +50,18 @@ impl<const D: usize> PairTerm<D> for MorrisViscosity {
     }
 
     #[inline(always)]
-    fn begin(&self, ctx: &StepContext<D>, _: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
+    fn neighbour(&self, _: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Real {
+        s.mu.get(b)
+    }
+
+    #[inline(always)]
+    fn begin(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
         let role = role(PairTerm::<D>::acts_on(self), ctx.particles.kind[a])?;
         Some(ViscousLocal {
             rigid: role == Role::Body,
+            mu: s.mu.get(a),
+            density: ctx.particles.density[a],
+            velocity: ctx.particles.velocity[a],
             sum: Vector::<D>::zeros(),
         })
     }
@@ -59,24 +69,24 @@ impl<const D: usize> PairTerm<D> for MorrisViscosity {
     #[inline(always)]
     fn pair(
         &self,
-        ctx: &StepContext<D>,
+        _: &StepContext<D>,
         s: &Self::Setup<'_>,
-        a: usize,
+        _: usize,
         l: &mut Self::Local,
         pair: &Pair<D>,
+        mu_b: &Real,
     ) {
-        let p = ctx.particles;
-        let b = pair.b;
+        let nb = pair.state;
         // Walls and rigid particles take the fluid's viscosity.
         let Some((mu_a, mu_b)) =
-            crate::viscosity::pair_viscosities(p, &s.mu, self.walls_no_slip, a, b, l.rigid)
+            crate::viscosity::pair_mu(l.mu, *mu_b, nb.kind.is_solid(), self.walls_no_slip, l.rigid)
         else {
             return;
         };
         let r2 = pair.r.norm_squared();
-        let f = p.mass[b] * (mu_a + mu_b) * r2 * pair.grad_factor
-            / (p.density[a] * p.density[b] * (r2 + s.eta2));
-        l.sum += (p.velocity[a] - p.velocity[b]) * f;
+        let f = nb.mass * (mu_a + mu_b) * r2 * pair.grad_factor
+            / (l.density * nb.density * (r2 + s.eta2));
+        l.sum += (l.velocity - nb.velocity) * f;
     }
 
     #[inline(always)]

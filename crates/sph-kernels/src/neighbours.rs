@@ -221,7 +221,7 @@ struct PairBlock {
     index: Vec<u32>,
     w: Vec<Real>,
     grad_factor: Vec<Real>,
-    /// One particle's candidates with W and F, reused between particles.
+    /// One particle's kept candidates with r^2 and F, reused between particles.
     scratch: (Vec<u32>, Vec<Real>, Vec<Real>),
 }
 
@@ -388,39 +388,46 @@ impl NeighbourList {
                 blk.w.clear();
                 blk.grad_factor.clear();
                 blk.offsets.push(0);
-                // One particle's candidates are written to a scratch sized
-                // for the most of them, by index with no capacity check,
-                // and only the kept ones copied on: the pair buffers stay
-                // the size of the pairs, not of the candidates.
+                // One particle's candidates inside the support are kept by
+                // index with their r^2 in a scratch sized for the most of
+                // them (no capacity check, no branch: each candidate is
+                // written and the count advances only when it is inside).
+                // The kernel is then evaluated over the kept ones alone, a
+                // branch-free loop over contiguous r^2 that the compiler
+                // vectorises; with the skin a third of the candidates are
+                // outside and cost no square root or division.
                 let most = cand
                     .offsets
                     .windows(2)
                     .map(|s| (s[1] - s[0]) as usize)
                     .max()
                     .unwrap_or(0);
-                let (mut si, mut sw, mut sf) = std::mem::take(&mut blk.scratch);
+                let (mut si, mut sr2, mut sf) = std::mem::take(&mut blk.scratch);
                 si.resize(most, 0);
-                sw.resize(most, 0.0);
+                sr2.resize(most, 0.0);
                 sf.resize(most, 0.0);
                 for (local, span) in cand.offsets.windows(2).enumerate() {
                     let xa = &x[start + local];
                     let mut n = 0;
                     for &b in &cand.index[span[0] as usize..span[1] as usize] {
-                        // Written always, kept only inside the support: no
-                        // branch to mispredict (W and F vanish outside).
                         let r2 = domain.displacement(xa, &x[b as usize]).norm_squared();
-                        let r = r2.sqrt();
                         si[n] = b;
-                        sw[n] = kernel.w(r);
-                        sf[n] = kernel.grad_factor(r);
+                        sr2[n] = r2;
                         n += usize::from(r2 < support2);
                     }
+                    let first = blk.w.len();
                     blk.index.extend_from_slice(&si[..n]);
-                    blk.w.extend_from_slice(&sw[..n]);
+                    blk.w.resize(first + n, 0.0);
+                    for (w, &r2) in blk.w[first..].iter_mut().zip(&sr2[..n]) {
+                        *w = kernel.w(r2.sqrt());
+                    }
+                    for (f, &r2) in sf[..n].iter_mut().zip(&sr2[..n]) {
+                        *f = kernel.grad_factor(r2.sqrt());
+                    }
                     blk.grad_factor.extend_from_slice(&sf[..n]);
                     blk.offsets.push(blk.index.len() as u32);
                 }
-                blk.scratch = (si, sw, sf);
+                blk.scratch = (si, sr2, sf);
             });
     }
 
