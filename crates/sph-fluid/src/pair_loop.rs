@@ -4,9 +4,10 @@
 //! Continuity (eq 3), the pressure gradient and the viscous term (eq 4) each
 //! sum over particle a's neighbours. Walked one after the other they load
 //! every pair's index, both positions and r_ab three times; fused, once.
-//! A `PairTerm` is one such sum split into its three parts (what it reads of
-//! particle a, what it adds for each pair, what it writes at the end), so
-//! that a group of terms, a tuple, runs them side by side inside one loop.
+//! A `PairTerm` is one such sum split into four parts (what it reads of a
+//! neighbour b, of particle a, what it adds for each pair, what it writes
+//! at the end), so that a group of terms, a tuple, runs them side by side
+//! inside one loop.
 //! The group is statically dispatched (each term inlines into the loop);
 //! only the list of groups a scheme runs is dynamic (`NeighbourLoop` is a
 //! `ForceContributor`).
@@ -78,11 +79,12 @@ pub struct ParticleRates<'o, const D: usize> {
     pub density_rate: &'o mut Real,
 }
 
-/// One sum over particle a's neighbours, in three parts, so that terms
+/// One sum over particle a's neighbours, in four parts, so that terms
 /// walking the same list share one loop (module documentation).
 pub trait PairTerm<const D: usize>: Send + Sync {
-    /// What the term computes once per step before the loop (per-particle
-    /// tables, a threshold), borrowing from the step's context.
+    /// What the term computes once per step before the loop (a threshold,
+    /// the materials' EOS), borrowing from the step's context; what it
+    /// reads of each neighbour belongs in `Neighbour`.
     type Setup<'c>: Sync;
     /// The term's state for one particle a: what it read of a, and its sums.
     type Local;

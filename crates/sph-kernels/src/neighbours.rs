@@ -221,8 +221,8 @@ struct PairBlock {
     index: Vec<u32>,
     w: Vec<Real>,
     grad_factor: Vec<Real>,
-    /// One particle's kept candidates with r^2 and F, reused between particles.
-    scratch: (Vec<u32>, Vec<Real>, Vec<Real>),
+    /// One particle's kept candidates with their r^2, reused between particles.
+    scratch: (Vec<u32>, Vec<Real>),
 }
 
 /// The neighbours of one particle: parallel slices.
@@ -392,20 +392,19 @@ impl NeighbourList {
                 // index with their r^2 in a scratch sized for the most of
                 // them (no capacity check, no branch: each candidate is
                 // written and the count advances only when it is inside).
-                // The kernel is then evaluated over the kept ones alone, a
-                // branch-free loop over contiguous r^2 that the compiler
-                // vectorises; with the skin a third of the candidates are
-                // outside and cost no square root or division.
+                // The kernel is then evaluated over the kept ones alone, in
+                // loops over contiguous r^2 (the one for W is vectorised);
+                // with the skin a third of the candidates are outside and
+                // cost no square root or division.
                 let most = cand
                     .offsets
                     .windows(2)
                     .map(|s| (s[1] - s[0]) as usize)
                     .max()
                     .unwrap_or(0);
-                let (mut si, mut sr2, mut sf) = std::mem::take(&mut blk.scratch);
+                let (mut si, mut sr2) = std::mem::take(&mut blk.scratch);
                 si.resize(most, 0);
                 sr2.resize(most, 0.0);
-                sf.resize(most, 0.0);
                 for (local, span) in cand.offsets.windows(2).enumerate() {
                     let xa = &x[start + local];
                     let mut n = 0;
@@ -415,19 +414,19 @@ impl NeighbourList {
                         sr2[n] = r2;
                         n += usize::from(r2 < support2);
                     }
-                    let first = blk.w.len();
+                    let first = blk.index.len();
                     blk.index.extend_from_slice(&si[..n]);
                     blk.w.resize(first + n, 0.0);
+                    blk.grad_factor.resize(first + n, 0.0);
                     for (w, &r2) in blk.w[first..].iter_mut().zip(&sr2[..n]) {
                         *w = kernel.w(r2.sqrt());
                     }
-                    for (f, &r2) in sf[..n].iter_mut().zip(&sr2[..n]) {
+                    for (f, &r2) in blk.grad_factor[first..].iter_mut().zip(&sr2[..n]) {
                         *f = kernel.grad_factor(r2.sqrt());
                     }
-                    blk.grad_factor.extend_from_slice(&sf[..n]);
                     blk.offsets.push(blk.index.len() as u32);
                 }
-                blk.scratch = (si, sr2, sf);
+                blk.scratch = (si, sr2);
             });
     }
 
