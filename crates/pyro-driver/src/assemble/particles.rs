@@ -224,13 +224,9 @@ pub(super) fn wall_cells<const D: usize>(
     (lo, hi)
 }
 
-/// The tank's wall thickness in particles: as given, or enough to cover
-/// the kernel support.
+/// The tank's wall thickness in particles (`TankSpec::layers_or_default`).
 pub(super) fn tank_layers(s: &LoadedScene, t: &crate::scene::TankSpec) -> usize {
-    let dx = s.scene.particles.spacing;
-    let support = 2.0 * s.scene.particles.smoothing_ratio * dx;
-    t.layers
-        .unwrap_or_else(|| (support / dx - 1e-9).ceil() as usize)
+    t.layers_or_default(s.scene.particles.smoothing_ratio)
 }
 
 /// The tank and the wall blocks, of the bath's flow mass.

@@ -1017,6 +1017,21 @@ mod tests {
     use super::*;
     use std::path::Path;
 
+    /// The default wall: every layer a fluid particle dx/4 or more from the
+    /// face reaches, (k - 1/4) dx < 2h; a layer given is kept.
+    #[test]
+    fn tank_walls_default_to_the_layers_the_fluid_reaches() {
+        let tank: crate::scene::TankSpec =
+            toml::from_str("lo = [0.0, 0.0]\nhi = [1.0, 1.0]").expect("a tank");
+        assert_eq!(tank.layers_or_default(1.3), 2);
+        assert_eq!(tank.layers_or_default(1.5), 3);
+        assert_eq!(tank.layers_or_default(2.0), 4);
+        assert_eq!(tank.layers_or_default(0.5), 1);
+        let given: crate::scene::TankSpec =
+            toml::from_str("lo = [0.0, 0.0]\nhi = [1.0, 1.0]\nlayers = 3").expect("a tank");
+        assert_eq!(given.layers_or_default(1.3), 3);
+    }
+
     const GOOD: &str = r#"
 name = "t"
 dimension = 2

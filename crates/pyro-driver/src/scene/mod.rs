@@ -583,7 +583,7 @@ pub struct TankSpec {
     pub lo: Vec<f64>,
     /// Inner faces of the walls, upper side, m.
     pub hi: Vec<f64>,
-    /// Wall thickness in particles; enough to cover the kernel support when absent.
+    /// Wall thickness in particles; `TankSpec::layers_or_default` when absent.
     #[serde(default)]
     pub layers: Option<usize>,
     /// Leave the top face open (only with gravity: the `hi` face on gravity's main axis).
@@ -597,6 +597,22 @@ pub struct TankSpec {
     /// The heat model's keys (temperature, conducting).
     #[serde(flatten)]
     pub heat: WallHeatKeys,
+}
+
+impl TankSpec {
+    /// The wall thickness in particles: the scene's `layers`, or else every
+    /// layer k that a fluid particle a quarter spacing or more from the
+    /// wall's face reaches with its kernel support 2h: its nearest distance
+    /// (k - 1/4) dx < 2h, so ceil(2h/dx + 1/4) - 1 layers (2 at h = 1.3 dx,
+    /// 4 at 2 dx). The fluid keeps about dx/2 from the face; a deeper layer
+    /// would be reached only by fluid pressed closer. Measured on the 2D
+    /// dam break at h = 1.3 dx, a third layer changed the front by 2e-12 m
+    /// and cost 10 % more particles (docs/performance.md). At h = 2 dx the
+    /// fourth layer is just within reach of fluid at dx/2 and stays.
+    pub fn layers_or_default(&self, smoothing_ratio: f64) -> usize {
+        self.layers
+            .unwrap_or_else(|| ((2.0 * smoothing_ratio + 0.25).ceil() as usize).max(2) - 1)
+    }
 }
 
 /// `[[wall]]`: a solid box of boundary particles moving rigidly at a constant velocity.

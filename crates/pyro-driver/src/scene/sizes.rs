@@ -75,14 +75,12 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             format!("must be a count of at least 1, got {limit}"),
         ));
     }
-    let support = 2.0 * sc.particles.smoothing_ratio * dx;
-    let layers = (support / dx - 1e-9).ceil();
     let mut parts: Vec<(String, f64)> = Vec::new();
     for (i, b) in sc.fluid_blocks.iter().enumerate() {
         parts.push((format!("fluid_block[{i}]"), sites(&b.lo, &b.hi, dx, 0.0)));
     }
     if let Some(t) = &sc.tank {
-        let pad = 2.0 * t.layers.map_or(layers, |l| l as f64) + 1.0;
+        let pad = 2.0 * t.layers_or_default(sc.particles.smoothing_ratio) as f64 + 1.0;
         parts.push(("tank".into(), sites(&t.lo, &t.hi, dx, pad)));
     }
     for (i, w) in sc.walls.iter().enumerate() {
@@ -131,7 +129,7 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
             ),
         ));
     }
-    cells(s, support)
+    cells(s, 2.0 * sc.particles.smoothing_ratio * dx)
 }
 
 /// The neighbour grid over the domain (given, or the blocks', tank's and

@@ -20,14 +20,17 @@
 //!   transit and the foam's 0.05 s lifetime take well under 1 s) the
 //!   vented rate, continuum plus bursts, equals Q. The rate is the
 //!   least-squares slope of the cumulative vented gas from 1 s to the end
-//!   (3 s; 6 s in the full ladder); the tolerance, 5 %. Bursts come
-//!   in lumps: a 15 mm coalesced bubble holds ~1e-3 mol, 4.7 % of the
+//!   (5 s; 8 s in the full ladder); the tolerance, 5 %. Bursts come
+//!   in lumps: a 15 mm coalesced bubble holds ~1e-3 mol, 2.3 % of the
 //!   quick window's gas. Measured 0.7 % low at c0 = 12 m/s once the gassy
 //!   bath started in balance (2026-12-23); before, its floor started at
 //!   6x the mixture's weight, the bath sloshed, its inventory crept up by
 //!   ~3 % of the window's gas, and the rate was 3.9 % low at c0 = 20 m/s
 //!   and 4.2 % at 12. If another change moves it past 5 %, lengthen the
-//!   run, not the tolerance.
+//!   run, not the tolerance. Over 1-3 s the rate read 0.7-4.9 % from one
+//!   round-off change to the next, and 9.1 % with the tank's third wall
+//!   layer gone (2026-12-24), where 1-6 s read 1.1 %: the 2 s window's
+//!   lumps, not a bias, so the quick run became 5 s.
 //! - the ledger across the forms (pyro_driver::gas_ledger): made =
 //!   continuum + bubbles + vented, each term its model's own, to
 //!   round-off; and the moles the continuum gave equal those the bubbles
@@ -50,7 +53,7 @@ pub const CASE: Case = Case {
     run,
 };
 
-const METRIC_RATE: &str = "|vented rate / generated rate - 1| from 1 s to the end (3 s; full 6 s)";
+const METRIC_RATE: &str = "|vented rate / generated rate - 1| from 1 s to the end (5 s; full 8 s)";
 /// The criterion.
 const TOL_RATE: Real = 0.05;
 const METRIC_LEDGER: &str = "|made - continuum - bubbles - vented| / made, moles";
@@ -72,9 +75,9 @@ pub const CASE_FLOOR: Case = Case {
 const DX: Real = 0.0025;
 const RATE: Real = 0.0128;
 const START: Real = 1.0;
-/// The end of the quick run, s; the full ladder's averages twice as long.
-const END_QUICK: Real = 3.0;
-const END_FULL: Real = 6.0;
+/// The end of the quick run, s; the full ladder's averages 7 s.
+const END_QUICK: Real = 5.0;
+const END_FULL: Real = 8.0;
 
 fn scene(end: Real) -> String {
     scene_at(DX, 12.0, end)
