@@ -34,7 +34,9 @@ pub fn dam_break_scene(dim: usize, particles: usize) -> String {
     let a: f64 = 0.25;
     // Count as a function of u = a/dx: the fluid column (2 u^2 in 2D,
     // 2 u^3 in 3D) plus 3-layer walls of the open tank (floor and two ends
-    // in 2D: 3 x 12.8 u; in 3D also the two long side walls: 3 x 54 u^2).
+    // in 2D: 3 x 12.8 u; in 3D also the two long side walls: 3 x 54 u^2),
+    // kept at 3 layers (the default before 2026-12-24) so the series in
+    // docs/performance.md stays comparable.
     let count = |u: f64| {
         if dim == 2 {
             2.0 * u * u + 38.4 * u
@@ -93,6 +95,7 @@ hi = {col}
 [tank]
 lo = {lo}
 hi = {tank}
+layers = 3
 "#
     )
 }

@@ -16,7 +16,10 @@ const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 6: the pellets at a fine in its bath sample.
 // 7: the fluid's wall-guard count; [[wall]] blocks displace fluid (a
 //    format-6 state of such a scene holds fluid inside its walls).
-const FORMAT: u32 = 7;
+// 8: a tank's default wall is thinner (`TankSpec::layers_or_default`): the
+//    particles rebuilt from a format-7 scene would not match its state
+//    (pellets' particle ids shift with the wall count).
+const FORMAT: u32 = 8;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.

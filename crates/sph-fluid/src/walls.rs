@@ -8,8 +8,9 @@
 //! 2 v_wall - sum_f v_f W_wf / sum_f W_wf for the viscous term.
 //! The pressure is clamped at zero so a wall repels but never pulls: fluid
 //! neither leaks through (pressure rises as it approaches) nor sticks.
-//! Walls must be at least `ceil(2h/dx)` particles thick so a fluid particle's
-//! kernel never reaches past them. A wall's flow mass is rho_w dx^D (its
+//! Walls must hold every layer a fluid particle's kernel reaches from where
+//! the fluid keeps, about dx/2 from the face: ceil(2h/dx + 1/4) - 1 layers
+//! (2 at h = 1.3 dx, 4 at 2 dx; the driver's tank default). A wall's flow mass is rho_w dx^D (its
 //! volume is its cell) and its EOS that of the fluid next to it, whatever
 //! solid it is made of; the solid's own density and thermal properties only enter heat
 //! conduction.

@@ -606,9 +606,10 @@ impl TankSpec {
     /// (k - 1/4) dx < 2h, so ceil(2h/dx + 1/4) - 1 layers (2 at h = 1.3 dx,
     /// 4 at 2 dx). The fluid keeps about dx/2 from the face; a deeper layer
     /// would be reached only by fluid pressed closer. Measured on the 2D
-    /// dam break at h = 1.3 dx, a third layer changed the front by 2e-12 m
-    /// and cost 10 % more particles (docs/performance.md). At h = 2 dx the
-    /// fourth layer is just within reach of fluid at dx/2 and stays.
+    /// dam break at h = 1.3 dx, a third layer changed the front by under
+    /// 1e-12 m and cost 10 % more particles (docs/performance.md). At
+    /// h = 2 dx the fourth layer is at the support's edge for fluid at dx/2,
+    /// so fluid slightly closer reaches it, and it stays.
     pub fn layers_or_default(&self, smoothing_ratio: f64) -> usize {
         self.layers
             .unwrap_or_else(|| ((2.0 * smoothing_ratio + 0.25).ceil() as usize).max(2) - 1)
