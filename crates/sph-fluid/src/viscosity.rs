@@ -115,6 +115,20 @@ pub struct ViscousLocal<const D: usize> {
     pub(crate) sum: Vector<D>,
 }
 
+impl<const D: usize> ViscousLocal<D> {
+    /// Particle a's state, with viscosity `mu`, Pa s (both viscous terms).
+    #[inline(always)]
+    pub(crate) fn of(ctx: &StepContext<D>, a: usize, rigid: bool, mu: Real) -> Self {
+        Self {
+            rigid,
+            mu,
+            density: ctx.particles.density[a],
+            velocity: ctx.particles.velocity[a],
+            sum: Vector::<D>::zeros(),
+        }
+    }
+}
+
 impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
     type Setup<'c> = ViscousSetup<'c>;
     type Local = ViscousLocal<D>;
@@ -150,13 +164,7 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
         if !rigid && self.is_stiff(ctx, mu, a, s.stiff_nu) {
             return None;
         }
-        Some(ViscousLocal {
-            rigid,
-            mu,
-            density: ctx.particles.density[a],
-            velocity: ctx.particles.velocity[a],
-            sum: Vector::<D>::zeros(),
-        })
+        Some(ViscousLocal::of(ctx, a, rigid, mu))
     }
 
     #[inline(always)]

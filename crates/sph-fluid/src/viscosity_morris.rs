@@ -13,7 +13,7 @@
 
 use crate::pair_loop::{Pair, PairTerm, ParticleRates};
 use crate::viscosity::{ViscousLocal, ViscousSetup};
-use crate::{ActsOn, Real, Role, StepContext, Vector, role};
+use crate::{ActsOn, Real, Role, StepContext, role};
 use sph_kernels::KernelShape;
 
 /// The viscous term of Morris, Fox & Zhu (1997).
@@ -57,13 +57,7 @@ impl<const D: usize> PairTerm<D> for MorrisViscosity {
     #[inline(always)]
     fn begin(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
         let role = role(PairTerm::<D>::acts_on(self), ctx.particles.kind[a])?;
-        Some(ViscousLocal {
-            rigid: role == Role::Body,
-            mu: s.mu.get(a),
-            density: ctx.particles.density[a],
-            velocity: ctx.particles.velocity[a],
-            sum: Vector::<D>::zeros(),
-        })
+        Some(ViscousLocal::of(ctx, a, role == Role::Body, s.mu.get(a)))
     }
 
     #[inline(always)]
