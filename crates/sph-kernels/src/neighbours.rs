@@ -545,7 +545,8 @@ mod tests {
 
     /// Leaving out the pairs of two inert particles (every third one here)
     /// drops exactly those pairs: the rest, with W and F, are the full list's.
-    fn except_drops_only_inert_pairs<const D: usize>(seed: u64, n: usize, h: Real) {
+    /// Returns how many pairs were dropped.
+    fn except_drops_only_inert_pairs<const D: usize>(seed: u64, n: usize, h: Real) -> usize {
         let domain = test_box([false; D]);
         let kernel = Kernel::<CubicSpline, D>::new(h);
         let x = cloud(seed, n, &domain);
@@ -572,7 +573,16 @@ mod tests {
                 );
             }
         }
-        assert!(n < 50 || dropped > 0, "nothing was inert");
+        dropped
+    }
+
+    /// A sparse random cloud may have no two inert particles within reach
+    /// (50 particles in 3D at h = 0.05 expect 0.2 such pairs), so the
+    /// property test cannot require a drop; these dense clouds must drop some.
+    #[test]
+    fn dense_clouds_drop_inert_pairs() {
+        assert!(except_drops_only_inert_pairs::<2>(7, 300, 0.2) > 0);
+        assert!(except_drops_only_inert_pairs::<3>(7, 300, 0.2) > 0);
     }
 
     proptest! {
