@@ -53,7 +53,7 @@ use serde::{Deserialize, Serialize};
 use sph_fluid::fields::DISSOLVED_GAS;
 use sph_fluid::{GAS_FRACTION_FIELD, ParticleKind, Particles, Real, SoluteLaws};
 use sph_kernels::special::erfc;
-use sph_kernels::{Kernel, KernelShape, WendlandC2};
+use sph_kernels::{Dim, Kernel, KernelShape, Space, WendlandC2};
 use std::f64::consts::{LN_2, PI};
 
 /// The largest share of its dissolved gas a particle gives in one step.
@@ -356,7 +356,7 @@ pub fn mass_transfer<const D: usize>(
         rate: vec![0.0; bubbles.len()],
         source: Vec::new(),
     };
-    let Some(n) = p.scalar(DISSOLVED_GAS.name) else {
+    let Some(n) = p.scalar(DISSOLVED_GAS) else {
         return out;
     };
     let laws = input.laws;
@@ -441,7 +441,8 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
     // build-up below has the same one), so the part under the share
     // settles to the steady one.
     let tau = b.age + 0.5 * input.dt;
-    let young = if D == 3 {
+    let steady_exists = Space::<D>::STEADY_DIFFUSION_TO_BALL;
+    let young = if steady_exists {
         r / (PI * diffusivity * tau).sqrt()
     } else {
         0.0
@@ -450,15 +451,12 @@ fn bubble_rate<const D: usize>(b: &Bubble<D>, s: &Sampled, input: &GrowthInputs,
     // A still sphere touching an impermeable plane takes up ln 2 of a free
     // one's (by images: half the capacitance of two touching spheres); the
     // young layer covers it all the same.
-    let steady = sherwood(re, sc) * if D == 3 && held { LN_2 } else { 1.0 };
+    let steady = sherwood(re, sc) * if steady_exists && held { LN_2 } else { 1.0 };
     let kl = (steady + 2.0 * young) * diffusivity / d;
-    let area = if D == 3 {
-        4.0 * PI * r * r
-    } else {
-        2.0 * PI * r
-    };
-    let conductance = kl * area;
-    let correction = if D == 3 {
+    let conductance = kl * Space::<D>::sphere_area(r);
+    // The resolved bath's depletion around the bubble, through the 3D
+    // Green's function 1 / (4 pi D r); a disc's is logarithmic, unbounded.
+    let correction = if steady_exists {
         let hk = input.smoothing_length[k];
         let l = input.potential.depletion_length(hk);
         // The resolved depletion builds up from the bubble's birth.
@@ -514,8 +512,7 @@ mod tests {
             let x = sph_fluid::Vector::<3>::new(a as Real * 0.01, 0.0, 0.0);
             p.push(kind, 0, 1e-3, x, x * 0.0, 1000.0, x * 0.0);
         }
-        let i = p.add_scalar(DISSOLVED_GAS.name);
-        p.scalars[i].values = vec![moles; 5];
+        p.set_scalar(DISSOLVED_GAS, vec![moles; 5]);
         let mut bubbles = Vec::new();
         for id in 0..2 {
             let mut b = Bubble::<3>::new(id, p.position[1], 1e-3, 1773.0, 1e5);

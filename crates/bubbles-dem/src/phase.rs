@@ -82,7 +82,7 @@ pub const FILTER_TIME: Real = 0.01;
 pub const MAX_SOLID_OVERLAP: Real = 0.5;
 
 /// The pellet a particle belongs to (`sph_fluid::fields::BODY`).
-const BODY_FIELD: &str = sph_fluid::fields::BODY.name;
+const BODY_FIELD: sph_fluid::FieldId = sph_fluid::fields::BODY;
 
 /// The most bubbles a run may hold (~1 kB each with their shares).
 pub const MAX_BUBBLES: usize = 2_000_000;
@@ -1045,10 +1045,8 @@ impl<const D: usize> BubblePhase<D> {
     fn split(&mut self, k: usize, normal: [Real; 3]) -> Bubble<D> {
         let n = Vector::<D>::from_fn(|a, _| normal[a]);
         let mut across = Vector::<D>::zeros();
-        if D >= 2 {
-            across[0] = -n[1];
-            across[1] = n[0];
-        }
+        across[0] = -n[1];
+        across[1] = n[0];
         self.split_along(k, across)
     }
 
@@ -1221,7 +1219,7 @@ impl<const D: usize> BubblePhase<D> {
             return;
         };
         let p = ctx.particles;
-        let Some(n) = p.scalar(DISSOLVED_GAS.name) else {
+        let Some(n) = p.scalar(DISSOLVED_GAS) else {
             return;
         };
         let temperature_field = p.scalar(TEMPERATURE);
@@ -2013,10 +2011,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             if self.config.nucleation.is_some() && !transfer.source.is_empty() {
                 self.nucleate(ctx, &mut transfer.source);
             }
-            out.scalar_sources
-                .push((sph_fluid::FieldId(DISSOLVED_GAS.name), transfer.source));
+            out.scalar_sources.push((DISSOLVED_GAS, transfer.source));
         }
-        if let (Some(fc), Some(excess)) = (&self.config.from_continuum, p.scalar(GAS_EXCESS.name)) {
+        if let (Some(fc), Some(excess)) = (&self.config.from_continuum, p.scalar(GAS_EXCESS)) {
             let held = HeldGas {
                 particles: p,
                 neighbours: ctx.neighbours,
@@ -2040,8 +2037,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 // Always the last exchange's: the scheme's first exchange
                 // (at initialise) drops its sinks, and its births with them.
                 if !births.is_empty() {
-                    out.scalar_sources
-                        .push((sph_fluid::FieldId(GAS_MOLES_FIELD), sink));
+                    out.scalar_sources.push((GAS_MOLES_FIELD, sink));
                 }
                 self.handed_over = births;
             }

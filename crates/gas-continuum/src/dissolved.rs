@@ -31,11 +31,11 @@ use sph_fluid::{
 };
 
 /// The evolved field: dissolved gas carried by a particle, mol (per metre in 2D).
-pub const DISSOLVED_GAS_FIELD: FieldId = FieldId(sph_fluid::fields::DISSOLVED_GAS.name);
+pub const DISSOLVED_GAS_FIELD: FieldId = sph_fluid::fields::DISSOLVED_GAS;
 /// Derived: the concentration in the particle's liquid, mol/m^3.
-pub const DISSOLVED_CONCENTRATION_FIELD: &str = sph_fluid::fields::DISSOLVED_CONCENTRATION.name;
+pub const DISSOLVED_CONCENTRATION_FIELD: FieldId = sph_fluid::fields::DISSOLVED_CONCENTRATION;
 /// Derived: C / C_sat - 1 (0 where the material has no solubility law).
-pub const SUPERSATURATION_FIELD: &str = sph_fluid::fields::SUPERSATURATION.name;
+pub const SUPERSATURATION_FIELD: FieldId = sph_fluid::fields::SUPERSATURATION;
 
 /// How the saturation concentration depends on the gas pressure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -223,7 +223,7 @@ impl DissolvedGas {
 
     /// Total dissolved gas over the fluid, mol.
     pub fn total<const D: usize>(p: &Particles<D>) -> Real {
-        let Some(n) = p.scalar(DISSOLVED_GAS_FIELD.0) else {
+        let Some(n) = p.scalar(DISSOLVED_GAS_FIELD) else {
             return 0.0;
         };
         (0..p.len())
@@ -305,7 +305,7 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
     }
 
     fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
-        if let Some(n) = ctx.particles.scalar(DISSOLVED_GAS_FIELD.0) {
+        if let Some(n) = ctx.particles.scalar(DISSOLVED_GAS_FIELD) {
             self.rate_of(ctx, n, out);
         }
     }
@@ -333,7 +333,7 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
     /// The concentration and the supersaturation, for the frames and for
     /// the models that read them.
     fn update_derived(&self, p: &mut Particles<D>) {
-        let Some(n) = p.scalar(DISSOLVED_GAS_FIELD.0) else {
+        let Some(n) = p.scalar(DISSOLVED_GAS_FIELD) else {
             return;
         };
         let eps = p.scalar(GAS_FRACTION_FIELD);
@@ -354,8 +354,7 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
             (DISSOLVED_CONCENTRATION_FIELD, c),
             (SUPERSATURATION_FIELD, s),
         ] {
-            let i = p.add_scalar(name);
-            p.scalars[i].values = values;
+            p.set_scalar(name, values);
         }
     }
 

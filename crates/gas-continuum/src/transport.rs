@@ -667,7 +667,7 @@ pub fn lattice_flux_factor<K: KernelShape, const D: usize>(h_over_dx: Real) -> R
 
 impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
     fn field(&self) -> FieldId {
-        FieldId(GAS_MOLES_FIELD)
+        GAS_MOLES_FIELD
     }
 
     /// Reads wall particles only as neighbours of fluid particles (a wall holds no gas: its spill terms vanish).
@@ -788,8 +788,7 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
                     }
                 })
                 .collect();
-            let i = particles.add_scalar(GAS_EXCESS.name);
-            particles.scalars[i].values = excess;
+            particles.set_scalar(GAS_EXCESS, excess);
         }
         let Some(n) = particles.scalar(GAS_MOLES_FIELD) else {
             return;

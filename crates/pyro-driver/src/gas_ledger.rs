@@ -76,7 +76,7 @@ where
     {
         let total: Real = r.gas_generated.iter().sum();
         let f = ph.dissolved_fraction;
-        let dissolves = f > 0.0 && p.scalar(sph_fluid::fields::DISSOLVED_GAS.name).is_some();
+        let dissolves = f > 0.0 && p.scalar(sph_fluid::fields::DISSOLVED_GAS).is_some();
         let releases = p.scalar(sph_fluid::GAS_MOLES_FIELD).is_some();
         let share = match (dissolves, releases) {
             (true, true) => 1.0,

@@ -309,7 +309,12 @@ fn heat_runs_resume_bit_for_bit() {
         let tag = if flow { "heat_flow" } else { "heat_noflow" };
         let (straight, split, a, b) =
             straight_and_resumed(tag, |end| heat_scene(end, flow), 0.04, 0.1);
-        assert!(a.fluid.particles.scalar("enthalpy").is_some());
+        assert!(
+            a.fluid
+                .particles
+                .scalar(sph_fluid::fields::ENTHALPY)
+                .is_some()
+        );
         assert!(
             particle_bits(&a) == particle_bits(&b),
             "flow = {flow}: resumed state differs"
@@ -654,11 +659,8 @@ fn handed_over_gas_closes_every_ledger_and_resumes_bit_for_bit() {
     assert_eq!(a.phases, b.phases, "resumed bubble state differs");
     assert_eq!(a.transports, b.transports, "resumed gas state differs");
     let p = &a.fluid.particles;
-    for part in [
-        "gas_fraction_continuum",
-        "gas_fraction_bubbles",
-        "gas_excess",
-    ] {
+    use sph_fluid::fields::{GAS_EXCESS, GAS_FRACTION_BUBBLES, GAS_FRACTION_CONTINUUM};
+    for part in [GAS_FRACTION_CONTINUUM, GAS_FRACTION_BUBBLES, GAS_EXCESS] {
         assert!(p.scalar(part).is_some(), "no {part}");
     }
     let col = last_diagnostics(&straight);
@@ -699,7 +701,9 @@ fn a_gassy_block_starts_at_the_mixtures_hydrostatic_pressure() {
     let mut sim = pyro_driver::compiled::scheme::<2>(&load(&src)).unwrap();
     pyro_driver::compiled::initialise(&mut sim).unwrap();
     let p = &sim.fluid.particles;
-    let eps = p.scalar("gas_fraction").expect("a gas fraction");
+    let eps = p
+        .scalar(sph_fluid::fields::GAS_FRACTION)
+        .expect("a gas fraction");
     let mut worst: f64 = 0.0;
     for a in (0..p.len()).filter(|&a| p.is_fluid(a)) {
         assert!(

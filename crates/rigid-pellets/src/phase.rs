@@ -706,12 +706,10 @@ where
         };
         let p = ctx.particles;
         let n = p.len();
-        let mut heat = p
-            .scalar(crate::reaction::HEAT_FIELD.0)
-            .map(|_| vec![0.0; n]);
-        let dissolved = sph_fluid::fields::DISSOLVED_GAS.name;
+        let mut heat = p.scalar(crate::reaction::HEAT_FIELD).map(|_| vec![0.0; n]);
+        let dissolved = sph_fluid::fields::DISSOLVED_GAS;
         let split = self.dissolved_fraction > 0.0 && p.scalar(dissolved).is_some();
-        let released = p.scalar(crate::reaction::GAS_FIELD.0).is_some();
+        let released = p.scalar(crate::reaction::GAS_FIELD).is_some();
         let mut gas = (released || split).then(|| vec![0.0; n]);
         let lookup = &self.lookup;
         for bi in 0..self.bodies.len() {
@@ -740,8 +738,7 @@ where
             if split {
                 let f = self.dissolved_fraction;
                 let into_liquid: Vec<Real> = g.iter().map(|&r| f * r).collect();
-                out.scalar_sources
-                    .push((sph_fluid::FieldId(dissolved), into_liquid));
+                out.scalar_sources.push((dissolved, into_liquid));
                 g.iter_mut().for_each(|r| *r *= 1.0 - f);
             }
             if released {

@@ -447,7 +447,7 @@ impl Interface<'_> {
 /// Field the reaction writes its heat source to: the enthalpy H, J/kg.
 pub const HEAT_FIELD: FieldId = ENTHALPY;
 /// Field the reaction writes its gas source to: the gas carried, mol (per metre in 2D).
-pub const GAS_FIELD: FieldId = FieldId(GAS_MOLES_FIELD);
+pub const GAS_FIELD: FieldId = GAS_MOLES_FIELD;
 
 /// Pairs of body-local particles within 1.5 dx of each other (the
 /// lattice's first shell), from the body-frame offsets.

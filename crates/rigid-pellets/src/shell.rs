@@ -230,11 +230,7 @@ pub(crate) fn drift_with_shell<const D: usize>(
         domain.wrap(&mut x);
         p.position[*a] = x;
     }
-    if let Some(field) = p
-        .scalars
-        .iter_mut()
-        .find(|f| f.name == sph_fluid::VISCOSITY_FIELD)
-    {
+    if let Some(field) = p.scalars.get_mut(sph_fluid::VISCOSITY_FIELD) {
         for (s, (a, _)) in shell
             .iter()
             .filter(|s| index.get(s.id as usize).is_some_and(|&a| a != u32::MAX))

@@ -9,7 +9,7 @@
 //! assembly adds both part fields when both models run; their presence is
 //! the switch.
 
-use crate::fields::{GAS_FRACTION, GAS_FRACTION_BUBBLES, GAS_FRACTION_CONTINUUM};
+use crate::fields::{FieldId, GAS_FRACTION, GAS_FRACTION_BUBBLES, GAS_FRACTION_CONTINUUM};
 use crate::{Particles, Real};
 
 /// The gas model a part of the gas fraction belongs to.
@@ -22,24 +22,24 @@ pub enum GasForm {
 }
 
 impl GasForm {
-    fn own(self) -> &'static str {
+    fn own(self) -> FieldId {
         match self {
-            GasForm::Continuum => GAS_FRACTION_CONTINUUM.name,
-            GasForm::Bubbles => GAS_FRACTION_BUBBLES.name,
+            GasForm::Continuum => GAS_FRACTION_CONTINUUM,
+            GasForm::Bubbles => GAS_FRACTION_BUBBLES,
         }
     }
 
-    fn other(self) -> &'static str {
+    fn other(self) -> FieldId {
         match self {
-            GasForm::Continuum => GAS_FRACTION_BUBBLES.name,
-            GasForm::Bubbles => GAS_FRACTION_CONTINUUM.name,
+            GasForm::Continuum => GAS_FRACTION_BUBBLES,
+            GasForm::Bubbles => GAS_FRACTION_CONTINUUM,
         }
     }
 }
 
 /// True when both gas models share the gas fraction.
 pub fn gas_fraction_shared<const D: usize>(p: &Particles<D>) -> bool {
-    p.scalar(GAS_FRACTION_CONTINUUM.name).is_some() && p.scalar(GAS_FRACTION_BUBBLES.name).is_some()
+    p.scalar(GAS_FRACTION_CONTINUUM).is_some() && p.scalar(GAS_FRACTION_BUBBLES).is_some()
 }
 
 /// The part of the gas fraction `form` wrote last: its own field when the
@@ -48,7 +48,7 @@ pub fn gas_fraction_part<const D: usize>(p: &Particles<D>, form: GasForm) -> Opt
     if gas_fraction_shared(p) {
         p.scalar(form.own())
     } else {
-        p.scalar(GAS_FRACTION.name)
+        p.scalar(GAS_FRACTION)
     }
 }
 
@@ -67,7 +67,7 @@ pub fn take_gas_fraction_part<const D: usize>(p: &mut Particles<D>, form: GasFor
     let name = if gas_fraction_shared(p) {
         form.own()
     } else {
-        GAS_FRACTION.name
+        GAS_FRACTION
     };
     let i = p.add_scalar(name);
     let part = std::mem::take(&mut p.scalars[i].values);
@@ -82,18 +82,15 @@ pub fn take_gas_fraction_part<const D: usize>(p: &mut Particles<D>, form: GasFor
 /// state sees.
 pub fn set_gas_fraction_part<const D: usize>(p: &mut Particles<D>, form: GasForm, part: Vec<Real>) {
     if !gas_fraction_shared(p) {
-        let i = p.add_scalar(GAS_FRACTION.name);
-        p.scalars[i].values = part;
+        p.set_scalar(GAS_FRACTION, part);
         return;
     }
     let total: Vec<Real> = match p.scalar(form.other()) {
         Some(other) => part.iter().zip(other).map(|(a, b)| a + b).collect(),
         None => part.clone(),
     };
-    let i = p.add_scalar(form.own());
-    p.scalars[i].values = part;
-    let i = p.add_scalar(GAS_FRACTION.name);
-    p.scalars[i].values = total;
+    p.set_scalar(form.own(), part);
+    p.set_scalar(GAS_FRACTION, total);
 }
 
 #[cfg(test)]
@@ -114,20 +111,20 @@ mod tests {
     fn one_model_writes_the_gas_fraction_itself() {
         let mut p = particles(2);
         set_gas_fraction_part(&mut p, GasForm::Bubbles, vec![0.1, 0.2]);
-        assert_eq!(p.scalar(GAS_FRACTION.name), Some(&[0.1, 0.2][..]));
+        assert_eq!(p.scalar(GAS_FRACTION), Some(&[0.1, 0.2][..]));
         assert_eq!(
             gas_fraction_part(&p, GasForm::Bubbles),
             Some(&[0.1, 0.2][..])
         );
-        assert!(p.scalar(GAS_FRACTION_BUBBLES.name).is_none());
+        assert!(p.scalar(GAS_FRACTION_BUBBLES).is_none());
         assert!(other_gas_fraction_part(&p, GasForm::Bubbles).is_none());
     }
 
     #[test]
     fn two_models_each_read_their_part_and_the_bath_sees_the_sum() {
         let mut p = particles(2);
-        p.add_scalar(GAS_FRACTION_CONTINUUM.name);
-        p.add_scalar(GAS_FRACTION_BUBBLES.name);
+        p.add_scalar(GAS_FRACTION_CONTINUUM);
+        p.add_scalar(GAS_FRACTION_BUBBLES);
         set_gas_fraction_part(&mut p, GasForm::Continuum, vec![0.1, 0.0]);
         set_gas_fraction_part(&mut p, GasForm::Bubbles, vec![0.05, 0.2]);
         assert_eq!(
@@ -142,10 +139,10 @@ mod tests {
             other_gas_fraction_part(&p, GasForm::Bubbles),
             Some(&[0.1, 0.0][..])
         );
-        let eps = p.scalar(GAS_FRACTION.name).unwrap();
+        let eps = p.scalar(GAS_FRACTION).unwrap();
         assert!((eps[0] - 0.15).abs() < 1e-15 && (eps[1] - 0.2).abs() < 1e-15);
         // The later write of one part keeps the other's.
         set_gas_fraction_part(&mut p, GasForm::Continuum, vec![0.0, 0.0]);
-        assert_eq!(p.scalar(GAS_FRACTION.name), Some(&[0.05, 0.2][..]));
+        assert_eq!(p.scalar(GAS_FRACTION), Some(&[0.05, 0.2][..]));
     }
 }

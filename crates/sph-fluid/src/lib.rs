@@ -23,6 +23,7 @@ pub mod pair_loop;
 pub mod particles;
 pub mod pressure;
 pub mod reduction;
+pub mod scalar_fields;
 pub mod scheme;
 pub mod seams;
 pub mod setup;
@@ -40,6 +41,7 @@ pub use continuity::{ContinuityEq3, DensityDiffusion, DiffusionKind};
 pub use diagnostics::Diagnostics;
 pub use eos::TaitEos5;
 pub use error::FluidError;
+pub use fields::FieldId;
 pub use gas_fraction::{
     GasForm, gas_fraction_part, other_gas_fraction_part, set_gas_fraction_part,
     take_gas_fraction_part,
@@ -48,14 +50,15 @@ pub use gravity::Gravity;
 pub use hydrostatic::{HydrostaticReference, HydrostaticSplit};
 pub use material::Material;
 pub use pair_loop::{NeighbourLoop, NeighbourState, Pair, PairTerm, ParticleRates};
-pub use particles::{ParticleKind, Particles, ScalarField};
+pub use particles::{ParticleKind, Particles};
 pub use pressure::PressureGradientEq4;
 pub use reduction::{Reduction, ReversedOrder, SingleProcess};
+pub use scalar_fields::{ScalarField, ScalarFields};
 pub use scheme::{Scheme, SchemeError};
 pub use seams::{
-    ActsOn, DiscretePhase, Exchange, FieldId, ForceContributor, GAS_FRACTION_FIELD,
-    GAS_MOLES_FIELD, PhaseError, PhaseTable, Role, ScalarTransport, StepContext, StiffUpdate,
-    VISCOSITY_FIELD, Viscosities, liquid_density, role, weight_density,
+    ActsOn, DiscretePhase, Exchange, ForceContributor, GAS_FRACTION_FIELD, GAS_MOLES_FIELD,
+    PhaseError, PhaseTable, Role, ScalarTransport, StepContext, StiffUpdate, VISCOSITY_FIELD,
+    Viscosities, liquid_density, role, weight_density,
 };
 pub use shifting::ParticleShifting;
 pub use solids::{SolidContact, SolidsQuery, WallBoxes};

@@ -2,6 +2,8 @@
 //! `Vec`, indexed by particle; a particle's kind and material select its
 //! properties from small tables.
 
+use crate::fields::FieldId;
+use crate::scalar_fields::ScalarFields;
 use crate::{Real, Vector};
 use serde::{Deserialize, Serialize};
 
@@ -30,16 +32,6 @@ impl ParticleKind {
     }
 }
 
-/// An optional scalar carried by every particle (enthalpy, gas volume, ...).
-/// Only scenes that use a model allocate its field.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ScalarField {
-    /// Name of the field, e.g. `enthalpy` or `temperature`.
-    pub name: String,
-    /// One value per particle, in the field's own units.
-    pub values: Vec<Real>,
-}
-
 /// Every particle of a run, fluid and solid, one `Vec` per field.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Particles<const D: usize> {
@@ -66,8 +58,9 @@ pub struct Particles<const D: usize> {
     /// walls at constant velocity; set each step by a rigid body's phase),
     /// for the wall-pressure extrapolation (`AdamiWalls`).
     pub wall_acceleration: Vec<Vector<D>>,
-    /// Scalars added by optional models; empty for a pure-fluid scene.
-    pub scalars: Vec<ScalarField>,
+    /// Scalars added by optional models (enthalpy, gas, ...): only scenes
+    /// that use a model allocate its field; empty for a pure-fluid scene.
+    pub scalars: ScalarFields,
 }
 
 impl<const D: usize> Particles<D> {
@@ -108,24 +101,30 @@ impl<const D: usize> Particles<D> {
         }
     }
 
-    /// Adds a scalar field (zero-filled) and returns its index.
-    pub fn add_scalar(&mut self, name: &str) -> usize {
-        if let Some(i) = self.scalars.iter().position(|s| s.name == name) {
-            return i;
-        }
-        self.scalars.push(ScalarField {
-            name: name.to_owned(),
-            values: vec![0.0; self.len()],
-        });
-        self.scalars.len() - 1
+    /// Adds scalar field `id` (zero-filled) unless it is there; returns its
+    /// index in `scalars`.
+    pub fn add_scalar(&mut self, id: FieldId) -> usize {
+        let n = self.len();
+        self.scalars.add(id, || vec![0.0; n])
     }
 
-    /// The values of scalar field `name`, or `None` if no model added it.
-    pub fn scalar(&self, name: &str) -> Option<&[Real]> {
-        self.scalars
-            .iter()
-            .find(|s| s.name == name)
-            .map(|s| s.values.as_slice())
+    /// Sets scalar field `id` to `values` (one per particle), adding it if
+    /// needed.
+    pub fn set_scalar(&mut self, id: FieldId, values: Vec<Real>) {
+        debug_assert_eq!(values.len(), self.len(), "field {id}");
+        let i = self.scalars.add(id, Vec::new);
+        self.scalars[i].values = values;
+    }
+
+    /// The values of scalar field `id`, or `None` if no model added it.
+    #[inline]
+    pub fn scalar(&self, id: FieldId) -> Option<&[Real]> {
+        self.scalars.get(id).map(|s| s.values.as_slice())
+    }
+
+    /// The values of scalar field `id`, mutable, or `None` if no model added it.
+    pub fn scalar_mut(&mut self, id: FieldId) -> Option<&mut [Real]> {
+        self.scalars.get_mut(id).map(|s| s.values.as_mut_slice())
     }
 
     /// True when particle `a` is a fluid particle.
@@ -201,7 +200,7 @@ mod tests {
     #[test]
     fn permute_keeps_every_particle_once() {
         let mut p = Particles::<2>::default();
-        p.add_scalar("enthalpy");
+        p.add_scalar(crate::fields::ENTHALPY);
         for i in 0..10 {
             let x = Vector::<2>::new(i as Real, 0.0);
             p.push(

@@ -25,7 +25,7 @@
 
 use crate::reduction::Reduction;
 use crate::{
-    DiscretePhase, Exchange, FluidError, FluidSystem, ForceContributor, PhaseError, Real,
+    DiscretePhase, Exchange, FieldId, FluidError, FluidSystem, ForceContributor, PhaseError, Real,
     ScalarTransport,
 };
 use std::any::Any;
@@ -79,7 +79,7 @@ impl<const D: usize> Scheme<D> {
     /// Adds a scalar transport; its field is added to the particles if
     /// missing (zeros) and its derived fields are refreshed.
     pub fn with_transport(mut self, t: Box<dyn ScalarTransport<D>>) -> Self {
-        self.fluid.particles.add_scalar(t.field().0);
+        self.fluid.particles.add_scalar(t.field());
         t.update_derived(&mut self.fluid.particles);
         self.transports.push(t);
         self
@@ -150,7 +150,7 @@ impl<const D: usize> Scheme<D> {
                 .flat_map(|f| f.members())
                 .map(str::to_owned),
         );
-        names.extend(self.transports.iter().map(|t| t.field().0.to_owned()));
+        names.extend(self.transports.iter().map(|t| t.field().name().to_owned()));
         names.extend(self.phases.iter().map(|p| p.name().to_owned()));
         names
     }
@@ -216,7 +216,7 @@ impl<const D: usize> Scheme<D> {
         let ctx = self.fluid.context();
         for t in &self.transports {
             if let Some(dt) = t.max_stable_dt(&ctx) {
-                extra.push((t.field().0.to_owned(), self.fluid.reduction().min(dt)));
+                extra.push((t.field().name().to_owned(), self.fluid.reduction().min(dt)));
             }
         }
         for p in &self.phases {
@@ -246,14 +246,14 @@ impl<const D: usize> Scheme<D> {
         } else {
             self.fluid.ensure_neighbours();
         }
-        let mut sources: Vec<(&'static str, Vec<Real>)> = Vec::new();
+        let mut sources: Vec<(FieldId, Vec<Real>)> = Vec::new();
         for phase in &mut self.phases {
             let mut ex = Exchange::<D>::default();
             phase.exchange(&self.fluid.context(), &self.fluid.acceleration, &mut ex);
             if flow && !ex.acceleration.is_empty() {
                 self.fluid.add_acceleration(&ex.acceleration);
             }
-            sources.extend(ex.scalar_sources.into_iter().map(|(f, v)| (f.0, v)));
+            sources.extend(ex.scalar_sources);
         }
         if flow {
             self.fluid.kick();
@@ -262,16 +262,16 @@ impl<const D: usize> Scheme<D> {
         }
         let mut substeps = 0;
         for t in &mut self.transports {
-            let i = field_index(&self.fluid, t.field().0)?;
+            let i = field_index(&self.fluid, t.field())?;
             let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
             substeps = substeps.max(t.integrate(&self.fluid.context(), &mut values, dt));
             self.fluid.particles.scalars[i].values = values;
         }
         self.last_substeps = substeps;
         for (field, rate) in &sources {
-            let i = field_index(&self.fluid, field)?;
+            let i = field_index(&self.fluid, *field)?;
             let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
-            match self.transports.iter_mut().find(|t| t.field().0 == *field) {
+            match self.transports.iter_mut().find(|t| t.field() == *field) {
                 // The field's own transport takes them (a bounded field spills).
                 Some(t) => t.accept_sources(&self.fluid.context(), &mut values, rate, dt),
                 None => values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r),
@@ -300,12 +300,11 @@ impl<const D: usize> Scheme<D> {
 
 fn field_index<const D: usize>(
     fluid: &FluidSystem<D>,
-    field: &'static str,
+    field: FieldId,
 ) -> Result<usize, SchemeError> {
     fluid
         .particles
         .scalars
-        .iter()
-        .position(|s| s.name == field)
-        .ok_or(SchemeError::MissingField(field))
+        .position(field)
+        .ok_or(SchemeError::MissingField(field.name()))
 }

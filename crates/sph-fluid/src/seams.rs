@@ -3,7 +3,7 @@
 //! own output slots, so they compose by summation and run in parallel without
 //! locks.
 
-use crate::{FluidConfig, Particles, Real, Reduction, Vector};
+use crate::{FieldId, FluidConfig, Particles, Real, Reduction, Vector};
 use sph_kernels::{Domain, NeighbourList};
 use std::any::Any;
 
@@ -75,16 +75,16 @@ impl<'a, const D: usize> StepContext<'a, D> {
 }
 
 /// Name of the optional per-particle viscosity field, Pa s.
-pub const VISCOSITY_FIELD: &str = crate::fields::VISCOSITY.name;
+pub const VISCOSITY_FIELD: FieldId = crate::fields::VISCOSITY;
 
 /// Gas carried by each bath particle, mol (per metre in 2D): the conserved
 /// field of the continuum gas model, and where a reaction puts its gas.
-pub const GAS_MOLES_FIELD: &str = crate::fields::GAS_MOLES.name;
+pub const GAS_MOLES_FIELD: FieldId = crate::fields::GAS_MOLES;
 
 /// Gas volume fraction eps of each bath particle, derived from
 /// `GAS_MOLES_FIELD`. When present, the equation of state acts on the
 /// liquid's own density rho/(1 - eps) (eq 10: the bath swells with its gas).
-pub const GAS_FRACTION_FIELD: &str = crate::fields::GAS_FRACTION.name;
+pub const GAS_FRACTION_FIELD: FieldId = crate::fields::GAS_FRACTION;
 
 /// The liquid density rho/(1 - eps) of particle a, kg/m^3, given the
 /// optional gas-fraction field.
@@ -240,10 +240,6 @@ pub trait ForceContributor<const D: usize>: Any + Send + Sync {
         StiffUpdate::default()
     }
 }
-
-/// Names a scalar field carried on the particles.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct FieldId(pub &'static str);
 
 /// Evolves one scalar field carried by the particles (enthalpy, gas volume,
 /// dissolved gas): d(phi)/dt from neighbours, plus sources.

@@ -299,8 +299,7 @@ impl<const D: usize> FluidSystem<D> {
         let p = &mut self.particles;
         let eps = p
             .scalars
-            .iter()
-            .find(|s| s.name == crate::GAS_FRACTION_FIELD)
+            .get(crate::GAS_FRACTION_FIELD)
             .map(|s| s.values.as_slice());
         p.pressure
             .par_iter_mut()
@@ -876,8 +875,8 @@ impl<const D: usize> FluidSystem<D> {
             p.scalars
                 .iter()
                 .find(|f| !f.values[a].is_finite())?
-                .name
-                .clone()
+                .name()
+                .to_owned()
         };
         Some(FluidError::NonFinite {
             id: p.id[a],

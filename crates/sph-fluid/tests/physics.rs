@@ -271,8 +271,7 @@ fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
                 }
             }
         }
-        let i = p.add_scalar(GAS_FRACTION_FIELD);
-        p.scalars[i].values = eps;
+        p.set_scalar(GAS_FRACTION_FIELD, eps);
         let mut fluid = FluidSystem::new(cfg.clone(), p).unwrap();
         fluid.update_pressure();
         fluid.prepare();

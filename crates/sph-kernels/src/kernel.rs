@@ -229,11 +229,7 @@ mod tests {
         let k = Kernel::<K, D>::new(h);
         let n = 20_000;
         let dr = k.support() / n as Real;
-        let surface = |r: Real| match D {
-            1 => 2.0,
-            2 => 2.0 * PI * r,
-            _ => 4.0 * PI * r * r,
-        };
+        let surface = |r: Real| <crate::Space<D> as crate::Dim>::sphere_area(r);
         (0..n)
             .map(|i| {
                 let r = (i as Real + 0.5) * dr;

@@ -8,7 +8,7 @@ pub mod kernel;
 pub mod neighbours;
 pub mod special;
 
-pub use dim::{Dim, Space};
+pub use dim::{Dim, Space, by_dimension};
 pub use domain::{Domain, DomainError};
 pub use kernel::{CubicSpline, Kernel, KernelKind, KernelShape, WendlandC2, lattice_sum};
 pub use neighbours::{CellGrid, NeighbourList, Pairs};

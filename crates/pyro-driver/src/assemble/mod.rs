@@ -20,7 +20,7 @@ use sph_fluid::{FluidSystem, ParticleKind, Real, Scheme};
 use sph_kernels::Space;
 
 /// Per-particle field holding the pellet number (1, 2, ...; 0: not a pellet).
-pub const BODY_FIELD: &str = sph_fluid::fields::BODY.name;
+pub const BODY_FIELD: sph_fluid::FieldId = sph_fluid::fields::BODY;
 
 /// A pellet's rigid body (none exist without the `pellets` feature).
 #[cfg(feature = "pellets")]
@@ -101,8 +101,7 @@ where
             let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
             g.ledger.initial = GasTransport::in_bath(&fluid.particles, &moles);
             let p = &mut fluid.particles;
-            let i = p.add_scalar(sph_fluid::GAS_MOLES_FIELD);
-            p.scalars[i].values = moles;
+            p.set_scalar(sph_fluid::GAS_MOLES_FIELD, moles);
         }
         #[cfg(feature = "gas")]
         if let Some(d) = &mut dissolved {
@@ -110,8 +109,7 @@ where
                 tags.dissolved_gas[a]
             });
             let p = &mut fluid.particles;
-            let i = p.add_scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD.0);
-            p.scalars[i].values = moles;
+            p.set_scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD, moles);
             d.ledger.initial = gas_continuum::DissolvedGas::total(p);
             sph_fluid::ScalarTransport::<D>::update_derived(&*d, p);
         }
@@ -174,8 +172,8 @@ where
         let eps = p
             .scalar(sph_fluid::GAS_FRACTION_FIELD)
             .map_or_else(|| vec![0.0; p.len()], <[Real]>::to_vec);
-        p.add_scalar(sph_fluid::fields::GAS_FRACTION_CONTINUUM.name);
-        p.add_scalar(sph_fluid::fields::GAS_FRACTION_BUBBLES.name);
+        p.add_scalar(sph_fluid::fields::GAS_FRACTION_CONTINUUM);
+        p.add_scalar(sph_fluid::fields::GAS_FRACTION_BUBBLES);
         sph_fluid::set_gas_fraction_part(p, sph_fluid::GasForm::Continuum, eps);
     }
     // Growing bubbles read the dissolved gas's laws.
@@ -187,7 +185,7 @@ where
             && scheme
                 .fluid
                 .particles
-                .scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD.0)
+                .scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD)
                 .is_none()
         {
             return Err(AssembleError::State(
@@ -226,8 +224,8 @@ fn restore<const D: usize>(
 ) -> Result<(), AssembleError> {
     let state = AssembleError::State;
     for t in &mut scheme.transports {
-        let name = t.field().0;
-        match transports.iter().find(|(n, _)| n == name) {
+        let name = t.field();
+        match transports.iter().find(|(n, _)| n == name.name()) {
             Some((_, bytes)) => t.load_state(bytes).map_err(state)?,
             None => {
                 return Err(state(format!(
@@ -237,7 +235,7 @@ fn restore<const D: usize>(
         }
     }
     for (name, _) in transports {
-        if !scheme.transports.iter().any(|t| t.field().0 == name) {
+        if !scheme.transports.iter().any(|t| t.field().name() == name) {
             return Err(state(format!(
                 "the checkpoint holds `{name}` state the scene has no model for"
             )));

@@ -25,7 +25,7 @@ pub fn write_frame<const D: usize>(
     let id: Vec<i32> = p.id.iter().map(|&i| i as i32).collect();
     let mut scalars: Vec<(&str, &[f64])> = vec![("density", &p.density), ("pressure", &p.pressure)];
     for s in &p.scalars {
-        scalars.push((s.name.as_str(), &s.values));
+        scalars.push((s.name(), &s.values));
     }
     let frame = vtu::Frame {
         positions: &positions,
@@ -161,13 +161,7 @@ fn drawn_particles<const D: usize>(
 ) -> (Vec<usize>, usize, usize) {
     let p = &fluid.particles;
     let dx = fluid.config.spacing;
-    let (u, v, slab): (usize, usize, Option<usize>) = if D == 2 {
-        (0, 1, None)
-    } else {
-        let a = view_axis.unwrap_or(1);
-        let mut rest = (0..3).filter(|&k| k != a);
-        (rest.next().unwrap_or(0), rest.next().unwrap_or(2), Some(a))
-    };
+    let ([u, v], slab) = <sph_kernels::Space<D> as sph_kernels::Dim>::section_axes(view_axis);
     let mut chosen: Vec<usize> = (0..p.len()).collect();
     if let Some(a) = slab {
         let (lo, hi) = (fluid.config.domain.lo[a], fluid.config.domain.hi[a]);
@@ -192,7 +186,7 @@ fn colour_range(given: Option<[f64; 2]>, field: &str, vals: &[f64]) -> (f64, f64
     let range = match given {
         Some([a, b]) => (a, b),
         // The paper's plume pictures: 0 to 25 % gas.
-        None if field == sph_fluid::GAS_FRACTION_FIELD => (0.0, 0.25),
+        None if field == sph_fluid::GAS_FRACTION_FIELD.name() => (0.0, 0.25),
         None => vals
             .iter()
             .filter(|x| x.is_finite())
@@ -257,13 +251,9 @@ pub fn write_snapshot<const D: usize>(
         .unwrap_or("blue_red")
         .parse::<snapshot::Colormap>()
         .map_err(|e| e.to_string())?;
-    let (slab, centre) = if D == 3 {
-        let a = spec.view_axis.unwrap_or(1);
-        let d = &fluid.config.domain;
-        (Some(a), 0.5 * (d.lo[a] + d.hi[a]))
-    } else {
-        (None, 0.0)
-    };
+    let (_, slab) = <sph_kernels::Space<D> as sph_kernels::Dim>::section_axes(spec.view_axis);
+    let d = &fluid.config.domain;
+    let centre = slab.map_or(0.0, |a| 0.5 * (d.lo[a] + d.hi[a]));
     let discs: Vec<snapshot::Disc> = discs
         .iter()
         .filter_map(|(x, r, fill, dot)| {
@@ -325,20 +315,26 @@ fn snapshot_values<const D: usize>(
         "density" => p.density.clone(),
         "kind" => p.kind.iter().map(|&k| k as u8 as Real).collect(),
         "material" => p.material.iter().map(|&m| m as Real).collect(),
-        // Walls and pellets hold no gas: grey, so the plumes stand out.
-        sph_fluid::GAS_FRACTION_FIELD if p.scalar(sph_fluid::GAS_FRACTION_FIELD).is_some() => {
-            let eps = p.scalar(sph_fluid::GAS_FRACTION_FIELD).unwrap_or(&[]);
-            (0..p.len())
-                .map(|a| if p.is_fluid(a) { eps[a] } else { Real::NAN })
-                .collect()
+        name => {
+            let carried = sph_fluid::FieldId::from_name(name).and_then(|id| p.scalar(id));
+            match carried {
+                // Walls and pellets hold no gas: grey, so the plumes stand out.
+                Some(eps) if name == sph_fluid::GAS_FRACTION_FIELD.name() => (0..p.len())
+                    .map(|a| if p.is_fluid(a) { eps[a] } else { Real::NAN })
+                    .collect(),
+                Some(v) => v.to_vec(),
+                None => return Err(unknown_snapshot_field(p, name)),
+            }
         }
-        name => p.scalar(name).map(|v| v.to_vec()).ok_or_else(|| {
-            let mut known: Vec<&str> = vec!["speed", "pressure", "density", "kind", "material"];
-            known.extend(p.scalars.iter().map(|s| s.name.as_str()));
-            format!(
-                "snapshot field `{name}` is not carried by this run (known: {})",
-                known.join(", ")
-            )
-        })?,
     })
+}
+
+/// The error for a snapshot field the run does not carry.
+fn unknown_snapshot_field<const D: usize>(p: &sph_fluid::Particles<D>, name: &str) -> String {
+    let mut known: Vec<&str> = vec!["speed", "pressure", "density", "kind", "material"];
+    known.extend(p.scalars.iter().map(|s| s.name()));
+    format!(
+        "snapshot field `{name}` is not carried by this run (known: {})",
+        known.join(", ")
+    )
 }

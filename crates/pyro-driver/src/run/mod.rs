@@ -219,8 +219,7 @@ fn field_units<const D: usize>(scheme: &Scheme<D>) -> serde_json::Value {
         fields.insert(name.into(), unit.into());
     }
     for s in &scheme.fluid.particles.scalars {
-        let unit = sph_fluid::fields::find(&s.name).map_or("", |f| f.unit);
-        fields.insert(s.name.clone(), unit.into());
+        fields.insert(s.name().into(), s.id().unit().into());
     }
     serde_json::Value::Object(fields)
 }
@@ -240,11 +239,11 @@ fn checkpoint_of<const D: usize>(
     }
     let mut transports = Vec::new();
     for t in &scheme.transports {
-        let name = t.field().0;
+        let name = t.field();
         let bytes = t
             .save_state()
             .map_err(|reason| StateError(format!("{name}: {reason}")))?;
-        transports.push((name.to_owned(), bytes));
+        transports.push((name.name().to_owned(), bytes));
     }
     Ok(Checkpoint {
         pyro_version: env!("CARGO_PKG_VERSION").to_owned(),

@@ -321,9 +321,9 @@ impl Outputs {
 fn default_snapshot_field<const D: usize>(scheme: &Scheme<D>) -> &'static str {
     let p = &scheme.fluid.particles;
     if p.scalar(sph_fluid::GAS_FRACTION_FIELD).is_some() {
-        sph_fluid::GAS_FRACTION_FIELD
+        sph_fluid::GAS_FRACTION_FIELD.name()
     } else if p.scalar(sph_fluid::heat::TEMPERATURE).is_some() {
-        sph_fluid::heat::TEMPERATURE
+        sph_fluid::heat::TEMPERATURE.name()
     } else {
         "speed"
     }

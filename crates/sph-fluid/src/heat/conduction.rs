@@ -30,13 +30,13 @@ use crate::{
 use rayon::prelude::*;
 
 /// The evolved field: enthalpy per unit mass H, J/kg.
-pub const ENTHALPY: FieldId = FieldId(crate::fields::ENTHALPY.name);
+pub const ENTHALPY: FieldId = crate::fields::ENTHALPY;
 /// Name of the temperature field T, K (on walls: the held temperature, NaN: insulated).
-pub const TEMPERATURE: &str = crate::fields::TEMPERATURE.name;
+pub const TEMPERATURE: FieldId = crate::fields::TEMPERATURE;
 /// Name of the solid-fraction field f_s, dimensionless (0 melt, 1 solid).
-pub const SOLID_FRACTION: &str = crate::fields::SOLID_FRACTION.name;
+pub const SOLID_FRACTION: FieldId = crate::fields::SOLID_FRACTION;
 /// Prescribed heat flux into the fluid of wall particles, W/m^2 (absent or 0: none).
-pub const WALL_HEAT_FLUX: &str = crate::fields::WALL_HEAT_FLUX.name;
+pub const WALL_HEAT_FLUX: FieldId = crate::fields::WALL_HEAT_FLUX;
 
 /// Most conduction sub-steps in one flow step (the validation cases take
 /// at most ~80).
@@ -297,7 +297,7 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
     /// sums over its wall neighbours; walls held at a temperature or
     /// insulated are read from the fluid's side only.
     fn reads_wall_wall_pairs(&self, p: &Particles<D>) -> bool {
-        let Some(h) = p.scalar(ENTHALPY.0) else {
+        let Some(h) = p.scalar(ENTHALPY) else {
             return false;
         };
         (0..p.len())
@@ -306,7 +306,7 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
     }
 
     fn rate(&self, ctx: &StepContext<D>, out: &mut [Real]) {
-        let h = ctx.particles.scalar(ENTHALPY.0).unwrap_or(&[]);
+        let h = ctx.particles.scalar(ENTHALPY).unwrap_or(&[]);
         self.rate_of(ctx, h, out);
     }
 
@@ -354,7 +354,7 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
         let p = ctx.particles;
         let r = ctx.reduction;
         let (Some(h), Some(fs), Some(t)) = (
-            p.scalar(ENTHALPY.0),
+            p.scalar(ENTHALPY),
             p.scalar(SOLID_FRACTION),
             p.scalar(TEMPERATURE),
         ) else {
@@ -393,7 +393,7 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
     }
 
     fn update_derived(&self, particles: &mut Particles<D>) {
-        let Some(hi) = particles.scalars.iter().position(|s| s.name == ENTHALPY.0) else {
+        let Some(hi) = particles.scalars.position(ENTHALPY) else {
             return;
         };
         let ti = particles.add_scalar(TEMPERATURE);

@@ -146,7 +146,7 @@ impl ConductionEq7 {
         use super::conduction::{ENTHALPY, TEMPERATURE, WALL_HEAT_FLUX};
         let ti = p.add_scalar(TEMPERATURE);
         p.scalars[ti].values.copy_from_slice(temperature);
-        let hi = p.add_scalar(ENTHALPY.0);
+        let hi = p.add_scalar(ENTHALPY);
         let enthalpy: Vec<Real> = temperature
             .iter()
             .enumerate()
@@ -163,8 +163,7 @@ impl ConductionEq7 {
             .collect();
         p.scalars[hi].values = enthalpy;
         if wall_heat_flux.iter().any(|&q| q != 0.0) {
-            let fi = p.add_scalar(WALL_HEAT_FLUX);
-            p.scalars[fi].values = wall_heat_flux;
+            p.set_scalar(WALL_HEAT_FLUX, wall_heat_flux);
         }
     }
 }

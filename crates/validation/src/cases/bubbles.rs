@@ -27,6 +27,7 @@ use bubbles_dem::{
 };
 use pyro_driver::Scheme;
 use sph_fluid::{ParticleKind, Real, Vector};
+use sph_kernels::by_dimension;
 use std::time::Instant;
 
 /// Single-bubble terminal rise (Tomiyama).
@@ -367,19 +368,13 @@ where
 }
 
 fn reference_text<const D: usize>(run: &RiseRun) -> String {
-    if D == 3 {
+    let (d, u) = (1e3 * run.d_mid, run.reference);
+    by_dimension::<D, _>(
         format!(
-            "Tomiyama at d = {:.3} mm: {:.4} m/s (reference data: 0.228 at 10 mm)",
-            1e3 * run.d_mid,
-            run.reference
-        )
-    } else {
-        format!(
-            "the same law for a cylinder of unit depth (area d per metre) at d = {:.3} mm: {:.4} m/s",
-            1e3 * run.d_mid,
-            run.reference
-        )
-    }
+            "the same law for a cylinder of unit depth (area d per metre) at d = {d:.3} mm: {u:.4} m/s"
+        ),
+        format!("Tomiyama at d = {d:.3} mm: {u:.4} m/s (reference data: 0.228 at 10 mm)"),
+    )
 }
 
 const METRIC_SMOOTHING: &str =

@@ -10,6 +10,7 @@ use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
 use sph_fluid::ParticleKind;
+use sph_kernels::by_dimension;
 use std::time::Instant;
 
 /// The 2D dam break against Martin & Moyce (1952).
@@ -143,7 +144,7 @@ where
                     x[0] < 0.0
                         || x[0] > 1.6
                         || x[1] < 0.0
-                        || (D == 3 && (x[2] < 0.0 || x[2] > DEPTH_3D))
+                        || (2..D).any(|k| x[k] < 0.0 || x[k] > DEPTH_3D)
                 })
                 .count();
             f.leaked = f.leaked.max(outside);
@@ -171,7 +172,7 @@ fn run<const D: usize>(quick: bool) -> Vec<Row>
 where
     sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
 {
-    let name = if D == 2 { CASE.name } else { CASE_3D.name };
+    let name = by_dimension::<D, _>(CASE, CASE_3D).name;
     // From 25 particles across the column up. At dx = 0.02 (12 across) the
     // front is 0.11 from the finest on average (measured), past TOL_SELF.
     // The quick ladder keeps the 0.01 rung (7.7 s against 61 s for 0.005

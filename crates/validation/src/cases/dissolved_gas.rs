@@ -114,7 +114,9 @@ fn run(quick: bool) -> Vec<Row> {
             }
             let p = &sim.fluid.particles;
             let t = sim.fluid.time;
-            let c = p.scalar("dissolved_concentration").unwrap_or(&[]);
+            let c = p
+                .scalar(sph_fluid::fields::DISSOLVED_CONCENTRATION)
+                .unwrap_or(&[]);
             for a in (0..p.len()).filter(|&a| p.kind[a] == ParticleKind::Fluid) {
                 worst = worst.max((c[a] - exact(p.position[a][0], t)).abs() / C0);
                 count += 1;

@@ -38,7 +38,7 @@ fn run(quick: bool) -> Vec<Row> {
         let f = &s.fluid;
         let p = &f.particles;
         let (h, fs) = (
-            p.scalar(ENTHALPY.0).unwrap_or(&[]),
+            p.scalar(ENTHALPY).unwrap_or(&[]),
             p.scalar(SOLID_FRACTION).unwrap_or(&[]),
         );
         let (mut e, mut scale, mut frozen) = (0.0, 0.0, 0.0);

@@ -137,7 +137,7 @@ fn one(dx: f64, t_end: f64) -> Result<Run, String> {
     let energy = |s: &pyro_driver::Scheme<2>| {
         let f = &s.fluid;
         let p = &f.particles;
-        let h = p.scalar(ENTHALPY.0).unwrap_or(&[]);
+        let h = p.scalar(ENTHALPY).unwrap_or(&[]);
         let (mut e, mut scale) = (0.0, 0.0);
         for (a, &h_a) in h.iter().enumerate() {
             if h_a.is_finite() {

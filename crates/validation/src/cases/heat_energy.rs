@@ -76,8 +76,8 @@ open_top = false
     }
     let totals = |s: &pyro_driver::Scheme<2>| {
         let p = &s.fluid.particles;
-        let h = p.scalar("enthalpy").unwrap_or(&[]);
-        let fs = p.scalar("solid_fraction").unwrap_or(&[]);
+        let h = p.scalar(sph_fluid::fields::ENTHALPY).unwrap_or(&[]);
+        let fs = p.scalar(sph_fluid::fields::SOLID_FRACTION).unwrap_or(&[]);
         let mut e = 0.0;
         let mut scale = 0.0;
         let mut frozen = 0.0;

@@ -68,7 +68,7 @@ heat_flux = {Q}
         };
         let energy = |s: &pyro_driver::Scheme<2>| {
             let p = &s.fluid.particles;
-            let h = p.scalar("enthalpy").unwrap_or(&[]);
+            let h = p.scalar(sph_fluid::fields::ENTHALPY).unwrap_or(&[]);
             (0..p.len())
                 .filter(|&a| p.kind[a] == ParticleKind::Fluid)
                 .map(|a| p.mass[a] * h[a])
@@ -87,7 +87,7 @@ heat_flux = {Q}
         let delivered = energy(&sim) - e0;
         let expect = Q * ly * t;
         let p = &sim.fluid.particles;
-        let temp = p.scalar("temperature").unwrap_or(&[]);
+        let temp = p.scalar(sph_fluid::fields::TEMPERATURE).unwrap_or(&[]);
         let exact = |x: f64| {
             let s = (t / PI).sqrt() * (-x * x / (4.0 * t)).exp()
                 - 0.5 * x * (1.0 - erf(x / (2.0 * t.sqrt())));

@@ -128,7 +128,7 @@ pub(crate) fn contrast(name: &str, ladder: &[f64], k2: f64, rho_c2: f64) -> Vec<
             substeps = substeps.max(sim.last_substeps);
             let p = &sim.fluid.particles;
             let t = sim.fluid.time;
-            let temp = p.scalar("temperature").unwrap_or(&[]);
+            let temp = p.scalar(sph_fluid::fields::TEMPERATURE).unwrap_or(&[]);
             for a in (0..p.len()).filter(|&a| p.kind[a] == ParticleKind::Fluid) {
                 let x = p.position[a][0];
                 let err = (temp[a] - exact(x, t)) / (T1 - T2);

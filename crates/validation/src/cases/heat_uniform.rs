@@ -92,8 +92,7 @@ temperature = 10.0
             let xs: Vec<f64> = p.position.iter().map(|x| x[0]).collect();
             let hi = p
                 .scalars
-                .iter()
-                .position(|s| s.name == "enthalpy")
+                .position(sph_fluid::fields::ENTHALPY)
                 .expect("heat on");
             for (a, x) in xs.iter().enumerate() {
                 p.scalars[hi].values[a] = 10.0 + (2.0 * PI * x).sin();
@@ -109,7 +108,7 @@ temperature = 10.0
             }
             let p = &sim.fluid.particles;
             let t = sim.fluid.time;
-            let temp = p.scalar("temperature").unwrap_or(&[]);
+            let temp = p.scalar(sph_fluid::fields::TEMPERATURE).unwrap_or(&[]);
             let decay = (-(2.0 * PI).powi(2) * t).exp();
             let sq: f64 = (0..p.len())
                 .map(|a| (temp[a] - 10.0 - decay * (2.0 * PI * p.position[a][0]).sin()).powi(2))

@@ -5,6 +5,7 @@ use crate::harness::{Case, failed, row};
 use crate::report::Row;
 use crate::util;
 use sph_fluid::ParticleKind;
+use sph_kernels::by_dimension;
 use std::time::Instant;
 
 /// The 2D hydrostatic tank.
@@ -71,13 +72,12 @@ fn run<const D: usize>(quick: bool) -> Vec<Row>
 where
     sph_kernels::Space<D>: rigid_pellets::ShapeDim<D>,
 {
-    let name = if D == 2 { CASE_2D.name } else { CASE_3D.name };
+    let name = by_dimension::<D, _>(CASE_2D, CASE_3D).name;
     let depth = 0.2;
-    let width = if D == 2 { 0.2 } else { 0.1 };
-    let ladder: &[f64] = match (D, quick) {
-        (2, true) => &[0.01, 0.005],
-        (2, false) => &[0.01, 0.005, 0.0025],
-        _ => &[0.01, 0.005],
+    let width = by_dimension::<D, _>(0.2, 0.1);
+    let ladder: &[f64] = match quick {
+        true => &[0.01, 0.005],
+        false => by_dimension::<D, &[f64]>(&[0.01, 0.005, 0.0025], &[0.01, 0.005]),
     };
     let settle = 0.5; // s: ~20 acoustic crossings of the depth at c0 = 10 sqrt(2 g H)
     ladder

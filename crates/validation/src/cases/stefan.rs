@@ -128,7 +128,7 @@ temperature = {TW}
                 break;
             }
             let p = &sim.fluid.particles;
-            let fs = p.scalar("solid_fraction").unwrap_or(&[]);
+            let fs = p.scalar(sph_fluid::fields::SOLID_FRACTION).unwrap_or(&[]);
             let melted: f64 = (0..p.len())
                 .filter(|&a| p.kind[a] == ParticleKind::Fluid)
                 .map(|a| (1.0 - fs[a]) * dx * dx)
@@ -142,7 +142,7 @@ temperature = {TW}
         }
         let p = &sim.fluid.particles;
         let t = sim.fluid.time;
-        let temp = p.scalar("temperature").unwrap_or(&[]);
+        let temp = p.scalar(sph_fluid::fields::TEMPERATURE).unwrap_or(&[]);
         let s_exact = 2.0 * lambda * t.sqrt();
         let (mut sq, mut count) = (0.0, 0usize);
         for a in (0..p.len())

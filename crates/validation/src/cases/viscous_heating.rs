@@ -67,7 +67,7 @@ temperature = 300.0
     }
     let energies = |s: &pyro_driver::Scheme<2>| {
         let p = &s.fluid.particles;
-        let h = p.scalar("enthalpy").unwrap_or(&[]);
+        let h = p.scalar(sph_fluid::fields::ENTHALPY).unwrap_or(&[]);
         (
             s.fluid.diagnostics().kinetic_energy,
             (0..p.len()).map(|a| p.mass[a] * h[a]).sum::<f64>(),
