@@ -230,13 +230,13 @@ pub(crate) fn drift_with_shell<const D: usize>(
         domain.wrap(&mut x);
         p.position[*a] = x;
     }
-    if let Some(field) = p.scalars.get_mut(sph_fluid::VISCOSITY_FIELD) {
+    if let Some(viscosity) = p.scalar_mut(sph_fluid::VISCOSITY_FIELD) {
         for (s, (a, _)) in shell
             .iter()
             .filter(|s| index.get(s.id as usize).is_some_and(|&a| a != u32::MAX))
             .zip(&members[..placed])
         {
-            field.values[*a] = field.values[*a].min(s.viscosity_cap);
+            viscosity[*a] = viscosity[*a].min(s.viscosity_cap);
         }
     }
 }

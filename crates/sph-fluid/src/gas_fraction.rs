@@ -70,7 +70,7 @@ pub fn take_gas_fraction_part<const D: usize>(p: &mut Particles<D>, form: GasFor
         GAS_FRACTION
     };
     let i = p.add_scalar(name);
-    let part = std::mem::take(&mut p.scalars[i].values);
+    let part = std::mem::take(p.scalars.values_mut(i));
     if part.len() == p.len() {
         part
     } else {

@@ -96,8 +96,8 @@ impl<const D: usize> Particles<D> {
         self.pressure.push(0.0);
         self.wall_velocity.push(wall_velocity);
         self.wall_acceleration.push(Vector::<D>::zeros());
-        for s in &mut self.scalars {
-            s.values.push(0.0);
+        for s in self.scalars.values_iter_mut() {
+            s.push(0.0);
         }
     }
 
@@ -113,7 +113,7 @@ impl<const D: usize> Particles<D> {
     pub fn set_scalar(&mut self, id: FieldId, values: Vec<Real>) {
         debug_assert_eq!(values.len(), self.len(), "field {id}");
         let i = self.scalars.add(id, Vec::new);
-        self.scalars[i].values = values;
+        *self.scalars.values_mut(i) = values;
     }
 
     /// The values of scalar field `id`, or `None` if no model added it.
@@ -124,7 +124,7 @@ impl<const D: usize> Particles<D> {
 
     /// The values of scalar field `id`, mutable, or `None` if no model added it.
     pub fn scalar_mut(&mut self, id: FieldId) -> Option<&mut [Real]> {
-        self.scalars.get_mut(id).map(|s| s.values.as_mut_slice())
+        self.scalars.get_mut(id).map(|v| v.as_mut_slice())
     }
 
     /// True when particle `a` is a fluid particle.
@@ -145,8 +145,8 @@ impl<const D: usize> Particles<D> {
         permute_vec(&mut self.pressure, order);
         permute_vec(&mut self.wall_velocity, order);
         permute_vec(&mut self.wall_acceleration, order);
-        for s in &mut self.scalars {
-            permute_vec(&mut s.values, order);
+        for s in self.scalars.values_iter_mut() {
+            permute_vec(s, order);
         }
     }
 
@@ -162,8 +162,8 @@ impl<const D: usize> Particles<D> {
         permute_vec(&mut self.pressure, keep);
         permute_vec(&mut self.wall_velocity, keep);
         permute_vec(&mut self.wall_acceleration, keep);
-        for s in &mut self.scalars {
-            permute_vec(&mut s.values, keep);
+        for s in self.scalars.values_iter_mut() {
+            permute_vec(s, keep);
         }
     }
 
@@ -213,8 +213,8 @@ mod tests {
                 Vector::<2>::zeros(),
             );
         }
-        p.scalars[0]
-            .values
+        p.scalars
+            .values_mut(0)
             .iter_mut()
             .enumerate()
             .for_each(|(i, v)| *v = i as Real);

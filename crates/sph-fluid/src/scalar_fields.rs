@@ -29,6 +29,8 @@ impl ScalarField {
 
 /// No slot.
 const ABSENT: u8 = u8::MAX;
+// Every index of a field fits its slot.
+const _: () = assert!(COUNT < ABSENT as usize);
 
 /// The scalars of a run in the order the models added them (the order of
 /// the VTU arrays), with each field's slot.
@@ -72,9 +74,15 @@ impl ScalarFields {
         self.position(id).map(|i| &self.fields[i])
     }
 
-    /// Field `id`, mutable, if carried.
-    pub fn get_mut(&mut self, id: FieldId) -> Option<&mut ScalarField> {
-        self.position(id).map(|i| &mut self.fields[i])
+    /// The values of field `id`, mutable, if carried.
+    pub fn get_mut(&mut self, id: FieldId) -> Option<&mut Vec<Real>> {
+        self.position(id).map(|i| &mut self.fields[i].values)
+    }
+
+    /// The values of the field at index `i`, mutable. Only the values are
+    /// handed out mutably: a field's id, and so the slot table, stay fixed.
+    pub fn values_mut(&mut self, i: usize) -> &mut Vec<Real> {
+        &mut self.fields[i].values
     }
 
     /// Adds field `id` with `values` unless carried already; returns its index.
@@ -82,7 +90,6 @@ impl ScalarFields {
         if let Some(i) = self.position(id) {
             return i;
         }
-        // COUNT < ABSENT, so every index fits its slot.
         self.slot[id.index()] = self.fields.len() as u8;
         self.fields.push(ScalarField {
             id,
@@ -96,9 +103,9 @@ impl ScalarFields {
         self.fields.iter()
     }
 
-    /// The fields, mutable (their values; a field's id is fixed).
-    pub fn iter_mut(&mut self) -> std::slice::IterMut<'_, ScalarField> {
-        self.fields.iter_mut()
+    /// Every field's values, mutable, in order.
+    pub fn values_iter_mut(&mut self) -> impl Iterator<Item = &mut Vec<Real>> {
+        self.fields.iter_mut().map(|f| &mut f.values)
     }
 
     /// The first field added, if any.
@@ -114,25 +121,11 @@ impl std::ops::Index<usize> for ScalarFields {
     }
 }
 
-impl std::ops::IndexMut<usize> for ScalarFields {
-    fn index_mut(&mut self, i: usize) -> &mut ScalarField {
-        &mut self.fields[i]
-    }
-}
-
 impl<'a> IntoIterator for &'a ScalarFields {
     type Item = &'a ScalarField;
     type IntoIter = std::slice::Iter<'a, ScalarField>;
     fn into_iter(self) -> Self::IntoIter {
         self.fields.iter()
-    }
-}
-
-impl<'a> IntoIterator for &'a mut ScalarFields {
-    type Item = &'a mut ScalarField;
-    type IntoIter = std::slice::IterMut<'a, ScalarField>;
-    fn into_iter(self) -> Self::IntoIter {
-        self.fields.iter_mut()
     }
 }
 

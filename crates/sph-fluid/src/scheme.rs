@@ -263,20 +263,20 @@ impl<const D: usize> Scheme<D> {
         let mut substeps = 0;
         for t in &mut self.transports {
             let i = field_index(&self.fluid, t.field())?;
-            let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
+            let mut values = std::mem::take(self.fluid.particles.scalars.values_mut(i));
             substeps = substeps.max(t.integrate(&self.fluid.context(), &mut values, dt));
-            self.fluid.particles.scalars[i].values = values;
+            *self.fluid.particles.scalars.values_mut(i) = values;
         }
         self.last_substeps = substeps;
         for (field, rate) in &sources {
             let i = field_index(&self.fluid, *field)?;
-            let mut values = std::mem::take(&mut self.fluid.particles.scalars[i].values);
+            let mut values = std::mem::take(self.fluid.particles.scalars.values_mut(i));
             match self.transports.iter_mut().find(|t| t.field() == *field) {
                 // The field's own transport takes them (a bounded field spills).
                 Some(t) => t.accept_sources(&self.fluid.context(), &mut values, rate, dt),
                 None => values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r),
             }
-            self.fluid.particles.scalars[i].values = values;
+            *self.fluid.particles.scalars.values_mut(i) = values;
         }
         for t in &self.transports {
             t.update_derived(&mut self.fluid.particles);

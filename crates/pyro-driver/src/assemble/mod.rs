@@ -294,7 +294,7 @@ where
     let bi = p.add_scalar(BODY_FIELD);
     for (k, b) in bodies.iter().enumerate() {
         for &id in &b.particle_ids {
-            p.scalars[bi].values[id as usize] = (k + 1) as Real;
+            p.scalars.values_mut(bi)[id as usize] = (k + 1) as Real;
         }
     }
 }

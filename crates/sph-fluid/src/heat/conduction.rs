@@ -410,15 +410,15 @@ impl<const D: usize> ScalarTransport<D> for ConductionEq7 {
             })
             .collect();
         for (a, &(t, fs)) in derived.iter().enumerate() {
-            particles.scalars[ti].values[a] = t;
-            particles.scalars[fi].values[a] = fs;
+            particles.scalars.values_mut(ti)[a] = t;
+            particles.scalars.values_mut(fi)[a] = fs;
         }
         if self.solidification_viscosity() {
             let vi = particles.add_scalar(VISCOSITY_FIELD);
             for (a, &(_, fs)) in derived.iter().enumerate() {
                 let m = particles.material[a] as usize;
                 let ratio = self.materials[m].solid_viscosity_ratio;
-                particles.scalars[vi].values[a] = self.melt_viscosity[m] * ratio.powf(fs);
+                particles.scalars.values_mut(vi)[a] = self.melt_viscosity[m] * ratio.powf(fs);
             }
         }
     }

@@ -145,7 +145,7 @@ impl ConductionEq7 {
     ) {
         use super::conduction::{ENTHALPY, TEMPERATURE, WALL_HEAT_FLUX};
         let ti = p.add_scalar(TEMPERATURE);
-        p.scalars[ti].values.copy_from_slice(temperature);
+        p.scalars.values_mut(ti).copy_from_slice(temperature);
         let hi = p.add_scalar(ENTHALPY);
         let enthalpy: Vec<Real> = temperature
             .iter()
@@ -161,7 +161,7 @@ impl ConductionEq7 {
                 }
             })
             .collect();
-        p.scalars[hi].values = enthalpy;
+        *p.scalars.values_mut(hi) = enthalpy;
         if wall_heat_flux.iter().any(|&q| q != 0.0) {
             p.set_scalar(WALL_HEAT_FLUX, wall_heat_flux);
         }

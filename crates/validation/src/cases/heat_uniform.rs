@@ -95,7 +95,7 @@ temperature = 10.0
                 .position(sph_fluid::fields::ENTHALPY)
                 .expect("heat on");
             for (a, x) in xs.iter().enumerate() {
-                p.scalars[hi].values[a] = 10.0 + (2.0 * PI * x).sin();
+                p.scalars.values_mut(hi)[a] = 10.0 + (2.0 * PI * x).sin();
             }
             let mut substeps = 0usize;
             if let Err(e) = pyro_driver::compiled::initialise(&mut sim)
