@@ -28,6 +28,7 @@
 
 use serde::{Deserialize, Serialize};
 use sph_fluid::Real;
+use sph_kernels::by_dimension;
 
 /// Hinch & Acrivos's coefficient of Ca_c = c lambda^(-2/3).
 pub const HINCH_ACRIVOS: Real = 0.0541;
@@ -59,11 +60,11 @@ pub fn hinze_diameter(we_c: Real, sigma: Real, rho: Real, eps: Real) -> Real {
 
 /// The strain rate's magnitude sqrt(2 S:S) and its stretching axis (unit,
 /// in x, y, z; 2D: z = 0) from the velocity gradient G_ij = du_i/dx_j.
-pub fn strain_of(gradient: &[[Real; 3]; 3], dimension: usize) -> (Real, [Real; 3]) {
+pub fn strain_of<const D: usize>(gradient: &[[Real; 3]; 3]) -> (Real, [Real; 3]) {
     let mut s = [[0.0; 3]; 3];
     let mut ss = 0.0;
-    for i in 0..dimension {
-        for j in 0..dimension {
+    for i in 0..D {
+        for j in 0..D {
             s[i][j] = 0.5 * (gradient[i][j] + gradient[j][i]);
             ss += s[i][j] * s[i][j];
         }
@@ -78,12 +79,12 @@ pub fn strain_of(gradient: &[[Real; 3]; 3], dimension: usize) -> (Real, [Real; 3
     // eigenvalues shifted non-negative); from a start that is not
     // orthogonal to it for a trace-free S.
     let shift = ss.sqrt();
-    let mut v = [0.6, 0.48, if dimension == 3 { 0.64 } else { 0.0 }];
+    let mut v = [0.6, 0.48, by_dimension::<D, _>(0.0, 0.64)];
     for _ in 0..200 {
         let mut next = [0.0; 3];
-        for i in 0..dimension {
+        for i in 0..D {
             next[i] = shift * v[i];
-            for j in 0..dimension {
+            for j in 0..D {
                 next[i] += s[i][j] * v[j];
             }
         }
@@ -189,8 +190,7 @@ mod tests {
         // u = (gamma y, 0, 0): du_x/dy = gamma.
         let mut g = [[0.0; 3]; 3];
         g[0][1] = 3.0;
-        for dim in [2, 3] {
-            let (rate, axis) = strain_of(&g, dim);
+        for (rate, axis) in [strain_of::<2>(&g), strain_of::<3>(&g)] {
             assert!((rate - 3.0).abs() < 1e-12);
             let h = std::f64::consts::FRAC_1_SQRT_2;
             assert!(
@@ -208,7 +208,7 @@ mod tests {
         g[2][2] = 2.0;
         g[0][0] = -1.0;
         g[1][1] = -1.0;
-        let (_, axis) = strain_of(&g, 3);
+        let (_, axis) = strain_of::<3>(&g);
         assert!((axis[2].abs() - 1.0).abs() < 1e-9, "{axis:?}");
     }
 

@@ -2,6 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 use sph_fluid::{GAS_CONSTANT, Real, Vector};
+use sph_kernels::{Dim, Space};
 
 /// Where a bubble is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -100,17 +101,8 @@ pub fn gas_volume(moles: Real, temperature: Real, pressure: Real) -> Real {
 }
 
 /// The moles in a bubble of radius r (m) at `temperature` and `pressure`.
-pub fn moles_in(radius: Real, temperature: Real, pressure: Real, dimension: usize) -> Real {
-    crate::drag::sphere_volume(radius, dimension) * pressure / (GAS_CONSTANT * temperature)
-}
-
-/// The radius of a sphere (3D) or cylinder of unit depth (2D) of volume V, m.
-pub fn radius_of(volume: Real, dimension: usize) -> Real {
-    if dimension == 3 {
-        (3.0 * volume / (4.0 * std::f64::consts::PI)).cbrt()
-    } else {
-        (volume / std::f64::consts::PI).sqrt()
-    }
+pub fn moles_in<const D: usize>(radius: Real, temperature: Real, pressure: Real) -> Real {
+    Space::<D>::ball_volume(radius) * pressure / (GAS_CONSTANT * temperature)
 }
 
 impl<const D: usize> Bubble<D> {
@@ -128,7 +120,7 @@ impl<const D: usize> Bubble<D> {
             position,
             velocity: Vector::<D>::zeros(),
             acceleration: Vector::<D>::zeros(),
-            moles: moles_in(radius, temperature, pressure, D),
+            moles: moles_in::<D>(radius, temperature, pressure),
             radius,
             state: BubbleState::Submerged,
             age: 0.0,
@@ -148,12 +140,13 @@ impl<const D: usize> Bubble<D> {
 
     /// V, m^3 (per metre in 2D).
     pub fn volume(&self) -> Real {
-        crate::drag::sphere_volume(self.radius, D)
+        Space::<D>::ball_volume(self.radius)
     }
 
     /// Resizes the bubble to its gas at its pressure and temperature.
     pub fn resize(&mut self) {
-        self.radius = radius_of(gas_volume(self.moles, self.temperature, self.pressure), D);
+        self.radius =
+            Space::<D>::ball_radius(gas_volume(self.moles, self.temperature, self.pressure));
     }
 }
 

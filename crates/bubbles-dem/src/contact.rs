@@ -22,6 +22,7 @@
 
 use serde::{Deserialize, Serialize};
 use sph_fluid::Real;
+use sph_kernels::by_dimension;
 use std::f64::consts::PI;
 
 /// beta of the damping, from the restitution e in (0, 1].
@@ -63,12 +64,11 @@ impl SpringDashpot {
 /// The bubbles' own contact stiffness, N/m (per metre in 2D): 2 pi sigma
 /// in 3D, 8 sigma / R* in 2D (module docs), at surface tension sigma (N/m)
 /// and reduced radius R* (m).
-pub fn laplace_stiffness(surface_tension: Real, reduced_radius: Real, dimension: usize) -> Real {
-    if dimension == 3 {
-        2.0 * PI * surface_tension
-    } else {
-        8.0 * surface_tension / reduced_radius
-    }
+pub fn laplace_stiffness<const D: usize>(surface_tension: Real, reduced_radius: Real) -> Real {
+    by_dimension::<D, _>(
+        8.0 * surface_tension / reduced_radius,
+        2.0 * PI * surface_tension,
+    )
 }
 
 /// r_i r_j / (r_i + r_j), m.
@@ -112,7 +112,7 @@ mod tests {
 
     #[test]
     fn stiffness_from_surface_tension() {
-        assert!((laplace_stiffness(0.45, 0.0025, 3) - 2.0 * PI * 0.45).abs() < 1e-15);
-        assert!((laplace_stiffness(0.45, 0.0025, 2) - 1440.0).abs() < 1e-9);
+        assert!((laplace_stiffness::<3>(0.45, 0.0025) - 2.0 * PI * 0.45).abs() < 1e-15);
+        assert!((laplace_stiffness::<2>(0.45, 0.0025) - 1440.0).abs() < 1e-9);
     }
 }

@@ -10,6 +10,7 @@
 
 use serde::{Deserialize, Serialize};
 use sph_fluid::Real;
+use sph_kernels::{Dim, Space};
 
 /// The drag coefficient of a bubble as a function of its Reynolds number
 /// Re = rho_l |u_s| d / mu and Eotvos number Eo = (rho_l - rho_g) g d^2 / sigma.
@@ -117,33 +118,15 @@ pub struct Liquid {
     pub gravity: Real,
 }
 
-/// Projected area of a bubble of radius r: pi r^2 in 3D, 2 r per metre in 2D.
-pub fn projected_area(radius: Real, dimension: usize) -> Real {
-    if dimension == 3 {
-        std::f64::consts::PI * radius * radius
-    } else {
-        2.0 * radius
-    }
-}
-
-/// Volume of a bubble of radius r: 4/3 pi r^3 in 3D, pi r^2 per metre in 2D.
-pub fn sphere_volume(radius: Real, dimension: usize) -> Real {
-    if dimension == 3 {
-        4.0 / 3.0 * std::f64::consts::PI * radius.powi(3)
-    } else {
-        std::f64::consts::PI * radius * radius
-    }
-}
-
 /// |F_D| / |u_s|, kg/s (per metre in 2D): the drag force is this times the
-/// slip. `swarm` is the swarm factor on C_D.
-pub fn drag_per_slip(
+/// slip. `swarm` is the swarm factor on C_D. The bubble's projected area
+/// is `Dim::cross_section` (pi r^2 in 3D, 2 r per metre in 2D).
+pub fn drag_per_slip<const D: usize>(
     closure: &dyn DragClosure,
     liquid: &Liquid,
     radius: Real,
     slip_speed: Real,
     swarm: Real,
-    dimension: usize,
 ) -> Real {
     // At zero slip C_D ~ 1/Re and C_D u stays finite: take its limit from
     // a vanishing speed (1 nm/s) instead of 0 * infinity.
@@ -152,32 +135,30 @@ pub fn drag_per_slip(
     let re = liquid.density * slip_speed * d / liquid.viscosity;
     let eo = liquid.density * liquid.gravity * d * d / liquid.surface_tension;
     let cd = closure.drag_coefficient(re, eo) * swarm;
-    0.5 * liquid.density * cd * projected_area(radius, dimension) * slip_speed
+    0.5 * liquid.density * cd * Space::<D>::cross_section(radius) * slip_speed
 }
 
 /// The terminal rise speed of a single bubble in still liquid, m/s: the
 /// speed at which drag balances buoyancy rho_l g V (the gas's own weight
 /// neglected), by bisection.
-pub fn terminal_speed(
+pub fn terminal_speed<const D: usize>(
     closure: &dyn DragClosure,
     liquid: &Liquid,
     radius: Real,
-    dimension: usize,
 ) -> Real {
-    loaded_terminal_speed(closure, liquid, radius, dimension, 0.0)
+    loaded_terminal_speed::<D>(closure, liquid, radius, 0.0)
 }
 
 /// The terminal rise speed of a bubble carrying a `load` (N, downward: the
 /// weight less buoyancy of the fines riding it), m/s; below the buoyancy.
-pub fn loaded_terminal_speed(
+pub fn loaded_terminal_speed<const D: usize>(
     closure: &dyn DragClosure,
     liquid: &Liquid,
     radius: Real,
-    dimension: usize,
     load: Real,
 ) -> Real {
-    let buoyancy = liquid.density * liquid.gravity * sphere_volume(radius, dimension) - load;
-    let excess = |u: Real| buoyancy - drag_per_slip(closure, liquid, radius, u, 1.0, dimension) * u;
+    let buoyancy = liquid.density * liquid.gravity * Space::<D>::ball_volume(radius) - load;
+    let excess = |u: Real| buoyancy - drag_per_slip::<D>(closure, liquid, radius, u, 1.0) * u;
     let (mut lo, mut hi) = (0.0, 1.0);
     while excess(hi) > 0.0 {
         hi *= 2.0;
@@ -210,7 +191,7 @@ mod tests {
     fn tomiyama_terminal_speeds_in_slag_match_the_reference() {
         // Reference values: d = 10 mm 0.228 m/s, 20 mm 0.338, 50 mm 0.502.
         for (d, u) in [(0.01, 0.228), (0.02, 0.338), (0.05, 0.502)] {
-            let got = terminal_speed(&Tomiyama, &slag(), d / 2.0, 3);
+            let got = terminal_speed::<3>(&Tomiyama, &slag(), d / 2.0);
             assert!((got - u).abs() < 0.0015, "d {d}: {got} vs {u}");
         }
     }
@@ -223,7 +204,7 @@ mod tests {
             surface_tension: 0.072,
             gravity: 9.81,
         };
-        let got = terminal_speed(&Tomiyama, &water, 0.0025, 3);
+        let got = terminal_speed::<3>(&Tomiyama, &water, 0.0025);
         assert!((got - 0.231).abs() < 0.003, "{got}");
     }
 
@@ -232,7 +213,7 @@ mod tests {
         let l = slag();
         let r = 2.0e-4;
         let stokes = l.density * l.gravity * (2.0 * r as Real).powi(2) / (18.0 * l.viscosity);
-        let got = terminal_speed(&SchillerNaumann, &l, r, 3);
+        let got = terminal_speed::<3>(&SchillerNaumann, &l, r);
         // Re = 3e-3 here: Stokes drag times (1 + 0.15 Re^0.687) = 1.0028.
         let re = l.density * got * 2.0 * r / l.viscosity;
         let correction = 1.0 + 0.15 * re.powf(0.687);
@@ -246,7 +227,7 @@ mod tests {
     #[test]
     fn drag_at_zero_slip_is_the_stokes_limit() {
         let l = slag();
-        let beta = drag_per_slip(&Tomiyama, &l, 0.005, 0.0, 1.0, 3);
+        let beta = drag_per_slip::<3>(&Tomiyama, &l, 0.005, 0.0, 1.0);
         let stokes = 6.0 * std::f64::consts::PI * l.viscosity * 0.005;
         // Re ~ 1e-7 at the 1 nm/s floor: 0.15 Re^0.687 ~ 2e-6.
         assert!((beta / stokes - 1.0).abs() < 1e-5, "{beta} vs {stokes}");

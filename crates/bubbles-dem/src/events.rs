@@ -18,7 +18,7 @@
 //! have radius r / sqrt 2 and the perimeter grows by 2 pi r (sqrt 2 - 1).
 
 use sph_fluid::Real;
-use std::f64::consts::PI;
+use sph_kernels::{Dim, Space, by_dimension};
 
 /// Film thicknesses of the drainage law, m.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,27 +44,23 @@ pub fn drainage_time(
 
 /// The surface energy a split into two equal daughters creates, J (per
 /// metre in 2D).
-pub fn split_energy(radius: Real, surface_tension: Real, dimension: usize) -> Real {
-    if dimension == 3 {
-        surface_tension * 4.0 * PI * radius * radius * (Real::cbrt(2.0) - 1.0)
-    } else {
-        surface_tension * 2.0 * PI * radius * (Real::sqrt(2.0) - 1.0)
-    }
+/// The parent's surface times 2^(1/D) - 1: the daughters' radius is
+/// r / 2^(1/D) (`daughter_radius`), so their two surfaces sum to
+/// 2^(1/D) times the parent's.
+pub fn split_energy<const D: usize>(radius: Real, surface_tension: Real) -> Real {
+    let growth = by_dimension::<D, _>(Real::sqrt(2.0), Real::cbrt(2.0)) - 1.0;
+    surface_tension * Space::<D>::sphere_area(radius) * growth
 }
 
-/// The radius of each of the two equal daughters, m.
-pub fn daughter_radius(radius: Real, dimension: usize) -> Real {
-    if dimension == 3 {
-        radius / Real::cbrt(2.0)
-    } else {
-        radius / Real::sqrt(2.0)
-    }
+/// The radius of each of the two equal daughters, r / 2^(1/D), m.
+pub fn daughter_radius<const D: usize>(radius: Real) -> Real {
+    radius / by_dimension::<D, _>(Real::sqrt(2.0), Real::cbrt(2.0))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::drag::sphere_volume;
+    use std::f64::consts::PI;
 
     #[test]
     fn drainage_time_of_two_10_mm_bubbles_in_slag() {
@@ -84,18 +80,18 @@ mod tests {
 
     #[test]
     fn daughters_keep_the_volume_and_add_the_split_energy_of_surface() {
-        for dim in [2, 3] {
+        fn check<const D: usize>() {
             let r = 0.004;
-            let rd = daughter_radius(r, dim);
-            let v = 2.0 * sphere_volume(rd, dim);
-            assert!((v / sphere_volume(r, dim) - 1.0).abs() < 1e-14);
-            let (surface, grown) = if dim == 3 {
-                (4.0 * PI * r * r, 2.0 * 4.0 * PI * rd * rd)
-            } else {
-                (2.0 * PI * r, 2.0 * 2.0 * PI * rd)
-            };
-            let e = split_energy(r, 0.45, dim);
+            let rd = daughter_radius::<D>(r);
+            let v = 2.0 * Space::<D>::ball_volume(rd);
+            assert!((v / Space::<D>::ball_volume(r) - 1.0).abs() < 1e-14);
+            // The surfaces written out: 2 pi r in 2D, 4 pi r^2 in 3D.
+            let area = |r: Real| by_dimension::<D, _>(2.0 * PI * r, 4.0 * PI * r * r);
+            let (surface, grown) = (area(r), 2.0 * area(rd));
+            let e = split_energy::<D>(r, 0.45);
             assert!(((grown - surface) * 0.45 / e - 1.0).abs() < 1e-12);
         }
+        check::<2>();
+        check::<3>();
     }
 }

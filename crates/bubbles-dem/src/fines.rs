@@ -65,7 +65,6 @@
 //! swept width of an encounter is 2 (r_b + r_p).
 
 use crate::bubble::{Bubble, BubbleState};
-use crate::drag::sphere_volume;
 use crate::grid::CellGrid;
 use crate::share::{particle_grid, support_of};
 use rand::{RngExt, SeedableRng};
@@ -77,7 +76,7 @@ use sph_fluid::{
     ConfigError, GAS_FRACTION_FIELD, ParticleKind, PhaseTable, Real, SolidContact, SolidsQuery,
     StepContext, Vector,
 };
-use sph_kernels::{Domain, Kernel, WendlandC2};
+use sph_kernels::{Dim, Domain, Kernel, Space, WendlandC2};
 use std::collections::HashMap;
 
 /// The added-mass coefficient of a sphere, 1.
@@ -153,7 +152,7 @@ impl FinesConfig {
 
     /// V_p, m^3: the volume of one fine.
     pub fn volume(&self) -> Real {
-        sphere_volume(0.5 * self.diameter, 3)
+        Space::<3>::ball_volume(0.5 * self.diameter)
     }
 
     /// rho_p V_p, kg.

@@ -124,7 +124,7 @@ pub fn hand_over<const D: usize>(
             (None, None) => continue,
         };
         let pressure = ambient + p.pressure[a].max(0.0);
-        let moles = moles_in(0.5 * config.diameter, t, pressure, D);
+        let moles = moles_in::<D>(0.5 * config.diameter, t, pressure);
         if !(moles > 0.0 && MAX_TAKE * total >= moles) {
             continue;
         }
@@ -213,7 +213,7 @@ mod tests {
     fn a_pocket_with_twice_a_bubble_makes_one_at_its_weighted_centre_from_its_own_gas() {
         let (p, d, nl) = lattice();
         let config = FromContinuumConfig { diameter: 0.005 };
-        let one = moles_in(0.0025, T, P0, 2);
+        let one = moles_in::<2>(0.0025, T, P0);
         // Two neighbours, 3:1, holding 2.2 bubbles between them.
         let (a, b) = (5 * 12 + 5, 5 * 12 + 6);
         let mut excess = vec![0.0; p.len()];
@@ -245,7 +245,7 @@ mod tests {
     fn a_pocket_under_twice_a_bubble_waits_and_takes_nothing() {
         let (p, d, nl) = lattice();
         let config = FromContinuumConfig { diameter: 0.005 };
-        let one = moles_in(0.0025, T, P0, 2);
+        let one = moles_in::<2>(0.0025, T, P0);
         let mut excess = vec![0.0; p.len()];
         excess[5 * 12 + 5] = 1.9 * one;
         let (births, sink) = hand_over(&held(&p, &d, &nl, &excess), &config);
@@ -261,7 +261,7 @@ mod tests {
     fn far_apart_pockets_each_make_a_bubble_and_none_draws_twice() {
         let (p, d, nl) = lattice();
         let config = FromContinuumConfig { diameter: 0.005 };
-        let one = moles_in(0.0025, T, P0, 2);
+        let one = moles_in::<2>(0.0025, T, P0);
         let mut excess = vec![0.0; p.len()];
         excess[2 * 12 + 2] = 3.0 * one;
         excess[9 * 12 + 9] = 2.5 * one;

@@ -42,7 +42,7 @@ use crate::breakup::strain_of;
 use crate::bubble::{Bubble, BubbleState, Newborn, moles_in};
 use crate::config::{BubbleConfig, BubbleSourceConfig, LifetimeDistribution};
 use crate::contact::{SpringDashpot, laplace_stiffness, reduced};
-use crate::drag::{Liquid, drag_per_slip, sphere_volume};
+use crate::drag::{Liquid, drag_per_slip};
 use crate::events::{Film, daughter_radius, drainage_time, split_energy};
 use crate::fines::{Fines, FinesState, collision_efficiency};
 use crate::grid::CellGrid;
@@ -69,7 +69,7 @@ use sph_fluid::{
     DiscretePhase, Exchange, GAS_FRACTION_FIELD, GAS_MOLES_FIELD, GasForm, ParticleKind, Particles,
     PhaseError, PhaseTable, Real, SolidContact, SolidsQuery, SoluteLaws, StepContext, Vector,
 };
-use sph_kernels::Domain;
+use sph_kernels::{Dim, Domain, Space};
 use std::collections::{BTreeMap, HashMap};
 
 /// Time over which the liquid's acceleration and pressure at a bubble are
@@ -266,7 +266,7 @@ pub struct BubblePhase<const D: usize> {
     /// exchange: they cannot expand to take gas (write_fractions).
     at_surface: Vec<bool>,
     /// The induced flow's table, two-way with the correction on.
-    mobility: Option<SelfInducedMobility>,
+    mobility: Option<SelfInducedMobility<D>>,
     /// The dissolved gas's laws and the fluid's material count, with
     /// mass transfer on.
     solutes: Option<(Box<dyn SoluteLaws>, usize)>,
@@ -327,7 +327,7 @@ impl<const D: usize> BubblePhase<D> {
             )
         });
         let mobility = (config.two_way && config.self_induced_correction)
-            .then(|| SelfInducedMobility::wendland(D));
+            .then(SelfInducedMobility::<D>::wendland);
         let fines = config.fines.clone().map(|f| Fines::new(f, config.seed));
         Self {
             sources: sources
@@ -966,7 +966,7 @@ impl<const D: usize> BubblePhase<D> {
                 let min_r = 0.5 * self.config.min_diameter;
                 let pick = [big, small].into_iter().find(|&k| {
                     let r = self.bubbles[k].radius;
-                    energy > split_energy(r, sigma, D) && daughter_radius(r, D) >= min_r
+                    energy > split_energy::<D>(r, sigma) && daughter_radius::<D>(r) >= min_r
                 });
                 if let Some(k) = pick {
                     splits.push((k, t.normal_ji));
@@ -1028,7 +1028,7 @@ impl<const D: usize> BubblePhase<D> {
         bi.acceleration = (bi.acceleration * ni + bj.acceleration * nj) / (ni + nj);
         bi.share = (bi.share * vi + bj.share * vj) / (vi + vj);
         bi.moles = ni + nj;
-        bi.radius = crate::bubble::radius_of(vi + vj, D);
+        bi.radius = Space::<D>::ball_radius(vi + vj);
         if bj.state == BubbleState::Submerged {
             bi.state = BubbleState::Submerged;
             bi.foam_age = 0.0;
@@ -1061,7 +1061,7 @@ impl<const D: usize> BubblePhase<D> {
         self.next_id += 1;
         let parent = &mut self.bubbles[k];
         parent.moles *= 0.5;
-        let rd = daughter_radius(parent.radius, D);
+        let rd = daughter_radius::<D>(parent.radius);
         parent.radius = rd;
         let mut second = parent.clone();
         second.id = id;
@@ -1274,7 +1274,7 @@ impl<const D: usize> BubblePhase<D> {
             }
             // Its size by the ideal gas at the liquid's pressure, as every
             // bubble's here.
-            let moles = moles_in(rc, t, liquid, D);
+            let moles = moles_in::<D>(rc, t, liquid);
             let carriers: Vec<(usize, Real)> = share
                 .weights
                 .iter()
@@ -1407,7 +1407,7 @@ impl<const D: usize> BubblePhase<D> {
     fn make_handed_over(&mut self, domain: &Domain<D>) {
         for birth in std::mem::take(&mut self.handed_over) {
             let volume = crate::bubble::gas_volume(birth.moles, birth.temperature, birth.pressure);
-            let radius = crate::bubble::radius_of(volume, D);
+            let radius = Space::<D>::ball_radius(volume);
             self.add_born(domain, &birth, radius);
             self.ledger.from_continuum += birth.moles;
             self.counts.handovers += 1;
@@ -1491,7 +1491,7 @@ impl<const D: usize> BubblePhase<D> {
                 dt,
                 |d, x| {
                     let (pr, t) = site(x);
-                    moles_in(0.5 * d, t, pr, D)
+                    moles_in::<D>(0.5 * d, t, pr)
                 },
                 free,
             ));
@@ -1596,7 +1596,7 @@ fn effective_mass<const D: usize>(config: &BubbleConfig, b: &Bubble<D>) -> Real 
 fn stiffness<const D: usize>(config: &BubbleConfig, reduced_radius: Real) -> Real {
     config
         .contact_stiffness
-        .unwrap_or_else(|| laplace_stiffness(config.surface_tension, reduced_radius, D))
+        .unwrap_or_else(|| laplace_stiffness::<D>(config.surface_tension, reduced_radius))
 }
 
 /// The liquid as the drag sees it.
@@ -1792,7 +1792,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 }
                 if breaking && b.state == BubbleState::Submerged {
                     let g = velocity_gradient_at(p, domain, b, s, &sm.velocity, lift_h(b));
-                    (sm.strain_rate, sm.stretch) = strain_of(&g, D);
+                    (sm.strain_rate, sm.stretch) = strain_of::<D>(&g);
                 }
                 sm.gauge = sm.gauge.max(0.0);
                 sm.eps_others = (sm.eps_others - sm.eps_own).max(0.0);
@@ -1872,7 +1872,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 * ((1.0 - eps_others) * rho * volume * b.share * submerged * wet);
             let liquid = liquid(&self.config, &self.gravity, rho, viscosity);
             let swarm = self.config.swarm.factor(eps_others);
-            let drag_of = |x: Real| wet * drag_per_slip(closure, &liquid, b.radius, x, swarm, D);
+            let drag_of = |x: Real| wet * drag_per_slip::<D>(closure, &liquid, b.radius, x, swarm);
             let mut slip = u - b.velocity;
             if let (Some(m), true, BubbleState::Submerged) = (&self.mobility, two_way, b.state) {
                 // The bath feels -(F_D + F_AM) from this bubble and makes
@@ -1881,7 +1881,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 // velocity (self_induced.rs).
                 let hk = share_smoothing_length(h, b.radius, self.config.share_smoothing);
                 let seen = slip.norm();
-                let backflow = displacement_coupling(eps_own, D);
+                let backflow = displacement_coupling::<D>(eps_own);
                 let x = undisturbed_slip(seen, |x| {
                     drag_of(x) * m.per_force(x, rho, viscosity, hk, extent) - backflow
                 });
@@ -1897,7 +1897,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             }
             if let (Some(bc), Some(sm)) = (&self.config.breakup, &samples[k])
                 && b.state == BubbleState::Submerged
-                && 2.0 * daughter_radius(b.radius, D) >= self.config.min_diameter
+                && 2.0 * daughter_radius::<D>(b.radius) >= self.config.min_diameter
                 && bc.breaks(
                     b.radius,
                     viscosity,
@@ -2126,7 +2126,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             let liquid = self.liquid_at(b, self.default_viscosity);
             let slip = (b.velocity.norm()).max(1e-3);
             // dF/du of the drag, about 2x F/u at large Re: the relaxation time.
-            let beta = 2.0 * drag_per_slip(closure, &liquid, b.radius, slip, 1.0, D);
+            let beta = 2.0 * drag_per_slip::<D>(closure, &liquid, b.radius, slip, 1.0);
             if beta > 0.0 {
                 limit = limit.min(m / beta);
             }
@@ -2351,7 +2351,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let volume: Real = self
             .bubbles
             .iter()
-            .map(|b| sphere_volume(b.radius, D))
+            .map(|b| Space::<D>::ball_volume(b.radius))
             .sum();
         let mut out: Vec<(String, Real)> = vec![
             ("submerged".into(), (n - foam.len()) as Real),

@@ -48,7 +48,7 @@
 //! u~ - v = s (1 - c), c = beta G - <eps_k> / D.
 
 use sph_fluid::Real;
-use sph_kernels::{KernelShape, WendlandC2};
+use sph_kernels::{Dim, KernelShape, Space, WendlandC2, by_dimension};
 use std::f64::consts::PI;
 use std::sync::OnceLock;
 
@@ -65,36 +65,36 @@ const LOG_KAPPA_MIN: Real = -8.0;
 const LOG_KAPPA_MAX: Real = 2.0;
 const KAPPA_POINTS: usize = 1200;
 
-/// The induced velocity per unit force, as a table of Phi(Re_H).
+/// The induced velocity per unit force in D dimensions, as a table of
+/// Phi(Re_H).
 #[derive(Clone, Debug)]
-pub struct SelfInducedMobility {
-    dimension: usize,
+pub struct SelfInducedMobility<const D: usize> {
     /// Phi at log10(Re_H) on the table's grid.
     phi: Vec<Real>,
 }
 
-impl SelfInducedMobility {
-    /// The table for the Wendland C2 share in `dimension` (2 or 3), built
-    /// once a process (~0.1 s in 2D, where the transform is a Bessel one).
-    pub fn wendland(dimension: usize) -> Self {
-        static TABLES: [OnceLock<SelfInducedMobility>; 2] = [OnceLock::new(), OnceLock::new()];
-        TABLES[usize::from(dimension == 3)]
-            .get_or_init(|| Self::for_profile(dimension, WendlandC2::f, WendlandC2::SUPPORT))
-            .clone()
+impl<const D: usize> SelfInducedMobility<D> {
+    /// The table for the Wendland C2 share, built once a process for each
+    /// dimension (~0.1 s in 2D, where the transform is a Bessel one).
+    pub fn wendland() -> Self {
+        static TABLES: [OnceLock<Vec<Real>>; 2] = [OnceLock::new(), OnceLock::new()];
+        let phi = TABLES[by_dimension::<D, _>(0, 1)]
+            .get_or_init(|| Self::for_profile(WendlandC2::f, WendlandC2::SUPPORT).phi);
+        Self { phi: phi.clone() }
     }
 
     /// The table for a radial kernel profile `f(q)` (q = r / H, zero past
     /// `support`), normalised here.
-    pub fn for_profile(dimension: usize, f: impl Fn(Real) -> Real, support: Real) -> Self {
-        let transform = radial_transform(dimension, &f, support);
+    pub fn for_profile(f: impl Fn(Real) -> Real, support: Real) -> Self {
+        let transform = radial_transform::<D>(&f, support);
         let step = (LOG_RE_MAX - LOG_RE_MIN) / (TABLE_POINTS - 1) as Real;
         let phi = (0..TABLE_POINTS)
             .map(|i| {
                 let re = Real::powf(10.0, LOG_RE_MIN + step * i as Real);
-                mobility(dimension, &transform, re)
+                mobility::<D>(&transform, re)
             })
             .collect();
-        Self { dimension, phi }
+        Self { phi }
     }
 
     /// Phi(Re_H), 1: Re_H below the table's range is clamped to it.
@@ -122,20 +122,18 @@ impl SelfInducedMobility {
         h_share: Real,
         extent: Real,
     ) -> Real {
-        let mut re = density * speed * h_share / viscosity;
-        if self.dimension == 2 {
-            re = re.max(h_share / extent);
-            self.phi(re) / viscosity
-        } else {
-            self.phi(re) / (viscosity * h_share)
-        }
+        let re = density * speed * h_share / viscosity;
+        // 2D: no Stokes limit, the Oseen length capped at the domain's
+        // size; the 2D Phi is per unit force per metre, hence no 1/H.
+        let (re, length) = by_dimension::<D, _>((re.max(h_share / extent), 1.0), (re, h_share));
+        self.phi(re) / (viscosity * length)
     }
 }
 
 /// The displacement backflow's share of the slip, <eps_k> / D (module
 /// doc), to subtract from the drag's beta G.
-pub fn displacement_coupling(own_fraction: Real, dimension: usize) -> Real {
-    own_fraction / dimension as Real
+pub fn displacement_coupling<const D: usize>(own_fraction: Real) -> Real {
+    own_fraction / D as Real
 }
 
 /// The undisturbed slip speed |s| from the interpolated one |s~| (m/s),
@@ -212,11 +210,7 @@ pub fn undisturbed_slip(interpolated: Real, coupling: impl Fn(Real) -> Real) -> 
 
 /// The kernel's transform W^(kappa) (W^(0) = 1) on the log-spaced
 /// wavenumbers, as (kappa, W^).
-fn radial_transform(
-    dimension: usize,
-    f: &impl Fn(Real) -> Real,
-    support: Real,
-) -> Vec<(Real, Real)> {
+fn radial_transform<const D: usize>(f: &impl Fn(Real) -> Real, support: Real) -> Vec<(Real, Real)> {
     // Midpoint rule in r: the profile is smooth to its support's edge.
     const R_POINTS: usize = 400;
     let dr = support / R_POINTS as Real;
@@ -226,13 +220,10 @@ fn radial_transform(
             (r, f(r))
         })
         .collect();
-    let shell = |r: Real| {
-        if dimension == 3 {
-            4.0 * PI * r * r * dr
-        } else {
-            2.0 * PI * r * dr
-        }
-    };
+    let shell = |r: Real| Space::<D>::sphere_area(r) * dr;
+    // The D-dimensional transform of a radial profile: sin(x)/x in 3D,
+    // the Bessel J_0(x) in 2D.
+    let angular = by_dimension::<D, fn(Real) -> Real>(bessel_j0, sinc);
     let norm: Real = radii.iter().map(|&(r, w)| w * shell(r)).sum();
     let step = (LOG_KAPPA_MAX - LOG_KAPPA_MIN) / (KAPPA_POINTS - 1) as Real;
     (0..KAPPA_POINTS)
@@ -242,12 +233,7 @@ fn radial_transform(
                 .iter()
                 .map(|&(r, w)| {
                     let x = kappa * r;
-                    let angular = if dimension == 3 {
-                        sinc(x)
-                    } else {
-                        bessel_j0(x)
-                    };
-                    w * angular * shell(r)
+                    w * angular(x) * shell(r)
                 })
                 .sum();
             (kappa, sum / norm)
@@ -256,16 +242,13 @@ fn radial_transform(
 }
 
 /// Phi(Re) by the trapezoidal rule in ln kappa.
-fn mobility(dimension: usize, transform: &[(Real, Real)], re: Real) -> Real {
-    let integrand = |&(kappa, w): &(Real, Real)| {
-        let q = re / kappa;
-        // d kappa = kappa d(ln kappa); the 2D integrand carries 1/kappa.
-        if dimension == 3 {
-            w * w * oseen_3d(q) * kappa
-        } else {
-            w * w * oseen_2d(q)
-        }
-    };
+fn mobility<const D: usize>(transform: &[(Real, Real)], re: Real) -> Real {
+    // d kappa = kappa d(ln kappa); the 2D integrand carries 1/kappa.
+    let oseen = by_dimension::<D, fn(Real, Real) -> Real>(
+        |q, _| oseen_2d(q),
+        |q, kappa| oseen_3d(q) * kappa,
+    );
+    let integrand = |&(kappa, w): &(Real, Real)| w * w * oseen(re / kappa, kappa);
     let values: Vec<Real> = transform.iter().map(integrand).collect();
     let dln =
         (LOG_KAPPA_MAX - LOG_KAPPA_MIN) / (KAPPA_POINTS - 1) as Real * std::f64::consts::LN_10;
@@ -330,7 +313,7 @@ mod tests {
     #[test]
     fn a_gaussian_blob_in_stokes_flow_moves_as_maxey_and_patel_say() {
         // Width s = 1 (H = 1): u = F / (6 pi mu sqrt(pi) s) at Re -> 0.
-        let table = SelfInducedMobility::for_profile(3, |q| (-0.5 * q * q).exp(), 12.0);
+        let table = SelfInducedMobility::<3>::for_profile(|q| (-0.5 * q * q).exp(), 12.0);
         let expected = 1.0 / (6.0 * PI * PI.sqrt());
         let got = table.phi(1e-8);
         assert!((got / expected - 1.0).abs() < 1e-4, "{got} vs {expected}");
@@ -363,30 +346,29 @@ mod tests {
             outer -= w[i] * r[i] * dr * 0.5;
         }
         let expected = mean / (6.0 * PI);
-        let got = SelfInducedMobility::wendland(3).phi(1e-8);
+        let got = SelfInducedMobility::<3>::wendland().phi(1e-8);
         assert!((got / expected - 1.0).abs() < 1e-3, "{got} vs {expected}");
     }
 
     #[test]
     fn the_induced_flow_falls_as_the_forcing_outruns_it() {
-        for dim in [2, 3] {
-            let table = SelfInducedMobility::wendland(dim);
+        fn check<const D: usize>() {
+            let table = SelfInducedMobility::<D>::wendland();
             let mut last = Real::INFINITY;
             for i in -5..6 {
                 let phi = table.phi(Real::powf(10.0, i as Real));
-                assert!(
-                    phi > 0.0 && phi < last,
-                    "{dim}D Re 1e{i}: {phi} after {last}"
-                );
+                assert!(phi > 0.0 && phi < last, "{D}D Re 1e{i}: {phi} after {last}");
                 last = phi;
             }
         }
+        check::<2>();
+        check::<3>();
     }
 
     #[test]
     fn the_2d_flow_grows_as_the_log_of_the_oseen_length() {
         // Stokes's paradox: Phi_2 ~ ln(1/Re)/(4 pi) as Re -> 0.
-        let table = SelfInducedMobility::wendland(2);
+        let table = SelfInducedMobility::<2>::wendland();
         let slope = (table.phi(1e-5) - table.phi(1e-4)) / std::f64::consts::LN_10;
         assert!(
             (slope * 4.0 * PI - 1.0).abs() < 1e-2,

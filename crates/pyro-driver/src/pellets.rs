@@ -156,7 +156,8 @@ pub fn shape_spec(
                     .rotation_deg
                     .as_ref()
                     .map(|r| deg(&r.components()))
-                    .unwrap_or_else(|| vec![0.0; if dim == 2 { 1 } else { 3 }]);
+                    // D (D - 1) / 2 components: 1 in 2D, 3 in 3D.
+                    .unwrap_or_else(|| vec![0.0; dim * (dim - 1) / 2]);
                 out.push(CompoundPart {
                     offset: part.offset.clone().unwrap_or_else(|| vec![0.0; dim]),
                     rotation,

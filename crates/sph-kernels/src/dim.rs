@@ -39,8 +39,14 @@ pub trait Dim: Copy + Send + Sync + 'static {
     fn cell_volume(dx: Real) -> Real {
         dx.powi(Self::D as i32)
     }
-    /// Volume of the D-ball of radius `r` (area of a disc in 2D).
+    /// Volume of the D-ball of radius `r` (area of a disc in 2D: per unit
+    /// depth, the volume of a cylinder).
     fn ball_volume(r: Real) -> Real;
+    /// Radius of the D-ball of volume `v` (the inverse of `ball_volume`).
+    fn ball_radius(v: Real) -> Real;
+    /// Area a ball of radius `r` presents to a flow: pi r^2 in 3D, its
+    /// diameter 2 r in 2D (per unit depth).
+    fn cross_section(r: Real) -> Real;
     /// Surface of the D-ball of radius `r`, d(ball_volume)/dr (the
     /// perimeter of a disc in 2D, per unit depth the area of a cylinder).
     fn sphere_area(r: Real) -> Real;
@@ -78,7 +84,24 @@ impl<const D: usize> Dim for Space<D> {
         match D {
             1 => 2.0 * r,
             2 => PI * r * r,
-            3 => 4.0 / 3.0 * PI * r * r * r,
+            3 => 4.0 / 3.0 * PI * r.powi(3),
+            _ => unreachable!("{}", Self::NAME),
+        }
+    }
+
+    fn ball_radius(v: Real) -> Real {
+        match D {
+            1 => 0.5 * v,
+            2 => (v / PI).sqrt(),
+            3 => (3.0 * v / (4.0 * PI)).cbrt(),
+            _ => unreachable!("{}", Self::NAME),
+        }
+    }
+
+    fn cross_section(r: Real) -> Real {
+        match D {
+            2 => 2.0 * r,
+            3 => PI * r * r,
             _ => unreachable!("{}", Self::NAME),
         }
     }
@@ -101,6 +124,26 @@ impl<const D: usize> Dim for Space<D> {
         let u = shown.next().unwrap_or(0);
         ([u, shown.next().unwrap_or(2)], Some(cut))
     }
+}
+
+/// `with_dimension!(dim, D => expr)`: evaluates `expr` with the const `D` =
+/// 2 or 3 for a run-time dimension `dim` (a validated scene's, 2 or 3;
+/// anything else is taken as 3). The one place a run-time dimension
+/// becomes the compile-time `D` every physics crate is generic over.
+#[macro_export]
+macro_rules! with_dimension {
+    ($dim:expr, $d:ident => $body:expr) => {
+        match $dim {
+            2 => {
+                const $d: usize = 2;
+                $body
+            }
+            _ => {
+                const $d: usize = 3;
+                $body
+            }
+        }
+    };
 }
 
 /// `two` in 2D, `three` in 3D: for values that differ by dimension without
@@ -129,6 +172,20 @@ mod tests {
         check::<1>();
         check::<2>();
         check::<3>();
+    }
+
+    #[test]
+    fn ball_radius_inverts_ball_volume() {
+        fn check<const D: usize>() {
+            let r = 0.0123;
+            let back = Space::<D>::ball_radius(Space::<D>::ball_volume(r));
+            assert!((back / r - 1.0).abs() < 1e-14, "{}", Space::<D>::NAME);
+        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
+        assert_eq!(Space::<2>::cross_section(0.5), 1.0);
+        assert!((Space::<3>::cross_section(1.0) - PI).abs() < 1e-15);
     }
 
     #[test]

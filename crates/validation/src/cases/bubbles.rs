@@ -290,7 +290,7 @@ where
     let d_mid = crossed[crossed.len() / 2].2;
     Ok(RiseRun {
         speed: (z1 - z0) / (t1 - t0),
-        reference: terminal_speed(&Tomiyama, &liquid, 0.5 * d_mid, D),
+        reference: terminal_speed::<D>(&Tomiyama, &liquid, 0.5 * d_mid),
         d_mid,
         d_first: first_d,
         d_last: d1,
@@ -630,7 +630,7 @@ fn run_events(_quick: bool) -> Vec<Row> {
     // Split threshold: 1/2 m* v^2 against sigma 4 pi r^2 (2^(1/3) - 1).
     let m_eff = 0.5 * RHO * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
     let m_star = 0.5 * m_eff;
-    let e_split = bubbles_dem::events::split_energy(r, SIGMA, 3);
+    let e_split = bubbles_dem::events::split_energy::<3>(r, SIGMA);
     let v_threshold = (2.0 * e_split / m_star).sqrt();
     for (factor, expect_split) in [(0.9, false), (1.1, true)] {
         let config = BubbleConfig {

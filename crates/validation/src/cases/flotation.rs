@@ -220,7 +220,7 @@ fn loaded_rise() -> Row {
         gravity: 9.81,
     };
     let closure = DragLaw::default().closure();
-    let lift = |load: Real| loaded_terminal_speed(closure, &liquid, b.radius, 3, load);
+    let lift = |load: Real| loaded_terminal_speed::<3>(closure, &liquid, b.radius, load);
     let weight = riders as Real * fines.volume() * (fines.density - liquid.density) * 9.81;
     let (loaded, free) = (lift(weight), lift(0.0));
     let u = b.slip.norm();

@@ -144,10 +144,7 @@ fn rows_for(b: &Bath) -> Vec<Row> {
 /// The bath `b` held at rest, rows named `name`.
 pub(crate) fn held(name: &str, b: &Bath) -> Vec<Row> {
     let started = Instant::now();
-    let held = match b.dimension {
-        2 => hold::<2>(b),
-        _ => hold::<3>(b),
-    };
+    let held = sph_kernels::with_dimension!(b.dimension, D => hold::<D>(b));
     let (early, late, n, steps) = match held {
         Ok(h) => h,
         Err(e) => {
