@@ -80,47 +80,9 @@ where
         tags,
         bodies,
     } = particles::build::<D>(s)?;
-    let conduction = conduction_of(s);
-    #[cfg(feature = "gas")]
-    let mut gas = gas_of::<D>(s, &fluid);
-    // The bubbles take the continuum's held gas (handover.rs).
-    #[cfg(all(feature = "gas", feature = "bubbles"))]
-    if let Some(g) = &mut gas {
-        g.hand_over = s
-            .scene
-            .bubbles
-            .as_ref()
-            .is_some_and(|b| b.from_continuum.is_some());
-    }
-    #[cfg(feature = "gas")]
-    let mut dissolved = dissolved_of(s, &fluid);
+    let mut transports = Transports::of(s, &fluid);
     if saved.is_none() {
-        set_initial_fields(&mut fluid, &tags, conduction.as_ref());
-        #[cfg(feature = "gas")]
-        if let Some(g) = &mut gas {
-            let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
-            g.ledger.initial = GasTransport::in_bath(&fluid.particles, &moles);
-            let p = &mut fluid.particles;
-            p.set_scalar(sph_fluid::GAS_MOLES_FIELD, moles);
-        }
-        #[cfg(feature = "gas")]
-        if let Some(d) = &mut dissolved {
-            let moles = d.moles_for(&fluid.particles, &tags.gas_fraction, |a| {
-                tags.dissolved_gas[a]
-            });
-            let p = &mut fluid.particles;
-            p.set_scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD, moles);
-            d.ledger.initial = gas_continuum::DissolvedGas::total(p);
-            sph_fluid::ScalarTransport::<D>::update_derived(&*d, p);
-        }
-        #[cfg(feature = "pellets")]
-        set_body_field(&mut fluid, &bodies);
-        // Two-way bubbles put their volume into the gas fraction (beside
-        // the continuum gas, into their part of it: below).
-        #[cfg(feature = "bubbles")]
-        if s.scene.bubbles.as_ref().is_some_and(|b| b.two_way) && s.scene.gas.is_none() {
-            fluid.particles.add_scalar(sph_fluid::GAS_FRACTION_FIELD);
-        }
+        transports.initialise(s, &mut fluid, &tags, &bodies);
     }
     #[cfg(feature = "pellets")]
     let pellets = pellets_of(s, bodies, &fluid);
@@ -130,70 +92,15 @@ where
         Some(saved) => (saved.fluid, Some((saved.transports, saved.phases))),
         None => (fluid, None),
     };
-    #[cfg(feature = "gas")]
-    if states.is_some()
-        && gas.is_some()
-        && fluid.particles.scalar(sph_fluid::GAS_MOLES_FIELD).is_none()
-    {
-        return Err(AssembleError::State(
-            "the scene has [gas] but the checkpoint's particles carry no gas".into(),
-        ));
-    }
-    // The wall guard (FluidSystem::set_solid_walls), on new and resumed runs.
-    let mut fluid = fluid;
-    let fixed = guard_boxes::<D>(s, fluid.config.gravity);
-    // A restored state is the guard's own (format 7 on): not checked, as
-    // a phase may have placed a particle on a face since.
-    if states.is_none() {
-        check_no_fluid_inside(s, &fluid, &fixed)?;
-    }
-    fluid.set_solid_walls(fixed);
+    let resumed = states.is_some();
+    transports.check_resumed(&fluid, resumed)?;
+    let fluid = guarded(s, fluid, resumed)?;
     let mut forces = FluidSystem::standard_forces(&fluid.config);
     if let Some(b) = buoyancy_of(s, fluid.config.gravity)? {
         forces.push(Box::new(b));
     }
-    let mut scheme = Scheme::new(fluid, forces);
-    if let Some(c) = conduction {
-        scheme = scheme.with_transport(Box::new(c));
-    }
-    #[cfg(feature = "gas")]
-    if let Some(g) = gas {
-        scheme = scheme.with_transport(Box::new(g));
-    }
-    // Beside two-way bubbles each gas model owns a part of the gas
-    // fraction (sph_fluid::gas_fraction): the continuum's starts as the
-    // fraction its transport just wrote, the bubbles' at zero.
-    #[cfg(all(feature = "gas", feature = "bubbles"))]
-    if states.is_none()
-        && s.scene.gas.is_some()
-        && s.scene.bubbles.as_ref().is_some_and(|b| b.two_way)
-    {
-        let p = &mut scheme.fluid.particles;
-        let eps = p
-            .scalar(sph_fluid::GAS_FRACTION_FIELD)
-            .map_or_else(|| vec![0.0; p.len()], <[Real]>::to_vec);
-        p.add_scalar(sph_fluid::fields::GAS_FRACTION_CONTINUUM);
-        p.add_scalar(sph_fluid::fields::GAS_FRACTION_BUBBLES);
-        sph_fluid::set_gas_fraction_part(p, sph_fluid::GasForm::Continuum, eps);
-    }
-    // Growing bubbles read the dissolved gas's laws.
-    #[cfg(all(feature = "gas", feature = "bubbles"))]
-    let solutes = dissolved.as_ref().map(|d| d.laws());
-    #[cfg(feature = "gas")]
-    if let Some(d) = dissolved {
-        if states.is_some()
-            && scheme
-                .fluid
-                .particles
-                .scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD)
-                .is_none()
-        {
-            return Err(AssembleError::State(
-                "the scene has [dissolved_gas] but the checkpoint's particles carry none".into(),
-            ));
-        }
-        scheme = scheme.with_transport(Box::new(d));
-    }
+    let scheme = Scheme::new(fluid, forces);
+    let (mut scheme, solutes) = transports.add_to(s, scheme, resumed);
     // The bubbles before the pellets: a pellet sums the bubbles' contact
     // reactions on its particles into its force in the same step.
     #[cfg(feature = "bubbles")]
@@ -205,6 +112,8 @@ where
         };
         scheme = scheme.with_phase(Box::new(b));
     }
+    #[cfg(not(all(feature = "gas", feature = "bubbles")))]
+    let _ = solutes;
     #[cfg(feature = "pellets")]
     if let Some(p) = pellets {
         scheme = scheme.with_phase(Box::new(p));
@@ -213,6 +122,169 @@ where
         restore(&mut scheme, &transports, &phases)?;
     }
     Ok(scheme)
+}
+
+/// The dissolved gas's laws, which growing bubbles read (none without it).
+#[cfg(feature = "gas")]
+type Solutes = Option<gas_continuum::SoluteTable>;
+/// The dissolved gas's laws, which growing bubbles read (none without it).
+#[cfg(not(feature = "gas"))]
+type Solutes = Option<std::convert::Infallible>;
+
+/// The scalar transports a scene names, built from their configs before
+/// the scheme exists: their initial fields go onto the new particles.
+struct Transports<const D: usize> {
+    conduction: Option<ConductionEq7>,
+    #[cfg(feature = "gas")]
+    gas: Option<GasTransport<D>>,
+    #[cfg(feature = "gas")]
+    dissolved: Option<gas_continuum::DissolvedGas>,
+}
+
+impl<const D: usize> Transports<D>
+where
+    Space<D>: SceneDim<D>,
+{
+    fn of(s: &LoadedScene, fluid: &FluidSystem<D>) -> Self {
+        #[cfg(feature = "gas")]
+        #[cfg_attr(not(feature = "bubbles"), allow(unused_mut))]
+        let mut gas = gas_of::<D>(s, fluid);
+        // The bubbles take the continuum's held gas (handover.rs).
+        #[cfg(all(feature = "gas", feature = "bubbles"))]
+        if let Some(g) = &mut gas {
+            g.hand_over = s
+                .scene
+                .bubbles
+                .as_ref()
+                .is_some_and(|b| b.from_continuum.is_some());
+        }
+        #[cfg(not(feature = "gas"))]
+        let _ = fluid;
+        Self {
+            conduction: conduction_of(s),
+            #[cfg(feature = "gas")]
+            gas,
+            #[cfg(feature = "gas")]
+            dissolved: dissolved_of(s, fluid),
+        }
+    }
+
+    /// A new run's initial fields: each model's, and the pellet numbers.
+    fn initialise(
+        &mut self,
+        s: &LoadedScene,
+        fluid: &mut FluidSystem<D>,
+        tags: &InitialTags,
+        bodies: &[Body<D>],
+    ) {
+        set_initial_fields(fluid, tags, self.conduction.as_ref());
+        #[cfg(feature = "gas")]
+        if let Some(g) = &mut self.gas {
+            let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
+            g.ledger.initial = GasTransport::in_bath(&fluid.particles, &moles);
+            fluid
+                .particles
+                .set_scalar(sph_fluid::GAS_MOLES_FIELD, moles);
+        }
+        #[cfg(feature = "gas")]
+        if let Some(d) = &mut self.dissolved {
+            let moles = d.moles_for(&fluid.particles, &tags.gas_fraction, |a| {
+                tags.dissolved_gas[a]
+            });
+            let p = &mut fluid.particles;
+            p.set_scalar(gas_continuum::dissolved::DISSOLVED_GAS_FIELD, moles);
+            d.ledger.initial = gas_continuum::DissolvedGas::total(p);
+            sph_fluid::ScalarTransport::<D>::update_derived(&*d, p);
+        }
+        #[cfg(feature = "pellets")]
+        set_body_field(fluid, bodies);
+        #[cfg(not(feature = "pellets"))]
+        let _ = bodies;
+        // Two-way bubbles put their volume into the gas fraction (beside
+        // the continuum gas, into their part of it: `add_to`).
+        #[cfg(feature = "bubbles")]
+        if s.scene.bubbles.as_ref().is_some_and(|b| b.two_way) && s.scene.gas.is_none() {
+            fluid.particles.add_scalar(sph_fluid::GAS_FRACTION_FIELD);
+        }
+        #[cfg(not(feature = "bubbles"))]
+        let _ = s;
+    }
+
+    /// A resumed run's particles must carry the fields its transports evolve.
+    fn check_resumed(&self, fluid: &FluidSystem<D>, resumed: bool) -> Result<(), AssembleError> {
+        #[cfg(feature = "gas")]
+        for (named, field, section) in [
+            (self.gas.is_some(), sph_fluid::GAS_MOLES_FIELD, "[gas]"),
+            (
+                self.dissolved.is_some(),
+                gas_continuum::dissolved::DISSOLVED_GAS_FIELD,
+                "[dissolved_gas]",
+            ),
+        ] {
+            if resumed && named && fluid.particles.scalar(field).is_none() {
+                return Err(AssembleError::State(format!(
+                    "the scene has {section} but the checkpoint's particles carry no `{field}`"
+                )));
+            }
+        }
+        #[cfg(not(feature = "gas"))]
+        let _ = (fluid, resumed);
+        Ok(())
+    }
+
+    /// The transports into the scheme, in the order they integrate: heat,
+    /// gas, dissolved gas. Returns the dissolved gas's laws for the bubbles.
+    fn add_to(self, s: &LoadedScene, mut scheme: Scheme<D>, resumed: bool) -> (Scheme<D>, Solutes) {
+        if let Some(c) = self.conduction {
+            scheme = scheme.with_transport(Box::new(c));
+        }
+        #[cfg(feature = "gas")]
+        if let Some(g) = self.gas {
+            scheme = scheme.with_transport(Box::new(g));
+        }
+        // Beside two-way bubbles each gas model owns a part of the gas
+        // fraction (sph_fluid::gas_fraction): the continuum's starts as the
+        // fraction its transport just wrote, the bubbles' at zero.
+        #[cfg(all(feature = "gas", feature = "bubbles"))]
+        if !resumed && s.scene.gas.is_some() && s.scene.bubbles.as_ref().is_some_and(|b| b.two_way)
+        {
+            let p = &mut scheme.fluid.particles;
+            let eps = p
+                .scalar(sph_fluid::GAS_FRACTION_FIELD)
+                .map_or_else(|| vec![0.0; p.len()], <[Real]>::to_vec);
+            p.add_scalar(sph_fluid::fields::GAS_FRACTION_CONTINUUM);
+            p.add_scalar(sph_fluid::fields::GAS_FRACTION_BUBBLES);
+            sph_fluid::set_gas_fraction_part(p, sph_fluid::GasForm::Continuum, eps);
+        }
+        #[cfg(not(all(feature = "gas", feature = "bubbles")))]
+        let _ = (s, resumed);
+        #[cfg(feature = "gas")]
+        let solutes = self.dissolved.as_ref().map(|d| d.laws());
+        #[cfg(not(feature = "gas"))]
+        let solutes = None;
+        #[cfg(feature = "gas")]
+        if let Some(d) = self.dissolved {
+            scheme = scheme.with_transport(Box::new(d));
+        }
+        (scheme, solutes)
+    }
+}
+
+/// The fluid with its wall guard (`FluidSystem::set_solid_walls`), on new
+/// and resumed runs; a new run's fluid may not start inside a wall.
+fn guarded<const D: usize>(
+    s: &LoadedScene,
+    mut fluid: FluidSystem<D>,
+    resumed: bool,
+) -> Result<FluidSystem<D>, AssembleError> {
+    let fixed = guard_boxes::<D>(s, fluid.config.gravity);
+    // A restored state is the guard's own (format 7 on): not checked, as
+    // a phase may have placed a particle on a face since.
+    if !resumed {
+        check_no_fluid_inside(s, &fluid, &fixed)?;
+    }
+    fluid.set_solid_walls(fixed);
+    Ok(fluid)
 }
 
 /// Each model's saved state into it; every state must find its model and
