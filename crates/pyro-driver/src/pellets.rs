@@ -93,60 +93,13 @@ pub fn shape_spec(
         Polygon | Polyhedron => ShapeSpec::Convex {
             vertices: keys.vertices.clone().ok_or_else(|| need("vertices"))?,
         },
-        Mesh => {
-            let file = keys.file.as_ref().ok_or_else(|| need("file"))?;
-            let path = s
-                .path
-                .parent()
-                .unwrap_or(std::path::Path::new("."))
-                .join(file);
-            let text = std::fs::read_to_string(&path).map_err(|e| {
-                s.invalid(
-                    &format!("{key}.file"),
-                    format!("cannot read {}: {e}", path.display()),
-                )
-            })?;
-            let (mut vertices, triangles) = parse_obj(&text).map_err(|e| {
-                s.invalid(&format!("{key}.file"), format!("{}: {e}", path.display()))
-            })?;
-            let scale = keys.scale.unwrap_or(1.0);
-            if !(scale.is_finite() && scale > 0.0) {
-                return Err(s.invalid(
-                    &format!("{key}.scale"),
-                    format!("must be positive, got {scale}"),
-                ));
-            }
-            for v in &mut vertices {
-                v.iter_mut().for_each(|x| *x *= scale);
-            }
-            // The lattice sites its bounding box spans, before any sampling
-            // (a mesh scaled far past the bath took minutes, then memory).
-            let dx = s.scene.particles.spacing;
-            let sites: f64 = (0..dim)
-                .map(|a| {
-                    let (lo, hi) = vertices
-                        .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
-                            (l.min(v[a]), h.max(v[a]))
-                        });
-                    ((hi - lo) / dx).max(0.0) + 2.0
-                })
-                .product();
-            let limit = crate::scene::sizes::particle_limit(s);
-            if sites.is_nan() || sites > limit {
-                return Err(s.invalid(
-                    &format!("{key}.scale"),
-                    format!(
-                        "the mesh at scale {scale} spans about {sites:.1e} lattice sites at spacing {dx} m; \
-                         the limit is {limit:.1e} particles (`particles.max_particles`)"
-                    ),
-                ));
-            }
-            ShapeSpec::Mesh {
-                vertices,
-                triangles,
-            }
-        }
+        Mesh => mesh_spec(
+            s,
+            keys,
+            key,
+            dim,
+            keys.file.as_ref().ok_or_else(|| need("file"))?,
+        )?,
         Compound => {
             let parts = keys.parts.as_ref().ok_or_else(|| need("parts"))?;
             let mut out = Vec::with_capacity(parts.len());
@@ -166,6 +119,67 @@ pub fn shape_spec(
             }
             ShapeSpec::Compound { parts: out }
         }
+    })
+}
+
+/// A mesh pellet: its OBJ file (relative to the scene) read and scaled,
+/// refused when its bounding box would span more lattice sites than the
+/// particle limit (a mesh scaled far past the bath took minutes, then memory).
+fn mesh_spec(
+    s: &LoadedScene,
+    keys: &ShapeKeys,
+    key: &str,
+    dim: usize,
+    file: &str,
+) -> Result<ShapeSpec, SceneError> {
+    let path = s
+        .path
+        .parent()
+        .unwrap_or(std::path::Path::new("."))
+        .join(file);
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        s.invalid(
+            &format!("{key}.file"),
+            format!("cannot read {}: {e}", path.display()),
+        )
+    })?;
+    let (mut vertices, triangles) = parse_obj(&text)
+        .map_err(|e| s.invalid(&format!("{key}.file"), format!("{}: {e}", path.display())))?;
+    let scale = keys.scale.unwrap_or(1.0);
+    if !(scale.is_finite() && scale > 0.0) {
+        return Err(s.invalid(
+            &format!("{key}.scale"),
+            format!("must be positive, got {scale}"),
+        ));
+    }
+    for v in &mut vertices {
+        v.iter_mut().for_each(|x| *x *= scale);
+    }
+    // The lattice sites its bounding box spans, before any sampling.
+    let dx = s.scene.particles.spacing;
+    let sites: f64 = (0..dim)
+        .map(|a| {
+            let (lo, hi) = vertices
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                    (l.min(v[a]), h.max(v[a]))
+                });
+            ((hi - lo) / dx).max(0.0) + 2.0
+        })
+        .product();
+    let limit = crate::scene::sizes::particle_limit(s);
+    if sites.is_nan() || sites > limit {
+        return Err(s.invalid(
+                    &format!("{key}.scale"),
+                    format!(
+                        "the mesh at scale {scale} spans about {sites:.1e} lattice sites at spacing {dx} m; \
+                         the limit is {limit:.1e} particles (`particles.max_particles`)"
+                    ),
+                ));
+    }
+    Ok(ShapeSpec::Mesh {
+        vertices,
+        triangles,
     })
 }
 

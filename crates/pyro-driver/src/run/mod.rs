@@ -380,6 +380,24 @@ fn next_on_grid(t: f64, interval: f64, end: f64) -> f64 {
     }
 }
 
+/// The warnings the last step raised, each once a run: the Mach number
+/// past its bound, the wall guard's first put-back.
+fn step_warnings<const D: usize>(
+    scheme: &Scheme<D>,
+    warnings: &[String],
+    guard_warned: &mut bool,
+) -> Vec<String> {
+    let mut new: Vec<String> = mach_warning_due(scheme, warnings).into_iter().collect();
+    if !*guard_warned && scheme.fluid.wall_guard_moves() > 0 {
+        *guard_warned = true;
+        new.push(format!(
+            "at t = {:.4} s (step {}) the wall guard put a fluid particle back out of a solid wall: the flow there is under-resolved (diagnostics column `wall_guard_moves` counts them)",
+            scheme.fluid.time, scheme.fluid.step
+        ));
+    }
+    new
+}
+
 fn run_dim<const D: usize>(
     loaded: &LoadedScene,
     opts: &RunOptions,
@@ -439,17 +457,7 @@ where
             break;
         }
         progress.update(scheme.fluid.time, scheme.fluid.step);
-        if let Some(w) = mach_warning_due(&scheme, &warnings) {
-            eprintln!("warning: {w}");
-            warnings.push(w);
-            record(&scheme, "running", &warnings)?;
-        }
-        if !guard_warned && scheme.fluid.wall_guard_moves() > 0 {
-            guard_warned = true;
-            let w = format!(
-                "at t = {:.4} s (step {}) the wall guard put a fluid particle back out of a solid wall: the flow there is under-resolved (diagnostics column `wall_guard_moves` counts them)",
-                scheme.fluid.time, scheme.fluid.step
-            );
+        for w in step_warnings(&scheme, &warnings, &mut guard_warned) {
             eprintln!("warning: {w}");
             warnings.push(w);
             record(&scheme, "running", &warnings)?;

@@ -107,15 +107,55 @@ pub struct Outputs {
     pvd: PvdCollection,
     pvd_path: PathBuf,
     /// One CSV per phase with a table, in phase order (None: no table).
-    tables: Vec<Option<(DiagnosticsCsv, PathBuf)>>,
+    tables: Vec<PhaseCsv>,
     /// One CSV per phase with a summary, in phase order (None: none).
-    summaries: Vec<Option<(DiagnosticsCsv, PathBuf)>>,
+    summaries: Vec<PhaseCsv>,
     /// One VTU series per phase with a table (`bubbles.pvd`), when frames are on.
     phase_series: Vec<Option<PvdCollection>>,
     /// The phases' further member series (the fines), by name.
     member_series: Vec<(String, PvdCollection)>,
     snapshot_dir: PathBuf,
     default_snapshot_field: &'static str,
+}
+
+/// A phase's CSVs: its summary (`NAME.csv`) when it has one, and its
+/// members' table (`NAME_members.csv`, or `NAME.csv` without a summary).
+type PhaseCsv = Option<(DiagnosticsCsv, PathBuf)>;
+
+/// Each phase's members' table and summary CSVs, opened with `open_csv`.
+fn phase_csvs<const D: usize>(
+    scheme: &Scheme<D>,
+    dir: &Path,
+    open_csv: &dyn Fn(&Path, &[String]) -> Result<DiagnosticsCsv, RunError>,
+) -> Result<(Vec<PhaseCsv>, Vec<PhaseCsv>), RunError> {
+    let mut tables = Vec::new();
+    let mut summaries = Vec::new();
+    let ctx = scheme.fluid.context();
+    let with_time = |names: Vec<String>| {
+        let mut columns = vec!["step".to_owned(), "time [s]".to_owned()];
+        columns.extend(names);
+        columns
+    };
+    for phase in &scheme.phases {
+        let summary = phase.summary(&ctx);
+        let table_name = if summary.is_empty() {
+            summaries.push(None);
+            format!("{}.csv", phase.name())
+        } else {
+            let path = dir.join(format!("{}.csv", phase.name()));
+            let columns = with_time(summary.into_iter().map(|(name, _)| name).collect());
+            summaries.push(Some((open_csv(&path, &columns)?, path)));
+            format!("{}_members.csv", phase.name())
+        };
+        tables.push(match phase.table(&ctx) {
+            Some(table) => {
+                let path = dir.join(table_name);
+                Some((open_csv(&path, &with_time(table.columns))?, path))
+            }
+            None => None,
+        });
+    }
+    Ok((tables, summaries))
 }
 
 impl Outputs {
@@ -171,33 +211,7 @@ impl Outputs {
         } else {
             Vec::new()
         };
-        let mut tables = Vec::new();
-        let mut summaries = Vec::new();
-        let ctx = scheme.fluid.context();
-        for phase in &scheme.phases {
-            let with_time = |names: Vec<String>| {
-                let mut columns = vec!["step".to_owned(), "time [s]".to_owned()];
-                columns.extend(names);
-                columns
-            };
-            let summary = phase.summary(&ctx);
-            let table_name = if summary.is_empty() {
-                summaries.push(None);
-                format!("{}.csv", phase.name())
-            } else {
-                let path = dir.join(format!("{}.csv", phase.name()));
-                let columns = with_time(summary.into_iter().map(|(name, _)| name).collect());
-                summaries.push(Some((open_csv(&path, &columns)?, path)));
-                format!("{}_members.csv", phase.name())
-            };
-            tables.push(match phase.table(&ctx) {
-                Some(table) => {
-                    let path = dir.join(table_name);
-                    Some((open_csv(&path, &with_time(table.columns))?, path))
-                }
-                None => None,
-            });
-        }
+        let (tables, summaries) = phase_csvs(scheme, dir, &open_csv)?;
         let snapshot_dir = dir.join("snapshots");
         if loaded.scene.output.snapshots.is_some() {
             std::fs::create_dir_all(&snapshot_dir).map_err(io_at(&snapshot_dir))?;

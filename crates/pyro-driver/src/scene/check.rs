@@ -755,28 +755,7 @@ fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> 
 fn validate_dissolved_gas(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
     let Some(dg) = &sc.dissolved_gas else {
-        if let Some(i) = sc.materials.iter().position(|m| m.solute.any()) {
-            let key = if sc.materials[i].solute.gas_diffusivity.is_some() {
-                "gas_diffusivity"
-            } else {
-                "solubility"
-            };
-            return Err(s.invalid(
-                &format!("material[{i}].{key}"),
-                "a dissolved-gas property needs the [dissolved_gas] model",
-            ));
-        }
-        if let Some(i) = sc
-            .fluid_blocks
-            .iter()
-            .position(|b| b.gas.dissolved_gas.is_some())
-        {
-            return Err(s.invalid(
-                &format!("fluid_block[{i}].dissolved_gas"),
-                "an initial dissolved gas needs the [dissolved_gas] model",
-            ));
-        }
-        return Ok(());
+        return no_dissolved_gas_keys(s);
     };
     for (i, m) in sc.materials.iter().enumerate() {
         m.solute
@@ -839,6 +818,35 @@ fn validate_dissolved_gas(s: &LoadedScene) -> Result<(), SceneError> {
             gas_continuum::DissolvedGasConfig::validate_concentration(c)
                 .map_err(|reason| s.invalid(&format!("fluid_block[{i}].dissolved_gas"), reason))?;
         }
+    }
+    Ok(())
+}
+
+/// Without [dissolved_gas], no material or block may give a dissolved-gas
+/// key (it would be silently unused).
+#[cfg(feature = "gas")]
+fn no_dissolved_gas_keys(s: &LoadedScene) -> Result<(), SceneError> {
+    let sc = &s.scene;
+    if let Some(i) = sc.materials.iter().position(|m| m.solute.any()) {
+        let key = if sc.materials[i].solute.gas_diffusivity.is_some() {
+            "gas_diffusivity"
+        } else {
+            "solubility"
+        };
+        return Err(s.invalid(
+            &format!("material[{i}].{key}"),
+            "a dissolved-gas property needs the [dissolved_gas] model",
+        ));
+    }
+    if let Some(i) = sc
+        .fluid_blocks
+        .iter()
+        .position(|b| b.gas.dissolved_gas.is_some())
+    {
+        return Err(s.invalid(
+            &format!("fluid_block[{i}].dissolved_gas"),
+            "an initial dissolved gas needs the [dissolved_gas] model",
+        ));
     }
     Ok(())
 }
