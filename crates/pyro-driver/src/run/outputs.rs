@@ -122,11 +122,14 @@ pub struct Outputs {
 /// members' table (`NAME_members.csv`, or `NAME.csv` without a summary).
 type PhaseCsv = Option<(DiagnosticsCsv, PathBuf)>;
 
+/// Opens a CSV fresh, or continues it on a resumed run.
+type OpenCsv<'a> = dyn Fn(&Path, &[String]) -> Result<DiagnosticsCsv, RunError> + 'a;
+
 /// Each phase's members' table and summary CSVs, opened with `open_csv`.
 fn phase_csvs<const D: usize>(
     scheme: &Scheme<D>,
     dir: &Path,
-    open_csv: &dyn Fn(&Path, &[String]) -> Result<DiagnosticsCsv, RunError>,
+    open_csv: &OpenCsv,
 ) -> Result<(Vec<PhaseCsv>, Vec<PhaseCsv>), RunError> {
     let mut tables = Vec::new();
     let mut summaries = Vec::new();
