@@ -13,7 +13,6 @@ pub mod gas_ledger;
 pub mod output;
 #[cfg(feature = "pellets")]
 pub mod pellets;
-pub mod probes;
 pub mod run;
 pub mod scene;
 

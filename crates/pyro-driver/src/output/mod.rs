@@ -1,5 +1,6 @@
 //! Files a run writes: VTU frames with a PVD index, diagnostics.csv, run.json.
 
+pub mod probes;
 pub mod snapshot;
 pub mod vtu;
 

@@ -6,7 +6,7 @@
 
 use crate::checkpoint::Schedule;
 use crate::output::{self, DiagnosticsCsv, num, vtu::PvdCollection};
-use crate::probes;
+use crate::output::probes;
 use crate::scene::LoadedScene;
 use sph_fluid::{Real, Scheme, VISCOSITY_FIELD};
 use std::path::{Path, PathBuf};
