@@ -22,7 +22,9 @@
 //! the 2D dam break's first 120 steps, the fused loop fell from ~300 to ~215
 //! instructions a pair, with the same bits (docs/performance.md).
 
-use crate::{ActsOn, ForceContributor, ParticleKind, Real, StepContext, StiffUpdate, Vector};
+use crate::{
+    ActsOn, ForceContributor, ParticleKind, Real, Role, StepContext, StiffUpdate, Vector, role,
+};
 use rayon::prelude::*;
 
 /// What every term may read of a neighbour b: its entry of the step's
@@ -100,7 +102,10 @@ pub trait PairTerm<const D: usize>: Send + Sync {
     /// Particle b's entry of the term's neighbour table.
     fn neighbour(&self, ctx: &StepContext<D>, setup: &Self::Setup<'_>, b: usize)
     -> Self::Neighbour;
-    /// Particle a's state, or `None` when the term does not act on a.
+    /// Particle a's state, or `None` when the term does not act on a. The
+    /// loop calls it only for the particles the group acts on (`role` of
+    /// its `acts_on`), and hands a rigid-body particle only its fluid
+    /// neighbours (`Role::Body`), so a term need not check either.
     fn begin(&self, ctx: &StepContext<D>, setup: &Self::Setup<'_>, a: usize)
     -> Option<Self::Local>;
     /// Adds pair (a, b)'s share; `nb` is b's entry of the neighbour table.
@@ -155,14 +160,19 @@ pub fn run_pair_term<const D: usize, T: PairTerm<D>>(
         .into_par_iter()
         .map(|b| (NeighbourState::of(p, b), term.neighbour(ctx, &setup, b)))
         .collect();
+    let acts_on = term.acts_on();
     let one = |a: usize, acceleration: &mut Vector<D>, density_rate: &mut Real| {
+        // The one rule of which particles a force acts on (`seams::role`),
+        // applied here for every term of the group.
+        let Some(role) = role(acts_on, p.kind[a]) else {
+            return;
+        };
         let Some(mut local) = term.begin(ctx, &setup, a) else {
             return;
         };
         let pairs = nl.of(a);
         let xa = p.position[a];
-        for (&b, &grad_factor) in pairs.index.iter().zip(pairs.grad_factor) {
-            let b = b as usize;
+        let mut visit = |b: usize, grad_factor: Real| {
             let (state, nb) = &table[b];
             let pair = Pair {
                 b,
@@ -171,6 +181,15 @@ pub fn run_pair_term<const D: usize, T: PairTerm<D>>(
                 state,
             };
             term.pair(ctx, &setup, a, &mut local, &pair, nb);
+        };
+        let neighbours = pairs.index.iter().zip(pairs.grad_factor);
+        match role {
+            Role::Fluid => neighbours.for_each(|(&b, &f)| visit(b as usize, f)),
+            // A body sums over its fluid neighbours only: the reaction of
+            // the fluid on it; solid-solid pairs belong to the contact model.
+            Role::Body => neighbours
+                .filter(|&(&b, _)| !table[b as usize].0.kind.is_solid())
+                .for_each(|(&b, &f)| visit(b as usize, f)),
         }
         let mut out = ParticleRates {
             acceleration,

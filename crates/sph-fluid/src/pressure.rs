@@ -65,7 +65,7 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
     #[inline(always)]
     fn begin(&self, ctx: &StepContext<D>, _: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
         let p = ctx.particles;
-        let role = role(ActsOn::FluidAndBodies, p.kind[a])?;
+        let role = role(PairTerm::<D>::acts_on(self), p.kind[a])?;
         let rigid = role == Role::Body;
         let (ref_a, grad_ref) = match &ctx.hydrostatic {
             Some(r) => r.at(&p.position[a]),
@@ -93,10 +93,9 @@ impl<const D: usize> PairTerm<D> for PressureGradientEq4 {
     ) {
         let p = ctx.particles;
         let b = pair.b;
+        // A body's solid neighbours never reach here (`Role::Body`: the
+        // loop leaves them out).
         let b_solid = pair.state.kind.is_solid();
-        if l.rigid && b_solid {
-            return;
-        }
         // A fluid-solid pair has no tension (see the module comment): the
         // clamp is on the absolute pressure.
         let pa = if b_solid { l.pa_clamped } else { l.pa };

@@ -38,7 +38,8 @@ pub struct ClearyViscosityEq4 {
 
 /// The viscosities (mu_a, mu_b) of pair a-b, Pa s, or `None` when the pair
 /// exerts no viscous force: a wall or rigid particle takes its fluid
-/// partner's viscosity; free-slip solids and solid-solid pairs take no part.
+/// partner's viscosity; free-slip solids take no part (and a body's solid
+/// neighbours never reach here: the pair loop leaves them out).
 /// `rigid`: a is a rigid-body particle summing the reaction on it.
 #[inline(always)]
 pub(crate) fn pair_viscosities<const D: usize>(
@@ -68,9 +69,9 @@ pub(crate) fn pair_mu(
     rigid: bool,
 ) -> Option<(Real, Real)> {
     if rigid {
-        if b_solid {
-            return None;
-        }
+        // A body's neighbours here are fluid (`Role::Body`: the pair loop
+        // leaves its solid ones out).
+        debug_assert!(!b_solid, "a body's solid neighbour in a viscous pair");
         return Some((mu_b, mu_b));
     }
     if b_solid {

@@ -5,8 +5,8 @@
 //! model is named here.
 
 use crate::checkpoint::Schedule;
-use crate::output::{self, DiagnosticsCsv, num, vtu::PvdCollection};
 use crate::output::probes;
+use crate::output::{self, DiagnosticsCsv, num, vtu::PvdCollection};
 use crate::scene::LoadedScene;
 use sph_fluid::{Real, Scheme, VISCOSITY_FIELD};
 use std::path::{Path, PathBuf};
