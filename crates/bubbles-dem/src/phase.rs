@@ -2283,8 +2283,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         Some(PhaseTable { columns, rows })
     }
 
-    fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
-        let in_bubbles = self.in_bubbles();
+    fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        // This process's bubbles, combined by the scheme's reduction.
+        let in_bubbles = ctx.reduction.sum(&[self.in_bubbles()]);
         let l = self.ledger;
         let absorbed = self.growth.absorbed;
         let mut out = vec![

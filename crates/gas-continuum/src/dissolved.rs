@@ -24,6 +24,7 @@
 use crate::ideal_gas::GAS_CONSTANT as R_GAS;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use sph_fluid::Reduction;
 use sph_fluid::heat::TEMPERATURE;
 use sph_fluid::{
     FieldId, GAS_FRACTION_FIELD, Material, ParticleKind, Particles, Real, ScalarTransport,
@@ -226,10 +227,14 @@ impl DissolvedGas {
         let Some(n) = p.scalar(DISSOLVED_GAS_FIELD) else {
             return 0.0;
         };
-        (0..p.len())
-            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
-            .map(|a| n[a])
-            .sum()
+        sph_fluid::SingleProcess.sum(&Self::total_parts(p, n))
+    }
+
+    /// The partial sums of the dissolved moles over the bath particles
+    /// (`sph_fluid::reduction::chunk_sums`), for a `Reduction` to combine.
+    fn total_parts<const D: usize>(p: &Particles<D>, n: &[Real]) -> Vec<Real> {
+        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
+        sph_fluid::reduction::chunk_sums(p.len(), |a| if fluid(a) { n[a] } else { 0.0 })
     }
 }
 
@@ -371,7 +376,10 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
     }
 
     fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
-        let total = ctx.reduction.sum(&[Self::total(ctx.particles)]);
+        let p = ctx.particles;
+        let total = p
+            .scalar(DISSOLVED_GAS_FIELD)
+            .map_or(0.0, |n| ctx.reduction.sum(&Self::total_parts(p, n)));
         let l = self.ledger;
         vec![
             ("dissolved_gas [mol]".into(), total),

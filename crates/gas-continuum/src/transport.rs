@@ -71,8 +71,10 @@ use crate::surface::{DEFAULT_SURFACE_THRESHOLD, is_free_surface};
 use crate::{DragClosure, FixedSource};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use sph_fluid::Reduction;
 use sph_fluid::fields::GAS_EXCESS;
 use sph_fluid::heat::conduction::TEMPERATURE;
+use sph_fluid::reduction::chunk_sums;
 use sph_fluid::{
     FieldId, GAS_MOLES_FIELD, GasForm, Material, ParticleKind, Particles, Real, ScalarTransport,
     StepContext, Vector, gas_fraction_part, set_gas_fraction_part,
@@ -651,12 +653,17 @@ impl<const D: usize> GasTransport<D> {
         };
     }
 
-    /// Sum of the moles over the bath particles.
+    /// Sum of the moles over the bath particles, its partials combined in
+    /// order (the assembly's and the ledgers' single-process total).
     pub fn in_bath(p: &Particles<D>, n: &[Real]) -> Real {
-        (0..p.len())
-            .filter(|&a| p.kind[a] == ParticleKind::Fluid)
-            .map(|a| n[a])
-            .sum()
+        sph_fluid::SingleProcess.sum(&Self::in_bath_parts(p, n))
+    }
+
+    /// The partial sums of the moles over the bath particles
+    /// (`sph_fluid::reduction::chunk_sums`), for a `Reduction` to combine.
+    pub fn in_bath_parts(p: &Particles<D>, n: &[Real]) -> Vec<Real> {
+        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
+        chunk_sums(p.len(), |a| if fluid(a) { n[a] } else { 0.0 })
     }
 }
 
@@ -808,20 +815,31 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
         let p = ctx.particles;
         let n = p.scalar(GAS_MOLES_FIELD).unwrap_or(&[]);
         let temperature = p.scalar(TEMPERATURE);
-        let in_bath = Self::in_bath(p, n);
-        let mut volume = 0.0;
-        let mut held = 0.0;
-        let mut eps_max: Real = 0.0;
-        let eps = gas_fraction_part(p, GasForm::Continuum);
-        for a in 0..p.len() {
-            if p.kind[a] == ParticleKind::Fluid {
-                volume += n[a] * self.molar_volume_at(p, temperature, a);
-                held += (n[a] - self.capacity(p, temperature, a)).max(0.0);
-                if let Some(e) = eps {
-                    eps_max = eps_max.max(e[a]);
-                }
+        // Every total through the scheme's reduction (sph_fluid::reduction).
+        let r = ctx.reduction;
+        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
+        let in_bath = r.sum(&Self::in_bath_parts(p, n));
+        let volume = r.sum(&chunk_sums(p.len(), |a| {
+            if fluid(a) {
+                n[a] * self.molar_volume_at(p, temperature, a)
+            } else {
+                0.0
             }
-        }
+        }));
+        let held = r.sum(&chunk_sums(p.len(), |a| {
+            if fluid(a) {
+                (n[a] - self.capacity(p, temperature, a)).max(0.0)
+            } else {
+                0.0
+            }
+        }));
+        let eps_max = r.max(gas_fraction_part(p, GasForm::Continuum).map_or(0.0, |e| {
+            (0..p.len())
+                .into_par_iter()
+                .filter(|&a| fluid(a))
+                .map(|a| e[a])
+                .reduce(|| 0.0, Real::max)
+        }));
         let l = self.ledger;
         let mut out = vec![
             ("gas_generated [mol]".into(), l.generated),

@@ -271,3 +271,72 @@ proptest! {
         }
     }
 }
+
+/// Two ranks holding the same particles: every sum doubles. A total that
+/// bypasses the reduction would not.
+#[derive(Debug)]
+struct TwoRanks;
+
+impl Reduction for TwoRanks {
+    fn sum(&self, parts: &[Real]) -> Real {
+        2.0 * SingleProcess.sum(parts)
+    }
+    fn min(&self, local: Real) -> Real {
+        local
+    }
+    fn max(&self, local: Real) -> Real {
+        local
+    }
+}
+
+/// The gas's diagnostics go through the scheme's reduction: combined in
+/// reversed order (another rank layout) they agree to round-off, over more
+/// than one partial sum; over two ranks of the same particles the totals
+/// double.
+#[test]
+fn gas_totals_go_through_the_reduction() {
+    let mut fluid = bath(0.7, 0.7, false);
+    let fluid_count = (0..fluid.particles.len())
+        .filter(|&a| fluid.particles.kind[a] == ParticleKind::Fluid)
+        .count();
+    assert!(
+        fluid_count > reduction::CHUNK,
+        "{fluid_count} in one partial"
+    );
+    let mut t = transport(&fluid, Box::new(ConstantSlip { speed: 0.1 }));
+    t.temperature = 1773.0;
+    let p = &fluid.particles;
+    // Uneven moles, so that the order of the partials matters to round-off.
+    let n: Vec<Real> = (0..p.len())
+        .map(|a| {
+            if p.is_fluid(a) {
+                1e-6 * (1.0 + pseudo(a, 0.3))
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    fluid.particles.set_scalar(GAS_MOLES_FIELD, n.clone());
+    let in_order = t.diagnostics(&fluid.context());
+    fluid.set_reduction(std::sync::Arc::new(ReversedOrder));
+    let reversed = t.diagnostics(&fluid.context());
+    fluid.set_reduction(std::sync::Arc::new(TwoRanks));
+    let doubled = t.diagnostics(&fluid.context());
+    let direct: Real = n.iter().sum();
+    let get = |d: &[(String, Real)], key: &str| d.iter().find(|(k, _)| k == key).unwrap().1;
+    for ((name, a), (_, b)) in in_order.iter().zip(&reversed) {
+        assert!(
+            (a - b).abs() <= 1e-13 * a.abs().max(1e-300),
+            "{name}: {a} vs {b}"
+        );
+    }
+    let bath = get(&in_order, "gas_in_bath [mol]");
+    assert!((bath / direct - 1.0).abs() < 1e-13, "{bath} vs {direct}");
+    for key in ["gas_in_bath [mol]", "gas_volume [m^3]"] {
+        let (one, two) = (get(&in_order, key), get(&doubled, key));
+        assert!(
+            one > 0.0 && (two / one - 2.0).abs() < 1e-13,
+            "{key}: {one} then {two}"
+        );
+    }
+}
