@@ -272,23 +272,6 @@ proptest! {
     }
 }
 
-/// Two ranks holding the same particles: every sum doubles. A total that
-/// bypasses the reduction would not.
-#[derive(Debug)]
-struct TwoRanks;
-
-impl Reduction for TwoRanks {
-    fn sum(&self, parts: &[Real]) -> Real {
-        2.0 * SingleProcess.sum(parts)
-    }
-    fn min(&self, local: Real) -> Real {
-        local
-    }
-    fn max(&self, local: Real) -> Real {
-        local
-    }
-}
-
 /// The gas's diagnostics go through the scheme's reduction: combined in
 /// reversed order (another rank layout) they agree to round-off, over more
 /// than one partial sum; over two ranks of the same particles the totals
@@ -320,7 +303,7 @@ fn gas_totals_go_through_the_reduction() {
     let in_order = t.diagnostics(&fluid.context());
     fluid.set_reduction(std::sync::Arc::new(ReversedOrder));
     let reversed = t.diagnostics(&fluid.context());
-    fluid.set_reduction(std::sync::Arc::new(TwoRanks));
+    fluid.set_reduction(std::sync::Arc::new(TwoIdenticalRanks));
     let doubled = t.diagnostics(&fluid.context());
     let direct: Real = n.iter().sum();
     let get = |d: &[(String, Real)], key: &str| d.iter().find(|(k, _)| k == key).unwrap().1;

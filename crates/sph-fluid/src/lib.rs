@@ -52,7 +52,7 @@ pub use material::Material;
 pub use pair_loop::{NeighbourLoop, NeighbourState, Pair, PairTerm, ParticleRates};
 pub use particles::{ParticleKind, Particles};
 pub use pressure::PressureGradientEq4;
-pub use reduction::{Reduction, ReversedOrder, SingleProcess};
+pub use reduction::{Reduction, ReversedOrder, SingleProcess, TwoIdenticalRanks};
 pub use scalar_fields::{ScalarField, ScalarFields};
 pub use scheme::{Scheme, SchemeError};
 pub use seams::{

@@ -59,6 +59,24 @@ impl Reduction for ReversedOrder {
     }
 }
 
+/// Two ranks holding the same particles: every sum doubles, minima and
+/// maxima stay. For the tests: a total that bypasses the reduction does
+/// not double.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TwoIdenticalRanks;
+
+impl Reduction for TwoIdenticalRanks {
+    fn sum(&self, parts: &[Real]) -> Real {
+        2.0 * SingleProcess.sum(parts)
+    }
+    fn min(&self, local: Real) -> Real {
+        local
+    }
+    fn max(&self, local: Real) -> Real {
+        local
+    }
+}
+
 /// Particles per partial sum: fixed, so totals do not depend on the
 /// thread count.
 pub const CHUNK: usize = 4096;

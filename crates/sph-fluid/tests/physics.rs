@@ -200,21 +200,9 @@ fn reversed_reduction_changes_totals_only_in_round_off() {
     assert_eq!(da.max_speed, db.max_speed);
     // And the totals do go through the seam: a reduction that doubles every
     // sum (two identical ranks) doubles the reported mass.
-    #[derive(Debug)]
-    struct TwoRanks;
-    impl Reduction for TwoRanks {
-        fn sum(&self, parts: &[Real]) -> Real {
-            2.0 * SingleProcess.sum(parts)
-        }
-        fn min(&self, local: Real) -> Real {
-            local
-        }
-        fn max(&self, local: Real) -> Real {
-            local
-        }
-    }
     let mut c = a;
-    c.fluid.set_reduction(std::sync::Arc::new(TwoRanks));
+    c.fluid
+        .set_reduction(std::sync::Arc::new(TwoIdenticalRanks));
     let dc = c.fluid.diagnostics();
     assert_eq!(dc.mass, 2.0 * da.mass);
     assert_eq!(dc.fluid_particles, 2 * da.fluid_particles);
