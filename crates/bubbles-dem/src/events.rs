@@ -18,7 +18,8 @@
 //! have radius r / sqrt 2 and the perimeter grows by 2 pi r (sqrt 2 - 1).
 
 use sph_fluid::Real;
-use sph_kernels::{Dim, Space, by_dimension};
+use sph_kernels::by_dimension;
+use std::f64::consts::PI;
 
 /// Film thicknesses of the drainage law, m.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,8 +49,11 @@ pub fn drainage_time(
 /// r / 2^(1/D) (`daughter_radius`), so their two surfaces sum to
 /// 2^(1/D) times the parent's.
 pub fn split_energy<const D: usize>(radius: Real, surface_tension: Real) -> Real {
-    let growth = by_dimension::<D, _>(Real::sqrt(2.0), Real::cbrt(2.0)) - 1.0;
-    surface_tension * Space::<D>::sphere_area(radius) * growth
+    let (r, s) = (radius, surface_tension);
+    by_dimension::<D, _>(
+        s * 2.0 * PI * r * (Real::sqrt(2.0) - 1.0),
+        s * 4.0 * PI * r * r * (Real::cbrt(2.0) - 1.0),
+    )
 }
 
 /// The radius of each of the two equal daughters, r / 2^(1/D), m.
@@ -60,7 +64,7 @@ pub fn daughter_radius<const D: usize>(radius: Real) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::f64::consts::PI;
+    use sph_kernels::{Dim, Space};
 
     #[test]
     fn drainage_time_of_two_10_mm_bubbles_in_slag() {

@@ -2284,21 +2284,24 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
     }
 
     fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
-        // This process's bubbles, combined by the scheme's reduction.
-        let in_bubbles = ctx.reduction.sum(&[self.in_bubbles()]);
-        let l = self.ledger;
-        let absorbed = self.growth.absorbed;
+        // This process's bubbles and flows, combined by the scheme's
+        // reduction, so the closure holds over every rank.
+        let r = |x: Real| ctx.reduction.sum(&[x]);
+        let in_bubbles = r(self.in_bubbles());
+        let mut l = self.ledger;
+        for flow in [&mut l.injected, &mut l.vented, &mut l.from_continuum] {
+            *flow = r(*flow);
+        }
+        let (absorbed, nucleated) = (r(self.growth.absorbed), r(self.growth.nucleated));
         let mut out = vec![
             ("bubble_gas_injected [mol]".into(), l.injected),
             ("bubble_gas_in_bubbles [mol]".into(), in_bubbles),
             ("bubble_gas_vented [mol]".into(), l.vented),
             (
                 "bubble_gas_ledger_error [mol]".into(),
-                l.injected + absorbed + self.growth.nucleated + l.from_continuum
-                    - in_bubbles
-                    - l.vented,
+                l.injected + absorbed + nucleated + l.from_continuum - in_bubbles - l.vented,
             ),
-            ("bubble_volume_capped [m^3]".into(), self.fraction_capped),
+            ("bubble_volume_capped [m^3]".into(), r(self.fraction_capped)),
         ];
         if self.config.mass_transfer {
             out.insert(1, ("bubble_gas_absorbed [mol]".into(), absorbed));
@@ -2310,10 +2313,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             );
         }
         if self.config.nucleation.is_some() {
-            out.insert(
-                2,
-                ("bubble_gas_nucleated [mol]".into(), self.growth.nucleated),
-            );
+            out.insert(2, ("bubble_gas_nucleated [mol]".into(), nucleated));
         }
         out
     }

@@ -244,11 +244,12 @@ fn radial_transform<const D: usize>(f: &impl Fn(Real) -> Real, support: Real) ->
 /// Phi(Re) by the trapezoidal rule in ln kappa.
 fn mobility<const D: usize>(transform: &[(Real, Real)], re: Real) -> Real {
     // d kappa = kappa d(ln kappa); the 2D integrand carries 1/kappa.
-    let oseen = by_dimension::<D, fn(Real, Real) -> Real>(
-        |q, _| oseen_2d(q),
-        |q, kappa| oseen_3d(q) * kappa,
+    // (w^2 is multiplied first, as the table has always been computed.)
+    let integrand = by_dimension::<D, fn(Real, Real, Real) -> Real>(
+        |ww, q, _| ww * oseen_2d(q),
+        |ww, q, kappa| ww * oseen_3d(q) * kappa,
     );
-    let integrand = |&(kappa, w): &(Real, Real)| w * w * oseen(re / kappa, kappa);
+    let integrand = |&(kappa, w): &(Real, Real)| integrand(w * w, re / kappa, kappa);
     let values: Vec<Real> = transform.iter().map(integrand).collect();
     let dln =
         (LOG_KAPPA_MAX - LOG_KAPPA_MIN) / (KAPPA_POINTS - 1) as Real * std::f64::consts::LN_10;

@@ -372,7 +372,8 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
         dt: Real,
     ) {
         let fed = crate::source::add_to_bath(ctx.particles, values, rate, dt);
-        self.ledger.fed += ctx.reduction.sum(&[fed]);
+        // This process's share; the diagnostics reduce it.
+        self.ledger.fed += fed;
     }
 
     fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
@@ -380,14 +381,15 @@ impl<const D: usize> ScalarTransport<D> for DissolvedGas {
         let total = p
             .scalar(DISSOLVED_GAS_FIELD)
             .map_or(0.0, |n| ctx.reduction.sum(&Self::total_parts(p, n)));
-        let l = self.ledger;
+        // The ledger holds this process's flows: reduced like the stock.
+        let (initial, fed) = (
+            ctx.reduction.sum(&[self.ledger.initial]),
+            ctx.reduction.sum(&[self.ledger.fed]),
+        );
         vec![
             ("dissolved_gas [mol]".into(), total),
-            ("dissolved_fed [mol]".into(), l.fed),
-            (
-                "dissolved_ledger_error [mol]".into(),
-                total - l.initial - l.fed,
-            ),
+            ("dissolved_fed [mol]".into(), fed),
+            ("dissolved_ledger_error [mol]".into(), total - initial - fed),
         ]
     }
 

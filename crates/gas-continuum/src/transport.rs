@@ -840,7 +840,18 @@ impl<const D: usize> ScalarTransport<D> for GasTransport<D> {
                 .map(|a| e[a])
                 .reduce(|| 0.0, Real::max)
         }));
-        let l = self.ledger;
+        // The ledger holds this process's flows: reduced like the stock,
+        // so the closure holds over every rank.
+        let mut l = self.ledger;
+        for flow in [
+            &mut l.initial,
+            &mut l.generated,
+            &mut l.vented,
+            &mut l.to_bubbles,
+            &mut l.overdrawn,
+        ] {
+            *flow = r.sum(&[*flow]);
+        }
         let mut out = vec![
             ("gas_generated [mol]".into(), l.generated),
             ("gas_in_bath [mol]".into(), in_bath),

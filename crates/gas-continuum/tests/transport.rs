@@ -275,7 +275,7 @@ proptest! {
 /// The gas's diagnostics go through the scheme's reduction: combined in
 /// reversed order (another rank layout) they agree to round-off, over more
 /// than one partial sum; over two ranks of the same particles the totals
-/// double.
+/// double and the ledger still closes.
 #[test]
 fn gas_totals_go_through_the_reduction() {
     let mut fluid = bath(0.7, 0.7, false);
@@ -299,6 +299,7 @@ fn gas_totals_go_through_the_reduction() {
             }
         })
         .collect();
+    t.ledger.initial = GasTransport::in_bath(p, &n);
     fluid.particles.set_scalar(GAS_MOLES_FIELD, n.clone());
     let in_order = t.diagnostics(&fluid.context());
     fluid.set_reduction(std::sync::Arc::new(ReversedOrder));
@@ -321,5 +322,11 @@ fn gas_totals_go_through_the_reduction() {
             one > 0.0 && (two / one - 2.0).abs() < 1e-13,
             "{key}: {one} then {two}"
         );
+    }
+    // The ledger's flows are reduced with the stock, so it closes on any
+    // number of ranks.
+    for d in [&in_order, &reversed, &doubled] {
+        let error = get(d, "gas_ledger_error [mol]");
+        assert!(error.abs() < 1e-13 * bath, "ledger error {error} of {bath}");
     }
 }

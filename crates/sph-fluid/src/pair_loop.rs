@@ -103,9 +103,11 @@ pub trait PairTerm<const D: usize>: Send + Sync {
     fn neighbour(&self, ctx: &StepContext<D>, setup: &Self::Setup<'_>, b: usize)
     -> Self::Neighbour;
     /// Particle a's state, or `None` when the term does not act on a. The
-    /// loop calls it only for the particles the group acts on (`role` of
-    /// its `acts_on`), and hands a rigid-body particle only its fluid
-    /// neighbours (`Role::Body`), so a term need not check either.
+    /// loop calls it only for the particles its group acts on (`role` of
+    /// the group's `acts_on`), and hands a rigid-body particle only its
+    /// fluid neighbours (`Role::Body`). A term that acts on fewer particles
+    /// than its group (continuity, fluid only, beside pressure) still
+    /// refuses the others here.
     fn begin(&self, ctx: &StepContext<D>, setup: &Self::Setup<'_>, a: usize)
     -> Option<Self::Local>;
     /// Adds pair (a, b)'s share; `nb` is b's entry of the neighbour table.

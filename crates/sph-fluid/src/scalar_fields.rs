@@ -10,7 +10,9 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 /// One optional scalar carried by every particle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScalarField {
-    /// Which field of the vocabulary (fixed once added).
+    /// Which field of the vocabulary (fixed once added); written as
+    /// `name`, the key it has always had.
+    #[serde(rename = "name")]
     id: FieldId,
     /// One value per particle, in the field's unit (`FieldId::unit`).
     pub values: Vec<Real>,
@@ -183,13 +185,13 @@ mod tests {
         let back: ScalarFields = serde_json::from_str(&json).unwrap();
         assert_eq!(back, s);
         assert_eq!(back.position(ENTHALPY), Some(1));
-        let twice = r#"[{"id":"enthalpy","values":[1.0]},{"id":"enthalpy","values":[2.0]}]"#;
+        let twice = r#"[{"name":"enthalpy","values":[1.0]},{"name":"enthalpy","values":[2.0]}]"#;
         let err = serde_json::from_str::<ScalarFields>(twice).unwrap_err();
         assert!(
             err.to_string().contains("`enthalpy` appears twice"),
             "{err}"
         );
-        let unknown = r#"[{"id":"entalpy","values":[1.0]}]"#;
+        let unknown = r#"[{"name":"entalpy","values":[1.0]}]"#;
         let err = serde_json::from_str::<ScalarFields>(unknown).unwrap_err();
         assert!(
             err.to_string().contains("unknown particle field `entalpy`"),
