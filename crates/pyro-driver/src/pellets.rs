@@ -20,55 +20,6 @@ fn deg(v: &[f64]) -> Vec<f64> {
     v.iter().map(|x| x.to_radians()).collect()
 }
 
-/// The keys given fit the shape's kind and the scene's dimension.
-fn shape_keys_fit(
-    s: &LoadedScene,
-    keys: &ShapeKeys,
-    key: &str,
-    dim: usize,
-    kind: &str,
-) -> Result<(), SceneError> {
-    let stray = |name: &str, present: bool| -> Result<(), SceneError> {
-        if present {
-            Err(s.invalid(
-                &format!("{key}.{name}"),
-                format!("`{name}` does not apply to a {kind}"),
-            ))
-        } else {
-            Ok(())
-        }
-    };
-    use ShapeKind::*;
-    stray("radius", keys.radius.is_some() && keys.kind != Ball)?;
-    stray(
-        "half_extents",
-        keys.half_extents.is_some() && keys.kind != Cuboid,
-    )?;
-    stray(
-        "vertices",
-        keys.vertices.is_some() && !matches!(keys.kind, Polygon | Polyhedron),
-    )?;
-    stray("file", keys.file.is_some() && keys.kind != Mesh)?;
-    stray("scale", keys.scale.is_some() && keys.kind != Mesh)?;
-    stray("parts", keys.parts.is_some() && keys.kind != Compound)?;
-    match (keys.kind, dim) {
-        (Polygon | Mesh, 3) if keys.kind == Polygon => {
-            return Err(s.invalid(
-                &format!("{key}.kind"),
-                "a polygon is 2D: use `polyhedron` in 3D",
-            ));
-        }
-        (Polyhedron | Mesh, 2) => {
-            return Err(s.invalid(
-                &format!("{key}.kind"),
-                format!("a {kind} is 3D: use `polygon` or `compound` in 2D"),
-            ));
-        }
-        _ => {}
-    }
-    Ok(())
-}
-
 /// The shape a scene describes under `key` (for messages).
 pub fn shape_spec(
     s: &LoadedScene,
@@ -79,7 +30,8 @@ pub fn shape_spec(
     let kind = format!("{:?}", keys.kind).to_lowercase();
     let need = |name: &str| s.invalid(&format!("{key}.{name}"), format!("a {kind} needs `{name}`"));
     use ShapeKind::*;
-    shape_keys_fit(s, keys, key, dim, &kind)?;
+    keys.validate(dim)
+        .map_err(|e| s.invalid(&format!("{key}.{}", e.key), e.reason))?;
     Ok(match keys.kind {
         Ball => ShapeSpec::Ball {
             radius: keys.radius.ok_or_else(|| need("radius"))?,

@@ -11,6 +11,7 @@ pub mod contact;
 pub mod dim;
 pub mod geometry;
 pub mod insert;
+pub mod keys;
 pub mod packing;
 pub mod phase;
 pub mod reaction;

@@ -651,40 +651,18 @@ fn validate_pellets(s: &LoadedScene) -> Result<(), SceneError> {
         Some(_) => t.validate(true, "pellet").map_err(model_error(s, key)),
         None => Ok(()),
     };
+    // Each entry's own keys are the model's (`rigid_pellets::keys`); the
+    // material and the temperature span tables.
+    let dim = sc.dimension;
     for (i, p) in sc.pellets.iter().enumerate() {
         let key = format!("pellet[{i}]");
-        vector(s, &format!("{key}.position"), &p.position)?;
-        if let Some(v) = &p.velocity {
-            vector(s, &format!("{key}.velocity"), v)?;
-        }
-        for (name, angular) in [
-            ("rotation_deg", &p.rotation_deg),
-            ("angular_velocity", &p.angular_velocity),
-        ] {
-            if let Some(x) = angular
-                .as_ref()
-                .and_then(|a| a.components().into_iter().find(|x| !x.is_finite()))
-            {
-                return Err(s.invalid(
-                    &format!("{key}.{name}"),
-                    format!("component {x} is not finite"),
-                ));
-            }
-        }
+        p.validate(dim).map_err(model_error(s, &key))?;
         material_known(s, &format!("{key}.material"), &p.material)?;
         temperature(&key, &p.heat)?;
     }
     for (i, p) in sc.pellet_packings.iter().enumerate() {
         let key = format!("pellet_packing[{i}]");
-        boxed(s, &key, &p.lo, &p.hi)?;
-        if p.count == 0 {
-            return Err(s.invalid(&format!("{key}.count"), "must be at least 1"));
-        }
-        if let Some(g) = p.gap
-            && !(g.is_finite() && g >= 0.0)
-        {
-            return Err(s.invalid(&format!("{key}.gap"), format!("must be >= 0, got {g}")));
-        }
+        p.validate(dim).map_err(model_error(s, &key))?;
         material_known(s, &format!("{key}.material"), &p.material)?;
         temperature(&key, &p.heat)?;
     }

@@ -21,7 +21,17 @@ pub use gas_continuum::{
 };
 pub use lines::line_of;
 #[cfg(feature = "pellets")]
+pub use rigid_pellets::keys::{
+    Angular, PelletMotion, PelletPackingSpec, PelletSceneSpec, ShapeKeys, ShapeKind,
+};
+#[cfg(feature = "pellets")]
 pub use rigid_pellets::{PelletConfig, ReactionConfig};
+/// Without the `pellets` feature, `[[pellet]]` is read only to be refused.
+#[cfg(not(feature = "pellets"))]
+pub type PelletSceneSpec = toml::Value;
+/// Without the `pellets` feature, `[[pellet_packing]]` is read only to be refused.
+#[cfg(not(feature = "pellets"))]
+pub type PelletPackingSpec = toml::Value;
 
 /// Without the `gas` feature, `[gas]` is read only to be refused by name.
 #[cfg(not(feature = "gas"))]
@@ -148,149 +158,6 @@ pub struct Scene {
     /// `[[bubble_source]]`: where bubbles are injected.
     #[serde(default, rename = "bubble_source")]
     pub bubble_sources: Vec<BubbleSourceConfig>,
-}
-
-/// A pellet shape as a scene writes it: `shape = { kind = "ball", radius = 0.01 }`.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct ShapeKeys {
-    /// `kind`: which shape; it decides which other keys apply.
-    pub kind: ShapeKind,
-    /// `radius` of a ball, m.
-    #[serde(default)]
-    pub radius: Option<f64>,
-    /// `half_extents` of a cuboid, m.
-    #[serde(default)]
-    pub half_extents: Option<Vec<f64>>,
-    /// `vertices` of a polygon (2D) or polyhedron (3D): points whose convex hull is the shape, m.
-    #[serde(default)]
-    pub vertices: Option<Vec<Vec<f64>>>,
-    /// `file` of a mesh (3D): a Wavefront OBJ file, relative to the scene file.
-    #[serde(default)]
-    pub file: Option<String>,
-    /// `scale` of a mesh: multiplies the OBJ coordinates (e.g. 0.001 for a file in mm; default 1).
-    #[serde(default)]
-    pub scale: Option<f64>,
-    /// `parts` of a compound: shapes, each with `offset` and `rotation_deg`.
-    #[serde(default)]
-    pub parts: Option<Vec<ShapeKeys>>,
-    /// `offset` of a compound part: where the part's origin sits in the pellet frame, m.
-    #[serde(default)]
-    pub offset: Option<Vec<f64>>,
-    /// `rotation_deg` of a compound part, degrees (2D: an angle; 3D: a rotation vector).
-    #[serde(default)]
-    pub rotation_deg: Option<Angular>,
-}
-
-/// A shape's `kind`.
-#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum ShapeKind {
-    /// `"ball"`: a disc in 2D, a sphere in 3D (`radius`).
-    Ball,
-    /// `"cuboid"`: a box centred on the origin (`half_extents`).
-    Cuboid,
-    /// `"polygon"` (2D): the convex hull of `vertices`.
-    Polygon,
-    /// `"polyhedron"` (3D): the convex hull of `vertices`.
-    Polyhedron,
-    /// `"mesh"` (3D): a closed, outward-wound triangle mesh from an OBJ `file`.
-    Mesh,
-    /// `"compound"`: a union of `parts`.
-    Compound,
-}
-
-/// An angle (2D) or a rotation/angular-velocity vector (3D).
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(untagged)]
-pub enum Angular {
-    /// A number: an angle or angular velocity about the out-of-plane axis (2D).
-    Scalar(f64),
-    /// A vector: axis times angle, or angular velocity (3D).
-    Vector(Vec<f64>),
-}
-
-impl Angular {
-    /// The components: one for a number, the vector's otherwise.
-    pub fn components(&self) -> Vec<f64> {
-        match self {
-            Angular::Scalar(x) => vec![*x],
-            Angular::Vector(v) => v.clone(),
-        }
-    }
-}
-
-/// `[[pellet]]`: one rigid pellet.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct PelletSceneSpec {
-    /// `shape`: the pellet's shape.
-    pub shape: ShapeKeys,
-    /// Where the shape's origin goes (a ball's or cuboid's centre), m.
-    pub position: Vec<f64>,
-    /// The shape's rotation, degrees: an angle in 2D, a rotation vector (axis times angle) in 3D.
-    #[serde(default)]
-    pub rotation_deg: Option<Angular>,
-    /// Initial velocity of the centre of mass, m/s (zero when absent).
-    #[serde(default)]
-    pub velocity: Option<Vec<f64>>,
-    /// Initial angular velocity, rad/s: a number in 2D, a vector in 3D (zero when absent).
-    #[serde(default)]
-    pub angular_velocity: Option<Angular>,
-    /// `free` (default): the bath, weight and contacts move the pellet;
-    /// `prescribed`: it keeps `velocity` and `angular_velocity` for the whole
-    /// run (a stirrer, a lance), and the bath's force and torque on it are
-    /// still reported; `pinned`: the centre keeps `velocity`, the pellet
-    /// turns freely (an axle).
-    #[serde(default)]
-    pub motion: PelletMotion,
-    /// Name of the `[[material]]` whose density is the pellet's.
-    pub material: String,
-    /// The heat model's key: the initial temperature.
-    #[serde(flatten)]
-    pub heat: InitialTemperatureKeys,
-}
-
-/// A `[[pellet]]`'s `motion`.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "snake_case")]
-pub enum PelletMotion {
-    /// Moved by its loads.
-    #[default]
-    Free,
-    /// Kinematic: constant velocity and angular velocity.
-    Prescribed,
-    /// Constant velocity of the centre; free to turn.
-    Pinned,
-}
-
-/// `[[pellet_packing]]`: `count` pellets of one shape placed at random in a region, without
-/// overlap.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct PelletPackingSpec {
-    /// `shape`: every pellet's shape.
-    pub shape: ShapeKeys,
-    /// Number of pellets (at least 1).
-    pub count: usize,
-    /// Lower corner of the region the pellets' bounding balls must lie in, m.
-    pub lo: Vec<f64>,
-    /// Upper corner of that region, m.
-    pub hi: Vec<f64>,
-    /// Random seed; the same seed gives the same packing on every machine.
-    #[serde(default)]
-    pub seed: u64,
-    /// Smallest surface gap between the pellets' bounding balls, m (default 1 spacing).
-    #[serde(default)]
-    pub gap: Option<f64>,
-    /// Give each pellet a uniformly random orientation.
-    #[serde(default)]
-    pub random_rotation: bool,
-    /// Name of the `[[material]]` whose density is the pellets'.
-    pub material: String,
-    /// The heat model's key: the initial temperature.
-    #[serde(flatten)]
-    pub heat: InitialTemperatureKeys,
 }
 
 /// `[domain]`: the computational box; a fluid particle that leaves it stops the run.

@@ -4,7 +4,9 @@
 //! that makes it so, instead of overflowing an allocation (or, worse,
 //! wrapping the cell grid's size so that no particle finds a neighbour).
 
-use super::{LoadedScene, SceneError, ShapeKeys, ShapeKind};
+use super::{LoadedScene, SceneError};
+#[cfg(feature = "pellets")]
+use super::{ShapeKeys, ShapeKind};
 
 /// Default of `particles.max_particles`.
 pub const DEFAULT_MAX_PARTICLES: f64 = 1e7;
@@ -17,6 +19,7 @@ const REFERENCE_RATIO: f64 = 1.3;
 pub const MAX_CELLS: f64 = 1e8;
 
 /// Pellets in one packing.
+#[cfg(feature = "pellets")]
 pub const MAX_PACKING: usize = 100_000;
 
 /// Lattice sites in a box of sides `lo..hi` at spacing `dx` (each side
@@ -29,6 +32,7 @@ fn sites(lo: &[f64], hi: &[f64], dx: f64, pad: f64) -> f64 {
 }
 
 /// Lattice sites a pellet shape can cover at most: its bounding box's.
+#[cfg(feature = "pellets")]
 fn shape_sites(keys: &ShapeKeys, dx: f64, dim: usize) -> f64 {
     let cube = |half: f64| (2.0 * half / dx + 2.0).powi(dim as i32);
     match keys.kind {
@@ -67,6 +71,7 @@ pub fn particle_limit(s: &LoadedScene) -> f64 {
 pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     let sc = &s.scene;
     let dx = sc.particles.spacing;
+    #[cfg(feature = "pellets")]
     let dim = sc.dimension;
     let limit = sc.particles.max_particles;
     if !(limit.is_finite() && limit >= 1.0) {
@@ -86,9 +91,12 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
     for (i, w) in sc.walls.iter().enumerate() {
         parts.push((format!("wall[{i}]"), sites(&w.lo, &w.hi, dx, 1.0)));
     }
+    // Without the pellets built, a scene with pellets is refused before.
+    #[cfg(feature = "pellets")]
     for (i, p) in sc.pellets.iter().enumerate() {
         parts.push((format!("pellet[{i}].shape"), shape_sites(&p.shape, dx, dim)));
     }
+    #[cfg(feature = "pellets")]
     for (i, p) in sc.pellet_packings.iter().enumerate() {
         let key = format!("pellet_packing[{i}]");
         if p.count > MAX_PACKING {
