@@ -2399,6 +2399,36 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             .map(|f| vec![("fines", f.table())])
             .unwrap_or_default()
     }
+
+    fn discs(&self, ctx: &StepContext<D>) -> Vec<sph_fluid::Disc<D>> {
+        use sph_fluid::{Disc, DiscLook};
+        let mut discs: Vec<Disc<D>> = self
+            .bubbles
+            .iter()
+            .map(|b| Disc {
+                position: b.position,
+                radius: b.radius,
+                look: match b.state {
+                    BubbleState::Foam => DiscLook::Foam,
+                    _ => DiscLook::Bubble,
+                },
+            })
+            .collect();
+        if let Some(f) = &self.fines {
+            // A fine is far below the spacing: drawn at least a fifth of it.
+            let dot = (0.5 * f.config().diameter).max(0.2 * ctx.config.spacing);
+            discs.extend(f.fines().iter().map(|f| Disc {
+                position: f.position,
+                radius: dot,
+                look: if f.carrier.is_some() {
+                    DiscLook::RidingFine
+                } else {
+                    DiscLook::Fine
+                },
+            }));
+        }
+        discs
+    }
 }
 
 #[cfg(test)]

@@ -56,9 +56,9 @@ pub use reduction::{Reduction, ReversedOrder, SingleProcess, TwoIdenticalRanks};
 pub use scalar_fields::{ScalarField, ScalarFields};
 pub use scheme::{Scheme, SchemeError};
 pub use seams::{
-    ActsOn, DiscretePhase, Exchange, ForceContributor, GAS_FRACTION_FIELD, GAS_MOLES_FIELD,
-    PhaseError, PhaseTable, Role, ScalarTransport, StepContext, StiffUpdate, VISCOSITY_FIELD,
-    Viscosities, liquid_density, role, weight_density,
+    ActsOn, Disc, DiscLook, DiscretePhase, Exchange, ForceContributor, GAS_FRACTION_FIELD,
+    GAS_MOLES_FIELD, PhaseError, PhaseTable, Role, ScalarTransport, StepContext, StiffUpdate,
+    VISCOSITY_FIELD, Viscosities, liquid_density, role, weight_density,
 };
 pub use shifting::ParticleShifting;
 pub use solids::{SolidContact, SolidsQuery, WallBoxes};

@@ -323,6 +323,30 @@ pub struct PhaseTable {
     pub rows: Vec<Vec<Real>>,
 }
 
+/// What a phase's member looks like in a snapshot picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DiscLook {
+    /// A submerged bubble: its cut through the picture's slab.
+    Bubble,
+    /// A bubble in the foam.
+    Foam,
+    /// A fine particle, drawn whole where it lies within the slab.
+    Fine,
+    /// A fine particle riding a bubble.
+    RidingFine,
+}
+
+/// One member of a phase drawn as a disc in the snapshot pictures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc<const D: usize> {
+    /// Centre, m.
+    pub position: Vector<D>,
+    /// Radius as drawn, m.
+    pub radius: Real,
+    /// How it is drawn.
+    pub look: DiscLook,
+}
+
 /// A Lagrangian phase with its own state and sub-steps (rigid pellets, DEM
 /// bubbles), coupled to the fluid through exchanged forces and sources.
 ///
@@ -383,6 +407,11 @@ pub trait DiscretePhase<const D: usize>: Any + Send + Sync {
     }
     /// Named totals for `diagnostics.csv`, evaluated on request.
     fn diagnostics(&self, _ctx: &StepContext<D>) -> Vec<(String, Real)> {
+        Vec::new()
+    }
+    /// The members the snapshot pictures draw as discs over the particles
+    /// (bubbles, fines); empty: none (a pellet is drawn by its particles).
+    fn discs(&self, _ctx: &StepContext<D>) -> Vec<Disc<D>> {
         Vec::new()
     }
     /// Named totals of the phase's population, written to their own file

@@ -353,31 +353,22 @@ fn default_snapshot_field<const D: usize>(scheme: &Scheme<D>) -> &'static str {
 fn bubble_discs<const D: usize>(
     scheme: &Scheme<D>,
 ) -> Vec<(sph_fluid::Vector<D>, Real, [u8; 3], bool)> {
-    #[cfg(feature = "bubbles")]
-    if let Some(b) = scheme.get::<bubbles_dem::BubblePhase<D>>() {
-        use crate::output::snapshot::{FINE_FILL, FOAM_FILL, RIDING_FINE_FILL, SUBMERGED_FILL};
-        let mut discs: Vec<_> = b
-            .bubbles()
-            .iter()
-            .map(|b| {
-                let foam = b.state == bubbles_dem::BubbleState::Foam;
-                let fill = if foam { FOAM_FILL } else { SUBMERGED_FILL };
-                (b.position, b.radius, fill, false)
-            })
-            .collect();
-        if let Some(f) = b.fines() {
-            let dot = (0.5 * f.config().diameter).max(0.2 * scheme.fluid.config.spacing);
-            discs.extend(f.fines().iter().map(|f| {
-                let fill = if f.carrier.is_some() {
-                    RIDING_FINE_FILL
-                } else {
-                    FINE_FILL
-                };
-                (f.position, dot, fill, true)
-            }));
-        }
-        return discs;
-    }
-    let _ = scheme;
-    Vec::new()
+    use crate::output::snapshot::{FINE_FILL, FOAM_FILL, RIDING_FINE_FILL, SUBMERGED_FILL};
+    use sph_fluid::DiscLook;
+    let ctx = scheme.fluid.context();
+    scheme
+        .phases
+        .iter()
+        .flat_map(|phase| phase.discs(&ctx))
+        .map(|d| {
+            // (fill, drawn whole within the slab rather than cut by it)
+            let (fill, dot) = match d.look {
+                DiscLook::Bubble => (SUBMERGED_FILL, false),
+                DiscLook::Foam => (FOAM_FILL, false),
+                DiscLook::Fine => (FINE_FILL, true),
+                DiscLook::RidingFine => (RIDING_FINE_FILL, true),
+            };
+            (d.position, d.radius, fill, dot)
+        })
+        .collect()
 }
