@@ -86,6 +86,18 @@ where
         };
         l.made += share * total;
     }
+    // Every term is this process's: combined over the domain by the
+    // scheme's reduction, like the models' own ledgers.
+    let r = scheme.reduction();
+    for term in [
+        &mut l.made,
+        &mut l.dissolved,
+        &mut l.continuum,
+        &mut l.bubbles,
+        &mut l.vented,
+    ] {
+        *term = r.sum(&[*term]);
+    }
     (forms >= 2).then_some(l)
 }
 

@@ -665,7 +665,9 @@ where
     fn diagnostics(&self, ctx: &StepContext<D>) -> Vec<(String, Real)> {
         let mut out = Vec::new();
         if let Some(r) = &self.reaction {
-            out.push(("reaction_gas [mol]".into(), r.gas_generated.iter().sum()));
+            // This process's pellets' gas, combined by the reduction.
+            let gas: Real = r.gas_generated.iter().sum();
+            out.push(("reaction_gas [mol]".into(), ctx.reduction.sum(&[gas])));
         }
         if ctx
             .particles

@@ -326,7 +326,8 @@ pub struct PhaseTable {
 /// What a phase's member looks like in a snapshot picture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum DiscLook {
-    /// A submerged bubble: its cut through the picture's slab.
+    /// A bubble in the bath (submerged or attached): its cut through the
+    /// picture's slab.
     Bubble,
     /// A bubble in the foam.
     Foam,
