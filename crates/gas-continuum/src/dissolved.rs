@@ -233,8 +233,7 @@ impl DissolvedGas {
     /// The partial sums of the dissolved moles over the bath particles
     /// (`sph_fluid::reduction::chunk_sums`), for a `Reduction` to combine.
     fn total_parts<const D: usize>(p: &Particles<D>, n: &[Real]) -> Vec<Real> {
-        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
-        sph_fluid::reduction::chunk_sums(p.len(), |a| if fluid(a) { n[a] } else { 0.0 })
+        sph_fluid::reduction::fluid_chunk_sums(p, n)
     }
 }
 

@@ -662,8 +662,7 @@ impl<const D: usize> GasTransport<D> {
     /// The partial sums of the moles over the bath particles
     /// (`sph_fluid::reduction::chunk_sums`), for a `Reduction` to combine.
     pub fn in_bath_parts(p: &Particles<D>, n: &[Real]) -> Vec<Real> {
-        let fluid = |a: usize| p.kind[a] == ParticleKind::Fluid;
-        chunk_sums(p.len(), |a| if fluid(a) { n[a] } else { 0.0 })
+        sph_fluid::reduction::fluid_chunk_sums(p, n)
     }
 }
 

@@ -95,6 +95,12 @@ pub fn chunk_sums(n: usize, f: impl Fn(usize) -> Real + Sync) -> Vec<Real> {
         .collect()
 }
 
+/// Partial sums of a per-particle field over the fluid particles only
+/// (a model's stock: gas in the bath, dissolved gas), as `chunk_sums`.
+pub fn fluid_chunk_sums<const D: usize>(p: &crate::Particles<D>, values: &[Real]) -> Vec<Real> {
+    chunk_sums(p.len(), |a| if p.is_fluid(a) { values[a] } else { 0.0 })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
