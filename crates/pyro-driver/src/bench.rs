@@ -262,6 +262,7 @@ pub fn phases(
         let mut t = vec![0.0f64; names.len()];
         let k = forces.len();
         let n = f.particles.len();
+        let searches_before = f.neighbours().searches();
         let mut drho = vec![0.0; n];
         let mut acc = vec![sph_fluid::Vector::<D>::zeros(); n];
         for _ in 0..steps {
@@ -287,11 +288,12 @@ pub fn phases(
             t[3 + k] += c.elapsed().as_secs_f64();
         }
         let mut table = format!(
-            "{} particles, {:.1} pairs a particle, {} timed steps after {} (the fluid's phases only: transports and phases are not timed)\n| phase | ms a step |\n|---|---|\n",
+            "{} particles, {:.1} pairs a particle, {} timed steps after {}, {} candidate searches in them (the fluid's phases only: transports and phases are not timed)\n| phase | ms a step |\n|---|---|\n",
             f.particles.len(),
             f.neighbours().pairs() as f64 / f.particles.len().max(1) as f64,
             steps,
-            warm
+            warm,
+            f.neighbours().searches() - searches_before
         );
         for (name, x) in names.iter().zip(t) {
             table.push_str(&format!("| {name} | {:.3} |\n", 1e3 * x / steps as f64));

@@ -204,6 +204,8 @@ pub struct NeighbourList {
     anchor: Vec<Real>,
     /// Support plus skin when the candidates were found, m.
     reach: Real,
+    /// Candidate searches so far (a diagnostic: each costs a grid walk).
+    searches: u64,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -358,6 +360,13 @@ impl NeighbourList {
         self.anchor
             .extend(x.iter().flat_map(|xa| xa.iter().copied()));
         self.reach = reach;
+        self.searches += 1;
+    }
+
+    /// How many times the candidates have been searched for in the grid
+    /// (the Verlet list's rebuilds; `refresh` runs every step).
+    pub fn searches(&self) -> u64 {
+        self.searches
     }
 
     /// This step's pairs: the candidates inside the kernel's support at `x`,
