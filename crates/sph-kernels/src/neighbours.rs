@@ -252,6 +252,27 @@ impl Pairs<'_> {
 
 const BLOCK: usize = 256;
 
+/// Writes each candidate and its r^2 (from `dist2` of its position) into
+/// the scratch, advancing past it only when it is inside the support
+/// (r^2 < `support2`); returns how many were kept. No branch on the test.
+#[inline(always)]
+fn keep_inside<const D: usize>(
+    x: &[Vector<D>],
+    cands: &[u32],
+    support2: Real,
+    (si, sr2): (&mut [u32], &mut [Real]),
+    dist2: impl Fn(&Vector<D>) -> Real,
+) -> usize {
+    let mut n = 0;
+    for &b in cands {
+        let r2 = dist2(&x[b as usize]);
+        si[n] = b;
+        sr2[n] = r2;
+        n += usize::from(r2 < support2);
+    }
+    n
+}
+
 impl NeighbourList {
     /// Finds the candidates and the pairs for positions `x` binned in `grid`,
     /// with no skin: the candidates are the pairs.
@@ -414,15 +435,21 @@ impl NeighbourList {
                 let (mut si, mut sr2) = std::mem::take(&mut blk.scratch);
                 si.resize(most, 0);
                 sr2.resize(most, 0.0);
+                // The domain's periodicity is tested once, not per candidate
+                // (its test was ~a fifth of this loop's instructions).
+                let periodic = domain.any_periodic();
                 for (local, span) in cand.offsets.windows(2).enumerate() {
                     let xa = &x[start + local];
-                    let mut n = 0;
-                    for &b in &cand.index[span[0] as usize..span[1] as usize] {
-                        let r2 = domain.displacement(xa, &x[b as usize]).norm_squared();
-                        si[n] = b;
-                        sr2[n] = r2;
-                        n += usize::from(r2 < support2);
-                    }
+                    let cands = &cand.index[span[0] as usize..span[1] as usize];
+                    let n = if periodic {
+                        keep_inside(x, cands, support2, (&mut si[..], &mut sr2[..]), |xb| {
+                            domain.displacement(xa, xb).norm_squared()
+                        })
+                    } else {
+                        keep_inside(x, cands, support2, (&mut si[..], &mut sr2[..]), |xb| {
+                            (xa - xb).norm_squared()
+                        })
+                    };
                     let first = blk.index.len();
                     blk.index.extend_from_slice(&si[..n]);
                     blk.w.resize(first + n, 0.0);

@@ -47,9 +47,14 @@ fn run(quick: bool) -> Vec<Row> {
     let dx = 0.0025;
     // The quick ladder's bath is smaller and its run shorter; the full
     // ladder's is the plume case's tank, run for 2 s so the mean is over
-    // more of the settled circulation.
+    // more of the settled circulation. The quick run ended at 0.6 s until
+    // 2026-12-24. Its spin is still growing (with gas 4.03 rad/s, sd 0.86,
+    // over 0.2-0.6 s; 3.27, sd 0.51, over 0.2-0.4 s), but the quick
+    // sentinel checks a sign and a margin: the mirror-symmetric control
+    // turns by round-off alone (~1e-14 rad/s), so 0.2 s of spin decide
+    // both, and the full ladder measures the mean.
     let (width, depth, t_end, settle) = if quick {
-        (0.12, 0.08, 0.6, 0.2)
+        (0.12, 0.08, 0.4, 0.2)
     } else {
         (0.2, 0.12, 2.0, 0.3)
     };
