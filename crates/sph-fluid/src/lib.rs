@@ -33,6 +33,7 @@ pub mod solutes;
 pub mod system;
 pub mod timestep;
 pub mod viscosity;
+pub mod viscosity_isotropic;
 pub mod viscosity_morris;
 pub mod walls;
 
@@ -66,6 +67,7 @@ pub use solutes::SoluteLaws;
 pub use system::{FluidConfig, FluidSystem, ViscousOperator, WallCondition};
 pub use timestep::{Limiter, TimeStepLimits};
 pub use viscosity::ClearyViscosityEq4;
+pub use viscosity_isotropic::IsotropicClearyViscosity;
 pub use viscosity_morris::MorrisViscosity;
 pub use walls::AdamiWalls;
 

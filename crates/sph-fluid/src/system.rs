@@ -39,6 +39,9 @@ pub enum ViscousOperator {
     Cleary,
     /// Morris et al. (1997), isotropic on a lattice (`MorrisViscosity`).
     Morris,
+    /// Cleary's term with a per-pair weight that makes its fourth moment
+    /// isotropic on the particles' arrangement (`IsotropicClearyViscosity`).
+    ClearyIsotropic,
 }
 
 /// Everything that defines the fluid model of a run; fixed during the run.
@@ -259,6 +262,17 @@ impl<const D: usize> FluidSystem<D> {
                         factor,
                         walls_no_slip,
                     }),
+                ),
+            ))),
+            (true, ViscousOperator::ClearyIsotropic) => Box::new(NeighbourLoop::new((
+                continuity,
+                (
+                    pressure,
+                    Some(crate::IsotropicClearyViscosity::new(
+                        config,
+                        factor,
+                        walls_no_slip,
+                    )),
                 ),
             ))),
         };

@@ -240,7 +240,11 @@ fn forces_declare_what_they_act_on() {
 /// sums and writes in the same order.
 #[test]
 fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
-    for operator in [ViscousOperator::Cleary, ViscousOperator::Morris] {
+    for operator in [
+        ViscousOperator::Cleary,
+        ViscousOperator::Morris,
+        ViscousOperator::ClearyIsotropic,
+    ] {
         let (mut cfg, g) = still_tank_config(1e-2);
         cfg.viscous_operator = operator;
         cfg.hydrostatic_split = Some(HydrostaticSplit::default());
@@ -293,6 +297,10 @@ fn fused_neighbour_loop_matches_its_terms_bit_for_bit() {
                 walls_no_slip,
             }
             .add_accelerations(&ctx, &mut acc1),
+            ViscousOperator::ClearyIsotropic => {
+                IsotropicClearyViscosity::new(&cfg, cfg.viscous_factor, walls_no_slip)
+                    .add_accelerations(&ctx, &mut acc1)
+            }
         }
         assert!(ctx.hydrostatic.is_some(), "the split is on");
         let moving = acc.iter().filter(|x| x.norm() > 0.0).count();

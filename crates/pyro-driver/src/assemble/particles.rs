@@ -390,6 +390,8 @@ fn fluid_config<const D: usize>(
             with_kernel!(sc.particles.kernel(), K => match sc.physics.viscous_operator {
                 sph_fluid::ViscousOperator::Cleary => sph_fluid::viscosity::lattice_viscous_factor::<K, D>(ratio),
                 sph_fluid::ViscousOperator::Morris => sph_fluid::viscosity_morris::lattice_morris_factor::<K, D>(ratio),
+                // The pair weight makes the operator exact at xi = D + 2.
+                sph_fluid::ViscousOperator::ClearyIsotropic => (D + 2) as f64,
             })
         }),
         viscous_operator: sc.physics.viscous_operator,

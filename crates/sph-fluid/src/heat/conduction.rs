@@ -127,6 +127,17 @@ impl ConductionEq7 {
         let eta2 = (self.eta_factor * ctx.h()).powi(2);
         let k_of = |a: usize| table(&self.materials[p.material[a] as usize].conductivity, t[a]);
         let flux = p.scalar(WALL_HEAT_FLUX);
+        let isotropic = ctx.config.viscous_operator == crate::ViscousOperator::ClearyIsotropic;
+        let lattice = (self.viscous_heating && isotropic)
+            .then(|| crate::viscosity_isotropic::LatticeSystem::of(ctx.config))
+            .flatten();
+        let pair_weights = match &lattice {
+            Some(lattice) => {
+                let no_slip = ctx.config.wall_condition == crate::WallCondition::NoSlip;
+                crate::viscosity_isotropic::isotropic_weights(ctx, no_slip, lattice)
+            }
+            None => Vec::new(),
+        };
         out.par_iter_mut().enumerate().for_each(|(a, out_a)| {
             *out_a = 0.0;
             if !h[a].is_finite() {
@@ -157,7 +168,7 @@ impl ConductionEq7 {
                 *out_a += wall_flux_heating(ctx, q, a) / p.mass[a];
             }
             if self.viscous_heating && p.kind[a] == ParticleKind::Fluid {
-                *out_a += viscous_dissipation(ctx, a);
+                *out_a += viscous_dissipation(ctx, &pair_weights, a);
             }
         });
     }
@@ -209,11 +220,17 @@ fn wall_flux_heating<const D: usize>(ctx: &StepContext<D>, q: &[Real], a: usize)
 /// Heating of particle a by the viscous term in use, J/(kg s): minus the
 /// work of the viscous pair forces, shared equally by the pair. Cleary:
 /// -1/2 sum_b m_b xi mu_ab (v_ab . r_ab)^2 F / (rho_a rho_b (r^2 + eta^2));
-/// Morris: -1/2 sum_b m_b xi_M (mu_a + mu_b) |v_ab|^2 r^2 F / (rho_a rho_b (r^2 + eta^2)).
-/// Free-slip walls exert no viscous force, so they heat nothing. (Particles
+/// Morris: -1/2 sum_b m_b xi_M (mu_a + mu_b) |v_ab|^2 r^2 F / (rho_a rho_b (r^2 + eta^2));
+/// the isotropic Cleary operator: Cleary's with each pair's weight w_ab
+/// (`viscosity_isotropic`; `weights` holds the K of every particle, empty
+/// for the other operators). Free-slip walls exert no viscous force, so they heat nothing. (Particles
 /// under the implicit stiff update are heated by the explicit formula: an
 /// approximation of what the implicit step removes.)
-fn viscous_dissipation<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
+fn viscous_dissipation<const D: usize>(
+    ctx: &StepContext<D>,
+    weights: &[crate::viscosity_isotropic::QuarticForm],
+    a: usize,
+) -> Real {
     let p = ctx.particles;
     let mu = ctx.viscosities();
     let eta2 = ctx.config.eta2();
@@ -238,7 +255,12 @@ fn viscous_dissipation<const D: usize>(ctx: &StepContext<D>, a: usize) -> Real {
         let work = if morris {
             (mu_a + mu_b) * v.norm_squared() * r2
         } else {
-            4.0 * mu_a * mu_b / (mu_a + mu_b) * v.dot(&r).powi(2)
+            let w = if weights.is_empty() {
+                1.0
+            } else {
+                crate::viscosity_isotropic::pair_weight(weights, a, b, false, wall, &r)
+            };
+            w * 4.0 * mu_a * mu_b / (mu_a + mu_b) * v.dot(&r).powi(2)
         };
         sum +=
             p.mass[b] * work * pairs.grad_factor[k] / (p.density[a] * p.density[b] * (r2 + eta2));

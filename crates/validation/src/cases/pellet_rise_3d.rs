@@ -76,7 +76,8 @@ fn reference_speed(d: f64, width: f64, rho_f: f64, rho_p: f64, mu: f64) -> (f64,
 }
 
 /// One rising sphere: what it is, its diameter D (m), the bath's and its
-/// density (kg/m^3), the bath's viscosity (Pa s) and D/dx.
+/// density (kg/m^3), the bath's viscosity (Pa s), D/dx and the viscous
+/// operator (the scene format's name).
 struct Riser {
     what: &'static str,
     d: f64,
@@ -84,9 +85,10 @@ struct Riser {
     rho_p: f64,
     mu: f64,
     per_d: f64,
+    operator: &'static str,
 }
 
-const RISERS: [Riser; 3] = [
+const RISERS: [Riser; 5] = [
     Riser {
         what: "the paper's light pellet",
         d: 0.025,
@@ -94,6 +96,7 @@ const RISERS: [Riser; 3] = [
         rho_p: 1860.0,
         mu: 0.5,
         per_d: 8.0,
+        operator: "cleary",
     },
     Riser {
         what: "the paper's light pellet at the 3D scenes' resolution",
@@ -102,6 +105,7 @@ const RISERS: [Riser; 3] = [
         rho_p: 1860.0,
         mu: 0.5,
         per_d: 5.0,
+        operator: "cleary",
     },
     Riser {
         what: "the reference sheet's near-neutral pellet",
@@ -110,6 +114,25 @@ const RISERS: [Riser; 3] = [
         rho_p: 2000.0,
         mu: 0.3,
         per_d: 8.0,
+        operator: "cleary",
+    },
+    Riser {
+        what: "the paper's light pellet",
+        d: 0.025,
+        rho_f: 5860.0,
+        rho_p: 1860.0,
+        mu: 0.5,
+        per_d: 8.0,
+        operator: "cleary_isotropic",
+    },
+    Riser {
+        what: "the paper's light pellet at the 3D scenes' resolution",
+        d: 0.025,
+        rho_f: 5860.0,
+        rho_p: 1860.0,
+        mu: 0.5,
+        per_d: 5.0,
+        operator: "cleary_isotropic",
     },
 ];
 
@@ -127,6 +150,7 @@ fn rise(s: &Riser) -> Row {
         rho_p,
         mu,
         per_d,
+        operator,
     } = s;
     let width = 6.0 * d;
     let (u_ref, re) = reference_speed(d, width, rho_f, rho_p, mu);
@@ -151,6 +175,11 @@ fn rise(s: &Riser) -> Row {
         ),
         1.0,
         1.3,
+    )
+    .replacen(
+        "[physics]\n",
+        &format!("[physics]\nviscous_operator = \"{operator}\"\n"),
+        1,
     );
     let (z_from, z_to) = (2.5 * d, 4.5 * d);
     let started = Instant::now();
@@ -195,7 +224,7 @@ fn rise(s: &Riser) -> Row {
             (u / u_ref - 1.0).abs(),
             TOLERANCE,
             format!(
-                "{what}, D = {d} m, rho {rho_p} in {rho_f}, mu {mu} Pa s, D/dx = {per_d}, h = 1.3 dx, \
+                "{what}, D = {d} m, rho {rho_p} in {rho_f}, mu {mu} Pa s, D/dx = {per_d}, h = 1.3 dx, {operator}, \
                  c0 {c0:.1} m/s: U = {u:.4} m/s while the centre rose {z_from:.4}-{z_to:.4} m; \
                  Schiller-Naumann {u_inf:.4} m/s unbounded, {u_ref:.4} with the wall factor \
                  (tank 6 D wide, Re = {re:.1}); largest sideways drift {sway:.1e} m"

@@ -65,20 +65,24 @@ fn run(quick: bool) -> Vec<Row> {
     // (the ring takes 23 % less torque than the disc, at R1 = 10 dx, while
     // the disc's torque is within 0.2 %), so its rung is the full ladder's.
     let cubic = "cubic_spline";
-    let rungs: &[(f64, f64, &str)] = if quick {
-        &[(10.0, 2.0, cubic)]
+    let (cleary, isotropic) = ("cleary", "cleary_isotropic");
+    let rungs: &[(f64, f64, &str, &str)] = if quick {
+        &[(10.0, 2.0, cubic, cleary), (10.0, 1.3, cubic, isotropic)]
     } else {
         &[
-            (10.0, 1.3, cubic),
-            (20.0, 1.3, cubic),
-            (10.0, 2.0, cubic),
-            (20.0, 2.0, cubic),
-            (10.0, 2.0, "wendland_c2"),
+            (10.0, 1.3, cubic, cleary),
+            (20.0, 1.3, cubic, cleary),
+            (10.0, 2.0, cubic, cleary),
+            (20.0, 2.0, cubic, cleary),
+            (10.0, 2.0, "wendland_c2", cleary),
+            (10.0, 1.3, cubic, isotropic),
+            (20.0, 1.3, cubic, isotropic),
+            (10.0, 2.0, "wendland_c2", isotropic),
         ]
     };
     rungs
         .iter()
-        .flat_map(|&(per_radius, h, kernel)| couette(per_radius, h, kernel))
+        .flat_map(|&(per_radius, h, kernel, operator)| couette(per_radius, h, kernel, operator))
         .collect()
 }
 
@@ -214,7 +218,12 @@ motion = "prescribed"
     }
 }
 
-fn couette(per_radius: f64, smoothing: f64, kernel: &str) -> Vec<Row> {
+/// `scene` with the viscous operator `operator` (the scene format's name).
+fn with_operator(scene: &str, operator: &str) -> String {
+    format!("{scene}[physics]\nviscous_operator = \"{operator}\"\n")
+}
+
+fn couette(per_radius: f64, smoothing: f64, kernel: &str, operator: &str) -> Vec<Row> {
     let name = CASE.name;
     let r1 = 0.01;
     let g = Gap::new(r1, per_radius, smoothing);
@@ -228,8 +237,11 @@ fn couette(per_radius: f64, smoothing: f64, kernel: &str) -> Vec<Row> {
         t_avg,
         ..
     } = g;
-    let src = util::with_kernel(&g.scene(2, &ring_shape(r2, r3, 64)), kernel);
-    let res = format!("R1/dx = {per_radius}, h = {smoothing} dx, {kernel}");
+    let src = with_operator(
+        &util::with_kernel(&g.scene(2, &ring_shape(r2, r3, 64)), kernel),
+        operator,
+    );
+    let res = format!("R1/dx = {per_radius}, h = {smoothing} dx, {kernel}, {operator}");
     let fail = |e: String| {
         vec![
             failed(name, dx, METRIC_T, TOLERANCE_T, format!("{res}: {e}")),
@@ -333,7 +345,10 @@ const METRIC_T3: &str = "|T - T_spheres| / |T_spheres| (sphere in a shell)";
 /// high at 1.3 dx (Cleary's anisotropy, as in 2D): both fail; 175,616 and
 /// 125,000 particles, 196 s and 143 s.
 fn run_3d(_quick: bool) -> Vec<Row> {
-    [2.0, 1.3].iter().flat_map(|&h| spheres(6.0, h)).collect()
+    [(2.0, "cleary"), (1.3, "cleary"), (1.3, "cleary_isotropic")]
+        .iter()
+        .flat_map(|&(h, operator)| spheres(6.0, h, operator))
+        .collect()
 }
 
 /// An icosphere of `level` subdivisions: unit vertices and outward triangles.
@@ -422,7 +437,7 @@ fn shell_obj(r_in: f64, r_out: f64) -> String {
     s
 }
 
-fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
+fn spheres(per_radius: f64, smoothing: f64, operator: &str) -> Vec<Row> {
     let name = CASE_3D.name;
     let r1 = 0.006;
     let g = Gap::new(r1, per_radius, smoothing);
@@ -436,7 +451,7 @@ fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
         t_avg,
         ..
     } = g;
-    let res = format!("R1/dx = {per_radius}, h = {smoothing} dx");
+    let res = format!("R1/dx = {per_radius}, h = {smoothing} dx, {operator}");
     let fail = |e: String| {
         vec![failed(
             name,
@@ -447,7 +462,7 @@ fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
         )]
     };
     let obj = std::env::temp_dir().join(format!(
-        "pyro_torque_shell_{}_{}.obj",
+        "pyro_torque_shell_{}_{}_{operator}.obj",
         std::process::id(),
         (smoothing * 10.0) as u32
     ));
@@ -456,12 +471,15 @@ fn spheres(per_radius: f64, smoothing: f64) -> Vec<Row> {
     }
     // The cubic spline at both h, as measured before Wendland C2 became the
     // default at h >= 1.5 dx.
-    let src = util::with_kernel(
-        &g.scene(
-            3,
-            &format!("{{ kind = \"mesh\", file = \"{}\" }}", obj.display()),
+    let src = with_operator(
+        &util::with_kernel(
+            &g.scene(
+                3,
+                &format!("{{ kind = \"mesh\", file = \"{}\" }}", obj.display()),
+            ),
+            "cubic_spline",
         ),
-        "cubic_spline",
+        operator,
     );
     let started = Instant::now();
     let built = util::initialised::<3>(&src, "pellet_torque_3d.toml");

@@ -1,0 +1,572 @@
+//! Cleary's viscous term of eq 4 with a pair weight that makes it isotropic
+//! on the particles' arrangement (`viscous_operator = "cleary_isotropic"`).
+//!
+//! Why. For a quadratic velocity field, eq 4's pair sum answers through the
+//! fourth moment M = sum_b V_b g_ab s s s s, g = F / (r^2 + eta^2),
+//! s = r_b - r_a, V_b = m_b / rho_b. In the continuum
+//! M = -1/(D + 2) (dd + dd + dd) and xi = D + 2 is exact. On a square or
+//! cubic lattice M carries an extra part in sum_i e_i^4, which vanishes for
+//! shear along a lattice axis (where `lattice_viscous_factor` calibrates
+//! xi) and is largest along a diagonal: at h = 1.3 dx (cubic spline, 2D)
+//! shear at 45 degrees comes out 32 % too viscous, and a flow that shears
+//! in every direction, round a turning body, 12-14 % (docs/references.md,
+//! the circular Couette case; `scripts/lattice_viscosity.py`).
+//!
+//! The fix. Each pair's term is multiplied by
+//!   w_ab = 1 + 1/2 (K_a + K_b) :: e e e e,    e = r_ab / |r_ab|,
+//! where K_a, a fully symmetric fourth-order tensor (5 coefficients in 2D,
+//! 15 in 3D), is solved for particle a from its neighbours so that its
+//! weighted fourth moment sum_b V_b g (1 + K_a :: eeee) s s s s is the
+//! continuum's; xi = D + 2. The moments sum_b V_b g s s s s are particle
+//! a's own; the matrix of the linear system for K (its entries are eighth
+//! moments, 120 in 3D) is the initial lattice's, scaled by the ratio of a's
+//! radial moment sum_b V_b g r^4 to the lattice's. Summing a's own eighth
+//! moments as well made the operator 3-6x the cost of eq 4's (measured on
+//! the paper scenes) and changes K only at second order in the disorder
+//! (lattice study: means over a jittered lattice 1.05 / 1.03 at 0 / 45
+//! degrees, against 1.08 / 1.04 with the exact matrix and 1.09 / 1.36 for
+//! eq 4). On the lattice K_b = K_a and the operator answers a quadratic
+//! field exactly at every angle. The weight is
+//! symmetric in a and b and even in e, so the pair force stays central and
+//! antisymmetric: momentum and angular momentum are conserved pairwise, as
+//! with eq 4 (Morris's isotropic operator breaks the latter).
+//!
+//! Guards. (i) Where a particle's support is cut (a free surface, a
+//! free-slip wall), its moments are not a bulk's and the solved K is large
+//! (weights up to 2.4 on a lattice's top row): K is faded to zero as the
+//! completeness -1/D sum_b V_b F r^2 (1 in a full support) falls from
+//! `FULL` to `CUT`. (ii) Under disorder the weights spread (0.13-2.7 at
+//! +-0.25 dx jitter on a lattice): each pair weight is clamped to
+//! [`W_MIN`, `W_MAX`]. (iii) A solid particle (wall, body) has no K of its
+//! own: its pairs take the fluid partner's, w = 1 + K_fluid :: eeee, the
+//! same from either side of the pair. (iv) A singular moment system (a
+//! particle with too few neighbours) leaves K = 0.
+//!
+//! Cost: one more walk of the neighbour list per rate evaluation (5 or 15
+//! moments a pair) and two triangular solves per fluid particle with the
+//! lattice matrix's Cholesky factor, computed once per run.
+//! Stiff particles keep eq 4's unweighted point-implicit update
+//! (`ClearyViscosityEq4::implicit_update`): they are nearly rigid, where
+//! the viscous anisotropy does not matter.
+
+use crate::pair_loop::{Pair, PairTerm, ParticleRates};
+use crate::viscosity::{ViscousLocal, ViscousSetup, pair_mu, viscous_acts_on};
+use crate::{ActsOn, ClearyViscosityEq4, ParticleKind, Real, StepContext, StiffUpdate, Vector};
+use rayon::prelude::*;
+
+/// The coefficients of a quartic form K :: eeee on the monomials of
+/// `quartic_exponents` (the first 5 in 2D, all 15 in 3D).
+pub type QuarticForm = [Real; 15];
+
+/// Completeness -1/D sum_b V_b F r^2 above which K is used in full.
+pub const FULL: Real = 0.95;
+/// Completeness below which K is off (a cut support).
+pub const CUT: Real = 0.85;
+/// Smallest pair weight.
+pub const W_MIN: Real = 0.25;
+/// Largest pair weight.
+pub const W_MAX: Real = 2.5;
+
+/// Exponents (x, y, z) of the quartic monomials x^i y^j z^k, i + j + k = 4.
+const EXPONENTS_2D: [[usize; 3]; 5] = [[4, 0, 0], [3, 1, 0], [2, 2, 0], [1, 3, 0], [0, 4, 0]];
+const EXPONENTS_3D: [[usize; 3]; 15] = [
+    [4, 0, 0],
+    [3, 1, 0],
+    [3, 0, 1],
+    [2, 2, 0],
+    [2, 1, 1],
+    [2, 0, 2],
+    [1, 3, 0],
+    [1, 2, 1],
+    [1, 1, 2],
+    [1, 0, 3],
+    [0, 4, 0],
+    [0, 3, 1],
+    [0, 2, 2],
+    [0, 1, 3],
+    [0, 0, 4],
+];
+
+/// The quartic monomials of D dimensions, as exponents (x, y, z).
+pub fn quartic_exponents<const D: usize>() -> &'static [[usize; 3]] {
+    match D {
+        2 => &EXPONENTS_2D,
+        3 => &EXPONENTS_3D,
+        _ => panic!("the isotropic viscous weight is defined in 2D and 3D, not {D}D"),
+    }
+}
+
+/// How many quartic monomials D dimensions have.
+#[inline(always)]
+const fn terms<const D: usize>() -> usize {
+    if D == 2 { 5 } else { 15 }
+}
+
+/// The quartic monomials of r, in the order of `quartic_exponents`, m^4
+/// (written out: this runs once a pair).
+#[inline(always)]
+fn quartic_monomials<const D: usize>(r: &Vector<D>) -> QuarticForm {
+    let (x, y) = (r[0], r[1]);
+    let (x2, y2) = (x * x, y * y);
+    if D == 2 {
+        let mut q = [0.0; 15];
+        q[..5].copy_from_slice(&[x2 * x2, x2 * x * y, x2 * y2, x * y * y2, y2 * y2]);
+        q
+    } else {
+        let z = r[D - 1];
+        let z2 = z * z;
+        [
+            x2 * x2,
+            x2 * x * y,
+            x2 * x * z,
+            x2 * y2,
+            x2 * y * z,
+            x2 * z2,
+            x * y2 * y,
+            x * y2 * z,
+            x * y * z2,
+            x * z2 * z,
+            y2 * y2,
+            y2 * y * z,
+            y2 * z2,
+            y * z2 * z,
+            z2 * z2,
+        ]
+    }
+}
+
+/// The continuum's fourth moment on the monomial (i, j, k):
+/// -1/(D + 2) (i-1)!! (j-1)!! (k-1)!! when all are even, else 0.
+fn isotropic_moment<const D: usize>(e: &[usize; 3]) -> Real {
+    if e.iter().any(|k| k % 2 == 1) {
+        return 0.0;
+    }
+    let double_factorial = |k: usize| if k == 4 { 3.0 } else { 1.0 };
+    -e.iter().map(|&k| double_factorial(k)).product::<Real>() / (D + 2) as Real
+}
+
+/// The lattice's side of the system for K (module comment): the Cholesky
+/// factor of -sum_b V_b g q q^T, q = quartic monomials / r^2, over the
+/// initial square or cubic lattice, and its radial moment -sum_b V_b g r^4
+/// (dimensionless: lengths in dx).
+#[derive(Clone, Debug)]
+pub struct LatticeSystem {
+    factor: Box<[[Real; 15]; 15]>,
+    radial: Real,
+}
+
+impl LatticeSystem {
+    /// The system for `config`'s kernel and h / dx in D dimensions; `None`
+    /// when the lattice gives a singular one (h too small for the kernel to
+    /// see a quartic's 5 or 15 directions).
+    pub fn of<const D: usize>(config: &crate::FluidConfig<D>) -> Option<Self> {
+        let h = config.smoothing_length / config.spacing;
+        sph_kernels::with_kernel!(config.kernel, K => Self::for_kernel::<K, D>(h))
+    }
+
+    fn for_kernel<K: sph_kernels::KernelShape, const D: usize>(h_over_dx: Real) -> Option<Self> {
+        let kernel = sph_kernels::Kernel::<K, D>::new(h_over_dx);
+        let eta2 = 0.01 * h_over_dx * h_over_dx;
+        let reach = kernel.support().ceil() as i64;
+        let side = (2 * reach + 1) as usize;
+        let n = terms::<D>();
+        let mut m = [[0.0; 15]; 15];
+        let mut radial = 0.0;
+        for code in 0..side.pow(D as u32) {
+            let mut s = Vector::<D>::zeros();
+            let mut c = code;
+            for x in s.iter_mut() {
+                *x = ((c % side) as i64 - reach) as Real;
+                c /= side;
+            }
+            let r2 = s.norm_squared();
+            if r2 == 0.0 || r2.sqrt() >= kernel.support() {
+                continue;
+            }
+            let g = kernel.grad_factor(r2.sqrt()) / (r2 + eta2);
+            radial -= g * r2 * r2;
+            let q = quartic_monomials::<D>(&s);
+            for i in 0..n {
+                for j in 0..n {
+                    m[i][j] -= g * q[i] * q[j] / (r2 * r2);
+                }
+            }
+        }
+        cholesky_factor(&mut m, n).then(|| Self {
+            factor: Box::new(m),
+            radial,
+        })
+    }
+}
+
+/// Each particle's K of the module comment (zeros for solid particles),
+/// from the neighbours its viscous sum walks.
+pub fn isotropic_weights<const D: usize>(
+    ctx: &StepContext<D>,
+    walls_no_slip: bool,
+    lattice: &LatticeSystem,
+) -> Vec<QuarticForm> {
+    let p = ctx.particles;
+    let nl = ctx.neighbours;
+    let eta2 = ctx.config.eta2();
+    let n_terms = terms::<D>();
+    let domain = &ctx.config.domain;
+    // What a pair reads of b, gathered once: position, volume m / rho (0
+    // for a solid the sum leaves out).
+    let table: Vec<(Vector<D>, Real)> = (0..p.len())
+        .into_par_iter()
+        .map(|b| {
+            let volume = if p.kind[b].is_solid() && !walls_no_slip {
+                0.0
+            } else {
+                p.mass[b] / p.density[b]
+            };
+            (p.position[b], volume)
+        })
+        .collect();
+    (0..p.len())
+        .into_par_iter()
+        .map(|a| {
+            if p.kind[a] != ParticleKind::Fluid {
+                return [0.0; 15];
+            }
+            // moments[i] = sum V g monomial_i; radial = -sum V g r^4.
+            let mut moments = [0.0; 15];
+            let mut radial = 0.0;
+            let mut completeness = 0.0;
+            let pairs = nl.of(a);
+            let xa = p.position[a];
+            for (&b, &f) in pairs.index.iter().zip(pairs.grad_factor) {
+                let (xb, volume) = table[b as usize];
+                let r = domain.displacement(&xa, &xb);
+                let r2 = r.norm_squared();
+                let vf = volume * f;
+                let vg = vf / (r2 + eta2);
+                completeness -= vf * r2;
+                radial -= vg * r2 * r2;
+                let m = quartic_monomials::<D>(&r);
+                if D == 2 {
+                    add_scaled::<5>(&mut moments, vg, &m);
+                } else {
+                    add_scaled::<15>(&mut moments, vg, &m);
+                }
+            }
+            let fade = ((completeness / D as Real - CUT) / (FULL - CUT)).clamp(0.0, 1.0);
+            if fade == 0.0 || radial <= 0.0 {
+                return [0.0; 15];
+            }
+            // (lattice matrix x radial / lattice radial) K = moments - target:
+            // the matrix is minus the eighth moments, hence the sign.
+            let mut rhs = [0.0; 15];
+            for (i, e) in quartic_exponents::<D>().iter().enumerate() {
+                rhs[i] = moments[i] - isotropic_moment::<D>(e);
+            }
+            cholesky_solve(&lattice.factor, &mut rhs, n_terms);
+            let scale = fade * lattice.radial / radial;
+            rhs.map(|x| x * scale)
+        })
+        .collect()
+}
+
+/// Replaces the leading n x n block of a symmetric matrix by its lower
+/// Cholesky factor; false when the block is not positive definite to
+/// working precision.
+#[allow(clippy::needless_range_loop)] // index form reads as the algorithm
+fn cholesky_factor(m: &mut [[Real; 15]; 15], n: usize) -> bool {
+    let scale = (0..n).map(|i| m[i][i]).fold(0.0, Real::max);
+    if scale <= 0.0 || !scale.is_finite() {
+        return false;
+    }
+    for j in 0..n {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= m[j][k] * m[j][k];
+        }
+        if d <= 1e-12 * scale {
+            return false;
+        }
+        let d = d.sqrt();
+        m[j][j] = d;
+        for i in j + 1..n {
+            let mut s = m[i][j];
+            for k in 0..j {
+                s -= m[i][k] * m[j][k];
+            }
+            m[i][j] = s / d;
+        }
+    }
+    true
+}
+
+/// Solves L L^T x = b in place (x into b) with the factor of
+/// `cholesky_factor`.
+#[allow(clippy::needless_range_loop)]
+fn cholesky_solve(l: &[[Real; 15]; 15], b: &mut [Real; 15], n: usize) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i][k] * b[k];
+        }
+        b[i] = s / l[i][i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[k][i] * b[k];
+        }
+        b[i] = s / l[i][i];
+    }
+}
+
+/// The weight w_ab of pair (a, b), given r_ab, clamped; `a_solid`: a is a
+/// body particle summing the reaction (it takes b's K), `b_solid`: b is a
+/// wall or body particle (the pair takes a's).
+#[inline(always)]
+pub fn pair_weight<const D: usize>(
+    k: &[QuarticForm],
+    a: usize,
+    b: usize,
+    a_solid: bool,
+    b_solid: bool,
+    r: &Vector<D>,
+) -> Real {
+    weight::<D>(&k[a], &k[b], a_solid, b_solid, r)
+}
+
+/// sum += s m over the first N terms (a fixed length the compiler
+/// unrolls and vectorises).
+#[inline(always)]
+fn add_scaled<const N: usize>(sum: &mut QuarticForm, s: Real, m: &QuarticForm) {
+    for (x, m) in sum[..N].iter_mut().zip(&m[..N]) {
+        *x += s * m;
+    }
+}
+
+/// k . m over the first N terms.
+#[inline(always)]
+fn dot<const N: usize>(k: &QuarticForm, m: &QuarticForm) -> Real {
+    let mut p = [0.0; N];
+    for ((p, k), m) in p.iter_mut().zip(&k[..N]).zip(&m[..N]) {
+        *p = k * m;
+    }
+    p.iter().sum()
+}
+
+/// (k_a + k_b) . m over the first N terms.
+#[inline(always)]
+fn mean_dot<const N: usize>(k_a: &QuarticForm, k_b: &QuarticForm, m: &QuarticForm) -> Real {
+    let mut p = [0.0; N];
+    for (((p, a), b), m) in p.iter_mut().zip(&k_a[..N]).zip(&k_b[..N]).zip(&m[..N]) {
+        *p = (a + b) * m;
+    }
+    p.iter().sum()
+}
+
+/// `pair_weight` from a's and b's K.
+#[inline(always)]
+fn weight<const D: usize>(
+    k_a: &QuarticForm,
+    k_b: &QuarticForm,
+    a_solid: bool,
+    b_solid: bool,
+    r: &Vector<D>,
+) -> Real {
+    let m = quartic_monomials::<D>(r);
+    let form = match (a_solid || b_solid, D == 2) {
+        (true, true) => dot::<5>(if a_solid { k_b } else { k_a }, &m),
+        (true, false) => dot::<15>(if a_solid { k_b } else { k_a }, &m),
+        (false, true) => 0.5 * mean_dot::<5>(k_a, k_b, &m),
+        (false, false) => 0.5 * mean_dot::<15>(k_a, k_b, &m),
+    };
+    let r2 = r.norm_squared();
+    (1.0 + form / (r2 * r2)).clamp(W_MIN, W_MAX)
+}
+
+/// Eq 4's term with the pair weight of the module comment, xi = D + 2.
+#[derive(Clone, Debug)]
+pub struct IsotropicClearyViscosity {
+    /// xi, dimensionless (D + 2 makes the weighted operator exact).
+    pub factor: Real,
+    /// Include wall particles (no-slip walls); false gives free-slip walls.
+    pub walls_no_slip: bool,
+    /// The lattice's matrix of the system for K; `None` leaves every
+    /// weight at 1 (eq 4 at this factor).
+    lattice: Option<LatticeSystem>,
+}
+
+impl IsotropicClearyViscosity {
+    /// The term for `config`'s kernel and h / dx.
+    pub fn new<const D: usize>(
+        config: &crate::FluidConfig<D>,
+        factor: Real,
+        walls_no_slip: bool,
+    ) -> Self {
+        Self {
+            factor,
+            walls_no_slip,
+            lattice: LatticeSystem::of(config),
+        }
+    }
+
+    /// The unweighted operator with the same factor: its step limit, its
+    /// stiff particles and their implicit update.
+    fn unweighted(&self) -> ClearyViscosityEq4 {
+        ClearyViscosityEq4 {
+            factor: self.factor,
+            walls_no_slip: self.walls_no_slip,
+        }
+    }
+}
+
+crate::pair_term_force!(IsotropicClearyViscosity);
+
+/// The step's set-up of the weighted term.
+pub struct IsotropicSetup<'c> {
+    viscous: ViscousSetup<'c>,
+    /// Each particle's K.
+    weights: Vec<QuarticForm>,
+}
+
+impl<const D: usize> PairTerm<D> for IsotropicClearyViscosity {
+    type Setup<'c> = IsotropicSetup<'c>;
+    /// a's viscous sum and its K.
+    type Local = (ViscousLocal<D>, QuarticForm);
+    /// mu_b, Pa s, and b's K.
+    type Neighbour = (Real, QuarticForm);
+
+    fn names(&self) -> Vec<&'static str> {
+        vec!["viscosity"]
+    }
+
+    fn acts_on(&self) -> ActsOn {
+        viscous_acts_on(self.walls_no_slip)
+    }
+
+    fn setup<'c>(&self, ctx: &StepContext<'c, D>) -> Self::Setup<'c> {
+        IsotropicSetup {
+            viscous: PairTerm::<D>::setup(&self.unweighted(), ctx),
+            weights: match &self.lattice {
+                Some(lattice) => isotropic_weights(ctx, self.walls_no_slip, lattice),
+                None => vec![[0.0; 15]; ctx.particles.len()],
+            },
+        }
+    }
+
+    #[inline(always)]
+    fn neighbour(&self, _: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Self::Neighbour {
+        (s.viscous.mu.get(b), s.weights[b])
+    }
+
+    #[inline(always)]
+    fn begin(&self, ctx: &StepContext<D>, s: &Self::Setup<'_>, a: usize) -> Option<Self::Local> {
+        PairTerm::<D>::begin(&self.unweighted(), ctx, &s.viscous, a).map(|l| (l, s.weights[a]))
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        _: &StepContext<D>,
+        s: &Self::Setup<'_>,
+        _: usize,
+        (l, k_a): &mut Self::Local,
+        pair: &Pair<D>,
+        (mu_b, k_b): &Self::Neighbour,
+    ) {
+        let nb = pair.state;
+        let b_solid = nb.kind.is_solid();
+        let Some((mu_a, mu_b)) = pair_mu(l.mu, *mu_b, b_solid, self.walls_no_slip, l.rigid) else {
+            return;
+        };
+        let mu_sum = mu_a + mu_b;
+        if mu_sum <= 0.0 {
+            return;
+        }
+        let r = pair.r;
+        let w = weight(k_a, k_b, l.rigid, b_solid, &r);
+        let v_ab = l.velocity - nb.velocity;
+        let f = w * nb.mass * 4.0 * mu_a * mu_b * v_ab.dot(&r)
+            / (mu_sum * l.density * nb.density * (r.norm_squared() + s.viscous.eta2));
+        l.sum += r * (f * pair.grad_factor);
+    }
+
+    #[inline(always)]
+    fn end(
+        &self,
+        _: &StepContext<D>,
+        _: &Self::Setup<'_>,
+        _: usize,
+        (l, _): Self::Local,
+        out: &mut ParticleRates<D>,
+    ) {
+        *out.acceleration += l.sum * self.factor;
+    }
+
+    fn step_limits(&self, ctx: &StepContext<D>) -> Vec<(&'static str, Real)> {
+        PairTerm::<D>::step_limits(&self.unweighted(), ctx)
+    }
+
+    fn stiff_update(&self, ctx: &StepContext<D>) -> StiffUpdate<D> {
+        self.unweighted().implicit_update(ctx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_continuum_moments_are_the_isotropic_tensor() {
+        // c (dd + dd + dd): xxxx = 3c, xxyy = c, xxxy = 0.
+        assert_eq!(isotropic_moment::<2>(&[4, 0, 0]), -3.0 / 4.0);
+        assert_eq!(isotropic_moment::<2>(&[2, 2, 0]), -1.0 / 4.0);
+        assert_eq!(isotropic_moment::<2>(&[3, 1, 0]), 0.0);
+        assert_eq!(isotropic_moment::<3>(&[2, 0, 2]), -1.0 / 5.0);
+        assert_eq!(isotropic_moment::<3>(&[2, 1, 1]), 0.0);
+        assert_eq!(quartic_exponents::<3>().len(), 15);
+        assert!(
+            quartic_exponents::<3>()
+                .iter()
+                .all(|e| e.iter().sum::<usize>() == 4)
+        );
+    }
+
+    #[test]
+    fn cholesky_solves_and_refuses_a_singular_matrix() {
+        let mut m = [[0.0; 15]; 15];
+        let a = [[4.0, 1.0, 0.5], [1.0, 3.0, 0.2], [0.5, 0.2, 2.0]];
+        let x = [1.0, -2.0, 0.5];
+        let mut b = [0.0; 15];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] = a[i][j];
+                b[i] += a[i][j] * x[j];
+            }
+        }
+        assert!(cholesky_factor(&mut m, 3));
+        cholesky_solve(&m, &mut b, 3);
+        for i in 0..3 {
+            assert!((b[i] - x[i]).abs() < 1e-14, "{i}: {}", b[i]);
+        }
+        let mut s = [[0.0; 15]; 15];
+        s[0][0] = 1.0;
+        s[0][1] = 1.0;
+        s[1][0] = 1.0;
+        s[1][1] = 1.0;
+        assert!(!cholesky_factor(&mut s, 2));
+    }
+
+    #[test]
+    fn the_lattice_system_exists_at_the_usual_smoothing_lengths() {
+        use sph_kernels::{CubicSpline, WendlandC2};
+        for h in [1.2, 1.3, 1.5, 2.0] {
+            assert!(
+                LatticeSystem::for_kernel::<CubicSpline, 2>(h).is_some(),
+                "{h}"
+            );
+            assert!(
+                LatticeSystem::for_kernel::<WendlandC2, 3>(h).is_some(),
+                "{h}"
+            );
+        }
+    }
+}
