@@ -18,15 +18,17 @@
 //! 15 in 3D), is solved for particle a from its neighbours so that its
 //! weighted fourth moment sum_b V_b g (1 + K_a :: eeee) s s s s is the
 //! continuum's; xi = D + 2. The moments sum_b V_b g s s s s are particle
-//! a's own; the matrix of the linear system for K (its entries are eighth
-//! moments, 120 in 3D) is the initial lattice's, scaled by the ratio of a's
-//! radial moment sum_b V_b g r^4 to the lattice's. Summing a's own eighth
-//! moments as well made the operator 3-6x the cost of eq 4's (measured on
-//! the paper scenes) and changes K only at second order in the disorder
-//! (lattice study: means over a jittered lattice 1.05 / 1.03 at 0 / 45
-//! degrees, against 1.08 / 1.04 with the exact matrix and 1.09 / 1.36 for
-//! eq 4). On the lattice K_b = K_a and the operator answers a quadratic
-//! field exactly at every angle. The weight is
+//! a's own. The matrix of the linear system for K has eighth moments for
+//! entries: in 2D they are a's own too (9 sums a pair); in 3D (120 entries,
+//! 45 distinct sums a pair) it is the initial lattice's, scaled by the
+//! ratio of a's radial moment sum_b V_b g r^4 to the lattice's, which
+//! changes K only at second order in the disorder (lattice study, 2D, +-0.1
+//! dx jitter: means 1.05 / 1.03 at 0 / 45 degrees with the lattice's
+//! matrix, 1.08 / 1.04 with a's own, 1.09 / 1.36 for eq 4; in the circular
+//! Couette case the torque balance came out 0.96 % with the lattice's matrix
+//! at R1 = 20 dx against 0.38 % with a's own, so 2D keeps its own). On the
+//! lattice K_b = K_a and the operator answers a quadratic field exactly at
+//! every angle. The weight is
 //! symmetric in a and b and even in e, so the pair force stays central and
 //! antisymmetric: momentum and angular momentum are conserved pairwise, as
 //! with eq 4 (Morris's isotropic operator breaks the latter).
@@ -42,9 +44,10 @@
 //! same from either side of the pair. (iv) A singular moment system (a
 //! particle with too few neighbours) leaves K = 0.
 //!
-//! Cost: one more walk of the neighbour list per rate evaluation (5 or 15
-//! moments a pair) and two triangular solves per fluid particle with the
-//! lattice matrix's Cholesky factor, computed once per run.
+//! Cost: one more walk of the neighbour list per rate evaluation (14 sums a
+//! pair in 2D, 15 in 3D), a 5x5 Cholesky solve per fluid particle in 2D and
+//! two 15x15 triangular solves with the lattice matrix's factor (computed
+//! once per run) in 3D.
 //! Stiff particles keep eq 4's unweighted point-implicit update
 //! (`ClearyViscosityEq4::implicit_update`): they are nearly rigid, where
 //! the viscous anisotropy does not matter.
@@ -230,8 +233,10 @@ pub fn isotropic_weights<const D: usize>(
             if p.kind[a] != ParticleKind::Fluid {
                 return [0.0; 15];
             }
-            // moments[i] = sum V g monomial_i; radial = -sum V g r^4.
+            // moments[i] = sum V g monomial_i; radial = -sum V g r^4;
+            // in 2D also the eighth moments octic[j] = sum V g x^(8-j) y^j / r^4.
             let mut moments = [0.0; 15];
+            let mut octic = [0.0; 9];
             let mut radial = 0.0;
             let mut completeness = 0.0;
             let pairs = nl.of(a);
@@ -247,6 +252,21 @@ pub fn isotropic_weights<const D: usize>(
                 let m = quartic_monomials::<D>(&r);
                 if D == 2 {
                     add_scaled::<5>(&mut moments, vg, &m);
+                    let vg_r4 = vg / (r2 * r2);
+                    let products = [
+                        m[0] * m[0],
+                        m[0] * m[1],
+                        m[0] * m[2],
+                        m[0] * m[3],
+                        m[0] * m[4],
+                        m[1] * m[4],
+                        m[2] * m[4],
+                        m[3] * m[4],
+                        m[4] * m[4],
+                    ];
+                    for (o, q) in octic.iter_mut().zip(products) {
+                        *o += vg_r4 * q;
+                    }
                 } else {
                     add_scaled::<15>(&mut moments, vg, &m);
                 }
@@ -255,14 +275,28 @@ pub fn isotropic_weights<const D: usize>(
             if fade == 0.0 || radial <= 0.0 {
                 return [0.0; 15];
             }
-            // (lattice matrix x radial / lattice radial) K = moments - target:
-            // the matrix is minus the eighth moments, hence the sign.
+            // M K = moments - target, M minus the eighth moments: a's own
+            // in 2D, the lattice's scaled by the radial moments in 3D.
             let mut rhs = [0.0; 15];
             for (i, e) in quartic_exponents::<D>().iter().enumerate() {
                 rhs[i] = moments[i] - isotropic_moment::<D>(e);
             }
-            cholesky_solve(&lattice.factor, &mut rhs, n_terms);
-            let scale = fade * lattice.radial / radial;
+            let scale = if D == 2 {
+                let mut own = [[0.0; 15]; 15];
+                for (i, row) in own.iter_mut().take(n_terms).enumerate() {
+                    for (j, x) in row.iter_mut().take(n_terms).enumerate() {
+                        *x = -octic[i + j];
+                    }
+                }
+                if !cholesky_factor(&mut own, n_terms) {
+                    return [0.0; 15];
+                }
+                cholesky_solve(&own, &mut rhs, n_terms);
+                fade
+            } else {
+                cholesky_solve(&lattice.factor, &mut rhs, n_terms);
+                fade * lattice.radial / radial
+            };
             rhs.map(|x| x * scale)
         })
         .collect()

@@ -6,7 +6,9 @@
 //! (4.62 at h = 1.3 dx). That it is the right one was measured on the full
 //! ladder's rungs (10, 20, 40 across), L2 errors: the default 1.1 %, 0.18 %,
 //! 0.20 %; the continuum xi = D + 2 = 4: 14 %, 13 %, 13 %; Cleary's 4.96333:
-//! 4.9 %, 5.6 %, 5.8 %.
+//! 4.9 %, 5.6 %, 5.8 %. The isotropic Cleary operator (`cleary_isotropic`,
+//! xi = D + 2, exact for shear at every angle to the lattice) is held to the
+//! same bound on the same rungs (`poiseuille_2d_isotropic`).
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -29,6 +31,23 @@ pub const COUETTE: Case = Case {
     order: true,
     full_only: false,
     run: |quick| run(Flow::Couette, quick),
+};
+
+/// Start-up of plane Poiseuille flow with the isotropic Cleary operator.
+pub const POISEUILLE_ISOTROPIC: Case = Case {
+    name: "poiseuille_2d_isotropic",
+    order: true,
+    full_only: false,
+    run: |quick| {
+        let ladder: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40, 80] };
+        ladder_of(
+            &MORRIS,
+            Flow::Poiseuille,
+            POISEUILLE_ISOTROPIC.name,
+            ladder,
+            "cleary_isotropic",
+        )
+    },
 };
 
 #[derive(Clone, Copy, PartialEq)]
@@ -94,7 +113,7 @@ fn exact(ch: &Channel, flow: Flow, y: f64, t: f64) -> f64 {
     v
 }
 
-fn scene(ch: &Channel, flow: Flow, dx: f64, xi: Option<f64>) -> String {
+fn scene(ch: &Channel, flow: Flow, dx: f64, operator: &str) -> String {
     let Channel { l, nu, f, v0, c0 } = *ch;
     let layers = 3.0 * dx;
     let lx = 10.0 * dx;
@@ -102,9 +121,6 @@ fn scene(ch: &Channel, flow: Flow, dx: f64, xi: Option<f64>) -> String {
         Flow::Poiseuille => (format!("[{f}, 0.0]"), "[0.0, 0.0]".to_owned()),
         Flow::Couette => ("[0.0, 0.0]".to_owned(), format!("[{v0}, 0.0]")),
     };
-    let xi = xi
-        .map(|x| format!("viscous_factor = {x}"))
-        .unwrap_or_default();
     format!(
         r#"name = "channel"
 dimension = 2
@@ -116,7 +132,7 @@ periodic = [true, false]
 spacing = {dx}
 [physics]
 gravity = {gravity}
-{xi}
+viscous_operator = "{operator}"
 [time]
 end = 1.0
 [output]
@@ -155,12 +171,18 @@ fn run(flow: Flow, quick: bool) -> Vec<Row> {
     // The quick ladder's two coarse rungs (at 40 across the error has
     // levelled off at ~2e-3, the time step's share, measured).
     let ladder: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40, 80] };
-    ladder_of(&MORRIS, flow, name, ladder)
+    ladder_of(&MORRIS, flow, name, ladder, "cleary")
 }
 
-/// The channel `ch` at `ladder` particles across, rows named `name`.
-pub(crate) fn ladder_of(ch: &Channel, flow: Flow, name: &str, ladder: &[usize]) -> Vec<Row> {
-    let xi = None;
+/// The channel `ch` at `ladder` particles across with the viscous
+/// `operator` (the scene format's name), rows named `name`.
+pub(crate) fn ladder_of(
+    ch: &Channel,
+    flow: Flow,
+    name: &str,
+    ladder: &[usize],
+    operator: &str,
+) -> Vec<Row> {
     let Channel { l, nu, f, v0, .. } = *ch;
     let samples = [0.05, 0.1, 0.2, 0.5, 1.0].map(|s| s * l * l / nu);
     ladder
@@ -169,7 +191,7 @@ pub(crate) fn ladder_of(ch: &Channel, flow: Flow, name: &str, ladder: &[usize]) 
             let dx = l / n as f64;
             let started = Instant::now();
             let mut sim = match util::composition::<2>(
-                &util::plain_continuity(&scene(ch, flow, dx, xi)),
+                &util::plain_continuity(&scene(ch, flow, dx, operator)),
                 "channel.toml",
             ) {
                 Ok(s) => s,

@@ -81,6 +81,7 @@ fn run(quick: bool) -> Vec<Row> {
             super::channel::Flow::Poiseuille,
             CASE.name,
             if quick { &[10] } else { &[10, 20] },
+            "cleary",
         ),
     ));
     if quick {

@@ -45,6 +45,7 @@ pub fn all() -> Vec<Case> {
         still_bath::CASE,
         channel::POISEUILLE,
         channel::COUETTE,
+        channel::POISEUILLE_ISOTROPIC,
         taylor_green::CASE,
         taylor_green::CASE_CLEARY,
         dam_break::CASE,

@@ -33,6 +33,15 @@
 //! conserve angular momentum) put the disc's torque 40 % low and broke the
 //! torque balance by 64 %: it is not for bodies that turn.
 //!
+//! The isotropic Cleary operator (`viscous_operator = "cleary_isotropic"`,
+//! `sph_fluid::viscosity_isotropic`: a central pair weight that makes the
+//! fourth moment isotropic, xi = D + 2) removes that anisotropy and keeps
+//! angular momentum: at h = 1.3 dx the disc's torque came out 1.9 % low at
+//! R1 = 10 dx and 0.84 % at 20 dx, balance 0.42 % and 0.38 % (2026-12-24).
+//! Its R1 = 10 dx, h = 1.3 dx row is the quick ladder's second rung. With
+//! Wendland C2 at h = 2 dx it is 4.5 % low and fails the balance (7.4 %,
+//! against 23 % for Cleary's operator there).
+//!
 //! Rows: the disc's torque against the analytic value, within 5 % (the
 //! issue's criterion); and the balance of the disc's and the ring's torques,
 //! |T_disc + T_ring| / |T_disc|, within 1 % (in a steady flow the bath's
@@ -341,9 +350,12 @@ const METRIC_T3: &str = "|T - T_spheres| / |T_spheres| (sphere in a shell)";
 /// 8 pi mu R^3 Omega). The shell is a prescribed pellet, a closed mesh of
 /// two icospheres (the inner one wound inwards), written to a temporary
 /// OBJ file; the radii are the sampled volumes' radii. Rows at R1 = 6 dx,
-/// h = 2 dx and 1.3 dx, within 5 %. Measured: 5.5 % low at 2 dx, 5.7 %
-/// high at 1.3 dx (Cleary's anisotropy, as in 2D): both fail; 175,616 and
-/// 125,000 particles, 196 s and 143 s.
+/// h = 2 dx and 1.3 dx with Cleary's operator and at 1.3 dx with the
+/// isotropic one, within 5 %. Measured: 5.5 % low at 2 dx, 5.7 % high at
+/// 1.3 dx (Cleary's anisotropy, as in 2D): both fail; 175,616 and 110,592
+/// particles, 196 s and 143 s on an idle machine. The isotropic operator at
+/// 1.3 dx: 4.0 % low, passes (277 steps against 310: its xi = D + 2 allows
+/// a longer viscous step).
 fn run_3d(_quick: bool) -> Vec<Row> {
     [(2.0, "cleary"), (1.3, "cleary"), (1.3, "cleary_isotropic")]
         .iter()
