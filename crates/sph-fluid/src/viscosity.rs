@@ -85,6 +85,36 @@ pub(crate) fn pair_mu(
 
 crate::pair_term_force!(ClearyViscosityEq4);
 
+/// Adds eq 4's pair term to a's sum (without xi), times the pair weight
+/// `weight(b_solid)` (1 for eq 4 itself: the product is exact, so eq 4's
+/// bits do not change; `viscosity_isotropic`'s weight otherwise).
+#[inline(always)]
+pub(crate) fn add_pair<const D: usize>(
+    l: &mut ViscousLocal<D>,
+    pair: &Pair<D>,
+    mu_b: Real,
+    walls_no_slip: bool,
+    eta2: Real,
+    weight: impl FnOnce(bool) -> Real,
+) {
+    let nb = pair.state;
+    let b_solid = nb.kind.is_solid();
+    let Some((mu_a, mu_b)) = pair_mu(l.mu, mu_b, b_solid, walls_no_slip, l.rigid) else {
+        return;
+    };
+    let mu_sum = mu_a + mu_b;
+    if mu_sum <= 0.0 {
+        return;
+    }
+    let r = pair.r;
+    let v_ab = l.velocity - nb.velocity;
+    // mu_ab = 4 mu_a mu_b / (mu_a + mu_b), its division shared with the
+    // rest of the term's.
+    let f = weight(b_solid) * nb.mass * 4.0 * mu_a * mu_b * v_ab.dot(&r)
+        / (mu_sum * l.density * nb.density * (r.norm_squared() + eta2));
+    l.sum += r * (f * pair.grad_factor);
+}
+
 /// What a viscous term acts on: a body feels the bath's viscous reaction
 /// where its surface is no-slip.
 pub(crate) fn viscous_acts_on(walls_no_slip: bool) -> ActsOn {
@@ -178,23 +208,7 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
         pair: &Pair<D>,
         mu_b: &Real,
     ) {
-        let nb = pair.state;
-        let Some((mu_a, mu_b)) =
-            pair_mu(l.mu, *mu_b, nb.kind.is_solid(), self.walls_no_slip, l.rigid)
-        else {
-            return;
-        };
-        let mu_sum = mu_a + mu_b;
-        if mu_sum <= 0.0 {
-            return;
-        }
-        let r = pair.r;
-        let v_ab = l.velocity - nb.velocity;
-        // mu_ab = 4 mu_a mu_b / (mu_a + mu_b), its division shared with the
-        // rest of the term's.
-        let f = nb.mass * 4.0 * mu_a * mu_b * v_ab.dot(&r)
-            / (mu_sum * l.density * nb.density * (r.norm_squared() + s.eta2));
-        l.sum += r * (f * pair.grad_factor);
+        add_pair(l, pair, *mu_b, self.walls_no_slip, s.eta2, |_| 1.0);
     }
 
     #[inline(always)]

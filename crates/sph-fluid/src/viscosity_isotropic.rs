@@ -53,7 +53,7 @@
 //! the viscous anisotropy does not matter.
 
 use crate::pair_loop::{Pair, PairTerm, ParticleRates};
-use crate::viscosity::{ViscousLocal, ViscousSetup, pair_mu, viscous_acts_on};
+use crate::viscosity::{ViscousLocal, ViscousSetup, add_pair, viscous_acts_on};
 use crate::{ActsOn, ClearyViscosityEq4, ParticleKind, Real, StepContext, StiffUpdate, Vector};
 use rayon::prelude::*;
 
@@ -506,21 +506,15 @@ impl<const D: usize> PairTerm<D> for IsotropicClearyViscosity {
         pair: &Pair<D>,
         (mu_b, k_b): &Self::Neighbour,
     ) {
-        let nb = pair.state;
-        let b_solid = nb.kind.is_solid();
-        let Some((mu_a, mu_b)) = pair_mu(l.mu, *mu_b, b_solid, self.walls_no_slip, l.rigid) else {
-            return;
-        };
-        let mu_sum = mu_a + mu_b;
-        if mu_sum <= 0.0 {
-            return;
-        }
-        let r = pair.r;
-        let w = weight(k_a, k_b, l.rigid, b_solid, &r);
-        let v_ab = l.velocity - nb.velocity;
-        let f = w * nb.mass * 4.0 * mu_a * mu_b * v_ab.dot(&r)
-            / (mu_sum * l.density * nb.density * (r.norm_squared() + s.viscous.eta2));
-        l.sum += r * (f * pair.grad_factor);
+        let (rigid, r) = (l.rigid, pair.r);
+        add_pair(
+            l,
+            pair,
+            *mu_b,
+            self.walls_no_slip,
+            s.viscous.eta2,
+            |b_solid| weight(k_a, k_b, rigid, b_solid, &r),
+        );
     }
 
     #[inline(always)]
