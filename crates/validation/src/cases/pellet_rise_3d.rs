@@ -88,25 +88,26 @@ struct Riser {
     operator: &'static str,
 }
 
+/// The paper's light pellet at D/dx = `per_d` with `operator`.
+const fn light(what: &'static str, per_d: f64, operator: &'static str) -> Riser {
+    Riser {
+        what,
+        d: 0.025,
+        rho_f: 5860.0,
+        rho_p: 1860.0,
+        mu: 0.5,
+        per_d,
+        operator,
+    }
+}
+
 const RISERS: [Riser; 5] = [
-    Riser {
-        what: "the paper's light pellet",
-        d: 0.025,
-        rho_f: 5860.0,
-        rho_p: 1860.0,
-        mu: 0.5,
-        per_d: 8.0,
-        operator: "cleary",
-    },
-    Riser {
-        what: "the paper's light pellet at the 3D scenes' resolution",
-        d: 0.025,
-        rho_f: 5860.0,
-        rho_p: 1860.0,
-        mu: 0.5,
-        per_d: 5.0,
-        operator: "cleary",
-    },
+    light("the paper's light pellet", 8.0, "cleary"),
+    light(
+        "the paper's light pellet at the 3D scenes' resolution",
+        5.0,
+        "cleary",
+    ),
     Riser {
         what: "the reference sheet's near-neutral pellet",
         d: 0.015,
@@ -116,24 +117,13 @@ const RISERS: [Riser; 5] = [
         per_d: 8.0,
         operator: "cleary",
     },
-    Riser {
-        what: "the paper's light pellet",
-        d: 0.025,
-        rho_f: 5860.0,
-        rho_p: 1860.0,
-        mu: 0.5,
-        per_d: 8.0,
-        operator: "cleary_isotropic",
-    },
-    Riser {
-        what: "the paper's light pellet at the 3D scenes' resolution",
-        d: 0.025,
-        rho_f: 5860.0,
-        rho_p: 1860.0,
-        mu: 0.5,
-        per_d: 5.0,
-        operator: "cleary_isotropic",
-    },
+    // The isotropic viscous operator (its torque rows: pellet_torque_2d/3d).
+    light("the paper's light pellet", 8.0, "cleary_isotropic"),
+    light(
+        "the paper's light pellet at the 3D scenes' resolution",
+        5.0,
+        "cleary_isotropic",
+    ),
 ];
 
 fn run(_quick: bool) -> Vec<Row> {
