@@ -21,14 +21,17 @@
 //! a's own. The matrix of the linear system for K has eighth moments for
 //! entries: in 2D they are a's own too (9 sums a pair); in 3D (120 entries,
 //! 45 distinct sums a pair) it is the initial lattice's, scaled by the
-//! ratio of a's radial moment sum_b V_b g r^4 to the lattice's, which
-//! changes K only at second order in the disorder (lattice study, 2D, +-0.1
-//! dx jitter: means 1.05 / 1.03 at 0 / 45 degrees with the lattice's
-//! matrix, 1.08 / 1.04 with a's own, 1.09 / 1.36 for eq 4; in the circular
-//! Couette case the torque balance came out 0.96 % with the lattice's matrix
-//! at R1 = 20 dx against 0.38 % with a's own, so 2D keeps its own). On the
-//! lattice K_b = K_a and the operator answers a quadratic field exactly at
-//! every angle. The weight is
+//! ratio of a's radial moment sum_b V_b g r^4 to the lattice's. That
+//! matrix is exact on the lattice only: under disorder the error it leaves
+//! in K is first order in the disorder times K (lattice study, 2D, +-0.1 dx
+//! jitter: means 1.05 / 1.03 at 0 / 45 degrees with the lattice's matrix,
+//! 1.08 / 1.04 with a's own, 1.09 / 1.36 for eq 4; in the circular Couette
+//! case the torque balance came out 0.96 % with the lattice's matrix at
+//! R1 = 20 dx against 0.38 % with a's own, so 2D keeps its own). On the
+//! lattice K_b = K_a and the operator answers any quadratic field exactly
+//! (tested at 4 angles in 2D, along an axis and two diagonals in 3D; the
+//! fourth moment is then the isotropic tensor, so every angle follows).
+//! The weight is
 //! symmetric in a and b and even in e, so the pair force stays central and
 //! antisymmetric: momentum and angular momentum are conserved pairwise, as
 //! with eq 4 (Morris's isotropic operator breaks the latter).
@@ -44,10 +47,20 @@
 //! same from either side of the pair. (iv) A singular moment system (a
 //! particle with too few neighbours) leaves K = 0.
 //!
-//! Cost: one more walk of the neighbour list per rate evaluation (14 sums a
-//! pair in 2D, 15 in 3D), a 5x5 Cholesky solve per fluid particle in 2D and
-//! two 15x15 triangular solves with the lattice matrix's factor (computed
-//! once per run) in 3D.
+//! Cost: one more walk of the neighbour list per rate evaluation (16 sums a
+//! pair in 2D: 5 fourth and 9 eighth moments, the radial moment and the
+//! completeness; 17 in 3D), a 5x5 Cholesky solve per fluid particle in 2D
+//! and two 15x15 triangular solves with the lattice matrix's factor
+//! (computed once per run) in 3D. With viscous heating on, the dissipation
+//! (heat/conduction.rs) computes the weights again: a second walk.
+//!
+//! Step limit: eq 4's at xi = D + 2, i.e. nu itself, where the calibrated
+//! eq 4 uses 1.155 nu (2D, h = 1.3 dx). On the lattice the operator's
+//! fastest mode, the checkerboard, decays at 5.88 nu / dx^2 against 7.77
+//! for the calibrated eq 4 (`scripts/lattice_viscosity.py`), so the shorter
+//! margin is covered there; under disorder the clamp bounds a pair's weight
+//! by 2.5, and no run so far has gone unstable (the 2D dam break ran to
+//! T* = 3 with the front within 0.004 of eq 4's).
 //! Stiff particles keep eq 4's unweighted point-implicit update
 //! (`ClearyViscosityEq4::implicit_update`): they are nearly rigid, where
 //! the viscous anisotropy does not matter.
@@ -419,7 +432,8 @@ fn weight<const D: usize>(
 /// Eq 4's term with the pair weight of the module comment, xi = D + 2.
 #[derive(Clone, Debug)]
 pub struct IsotropicClearyViscosity {
-    /// xi, dimensionless (D + 2 makes the weighted operator exact).
+    /// xi, dimensionless (at D + 2 the weighted operator is exact for
+    /// quadratic fields on the lattice).
     pub factor: Real,
     /// Include wall particles (no-slip walls); false gives free-slip walls.
     pub walls_no_slip: bool,

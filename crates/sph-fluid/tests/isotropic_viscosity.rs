@@ -350,14 +350,17 @@ proptest! {
         prop_assert!(torque.abs() < 1e-12 * scale, "{torque} of {scale}");
     }
 
-    /// Every pair weight stays in its clamp and is the same from either
-    /// side of the pair (3D, with walls and a body).
+    /// Every pair weight is finite (the clamp's range guards NaN, which it
+    /// would pass through) and the same from either side of the pair (3D,
+    /// with walls and a body), and the disorder makes some weights other
+    /// than 1.
     #[test]
-    fn weights_stay_in_their_clamp(seed in 0u64..1000, jitter in 0.0..0.35) {
+    fn weights_are_finite_and_the_same_from_either_side(seed in 0u64..1000, jitter in 0.0..0.35) {
         let (fluid, _) = disordered::<3>(seed, jitter);
         let ctx = fluid.context();
         let k = isotropic_weights(&ctx, true, &LatticeSystem::of(&fluid.config).unwrap());
         let p = &fluid.particles;
+        let mut weighted = 0;
         for a in 0..p.len() {
             let pairs = ctx.neighbours.of(a);
             for j in 0..pairs.len() {
@@ -365,9 +368,13 @@ proptest! {
                 let r = ctx.r_ab(a, b);
                 let w = pair_weight(&k, a, b, p.kind[a].is_solid(), p.kind[b].is_solid(), &r);
                 prop_assert!((W_MIN..=W_MAX).contains(&w), "{w}");
+                if (w - 1.0).abs() > 1e-3 {
+                    weighted += 1;
+                }
                 let w_ba = pair_weight(&k, b, a, p.kind[b].is_solid(), p.kind[a].is_solid(), &(-r));
                 prop_assert_eq!(w, w_ba);
             }
         }
+        prop_assert!(weighted > 0, "no pair was weighted");
     }
 }
