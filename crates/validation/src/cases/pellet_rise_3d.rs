@@ -18,7 +18,11 @@
 //! near-neutral example of the project's reference sheet, a 15 mm pellet of
 //! 2000 kg/m^3 in slag (2800, mu 0.3 Pa s), 0.148 m/s unbounded at Re 20.8,
 //! at D/dx = 8. (In 2D at h = 1.3 dx, before the hydrostatic split, that
-//! pellet rose ~10x too slowly: the bath locked onto its staircase.)
+//! pellet rose ~10x too slowly: the bath locked onto its staircase.) These
+//! run Cleary's operator, the scenes'; two more run the paper's pellet at
+//! D/dx = 8 and 5 with the isotropic one (`cleary_isotropic`). Measured
+//! 2026-12-24: Cleary 12.2 % and 16.2 % slow (the second fails), the
+//! near-neutral pellet 36.8 % slow (fails); isotropic 8.8 % and 14.7 %.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
