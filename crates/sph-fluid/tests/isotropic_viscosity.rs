@@ -7,7 +7,7 @@ use sph_fluid::viscosity_isotropic::{
     CUT, LatticeSystem, W_MAX, W_MIN, isotropic_weights, pair_weight,
 };
 use sph_fluid::*;
-use sph_kernels::{CubicSpline, Domain, KernelKind, WendlandC2};
+use sph_kernels::{Domain, KernelKind};
 
 const RHO: Real = 1000.0;
 const MU: Real = 2.0;
@@ -123,7 +123,7 @@ fn viscous_accelerations<const D: usize>(fluid: &FluidSystem<D>) -> Vec<Vector<D
 /// The operator's answer at the centre of a lattice to the shear
 /// u = n_par (n_perp . x)^2 (divergence-free, nu lap u = 2 nu n_par), over
 /// the exact value: (along n_par, across).
-fn shear_ratio<const D: usize, K: sph_kernels::KernelShape>(
+fn shear_ratio<const D: usize>(
     h_over_dx: Real,
     kernel: KernelKind,
     operator: ViscousOperator,
@@ -131,7 +131,9 @@ fn shear_ratio<const D: usize, K: sph_kernels::KernelShape>(
     n_perp: Vector<D>,
 ) -> (Real, Real) {
     let factor = match operator {
-        ViscousOperator::Cleary => sph_fluid::viscosity::lattice_viscous_factor::<K, D>(h_over_dx),
+        ViscousOperator::Cleary => sph_kernels::with_kernel!(kernel, K => {
+            sph_fluid::viscosity::lattice_viscous_factor::<K, D>(h_over_dx)
+        }),
         _ => (D + 2) as Real,
     };
     // The centre's neighbours' neighbours must have full supports too.
@@ -162,35 +164,14 @@ fn a_quadratic_shear_is_exact_at_every_angle_on_a_square_lattice() {
             let t = Real::to_radians(degrees);
             let n_par = Vector::<2>::new(t.cos(), t.sin());
             let n_perp = Vector::<2>::new(-t.sin(), t.cos());
-            let (along, across) = match kernel {
-                KernelKind::WendlandC2 => shear_ratio::<2, WendlandC2>(
-                    h,
-                    kernel,
-                    ViscousOperator::ClearyIsotropic,
-                    n_par,
-                    n_perp,
-                ),
-                _ => shear_ratio::<2, CubicSpline>(
-                    h,
-                    kernel,
-                    ViscousOperator::ClearyIsotropic,
-                    n_par,
-                    n_perp,
-                ),
-            };
+            let (along, across) =
+                shear_ratio(h, kernel, ViscousOperator::ClearyIsotropic, n_par, n_perp);
             assert!(
                 (along - 1.0).abs() < 1e-9 && across.abs() < 1e-9,
                 "h = {h} dx, {kernel:?}, {degrees} degrees: {along} ({across})"
             );
             if degrees == 45.0 && kernel == KernelKind::CubicSpline {
-                cleary_45 = shear_ratio::<2, CubicSpline>(
-                    h,
-                    kernel,
-                    ViscousOperator::Cleary,
-                    n_par,
-                    n_perp,
-                )
-                .0;
+                cleary_45 = shear_ratio(h, kernel, ViscousOperator::Cleary, n_par, n_perp).0;
             }
         }
         // The calibrated operator this one replaces is 32 % (h = 1.3 dx)
@@ -225,19 +206,13 @@ fn a_quadratic_shear_is_exact_along_axes_and_diagonals_of_a_cubic_lattice() {
     ];
     for (n_par, n_perp, cleary_expected) in cases {
         let kernel = KernelKind::CubicSpline;
-        let (along, across) = shear_ratio::<3, CubicSpline>(
-            1.3,
-            kernel,
-            ViscousOperator::ClearyIsotropic,
-            n_par,
-            n_perp,
-        );
+        let (along, across) =
+            shear_ratio(1.3, kernel, ViscousOperator::ClearyIsotropic, n_par, n_perp);
         assert!(
             (along - 1.0).abs() < 1e-9 && across.abs() < 1e-9,
             "{n_par:?}: {along} ({across})"
         );
-        let cleary =
-            shear_ratio::<3, CubicSpline>(1.3, kernel, ViscousOperator::Cleary, n_par, n_perp).0;
+        let cleary = shear_ratio(1.3, kernel, ViscousOperator::Cleary, n_par, n_perp).0;
         assert!(
             (cleary - cleary_expected).abs() < 0.002,
             "{n_par:?}: {cleary}"
