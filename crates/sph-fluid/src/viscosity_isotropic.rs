@@ -27,7 +27,15 @@
 //! jitter: means 1.05 / 1.03 at 0 / 45 degrees with the lattice's matrix,
 //! 1.08 / 1.04 with a's own, 1.09 / 1.36 for eq 4; in the circular Couette
 //! case the torque balance came out 0.96 % with the lattice's matrix at
-//! R1 = 20 dx against 0.38 % with a's own, so 2D keeps its own). On the
+//! R1 = 20 dx against 0.38 % with a's own, so 2D keeps its own). Measured
+//! in this code on jittered lattices (h = 1.3 dx, +-0.1 dx per axis, the
+//! mean over the interior of a quadratic shear's answer; test
+//! `under_disorder_the_mean_shear_answer_keeps_most_of_the_correction`):
+//! 2D with a's own matrix is unbiased (1.001 axis, 1.002 diagonal; eq 4
+//! 1.012 / 1.305); 3D with the lattice's is ~3 % low in every direction
+//! (0.97; 0.7 % at +-0.05 dx, 9 % at +-0.2 dx; eq 4 1.01 / 1.25 / 1.17 on
+//! axis, face and body diagonals): too little viscosity where the bath is
+//! disordered, a bias a's own 3D matrix would remove at its cost. On the
 //! lattice K_b = K_a and the operator answers any quadratic field exactly
 //! (tested at 4 angles in 2D, along an axis and two diagonals in 3D; the
 //! fourth moment is then the isotropic tensor, so every angle follows).

@@ -4,7 +4,7 @@
 
 use proptest::prelude::*;
 use sph_fluid::viscosity_isotropic::{
-    CUT, LatticeSystem, W_MAX, W_MIN, isotropic_weights, pair_weight,
+    CUT, FULL, LatticeSystem, W_MAX, W_MIN, isotropic_weights, pair_weight,
 };
 use sph_fluid::*;
 use sph_kernels::{Domain, KernelKind};
@@ -245,6 +245,89 @@ fn the_weights_fade_where_the_support_is_cut() {
     assert_eq!(k[edge], [0.0; 15], "a free surface");
 }
 
+/// The centre's K when every particle's volume is scaled by `s` (density
+/// RHO / s), and the centre's completeness -1/D sum V F r^2, computed here
+/// from the neighbour list.
+fn centre_weights_at_volume_scale<const D: usize>(
+    fluid: &mut FluidSystem<D>,
+    centre: usize,
+    s: Real,
+) -> ([Real; 15], Real) {
+    fluid
+        .particles
+        .density
+        .iter_mut()
+        .for_each(|rho| *rho = RHO / s);
+    let ctx = fluid.context();
+    let k = isotropic_weights(&ctx, true, &LatticeSystem::of(&fluid.config).unwrap());
+    let pairs = ctx.neighbours.of(centre);
+    let mut completeness = 0.0;
+    for j in 0..pairs.len() {
+        let b = pairs.index[j] as usize;
+        let volume = ctx.particles.mass[b] / ctx.particles.density[b];
+        completeness -= volume * pairs.grad_factor[j] * ctx.r_ab(centre, b).norm_squared();
+    }
+    (k[centre], completeness / D as Real)
+}
+
+/// Between `CUT` and `FULL` the weights fade linearly in the completeness.
+/// Scaling every volume by s scales the moments, the matrix and the
+/// completeness by s, so the unfaded K is A - B / s (in 2D M K = s m - t,
+/// in 3D the lattice matrix's solve times the radial ratio, the same form):
+/// two scales with full weight give A and B, and every faded scale must be
+/// fade(completeness) (A - B / s). A step, a ramp in another variable or
+/// one of another shape would miss by the fade's error.
+fn fade_is_linear_in_the_completeness<const D: usize>(half: i32) {
+    let mut fluid = block::<D>(
+        half,
+        1.3,
+        KernelKind::CubicSpline,
+        ViscousOperator::ClearyIsotropic,
+        (D + 2) as Real,
+        (0.0, 0),
+        |_| Vector::<D>::zeros(),
+    );
+    let centre = fluid
+        .particles
+        .position
+        .iter()
+        .position(|x| x.norm() < 1e-9)
+        .unwrap();
+    let (_, c1) = centre_weights_at_volume_scale(&mut fluid, centre, 1.0);
+    // Two scales above FULL: K = A - B / s there.
+    let (s1, s2) = (1.0 / c1, 0.97 / c1);
+    let (k1, _) = centre_weights_at_volume_scale(&mut fluid, centre, s1);
+    let (k2, _) = centre_weights_at_volume_scale(&mut fluid, centre, s2);
+    let mut b = [0.0; 15];
+    let mut a = [0.0; 15];
+    for i in 0..15 {
+        b[i] = (k1[i] - k2[i]) / (1.0 / s2 - 1.0 / s1);
+        a[i] = k1[i] + b[i] / s1;
+    }
+    let size = k1.iter().map(|x| x.abs()).fold(0.0, Real::max);
+    assert!(size > 1e-3, "{D}D: the lattice's K is not small: {k1:?}");
+    for target in [0.99, 0.94, 0.92, 0.90, 0.87, 0.86, 0.84, 0.80] {
+        let s = target / c1;
+        let (k, completeness) = centre_weights_at_volume_scale(&mut fluid, centre, s);
+        assert!((completeness - target).abs() < 1e-12, "{completeness}");
+        let fade = ((completeness - CUT) / (FULL - CUT)).clamp(0.0, 1.0);
+        for i in 0..15 {
+            let expected = fade * (a[i] - b[i] / s);
+            assert!(
+                (k[i] - expected).abs() <= 1e-9 * size,
+                "{D}D, completeness {target}: K[{i}] = {} against {expected}",
+                k[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_fade_is_linear_in_the_completeness_between_cut_and_full() {
+    fade_is_linear_in_the_completeness::<2>(8);
+    fade_is_linear_in_the_completeness::<3>(4);
+}
+
 /// The viscous forces of a jittered cloud with walls and a body in it.
 fn disordered<const D: usize>(seed: u64, jitter: Real) -> (FluidSystem<D>, Vec<Vector<D>>) {
     let mut fluid = block::<D>(
@@ -351,5 +434,114 @@ proptest! {
             }
         }
         prop_assert!(weighted > 0, "no pair was weighted");
+    }
+}
+
+/// The operator's answer to the shear of `shear_ratio` at the interior
+/// particles of jittered lattices (one per seed), over the exact value
+/// (along n_par): their mean and standard deviation.
+fn jittered_shear_ratio<const D: usize>(
+    operator: ViscousOperator,
+    n_par: Vector<D>,
+    n_perp: Vector<D>,
+    jitter: Real,
+    seeds: std::ops::Range<u64>,
+) -> (Real, Real) {
+    let h = 1.3;
+    let factor = match operator {
+        ViscousOperator::Cleary => {
+            sph_fluid::viscosity::lattice_viscous_factor::<sph_kernels::CubicSpline, D>(h)
+        }
+        _ => (D + 2) as Real,
+    };
+    // Interior: the particle's neighbours' neighbours have full supports.
+    let half = (4.0 * h).ceil() as i32 + 2;
+    let inner = half as Real - 4.0 * h - 0.5;
+    let exact = 2.0 * MU / RHO;
+    let mut ratios = Vec::new();
+    for seed in seeds {
+        let fluid = block::<D>(
+            half,
+            h,
+            KernelKind::CubicSpline,
+            operator,
+            factor,
+            (jitter, seed),
+            |x| n_par * n_perp.dot(x).powi(2),
+        );
+        let acc = viscous_accelerations(&fluid);
+        for (x, a) in fluid.particles.position.iter().zip(&acc) {
+            if x.amax() < inner {
+                ratios.push(a.dot(&n_par) / exact);
+            }
+        }
+    }
+    let n = ratios.len() as Real;
+    let mean = ratios.iter().sum::<Real>() / n;
+    let var = ratios.iter().map(|r| (r - mean).powi(2)).sum::<Real>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+/// Under disorder (each particle moved by up to +-0.1 dx per axis), the
+/// mean answer over many particles to a quadratic shear. 2D, with each
+/// particle's own eighth moments: unbiased (measured 1.001 along an axis,
+/// 1.002 on the diagonal, over 16 clouds; eq 4 1.012 / 1.305). 3D, with the
+/// lattice's matrix scaled by the radial moment: low by ~3 % in every
+/// direction (0.972 axis, 0.969 face and body diagonals, over 4 clouds;
+/// 0.7 % at +-0.05 dx, 9 % at +-0.2: second order in the disorder), against
+/// eq 4's 1.009 / 1.250 / 1.172. The tolerances: in 2D three standard
+/// errors of the mean (sd ~0.21 over ~400 particles: 3 %); in 3D a fifth of
+/// eq 4's lattice error on the face diagonal (5 %), the bar the operator is
+/// there to clear. The per-particle scatter (sd 0.16-0.22) is disorder's
+/// own and about eq 4's.
+#[test]
+fn under_disorder_the_mean_shear_answer_keeps_most_of_the_correction() {
+    let s2 = Real::sqrt(0.5);
+    let s3 = Real::sqrt(1.0 / 3.0);
+    let jitter = 0.1;
+    for (n_par, n_perp, cleary_min) in [
+        (Vector::<2>::new(1.0, 0.0), Vector::<2>::new(0.0, 1.0), 0.98),
+        (Vector::<2>::new(s2, s2), Vector::<2>::new(-s2, s2), 1.25),
+    ] {
+        let (iso, _) = jittered_shear_ratio::<2>(
+            ViscousOperator::ClearyIsotropic,
+            n_par,
+            n_perp,
+            jitter,
+            0..16,
+        );
+        assert!((iso - 1.0).abs() < 0.03, "2D {n_par:?}: {iso}");
+        let (cleary, _) =
+            jittered_shear_ratio::<2>(ViscousOperator::Cleary, n_par, n_perp, jitter, 0..16);
+        assert!(cleary > cleary_min, "2D {n_par:?}: eq 4 {cleary}");
+    }
+    for (n_par, n_perp, cleary_min) in [
+        (
+            Vector::<3>::new(1.0, 0.0, 0.0),
+            Vector::<3>::new(0.0, 1.0, 0.0),
+            0.98,
+        ),
+        (
+            Vector::<3>::new(s2, s2, 0.0),
+            Vector::<3>::new(-s2, s2, 0.0),
+            1.2,
+        ),
+        (
+            Vector::<3>::new(s3, s3, s3),
+            Vector::<3>::new(s2, -s2, 0.0),
+            1.12,
+        ),
+    ] {
+        let (iso, _) = jittered_shear_ratio::<3>(
+            ViscousOperator::ClearyIsotropic,
+            n_par,
+            n_perp,
+            jitter,
+            0..4,
+        );
+        assert!((iso - 1.0).abs() < 0.05, "3D {n_par:?}: {iso}");
+        let (cleary, _) =
+            jittered_shear_ratio::<3>(ViscousOperator::Cleary, n_par, n_perp, jitter, 0..4);
+        assert!(cleary > cleary_min, "3D {n_par:?}: eq 4 {cleary}");
     }
 }
