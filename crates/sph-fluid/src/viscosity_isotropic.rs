@@ -35,7 +35,9 @@
 //! 1.012 / 1.305); 3D with the lattice's is ~3 % low in every direction
 //! (0.97; 0.7 % at +-0.05 dx, 9 % at +-0.2 dx; eq 4 1.01 / 1.25 / 1.17 on
 //! axis, face and body diagonals): too little viscosity where the bath is
-//! disordered, a bias a's own 3D matrix would remove at its cost. On the
+//! disordered. a's own 3D matrix removes it (1.000 / 1.005 / 1.004 in the
+//! same test, a temporary build), at the cost of its 45 sums a pair. These
+//! means, over ~400-500 particles, supersede the lattice study's above. On the
 //! lattice K_b = K_a and the operator answers any quadratic field exactly
 //! (tested at 4 angles in 2D, along an axis and two diagonals in 3D; the
 //! fourth moment is then the isotropic tensor, so every angle follows).
