@@ -161,13 +161,21 @@ const METRIC_C: &str = "|X(dx) - X(dx/2)| / X(dx/2), reacted fraction";
 /// coarse rung's own difference within 10 %.
 const TOLERANCE_C: f64 = 0.10;
 const RATIO_C: f64 = 0.6;
+const METRIC_SINK: &str =
+    "|E(t) - E(0) + dH_r n_reacted| / Q, heat sink (Q: heat conducted into the pellet)";
+/// Round-off: ~1000 steps, each moving the conducted heat's share through
+/// sums good to ~1e-16 of it (1e-13), with a margin for the longer steps
+/// of finer rungs. A sink off by a part in 1e6 would miss by ~1e-9.
+const TOLERANCE_SINK: f64 = 1e-11;
 
 /// A cold pellet (the paper's: D 20 mm, 1860 kg/m^3, k 19, c_p 1434, at
 /// 300 K) in a hot bath (5860, k 53, c_p 241, at 1773 K), the flow off so
 /// only conduction and the reaction act: the carbothermic rate with its
 /// heat sink. The rate takes the interface temperature between each pellet
 /// particle and its bath neighbours; the reacted fraction at 2 s at R/dx =
-/// 5, 10, 20 must converge.
+/// 5, 10, 20 must converge. The box is insulated, so each rung also closes
+/// the heat sink's ledger: the heat held falls by the reaction's enthalpy
+/// times the moles reacted, to round-off.
 fn run_convergence(quick: bool) -> Vec<Row> {
     let name = CASE_CONVERGENCE.name;
     let radius = 0.01;
@@ -179,6 +187,7 @@ fn run_convergence(quick: bool) -> Vec<Row> {
     let t_end = 2.0;
     let started = Instant::now();
     let mut got = Vec::new();
+    let mut sinks = Vec::new();
     for &n in per_radius {
         let dx = radius / n;
         let box_side = 5.0 * radius;
@@ -224,13 +233,49 @@ preset = "carbothermic"
             Ok(s) => s,
             Err(e) => return vec![failed(name, dx, METRIC_C, TOLERANCE_C, e)],
         };
+        let (e0, pellet0) = heat_held(&sim);
         if let Err(e) = util::run_until(&mut sim, t_end, |_| {}) {
             return vec![failed(name, dx, METRIC_C, TOLERANCE_C, e)];
         }
-        let x = sim
+        let Some(reaction) = sim
             .get::<rigid_pellets::PelletPhase<2>>()
             .and_then(|p| p.reaction.as_ref())
-            .map_or(f64::NAN, |r| r.reacted_fraction(0));
+        else {
+            return vec![failed(
+                name,
+                dx,
+                METRIC_C,
+                TOLERANCE_C,
+                "no reaction".into(),
+            )];
+        };
+        let x = reaction.reacted_fraction(0);
+        // The heat sink's ledger: the box is insulated (no walls) and
+        // conduction conserves sum rho_th V H pairwise, so the heat held
+        // falls by exactly the reaction's enthalpy times the moles reacted.
+        let reacted = reaction.initial[0] - reaction.inventory[0].iter().sum::<f64>();
+        let sink = reaction.reaction.enthalpy * reacted;
+        let (e1, pellet1) = heat_held(&sim);
+        // Round-off scales with the heat the sums move, which conduction
+        // into the pellet dominates: the pellet's gain plus what it sank.
+        let conducted = pellet1 - pellet0 + sink;
+        sinks.push(row(
+            name,
+            dx,
+            sim.fluid.particles.len(),
+            sim.fluid.step,
+            0.0,
+            METRIC_SINK,
+            ((e1 - e0) + sink).abs() / conducted,
+            TOLERANCE_SINK,
+            format!(
+                "R/dx {n:.0}: heat held {e0:.6e} -> {e1:.6e} J/m, enthalpy x moles reacted \
+                 {:.0} J/mol x {reacted:.5e} mol/m = {sink:.6e} J/m (off by {:.1e} of it); \
+                 conducted into the pellet {conducted:.4e} J/m",
+                reaction.reaction.enthalpy,
+                ((e1 - e0) + sink).abs() / sink
+            ),
+        ));
         got.push((dx, x, sim.fluid.particles.len(), sim.fluid.step));
     }
     let wall = started.elapsed().as_secs_f64();
@@ -270,5 +315,24 @@ preset = "carbothermic"
             ),
         ));
     }
+    rows.extend(sinks);
     rows
+}
+
+/// Heat held by every particle and by the pellet's, sum rho_th V H, J (per
+/// metre in 2D): the ledger conduction conserves
+/// (`sph_fluid::heat::conduction::thermal_mass`).
+fn heat_held(sim: &pyro_driver::Scheme<2>) -> (f64, f64) {
+    let p = &sim.fluid.particles;
+    let Some(h) = p.scalar(sph_fluid::fields::ENTHALPY) else {
+        return (f64::NAN, f64::NAN);
+    };
+    let (materials, dx) = (&sim.fluid.config.materials, sim.fluid.config.spacing);
+    let held = |a: usize| sph_fluid::heat::conduction::thermal_mass(p, materials, dx, a) * h[a];
+    let all = (0..p.len()).filter(|&a| h[a].is_finite()).map(held).sum();
+    let pellet = (0..p.len())
+        .filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Rigid)
+        .map(held)
+        .sum();
+    (all, pellet)
 }
