@@ -391,11 +391,43 @@ fn step_warnings<const D: usize>(
     if !*guard_warned && scheme.fluid.wall_guard_moves() > 0 {
         *guard_warned = true;
         new.push(format!(
-            "at t = {:.4} s (step {}) the wall guard put a fluid particle back out of a solid wall: the flow there is under-resolved (diagnostics column `wall_guard_moves` counts them)",
-            scheme.fluid.time, scheme.fluid.step
+            "at t = {:.4} s (step {}) the wall guard put a fluid particle back out of a solid wall: the flow there is under-resolved (diagnostics column `wall_guard_moves` counts them){}",
+            scheme.fluid.time,
+            scheme.fluid.step,
+            split_hint(scheme)
         ));
     }
     new
+}
+
+/// In a gassy bath, the hydrostatic split is a likely cause of a floor
+/// that yields: where a column's mean gas fraction exceeds 1 - fraction,
+/// p - p_ref is negative and the wall rows pull (docs/scenes.md).
+fn split_hint<const D: usize>(scheme: &Scheme<D>) -> String {
+    let (Some(split), Some(eps)) = (
+        scheme.fluid.config.hydrostatic_split,
+        scheme
+            .fluid
+            .particles
+            .scalar(sph_fluid::fields::GAS_FRACTION),
+    ) else {
+        return String::new();
+    };
+    let p = &scheme.fluid.particles;
+    let (mut gas, mut volume) = (0.0, 0.0);
+    for (a, &e) in eps.iter().enumerate() {
+        if p.kind[a] == sph_fluid::ParticleKind::Fluid && e.is_finite() {
+            let v = p.mass[a] / p.density[a];
+            gas += e * v;
+            volume += v;
+        }
+    }
+    let mean = if volume > 0.0 { gas / volume } else { 0.0 };
+    format!(
+        "; the bath holds gas (mean fraction {mean:.3} now): with `physics.hydrostatic_split.fraction` = {} the floor pushes only under columns whose mean gas fraction stays below {:.2}, so lower the fraction below 1 - the gassiest column's (docs/scenes.md)",
+        split.fraction,
+        1.0 - split.fraction
+    )
 }
 
 fn run_dim<const D: usize>(
