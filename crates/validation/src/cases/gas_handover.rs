@@ -87,7 +87,8 @@ const END_FULL: Real = 8.0;
 /// p - p_ref went negative in the lower bath once the bubbles' volume came
 /// in, and the floor's wall rows pulled (its put-backs to 3 s: 37,397 at
 /// 0.9, 10,041 at 0.5, 5,765 with the split off; 902 with one-way
-/// bubbles at 0.9). So this bath runs at 1 - 0.5.
+/// bubbles at 0.9). So this bath runs at 1 - 0.5. (At dx 4 mm, the floor
+/// case's bath, the split made no difference: another cause, open.)
 const SPLIT: Real = 0.5;
 
 fn scene(end: Real) -> String {
