@@ -120,6 +120,16 @@ fn viscous_accelerations<const D: usize>(fluid: &FluidSystem<D>) -> Vec<Vector<D
     acc
 }
 
+/// The particle at the origin.
+fn centre_of<const D: usize>(fluid: &FluidSystem<D>) -> usize {
+    fluid
+        .particles
+        .position
+        .iter()
+        .position(|x| x.norm() < 1e-9)
+        .unwrap()
+}
+
 /// The operator's answer at the centre of a lattice to the shear
 /// u = n_par (n_perp . x)^2 (divergence-free, nu lap u = 2 nu n_par), over
 /// the exact value: (along n_par, across).
@@ -141,12 +151,7 @@ fn shear_ratio<const D: usize>(
     let fluid = block::<D>(half, h_over_dx, kernel, operator, factor, (0.0, 0), |x| {
         n_par * n_perp.dot(x).powi(2)
     });
-    let centre = fluid
-        .particles
-        .position
-        .iter()
-        .position(|x| x.norm() < 1e-9)
-        .unwrap();
+    let centre = centre_of(&fluid);
     let a = viscous_accelerations(&fluid)[centre];
     let exact = 2.0 * MU / RHO;
     (a.dot(&n_par) / exact, a.dot(&n_perp) / exact)
@@ -183,27 +188,30 @@ fn a_quadratic_shear_is_exact_at_every_angle_on_a_square_lattice() {
     }
 }
 
-#[test]
-fn a_quadratic_shear_is_exact_along_axes_and_diagonals_of_a_cubic_lattice() {
+/// Shear directions on a cubic lattice, (n_par, n_perp): along an axis,
+/// a face diagonal and a body diagonal.
+fn cubic_directions() -> [(Vector<3>, Vector<3>); 3] {
     let s2 = Real::sqrt(0.5);
     let s3 = Real::sqrt(1.0 / 3.0);
-    let cases = [
+    [
         (
             Vector::<3>::new(1.0, 0.0, 0.0),
             Vector::<3>::new(0.0, 1.0, 0.0),
-            1.0,
         ),
         (
             Vector::<3>::new(s2, s2, 0.0),
             Vector::<3>::new(-s2, s2, 0.0),
-            1.255,
         ),
-        (
-            Vector::<3>::new(s3, s3, s3),
-            Vector::<3>::new(s2, -s2, 0.0),
-            1.170,
-        ),
-    ];
+        (Vector::<3>::new(s3, s3, s3), Vector::<3>::new(s2, -s2, 0.0)),
+    ]
+}
+
+#[test]
+fn a_quadratic_shear_is_exact_along_axes_and_diagonals_of_a_cubic_lattice() {
+    let cases = cubic_directions()
+        .into_iter()
+        .zip([1.0, 1.255, 1.170])
+        .map(|((n_par, n_perp), c)| (n_par, n_perp, c));
     for (n_par, n_perp, cleary_expected) in cases {
         let kernel = KernelKind::CubicSpline;
         let (along, across) =
@@ -287,12 +295,7 @@ fn fade_is_linear_in_the_completeness<const D: usize>(half: i32) {
         (0.0, 0),
         |_| Vector::<D>::zeros(),
     );
-    let centre = fluid
-        .particles
-        .position
-        .iter()
-        .position(|x| x.norm() < 1e-9)
-        .unwrap();
+    let centre = centre_of(&fluid);
     let (_, c1) = centre_weights_at_volume_scale(&mut fluid, centre, 1.0);
     // Two scales above FULL: K = A - B / s there.
     let (s1, s2) = (1.0 / c1, 0.97 / c1);
@@ -497,51 +500,36 @@ fn jittered_shear_ratio<const D: usize>(
 #[test]
 fn under_disorder_the_mean_shear_answer_keeps_most_of_the_correction() {
     let s2 = Real::sqrt(0.5);
-    let s3 = Real::sqrt(1.0 / 3.0);
-    let jitter = 0.1;
     for (n_par, n_perp, cleary_min) in [
         (Vector::<2>::new(1.0, 0.0), Vector::<2>::new(0.0, 1.0), 0.98),
         (Vector::<2>::new(s2, s2), Vector::<2>::new(-s2, s2), 1.25),
     ] {
-        let (iso, _) = jittered_shear_ratio::<2>(
-            ViscousOperator::ClearyIsotropic,
-            n_par,
-            n_perp,
-            jitter,
-            0..16,
-        );
-        assert!((iso - 1.0).abs() < 0.03, "2D {n_par:?}: {iso}");
-        let (cleary, _) =
-            jittered_shear_ratio::<2>(ViscousOperator::Cleary, n_par, n_perp, jitter, 0..16);
-        assert!(cleary > cleary_min, "2D {n_par:?}: eq 4 {cleary}");
+        mean_answer_under_disorder::<2>(n_par, n_perp, 0..16, 0.03, cleary_min);
     }
-    for (n_par, n_perp, cleary_min) in [
-        (
-            Vector::<3>::new(1.0, 0.0, 0.0),
-            Vector::<3>::new(0.0, 1.0, 0.0),
-            0.98,
-        ),
-        (
-            Vector::<3>::new(s2, s2, 0.0),
-            Vector::<3>::new(-s2, s2, 0.0),
-            1.2,
-        ),
-        (
-            Vector::<3>::new(s3, s3, s3),
-            Vector::<3>::new(s2, -s2, 0.0),
-            1.12,
-        ),
-    ] {
-        let (iso, _) = jittered_shear_ratio::<3>(
-            ViscousOperator::ClearyIsotropic,
-            n_par,
-            n_perp,
-            jitter,
-            0..4,
-        );
-        assert!((iso - 1.0).abs() < 0.05, "3D {n_par:?}: {iso}");
-        let (cleary, _) =
-            jittered_shear_ratio::<3>(ViscousOperator::Cleary, n_par, n_perp, jitter, 0..4);
-        assert!(cleary > cleary_min, "3D {n_par:?}: eq 4 {cleary}");
+    for ((n_par, n_perp), cleary_min) in cubic_directions().into_iter().zip([0.98, 1.2, 1.12]) {
+        mean_answer_under_disorder::<3>(n_par, n_perp, 0..4, 0.05, cleary_min);
     }
+}
+
+/// At +-0.1 dx of disorder over `seeds`' clouds: the isotropic operator's
+/// mean within `tolerance` of exact, eq 4's above `cleary_min`.
+fn mean_answer_under_disorder<const D: usize>(
+    n_par: Vector<D>,
+    n_perp: Vector<D>,
+    seeds: std::ops::Range<u64>,
+    tolerance: Real,
+    cleary_min: Real,
+) {
+    let jitter = 0.1;
+    let (iso, _) = jittered_shear_ratio::<D>(
+        ViscousOperator::ClearyIsotropic,
+        n_par,
+        n_perp,
+        jitter,
+        seeds.clone(),
+    );
+    assert!((iso - 1.0).abs() < tolerance, "{D}D {n_par:?}: {iso}");
+    let (cleary, _) =
+        jittered_shear_ratio::<D>(ViscousOperator::Cleary, n_par, n_perp, jitter, seeds);
+    assert!(cleary > cleary_min, "{D}D {n_par:?}: eq 4 {cleary}");
 }
