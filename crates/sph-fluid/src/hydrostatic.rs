@@ -78,7 +78,8 @@ pub struct HydrostaticReference<const D: usize> {
 #[serde(deny_unknown_fields)]
 pub struct HydrostaticSplit {
     /// theta: the fraction of the lightest fluid's reference weight taken
-    /// out of the pair term (default 0.9: room for a gas fraction of 10 %).
+    /// out of the pair term (default 0.9: room for a gas fraction of 10 %;
+    /// the driver lowers it to 1 - the gas models' cap in a gassy bath).
     #[serde(default = "default_fraction")]
     pub fraction: Real,
 }

@@ -359,6 +359,32 @@ fn domain<const D: usize>(
     Ok(domain)
 }
 
+/// The hydrostatic split's fraction theta: the scene's, or by default
+/// 0.9 lowered to 1 - the largest gas fraction the scene's models may
+/// write into the bath (the continuum's `gas.max_fraction`; with two-way
+/// bubbles their `bubbles.max_fraction`, which bounds both together).
+/// Why: the split leaves p - p_ref >= 0 only under columns whose mean gas
+/// fraction stays below 1 - theta; above it the pair term pulls and the
+/// floor's wall rows draw fluid in (docs/references.md, "Hydrostatic
+/// split": a gassy bath's put-backs fell 37,397 -> 10,041 at 0.5).
+pub fn split_fraction(s: &LoadedScene) -> Real {
+    const DEFAULT: Real = 0.9;
+    if let Some(split) = s.scene.physics.hydrostatic_split {
+        return split.fraction;
+    }
+    #[allow(unused_mut)]
+    let mut cap: Real = 0.0;
+    #[cfg(feature = "gas")]
+    if let Some(g) = &s.scene.gas {
+        cap = cap.max(g.max_fraction);
+    }
+    #[cfg(feature = "bubbles")]
+    if let Some(b) = s.scene.bubbles.as_ref().filter(|b| b.two_way) {
+        cap = cap.max(b.max_fraction);
+    }
+    DEFAULT.min(1.0 - cap)
+}
+
 /// The fluid model of a scene over `domain`.
 fn fluid_config<const D: usize>(
     s: &LoadedScene,
@@ -398,8 +424,10 @@ fn fluid_config<const D: usize>(
         resort_interval: sc.particles.resort_interval,
         max_density_deviation: t.max_density_deviation,
         shifting: sc.physics.shifting,
-        hydrostatic_split: (sc.physics.hydrostatic_split.fraction > 0.0)
-            .then_some(sc.physics.hydrostatic_split),
+        hydrostatic_split: {
+            let fraction = split_fraction(s);
+            (fraction > 0.0).then_some(sph_fluid::HydrostaticSplit { fraction })
+        },
         flow: sc.physics.flow,
     }
 }

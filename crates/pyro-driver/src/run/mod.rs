@@ -159,6 +159,12 @@ impl RunRecord<'_> {
             *k = serde_json::to_value(self.loaded.scene.particles.kernel())
                 .unwrap_or(serde_json::Value::Null);
         }
+        // And the hydrostatic split's fraction (a gassy bath's default is lower).
+        if let Some(h) = scene_echo.pointer_mut("/physics/hydrostatic_split") {
+            *h = serde_json::json!({
+                "fraction": scheme.fluid.config.hydrostatic_split.map_or(0.0, |h| h.fraction)
+            });
+        }
         let json = serde_json::json!({
             "pyro_version": env!("CARGO_PKG_VERSION"),
             "scene_path": self.loaded.path,

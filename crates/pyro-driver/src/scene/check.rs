@@ -267,8 +267,9 @@ fn validate_particles_and_physics(s: &LoadedScene) -> Result<(), SceneError> {
             format!("must lie in [0, 1], got {delta}"),
         ));
     }
-    let split = sc.physics.hydrostatic_split.fraction;
-    if !(split.is_finite() && (0.0..=1.0).contains(&split)) {
+    if let Some(split) = sc.physics.hydrostatic_split.map(|h| h.fraction)
+        && !(split.is_finite() && (0.0..=1.0).contains(&split))
+    {
         return Err(s.invalid(
             "physics.hydrostatic_split.fraction",
             format!("must lie in [0, 1] (0: off), got {split}"),

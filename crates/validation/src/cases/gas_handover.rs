@@ -79,23 +79,18 @@ const START: Real = 1.0;
 const END_QUICK: Real = 5.0;
 const END_FULL: Real = 8.0;
 
-/// The hydrostatic split's fraction of this bath. Its columns hold gas
-/// up to the bubbles' cap, `bubbles.max_fraction` = 0.5 (the continuum's
-/// 0.3 plus the two-way bubbles' volume), and the split leaves the pair
-/// term p - p_ref >= 0 only where a column's mean gas fraction is below
-/// 1 - fraction (docs/scenes.md, `hydrostatic_split`): at the default 0.9
-/// p - p_ref went negative in the lower bath once the bubbles' volume came
-/// in, and the floor's wall rows pulled (its put-backs to 3 s: 37,397 at
-/// 0.9, 10,041 at 0.5, 5,765 with the split off; 902 with one-way
-/// bubbles at 0.9). So this bath runs at 1 - 0.5. (At dx 4 mm, the floor
-/// case's bath, the split made no difference: another cause, open.)
-const SPLIT: Real = 0.5;
-
+/// The bath at its default hydrostatic split, 0.5 for its
+/// models (`pyro_driver::assemble::particles::split_fraction`): its
+/// columns hold gas up to the bubbles' cap, `bubbles.max_fraction` = 0.5
+/// (the continuum's 0.3 plus the two-way bubbles' volume), and the split
+/// leaves p - p_ref >= 0 only where a column's mean gas fraction is below
+/// 1 - fraction: at the former default 0.9 p - p_ref went negative in the
+/// lower bath and the floor's wall rows pulled (put-backs to 3 s: 37,397
+/// at 0.9, 10,041 at 0.5, 5,765 with the split off; 902 with one-way
+/// bubbles at 0.9). (At dx 4 mm, the floor case's bath, the split made no
+/// difference: another cause, docs/references.md.)
 fn scene(end: Real) -> String {
-    scene_at(DX, 12.0, end).replace(
-        "[physics]\n",
-        &format!("[physics]\nhydrostatic_split = {{ fraction = {SPLIT} }}\n"),
-    )
+    scene_at(DX, 12.0, end)
 }
 
 fn scene_at(dx: Real, c0: Real, end: Real) -> String {
@@ -193,10 +188,14 @@ fn run(quick: bool) -> Vec<Row> {
             format!(
                 "60 x 60 mm slag bath at eps 0.29, u_s 0.05 m/s, lance Q = {RATE} mol/(s m), twice the continuum's \
                  6.3e-3; vented {rate:.4e} mol/(s m) over {START}-{end} s; {} bubbles handed over, {} coalescences, \
-                 {} bursts; hydrostatic split {SPLIT}, {} wall-guard put-backs in {steps} steps",
+                 {} bursts; hydrostatic split {}, {} wall-guard put-backs in {steps} steps",
                 counts.handovers,
                 counts.coalescences,
                 counts.bursts,
+                sim.fluid
+                    .config
+                    .hydrostatic_split
+                    .map_or(0.0, |h| h.fraction),
                 sim.fluid.wall_guard_moves()
             ),
         ),
