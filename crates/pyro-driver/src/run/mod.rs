@@ -430,7 +430,7 @@ fn split_hint<const D: usize>(scheme: &Scheme<D>) -> String {
     }
     let mean = if volume > 0.0 { gas / volume } else { 0.0 };
     format!(
-        "; the bath holds gas (mean fraction {mean:.3} now): with `physics.hydrostatic_split.fraction` = {} the floor pushes only under columns whose mean gas fraction stays below {:.2}, so lower the fraction below 1 - the gassiest column's (docs/scenes.md)",
+        "; the bath holds gas (mean fraction {mean:.3} now): with `physics.hydrostatic_split.fraction` = {} the floor pushes only under columns whose mean gas fraction stays below {:.2}; if a column holds more, lower the fraction (docs/scenes.md)",
         split.fraction,
         1.0 - split.fraction
     )
