@@ -489,3 +489,58 @@ where
         bodies,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::split_fraction;
+    use crate::scene::LoadedScene;
+    use std::path::Path;
+
+    const BATH: &str = r#"
+name = "t"
+dimension = 2
+[particles]
+spacing = 0.01
+[time]
+end = 0.1
+[[material]]
+name = "slag"
+density = 2800.0
+sound_speed = 20.0
+[[fluid_block]]
+material = "slag"
+lo = [0.0, 0.0]
+hi = [0.1, 0.1]
+[tank]
+lo = [0.0, 0.0]
+hi = [0.1, 0.2]
+[physics]
+gravity = [0.0, -9.81]
+"#;
+
+    /// `extra` follows the [physics] table (its keys first, if any).
+    fn fraction(extra: &str) -> f64 {
+        let scene = LoadedScene::from_str(&format!("{BATH}{extra}"), Path::new("s.toml"))
+            .expect("a valid scene");
+        split_fraction(&scene)
+    }
+
+    /// 0.9 in a gas-free bath; 1 - the gas cap where the models may write
+    /// more than 10 % gas; a scene's own fraction is kept.
+    #[test]
+    fn the_split_leaves_room_for_the_gas_the_models_may_write() {
+        assert_eq!(fraction(""), 0.9);
+        assert_eq!(fraction("hydrostatic_split = { fraction = 0.95 }\n"), 0.95);
+        #[cfg(feature = "gas")]
+        {
+            assert!((fraction("[gas]\ntemperature = 1773.0\n") - 0.7).abs() < 1e-12);
+            let capped = "[gas]\ntemperature = 1773.0\nmax_fraction = 0.05\n";
+            assert_eq!(fraction(capped), 0.9);
+        }
+        #[cfg(feature = "bubbles")]
+        {
+            assert!((fraction("[bubbles]\n") - 0.5).abs() < 1e-12);
+            assert_eq!(fraction("[bubbles]\ntwo_way = false\n"), 0.9);
+        }
+    }
+}
