@@ -493,34 +493,17 @@ where
 #[cfg(test)]
 mod tests {
     use super::split_fraction;
-    use crate::scene::LoadedScene;
+    use crate::scene::{LoadedScene, MINIMAL_SCENE};
     use std::path::Path;
 
-    const BATH: &str = r#"
-name = "t"
-dimension = 2
-[particles]
-spacing = 0.01
-[time]
-end = 0.1
-[[material]]
-name = "slag"
-density = 2800.0
-sound_speed = 20.0
-[[fluid_block]]
-material = "slag"
-lo = [0.0, 0.0]
-hi = [0.1, 0.1]
-[tank]
-lo = [0.0, 0.0]
-hi = [0.1, 0.2]
-[physics]
-gravity = [0.0, -9.81]
-"#;
+    /// The tests' minimal scene with gravity; `fraction`'s keys follow
+    /// its [physics] table.
+    fn bath() -> String {
+        format!("{MINIMAL_SCENE}[physics]\ngravity = [0.0, -9.81]\n")
+    }
 
-    /// `extra` follows the [physics] table (its keys first, if any).
     fn fraction(extra: &str) -> f64 {
-        let scene = LoadedScene::from_str(&format!("{BATH}{extra}"), Path::new("s.toml"))
+        let scene = LoadedScene::from_str(&format!("{}{extra}", bath()), Path::new("s.toml"))
             .expect("a valid scene");
         split_fraction(&scene)
     }

@@ -1019,30 +1019,7 @@ mod tests {
         assert_eq!(given.layers_or_default(1.3), 3);
     }
 
-    const GOOD: &str = r#"
-name = "t"
-dimension = 2
-
-[particles]
-spacing = 0.01
-
-[time]
-end = 0.1
-
-[[material]]
-name = "water"
-density = 1000.0
-sound_speed = 20.0
-
-[[fluid_block]]
-material = "water"
-lo = [0.0, 0.0]
-hi = [0.1, 0.1]
-
-[tank]
-lo = [0.0, 0.0]
-hi = [0.3, 0.2]
-"#;
+    use crate::scene::MINIMAL_SCENE as GOOD;
 
     fn err(src: &str) -> String {
         LoadedScene::from_str(src, Path::new("s.toml"))

@@ -629,3 +629,30 @@ impl LoadedScene {
         }
     }
 }
+
+/// A small valid 2D scene (a water block in a tank) for tests to build on.
+#[cfg(test)]
+pub(crate) const MINIMAL_SCENE: &str = r#"
+name = "t"
+dimension = 2
+
+[particles]
+spacing = 0.01
+
+[time]
+end = 0.1
+
+[[material]]
+name = "water"
+density = 1000.0
+sound_speed = 20.0
+
+[[fluid_block]]
+material = "water"
+lo = [0.0, 0.0]
+hi = [0.1, 0.1]
+
+[tank]
+lo = [0.0, 0.0]
+hi = [0.3, 0.2]
+"#;
