@@ -78,9 +78,10 @@ pub struct HydrostaticReference<const D: usize> {
 #[serde(deny_unknown_fields)]
 pub struct HydrostaticSplit {
     /// theta: the fraction of the lightest fluid's reference weight taken
-    /// out of the pair term (default 0.9: room for a gas fraction of 10 %;
-    /// the driver lowers it to 1 - the gas models' cap in a gassy bath).
-    #[serde(default = "default_fraction")]
+    /// out of the pair term (`Default`: 0.9, room for a gas fraction of
+    /// 10 %; the driver lowers it to 1 - the gas models' cap in a gassy
+    /// bath). Required in a scene's table: an empty table would otherwise
+    /// stand for 0.9 and pass over the driver's gassy default.
     pub fraction: Real,
 }
 

@@ -442,14 +442,14 @@ proptest! {
 
 /// The operator's answer to the shear of `shear_ratio` at the interior
 /// particles of jittered lattices (one per seed), over the exact value
-/// (along n_par): their mean and standard deviation.
+/// (along n_par): their mean.
 fn jittered_shear_ratio<const D: usize>(
     operator: ViscousOperator,
     n_par: Vector<D>,
     n_perp: Vector<D>,
     jitter: Real,
     seeds: std::ops::Range<u64>,
-) -> (Real, Real) {
+) -> Real {
     let h = 1.3;
     let factor = match operator {
         ViscousOperator::Cleary => {
@@ -479,10 +479,7 @@ fn jittered_shear_ratio<const D: usize>(
             }
         }
     }
-    let n = ratios.len() as Real;
-    let mean = ratios.iter().sum::<Real>() / n;
-    let var = ratios.iter().map(|r| (r - mean).powi(2)).sum::<Real>() / (n - 1.0);
-    (mean, var.sqrt())
+    ratios.iter().sum::<Real>() / ratios.len() as Real
 }
 
 /// Under disorder (each particle moved by up to +-0.1 dx per axis), the
@@ -493,7 +490,9 @@ fn jittered_shear_ratio<const D: usize>(
 /// direction (0.972 axis, 0.969 face and body diagonals, over 4 clouds;
 /// 0.7 % at +-0.05 dx, 9 % at +-0.2: second order in the disorder), against
 /// eq 4's 1.009 / 1.250 / 1.172. The tolerances: in 2D three standard
-/// errors of the mean (sd ~0.21 over ~400 particles: 3 %); in 3D a fifth of
+/// errors of the mean (sd ~0.21 over ~400 particles: 3 %, if the particles
+/// were independent; neighbours share partners, so the real error is
+/// somewhat larger, and 1.001 / 1.002 sit well inside); in 3D a fifth of
 /// eq 4's lattice error on the face diagonal (5 %), the bar the operator is
 /// there to clear. The per-particle scatter (sd 0.16-0.22) is disorder's
 /// own and about eq 4's.
@@ -521,7 +520,7 @@ fn mean_answer_under_disorder<const D: usize>(
     cleary_min: Real,
 ) {
     let jitter = 0.1;
-    let (iso, _) = jittered_shear_ratio::<D>(
+    let iso = jittered_shear_ratio::<D>(
         ViscousOperator::ClearyIsotropic,
         n_par,
         n_perp,
@@ -529,7 +528,6 @@ fn mean_answer_under_disorder<const D: usize>(
         seeds.clone(),
     );
     assert!((iso - 1.0).abs() < tolerance, "{D}D {n_par:?}: {iso}");
-    let (cleary, _) =
-        jittered_shear_ratio::<D>(ViscousOperator::Cleary, n_par, n_perp, jitter, seeds);
+    let cleary = jittered_shear_ratio::<D>(ViscousOperator::Cleary, n_par, n_perp, jitter, seeds);
     assert!(cleary > cleary_min, "{D}D {n_par:?}: eq 4 {cleary}");
 }

@@ -516,9 +516,26 @@ mod tests {
         assert_eq!(fraction("hydrostatic_split = { fraction = 0.95 }\n"), 0.95);
         #[cfg(feature = "gas")]
         {
-            assert!((fraction("[gas]\ntemperature = 1773.0\n") - 0.7).abs() < 1e-12);
+            let gas = "[gas]\ntemperature = 1773.0\n";
+            assert!((fraction(gas) - 0.7).abs() < 1e-12);
             let capped = "[gas]\ntemperature = 1773.0\nmax_fraction = 0.05\n";
             assert_eq!(fraction(capped), 0.9);
+            // A scene's own fraction is kept in a gassy bath too.
+            assert_eq!(
+                fraction(&format!("hydrostatic_split = {{ fraction = 0.9 }}\n{gas}")),
+                0.9
+            );
+            assert_eq!(
+                fraction(&format!("hydrostatic_split = {{ fraction = 0.0 }}\n{gas}")),
+                0.0
+            );
+            #[cfg(feature = "bubbles")]
+            {
+                // The larger cap: two-way bubbles 0.5; one-way ones write none.
+                assert!((fraction(&format!("{gas}[bubbles]\n")) - 0.5).abs() < 1e-12);
+                let one_way = format!("{gas}[bubbles]\ntwo_way = false\n");
+                assert!((fraction(&one_way) - 0.7).abs() < 1e-12);
+            }
         }
         #[cfg(feature = "bubbles")]
         {

@@ -159,11 +159,18 @@ impl RunRecord<'_> {
             *k = serde_json::to_value(self.loaded.scene.particles.kernel())
                 .unwrap_or(serde_json::Value::Null);
         }
-        // And the hydrostatic split's fraction (a gassy bath's default is lower).
+        // And the split's fraction in force: its default depends on the
+        // gas models (assemble::particles::split_fraction), and without
+        // gravity there is no split.
         if let Some(h) = scene_echo.pointer_mut("/physics/hydrostatic_split") {
-            *h = serde_json::json!({
-                "fraction": scheme.fluid.config.hydrostatic_split.map_or(0.0, |h| h.fraction)
-            });
+            let on = scheme.fluid.config.gravity.norm() > 0.0;
+            let fraction = scheme
+                .fluid
+                .config
+                .hydrostatic_split
+                .filter(|_| on)
+                .map_or(0.0, |h| h.fraction);
+            *h = serde_json::json!({ "fraction": fraction });
         }
         let json = serde_json::json!({
             "pyro_version": env!("CARGO_PKG_VERSION"),
@@ -406,9 +413,10 @@ fn step_warnings<const D: usize>(
     new
 }
 
-/// In a gassy bath, the hydrostatic split is a likely cause of a floor
-/// that yields: where a column's mean gas fraction exceeds 1 - fraction,
-/// p - p_ref is negative and the wall rows pull (docs/scenes.md).
+/// In a gassy bath, the hydrostatic split can make a floor yield: where a
+/// column's mean gas fraction exceeds 1 - fraction, p - p_ref is negative
+/// and the wall rows pull (docs/scenes.md). Said only where some particle
+/// holds more gas than that (else no column can); otherwise nothing.
 fn split_hint<const D: usize>(scheme: &Scheme<D>) -> String {
     let (Some(split), Some(eps)) = (
         scheme.fluid.config.hydrostatic_split,
@@ -420,19 +428,23 @@ fn split_hint<const D: usize>(scheme: &Scheme<D>) -> String {
         return String::new();
     };
     let p = &scheme.fluid.particles;
-    let (mut gas, mut volume) = (0.0, 0.0);
+    let (mut gas, mut volume, mut most) = (0.0, 0.0, 0.0_f64);
     for (a, &e) in eps.iter().enumerate() {
         if p.kind[a] == sph_fluid::ParticleKind::Fluid && e.is_finite() {
             let v = p.mass[a] / p.density[a];
             gas += e * v;
             volume += v;
+            most = most.max(e);
         }
+    }
+    let room = 1.0 - split.fraction;
+    if most <= room {
+        return String::new();
     }
     let mean = if volume > 0.0 { gas / volume } else { 0.0 };
     format!(
-        "; the bath holds gas (mean fraction {mean:.3} now): with `physics.hydrostatic_split.fraction` = {} the floor pushes only under columns whose mean gas fraction stays below {:.2}; if a column holds more, lower the fraction (docs/scenes.md)",
-        split.fraction,
-        1.0 - split.fraction
+        "; the bath holds gas (mean fraction {mean:.3}, up to {most:.3} now): with `physics.hydrostatic_split.fraction` = {:.3} the floor pushes only under columns whose mean gas fraction stays below {room:.3}; if a column holds more, lower the fraction (docs/scenes.md)",
+        split.fraction
     )
 }
 

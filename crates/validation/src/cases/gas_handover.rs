@@ -30,7 +30,9 @@
 //!   run, not the tolerance. Over 1-3 s the rate read 0.7-4.9 % from one
 //!   round-off change to the next, and 9.1 % with the tank's third wall
 //!   layer gone (2026-12-24), where 1-6 s read 1.1 %: the 2 s window's
-//!   lumps, not a bias, so the quick run became 5 s.
+//!   lumps, not a bias, so the quick run became 5 s. At the split's gassy
+//!   default (0.5 here, from 0.9; 2026-12-24 late) the 1-5 s rate read
+//!   0.29 % off.
 //! - the ledger across the forms (pyro_driver::gas_ledger): made =
 //!   continuum + bubbles + vented, each term its model's own, to
 //!   round-off; and the moles the continuum gave equal those the bubbles

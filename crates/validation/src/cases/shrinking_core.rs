@@ -164,8 +164,9 @@ const RATIO_C: f64 = 0.6;
 const METRIC_SINK: &str =
     "|E(t) - E(0) + dH_r n_reacted| / Q, heat sink (Q: heat conducted into the pellet)";
 /// Round-off: ~1000 steps, each moving the conducted heat's share through
-/// sums good to ~1e-16 of it (1e-13), with a margin for the longer steps
-/// of finer rungs. A sink off by a part in 1e6 would miss by ~1e-9.
+/// sums good to ~1e-16 of it (1e-13), with a margin for the more steps and
+/// particles of finer rungs (R/dx 20, full ladder, not yet measured). A
+/// sink off by a part in 1e6 would miss by ~1e-9.
 const TOLERANCE_SINK: f64 = 1e-11;
 
 /// A cold pellet (the paper's: D 20 mm, 1860 kg/m^3, k 19, c_p 1434, at
@@ -331,7 +332,7 @@ fn heat_held(sim: &pyro_driver::Scheme<2>) -> (f64, f64) {
     let held = |a: usize| sph_fluid::heat::conduction::thermal_mass(p, materials, dx, a) * h[a];
     let all = (0..p.len()).filter(|&a| h[a].is_finite()).map(held).sum();
     let pellet = (0..p.len())
-        .filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Rigid)
+        .filter(|&a| h[a].is_finite() && p.kind[a] == sph_fluid::ParticleKind::Rigid)
         .map(held)
         .sum();
     (all, pellet)
