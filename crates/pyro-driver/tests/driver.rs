@@ -165,7 +165,10 @@ fn run_writes_outputs_and_resume_is_bit_for_bit() {
     assert_eq!(json["fields"]["pressure"], "Pa");
     assert!(json["fields"].get("temperature").is_none());
     // The hydrostatic split in force, though the scene leaves it out.
-    assert_eq!(json["scene"]["physics"]["hydrostatic_split"]["fraction"], 0.9);
+    assert_eq!(
+        json["scene"]["physics"]["hydrostatic_split"]["fraction"],
+        0.9
+    );
 
     // Stop at t = 0.05 (past several re-sorts and step-size changes), resume to 0.12.
     let half = run::run_scene(&load(&scene(0.05)), &quiet(&split)).unwrap();
