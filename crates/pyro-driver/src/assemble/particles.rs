@@ -368,7 +368,6 @@ fn domain<const D: usize>(
 /// floor's wall rows draw fluid in (docs/references.md, "Hydrostatic
 /// split": a gassy bath's put-backs fell 37,397 -> 10,041 at 0.5).
 pub fn split_fraction(s: &LoadedScene) -> Real {
-    const DEFAULT: Real = 0.9;
     if let Some(split) = s.scene.physics.hydrostatic_split {
         return split.fraction;
     }
@@ -382,7 +381,9 @@ pub fn split_fraction(s: &LoadedScene) -> Real {
     if let Some(b) = s.scene.bubbles.as_ref().filter(|b| b.two_way) {
         cap = cap.max(b.max_fraction);
     }
-    DEFAULT.min(1.0 - cap)
+    sph_fluid::HydrostaticSplit::default()
+        .fraction
+        .min(1.0 - cap)
 }
 
 /// The fluid model of a scene over `domain`.
