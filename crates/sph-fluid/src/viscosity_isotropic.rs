@@ -18,27 +18,23 @@
 //! 15 in 3D), is solved for particle a from its neighbours so that its
 //! weighted fourth moment sum_b V_b g (1 + K_a :: eeee) s s s s is the
 //! continuum's; xi = D + 2. The moments sum_b V_b g s s s s are particle
-//! a's own. The matrix of the linear system for K has eighth moments for
-//! entries: in 2D they are a's own too (9 sums a pair); in 3D (120 entries,
-//! 45 distinct sums a pair) it is the initial lattice's, scaled by the
-//! ratio of a's radial moment sum_b V_b g r^4 to the lattice's. That
-//! matrix is exact on the lattice only: under disorder the error it leaves
-//! in K is first order in the disorder times K (lattice study, 2D, +-0.1 dx
-//! jitter: means 1.05 / 1.03 at 0 / 45 degrees with the lattice's matrix,
-//! 1.08 / 1.04 with a's own, 1.09 / 1.36 for eq 4; in the circular Couette
-//! case the torque balance came out 0.96 % with the lattice's matrix at
-//! R1 = 20 dx against 0.38 % with a's own, so 2D keeps its own). Measured
-//! in this code on jittered lattices (h = 1.3 dx, +-0.1 dx per axis, the
-//! mean over the interior of a quadratic shear's answer; test
-//! `under_disorder_the_mean_shear_answer_keeps_most_of_the_correction`):
-//! 2D with a's own matrix is unbiased (1.001 axis, 1.002 diagonal; eq 4
-//! 1.012 / 1.305); 3D with the lattice's is ~3 % low in every direction
-//! (0.97; 0.7 % at +-0.05 dx, 9 % at +-0.2 dx; eq 4 1.01 / 1.25 / 1.17 on
-//! axis, face and body diagonals): too little viscosity where the bath is
-//! disordered. a's own 3D matrix removes it (1.000 / 1.005 / 1.004 in the
-//! same test, a temporary build), at the cost of its 45 sums a pair. These
-//! means, over ~400-500 particles, supersede the lattice study's above. On the
-//! lattice K_b = K_a and the operator answers any quadratic field exactly
+//! a's own, and so is the matrix of the linear system for K, whose entries
+//! are eighth moments sum_b V_b g s^8 / r^4: 9 distinct sums a pair in 2D,
+//! 45 in 3D (of the 15 x 15 matrix's 225 entries; `octic_tables`). Where a's
+//! matrix is singular (too few neighbours to see the 5 or 15 directions),
+//! the initial lattice's is used, scaled by the ratio of a's radial moment
+//! sum_b V_b g r^4 to the lattice's. Under disorder a lattice matrix leaves
+//! an error in K first order in the disorder times K; measured in this code
+//! on jittered lattices (h = 1.3 dx, +-0.1 dx per axis, the mean over the
+//! interior of a quadratic shear's answer; test
+//! `under_disorder_the_mean_shear_answer_keeps_most_of_the_correction`), a's
+//! own matrix is unbiased: 1.001 / 1.002 on axis and diagonal in 2D (eq 4
+//! 1.012 / 1.305), 1.004 / 1.003 / 1.003 on axis, face and body diagonals in
+//! 3D (eq 4 1.009 / 1.250 / 1.172). Until 2026-12-24 3D used the lattice's
+//! matrix everywhere (a first attempt at its own, accumulating all 225
+//! entries a pair, cost 3-6x eq 4's walk): 0.976 / 0.964 / ~0.97, ~3 % too
+//! little viscosity wherever the bath is disordered (9 % at +-0.2 dx). On
+//! the lattice K_b = K_a and the operator answers any quadratic field exactly
 //! (tested at 4 angles in 2D, along an axis and two diagonals in 3D; the
 //! fourth moment is then the isotropic tensor, so every angle follows).
 //! The weight is
@@ -54,14 +50,14 @@
 //! +-0.25 dx jitter on a lattice): each pair weight is clamped to
 //! [`W_MIN`, `W_MAX`]. (iii) A solid particle (wall, body) has no K of its
 //! own: its pairs take the fluid partner's, w = 1 + K_fluid :: eeee, the
-//! same from either side of the pair. (iv) A singular moment system (a
-//! particle with too few neighbours) leaves K = 0.
+//! same from either side of the pair. (iv) A particle whose own matrix is
+//! singular takes the lattice's (above); where the lattice's is singular
+//! too (h too small for the kernel), every weight is 1.
 //!
 //! Cost: one more walk of the neighbour list per rate evaluation (16 sums a
 //! pair in 2D: 5 fourth and 9 eighth moments, the radial moment and the
-//! completeness; 17 in 3D), a 5x5 Cholesky solve per fluid particle in 2D
-//! and two 15x15 triangular solves with the lattice matrix's factor
-//! (computed once per run) in 3D. With viscous heating on, the dissipation
+//! completeness; 62 in 3D: 15 and 45), and a 5x5 or 15x15 Cholesky solve
+//! per fluid particle. With viscous heating on, the dissipation
 //! (heat/conduction.rs) computes the weights again: a second walk.
 //!
 //! Step limit: eq 4's at xi = D + 2, i.e. nu itself, where the calibrated
@@ -161,6 +157,60 @@ fn quartic_monomials<const D: usize>(r: &Vector<D>) -> QuarticForm {
     }
 }
 
+/// Where the octic monomial x^a y^b z^c, a + b + c = 8, sits among the 45
+/// (a descending, then b, as `EXPONENTS_3D` orders the quartics).
+const fn octic_index(a: usize, b: usize) -> usize {
+    (8 - a) * (9 - a) / 2 + (8 - a - b)
+}
+
+/// The 3D system's octic tables: for each of the 45 octic monomials one
+/// pair (i, j) of quartics whose product it is, and for each pair (i, j) the
+/// octic its product is (the matrix entry M_ij, which holds 45 distinct
+/// sums among its 225).
+const fn octic_tables() -> ([(usize, usize); 45], [[usize; 15]; 15]) {
+    let mut representative = [(usize::MAX, 0); 45];
+    let mut entry = [[0; 15]; 15];
+    let mut i = 0;
+    while i < 15 {
+        let mut j = 0;
+        while j < 15 {
+            let (ei, ej) = (EXPONENTS_3D[i], EXPONENTS_3D[j]);
+            let k = octic_index(ei[0] + ej[0], ei[1] + ej[1]);
+            entry[i][j] = k;
+            if representative[k].0 == usize::MAX {
+                representative[k] = (i, j);
+            }
+            j += 1;
+        }
+        i += 1;
+    }
+    (representative, entry)
+}
+
+const OCTIC_3D: ([(usize, usize); 45], [[usize; 15]; 15]) = octic_tables();
+
+/// The 45 octic monomials of r from its quartics `m`, each as the product
+/// `OCTIC_3D.0` names, written out so the indices are constants (a loop
+/// over the table cost ~2x the walk; test
+/// `the_octic_tables_give_each_of_the_45_monomials`).
+#[inline(always)]
+#[rustfmt::skip]
+fn octic_products(m: &QuarticForm) -> [Real; 45] {
+    [
+        m[0] * m[0], m[0] * m[1], m[0] * m[2], m[0] * m[3], m[0] * m[4],
+        m[0] * m[5], m[0] * m[6], m[0] * m[7], m[0] * m[8], m[0] * m[9],
+        m[0] * m[10], m[0] * m[11], m[0] * m[12], m[0] * m[13], m[0] * m[14],
+        m[1] * m[10], m[1] * m[11], m[1] * m[12], m[1] * m[13], m[1] * m[14],
+        m[2] * m[14],
+        m[3] * m[10], m[3] * m[11], m[3] * m[12], m[3] * m[13], m[3] * m[14],
+        m[4] * m[14], m[5] * m[14],
+        m[6] * m[10], m[6] * m[11], m[6] * m[12], m[6] * m[13], m[6] * m[14],
+        m[7] * m[14], m[8] * m[14], m[9] * m[14],
+        m[10] * m[10], m[10] * m[11], m[10] * m[12], m[10] * m[13], m[10] * m[14],
+        m[11] * m[14], m[12] * m[14], m[13] * m[14], m[14] * m[14],
+    ]
+}
+
 /// The continuum's fourth moment on the monomial (i, j, k):
 /// -1/(D + 2) (i-1)!! (j-1)!! (k-1)!! when all are even, else 0.
 fn isotropic_moment<const D: usize>(e: &[usize; 3]) -> Real {
@@ -257,9 +307,11 @@ pub fn isotropic_weights<const D: usize>(
                 return [0.0; 15];
             }
             // moments[i] = sum V g monomial_i; radial = -sum V g r^4;
-            // in 2D also the eighth moments octic[j] = sum V g x^(8-j) y^j / r^4.
+            // octic: the eighth moments sum V g x^a y^b z^c / r^4 (in 2D
+            // the first 9, octic[j] for x^(8-j) y^j; in 3D the 45 of
+            // `octic_index`).
             let mut moments = [0.0; 15];
-            let mut octic = [0.0; 9];
+            let mut octic = [0.0; 45];
             let mut radial = 0.0;
             let mut completeness = 0.0;
             let pairs = nl.of(a);
@@ -292,28 +344,30 @@ pub fn isotropic_weights<const D: usize>(
                     }
                 } else {
                     add_scaled::<15>(&mut moments, vg, &m);
+                    let vg_r4 = vg / (r2 * r2);
+                    let products = octic_products(&m);
+                    for (o, q) in octic.iter_mut().zip(products) {
+                        *o += vg_r4 * q;
+                    }
                 }
             }
             let fade = ((completeness / D as Real - CUT) / (FULL - CUT)).clamp(0.0, 1.0);
             if fade == 0.0 || radial <= 0.0 {
                 return [0.0; 15];
             }
-            // M K = moments - target, M minus the eighth moments: a's own
-            // in 2D, the lattice's scaled by the radial moments in 3D.
+            // M K = moments - target, M minus a's own eighth moments; where
+            // those are singular, the lattice's scaled by the radial moments.
             let mut rhs = [0.0; 15];
             for (i, e) in quartic_exponents::<D>().iter().enumerate() {
                 rhs[i] = moments[i] - isotropic_moment::<D>(e);
             }
-            let scale = if D == 2 {
-                let mut own = [[0.0; 15]; 15];
-                for (i, row) in own.iter_mut().take(n_terms).enumerate() {
-                    for (j, x) in row.iter_mut().take(n_terms).enumerate() {
-                        *x = -octic[i + j];
-                    }
+            let mut own = [[0.0; 15]; 15];
+            for (i, row) in own.iter_mut().take(n_terms).enumerate() {
+                for (j, x) in row.iter_mut().take(n_terms).enumerate() {
+                    *x = -octic[if D == 2 { i + j } else { OCTIC_3D.1[i][j] }];
                 }
-                if !cholesky_factor(&mut own, n_terms) {
-                    return [0.0; 15];
-                }
+            }
+            let scale = if cholesky_factor(&mut own, n_terms) {
                 cholesky_solve(&own, &mut rhs, n_terms);
                 fade
             } else {
@@ -580,6 +634,27 @@ mod tests {
                 .iter()
                 .all(|e| e.iter().sum::<usize>() == 4)
         );
+    }
+
+    #[test]
+    fn the_octic_tables_give_each_of_the_45_monomials() {
+        let (representative, entry) = OCTIC_3D;
+        let r = Vector::<3>::new(0.7, -1.3, 0.4);
+        let m = quartic_monomials::<3>(&r);
+        let mut seen = [0; 45];
+        for (i, ei) in EXPONENTS_3D.iter().enumerate() {
+            for (j, ej) in EXPONENTS_3D.iter().enumerate() {
+                let e: Vec<i32> = (0..3).map(|d| (ei[d] + ej[d]) as i32).collect();
+                let monomial = r[0].powi(e[0]) * r[1].powi(e[1]) * r[2].powi(e[2]);
+                let k = entry[i][j];
+                seen[k] += 1;
+                let (p, q) = representative[k];
+                assert!((m[i] * m[j] - monomial).abs() < 1e-14, "{i} {j}");
+                assert!((m[p] * m[q] - monomial).abs() < 1e-14, "{i} {j}: {k}");
+                assert_eq!(octic_products(&m)[k], m[p] * m[q], "{k}");
+            }
+        }
+        assert!(seen.iter().all(|&n| n > 0), "{seen:?}");
     }
 
     #[test]

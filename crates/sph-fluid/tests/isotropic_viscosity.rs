@@ -483,19 +483,21 @@ fn jittered_shear_ratio<const D: usize>(
 }
 
 /// Under disorder (each particle moved by up to +-0.1 dx per axis), the
-/// mean answer over many particles to a quadratic shear. 2D, with each
-/// particle's own eighth moments: unbiased (measured 1.001 along an axis,
-/// 1.002 on the diagonal, over 16 clouds; eq 4 1.012 / 1.305). 3D, with the
-/// lattice's matrix scaled by the radial moment: low by ~3 % in every
-/// direction (0.972 axis, 0.969 face and body diagonals, over 4 clouds;
-/// 0.7 % at +-0.05 dx, 9 % at +-0.2: second order in the disorder), against
-/// eq 4's 1.009 / 1.250 / 1.172. The tolerances: in 2D three standard
-/// errors of the mean (sd ~0.21 over ~400 particles: 3 %, if the particles
-/// were independent; neighbours share partners, so the real error is
-/// somewhat larger, and 1.001 / 1.002 sit well inside); in 3D a fifth of
-/// eq 4's lattice error on the face diagonal (5 %), the bar the operator is
-/// there to clear. The per-particle scatter (sd 0.16-0.22) is disorder's
-/// own and about eq 4's.
+/// mean answer over many particles to a quadratic shear, with each
+/// particle's own eighth moments: unbiased in 2D (measured 1.001 along an
+/// axis, 1.002 on the diagonal, over 16 clouds; eq 4 1.012 / 1.305) and in
+/// 3D (1.004 axis, 1.003 face and body diagonals, over 8 clouds; eq 4
+/// 1.009 / 1.250 / 1.172). Until 2026-12-24 the 3D operator used the
+/// lattice's matrix scaled by the radial moment: 0.976 / 0.964 / ~0.97
+/// over the same 8 clouds, ~3 % too inviscid in every direction (second
+/// order in the disorder: 0.7 % at +-0.05 dx, 9 % at +-0.2), which this
+/// test now fails. The tolerances: in 2D three standard errors of the mean
+/// (sd ~0.21 over ~400 particles: 3 %, if the particles were independent;
+/// neighbours share partners, so the real error is somewhat larger); in 3D
+/// three standard errors of the mean over clouds (the single clouds' means
+/// scatter by sd 0.024 along the axis, 0.012-0.013 on the diagonals: 2.5 %
+/// over 8). The per-particle scatter (sd 0.16-0.22) is disorder's own and
+/// about eq 4's.
 #[test]
 fn under_disorder_the_mean_shear_answer_keeps_most_of_the_correction() {
     let s2 = Real::sqrt(0.5);
@@ -506,7 +508,7 @@ fn under_disorder_the_mean_shear_answer_keeps_most_of_the_correction() {
         mean_answer_under_disorder::<2>(n_par, n_perp, 0..16, 0.03, cleary_min);
     }
     for ((n_par, n_perp), cleary_min) in cubic_directions().into_iter().zip([0.98, 1.2, 1.12]) {
-        mean_answer_under_disorder::<3>(n_par, n_perp, 0..4, 0.05, cleary_min);
+        mean_answer_under_disorder::<3>(n_par, n_perp, 0..8, 0.025, cleary_min);
     }
 }
 
