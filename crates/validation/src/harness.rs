@@ -10,37 +10,126 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 pub struct Case {
     /// Name in the report and on the command line.
     pub name: &'static str,
-    /// Report the observed order of convergence over the ladder (cases with an analytic solution).
-    pub order: bool,
+    /// The order of convergence the case claims for its first metric, checked
+    /// as a row of its own; `None` where it claims none.
+    pub order: Option<Order>,
     /// Only in the full ladder (3D fluid cases, the finest dam break).
     pub full_only: bool,
     /// Runs the ladder (the short one when `quick`) and returns its rows.
     pub run: fn(quick: bool) -> Vec<Row>,
 }
 
-/// Orders per (case, metric) from rows marked for it.
-pub fn orders(cases: &[&Case], rows: &[Row]) -> Vec<(String, f64)> {
+/// A claimed order of convergence: the case's first metric falls as
+/// dx^`expected`, and the observed order (the least-squares slope of log
+/// error against log dx over its `rungs` coarsest rungs, all when 0) must
+/// reach `expected - margin`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Order {
+    /// p of error ~ dx^p.
+    pub expected: f64,
+    /// How far below p the observed order may fall.
+    pub margin: f64,
+    /// The coarsest rungs the slope is fitted over (0: all): where a finer
+    /// rung reaches a floor the claim does not cover (the time step's share).
+    pub rungs: usize,
+}
+
+impl Order {
+    /// p over every rung, within `margin`.
+    pub const fn of(expected: f64, margin: f64) -> Option<Self> {
+        Some(Self {
+            expected,
+            margin,
+            rungs: 0,
+        })
+    }
+}
+
+/// A claiming case's name, its claim, the observed order (`None` when fewer
+/// than two of the fitted rungs have a positive, finite error) and the
+/// finest fitted rung's dx.
+pub type ObservedOrder = (String, Order, Option<f64>, f64);
+
+/// Each claiming case's observed order of its first metric; cases whose
+/// ladder ran a single rung (a quick ladder) are left out.
+pub fn orders(cases: &[&Case], rows: &[Row]) -> Vec<ObservedOrder> {
     let mut out = Vec::new();
-    for c in cases.iter().filter(|c| c.order) {
-        let mut metrics: Vec<&str> = rows
+    for c in cases {
+        let Some(order) = c.order else { continue };
+        let Some(first) = rows.iter().find(|r| r.case == c.name) else {
+            continue;
+        };
+        let mut pts: Vec<&Row> = rows
             .iter()
-            .filter(|r| r.case == c.name)
-            .map(|r| r.metric.as_str())
+            .filter(|r| r.case == c.name && r.metric == first.metric)
             .collect();
-        metrics.dedup();
-        if let Some(m) = metrics.first() {
-            let pts: Vec<&Row> = rows
-                .iter()
-                .filter(|r| r.case == c.name && r.metric == *m)
-                .collect();
-            let dx: Vec<f64> = pts.iter().map(|r| r.dx).collect();
-            let e: Vec<f64> = pts.iter().map(|r| r.error).collect();
-            if let Some(o) = report::observed_order(&dx, &e) {
-                out.push((c.name.to_owned(), o));
-            }
+        pts.sort_by(|a, b| b.dx.total_cmp(&a.dx));
+        pts.dedup_by(|a, b| a.dx == b.dx);
+        if pts.len() < 2 {
+            continue;
         }
+        if order.rungs >= 2 {
+            pts.truncate(order.rungs);
+        }
+        let dx: Vec<f64> = pts.iter().map(|r| r.dx).collect();
+        let e: Vec<f64> = pts.iter().map(|r| r.error).collect();
+        let finest = dx.iter().copied().fold(f64::INFINITY, f64::min);
+        out.push((
+            c.name.to_owned(),
+            order,
+            report::observed_order(&dx, &e),
+            finest,
+        ));
     }
     out
+}
+
+/// The row that checks a case's claimed order, at the finest rung's dx.
+fn order_row(case: &str, metric: &str, order: &Order, observed: Option<f64>, dx: f64) -> Row {
+    let over = if order.rungs >= 2 {
+        format!("the {} coarsest rungs", order.rungs)
+    } else {
+        "every rung".to_owned()
+    };
+    let metric = format!(
+        "{p} - observed order of `{metric}` (least squares over {over}), floored at 0",
+        p = order.expected
+    );
+    match observed {
+        Some(o) => row(
+            case,
+            dx,
+            0,
+            0,
+            0.0,
+            &metric,
+            (order.expected - o).max(0.0),
+            order.margin,
+            format!("observed order {o:.3}, claimed {}", order.expected),
+        ),
+        None => failed(
+            case,
+            dx,
+            &metric,
+            order.margin,
+            "fewer than two rungs with a positive, finite error".into(),
+        ),
+    }
+}
+
+/// Each claimed order's row, placed after its case's last row.
+fn insert_order_rows(rows: &mut Vec<Row>, orders: &[ObservedOrder]) {
+    for (case, order, observed, finest) in orders {
+        let Some(first) = rows.iter().find(|r| &r.case == case) else {
+            continue;
+        };
+        let metric = first.metric.clone();
+        let at = rows
+            .iter()
+            .rposition(|r| &r.case == case)
+            .map_or(rows.len(), |i| i + 1);
+        rows.insert(at, order_row(case, &metric, order, *observed, *finest));
+    }
 }
 
 /// How the ladder shares the machine.
@@ -135,11 +224,16 @@ pub fn run_cases(
         }));
     }
     let orders = orders(selected, &rows);
+    insert_order_rows(&mut rows, &orders);
     println!("{}", report::format_table(&rows));
-    for (case, o) in &orders {
+    let observed: Vec<(String, f64)> = orders
+        .iter()
+        .filter_map(|(case, _, o, _)| o.map(|o| (case.clone(), o)))
+        .collect();
+    for (case, o) in &observed {
         println!("observed order of convergence, {case}: {o:.2}");
     }
-    report::write_csv(&out_dir.join("report.csv"), &rows, &orders)?;
+    report::write_csv(&out_dir.join("report.csv"), &rows, &observed)?;
     // The plot shows each case's primary (first) metric, so one line is one measure.
     let primary: Vec<Row> = rows
         .iter()
@@ -251,7 +345,7 @@ mod tests {
     fn case(name: &'static str, run: fn(bool) -> Vec<Row>) -> Case {
         Case {
             name,
-            order: false,
+            order: None,
             full_only: false,
             run,
         }
@@ -299,6 +393,74 @@ mod tests {
         );
         assert!(csv.contains("\nfast,"), "{csv}");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A case "c" of two or three rungs of metric "m" (coarsest first) and a
+    /// second metric the order must not read.
+    fn ladder(errors: &[f64]) -> Vec<Row> {
+        let mut rows: Vec<Row> = errors
+            .iter()
+            .enumerate()
+            .map(|(i, &e)| {
+                row(
+                    "c",
+                    0.02 / 2f64.powi(i as i32),
+                    1,
+                    1,
+                    0.0,
+                    "m",
+                    e,
+                    1.0,
+                    String::new(),
+                )
+            })
+            .collect();
+        rows.push(row("c", 0.01, 1, 1, 0.0, "other", 1.0, 2.0, String::new()));
+        rows
+    }
+
+    fn order_rows(order: Option<Order>, errors: &[f64]) -> Vec<Row> {
+        let c = Case {
+            name: "c",
+            order,
+            full_only: false,
+            run: fast_pass,
+        };
+        let mut rows = ladder(errors);
+        let found = orders(&[&c], &rows);
+        insert_order_rows(&mut rows, &found);
+        rows.into_iter()
+            .filter(|r| r.metric.contains("observed order"))
+            .collect()
+    }
+
+    #[test]
+    fn a_claimed_order_is_a_row_that_can_fail() {
+        // Second order observed: passes a claim of 2 within 0.5.
+        let got = order_rows(Order::of(2.0, 0.5), &[4e-2, 1e-2, 2.5e-3]);
+        assert_eq!(got.len(), 1);
+        assert!(got[0].passed && got[0].error < 1e-12, "{:?}", got[0]);
+        // First order observed: fails it.
+        let got = order_rows(Order::of(2.0, 0.5), &[4e-2, 2e-2, 1e-2]);
+        assert!(
+            !got[0].passed && (got[0].error - 1.0).abs() < 1e-12,
+            "{:?}",
+            got[0]
+        );
+        // A floor on the finest rung: the two coarsest keep the claim.
+        let two = Some(Order {
+            expected: 2.0,
+            margin: 0.5,
+            rungs: 2,
+        });
+        assert!(order_rows(two, &[4e-2, 1e-2, 1e-2])[0].passed);
+        assert!(!order_rows(Order::of(2.0, 0.5), &[4e-2, 1e-2, 1e-2])[0].passed);
+        // A zero error leaves one usable rung: a failed row, not a pass.
+        let got = order_rows(Order::of(1.0, 0.3), &[4e-2, 0.0]);
+        assert!(!got[0].passed && got[0].error.is_infinite(), "{:?}", got[0]);
+        // One rung (a quick ladder) or no claim: no row.
+        assert!(order_rows(Order::of(1.0, 0.3), &[4e-2]).is_empty());
+        assert!(order_rows(None, &[4e-2, 1e-2]).is_empty());
     }
 
     #[test]

@@ -15,7 +15,7 @@ use std::time::Instant;
 /// Every particle id exactly once through re-sorting, wrapping and a resume.
 pub const CASE: Case = Case {
     name: "particle_bookkeeping",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

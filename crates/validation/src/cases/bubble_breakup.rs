@@ -29,7 +29,7 @@ use std::time::Instant;
 /// The viscous and turbulent thresholds.
 pub const CASE: Case = Case {
     name: "bubble_breakup_3d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

@@ -40,7 +40,7 @@ use std::time::Instant;
 /// The held bubble's uptake against the quasi-steady law.
 pub const CASE: Case = Case {
     name: "bubble_growth_3d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

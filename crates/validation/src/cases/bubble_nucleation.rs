@@ -35,7 +35,7 @@ use std::time::Instant;
 /// The threshold, the detachment and the gas kept.
 pub const CASE: Case = Case {
     name: "bubble_nucleation_3d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

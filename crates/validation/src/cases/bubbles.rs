@@ -33,7 +33,7 @@ use std::time::Instant;
 /// Single-bubble terminal rise (Tomiyama).
 pub const CASE_RISE: Case = Case {
     name: "bubble_terminal_rise",
-    order: false,
+    order: None,
     full_only: false,
     run: run_rise,
 };
@@ -42,7 +42,7 @@ pub const CASE_RISE: Case = Case {
 /// (full ladder: the 3D runs take ~3.5 min each).
 pub const CASE_RISE_TWO_WAY: Case = Case {
     name: "bubble_terminal_rise_two_way",
-    order: false,
+    order: None,
     full_only: true,
     run: run_rise_two_way,
 };
@@ -50,7 +50,7 @@ pub const CASE_RISE_TWO_WAY: Case = Case {
 /// Head-on collision: restitution and contact time.
 pub const CASE_COLLISION: Case = Case {
     name: "bubble_collision",
-    order: false,
+    order: None,
     full_only: false,
     run: run_collision,
 };
@@ -58,7 +58,7 @@ pub const CASE_COLLISION: Case = Case {
 /// Coalescence against drainage time, and the split threshold.
 pub const CASE_EVENTS: Case = Case {
     name: "bubble_coalesce_split",
-    order: false,
+    order: None,
     full_only: false,
     run: run_events,
 };
@@ -66,7 +66,7 @@ pub const CASE_EVENTS: Case = Case {
 /// Foam count at steady state and the gas ledger.
 pub const CASE_FOAM: Case = Case {
     name: "bubble_foam_steady_state_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_foam,
 };
@@ -74,7 +74,7 @@ pub const CASE_FOAM: Case = Case {
 /// A bubble held under a fixed plate pushes it up by its buoyancy.
 pub const CASE_UNDER_PLATE: Case = Case {
     name: "bubble_under_plate_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_under_plate,
 };
@@ -83,7 +83,7 @@ pub const CASE_UNDER_PLATE: Case = Case {
 /// by the bubbles' volume.
 pub const CASE_COLUMN: Case = Case {
     name: "bubble_column_buoyancy_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_column,
 };
@@ -91,7 +91,7 @@ pub const CASE_COLUMN: Case = Case {
 /// The shear lift: a bubble's lateral drift in a frozen linear shear.
 pub const CASE_LIFT: Case = Case {
     name: "bubble_lift_shear_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_lift,
 };
@@ -99,7 +99,7 @@ pub const CASE_LIFT: Case = Case {
 /// Momentum of bath plus bubbles.
 pub const CASE_MOMENTUM: Case = Case {
     name: "bubble_momentum_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_momentum,
 };

@@ -10,7 +10,7 @@
 //! xi = D + 2, exact for shear at every angle to the lattice) is held to the
 //! same bound on the same rungs (`poiseuille_2d_isotropic`).
 
-use crate::harness::{Case, failed, row};
+use crate::harness::{Case, Order, failed, row};
 use crate::report::Row;
 use crate::util;
 use sph_fluid::ParticleKind;
@@ -18,25 +18,46 @@ use std::f64::consts::PI;
 use std::time::Instant;
 
 /// Start-up of plane Poiseuille flow with the default viscous factor.
+/// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
+/// ladder: 2.2-2.7 measured): finer rungs reach the time step's floor
+/// (~2e-3, see `run`), which the claim does not cover.
 pub const POISEUILLE: Case = Case {
     name: "poiseuille_2d",
-    order: true,
+    order: Some(Order {
+        expected: 2.0,
+        margin: 0.5,
+        rungs: 2,
+    }),
     full_only: false,
     run: |quick| run(Flow::Poiseuille, quick),
 };
 
 /// Start-up of plane Couette flow with the default viscous factor.
+/// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
+/// ladder: 2.2-2.7 measured): finer rungs reach the time step's floor
+/// (~2e-3, see `run`), which the claim does not cover.
 pub const COUETTE: Case = Case {
     name: "couette_2d",
-    order: true,
+    order: Some(Order {
+        expected: 2.0,
+        margin: 0.5,
+        rungs: 2,
+    }),
     full_only: false,
     run: |quick| run(Flow::Couette, quick),
 };
 
 /// Start-up of plane Poiseuille flow with the isotropic Cleary operator.
+/// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
+/// ladder: 2.2-2.7 measured): finer rungs reach the time step's floor
+/// (~2e-3, see `run`), which the claim does not cover.
 pub const POISEUILLE_ISOTROPIC: Case = Case {
     name: "poiseuille_2d_isotropic",
-    order: true,
+    order: Some(Order {
+        expected: 2.0,
+        margin: 0.5,
+        rungs: 2,
+    }),
     full_only: false,
     run: |quick| {
         let ladder: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40, 80] };

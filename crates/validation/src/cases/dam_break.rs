@@ -16,7 +16,7 @@ use std::time::Instant;
 /// The 2D dam break against Martin & Moyce (1952).
 pub const CASE: Case = Case {
     name: "dam_break_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: |quick| run::<2>(quick),
 };
@@ -24,7 +24,7 @@ pub const CASE: Case = Case {
 /// The same column across a tank 0.2 m deep (walls front and back), full ladder only.
 pub const CASE_3D: Case = Case {
     name: "dam_break_3d",
-    order: false,
+    order: None,
     full_only: true,
     run: |quick| run::<3>(quick),
 };

@@ -17,9 +17,10 @@ use sph_fluid::ParticleKind;
 use std::time::Instant;
 
 /// The step's diffusion against the erf solution.
+/// Its order (2, at least 1.5) is a row of its own, on the two finest rungs.
 pub const CASE: Case = Case {
     name: "dissolved_gas_diffusion_2d",
-    order: true,
+    order: None,
     full_only: false,
     run,
 };

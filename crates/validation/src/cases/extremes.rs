@@ -38,7 +38,7 @@ use std::time::Instant;
 /// The stiff and extreme matrix.
 pub const CASE: Case = Case {
     name: "extreme_matrix",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

@@ -36,7 +36,7 @@ use std::time::Instant;
 /// Attachments, encounters and releases.
 pub const CASE: Case = Case {
     name: "flotation_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

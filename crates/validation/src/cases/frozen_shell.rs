@@ -16,7 +16,7 @@ use std::time::Instant;
 /// The bath freezing onto cold blocks and remelting, with enthalpy conserved.
 pub const CASE: Case = Case {
     name: "frozen_shell_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

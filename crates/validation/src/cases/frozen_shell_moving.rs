@@ -30,7 +30,7 @@ use std::time::Instant;
 /// A cold pellet's shell growing and remelting while it floats.
 pub const CASE: Case = Case {
     name: "frozen_shell_moving_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

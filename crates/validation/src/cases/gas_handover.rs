@@ -50,7 +50,7 @@ use std::time::Instant;
 /// The vented rate and the ledgers with the hand-over on.
 pub const CASE: Case = Case {
     name: "gas_handover_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };
@@ -69,7 +69,7 @@ const TOL_HANDED: Real = 1e-12;
 /// `sph_fluid::FluidSystem::set_solid_walls`).
 pub const CASE_FLOOR: Case = Case {
     name: "gas_handover_floor_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_floor,
 };

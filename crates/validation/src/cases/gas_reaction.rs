@@ -20,7 +20,7 @@ use std::time::Instant;
 /// Isothermal first-order reaction X = 1 - exp(-k t) and the closed gas ledger.
 pub const CASE_FIRST_ORDER: Case = Case {
     name: "reaction_first_order_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_first_order,
 };
@@ -28,7 +28,7 @@ pub const CASE_FIRST_ORDER: Case = Case {
 /// A fixed source's plume lifting a neutrally buoyant pellet.
 pub const CASE_PLUME: Case = Case {
     name: "gas_plume_lifts_pellet_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_plume,
 };

@@ -17,7 +17,7 @@ use std::time::Instant;
 /// Gas in a closed, sloshing box constant to round-off.
 pub const CASE_CLOSED: Case = Case {
     name: "gas_closed_box_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_closed,
 };
@@ -25,7 +25,7 @@ pub const CASE_CLOSED: Case = Case {
 /// Kynch venting of uniform gas at a constant slip.
 pub const CASE_KYNCH: Case = Case {
     name: "gas_kynch_vent_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_kynch,
 };
@@ -33,7 +33,7 @@ pub const CASE_KYNCH: Case = Case {
 /// The bath level rising by the added gas volume (eq 10).
 pub const CASE_LEVEL: Case = Case {
     name: "gas_swelling_level_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_level,
 };

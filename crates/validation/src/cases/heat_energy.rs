@@ -12,7 +12,7 @@ use std::time::Instant;
 /// Total enthalpy of an insulated closed box constant to round-off.
 pub const CASE: Case = Case {
     name: "heat_energy_closed_box",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

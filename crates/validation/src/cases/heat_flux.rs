@@ -13,9 +13,11 @@ use std::f64::consts::PI;
 use std::time::Instant;
 
 /// A prescribed heat flux into a semi-infinite solid (Carslaw & Jaeger 2.9).
+/// No order: at fixed h / dx the error is the kernel's quadrature error,
+/// the same at every dx (1.054 % at both quick rungs).
 pub const CASE: Case = Case {
     name: "heat_flux_wall",
-    order: true,
+    order: None,
     full_only: false,
     run,
 };

@@ -9,24 +9,28 @@
 //! Tc - T2 = 0.240253) and the stiff k2/k1 = 1000 with rho c2 = 100 (so
 //! alpha2 = 10 as in the first; Tc - T2 = 3.152e-3).
 
-use crate::harness::{Case, failed, row};
+use crate::harness::{Case, Order, failed, row};
 use crate::report::Row;
 use crate::util;
 use sph_fluid::ParticleKind;
 use std::time::Instant;
 
 /// Two slabs in contact, k2/k1 = 10.
+/// Claimed order 1 (the harmonic mean at the jump), at least 0.7: measured
+/// 0.85 on the quick rungs.
 pub const CASE_K10: Case = Case {
     name: "heat_slabs_k10",
-    order: true,
+    order: Order::of(1.0, 0.3),
     full_only: false,
     run: |quick| run(quick, 10.0, 1.0),
 };
 
 /// Two slabs in contact, the stiff k2/k1 = 1000.
+/// No order claimed: at k2/k1 = 1000 the L2 error stalls near 6e-4
+/// (0.38 between the quick rungs), as at 1e4 (docs/robustness.md).
 pub const CASE_K1000: Case = Case {
     name: "heat_slabs_k1000",
-    order: true,
+    order: None,
     full_only: false,
     run: |quick| run(quick, 1000.0, 100.0),
 };

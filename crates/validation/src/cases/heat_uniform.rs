@@ -7,24 +7,28 @@
 //! sets the discrete diffusivity is itself off by a dx-independent amount,
 //! as for viscosity, and no order shows: measured 1.3e-3, 1.8e-3 at 25, 50.)
 
-use crate::harness::{Case, failed, row};
+use crate::harness::{Case, Order, failed, row};
 use crate::report::Row;
 use crate::util;
 use std::f64::consts::PI;
 use std::time::Instant;
 
 /// Decay of a sinusoidal temperature with eta = 1e-3 h: the observed order.
+/// Claimed order 2 (the lattice Laplacian with eta -> 0), at least 1.5:
+/// measured 1.85 on the quick rungs.
 pub const CASE: Case = Case {
     name: "heat_uniform_order",
-    order: true,
+    order: Order::of(2.0, 0.5),
     full_only: false,
     run: |quick| run(quick, 1e-3),
 };
 
 /// The same with eta = 0.1 h (the scenes' default), to the same bound.
+/// No order: eta = 0.1 h biases the diffusivity by an amount that does not
+/// shrink with dx (measured 0.46 between 25 and 50 across).
 pub const CASE_ETA: Case = Case {
     name: "heat_uniform_eta_0.1h",
-    order: true,
+    order: None,
     full_only: false,
     run: |quick| run(quick, 0.1),
 };

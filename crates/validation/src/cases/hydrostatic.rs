@@ -11,7 +11,7 @@ use std::time::Instant;
 /// The 2D hydrostatic tank.
 pub const CASE_2D: Case = Case {
     name: "hydrostatic_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: |quick| run::<2>(quick),
 };
@@ -19,7 +19,7 @@ pub const CASE_2D: Case = Case {
 /// The 3D hydrostatic tank (full ladder only).
 pub const CASE_3D: Case = Case {
     name: "hydrostatic_3d",
-    order: false,
+    order: None,
     full_only: true,
     run: |quick| run::<3>(quick),
 };

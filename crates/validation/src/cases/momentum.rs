@@ -9,7 +9,7 @@ use std::time::Instant;
 /// Total momentum of a periodic, force-free box constant to round-off.
 pub const CASE: Case = Case {
     name: "momentum_periodic_box",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

@@ -42,7 +42,7 @@ use std::time::Instant;
 /// The differentially heated cavity against de Vahl Davis's Nusselt numbers.
 pub const CASE: Case = Case {
     name: "natural_convection_cavity_2d",
-    order: false,
+    order: None,
     full_only: true,
     run,
 };

@@ -31,15 +31,17 @@ use std::time::Instant;
 /// A floating rectangle's submerged fraction against rho_p / rho_f.
 pub const CASE_FLOAT: Case = Case {
     name: "pellet_floating_fraction_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_float,
 };
 
 /// A light disc's rise speed against the cylinder's drag balance.
+/// No order: the tank's walls leave a bias against the unbounded cylinder;
+/// its convergence is the self-convergence row.
 pub const CASE_RISE: Case = Case {
     name: "pellet_rise_speed_2d",
-    order: true,
+    order: None,
     full_only: false,
     run: run_rise,
 };

@@ -15,7 +15,7 @@ use std::time::Instant;
 /// Torque-free precession of a symmetric top with no fluid.
 pub const CASE: Case = Case {
     name: "pellet_free_rotation_3d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

@@ -27,7 +27,7 @@ use std::time::Instant;
 /// A neutrally buoyant pellet staying put in a still bath (2D, both h).
 pub const CASE: Case = Case {
     name: "pellet_neutral_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };
@@ -35,7 +35,7 @@ pub const CASE: Case = Case {
 /// The same in 3D, both h (full ladder: ~50,000 particles).
 pub const CASE_3D: Case = Case {
     name: "pellet_neutral_3d",
-    order: false,
+    order: None,
     full_only: true,
     run: run_3d,
 };
@@ -43,7 +43,7 @@ pub const CASE_3D: Case = Case {
 /// Bath plus pellet momentum in a closed periodic box constant to round-off.
 pub const CASE_MOMENTUM: Case = Case {
     name: "pellet_momentum_box_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_momentum,
 };

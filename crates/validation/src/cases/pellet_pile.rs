@@ -15,7 +15,7 @@ use std::time::Instant;
 /// Sinking and rising pellets kept apart by their contacts.
 pub const CASE: Case = Case {
     name: "pellet_pile_contacts_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

@@ -32,7 +32,7 @@ use std::time::Instant;
 /// A light sphere's rise speed against Schiller-Naumann with a wall factor.
 pub const CASE: Case = Case {
     name: "pellet_rise_speed_3d",
-    order: false,
+    order: None,
     full_only: true,
     run,
 };

@@ -26,7 +26,7 @@ use std::time::Instant;
 /// A pinned disc turned by gas released along one face.
 pub const CASE: Case = Case {
     name: "gas_release_spins_pellet_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

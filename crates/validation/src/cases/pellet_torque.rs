@@ -58,7 +58,7 @@ use std::time::Instant;
 /// The disc in a ring: the bath's torque against circular Couette flow.
 pub const CASE: Case = Case {
     name: "pellet_torque_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };
@@ -336,7 +336,7 @@ fn couette(per_radius: f64, smoothing: f64, kernel: &str, operator: &str) -> Vec
 /// concentric-spheres flow (3D, full ladder).
 pub const CASE_3D: Case = Case {
     name: "pellet_torque_3d",
-    order: false,
+    order: None,
     full_only: true,
     run: run_3d,
 };

@@ -23,7 +23,7 @@ use std::time::Instant;
 /// The isothermal shrinking core against its analytic law.
 pub const CASE: Case = Case {
     name: "reaction_shrinking_core_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };
@@ -150,7 +150,7 @@ reactant_density = {density}
 /// with the spacing.
 pub const CASE_CONVERGENCE: Case = Case {
     name: "reaction_interface_convergence_2d",
-    order: false,
+    order: None,
     full_only: false,
     run: run_convergence,
 };

@@ -8,24 +8,29 @@
 //! the enthalpy method. Quasi-1D, conduction only, wall particles at Tw.
 
 use super::heat_slabs::erf;
-use crate::harness::{Case, failed, row};
+use crate::harness::{Case, Order, failed, row};
 use crate::report::Row;
 use crate::util;
 use sph_fluid::ParticleKind;
 use std::time::Instant;
 
 /// One-phase Stefan melting at St = 0.1.
+/// Claimed order 1 (the enthalpy method's front), at least 0.7: measured
+/// 0.87 between dx = 0.02 and 0.01 at St = 1 (1.14 from 0.04 to 0.02).
+/// At St = 0.1 the quick ladder runs one rung: the full ladder checks it.
 pub const CASE_ST01: Case = Case {
     name: "stefan_melting_st0.1",
-    order: true,
+    order: Order::of(1.0, 0.3),
     full_only: false,
     run: |quick| run(quick, 0.1, 0.220016),
 };
 
 /// One-phase Stefan melting at St = 1.
+/// Claimed order 1 (the enthalpy method's front), at least 0.7: measured
+/// 0.87 between dx = 0.02 and 0.01 at St = 1 (1.14 from 0.04 to 0.02).
 pub const CASE_ST1: Case = Case {
     name: "stefan_melting_st1",
-    order: true,
+    order: Order::of(1.0, 0.3),
     full_only: false,
     run: |quick| run(quick, 1.0, 0.620063),
 };

@@ -25,7 +25,7 @@ use std::time::Instant;
 /// The still baths at the defaults.
 pub const CASE: Case = Case {
     name: "still_bath",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };

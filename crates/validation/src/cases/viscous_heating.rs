@@ -14,7 +14,7 @@ use std::time::Instant;
 /// Kinetic energy lost to viscosity reappearing as enthalpy.
 pub const CASE: Case = Case {
     name: "viscous_heating_2d",
-    order: false,
+    order: None,
     full_only: false,
     run,
 };
