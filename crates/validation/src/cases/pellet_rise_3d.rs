@@ -22,7 +22,9 @@
 //! run Cleary's operator, the scenes'; two more run the paper's pellet at
 //! D/dx = 8 and 5 with the isotropic one (`cleary_isotropic`). Measured
 //! 2026-12-24: Cleary 12.2 % and 16.2 % slow (the second fails), the
-//! near-neutral pellet 36.8 % slow (fails); isotropic 8.8 % and 14.7 %.
+//! near-neutral pellet 36.8 % slow (fails); isotropic 8.8 % and 14.7 %
+//! with the lattice's 3D matrix, 9.8 % and 13.4 % with each particle's own
+//! (1,036 s and 146 s on 2 cores).
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
