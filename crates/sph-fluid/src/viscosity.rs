@@ -236,17 +236,38 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
 }
 
 impl ClearyViscosityEq4 {
-    /// The explicit limit dt <= C h^2 / nu_eff, s (None: no viscosity).
+    /// The explicit limit dt <= kappa / nu_max, s (None: no viscosity;
+    /// `explicit_kappa`).
     pub fn max_stable_dt<const D: usize>(&self, ctx: &StepContext<D>) -> Option<Real> {
-        // Morris et al. (1997): dt <= 0.125 h^2 / nu.
         let nu = ctx
             .fluid_materials()
             .map(|m| m.kinematic_viscosity())
             .fold(0.0, Real::max);
+        (nu > 0.0).then(|| self.explicit_kappa(ctx) / nu)
+    }
+
+    /// kappa of the explicit step dt <= kappa / nu, m^2: the smaller of
+    /// the diffusion number's, `viscous_number` h^2 (D + 2) / xi (Morris et
+    /// al. 1997 give dt <= 0.125 h^2 / nu; the operator's effective
+    /// viscosity scales with xi / (D + 2)), and `VISCOUS_STABILITY` of the
+    /// operator's stable step on the initial lattice, dx^2 / (xi
+    /// `lattice_viscous_rate`). The scheme evaluates the viscous force with
+    /// the predicted velocity v + a dt (scheme.rs), which for a mode
+    /// decaying at rate lambda is stable for lambda dt < 1 only (not 2, as
+    /// explicit Euler): with the diffusion number alone, Wendland C2 at
+    /// h = 2 dx ran at lambda dt = 1.05 and a still bath beside a no-slip
+    /// wall blew up (the `pellet_torque_2d` rows' outer bath; the cubic
+    /// spline at 1.3 dx ran at 0.99).
+    pub(crate) fn explicit_kappa<const D: usize>(&self, ctx: &StepContext<D>) -> Real {
         let h = ctx.h();
-        // The operator's effective viscosity scales with xi / (D + 2).
-        let nu_eff = nu * self.factor / (D + 2) as Real;
-        (nu > 0.0).then(|| ctx.config.limits.viscous_number * h * h / nu_eff)
+        let dx = ctx.config.spacing;
+        let number = ctx.config.limits.viscous_number * h * h * (D + 2) as Real / self.factor;
+        let rate = fastest_viscous_rate::<D>(ctx.config.kernel, h / dx);
+        if rate > 0.0 {
+            number.min(VISCOUS_STABILITY * dx * dx / (self.factor * rate))
+        } else {
+            number
+        }
     }
 
     /// The point-implicit update of the stiff particles (module comment).
@@ -266,10 +287,7 @@ impl ClearyViscosityEq4 {
             .filter(|&a| fluid(a))
             .map(|a| mu.get(a) / p.density[a])
             .reduce(|| 0.0, Real::max);
-        let h = ctx.h();
-        let explicit_limit = (nu_max > 0.0).then(|| {
-            ctx.config.limits.viscous_number * h * h / (nu_max * self.factor / (D + 2) as Real)
-        });
+        let explicit_limit = (nu_max > 0.0).then(|| self.explicit_kappa(ctx) / nu_max);
         let velocities = (0..p.len())
             .into_par_iter()
             .filter(|&a| fluid(a) && self.is_stiff(ctx, mu.get(a), a, stiff_nu))
@@ -352,9 +370,98 @@ impl ClearyViscosityEq4 {
         if ctx.dt <= 0.0 {
             return Real::INFINITY;
         }
-        let h = ctx.h();
-        ctx.config.limits.viscous_number * h * h / (ctx.dt * self.factor / (D + 2) as Real)
+        self.explicit_kappa(ctx) / ctx.dt
     }
+}
+
+/// The fraction of the operator's stable step, 1 / (xi lambda_max), the
+/// viscous limit keeps to: the margin covers disorder and the ghost
+/// velocities of no-slip walls, which the lattice's modes do not see. The
+/// `pellet_torque_2d` bath (Wendland C2, h = 2 dx) ran still at 0.9 and
+/// 0.75 and blew up at 1.05.
+pub const VISCOUS_STABILITY: Real = 0.8;
+
+/// `lattice_viscous_rate` of `kernel` at `h_over_dx`, computed once per
+/// (kernel, h / dx, D) and kept (the step limit asks for it every step).
+fn fastest_viscous_rate<const D: usize>(kernel: sph_kernels::KernelKind, h_over_dx: Real) -> Real {
+    use std::sync::{Mutex, OnceLock};
+    type Known = Vec<(sph_kernels::KernelKind, u64, usize, Real)>;
+    static KNOWN: OnceLock<Mutex<Known>> = OnceLock::new();
+    let key = (kernel, h_over_dx.to_bits(), D);
+    let known = KNOWN.get_or_init(|| Mutex::new(Vec::new()));
+    if let Some(&(.., rate)) = known
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .iter()
+        .find(|k| (k.0, k.1, k.2) == key)
+    {
+        return rate;
+    }
+    let rate = sph_kernels::with_kernel!(kernel, K => lattice_viscous_rate::<K, D>(h_over_dx));
+    known
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .push((kernel, key.1, D, rate));
+    rate
+}
+
+/// The fastest decay rate of eq 4's operator on a square or cubic lattice,
+/// per unit factor xi, in nu / dx^2: a velocity mode u e^{i k.x} decays at
+/// xi nu lambda(k), lambda(k) u = -2 sum_s f(s) (1 - cos k.s) (s . u) s /
+/// (s^2 + eta^2) (s the lattice offsets in dx, f the kernel's gradient
+/// factor); the largest eigenvalue over k in [0, pi]^D (the lattice's
+/// symmetry gives the rest), on a grid refined once around its maximum.
+/// Cubic spline at h = 1.3 dx in 2D: 2.33 (xi lambda = 10.8 at k = (pi, 0),
+/// not the checkerboard's (pi, pi)).
+pub fn lattice_viscous_rate<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
+    let kernel = sph_kernels::Kernel::<K, D>::new(h_over_dx);
+    let eta2 = 0.01 * h_over_dx * h_over_dx;
+    let reach = kernel.support().ceil() as i64;
+    let side = (2 * reach + 1) as usize;
+    let mut offsets: Vec<(Vector<D>, Real)> = Vec::new();
+    for code in 0..side.pow(D as u32) {
+        let mut s = Vector::<D>::zeros();
+        let mut c = code;
+        for x in s.iter_mut() {
+            *x = ((c % side) as i64 - reach) as Real;
+            c /= side;
+        }
+        let r = s.norm();
+        if r > 0.0 && r < kernel.support() {
+            offsets.push((s, kernel.grad_factor(r) / (r * r + eta2)));
+        }
+    }
+    let rate = |k: &Vector<D>| {
+        let mut m = SMatrix::<Real, D, D>::zeros();
+        for (s, g) in &offsets {
+            m += s * s.transpose() * (g * (1.0 - k.dot(s).cos()));
+        }
+        // Dynamic storage: the const-generic D has no eigen-solver bounds.
+        let m = nalgebra::DMatrix::from_iterator(D, D, m.iter().copied());
+        -2.0 * m.symmetric_eigenvalues().min()
+    };
+    let n = 16usize;
+    let mut best = (0.0, Vector::<D>::zeros());
+    let scan = |centre: &Vector<D>, step: Real, best: &mut (Real, Vector<D>)| {
+        for code in 0..(n + 1).pow(D as u32) {
+            let mut k = *centre;
+            let mut c = code;
+            for x in k.iter_mut() {
+                *x = (*x + ((c % (n + 1)) as Real - n as Real / 2.0) * step)
+                    .clamp(0.0, std::f64::consts::PI);
+                c /= n + 1;
+            }
+            let r = rate(&k);
+            if r > best.0 {
+                *best = (r, k);
+            }
+        }
+    };
+    let pi = std::f64::consts::PI;
+    scan(&Vector::<D>::repeat(pi / 2.0), pi / n as Real, &mut best);
+    let centre = best.1;
+    scan(&centre, pi / (n * n / 4) as Real, &mut best);
+    best.0
 }
 
 /// The viscous factor xi that makes the discrete operator exact for simple
@@ -386,6 +493,44 @@ mod tests {
         let x = Vector::<3>::new(1.0, -2.0, 0.5);
         let got = solve_spd(m, m * x);
         assert!((got - x).norm() < 1e-14);
+    }
+
+    #[test]
+    fn the_fastest_lattice_mode_matches_the_independent_sums() {
+        // xi lambda_max in nu / dx^2 from a separate script's sums over
+        // k on a 17^D grid (cubic spline 2D h = 1.3 dx: 10.80 at (pi, 0);
+        // Wendland C2 2D h = 2 dx: 4.41 near (2.36, 0); cubic 3D 1.3 dx:
+        // 10.56 at (pi, 0, 0)); this code refines the grid, so it finds
+        // the same or a little more.
+        for (got, want) in [
+            (
+                lattice_viscous_factor::<CubicSpline, 2>(1.3)
+                    * lattice_viscous_rate::<CubicSpline, 2>(1.3),
+                10.80,
+            ),
+            (
+                lattice_viscous_factor::<WendlandC2, 2>(2.0)
+                    * lattice_viscous_rate::<WendlandC2, 2>(2.0),
+                4.41,
+            ),
+            (
+                lattice_viscous_factor::<CubicSpline, 3>(1.3)
+                    * lattice_viscous_rate::<CubicSpline, 3>(1.3),
+                10.56,
+            ),
+        ] {
+            assert!(
+                (got - want) / want > -0.005 && (got - want) / want < 0.03,
+                "{got} vs {want}"
+            );
+        }
+        // The diffusion number alone put Wendland C2 at h = 2 dx past the
+        // scheme's bound lambda dt < 1 (dt = 0.0625 h^2 / (nu xi / 4)).
+        let (xi, rate) = (
+            lattice_viscous_factor::<WendlandC2, 2>(2.0),
+            lattice_viscous_rate::<WendlandC2, 2>(2.0),
+        );
+        assert!(0.0625 * 4.0 * 4.0 / xi * xi * rate > 1.0);
     }
 
     #[test]
