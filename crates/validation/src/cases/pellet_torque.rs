@@ -39,8 +39,16 @@
 //! angular momentum: at h = 1.3 dx the disc's torque came out 1.9 % low at
 //! R1 = 10 dx and 0.84 % at 20 dx, balance 0.42 % and 0.38 % (2026-12-24).
 //! Its R1 = 10 dx, h = 1.3 dx row is the quick ladder's second rung. With
-//! Wendland C2 at h = 2 dx it is 4.5 % low and fails the balance (7.4 %,
-//! against 23 % for Cleary's operator there).
+//! Wendland C2 at h = 2 dx (the default kernel there) the balance failed,
+//! 23 % with Cleary's operator and 7.4 % with the isotropic one, until
+//! 2026-12-24: the viscous step, set by the diffusion number alone, was
+//! past the scheme's stability bound for that kernel (lambda dt = 1.05 for
+//! the lattice's fastest mode, `sph_fluid::viscosity::VISCOUS_STABILITY`),
+//! and the still bath outside the ring grew from 4e-8 m/s at 4 ms to the
+//! rim speed by 60 ms, its kinetic energy as large as the gap's; the ring
+//! took its drag. At 0.8 of the stable step: Cleary 0.88 % (balance
+//! 0.29 %), isotropic 2.7 % low (0.42 %); both pass, and the Cleary row is
+//! the quick ladder's third rung.
 //!
 //! Rows: the disc's torque against the analytic value, within 5 % (the
 //! issue's criterion); and the balance of the disc's and the ring's torques,
@@ -69,14 +77,17 @@ const TOLERANCE_T: f64 = 0.05;
 const TOLERANCE_B: f64 = 0.01;
 
 fn run(quick: bool) -> Vec<Row> {
-    // R1 / dx, h / dx, kernel. The cubic spline at h = 2 dx is the quick
-    // rung; Wendland C2, the default at that h, fails the torque balance
-    // (the ring takes 23 % less torque than the disc, at R1 = 10 dx, while
-    // the disc's torque is within 0.2 %), so its rung is the full ladder's.
+    // R1 / dx, h / dx, kernel, operator. Wendland C2 is the default kernel
+    // at h = 2 dx; its rung failed the balance until the viscous step kept
+    // to the operator's stability bound (module comment).
     let cubic = "cubic_spline";
     let (cleary, isotropic) = ("cleary", "cleary_isotropic");
     let rungs: &[(f64, f64, &str, &str)] = if quick {
-        &[(10.0, 2.0, cubic, cleary), (10.0, 1.3, cubic, isotropic)]
+        &[
+            (10.0, 2.0, cubic, cleary),
+            (10.0, 1.3, cubic, isotropic),
+            (10.0, 2.0, "wendland_c2", cleary),
+        ]
     } else {
         &[
             (10.0, 1.3, cubic, cleary),
