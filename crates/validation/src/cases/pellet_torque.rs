@@ -366,7 +366,9 @@ const METRIC_T3: &str = "|T - T_spheres| / |T_spheres| (sphere in a shell)";
 /// 1.3 dx (Cleary's anisotropy, as in 2D): both fail; 175,616 and 110,592
 /// particles, 196 s and 143 s on an idle machine. The isotropic operator at
 /// 1.3 dx: 4.0 % low, passes (277 steps against 310: its xi = D + 2 allows
-/// a longer viscous step).
+/// a longer viscous step). At 0.8 of the operator's stable step (the
+/// viscous step's fix, 2026-12-24) the same three errors to 0.01 % (5.53,
+/// 5.72 and 3.99 %) in 126, 386 and 345 steps.
 fn run_3d(_quick: bool) -> Vec<Row> {
     [(2.0, "cleary"), (1.3, "cleary"), (1.3, "cleary_isotropic")]
         .iter()
