@@ -414,23 +414,11 @@ fn fastest_viscous_rate<const D: usize>(kernel: sph_kernels::KernelKind, h_over_
 /// Cubic spline at h = 1.3 dx in 2D: 2.33 (xi lambda = 10.8 at k = (pi, 0),
 /// not the checkerboard's (pi, pi)).
 pub fn lattice_viscous_rate<K: KernelShape, const D: usize>(h_over_dx: Real) -> Real {
-    let kernel = sph_kernels::Kernel::<K, D>::new(h_over_dx);
     let eta2 = 0.01 * h_over_dx * h_over_dx;
-    let reach = kernel.support().ceil() as i64;
-    let side = (2 * reach + 1) as usize;
-    let mut offsets: Vec<(Vector<D>, Real)> = Vec::new();
-    for code in 0..side.pow(D as u32) {
-        let mut s = Vector::<D>::zeros();
-        let mut c = code;
-        for x in s.iter_mut() {
-            *x = ((c % side) as i64 - reach) as Real;
-            c /= side;
-        }
-        let r = s.norm();
-        if r > 0.0 && r < kernel.support() {
-            offsets.push((s, kernel.grad_factor(r) / (r * r + eta2)));
-        }
-    }
+    let offsets: Vec<(Vector<D>, Real)> = sph_kernels::lattice_offsets::<K, D>(h_over_dx)
+        .into_iter()
+        .map(|(s, f)| (s, f / (s.norm_squared() + eta2)))
+        .collect();
     let rate = |k: &Vector<D>| {
         let mut m = SMatrix::<Real, D, D>::zeros();
         for (s, g) in &offsets {

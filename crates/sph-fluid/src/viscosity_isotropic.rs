@@ -241,25 +241,13 @@ impl LatticeSystem {
     }
 
     fn for_kernel<K: sph_kernels::KernelShape, const D: usize>(h_over_dx: Real) -> Option<Self> {
-        let kernel = sph_kernels::Kernel::<K, D>::new(h_over_dx);
         let eta2 = 0.01 * h_over_dx * h_over_dx;
-        let reach = kernel.support().ceil() as i64;
-        let side = (2 * reach + 1) as usize;
         let n = terms::<D>();
         let mut m = [[0.0; 15]; 15];
         let mut radial = 0.0;
-        for code in 0..side.pow(D as u32) {
-            let mut s = Vector::<D>::zeros();
-            let mut c = code;
-            for x in s.iter_mut() {
-                *x = ((c % side) as i64 - reach) as Real;
-                c /= side;
-            }
+        for (s, f) in sph_kernels::lattice_offsets::<K, D>(h_over_dx) {
             let r2 = s.norm_squared();
-            if r2 == 0.0 || r2.sqrt() >= kernel.support() {
-                continue;
-            }
-            let g = kernel.grad_factor(r2.sqrt()) / (r2 + eta2);
+            let g = f / (r2 + eta2);
             radial -= g * r2 * r2;
             let q = quartic_monomials::<D>(&s);
             for i in 0..n {

@@ -193,17 +193,14 @@ impl<K: KernelShape, const D: usize> Kernel<K, D> {
     }
 }
 
-/// sum over the unit lattice offsets s != 0 within the support of
-/// `term(s, F(|s|))`, with the kernel at h = `h_over_dx` in units of dx: the
-/// discrete moments that calibrate operators to the lattice.
-pub fn lattice_sum<K: KernelShape, const D: usize>(
-    h_over_dx: Real,
-    term: impl Fn(&Vector<D>, Real) -> Real,
-) -> Real {
+/// The unit lattice offsets s != 0 within the support, each with the
+/// kernel's gradient factor F(|s|), the kernel at h = `h_over_dx` in units
+/// of dx: what lattice calibrations sum over.
+pub fn lattice_offsets<K: KernelShape, const D: usize>(h_over_dx: Real) -> Vec<(Vector<D>, Real)> {
     let kernel = Kernel::<K, D>::new(h_over_dx);
     let reach = kernel.support().ceil() as i64;
     let side = (2 * reach + 1) as usize;
-    let mut sum = 0.0;
+    let mut offsets = Vec::new();
     for code in 0..side.pow(D as u32) {
         let mut s = Vector::<D>::zeros();
         let mut c = code;
@@ -213,10 +210,23 @@ pub fn lattice_sum<K: KernelShape, const D: usize>(
         }
         let r = s.norm();
         if r > 0.0 && r < kernel.support() {
-            sum += term(&s, kernel.grad_factor(r));
+            offsets.push((s, kernel.grad_factor(r)));
         }
     }
-    sum
+    offsets
+}
+
+/// sum over the unit lattice offsets s != 0 within the support of
+/// `term(s, F(|s|))`, with the kernel at h = `h_over_dx` in units of dx: the
+/// discrete moments that calibrate operators to the lattice.
+pub fn lattice_sum<K: KernelShape, const D: usize>(
+    h_over_dx: Real,
+    term: impl Fn(&Vector<D>, Real) -> Real,
+) -> Real {
+    lattice_offsets::<K, D>(h_over_dx)
+        .iter()
+        .map(|(s, f)| term(s, *f))
+        .sum()
 }
 
 #[cfg(test)]

@@ -10,7 +10,9 @@ pub mod special;
 
 pub use dim::{Dim, Space, by_dimension};
 pub use domain::{Domain, DomainError};
-pub use kernel::{CubicSpline, Kernel, KernelKind, KernelShape, WendlandC2, lattice_sum};
+pub use kernel::{
+    CubicSpline, Kernel, KernelKind, KernelShape, WendlandC2, lattice_offsets, lattice_sum,
+};
 pub use neighbours::{CellGrid, NeighbourList, Pairs};
 
 /// The project's floating-point type. Kept behind one alias so an `f32` build
