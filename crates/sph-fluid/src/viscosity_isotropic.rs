@@ -61,12 +61,17 @@
 //! (heat/conduction.rs) computes the weights again: a second walk.
 //!
 //! Step limit: eq 4's at xi = D + 2, i.e. nu itself, where the calibrated
-//! eq 4 uses 1.155 nu (2D, h = 1.3 dx). On the lattice the operator's
-//! fastest mode, the checkerboard, decays at 5.88 nu / dx^2 against 7.77
-//! for the calibrated eq 4 (`scripts/lattice_viscosity.py`), so the shorter
-//! margin is covered there; under disorder the clamp bounds a pair's weight
-//! by 2.5, and no run so far has gone unstable (the 2D dam break ran to
-//! T* = 3 with the front within 0.004 of eq 4's).
+//! eq 4 uses 1.155 nu (2D, h = 1.3 dx), both the diffusion number's and 0.8
+//! of the stable step of eq 4's fastest lattice mode
+//! (`viscosity::VISCOUS_STABILITY`). The weighted operator's own fastest
+//! lattice mode (K solved on the lattice, weights clamped; a script's sums
+//! over a 17^D grid of wavevectors) decays at 0.964, 1.006 and 0.972 of
+//! eq 4's at xi = D + 2 (cubic spline 2D at 1.3 dx, Wendland C2 2D at 2 dx,
+//! cubic spline 3D at 1.3 dx), inside the 0.8 margin; the older remark that
+//! the checkerboard is the fastest mode was wrong (it is k = (pi, 0)).
+//! Under disorder the clamp bounds a pair's weight by 2.5, and no run so
+//! far has gone unstable (the 2D dam break ran to T* = 3 with the front
+//! within 0.004 of eq 4's).
 //! Stiff particles keep eq 4's unweighted point-implicit update
 //! (`ClearyViscosityEq4::implicit_update`): they are nearly rigid, where
 //! the viscous anisotropy does not matter.
