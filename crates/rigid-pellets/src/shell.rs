@@ -60,7 +60,9 @@ use sph_kernels::{Domain, Space};
 /// Solid fraction from which a bath particle can join a shell.
 pub const FROZEN: Real = 0.5;
 /// The fraction of `time.viscous_number` above which a particle's viscous
-/// number makes it stiff for the shell. A quarter: the pellet, lighter than
+/// number makes it stiff for the shell (the diffusion number itself, not
+/// the fluid's explicit step, which Cleary's stability bound may hold
+/// lower: `ClearyViscosityEq4::explicit_kappa`). A quarter: the pellet, lighter than
 /// the bath (1860 against 5860 kg/m^3 in the paper's scenes), is that much
 /// more easily driven by a stiff neighbour than a bath particle is.
 pub const STIFF: Real = 0.25;

@@ -1,5 +1,6 @@
 //! Adaptive time step (Monaghan 1992; Morris et al. 1997):
-//! dt = min(C_cfl h / (c0 + |v|max), C_visc h^2 / nu, C_f sqrt(h / |a|max), phase limits),
+//! dt = min(C_cfl h / (c0 + |v|max), the viscous term's own limit (C_visc h^2 / nu, and at
+//! most 0.8 of Cleary's operator's stable step), C_f sqrt(h / |a|max), phase limits),
 //! with a floor below which the run stops with a diagnosis.
 
 use crate::Real;

@@ -11,7 +11,7 @@
 //!
 //! Stiff particles: where a model raises a particle's viscosity (a
 //! solidifying bath, 1e4-1e6 times the melt's) so far that the explicit
-//! limit C h^2 / nu_a falls below the step, that particle's own viscous
+//! limit kappa / nu_a (`explicit_kappa`) falls below the step, that particle's own viscous
 //! update is point-implicit instead: with a_a = -sum_b C_ab (v_a - v_b),
 //! C_ab = -m_b xi mu_ab F_ab r_ab r_ab^T / (rho_a rho_b (r^2 + eta^2)) >= 0,
 //! it solves (I + dt sum_b C_ab) v_a' = v_a + dt sum_b C_ab v_b with the

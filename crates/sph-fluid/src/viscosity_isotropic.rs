@@ -24,15 +24,16 @@
 //! matrix is singular (too few neighbours to see the 5 or 15 directions),
 //! the initial lattice's is used, scaled by the ratio of a's radial moment
 //! sum_b V_b g r^4 to the lattice's. Under disorder a lattice matrix leaves
-//! an error in K first order in the disorder times K; measured in this code
+//! an error in K that grows with the disorder (below: about second order);
+//! measured in this code
 //! on jittered lattices (h = 1.3 dx, +-0.1 dx per axis, the mean over the
 //! interior of a quadratic shear's answer; test
 //! `under_disorder_the_mean_shear_answer_keeps_most_of_the_correction`), a's
 //! own matrix is unbiased: 1.001 / 1.002 on axis and diagonal in 2D (eq 4
 //! 1.012 / 1.305), 1.004 / 1.003 / 1.003 on axis, face and body diagonals in
 //! 3D (eq 4 1.009 / 1.250 / 1.172). Until 2026-12-24 3D used the lattice's
-//! matrix everywhere (a first attempt at its own, accumulating all 225
-//! entries a pair, cost 3-6x eq 4's walk): 0.976 / 0.964 / ~0.97, ~3 % too
+//! matrix everywhere (a first attempt at its own, accumulating 120 of its
+//! 225 entries a pair, cost 3-6x eq 4's walk): 0.976 / 0.964 / ~0.97, ~3 % too
 //! little viscosity wherever the bath is disordered (9 % at +-0.2 dx). On
 //! the lattice K_b = K_a and the operator answers any quadratic field exactly
 //! (tested at 4 angles in 2D, along an axis and two diagonals in 3D; the
@@ -51,8 +52,9 @@
 //! [`W_MIN`, `W_MAX`]. (iii) A solid particle (wall, body) has no K of its
 //! own: its pairs take the fluid partner's, w = 1 + K_fluid :: eeee, the
 //! same from either side of the pair. (iv) A particle whose own matrix is
-//! singular takes the lattice's (above); where the lattice's is singular
-//! too (h too small for the kernel), every weight is 1.
+//! singular takes the lattice's (above). Where the lattice's system is
+//! singular (h too small for the kernel to see the 5 or 15 directions) the
+//! weighting is off for the whole run: every weight is 1.
 //!
 //! Cost: one more walk of the neighbour list per rate evaluation (16 sums a
 //! pair in 2D: 5 fourth and 9 eighth moments, the radial moment and the
@@ -313,6 +315,10 @@ pub fn isotropic_weights<const D: usize>(
                 let (xb, volume) = table[b as usize];
                 let r = domain.displacement(&xa, &xb);
                 let r2 = r.norm_squared();
+                if r2 == 0.0 {
+                    // Coincident particles: no direction (and 0 / 0 below).
+                    continue;
+                }
                 let vf = volume * f;
                 let vg = vf / (r2 + eta2);
                 completeness -= vf * r2;

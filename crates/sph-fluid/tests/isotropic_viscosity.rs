@@ -280,8 +280,8 @@ fn centre_weights_at_volume_scale<const D: usize>(
 
 /// Between `CUT` and `FULL` the weights fade linearly in the completeness.
 /// Scaling every volume by s scales the moments, the matrix and the
-/// completeness by s, so the unfaded K is A - B / s (in 2D M K = s m - t,
-/// in 3D the lattice matrix's solve times the radial ratio, the same form):
+/// completeness by s, so the unfaded K is A - B / s (M K = s m - t with
+/// each particle's own matrix M, in 2D and 3D):
 /// two scales with full weight give A and B, and every faded scale must be
 /// fade(completeness) (A - B / s). A step, a ramp in another variable or
 /// one of another shape would miss by the fade's error.

@@ -29,8 +29,8 @@ pub struct Order {
     pub expected: f64,
     /// How far below p the observed order may fall.
     pub margin: f64,
-    /// The coarsest rungs the slope is fitted over (0: all): where a finer
-    /// rung reaches a floor the claim does not cover (the time step's share).
+    /// The coarsest rungs the slope is fitted over (0 or 1: all): where a
+    /// finer rung reaches a floor the claim does not cover.
     pub rungs: usize,
 }
 

@@ -19,8 +19,8 @@ use std::time::Instant;
 
 /// Start-up of plane Poiseuille flow with the default viscous factor.
 /// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
-/// ladder: 2.2-2.7 measured): finer rungs reach the time step's floor
-/// (~2e-3, see `run`), which the claim does not cover.
+/// ladder: 2.2-2.7 measured): finer rungs reach a floor (~2e-3, see
+/// `run`), which the claim does not cover.
 pub const POISEUILLE: Case = Case {
     name: "poiseuille_2d",
     order: Some(Order {
@@ -34,8 +34,8 @@ pub const POISEUILLE: Case = Case {
 
 /// Start-up of plane Couette flow with the default viscous factor.
 /// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
-/// ladder: 2.2-2.7 measured): finer rungs reach the time step's floor
-/// (~2e-3, see `run`), which the claim does not cover.
+/// ladder: 2.2-2.7 measured): finer rungs reach a floor (~2e-3, see
+/// `run`), which the claim does not cover.
 pub const COUETTE: Case = Case {
     name: "couette_2d",
     order: Some(Order {
@@ -49,8 +49,8 @@ pub const COUETTE: Case = Case {
 
 /// Start-up of plane Poiseuille flow with the isotropic Cleary operator.
 /// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
-/// ladder: 2.2-2.7 measured): finer rungs reach the time step's floor
-/// (~2e-3, see `run`), which the claim does not cover.
+/// ladder: 2.2-2.7 measured): finer rungs reach a floor (~2e-3, see
+/// `run`), which the claim does not cover.
 pub const POISEUILLE_ISOTROPIC: Case = Case {
     name: "poiseuille_2d_isotropic",
     order: Some(Order {
@@ -190,7 +190,8 @@ fn run(flow: Flow, quick: bool) -> Vec<Row> {
         Flow::Couette => COUETTE.name,
     };
     // The quick ladder's two coarse rungs (at 40 across the error has
-    // levelled off at ~2e-3, the time step's share, measured).
+    // levelled off at ~2e-3, measured; a 23 % shorter step left it
+    // unchanged to four digits, so the step is not its cause).
     let ladder: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40, 80] };
     ladder_of(&MORRIS, flow, name, ladder, "cleary")
 }

@@ -6,7 +6,8 @@
 //! - conductivity contrast k2/k1 = 1e4 (rho c2 = 1e3, alpha2 = 10): the
 //!   two-slab erf solution (`heat_slabs`);
 //! - viscosity 1e3 Pa s: body-force Poiseuille flow in a 0.1 m channel
-//!   (nu = 1 m^2/s; the step is viscous-limited, 0.06 h^2 / nu), against
+//!   (nu = 1 m^2/s; the step is viscous-limited, 0.044 h^2 / nu since the
+//!   operator's stability bound, `sph_fluid::viscosity::VISCOUS_STABILITY`), against
 //!   the series solution (`channel`);
 //! - pellet density ratios 1:10 (the floating fraction, `pellet_float`)
 //!   and 10:1 (a ball sinks to the floor: no particle of it comes closer

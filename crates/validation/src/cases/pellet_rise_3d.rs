@@ -24,7 +24,9 @@
 //! 2026-12-24: Cleary 12.2 % and 16.2 % slow (the second fails), the
 //! near-neutral pellet 36.8 % slow (fails); isotropic 8.8 % and 14.7 %
 //! with the lattice's 3D matrix, 9.8 % and 13.4 % with each particle's own
-//! (1,036 s and 146 s on 2 cores).
+//! (1,036 s and 146 s on 2 cores; run before the viscous step's stability
+//! bound, which does not bind here: the step is acoustic, ~1e-4 s against
+//! a viscous ~1e-2 s).
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;

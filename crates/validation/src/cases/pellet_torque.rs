@@ -28,7 +28,8 @@
 //! turning disc, is too viscous: the disc's torque came out 12 % high at
 //! R1 = 10 dx and 14 % at 20 dx (not a resolution error), and 2.9 % / 1.8 %
 //! with the continuum factor xi = 4 (measured). Those rows are in the full
-//! ladder and fail there; the quick one runs at h = 2 dx. Morris's operator
+//! ladder and fail there; the quick ladder's Cleary rows run at h = 2 dx.
+//! Morris's operator
 //! (isotropic, but its pair force lies along v_ab, not r_ab, so it does not
 //! conserve angular momentum) put the disc's torque 40 % low and broke the
 //! torque balance by 64 %: it is not for bodies that turn.

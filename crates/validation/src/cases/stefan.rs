@@ -16,7 +16,8 @@ use std::time::Instant;
 
 /// One-phase Stefan melting at St = 0.1.
 /// Claimed order 1 (the enthalpy method's front), at least 0.7: measured
-/// 0.87 between dx = 0.02 and 0.01 at St = 1 (1.14 from 0.04 to 0.02).
+/// 0.87 between dx = 0.02 and 0.01 at St = 1 (quick), and over the full
+/// ladder's 0.02, 0.01 and 0.005 0.95 at St = 1 and 0.96 at St = 0.1.
 /// At St = 0.1 the quick ladder runs one rung: the full ladder checks it.
 pub const CASE_ST01: Case = Case {
     name: "stefan_melting_st0.1",
@@ -27,7 +28,8 @@ pub const CASE_ST01: Case = Case {
 
 /// One-phase Stefan melting at St = 1.
 /// Claimed order 1 (the enthalpy method's front), at least 0.7: measured
-/// 0.87 between dx = 0.02 and 0.01 at St = 1 (1.14 from 0.04 to 0.02).
+/// 0.87 between dx = 0.02 and 0.01 at St = 1 (quick), and over the full
+/// ladder's 0.02, 0.01 and 0.005 0.95 at St = 1 and 0.96 at St = 0.1.
 pub const CASE_ST1: Case = Case {
     name: "stefan_melting_st1",
     order: Order::of(1.0, 0.3),
