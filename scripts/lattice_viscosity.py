@@ -268,6 +268,11 @@ def lattice_table(D, h):
     v = [[(-1.0) ** sum(k) if i == 0 else 0.0 for i in range(D)] for k in cl.keys]
     rates = {name: -op(a0, v)[0] / v[a0][0] for name, op in ops if name in ("cleary_cal", "R4", "TP", "TP+stab", "morris")}
     print("checkerboard damping rate (nu/dx^2 units): " + ", ".join(f"{k} {r:.3f}" for k, r in rates.items()))
+    # The stripe mode (-1)^{i_x} e_x, k = (pi, 0): the fastest for eq 4 on the
+    # lattice (sph_fluid::viscosity::lattice_viscous_rate scans every k).
+    v = [[(-1.0) ** k[0] if i == 0 else 0.0 for i in range(D)] for k in cl.keys]
+    rates = {name: -op(a0, v)[0] / v[a0][0] for name, op in ops if name in ("cleary_cal", "R4", "TP", "TP+stab", "morris")}
+    print("stripe (pi, 0) damping rate (nu/dx^2 units): " + ", ".join(f"{k} {r:.3f}" for k, r in rates.items()))
 
 def jitter_table(D, h, jit, nsamp=25, seed=7):
     n = 9 if D == 2 else 6
