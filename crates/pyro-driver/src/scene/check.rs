@@ -1333,6 +1333,13 @@ mod tests {
         LoadedScene::from_str(&small, Path::new("s.toml")).unwrap();
         let e = err(&small.replace("spacing = 0.01", "spacing = 0.01\nsmoothing_ratio = 3.0"));
         assert!(e.contains("at h = 3 dx"), "{e}");
+        // A tank counts its walls, not its interior: 100 block sites and a
+        // 30 x 20 tank's 275 wall sites (2 layers each side) fit 400; the
+        // whole padded box (875) would not.
+        let roomy = GOOD.replace("spacing = 0.01", "spacing = 0.01\nmax_particles = 400.0");
+        LoadedScene::from_str(&roomy, Path::new("s.toml")).unwrap();
+        let e = err(&GOOD.replace("spacing = 0.01", "spacing = 0.01\nmax_particles = 370.0"));
+        assert!(e.contains("3.8e2 particles"), "{e}");
         #[cfg(feature = "pellets")]
         {
             // A huge packing count.

@@ -85,8 +85,13 @@ pub fn validate(s: &LoadedScene) -> Result<(), SceneError> {
         parts.push((format!("fluid_block[{i}]"), sites(&b.lo, &b.hi, dx, 0.0)));
     }
     if let Some(t) = &sc.tank {
+        // Its walls: the padded box less the interior, which holds only
+        // what the blocks put there (the whole box refused `pyro bench`'s
+        // 1e6-particle dam break, 1e6 in a tank 8x its water's area, as
+        // 1.1e7).
         let pad = 2.0 * t.layers_or_default(sc.particles.smoothing_ratio) as f64 + 1.0;
-        parts.push(("tank".into(), sites(&t.lo, &t.hi, dx, pad)));
+        let walls = sites(&t.lo, &t.hi, dx, pad) - sites(&t.lo, &t.hi, dx, 0.0);
+        parts.push(("tank".into(), walls.max(0.0)));
     }
     for (i, w) in sc.walls.iter().enumerate() {
         parts.push((format!("wall[{i}]"), sites(&w.lo, &w.hi, dx, 1.0)));
