@@ -513,12 +513,14 @@ mod tests {
             );
         }
         // The diffusion number alone put Wendland C2 at h = 2 dx past the
-        // scheme's bound lambda dt < 1 (dt = 0.0625 h^2 / (nu xi / 4)).
+        // scheme's bound lambda dt < 1: dt = 0.0625 h^2 (D + 2) / (xi nu),
+        // lambda = xi rate nu / dx^2 (h = 2 dx, nu = dx = 1).
         let (xi, rate) = (
             lattice_viscous_factor::<WendlandC2, 2>(2.0),
             lattice_viscous_rate::<WendlandC2, 2>(2.0),
         );
-        assert!(0.0625 * 4.0 * 4.0 / xi * xi * rate > 1.0);
+        let dt = 0.0625 * 2.0 * 2.0 * 4.0 / xi;
+        assert!(dt * xi * rate > 1.0, "{}", dt * xi * rate);
     }
 
     #[test]

@@ -196,13 +196,29 @@ const fn octic_tables() -> ([(usize, usize); 45], [[usize; 15]; 15]) {
 
 const OCTIC_3D: ([(usize, usize); 45], [[usize; 15]; 15]) = octic_tables();
 
-/// The 45 octic monomials of r from its quartics `m`, each as the product
-/// `OCTIC_3D.0` names, written out so the indices are constants (a loop
-/// over the table cost ~2x the walk; test
+/// The 9 octic monomials x^(8-j) y^j of a 2D r from its quartics `m`.
+#[inline(always)]
+fn octic_products_2d(m: &QuarticForm) -> [Real; 9] {
+    [
+        m[0] * m[0],
+        m[0] * m[1],
+        m[0] * m[2],
+        m[0] * m[3],
+        m[0] * m[4],
+        m[1] * m[4],
+        m[2] * m[4],
+        m[3] * m[4],
+        m[4] * m[4],
+    ]
+}
+
+/// The 45 octic monomials of a 3D r from its quartics `m`, each as the
+/// product `OCTIC_3D.0` names, written out so the indices are constants (a
+/// loop over the table cost ~2x the walk; test
 /// `the_octic_tables_give_each_of_the_45_monomials`).
 #[inline(always)]
 #[rustfmt::skip]
-fn octic_products(m: &QuarticForm) -> [Real; 45] {
+fn octic_products_3d(m: &QuarticForm) -> [Real; 45] {
     [
         m[0] * m[0], m[0] * m[1], m[0] * m[2], m[0] * m[3], m[0] * m[4],
         m[0] * m[5], m[0] * m[6], m[0] * m[7], m[0] * m[8], m[0] * m[9],
@@ -324,30 +340,13 @@ pub fn isotropic_weights<const D: usize>(
                 completeness -= vf * r2;
                 radial -= vg * r2 * r2;
                 let m = quartic_monomials::<D>(&r);
+                let vg_r4 = vg / (r2 * r2);
                 if D == 2 {
                     add_scaled::<5>(&mut moments, vg, &m);
-                    let vg_r4 = vg / (r2 * r2);
-                    let products = [
-                        m[0] * m[0],
-                        m[0] * m[1],
-                        m[0] * m[2],
-                        m[0] * m[3],
-                        m[0] * m[4],
-                        m[1] * m[4],
-                        m[2] * m[4],
-                        m[3] * m[4],
-                        m[4] * m[4],
-                    ];
-                    for (o, q) in octic.iter_mut().zip(products) {
-                        *o += vg_r4 * q;
-                    }
+                    add_octic(&mut octic, vg_r4, &octic_products_2d(&m));
                 } else {
                     add_scaled::<15>(&mut moments, vg, &m);
-                    let vg_r4 = vg / (r2 * r2);
-                    let products = octic_products(&m);
-                    for (o, q) in octic.iter_mut().zip(products) {
-                        *o += vg_r4 * q;
-                    }
+                    add_octic(&mut octic, vg_r4, &octic_products_3d(&m));
                 }
             }
             let fade = ((completeness / D as Real - CUT) / (FULL - CUT)).clamp(0.0, 1.0);
@@ -441,6 +440,14 @@ pub fn pair_weight<const D: usize>(
     r: &Vector<D>,
 ) -> Real {
     weight::<D>(&k[a], &k[b], a_solid, b_solid, r)
+}
+
+/// octic[..N] += s p (a fixed length the compiler unrolls).
+#[inline(always)]
+fn add_octic<const N: usize>(octic: &mut [Real; 45], s: Real, p: &[Real; N]) {
+    for (o, q) in octic[..N].iter_mut().zip(p) {
+        *o += s * q;
+    }
 }
 
 /// sum += s m over the first N terms (a fixed length the compiler
@@ -650,10 +657,16 @@ mod tests {
                 let (p, q) = representative[k];
                 assert!((m[i] * m[j] - monomial).abs() < 1e-14, "{i} {j}");
                 assert!((m[p] * m[q] - monomial).abs() < 1e-14, "{i} {j}: {k}");
-                assert_eq!(octic_products(&m)[k], m[p] * m[q], "{k}");
+                assert_eq!(octic_products_3d(&m)[k], m[p] * m[q], "{k}");
             }
         }
         assert!(seen.iter().all(|&n| n > 0), "{seen:?}");
+        let r2 = Vector::<2>::new(0.7, -1.3);
+        let products = octic_products_2d(&quartic_monomials::<2>(&r2));
+        for (j, p) in products.iter().enumerate() {
+            let monomial = r2[0].powi(8 - j as i32) * r2[1].powi(j as i32);
+            assert!((p - monomial).abs() < 1e-14, "2D {j}");
+        }
     }
 
     #[test]

@@ -45,10 +45,21 @@ impl Order {
     }
 }
 
-/// A claiming case's name, its claim, the observed order (`None` when fewer
-/// than two of the fitted rungs have a positive, finite error) and the
-/// finest fitted rung's dx.
-pub type ObservedOrder = (String, Order, Option<f64>, f64);
+/// A claiming case's observed order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObservedOrder {
+    /// The case's name.
+    pub case: String,
+    /// The metric the slope is of (the case's first).
+    pub metric: String,
+    /// What the case claims.
+    pub claim: Order,
+    /// The least-squares slope; `None` when fewer than two of the fitted rungs have a positive,
+    /// finite error.
+    pub observed: Option<f64>,
+    /// The finest fitted rung's dx, m.
+    pub finest: f64,
+}
 
 /// Each claiming case's observed order of its first metric; cases whose
 /// ladder ran a single rung (a quick ladder) are left out.
@@ -74,44 +85,47 @@ pub fn orders(cases: &[&Case], rows: &[Row]) -> Vec<ObservedOrder> {
         let dx: Vec<f64> = pts.iter().map(|r| r.dx).collect();
         let e: Vec<f64> = pts.iter().map(|r| r.error).collect();
         let finest = dx.iter().copied().fold(f64::INFINITY, f64::min);
-        out.push((
-            c.name.to_owned(),
-            order,
-            report::observed_order(&dx, &e),
+        out.push(ObservedOrder {
+            case: c.name.to_owned(),
+            metric: first.metric.clone(),
+            claim: order,
+            observed: report::observed_order(&dx, &e),
             finest,
-        ));
+        });
     }
     out
 }
 
-/// The row that checks a case's claimed order, at the finest rung's dx.
-fn order_row(case: &str, metric: &str, order: &Order, observed: Option<f64>, dx: f64) -> Row {
-    let over = if order.rungs >= 2 {
-        format!("the {} coarsest rungs", order.rungs)
+/// The row that checks a case's claimed order, at the finest fitted rung.
+fn order_row(o: &ObservedOrder) -> Row {
+    let claim = &o.claim;
+    let over = if claim.rungs >= 2 {
+        format!("the {} coarsest rungs", claim.rungs)
     } else {
         "every rung".to_owned()
     };
     let metric = format!(
-        "{p} - observed order of `{metric}` (least squares over {over}), floored at 0",
-        p = order.expected
+        "{p} - observed order of `{m}` (least squares over {over}), floored at 0",
+        p = claim.expected,
+        m = o.metric
     );
-    match observed {
-        Some(o) => row(
-            case,
-            dx,
+    match o.observed {
+        Some(observed) => row(
+            &o.case,
+            o.finest,
             0,
             0,
             0.0,
             &metric,
-            (order.expected - o).max(0.0),
-            order.margin,
-            format!("observed order {o:.3}, claimed {}", order.expected),
+            (claim.expected - observed).max(0.0),
+            claim.margin,
+            format!("observed order {observed:.3}, claimed {}", claim.expected),
         ),
         None => failed(
-            case,
-            dx,
+            &o.case,
+            o.finest,
             &metric,
-            order.margin,
+            claim.margin,
             "fewer than two rungs with a positive, finite error".into(),
         ),
     }
@@ -119,16 +133,12 @@ fn order_row(case: &str, metric: &str, order: &Order, observed: Option<f64>, dx:
 
 /// Each claimed order's row, placed after its case's last row.
 fn insert_order_rows(rows: &mut Vec<Row>, orders: &[ObservedOrder]) {
-    for (case, order, observed, finest) in orders {
-        let Some(first) = rows.iter().find(|r| &r.case == case) else {
-            continue;
-        };
-        let metric = first.metric.clone();
+    for o in orders {
         let at = rows
             .iter()
-            .rposition(|r| &r.case == case)
+            .rposition(|r| r.case == o.case)
             .map_or(rows.len(), |i| i + 1);
-        rows.insert(at, order_row(case, &metric, order, *observed, *finest));
+        rows.insert(at, order_row(o));
     }
 }
 
@@ -228,7 +238,7 @@ pub fn run_cases(
     println!("{}", report::format_table(&rows));
     let observed: Vec<(String, f64)> = orders
         .iter()
-        .filter_map(|(case, _, o, _)| o.map(|o| (case.clone(), o)))
+        .filter_map(|o| o.observed.map(|v| (o.case.clone(), v)))
         .collect();
     for (case, o) in &observed {
         println!("observed order of convergence, {case}: {o:.2}");
