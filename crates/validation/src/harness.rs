@@ -37,10 +37,15 @@ pub struct Order {
 impl Order {
     /// p over every rung, within `margin`.
     pub const fn of(expected: f64, margin: f64) -> Option<Self> {
+        Self::over_coarsest(expected, margin, 0)
+    }
+
+    /// p over the `rungs` coarsest rungs, within `margin`.
+    pub const fn over_coarsest(expected: f64, margin: f64, rungs: usize) -> Option<Self> {
         Some(Self {
             expected,
             margin,
-            rungs: 0,
+            rungs,
         })
     }
 }
@@ -458,11 +463,7 @@ mod tests {
             got[0]
         );
         // A floor on the finest rung: the two coarsest keep the claim.
-        let two = Some(Order {
-            expected: 2.0,
-            margin: 0.5,
-            rungs: 2,
-        });
+        let two = Order::over_coarsest(2.0, 0.5, 2);
         assert!(order_rows(two, &[4e-2, 1e-2, 1e-2])[0].passed);
         assert!(!order_rows(Order::of(2.0, 0.5), &[4e-2, 1e-2, 1e-2])[0].passed);
         // A zero error leaves one usable rung: a failed row, not a pass.

@@ -17,47 +17,31 @@ use sph_fluid::ParticleKind;
 use std::f64::consts::PI;
 use std::time::Instant;
 
+/// The channel flows' claim: order 2 on the two coarsest rungs (10 and 20
+/// across; quick ladder: 2.2-2.7 measured); finer rungs reach a floor
+/// (~2e-3, see `run`), which the claim does not cover.
+const CHANNEL_ORDER: Option<Order> = Order::over_coarsest(2.0, 0.5, 2);
+
 /// Start-up of plane Poiseuille flow with the default viscous factor.
-/// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
-/// ladder: 2.2-2.7 measured): finer rungs reach a floor (~2e-3, see
-/// `run`), which the claim does not cover.
 pub const POISEUILLE: Case = Case {
     name: "poiseuille_2d",
-    order: Some(Order {
-        expected: 2.0,
-        margin: 0.5,
-        rungs: 2,
-    }),
+    order: CHANNEL_ORDER,
     full_only: false,
     run: |quick| run(Flow::Poiseuille, quick),
 };
 
 /// Start-up of plane Couette flow with the default viscous factor.
-/// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
-/// ladder: 2.2-2.7 measured): finer rungs reach a floor (~2e-3, see
-/// `run`), which the claim does not cover.
 pub const COUETTE: Case = Case {
     name: "couette_2d",
-    order: Some(Order {
-        expected: 2.0,
-        margin: 0.5,
-        rungs: 2,
-    }),
+    order: CHANNEL_ORDER,
     full_only: false,
     run: |quick| run(Flow::Couette, quick),
 };
 
 /// Start-up of plane Poiseuille flow with the isotropic Cleary operator.
-/// Claimed order 2 on the two coarsest rungs (10 and 20 across; quick
-/// ladder: 2.2-2.7 measured): finer rungs reach a floor (~2e-3, see
-/// `run`), which the claim does not cover.
 pub const POISEUILLE_ISOTROPIC: Case = Case {
     name: "poiseuille_2d_isotropic",
-    order: Some(Order {
-        expected: 2.0,
-        margin: 0.5,
-        rungs: 2,
-    }),
+    order: CHANNEL_ORDER,
     full_only: false,
     run: |quick| {
         let ladder: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40, 80] };

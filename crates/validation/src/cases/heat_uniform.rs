@@ -20,11 +20,7 @@ use std::time::Instant;
 /// 50, a floor the claim does not cover (its cause not found).
 pub const CASE: Case = Case {
     name: "heat_uniform_order",
-    order: Some(Order {
-        expected: 2.0,
-        margin: 0.5,
-        rungs: 2,
-    }),
+    order: Order::over_coarsest(2.0, 0.5, 2),
     full_only: false,
     run: |quick| run(quick, 1e-3),
 };

@@ -31,11 +31,7 @@ use std::time::Instant;
 /// candidate; not measured).
 pub const CASE: Case = Case {
     name: "taylor_green_2d",
-    order: Some(Order {
-        expected: 2.0,
-        margin: 0.5,
-        rungs: 2,
-    }),
+    order: Order::over_coarsest(2.0, 0.5, 2),
     full_only: false,
     run: |quick| run(quick, "morris"),
 };
