@@ -35,7 +35,7 @@ for i in $(seq 1 "$runs"); do
   fi
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-pm=$(median "${pyro_t[@]}")
+pm=$(printf "%.2f" "$(median "${pyro_t[@]}")")
 # Z*(T* = 3): pyro's front column over a = 0.25 m at the last diagnostics row.
 pz=$(python3 - "$out/pyro/diagnostics.csv" <<'PY'
 import csv, sys
@@ -45,7 +45,7 @@ PY
 )
 echo "pyro-sph: median wall ${pm} s over ${runs} runs, Z*(3) = ${pz}"
 if [ "$have_peer" = 1 ]; then
-  sm=$(median "${peer_t[@]}")
+  sm=$(printf "%.2f" "$(median "${peer_t[@]}")")
   sz=$(tail -1 "$out/salva.csv" | awk -F, '{printf "%.3f", $4}')
   echo "salva2d DFSPH: median wall ${sm} s over ${runs} runs, Z*(3) = ${sz}"
   echo "ratio pyro-sph / salva2d: $(python3 -c "print(f'{$pm / $sm:.2f}')")"

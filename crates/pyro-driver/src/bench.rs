@@ -288,7 +288,7 @@ pub fn phases(
             t[3 + k] += c.elapsed().as_secs_f64();
         }
         let mut table = format!(
-            "{} particles, {:.1} pairs a particle, {} timed steps after {}, {} candidate searches in them (the fluid's phases only: transports and phases are not timed)\n| phase | ms a step |\n|---|---|\n",
+            "{} particles, {:.1} pairs a particle, {} timed steps after {}, {} candidate searches in them (the fluid's phases; a scene's transports and phases in the whole steps after them)\n| phase | ms a step |\n|---|---|\n",
             f.particles.len(),
             f.neighbours().pairs() as f64 / f.particles.len().max(1) as f64,
             steps,
@@ -298,6 +298,31 @@ pub fn phases(
         for (name, x) in names.iter().zip(t) {
             table.push_str(&format!("| {name} | {:.3} |\n", 1e3 * x / steps as f64));
         }
+        // Then as many whole steps of the scheme, with what its transports
+        // and phases took of them (the fluid's phases above leave them out).
+        if sim.transports.is_empty() && sim.phases.is_empty() {
+            return Ok(table);
+        }
+        let before = sim.model_seconds();
+        let c = Instant::now();
+        for _ in 0..steps {
+            sim.step().map_err(|e| e.to_string())?;
+        }
+        let whole = c.elapsed().as_secs_f64();
+        let per_step = |x: f64| 1e3 * x / steps as f64;
+        table.push_str(&format!(
+            "\n{steps} whole steps after those\n| part | ms a step |\n|---|---|\n| whole step | {:.3} |\n",
+            per_step(whole)
+        ));
+        let mut models = 0.0;
+        for ((name, now), (_, then)) in sim.model_seconds().into_iter().zip(before) {
+            models += now - then;
+            table.push_str(&format!("| {name} | {:.3} |\n", per_step(now - then)));
+        }
+        table.push_str(&format!(
+            "| the fluid's step and the rest | {:.3} |\n",
+            per_step(whole - models)
+        ));
         Ok(table)
     }
     crate::dimension::dispatch!(loaded.scene.dimension, D => go::<D>(&loaded, warm, steps))

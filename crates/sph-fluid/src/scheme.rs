@@ -60,6 +60,11 @@ pub struct Scheme<const D: usize> {
     /// Sub-steps the stiffest transport took in the last step (1: none;
     /// each transport reports its own in its diagnostics).
     pub last_substeps: usize,
+    /// Wall time each transport (first) and each phase (after them) has
+    /// taken in `step` so far, s: where a scene's models spend its step
+    /// (`pyro profile`). A clock read costs tens of ns, a model's step
+    /// thousands of times that.
+    model_seconds: Vec<Real>,
 }
 
 impl<const D: usize> Scheme<D> {
@@ -73,6 +78,7 @@ impl<const D: usize> Scheme<D> {
             transports: Vec::new(),
             phases: Vec::new(),
             last_substeps: 0,
+            model_seconds: Vec::new(),
         }
     }
 
@@ -231,6 +237,9 @@ impl<const D: usize> Scheme<D> {
     pub fn step(&mut self) -> Result<(), SchemeError> {
         let dt = self.fluid.dt;
         let flow = self.fluid.config.flow;
+        let nt = self.transports.len();
+        self.model_seconds.resize(nt + self.phases.len(), 0.0);
+        let mut clock = Clock::default();
         // The lists are public: a model added since the last step counts.
         let keep = self.reads_wall_wall_pairs();
         self.fluid.set_wall_wall_pairs(keep);
@@ -238,8 +247,10 @@ impl<const D: usize> Scheme<D> {
             self.fluid.kick_drift();
             let domain = self.fluid.config.domain.clone();
             let (particles, half_velocity) = self.fluid.particles_and_half_velocities();
-            for phase in &mut self.phases {
+            for (k, phase) in self.phases.iter_mut().enumerate() {
+                clock.start();
                 phase.drift(particles, half_velocity, &domain, dt);
+                clock.add_to(&mut self.model_seconds[nt + k]);
             }
             self.fluid.prepare();
             self.fluid.compute_rates(&self.forces);
@@ -247,9 +258,11 @@ impl<const D: usize> Scheme<D> {
             self.fluid.ensure_neighbours();
         }
         let mut sources: Vec<(FieldId, Vec<Real>)> = Vec::new();
-        for phase in &mut self.phases {
+        for (k, phase) in self.phases.iter_mut().enumerate() {
+            clock.start();
             let mut ex = Exchange::<D>::default();
             phase.exchange(&self.fluid.context(), &self.fluid.acceleration, &mut ex);
+            clock.add_to(&mut self.model_seconds[nt + k]);
             if flow && !ex.acceleration.is_empty() {
                 self.fluid.add_acceleration(&ex.acceleration);
             }
@@ -261,32 +274,60 @@ impl<const D: usize> Scheme<D> {
             self.fluid.shift();
         }
         let mut substeps = 0;
-        for t in &mut self.transports {
+        for (k, t) in self.transports.iter_mut().enumerate() {
+            clock.start();
             let i = field_index(&self.fluid, t.field())?;
             let mut values = std::mem::take(self.fluid.particles.scalars.values_mut(i));
             substeps = substeps.max(t.integrate(&self.fluid.context(), &mut values, dt));
             *self.fluid.particles.scalars.values_mut(i) = values;
+            clock.add_to(&mut self.model_seconds[k]);
         }
         self.last_substeps = substeps;
         for (field, rate) in &sources {
             let i = field_index(&self.fluid, *field)?;
             let mut values = std::mem::take(self.fluid.particles.scalars.values_mut(i));
-            match self.transports.iter_mut().find(|t| t.field() == *field) {
+            clock.start();
+            match self.transports.iter_mut().position(|t| t.field() == *field) {
                 // The field's own transport takes them (a bounded field spills).
-                Some(t) => t.accept_sources(&self.fluid.context(), &mut values, rate, dt),
+                Some(k) => {
+                    self.transports[k].accept_sources(&self.fluid.context(), &mut values, rate, dt);
+                    clock.add_to(&mut self.model_seconds[k]);
+                }
                 None => values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r),
             }
             *self.fluid.particles.scalars.values_mut(i) = values;
         }
-        for t in &self.transports {
+        for (k, t) in self.transports.iter().enumerate() {
+            clock.start();
             t.update_derived(&mut self.fluid.particles);
+            clock.add_to(&mut self.model_seconds[k]);
         }
-        for phase in &mut self.phases {
+        for (k, phase) in self.phases.iter_mut().enumerate() {
+            clock.start();
             phase.advance(&self.fluid.context(), dt)?;
+            clock.add_to(&mut self.model_seconds[nt + k]);
         }
         let extra = self.model_limits();
         self.fluid.finish_step(&self.forces, &extra)?;
         Ok(())
+    }
+
+    /// Wall time each transport (named by its field) and each phase has
+    /// taken in `step` so far, s, in model order.
+    pub fn model_seconds(&self) -> Vec<(String, Real)> {
+        let names = self
+            .transports
+            .iter()
+            .map(|t| format!("transport: {}", t.field().name()))
+            .chain(self.phases.iter().map(|p| format!("phase: {}", p.name())));
+        names
+            .zip(
+                self.model_seconds
+                    .iter()
+                    .copied()
+                    .chain(std::iter::repeat(0.0)),
+            )
+            .collect()
     }
 
     /// Steps until the fluid's clock reaches `t`, s.
@@ -295,6 +336,22 @@ impl<const D: usize> Scheme<D> {
             self.step()?;
         }
         Ok(())
+    }
+}
+
+/// A stopwatch for `Scheme::step`'s models.
+#[derive(Default)]
+struct Clock(Option<std::time::Instant>);
+
+impl Clock {
+    fn start(&mut self) {
+        self.0 = Some(std::time::Instant::now());
+    }
+
+    fn add_to(&mut self, total: &mut Real) {
+        if let Some(t) = self.0.take() {
+            *total += t.elapsed().as_secs_f64();
+        }
     }
 }
 

@@ -438,3 +438,48 @@ fn still_tank(cfg: &FluidConfig<2>, g: Vector<2>, height: Real) -> Particles<2> 
     );
     p
 }
+
+/// A transport that only waits: `Scheme::model_seconds` must book its time
+/// to it and not to the fluid.
+struct Waits(std::time::Duration);
+
+impl ScalarTransport<2> for Waits {
+    fn field(&self) -> FieldId {
+        fields::ENTHALPY
+    }
+    fn rate(&self, _ctx: &StepContext<2>, _out: &mut [Real]) {
+        std::thread::sleep(self.0);
+    }
+    fn max_stable_dt(&self, _ctx: &StepContext<2>) -> Option<Real> {
+        None
+    }
+}
+
+#[test]
+fn each_transport_is_timed_apart_from_the_fluid() {
+    let dx = 0.1;
+    let domain =
+        Domain::<2>::new(Vector::<2>::zeros(), Vector::<2>::repeat(1.0), [true, true]).unwrap();
+    let cfg = config(domain, dx, Vector::<2>::zeros(), water(10.0, 1.0));
+    let eos = TaitEos5::new(&cfg.materials[0]);
+    let mut p = Particles::<2>::default();
+    let (lo, hi) = (Vector::<2>::zeros(), Vector::<2>::repeat(1.0));
+    add_fluid_block(&mut p, &lo, &hi, dx, 0, &eos, Vector::<2>::zeros(), None);
+    p.add_scalar(fields::ENTHALPY);
+    let fluid = FluidSystem::new(cfg.clone(), p).unwrap();
+    let mut scheme = Scheme::new(fluid, FluidSystem::standard_forces(&cfg));
+    let wait = std::time::Duration::from_millis(5);
+    scheme.transports.push(Box::new(Waits(wait)));
+    scheme.initialise().unwrap();
+    let started = std::time::Instant::now();
+    for _ in 0..4 {
+        scheme.step().unwrap();
+    }
+    let whole = started.elapsed().as_secs_f64();
+    let times = scheme.model_seconds();
+    assert_eq!(times.len(), 1, "{times:?}");
+    assert_eq!(times[0].0, "transport: enthalpy");
+    // At least the four waits, and not more than the steps took.
+    assert!(times[0].1 >= 4.0 * wait.as_secs_f64(), "{times:?}");
+    assert!(times[0].1 <= whole, "{times:?} of {whole} s");
+}
