@@ -9,7 +9,9 @@
 //!
 //! Walls: insulated ones (temperature NaN) take no part; walls held at a
 //! temperature (enthalpy NaN, temperature set) exchange heat but keep their
-//! temperature; conducting solids (enthalpy finite: a cold block standing
+//! temperature, and show the bath the mirror image of its own temperature
+//! about theirs (`seen_temperatures`), so that the wall's face, not its
+//! deepest layer, is where the bath meets it; conducting solids (enthalpy finite: a cold block standing
 //! in the bath) evolve their enthalpy like the fluid, so they heat up and
 //! the ledger counts them.
 //!
@@ -119,11 +121,55 @@ impl ConductionEq7 {
             .collect()
     }
 
+    /// The temperature each particle shows its neighbours in eq 7: its own,
+    /// except that a wall held at T_w shows the mirror image of the bath
+    /// about it, 2 T_w - T~ with T~ the kernel average (Shepard) of the
+    /// evolving particles around it: the no-slip ghost velocity of Adami et
+    /// al. (2012) applied to the temperature. Held at T_w itself, every
+    /// layer of a wall pins its neighbours to T_w although the deeper
+    /// layers lie beyond the wall's face, and the face acts as a thermal
+    /// resistance: in steady conduction across a box of L = 30 dx (cubic
+    /// spline, h = 1.3 dx) the bath's gradient came out 3.6 % below
+    /// dT / L, as if each wall were 0.56 dx further away; with the mirror,
+    /// 0.05 % (scripts/wall_temperature.py). A wall with no evolving
+    /// neighbour keeps T_w.
+    fn seen_temperatures<const D: usize>(
+        &self,
+        ctx: &StepContext<D>,
+        h: &[Real],
+        t: &[Real],
+    ) -> Vec<Real> {
+        let p = ctx.particles;
+        let nl = ctx.neighbours;
+        (0..p.len())
+            .into_par_iter()
+            .map(|a| {
+                if h[a].is_finite() || t[a].is_nan() {
+                    return t[a];
+                }
+                let pairs = nl.of(a);
+                let (mut sum, mut weight) = (0.0, 0.0);
+                for (&b, &w) in pairs.index.iter().zip(pairs.w) {
+                    if h[b as usize].is_finite() {
+                        sum += w * t[b as usize];
+                        weight += w;
+                    }
+                }
+                if weight > 0.0 {
+                    2.0 * t[a] - sum / weight
+                } else {
+                    t[a]
+                }
+            })
+            .collect()
+    }
+
     /// dH/dt into `out` for enthalpies `h`, J/(kg s).
     fn rate_of<const D: usize>(&self, ctx: &StepContext<D>, h: &[Real], out: &mut [Real]) {
         let p = ctx.particles;
         let nl = ctx.neighbours;
         let t = self.temperatures(p, h);
+        let seen = self.seen_temperatures(ctx, h, &t);
         let eta2 = (self.eta_factor * ctx.h()).powi(2);
         let k_of = |a: usize| table(&self.materials[p.material[a] as usize].conductivity, t[a]);
         let flux = p.scalar(WALL_HEAT_FLUX);
@@ -158,7 +204,7 @@ impl ConductionEq7 {
                 }
                 let r2 = ctx.r_ab(a, b).norm_squared();
                 sum += volume(ctx, b) * 4.0 * ka * kb / (ka + kb)
-                    * (t[a] - t[b])
+                    * (t[a] - seen[b])
                     * pairs.grad_factor[k]
                     * r2
                     / (r2 + eta2);

@@ -17,6 +17,7 @@ pub mod gas_reaction;
 pub mod gas_transport;
 pub mod heat_energy;
 pub mod heat_flux;
+pub mod heat_held_walls;
 pub mod heat_slabs;
 pub mod heat_uniform;
 pub mod hydrostatic;
@@ -64,6 +65,7 @@ pub fn all() -> Vec<Case> {
         bubble_nucleation::CASE,
         bubble_breakup::CASE,
         heat_flux::CASE,
+        heat_held_walls::CASE,
         frozen_shell::CASE,
         frozen_shell_moving::CASE,
         viscous_heating::CASE,

@@ -156,6 +156,25 @@ hi = [{lr}, {lt}]
         return failed(name, dx, METRIC, TOLERANCE, format!("{res}: {e}"));
     }
     let measured = sum / n.max(1) as f64;
+    // The flow's strength against de Vahl Davis's: the largest horizontal
+    // speed on the vertical mid-line (16.18 alpha / L at Ra 1e4) and the
+    // largest vertical speed on the horizontal one (19.62 alpha / L), from
+    // the fluid particles within dx / 2 of each line at the end.
+    let (u_mid, v_mid) = {
+        let p = &sim.fluid.particles;
+        let fluid = (0..p.len()).filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Fluid);
+        let on = |a: usize, axis: usize| (p.position[a][axis] - 0.5 * l).abs() < 0.5 * dx;
+        let largest = |along: usize, component: usize| {
+            fluid
+                .clone()
+                .filter(|&a| on(a, along))
+                .map(|a| p.velocity[a][component].abs())
+                .fold(0.0, f64::max)
+                * l
+                / alpha
+        };
+        (largest(0, 0), largest(1, 1))
+    };
     row(
         name,
         dx,
@@ -167,7 +186,8 @@ hi = [{lr}, {lt}]
         TOLERANCE,
         format!(
             "{res}: Nu = {measured:.4} vs {nu_ref} (mean of {n} samples over t {t_avg:.2}-{t_end:.2} s; \
-             Nu at {t_avg:.2} s: {early:.4}); beta dT = {:.2e}",
+             Nu at {t_avg:.2} s: {early:.4}); largest |u| on x = L/2 {u_mid:.2} alpha/L (dVD 16.18 at Ra 1e4), \
+             |v| on y = L/2 {v_mid:.2} (19.62); beta dT = {:.2e}",
             beta * dt_wall
         ),
     )

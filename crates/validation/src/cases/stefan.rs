@@ -15,9 +15,15 @@ use sph_fluid::ParticleKind;
 use std::time::Instant;
 
 /// One-phase Stefan melting at St = 0.1.
-/// Claimed order 1 (the enthalpy method's front), at least 0.7: measured
-/// 0.87 between dx = 0.02 and 0.01 at St = 1 (quick), and over the full
-/// ladder's 0.02, 0.01 and 0.005 0.95 at St = 1 and 0.96 at St = 0.1.
+/// Claimed order 1 (the enthalpy method's front), at least 0.7. Measured
+/// since the walls show the bath their mirrored temperature (2026-12-25,
+/// `sph_fluid::heat::conduction`): over the full ladder's dx = 0.02, 0.01
+/// and 0.005 the front errors 1.9e-3, 5.4e-4, 2.2e-4 (order 1.55) at
+/// St = 0.1 and 2.7e-3, 8.5e-4, 4.9e-4 (1.23) at St = 1, where the quick
+/// pair gives 1.65. Before, every layer of the wall held at Tw put a thermal
+/// resistance of ~0.56 dx at its face: errors of 4.3 % and 4.0 % at 0.02,
+/// orders 0.96 and 0.95. The finest pair at St = 1 (0.80) says the
+/// enthalpy method's own front error is the first-order one left.
 /// At St = 0.1 the quick ladder runs one rung: the full ladder checks it.
 pub const CASE_ST01: Case = Case {
     name: "stefan_melting_st0.1",
@@ -27,9 +33,7 @@ pub const CASE_ST01: Case = Case {
 };
 
 /// One-phase Stefan melting at St = 1.
-/// Claimed order 1 (the enthalpy method's front), at least 0.7: measured
-/// 0.87 between dx = 0.02 and 0.01 at St = 1 (quick), and over the full
-/// ladder's 0.02, 0.01 and 0.005 0.95 at St = 1 and 0.96 at St = 0.1.
+/// Claimed order 1, at least 0.7 (measured: see `CASE_ST01`).
 pub const CASE_ST1: Case = Case {
     name: "stefan_melting_st1",
     order: Order::of(1.0, 0.3),
@@ -40,8 +44,8 @@ pub const CASE_ST1: Case = Case {
 const METRIC_FRONT: &str = "max |s - s_exact| / s_exact over 4 times";
 const METRIC_PROFILE: &str = "L2 melt temperature error / (Tw - Tm) at t_end";
 /// 5 % of the front position. The ladder starts where the earliest sampled
-/// front (0.25 m) spans 12 particles; at 6 (dx = 0.04) the error is 8.8 %
-/// (measured), the enthalpy method's front being first order.
+/// front (0.25 m) spans 12 particles; at 6 (dx = 0.04) the error was 8.8 %
+/// before the walls' mirrored temperature (not measured since).
 const TOL_FRONT: f64 = 0.05;
 const TOL_PROFILE: f64 = 0.03;
 const TM: f64 = 1000.0;
