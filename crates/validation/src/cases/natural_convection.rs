@@ -24,15 +24,24 @@
 //! Ra 1e4).
 //! Tolerance: the 5 %.
 //!
-//! Status: FAILS, so the case is in the full ladder only. The flow is held
-//! back by the particle arrangement's stiffness under the symmetric pressure
-//! term (sph_fluid::hydrostatic), which grows with the absolute pressure:
-//! Nu = 1.27 at L/dx = 30 before the hydrostatic split reached closed boxes,
-//! 1.75 at L/dx = 30 and 1.83 at 45 with it (the column and the box's
-//! uniform pressure taken out). At the same Ra with g ten times smaller
-//! (c0 = 8.5 m/s) Nu at t = 1.2 s was about 2.0, and with c0 then tripled
-//! 1.83: what is left grows with c0, through the pressure noise c0^2 drho.
-//! Morris's operator and no density diffusion did not change it.
+//! Status: FAILS, so the case is in the full ladder only. Nu = 1.27 at
+//! L/dx = 30 before the hydrostatic split reached closed boxes, 1.75 at
+//! L/dx = 30 and 1.83 at 45 with it (the column and the box's uniform
+//! pressure taken out), 1.86 and 1.93 since the held walls show the bath
+//! their mirrored temperature (2026-12-25: the walls had been a thermal
+//! resistance ~0.56 dx thick, case `heat_held_walls`). The flow is too
+//! slow: the note's mid-line speeds are 12.3 and 12.0 alpha/L at L/dx = 30
+//! and 12.5 and 13.0 at 45 against 16.18 and 19.62. Not the cause
+//! (measured at L/dx = 30, before the mirror): the viscous operator's
+//! anisotropy (the isotropic operator: Nu 1.78, speeds 10.5 and 10.9),
+//! particle disorder (shifting, A = 25: 1.80; 11.5 and 12.2), Morris's
+//! operator, no density diffusion. The pressure term's difference form for
+//! fluid pairs (no stiffness from the pressure level) blew up at step 142.
+//! Put down to the particle arrangement's stiffness under the symmetric
+//! pressure term (sph_fluid::hydrostatic), which grows with the absolute
+//! pressure: at the same Ra with g ten times smaller (c0 = 8.5 m/s) Nu at
+//! t = 1.2 s was about 2.0, and with c0 then tripled 1.83: what is left
+//! grows with c0, through the pressure noise c0^2 drho.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
