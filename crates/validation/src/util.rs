@@ -83,6 +83,17 @@ pub fn conduction_strip(
     )
 }
 
+/// A material "m" of unit density, conductivity and heat capacity
+/// (alpha = 1 m^2/s; sound speed 1 m/s, for conduction-only runs) filling
+/// the block [0, x_hi] x [0, ly] at `temperature`: the TOML of the
+/// conduction cases.
+pub fn unit_conductor(x_hi: f64, ly: f64, temperature: f64) -> String {
+    format!(
+        "[[material]]\nname = \"m\"\ndensity = 1.0\nsound_speed = 1.0\nconductivity = 1.0\nheat_capacity = 1.0\n\
+         [[fluid_block]]\nmaterial = \"m\"\nlo = [0.0, 0.0]\nhi = [{x_hi}, {ly}]\ntemperature = {temperature}\n"
+    )
+}
+
 /// Linear interpolation in a monotone table (clamped at the ends).
 pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     if xs.is_empty() {

@@ -41,19 +41,9 @@ fn run(quick: bool) -> Vec<Row> {
     for &dx in ladder {
         let ly = 8.0 * dx;
         let src = util::conduction_strip("flux", -3.0 * dx, 1.0, dx, T_END, T_END / 20.0)
+            + &util::unit_conductor(1.0, ly, 10.0)
             + &format!(
-                r#"[[material]]
-name = "m"
-density = 1.0
-sound_speed = 1.0
-conductivity = 1.0
-heat_capacity = 1.0
-[[fluid_block]]
-material = "m"
-lo = [0.0, 0.0]
-hi = [1.0, {ly}]
-temperature = 10.0
-[[wall]]
+                r#"[[wall]]
 lo = [{wlo}, 0.0]
 hi = [0.0, {ly}]
 heat_flux = {Q}

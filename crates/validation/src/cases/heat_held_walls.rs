@@ -53,19 +53,9 @@ fn held(dx: f64) -> Row {
     let layers = 3.0 * dx;
     let ly = 8.0 * dx;
     let src = util::conduction_strip("held", -layers, LENGTH + layers, dx, T_END, T_END / 20.0)
+        + &util::unit_conductor(LENGTH, ly, 0.5 * (T_HOT + T_COLD))
         + &format!(
-            r#"[[material]]
-name = "m"
-density = 1.0
-sound_speed = 1.0
-conductivity = 1.0
-heat_capacity = 1.0
-[[fluid_block]]
-material = "m"
-lo = [0.0, 0.0]
-hi = [{LENGTH}, {ly}]
-temperature = {mid}
-[[wall]]
+            r#"[[wall]]
 lo = [{wlo}, 0.0]
 hi = [0.0, {ly}]
 temperature = {T_HOT}
@@ -74,7 +64,6 @@ lo = [{LENGTH}, 0.0]
 hi = [{whi}, {ly}]
 temperature = {T_COLD}
 "#,
-            mid = 0.5 * (T_HOT + T_COLD),
             wlo = -layers,
             whi = LENGTH + layers,
         );

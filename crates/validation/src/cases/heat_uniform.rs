@@ -73,21 +73,10 @@ eta_factor = {eta}
 [time]
 end = {T_END}
 dt_max = {dt}
-[[material]]
-name = "m"
-density = 1.0
-sound_speed = 1.0
-conductivity = 1.0
-heat_capacity = 1.0
-[[fluid_block]]
-material = "m"
-lo = [0.0, 0.0]
-hi = [1.0, {ly}]
-temperature = 10.0
 "#,
                 ly = 12.0 * dx,
                 dt = T_END / 10.0
-            );
+            ) + &util::unit_conductor(1.0, 12.0 * dx, 10.0);
             let started = Instant::now();
             let mut sim = match util::composition::<2>(&src, "uniform_k.toml") {
                 Ok(s) => s,
