@@ -35,7 +35,7 @@ for i in $(seq 1 "$runs"); do
   fi
 done
 median() { printf '%s\n' "$@" | sort -g | awk '{a[NR]=$1} END {print a[int((NR+1)/2)]}'; }
-pm=$(printf "%.2f" "$(median "${pyro_t[@]}")")
+pm=$(median "${pyro_t[@]}")
 # Z*(T* = 3): pyro's front column over a = 0.25 m at the last diagnostics row.
 pz=$(python3 - "$out/pyro/diagnostics.csv" <<'PY'
 import csv, sys
@@ -43,10 +43,10 @@ rows = list(csv.DictReader(open(sys.argv[1])))
 print(f"{float(rows[-1]['front_x']) / 0.25:.3f}")
 PY
 )
-echo "pyro-sph: median wall ${pm} s over ${runs} runs, Z*(3) = ${pz}"
+echo "pyro-sph: median wall $(printf "%.2f" "$pm") s over ${runs} runs, Z*(3) = ${pz}"
 if [ "$have_peer" = 1 ]; then
-  sm=$(printf "%.2f" "$(median "${peer_t[@]}")")
+  sm=$(median "${peer_t[@]}")
   sz=$(tail -1 "$out/salva.csv" | awk -F, '{printf "%.3f", $4}')
-  echo "salva2d DFSPH: median wall ${sm} s over ${runs} runs, Z*(3) = ${sz}"
+  echo "salva2d DFSPH: median wall $(printf "%.2f" "$sm") s over ${runs} runs, Z*(3) = ${sz}"
   echo "ratio pyro-sph / salva2d: $(python3 -c "print(f'{$pm / $sm:.2f}')")"
 fi

@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Steady conduction across a box between two walls held at T = 1 (x < 0)
 and T = 0 (x > L): the SPH Laplacian of paper eq 7 (Cleary & Monaghan 1999)
-on a 2D lattice, cubic spline at h = 1.3 dx, eta = 0.1 h, L = 30 dx, three
-wall layers a side, solved exactly for the bath's temperatures.
+on a 2D lattice, cubic spline at h = 1.3 dx, eta = 0.1 h, L = 10, 20, 30
+and 40 dx, three wall layers a side, solved exactly for the bath's
+temperatures; the gradient is the least-squares slope over the middle
+third of the columns, as in the validation case `heat_held_walls`.
 
 Prints the bath's interior gradient over the exact dT / L for two ways the
 walls show their temperature to the bath: held (every layer at T_w) and
@@ -12,7 +14,7 @@ Rust code: the lattice sums are written out here.
 """
 import numpy as np
 
-DX, H, N, LAYERS = 1.0, 1.3, 30, 3
+DX, H, LAYERS = 1.0, 1.3, 3
 ETA2 = (0.1 * H) ** 2
 SIGMA = 10.0 / (7.0 * np.pi * H * H)
 
@@ -41,7 +43,8 @@ def column_sums(x1, x2):
     return c, wsum
 
 
-def solve(mirrored):
+def solve(n, mirrored):
+    N = n
     fluid = (np.arange(N) + 0.5) * DX
     left = -(np.arange(LAYERS) + 0.5) * DX
     right = N * DX + (np.arange(LAYERS) + 0.5) * DX
@@ -75,8 +78,11 @@ def solve(mirrored):
                 a_mat[a] -= c[a, b] * coef[b]
                 rhs[a] += c[a, b] * base[b]
     t = np.linalg.solve(a_mat, rhs)
-    return (t[20] - t[10]) / (10 * DX) / (-1.0 / (N * DX))
+    middle = np.arange(N // 3, N - N // 3)
+    slope = np.polyfit(fluid[middle], t[middle], 1)[0]
+    return slope / (-1.0 / (N * DX))
 
 
-for name, mirrored in (("held", False), ("mirrored", True)):
-    print(f"{name}: interior gradient / (dT / L) = {solve(mirrored):.5f}")
+for n in (10, 20, 30, 40):
+    held, mirrored = solve(n, False), solve(n, True)
+    print(f"L = {n} dx: interior gradient / (dT / L): held {held:.5f}, mirrored {mirrored:.5f}")

@@ -288,7 +288,7 @@ pub fn phases(
             t[3 + k] += c.elapsed().as_secs_f64();
         }
         let mut table = format!(
-            "{} particles, {:.1} pairs a particle, {} timed steps after {}, {} candidate searches in them (the fluid's phases; a scene's transports and phases in the whole steps after them)\n| phase | ms a step |\n|---|---|\n",
+            "{} particles, {:.1} pairs a particle, {} timed steps after {}, {} candidate searches in them (the fluid's phases; a scene's transports and phases, if it has any, in as many whole steps after them)\n| phase | ms a step |\n|---|---|\n",
             f.particles.len(),
             f.neighbours().pairs() as f64 / f.particles.len().max(1) as f64,
             steps,

@@ -60,11 +60,12 @@ pub struct Scheme<const D: usize> {
     /// Sub-steps the stiffest transport took in the last step (1: none;
     /// each transport reports its own in its diagnostics).
     pub last_substeps: usize,
-    /// Wall time each transport (first) and each phase (after them) has
-    /// taken in `step` so far, s: where a scene's models spend its step
-    /// (`pyro profile`). A clock read costs tens of ns, a model's step
+    /// Wall time each transport and each phase has taken in `step` so
+    /// far, s, by position in its list: where a scene's models spend its
+    /// step (`pyro profile`). A clock read costs tens of ns, a model's step
     /// thousands of times that.
-    model_seconds: Vec<Real>,
+    transport_seconds: Vec<Real>,
+    phase_seconds: Vec<Real>,
 }
 
 impl<const D: usize> Scheme<D> {
@@ -78,7 +79,8 @@ impl<const D: usize> Scheme<D> {
             transports: Vec::new(),
             phases: Vec::new(),
             last_substeps: 0,
-            model_seconds: Vec::new(),
+            transport_seconds: Vec::new(),
+            phase_seconds: Vec::new(),
         }
     }
 
@@ -237,8 +239,8 @@ impl<const D: usize> Scheme<D> {
     pub fn step(&mut self) -> Result<(), SchemeError> {
         let dt = self.fluid.dt;
         let flow = self.fluid.config.flow;
-        let nt = self.transports.len();
-        self.model_seconds.resize(nt + self.phases.len(), 0.0);
+        self.transport_seconds.resize(self.transports.len(), 0.0);
+        self.phase_seconds.resize(self.phases.len(), 0.0);
         let mut clock = Clock::default();
         // The lists are public: a model added since the last step counts.
         let keep = self.reads_wall_wall_pairs();
@@ -250,7 +252,7 @@ impl<const D: usize> Scheme<D> {
             for (k, phase) in self.phases.iter_mut().enumerate() {
                 clock.start();
                 phase.drift(particles, half_velocity, &domain, dt);
-                clock.add_to(&mut self.model_seconds[nt + k]);
+                clock.add_to(&mut self.phase_seconds[k]);
             }
             self.fluid.prepare();
             self.fluid.compute_rates(&self.forces);
@@ -262,7 +264,7 @@ impl<const D: usize> Scheme<D> {
             clock.start();
             let mut ex = Exchange::<D>::default();
             phase.exchange(&self.fluid.context(), &self.fluid.acceleration, &mut ex);
-            clock.add_to(&mut self.model_seconds[nt + k]);
+            clock.add_to(&mut self.phase_seconds[k]);
             if flow && !ex.acceleration.is_empty() {
                 self.fluid.add_acceleration(&ex.acceleration);
             }
@@ -280,7 +282,7 @@ impl<const D: usize> Scheme<D> {
             let mut values = std::mem::take(self.fluid.particles.scalars.values_mut(i));
             substeps = substeps.max(t.integrate(&self.fluid.context(), &mut values, dt));
             *self.fluid.particles.scalars.values_mut(i) = values;
-            clock.add_to(&mut self.model_seconds[k]);
+            clock.add_to(&mut self.transport_seconds[k]);
         }
         self.last_substeps = substeps;
         for (field, rate) in &sources {
@@ -291,7 +293,7 @@ impl<const D: usize> Scheme<D> {
                 // The field's own transport takes them (a bounded field spills).
                 Some(k) => {
                     self.transports[k].accept_sources(&self.fluid.context(), &mut values, rate, dt);
-                    clock.add_to(&mut self.model_seconds[k]);
+                    clock.add_to(&mut self.transport_seconds[k]);
                 }
                 None => values.iter_mut().zip(rate).for_each(|(v, r)| *v += dt * r),
             }
@@ -300,12 +302,12 @@ impl<const D: usize> Scheme<D> {
         for (k, t) in self.transports.iter().enumerate() {
             clock.start();
             t.update_derived(&mut self.fluid.particles);
-            clock.add_to(&mut self.model_seconds[k]);
+            clock.add_to(&mut self.transport_seconds[k]);
         }
         for (k, phase) in self.phases.iter_mut().enumerate() {
             clock.start();
             phase.advance(&self.fluid.context(), dt)?;
-            clock.add_to(&mut self.model_seconds[nt + k]);
+            clock.add_to(&mut self.phase_seconds[k]);
         }
         let extra = self.model_limits();
         self.fluid.finish_step(&self.forces, &extra)?;
@@ -315,19 +317,20 @@ impl<const D: usize> Scheme<D> {
     /// Wall time each transport (named by its field) and each phase has
     /// taken in `step` so far, s, in model order.
     pub fn model_seconds(&self) -> Vec<(String, Real)> {
-        let names = self
-            .transports
-            .iter()
-            .map(|t| format!("transport: {}", t.field().name()))
-            .chain(self.phases.iter().map(|p| format!("phase: {}", p.name())));
-        names
-            .zip(
-                self.model_seconds
-                    .iter()
-                    .copied()
-                    .chain(std::iter::repeat(0.0)),
+        let seconds = |v: &[Real], k: usize| v.get(k).copied().unwrap_or(0.0);
+        let transports = self.transports.iter().enumerate().map(|(k, t)| {
+            (
+                format!("transport: {}", t.field().name()),
+                seconds(&self.transport_seconds, k),
             )
-            .collect()
+        });
+        let phases = self.phases.iter().enumerate().map(|(k, p)| {
+            (
+                format!("phase: {}", p.name()),
+                seconds(&self.phase_seconds, k),
+            )
+        });
+        transports.chain(phases).collect()
     }
 
     /// Steps until the fluid's clock reaches `t`, s.

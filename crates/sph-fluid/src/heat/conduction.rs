@@ -40,8 +40,8 @@ pub const SOLID_FRACTION: FieldId = crate::fields::SOLID_FRACTION;
 /// Prescribed heat flux into the fluid of wall particles, W/m^2 (absent or 0: none).
 pub const WALL_HEAT_FLUX: FieldId = crate::fields::WALL_HEAT_FLUX;
 
-/// Most conduction sub-steps in one flow step (the validation cases take
-/// at most ~80).
+/// Most conduction sub-steps in one flow step (beyond it the flow step
+/// shortens).
 pub const MAX_SUBSTEPS: usize = 200;
 
 /// Eq 7 on the enthalpy field.
@@ -132,7 +132,12 @@ impl ConductionEq7 {
     /// spline, h = 1.3 dx) the bath's gradient came out 3.6 % below
     /// dT / L, as if each wall were 0.56 dx further away; with the mirror,
     /// 0.05 % (scripts/wall_temperature.py). A wall with no evolving
-    /// neighbour keeps T_w.
+    /// neighbour keeps T_w. The average takes every evolving neighbour
+    /// (a pellet's particles too), and a wall thin enough to have bath on
+    /// both sides shows both one image: hold walls at least a support
+    /// thick. The image's weights are negative, so a bath next to a held
+    /// wall could overshoot T_w where a plain held wall could not;
+    /// `heat_held_walls` checks that it does not.
     fn seen_temperatures<const D: usize>(
         &self,
         ctx: &StepContext<D>,

@@ -15,6 +15,11 @@
 //! Tolerance 0.5 %: three times the mirror's error at the coarsest rung,
 //! a fifth of the held walls' at the finest. Order 1 claimed (the
 //! extrapolation's), at least 0.7.
+//!
+//! And no overshoot: the mirror's image puts negative weights on the bath
+//! next to a wall, so unlike a plain held wall it could drive the bath
+//! beyond T_h or T_c. A second row takes the largest excursion outside
+//! [T_c, T_h] over every step, over T_h - T_c: zero to round-off (1e-9).
 
 use crate::harness::{Case, Order, failed, row};
 use crate::report::Row;
@@ -32,6 +37,8 @@ pub const CASE: Case = Case {
 
 const METRIC: &str = "|dT/dx / ((T_c - T_h) / L) - 1| (steady, between held walls)";
 const TOLERANCE: f64 = 0.005;
+const METRIC_OVERSHOOT: &str = "largest bath temperature outside [T_c, T_h], over T_h - T_c";
+const TOLERANCE_OVERSHOOT: f64 = 1e-9;
 const T_HOT: f64 = 301.0;
 const T_COLD: f64 = 300.0;
 const LENGTH: f64 = 1.0;
@@ -45,14 +52,16 @@ fn run(quick: bool) -> Vec<Row> {
     } else {
         &[10.0, 20.0, 40.0]
     };
-    cells.iter().map(|&n| held(LENGTH / n)).collect()
+    cells.iter().flat_map(|&n| held(LENGTH / n)).collect()
 }
 
-fn held(dx: f64) -> Row {
+fn held(dx: f64) -> Vec<Row> {
     let name = CASE.name;
     let layers = 3.0 * dx;
     let ly = 8.0 * dx;
-    let src = util::conduction_strip("held", -layers, LENGTH + layers, dx, T_END, T_END / 20.0)
+    // Flow steps of T_END / 400: fewer conduction sub-steps a flow step
+    // than `MAX_SUBSTEPS` at every rung.
+    let src = util::conduction_strip("held", -layers, LENGTH + layers, dx, T_END, T_END / 400.0)
         + &util::unit_conductor(LENGTH, ly, 0.5 * (T_HOT + T_COLD))
         + &format!(
             r#"[[wall]]
@@ -70,18 +79,35 @@ temperature = {T_COLD}
     let started = Instant::now();
     let mut sim = match util::composition::<2>(&src, "held.toml") {
         Ok(s) => s,
-        Err(e) => return failed(name, dx, METRIC, TOLERANCE, e),
+        Err(e) => return vec![failed(name, dx, METRIC, TOLERANCE, e)],
     };
     let mut substeps = 0usize;
+    let mut overshoot: f64 = 0.0;
     if let Err(e) = pyro_driver::compiled::initialise(&mut sim)
         .map_err(|e| e.to_string())
-        .and_then(|_| util::run_until(&mut sim, T_END - 1e-15, |s| substeps += s.last_substeps))
+        .and_then(|_| {
+            util::run_until(&mut sim, T_END - 1e-15, |s| {
+                substeps += s.last_substeps;
+                let p = &s.fluid.particles;
+                if let Some(t) = p.scalar(sph_fluid::fields::TEMPERATURE) {
+                    for a in (0..p.len()).filter(|&a| p.kind[a] == ParticleKind::Fluid) {
+                        overshoot = overshoot.max(t[a] - T_HOT).max(T_COLD - t[a]);
+                    }
+                }
+            })
+        })
     {
-        return failed(name, dx, METRIC, TOLERANCE, e);
+        return vec![failed(name, dx, METRIC, TOLERANCE, e)];
     }
     let p = &sim.fluid.particles;
     let Some(temp) = p.scalar(sph_fluid::fields::TEMPERATURE) else {
-        return failed(name, dx, METRIC, TOLERANCE, "no temperature field".into());
+        return vec![failed(
+            name,
+            dx,
+            METRIC,
+            TOLERANCE,
+            "no temperature field".into(),
+        )];
     };
     // Column means over the middle third, then their least-squares slope.
     let columns = (LENGTH / dx).round() as usize;
@@ -107,21 +133,35 @@ temperature = {T_COLD}
     let slope = sxy / sxx;
     let exact = (T_COLD - T_HOT) / LENGTH;
     let first = sums.first().map_or(f64::NAN, |s| s.0 / s.1.max(1) as f64);
-    row(
-        name,
-        dx,
-        p.len(),
-        substeps as u64,
-        started.elapsed().as_secs_f64(),
-        METRIC,
-        (slope / exact - 1.0).abs(),
-        TOLERANCE,
-        format!(
-            "L/dx = {:.0}: gradient {slope:.6} vs {exact:.6} K/m over {} columns; first column {first:.5} K \
-             (linear profile {:.5}); {substeps} conduction steps",
-            LENGTH / dx,
-            points.len(),
-            T_HOT + exact * 0.5 * dx
+    let wall = started.elapsed().as_secs_f64();
+    vec![
+        row(
+            name,
+            dx,
+            p.len(),
+            substeps as u64,
+            wall,
+            METRIC,
+            (slope / exact - 1.0).abs(),
+            TOLERANCE,
+            format!(
+                "L/dx = {:.0}: gradient {slope:.6} vs {exact:.6} K/m over {} columns; first column {first:.5} K \
+                 (linear profile {:.5}); {substeps} conduction steps",
+                LENGTH / dx,
+                points.len(),
+                T_HOT + exact * 0.5 * dx
+            ),
         ),
-    )
+        row(
+            name,
+            dx,
+            p.len(),
+            substeps as u64,
+            wall,
+            METRIC_OVERSHOOT,
+            overshoot.max(0.0) / (T_HOT - T_COLD),
+            TOLERANCE_OVERSHOOT,
+            format!("L/dx = {:.0}: over every step", LENGTH / dx),
+        ),
+    ]
 }

@@ -43,11 +43,16 @@ pub const CASE_ST1: Case = Case {
 
 const METRIC_FRONT: &str = "max |s - s_exact| / s_exact over 4 times";
 const METRIC_PROFILE: &str = "L2 melt temperature error / (Tw - Tm) at t_end";
-/// 5 % of the front position. The ladder starts where the earliest sampled
-/// front (0.25 m) spans 12 particles; at 6 (dx = 0.04) the error was 8.8 %
-/// before the walls' mirrored temperature (not measured since).
-const TOL_FRONT: f64 = 0.05;
-const TOL_PROFILE: f64 = 0.03;
+/// 1 % of the front position: four times the largest error measured since
+/// the walls' mirrored temperature (0.27 % at St = 1, dx = 0.02; 0.17 % at
+/// St = 0.01 in `extreme_matrix`), a quarter of the held walls' 4 %. The
+/// ladder starts where the earliest sampled front (0.25 m) spans 12
+/// particles. (5 % until 2026-12-25.)
+const TOL_FRONT: f64 = 0.01;
+/// 2 % of Tw - Tm: twice the largest measured (0.98 % at St = 0.01,
+/// dx = 0.02; 0.65 % at St = 0.1); the held walls' 2.0-2.2 % at dx = 0.02
+/// would fail it. (3 % until 2026-12-25.)
+const TOL_PROFILE: f64 = 0.02;
 const TM: f64 = 1000.0;
 const TW: f64 = 1001.0;
 
