@@ -11,9 +11,9 @@
 //! temperature (enthalpy NaN, temperature set) exchange heat but keep their
 //! temperature, and show the bath the mirror image of its own temperature
 //! about theirs (`seen_temperatures`), so that the wall's face, not its
-//! deepest layer, is where the bath meets it; conducting solids (enthalpy finite: a cold block standing
-//! in the bath) evolve their enthalpy like the fluid, so they heat up and
-//! the ledger counts them.
+//! deepest layer, is where the bath meets it; conducting solids (enthalpy
+//! finite: a cold block standing in the bath) evolve their enthalpy like
+//! the fluid, so they heat up and the ledger counts them.
 //!
 //! Solidification feeds back on the flow: `update_derived` sets each
 //! particle's viscosity to mu_melt R^{f_s} (R = `solid_viscosity_ratio`,
