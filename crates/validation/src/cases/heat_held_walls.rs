@@ -134,13 +134,21 @@ temperature = {T_COLD}
     let exact = (T_COLD - T_HOT) / LENGTH;
     let first = sums.first().map_or(f64::NAN, |s| s.0 / s.1.max(1) as f64);
     let wall = started.elapsed().as_secs_f64();
-    vec![
+    let at = |metric: &str, error: f64, tolerance: f64, note: String| {
         row(
             name,
             dx,
             p.len(),
             substeps as u64,
             wall,
+            metric,
+            error,
+            tolerance,
+            note,
+        )
+    };
+    vec![
+        at(
             METRIC,
             (slope / exact - 1.0).abs(),
             TOLERANCE,
@@ -152,12 +160,7 @@ temperature = {T_COLD}
                 T_HOT + exact * 0.5 * dx
             ),
         ),
-        row(
-            name,
-            dx,
-            p.len(),
-            substeps as u64,
-            wall,
+        at(
             METRIC_OVERSHOOT,
             overshoot.max(0.0) / (T_HOT - T_COLD),
             TOLERANCE_OVERSHOOT,
