@@ -138,18 +138,23 @@ impl ConductionEq7 {
     /// thick. The image's weights are negative, so a bath next to a held
     /// wall could overshoot T_w where a plain held wall could not;
     /// `heat_held_walls` checks that it does not.
+    /// `None` when no wall is held (every particle shows its own).
     fn seen_temperatures<const D: usize>(
         &self,
         ctx: &StepContext<D>,
         h: &[Real],
         t: &[Real],
-    ) -> Vec<Real> {
+    ) -> Option<Vec<Real>> {
         let p = ctx.particles;
         let nl = ctx.neighbours;
-        (0..p.len())
+        let held = |a: usize| !h[a].is_finite() && !t[a].is_nan();
+        if !(0..p.len()).into_par_iter().any(held) {
+            return None;
+        }
+        let seen = (0..p.len())
             .into_par_iter()
             .map(|a| {
-                if h[a].is_finite() || t[a].is_nan() {
+                if !held(a) {
                     return t[a];
                 }
                 let pairs = nl.of(a);
@@ -166,7 +171,8 @@ impl ConductionEq7 {
                     t[a]
                 }
             })
-            .collect()
+            .collect();
+        Some(seen)
     }
 
     /// dH/dt into `out` for enthalpies `h`, J/(kg s).
@@ -174,7 +180,8 @@ impl ConductionEq7 {
         let p = ctx.particles;
         let nl = ctx.neighbours;
         let t = self.temperatures(p, h);
-        let seen = self.seen_temperatures(ctx, h, &t);
+        let mirrored = self.seen_temperatures(ctx, h, &t);
+        let seen = mirrored.as_deref().unwrap_or(&t);
         let eta2 = (self.eta_factor * ctx.h()).powi(2);
         let k_of = |a: usize| table(&self.materials[p.material[a] as usize].conductivity, t[a]);
         let flux = p.scalar(WALL_HEAT_FLUX);

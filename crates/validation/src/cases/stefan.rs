@@ -50,8 +50,9 @@ const METRIC_PROFILE: &str = "L2 melt temperature error / (Tw - Tm) at t_end";
 /// particles. (5 % until 2026-12-25.)
 const TOL_FRONT: f64 = 0.01;
 /// 2 % of Tw - Tm: twice the largest measured (0.98 % at St = 0.01,
-/// dx = 0.02; 0.65 % at St = 0.1); the held walls' 2.0-2.2 % at dx = 0.02
-/// would fail it. (3 % until 2026-12-25.)
+/// dx = 0.02; 0.65 % at St = 0.1). Of the held walls' profiles at
+/// dx = 0.02 it fails St = 1's 2.20 % but not St = 0.1's 1.99 %: the
+/// front rows are the ones that tell the two apart. (3 % until 2026-12-25.)
 const TOL_PROFILE: f64 = 0.02;
 const TM: f64 = 1000.0;
 const TW: f64 = 1001.0;
