@@ -70,6 +70,7 @@ pub fn all() -> Vec<Case> {
         frozen_shell_moving::CASE,
         viscous_heating::CASE,
         natural_convection::CASE,
+        natural_convection::OPEN,
         pellet_free::CASE,
         pellet_neutral::CASE,
         pellet_neutral::CASE_3D,

@@ -45,6 +45,44 @@
 //! buoyancy in its hydrostatic part, c0 from 5 to 20 sqrt(g L) at Ra 1e3.
 //! The mid-line speeds in the note are still low: 14.4 and 17.2 alpha/L
 //! at h = 1.3 dx, 15.5 and 18.7 at 2 dx, against 16.18 and 19.62.
+//!
+//! The open bath (`natural_convection_open_2d`, full ladder): the same
+//! square of liquid with no lid, the side walls carried on 0.3 L above
+//! the surface, insulated. A free surface is the paper's bath (slag
+//! chilled by cold pellets), and it runs the default hydrostatic split:
+//! theta = 0.98 lowered by beta dT_max to 0.931 here, and the ramp under
+//! the surface, so p' keeps (1 - theta) rho g depth plus the ramp's
+//! 4 theta rho g h below it, where the closed box takes out the whole
+//! column. No published benchmark fits, so the reference is a grid
+//! solution with a flat, stress-free, insulated top (`python3
+//! scripts/open_cavity.py`: stream function and vorticity, second order,
+//! Richardson-extrapolated from 40, 80 and 160 cells; with a no-slip lid
+//! the same script gives 2.2449 against de Vahl Davis's 2.243 and
+//! Hortmann, Peric and Scheuerer's 2.2448). Nu = 2.434, the largest
+//! speeds 22.01 alpha / L (at the surface, on x = L/2) and 21.35: the
+//! free top lets the flow run 8.5 % more heat than the lid. The flat top
+//! stands for the open bath well within the SPH error: the surface tilts
+//! by the flow's dynamic pressure over rho g, ~1e-3 L.
+//! Measured (2026-12-25, Ra 1e4): Nu 1.880, 2.002 and 2.103 at L/dx 30
+//! and 45 (h = 1.3 dx) and 30 (h = 2 dx): 22.8, 17.7 and 13.6 % low, all
+//! three rows fail; the surface speed 12.1-14.2 alpha / L against 22.0,
+//! the profile on x = L/2 the free top's in shape at 55-65 % of its size.
+//! Temporary builds at L/dx 30, h = 1.3 dx: theta 0.98 instead of 0.931,
+//! 1.894; the ramp over 4 h, 2.017 (2.060 with theta 0.98), over 2 h
+//! (theta 0.98), 2.102; theta 1 and a ramp of h / 2 (no margin: the
+//! limit of what the reference can take out), 2.154, and 2.204 and 2.208
+//! on the other two rungs (11.4, 9.4 and 9.2 % low). So the ramp's 4 h of
+//! column is most of the stiffness in a bath 30 dx deep, and the rest
+//! (~9 % at both h) is the free surface itself, not found: the isotropic
+//! and Morris viscous operators moved the instantaneous Nu at 3 s by
+//! under 0.05 (1.87 and 1.94 against 1.89). A ramp that overshoots the
+//! column's slope so that the whole column is taken out below it
+//! (F(t) = 5 t^3 - 5 t^4 + t^6 over 8 h, F <= s, C2 at both ends)
+//! reached 2.158 but broke three quick rows (a particle 20 % compressed
+//! under the bubbles' plate, the flotation case's 3D rise 7.9 % off, the
+//! swelling level 0.02 -> 3.3 %): its gradient's SPH error in the ramp
+//! is five times the plain ramp's, and it keeps no margin where the bath
+//! dips below the column. Not taken.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -59,27 +97,66 @@ pub const CASE: Case = Case {
     run,
 };
 
+/// The same square bath with no lid: a free surface, against a grid
+/// solution with a flat stress-free top (`scripts/open_cavity.py`).
+pub const OPEN: Case = Case {
+    name: "natural_convection_open_2d",
+    order: None,
+    full_only: true,
+    run: run_open,
+};
+
 const METRIC: &str = "|Nu - Nu_dVD| / Nu_dVD (mean Nusselt number)";
 const TOLERANCE: f64 = 0.05;
 
-/// One cavity run: the Rayleigh number, de Vahl Davis's Nusselt number,
-/// particles per side and h / dx.
+/// One cavity run: the Rayleigh number, the reference Nusselt number and
+/// mid-line speeds (alpha / L), particles per side, h / dx, and whether
+/// the bath is open (a free surface instead of the lid).
 #[derive(Clone, Copy)]
 struct Rung {
     ra: f64,
-    nu_ref: f64,
+    reference: Reference,
     per_side: f64,
     smoothing_ratio: f64,
+    open: bool,
 }
+
+/// A reference solution: mean Nusselt number, the largest |u| on x = L/2
+/// and the largest |v| on y = L/2, in alpha / L.
+#[derive(Clone, Copy)]
+struct Reference {
+    nusselt: f64,
+    u_mid: f64,
+    v_mid: f64,
+}
+
+/// de Vahl Davis (1983) at Ra 1e4.
+const DE_VAHL_DAVIS_1E4: Reference = Reference {
+    nusselt: 2.243,
+    u_mid: 16.18,
+    v_mid: 19.62,
+};
+
+/// The flat stress-free top at Ra 1e4 (`python3 scripts/open_cavity.py`:
+/// 2.4280, 2.4319, 2.4332 on 40, 80, 160 cells, extrapolated 2.4338 at an
+/// observed order of 1.6; the same script's no-slip lid gives 2.2449,
+/// against de Vahl Davis's 2.243 and Hortmann, Peric and Scheuerer's
+/// (1990) 2.2448). The speeds: 22.01 (on the surface) and 21.35.
+const OPEN_TOP_1E4: Reference = Reference {
+    nusselt: 2.434,
+    u_mid: 22.01,
+    v_mid: 21.35,
+};
 
 fn run(quick: bool) -> Vec<Row> {
     // Ra 1e5 (Nu 4.519) is for a later session: its boundary layers are
     // ~L/10 thick, 3 dx at L/dx = 30.
     let rung = |per_side, smoothing_ratio| Rung {
         ra: 1e4,
-        nu_ref: 2.243,
+        reference: DE_VAHL_DAVIS_1E4,
         per_side,
         smoothing_ratio,
+        open: false,
     };
     let rungs = if quick {
         vec![rung(30.0, 1.3)]
@@ -94,14 +171,32 @@ fn run(quick: bool) -> Vec<Row> {
     rungs.into_iter().map(cavity).collect()
 }
 
+fn run_open(quick: bool) -> Vec<Row> {
+    let rung = |per_side, smoothing_ratio| Rung {
+        ra: 1e4,
+        reference: OPEN_TOP_1E4,
+        per_side,
+        smoothing_ratio,
+        open: true,
+    };
+    // Full ladder only: every rung fails (module documentation).
+    let _ = quick;
+    [rung(30.0, 1.3), rung(45.0, 1.3), rung(30.0, 2.0)]
+        .into_iter()
+        .map(cavity)
+        .collect()
+}
+
 fn cavity(rung: Rung) -> Row {
     let Rung {
         ra,
-        nu_ref,
+        reference,
         per_side,
         smoothing_ratio,
+        open,
     } = rung;
-    let name = CASE.name;
+    let name = if open { OPEN.name } else { CASE.name };
+    let nu_ref = reference.nusselt;
     let l = 0.1;
     let dx = l / per_side;
     let (alpha, pr) = (1e-3, 0.71);
@@ -117,6 +212,22 @@ fn cavity(rung: Rung) -> Row {
     let t_avg = 0.8 * t_end;
     // Every layer a fluid particle's kernel reaches (walls.rs).
     let layers = ((2.0 * smoothing_ratio + 0.25).ceil() - 1.0).max(3.0) * dx;
+    // The lid, or for the open bath the side walls carried on, insulated,
+    // 0.3 L above the surface (it rises and tilts by well under a dx:
+    // the flow's dynamic pressure is ~1e-3 of rho g L).
+    let top = if open {
+        format!(
+            "[[wall]]\nlo = [-{layers}, {l}]\nhi = [0.0, {t}]\n\
+             [[wall]]\nlo = [{l}, {l}]\nhi = [{r}, {t}]\n",
+            t = 1.3 * l,
+            r = l + layers,
+        )
+    } else {
+        format!(
+            "[[wall]]\nlo = [-{layers}, {l}]\nhi = [{r}, {r}]\n",
+            r = l + layers
+        )
+    };
     let src = format!(
         r#"name = "cavity"
 dimension = 2
@@ -153,14 +264,10 @@ temperature = {t_cold}
 [[wall]]
 lo = [-{layers}, -{layers}]
 hi = [{lr}, 0.0]
-[[wall]]
-lo = [-{layers}, {l}]
-hi = [{lr}, {lt}]
-"#,
+{top}"#,
         mu = nu * rho,
         k = alpha * rho * cp,
         lr = l + layers,
-        lt = l + layers,
     );
     let res = format!("Ra = {ra:.0e}, L/dx = {per_side}, h = {smoothing_ratio} dx");
     let started = Instant::now();
@@ -197,10 +304,10 @@ hi = [{lr}, {lt}]
         return failed(name, dx, METRIC, TOLERANCE, format!("{res}: {e}"));
     }
     let measured = sum / n.max(1) as f64;
-    // The flow's strength against de Vahl Davis's: the largest horizontal
-    // speed on the vertical mid-line (16.18 alpha / L at Ra 1e4) and the
-    // largest vertical speed on the horizontal one (19.62 alpha / L), from
-    // the fluid particles within dx / 2 of each line at the end.
+    // The flow's strength against the reference's: the largest horizontal
+    // speed on the vertical mid-line and the largest vertical speed on the
+    // horizontal one, from the fluid particles within dx / 2 of each line
+    // at the end.
     let (u_mid, v_mid) = {
         let p = &sim.fluid.particles;
         let fluid = (0..p.len()).filter(|&a| p.kind[a] == sph_fluid::ParticleKind::Fluid);
@@ -227,8 +334,10 @@ hi = [{lr}, {lt}]
         TOLERANCE,
         format!(
             "{res}: Nu = {measured:.4} vs {nu_ref} (mean of {n} samples over t {t_avg:.2}-{t_end:.2} s; \
-             Nu at {t_avg:.2} s: {early:.4}); largest |u| on x = L/2 {u_mid:.2} alpha/L (dVD 16.18 at Ra 1e4), \
-             |v| on y = L/2 {v_mid:.2} (19.62); beta dT = {:.2e}",
+             Nu at {t_avg:.2} s: {early:.4}); largest |u| on x = L/2 {u_mid:.2} alpha/L ({}), \
+             |v| on y = L/2 {v_mid:.2} ({}); beta dT = {:.2e}",
+            reference.u_mid,
+            reference.v_mid,
             beta * dt_wall
         ),
     )
