@@ -73,7 +73,17 @@
 //! limit of what the reference can take out), 2.154, and 2.204 and 2.208
 //! on the other two rungs (11.4, 9.4 and 9.2 % low). So the ramp's 4 h of
 //! column is most of the stiffness in a bath 30 dx deep, and the rest
-//! (~9 % at both h) is the free surface itself, not found: the isotropic
+//! (~9 % at both h) is the free surface itself: with that limit at
+//! h = 2 dx (`pyro run` of the case's scene, frames read at 3 s) the
+//! profile of u on x = L/2 is the lidded cavity's, not the free top's
+//! (7.3 alpha / L at y = 0.97 L against 5.7 under a lid and 21.7 free;
+//! 14.7 at 0.82 L against 16.2 and 16.1), and the surface row holds 44
+//! particles where it started with 30: the surface flow, converging on
+//! the cold wall, crowds the top row instead of carrying it down, and
+//! the surface moves like a film that resists stretching, which a bulk
+//! flow sees as a lid. Not fixed: particle shifting (which leaves the
+//! surface particles alone) flung a particle out of the surface at
+//! 0.056 s at h = 2 dx and made Nu no better at 1.3 dx; the isotropic
 //! and Morris viscous operators moved the instantaneous Nu at 3 s by
 //! under 0.05 (1.87 and 1.94 against 1.89). A ramp that overshoots the
 //! column's slope so that the whole column is taken out below it
