@@ -117,6 +117,8 @@ pub const OPEN: Case = Case {
 };
 
 const METRIC: &str = "|Nu - Nu_dVD| / Nu_dVD (mean Nusselt number)";
+const METRIC_OPEN: &str =
+    "|Nu - Nu_grid| / Nu_grid (mean Nusselt number, grid solution with a stress-free top)";
 const TOLERANCE: f64 = 0.05;
 
 /// One cavity run: the Rayleigh number, the reference Nusselt number and
@@ -207,6 +209,7 @@ fn cavity(rung: Rung) -> Row {
     } = rung;
     let name = if open { OPEN.name } else { CASE.name };
     let nu_ref = reference.nusselt;
+    let metric = if open { METRIC_OPEN } else { METRIC };
     let l = 0.1;
     let dx = l / per_side;
     let (alpha, pr) = (1e-3, 0.71);
@@ -283,7 +286,7 @@ hi = [{lr}, 0.0]
     let started = Instant::now();
     let mut sim = match util::initialised::<2>(&src, "cavity.toml") {
         Ok(s) => s,
-        Err(e) => return failed(name, dx, METRIC, TOLERANCE, format!("{res}: {e}")),
+        Err(e) => return failed(name, dx, metric, TOLERANCE, format!("{res}: {e}")),
     };
     let nusselt = |sim: &pyro_driver::Scheme<2>| -> f64 {
         let p = &sim.fluid.particles;
@@ -311,7 +314,7 @@ hi = [{lr}, 0.0]
         n += 1;
     });
     if let Err(e) = r {
-        return failed(name, dx, METRIC, TOLERANCE, format!("{res}: {e}"));
+        return failed(name, dx, metric, TOLERANCE, format!("{res}: {e}"));
     }
     let measured = sum / n.max(1) as f64;
     // The flow's strength against the reference's: the largest horizontal
@@ -339,7 +342,7 @@ hi = [{lr}, 0.0]
         sim.fluid.particles.len(),
         sim.fluid.step,
         started.elapsed().as_secs_f64(),
-        METRIC,
+        metric,
         (measured - nu_ref).abs() / nu_ref,
         TOLERANCE,
         format!(
