@@ -81,7 +81,10 @@
 //! particles where it started with 30: the surface flow, converging on
 //! the cold wall, crowds the top row instead of carrying it down, and
 //! the surface moves like a film that resists stretching, which a bulk
-//! flow sees as a lid. Not fixed: particle shifting (which leaves the
+//! flow sees as a lid. Without density diffusion the row does not crowd
+//! (29 particles) but stands still (-0.5 alpha / L at 0.99 L); without
+//! the side walls' extension above the surface it crowds as before (43),
+//! so neither is the cause. Not fixed: particle shifting (which leaves the
 //! surface particles alone) flung a particle out of the surface at
 //! 0.056 s at h = 2 dx and made Nu no better at 1.3 dx; the isotropic
 //! and Morris viscous operators moved the instantaneous Nu at 3 s by
