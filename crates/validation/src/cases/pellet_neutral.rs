@@ -11,7 +11,9 @@
 //! instability; without the pellet its kinetic energy grows from 3e-6 to
 //! 8e-4 J/m between 0.3 and 0.9 s, where the Wendland bath stays near
 //! 1e-6). Measured drifts: 2D 0.008, 0.002 and 0.19 dx; 3D over 0.5 s
-//! 0.003, 0.008 and 0.009 dx (no pairing yet in that time).
+//! 0.003, 0.008 and 0.009 dx (no pairing yet in that time). At the
+//! split's 0.98 default (2026-12-25): 2D 0.0029, 0.0024 and 0.175 dx, 3D
+//! 0.0026, 0.0082 and 0.0091 dx.
 //!
 //! And momentum exchange: in a closed periodic box with no gravity, a
 //! moving pellet and the bath trade momentum through antisymmetric pair
