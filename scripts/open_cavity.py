@@ -173,15 +173,29 @@ def solve(ra, n, free_top, t_max=4.0, fields=False):
     nu_mean = 1.0 + wts @ (u * tt) @ wts
     dtdx_wall = (-3 * tt[:, 0] + 4 * tt[:, 1] - tt[:, 2]) / (2 * h)
     nu_wall = -(wts @ dtdx_wall)
-    # mid-line maxima, linearly resampled between nodes
+    # mid-line maxima: a parabola through the largest node and its two
+    # neighbours (a node's own value would converge at first order)
     mid = n // 2
-    fine = np.linspace(0, 1, 20 * n + 1)
-    u_max = np.abs(np.interp(fine, x, u[:, mid])).max()
-    v_max = np.abs(np.interp(fine, x, v[mid, :])).max()
+    u_max = peak(np.abs(u[:, mid]))
+    v_max = peak(np.abs(v[mid, :]))
     u_top = np.abs(u[-1, :]).max()
     if fields:
         return u, v, tt
     return nu_mean, nu_wall, u_max, v_max, u_top, t, change
+
+
+def peak(f):
+    """The largest value of a sampled profile, from the parabola through
+    its largest sample and the two beside it (the end values if it peaks
+    at an end)."""
+    k = int(np.argmax(f))
+    if k == 0 or k == len(f) - 1:
+        return f[k]
+    a, b, c = f[k - 1], f[k], f[k + 1]
+    curvature = a - 2 * b + c
+    if curvature >= 0:
+        return b
+    return b - (c - a) ** 2 / (8 * curvature)
 
 
 def richardson(f1, f2, f3):

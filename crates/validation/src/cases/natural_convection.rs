@@ -50,52 +50,24 @@
 //! square of liquid with no lid, the side walls carried on 0.3 L above
 //! the surface, insulated. A free surface is the paper's bath (slag
 //! chilled by cold pellets), and it runs the default hydrostatic split:
-//! theta = 0.98 lowered by beta dT_max to 0.931 here, and the ramp under
+//! theta = 0.98 (1 - beta (T_h - T_ref)) = 0.931 here, and the ramp under
 //! the surface, so p' keeps (1 - theta) rho g depth plus the ramp's
-//! 4 theta rho g h below it, where the closed box takes out the whole
-//! column. No published benchmark fits, so the reference is a grid
-//! solution with a flat, stress-free, insulated top (`python3
+//! 4 theta rho g h, where the closed box takes out the whole column. No
+//! published benchmark was found, so the reference is a grid solution
+//! with a flat, stress-free, insulated top (`python3
 //! scripts/open_cavity.py`: stream function and vorticity, second order,
 //! Richardson-extrapolated from 40, 80 and 160 cells; with a no-slip lid
-//! the same script gives 2.2449 against de Vahl Davis's 2.243 and
-//! Hortmann, Peric and Scheuerer's 2.2448). Nu = 2.434, the largest
-//! speeds 22.01 alpha / L (at the surface, on x = L/2) and 21.35: the
-//! free top lets the flow run 8.5 % more heat than the lid. The flat top
-//! stands for the open bath well within the SPH error: the surface tilts
-//! by the flow's dynamic pressure over rho g, ~1e-3 L.
+//! the same script gives 2.2449, against de Vahl Davis's 2.243 and
+//! Hortmann, Peric and Scheuerer's (1990) 2.24475): Nu = 2.434. The flat
+//! top stands for the SPH surface, which tilts by an estimated 8e-3 L
+//! (0.2 dx at L/dx 30) under the pressure that drives the surface flow.
 //! Measured (2026-12-25, Ra 1e4): Nu 1.880, 2.002 and 2.103 at L/dx 30
 //! and 45 (h = 1.3 dx) and 30 (h = 2 dx): 22.8, 17.7 and 13.6 % low, all
-//! three rows fail; the surface speed 12.1-14.2 alpha / L against 22.0,
-//! the profile on x = L/2 the free top's in shape at 55-65 % of its size.
-//! Temporary builds at L/dx 30, h = 1.3 dx: theta 0.98 instead of 0.931,
-//! 1.894; the ramp over 4 h, 2.017 (2.060 with theta 0.98), over 2 h
-//! (theta 0.98), 2.102; theta 1 and a ramp of h / 2 (no margin: the
-//! limit of what the reference can take out), 2.154, and 2.204 and 2.208
-//! on the other two rungs (11.4, 9.4 and 9.2 % low). So the ramp's 4 h of
-//! column is most of the stiffness in a bath 30 dx deep, and the rest
-//! (~9 % at both h) is the free surface itself: with that limit at
-//! h = 2 dx (`pyro run` of the case's scene, frames read at 3 s) the
-//! profile of u on x = L/2 is the lidded cavity's, not the free top's
-//! (7.3 alpha / L at y = 0.97 L against 5.7 under a lid and 21.7 free;
-//! 14.7 at 0.82 L against 16.2 and 16.1), and the surface row holds 44
-//! particles where it started with 30: the surface flow, converging on
-//! the cold wall, crowds the top row instead of carrying it down, and
-//! the surface moves like a film that resists stretching, which a bulk
-//! flow sees as a lid. Without density diffusion the row does not crowd
-//! (29 particles) but stands still (-0.5 alpha / L at 0.99 L); without
-//! the side walls' extension above the surface it crowds as before (43),
-//! so neither is the cause. Not fixed: particle shifting (which leaves the
-//! surface particles alone) flung a particle out of the surface at
-//! 0.056 s at h = 2 dx and made Nu no better at 1.3 dx; the isotropic
-//! and Morris viscous operators moved the instantaneous Nu at 3 s by
-//! under 0.05 (1.87 and 1.94 against 1.89). A ramp that overshoots the
-//! column's slope so that the whole column is taken out below it
-//! (F(t) = 5 t^3 - 5 t^4 + t^6 over 8 h, F <= s, C2 at both ends)
-//! reached 2.158 but broke three quick rows (a particle 20 % compressed
-//! under the bubbles' plate, the flotation case's 3D rise 7.9 % off, the
-//! swelling level 0.02 -> 3.3 %): its gradient's SPH error in the ramp
-//! is five times the plain ramp's, and it keeps no margin where the bath
-//! dips below the column. Not taken.
+//! three rows fail. About half of it is what the split leaves in p' (the
+//! ramp's 4 h of column most of all); the rest, ~9 % at both h, comes
+//! with the free surface: its top row crowds, and near the surface the
+//! flow looks like the lidded cavity's. docs/references.md ("Natural convection in an open bath")
+//! has the temporary builds and the profiles behind this.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -156,7 +128,7 @@ const DE_VAHL_DAVIS_1E4: Reference = Reference {
 /// 2.4280, 2.4319, 2.4332 on 40, 80, 160 cells, extrapolated 2.4338 at an
 /// observed order of 1.6; the same script's no-slip lid gives 2.2449,
 /// against de Vahl Davis's 2.243 and Hortmann, Peric and Scheuerer's
-/// (1990) 2.2448). The speeds: 22.01 (on the surface) and 21.35.
+/// (1990) 2.24475). The speeds: 22.01 (on the surface) and 21.35.
 const OPEN_TOP_1E4: Reference = Reference {
     nusselt: 2.434,
     u_mid: 22.01,
@@ -186,7 +158,7 @@ fn run(quick: bool) -> Vec<Row> {
     rungs.into_iter().map(cavity).collect()
 }
 
-fn run_open(quick: bool) -> Vec<Row> {
+fn run_open(_quick: bool) -> Vec<Row> {
     let rung = |per_side, smoothing_ratio| Rung {
         ra: 1e4,
         reference: OPEN_TOP_1E4,
@@ -195,7 +167,6 @@ fn run_open(quick: bool) -> Vec<Row> {
         open: true,
     };
     // Full ladder only: every rung fails (module documentation).
-    let _ = quick;
     [rung(30.0, 1.3), rung(45.0, 1.3), rung(30.0, 2.0)]
         .into_iter()
         .map(cavity)
@@ -229,8 +200,7 @@ fn cavity(rung: Rung) -> Row {
     // Every layer a fluid particle's kernel reaches (walls.rs).
     let layers = ((2.0 * smoothing_ratio + 0.25).ceil() - 1.0).max(3.0) * dx;
     // The lid, or for the open bath the side walls carried on, insulated,
-    // 0.3 L above the surface (it rises and tilts by well under a dx:
-    // the flow's dynamic pressure is ~1e-3 of rho g L).
+    // 0.3 L above the surface (which tilts by ~0.2 dx).
     let top = if open {
         format!(
             "[[wall]]\nlo = [-{layers}, {l}]\nhi = [0.0, {t}]\n\
