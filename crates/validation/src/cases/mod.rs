@@ -21,6 +21,7 @@ pub mod heat_held_walls;
 pub mod heat_slabs;
 pub mod heat_uniform;
 pub mod hydrostatic;
+pub mod inclined_film;
 pub mod momentum;
 pub mod natural_convection;
 pub mod pellet_float;
@@ -47,6 +48,7 @@ pub fn all() -> Vec<Case> {
         channel::POISEUILLE,
         channel::COUETTE,
         channel::POISEUILLE_ISOTROPIC,
+        inclined_film::CASE,
         taylor_green::CASE,
         taylor_green::CASE_CLEARY,
         dam_break::CASE,
