@@ -129,11 +129,13 @@ const DE_VAHL_DAVIS_1E4: Reference = Reference {
 /// 2.4280, 2.4319, 2.4332 on 40, 80, 160 cells, extrapolated 2.4338 at an
 /// observed order of 1.6; the same script's no-slip lid gives 2.2449,
 /// against de Vahl Davis's 2.243 and Hortmann, Peric and Scheuerer's
-/// (1990) 2.24475). The speeds: 22.01 (on the surface) and 21.35.
+/// (1990) 2.24475). The speeds (parabolic peaks, extrapolated): 22.01 on
+/// the surface and 21.36; the lid's 16.18 and 19.63 against 16.178 and
+/// 19.617.
 const OPEN_TOP_1E4: Reference = Reference {
     nusselt: 2.434,
     u_mid: 22.01,
-    v_mid: 21.35,
+    v_mid: 21.36,
 };
 
 fn run(quick: bool) -> Vec<Row> {
