@@ -66,9 +66,10 @@
 //! three rows fail. About half of it is what the split leaves in p' (the
 //! ramp's 4 h of column most of all); the rest, ~9 % at both h, comes
 //! with the free surface: its top row crowds, and near the surface the
-//! flow looks like the lidded cavity's: the lattice's yield stress that
-//! case `inclined_film_2d` measures in its simplest form. docs/references.md ("Natural convection in an open bath")
-//! has the temporary builds and the profiles behind this.
+//! flow looks like the lidded cavity's, the lattice's yield stress that
+//! case `inclined_film_2d` measures in its simplest form. The temporary
+//! builds and the profiles behind this are in docs/references.md
+//! ("Natural convection in an open bath").
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
