@@ -18,14 +18,36 @@
 //! column of density theta rho_min (rho_min the lightest fluid material's
 //! reference density) below the lowest point of the free surface z_s,
 //!   p_ref = theta rho_min |g| F(z_s - z),
-//! with z the height against gravity and F a ramp that is 0 above z_s and
-//! s - L/2 below z_s - L, F' = 3 t^2 - 2 t^3 (t = s / L) between: a C2
-//! profile, so the SPH gradient of p_ref has an error of order (h / L)^2
-//! in the ramp (L = 8 h: about 1 % of rho g). Since F(s) <= s and the
-//! bath's weighing density is at least theta rho_min (theta < 1 leaves
-//! room for gas, a hot fluid's buoyancy and the bath's pressure dips),
-//! p' >= 0 wherever the bath is near hydrostatic: the free surface keeps
-//! the standard form (p_ref = 0 above z_s) and nothing is put in tension.
+//! with z the height against gravity and F a ramp, s = z_s - z:
+//!   F = 0 above z_s, F = s below z_s - L, and between (t = s / L)
+//!   F = L (5 t^3 - 5 t^4 + t^6), F' = 15 t^2 - 20 t^3 + 6 t^5.
+//! F and F' are continuous and F'' vanishes at both ends (C2), so the
+//! reference is smooth where the kernel meets it, and the surface layer
+//! (the top 2 h, where kernels are truncated and F is below 0.4 % of s)
+//! keeps the standard form. F' overshoots to 1.55 near t = 0.6 so that
+//! F(L) = L: below the ramp the whole column theta rho_min g s is taken
+//! out, with no deficit. F(s) <= s throughout (the largest deficit,
+//! 0.21 L, near t = 0.33), and the bath's weighing density is at least
+//! theta rho_min (theta < 1 leaves room for gas, a hot fluid's buoyancy
+//! and the bath's pressure dips), so p' >= 0 wherever the bath is near
+//! hydrostatic and nothing is put in tension. The SPH gradient of p_ref
+//! errs by about sigma^2 / 2 times its third derivative, of the order of
+//! theta rho g (h / L)^2 max |F'''| / 10 with max |F'''| = 30: with
+//! L = 16 h about 1 % of rho g in the ramp, and nothing below it.
+//!
+//! Before 2026-12-25 the ramp was F' = 3 t^2 - 2 t^3 over 8 h, which ends
+//! at F = s - L/2: 4 h of the column (5.2 dx at h = 1.3 dx) stayed in p'
+//! at every depth below it, more than the 2 % that theta = 0.98 leaves
+//! in any bath shallower than 260 dx, and it stiffened the arrangement as
+//! the column does. Measured against it (temporary builds, then this
+//! code): a free-surface film down a 0.004 slope at h = 1.3 dx
+//! (validation `inclined_film_2d`) 61 % -> 19 % off; the open heated
+//! bath's Nusselt number 22.8 % -> 15.5 % low; the bubbles' force on a
+//! plate 5.0 % -> 0.27 % off, a bubbly column's rise 5.5 % -> 1.8 %; at
+//! a cost in the gassy baths' levels (the swelling level 0.02 % -> 2.9 %,
+//! the hand-over's vented rate 0.29 % -> 1.3 %; tolerances 5 %). The
+//! same overshooting profile over 8 h (its SPH error five times the old
+//! ramp's) broke three quick rows.
 //! A scene whose free surface reaches the floor (a collapsing column) has
 //! z_s at the floor and runs the standard form.
 //!
@@ -37,8 +59,8 @@
 //! box and on into the walls above its top particle: no ramp. Both the
 //! 10 % left by theta = 0.9 (0.1 rho g H at the floor of a box H deep)
 //! and the ramp's departure from the column under the lid (up to
-//! theta rho g L / 2 = 4 theta rho g h) had stayed in p' and stiffened the
-//! arrangement as the column does. In the differentially heated cavity
+//! 4 theta rho g h with the ramp of then) had stayed in p' and stiffened
+//! the arrangement as the column does. In the differentially heated cavity
 //! (validation `natural_convection_cavity_2d`, Ra 1e4, L/dx 30,
 //! h = 1.3 dx, g = 71 m/s^2) the mean Nusselt number went
 //! from 1.856 with theta = 0.9 and the ramp to 2.082 without the ramp and
@@ -61,8 +83,8 @@ use sph_kernels::NeighbourList;
 
 /// Kernel sum below which a fluid particle is on the free surface.
 const FREE_SURFACE: Real = 0.85;
-/// The ramp length L in smoothing lengths.
-const RAMP: Real = 8.0;
+/// The ramp length L in smoothing lengths (module documentation).
+const RAMP: Real = 16.0;
 
 /// The reference pressure field of one step (module documentation).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -241,12 +263,12 @@ impl<const D: usize> HydrostaticReference<D> {
             return (self.offset, Vector::<D>::zeros());
         }
         let (f, slope) = if s >= self.ramp {
-            (s - 0.5 * self.ramp, 1.0)
+            (s, 1.0)
         } else {
             let t = s / self.ramp;
             (
-                self.ramp * t * t * t * (1.0 - 0.5 * t),
-                t * t * (3.0 - 2.0 * t),
+                self.ramp * t * t * t * (5.0 - 5.0 * t + t * t * t),
+                t * t * (15.0 - 20.0 * t + 6.0 * t * t * t),
             )
         };
         (self.weight_norm * f + self.offset, self.weight * slope)
@@ -288,11 +310,22 @@ mod tests {
             );
             z += 0.0137;
         }
-        // Zero at and above the level; the full hydrostatic slope below the ramp.
+        // Zero at and above the level; below the ramp the whole column of
+        // theta rho_min, its slope the full hydrostatic one.
         assert_eq!(r.at(&Vector::<2>::new(0.0, 1.05)).0, 0.0);
         let (p, g) = r.at(&Vector::<2>::new(0.0, 0.5));
-        assert!((p - 900.0 * 9.81 * (0.5 - 0.05)).abs() < 1e-9);
+        assert!((p - 900.0 * 9.81 * 0.5).abs() < 1e-9);
         assert_eq!(g, Vector::<2>::new(0.0, -9.81 * 900.0));
+        // C2 at both ends: the slope's own slope vanishes there.
+        let slope = |z: Real| r.at(&Vector::<2>::new(0.0, z)).1[1];
+        let e = 1e-7;
+        for z in [1.0 - 1e-6, 0.9 + 1e-6] {
+            let curvature = (slope(z + e) - slope(z - e)) / (2.0 * e);
+            assert!(
+                curvature.abs() < 1e-2 * 9.81 * 900.0 / 0.1,
+                "z {z}: {curvature}"
+            );
+        }
     }
 
     #[test]

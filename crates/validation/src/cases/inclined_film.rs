@@ -13,10 +13,11 @@
 //! shear with a yield stress of the order of a per cent of the pressure
 //! its pair term acts on (p' under the hydrostatic split,
 //! sph_fluid::hydrostatic). The film's shear stress, rho g_x (H - y), is
-//! 0.004 of the hydrostatic pressure at every depth; at the split's
-//! default p' is the ramp's ~4 theta rho g h plus 2 % of the column, so
-//! tau / p' grows from 0 at the surface to ~2 % at the floor, and the
-//! film can shear only where it exceeds the lattice's yield ratio. The
+//! 0.004 of the hydrostatic pressure at every depth; with the split's
+//! ramp of before 2026-12-25 p' was ~4 theta rho g h plus 2 % of the
+//! column, so tau / p' grew from 0 at the surface to ~2 % at the floor,
+//! and the film could shear only where it exceeded the lattice's yield
+//! ratio. The
 //! closed channel flows run without gravity and cannot see this; the open
 //! heated bath (`natural_convection_open_2d`) does, and fails.
 //!
@@ -28,13 +29,16 @@
 //!
 //! Rungs: h = 2 dx (Wendland C2) in the quick ladder; the full ladder adds
 //! h = 1.3 dx (the cubic spline, the default), which fails. Measured
-//! (2026-12-25; the surface speed against the exact 0.0268 m/s): h = 2 dx
-//! 0.0264 (1.5 % low); h = 1.3 dx 0.0088 (67 % low: the film's upper two
-//! thirds slide as one plug, the rows below in steps; at the plug's lower
-//! edge, ~20 dx deep, tau / p' is ~1.5 %). Temporary builds
-//! with g = 71 m/s^2 (sin alpha 0.004): h = 1.3 dx 44 % of the exact
-//! surface speed at the split's default, 94 % with theta = 1 and a ramp of
-//! h / 2 (no margin left in p'), -1 % (a solid) with the split off.
+//! (2026-12-25; the surface speed against the exact 0.0268 m/s): with the
+//! ramp of before, h = 2 dx 0.0264 (L2 1.9 %); h = 1.3 dx 0.0088 (L2
+//! 61 %: the film's upper two thirds slide as one plug, the rows below in
+//! steps; at the plug's lower edge, ~20 dx deep, tau / p' is ~1.5 %).
+//! With the 16 h ramp that takes out the whole column below it (the
+//! default since): 0.0263 (1.8 %) and 0.0200 (19 %). Temporary builds
+//! with g = 71 m/s^2 (sin alpha 0.004), the ramp of before: h = 1.3 dx 44 %
+//! of the exact surface speed at the split's default, 94 % with theta = 1
+//! and a plain ramp of h / 2 (no margin left in p'), -1 % (a solid) with
+//! the split off.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
