@@ -23,8 +23,8 @@
 //!   F = L (5 t^3 - 5 t^4 + t^6), F' = 15 t^2 - 20 t^3 + 6 t^5.
 //! F and F' are continuous and F'' vanishes at both ends (C2), so the
 //! reference is smooth where the kernel meets it, and the surface layer
-//! (the top 2 h, where kernels are truncated and F is below 0.4 % of s)
-//! keeps the standard form. F' overshoots to 1.55 near t = 0.6 so that
+//! (the top 2 h, where kernels are truncated and F is below 7 % of s;
+//! 5.5 % with the ramp of before) keeps nearly the standard form. F' overshoots to 1.55 near t = 0.6 so that
 //! F(L) = L: below the ramp the whole column theta rho_min g s is taken
 //! out, with no deficit. F(s) <= s throughout (the largest deficit,
 //! 0.21 L, near t = 0.33), and the bath's weighing density is at least
