@@ -24,10 +24,11 @@
 //! F and F' are continuous and F'' vanishes at both ends (C2), so the
 //! reference is smooth where the kernel meets it, and the surface layer
 //! (the top 2 h, where kernels are truncated and F is below 7 % of s;
-//! 5.5 % with the ramp of before) keeps nearly the standard form. F' overshoots to 1.55 near t = 0.6 so that
-//! F(L) = L: below the ramp the whole column theta rho_min g s is taken
-//! out, with no deficit. F(s) <= s throughout (the largest deficit,
-//! 0.21 L, near t = 0.33), and the bath's weighing density is at least
+//! 5.5 % with the ramp of before) keeps nearly the standard form. F'
+//! overshoots to 1.55 near t = 0.62 so that F(L) = L: below the ramp the
+//! whole column theta rho_min g s is taken out, with no deficit. F(s) <= s
+//! throughout (the largest deficit, 0.21 L, near t = 0.35), and the
+//! bath's weighing density is at least
 //! theta rho_min (theta < 1 leaves room for gas, a hot fluid's buoyancy
 //! and the bath's pressure dips), so p' >= 0 wherever the bath is near
 //! hydrostatic and nothing is put in tension. The SPH gradient of p_ref
@@ -130,7 +131,9 @@ pub struct HydrostaticSplit {
 /// pressure 0.39 -> 0.31 %, every other quick row within its tolerance;
 /// at 1 (no margin) the force of the bubbles under a plate was 10.3 % off
 /// (tolerance 10 %) against 5.0 % at 0.98 and 5.9 % at 0.9: the pair term
-/// then pulls where the bath's pressure dips below the column.
+/// then pulls where the bath's pressure dips below the column. (All with
+/// the ramp of before; with the 16 h ramp the plate's force is 0.27 %
+/// off at 0.98.)
 fn default_fraction() -> Real {
     0.98
 }
@@ -316,6 +319,17 @@ mod tests {
         let (p, g) = r.at(&Vector::<2>::new(0.0, 0.5));
         assert!((p - 900.0 * 9.81 * 0.5).abs() < 1e-9);
         assert_eq!(g, Vector::<2>::new(0.0, -9.81 * 900.0));
+        // The value and the slope meet across both ends of the ramp (the
+        // level at 1.0, the ramp's foot at 0.9): F(L) = L, no deficit left.
+        for z in [1.0, 0.9] {
+            let (above, below) = (
+                r.at(&Vector::<2>::new(0.0, z + 1e-9)),
+                r.at(&Vector::<2>::new(0.0, z - 1e-9)),
+            );
+            assert!((above.0 - below.0).abs() < 1e-4, "z {z}: p jumps");
+            assert!((above.1 - below.1).norm() < 1e-2, "z {z}: slope jumps");
+        }
+        assert!((r.at(&Vector::<2>::new(0.0, 0.9)).0 - 900.0 * 9.81 * 0.1).abs() < 1e-6);
         // C2 at both ends: the slope's own slope vanishes there.
         let slope = |z: Real| r.at(&Vector::<2>::new(0.0, z)).1[1];
         let e = 1e-7;

@@ -32,7 +32,7 @@
 //!   layer gone (2026-12-24), where 1-6 s read 1.1 %: the 2 s window's
 //!   lumps, not a bias, so the quick run became 5 s. At the split's gassy
 //!   default (0.5 here, from 0.9; 2026-12-24 late) the 1-5 s rate read
-//!   0.29 % off.
+//!   0.29 % off; 1.3 % since the split's 16 h ramp (2026-12-25).
 //! - the ledger across the forms (pyro_driver::gas_ledger): made =
 //!   continuum + bubbles + vented, each term its model's own, to
 //!   round-off; and the moles the continuum gave equal those the bubbles

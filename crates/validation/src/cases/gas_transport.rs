@@ -278,7 +278,8 @@ fn run_level(quick: bool) -> Vec<Row> {
     // off), then time to settle: 0.5 s of it and 0.3 s (full ladder), or
     // the same gas in 0.25 s and 0.15 s (quick: 2.9 % against 2.1 % for the
     // full run, measured 2026-12-23 at hydrostatic split 0.9; 0.02 % at the
-    // gassy default 0.7, 2026-12-24, full run not rerun). A trial at dx = 5 mm rose 9.5 % over
+    // gassy default 0.7, 2026-12-24, full run not rerun; 2.9 % since the
+    // split's 16 h ramp, 2026-12-25). A trial at dx = 5 mm rose 9.5 % over
     // V/A: that spacing is not in the asymptotic range.
     let (source_end, end) = if quick { (0.25, 0.4) } else { (0.5, 0.8) };
     let rate = 0.006 / source_end;

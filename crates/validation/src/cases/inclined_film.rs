@@ -15,9 +15,9 @@
 //! sph_fluid::hydrostatic). The film's shear stress, rho g_x (H - y), is
 //! 0.004 of the hydrostatic pressure at every depth; with the split's
 //! ramp of before 2026-12-25 p' was ~4 theta rho g h plus 2 % of the
-//! column, so tau / p' grew from 0 at the surface to ~2 % at the floor,
-//! and the film could shear only where it exceeded the lattice's yield
-//! ratio. The
+//! column, so tau / p' rose from 0.4 % near the surface (where p' is
+//! nearly p) to ~2 % at the floor, and the film could shear only where
+//! it exceeded the lattice's yield ratio. The
 //! closed channel flows run without gravity and cannot see this; the open
 //! heated bath (`natural_convection_open_2d`) does, and fails.
 //!
