@@ -50,9 +50,10 @@
 //! square of liquid with no lid, the side walls carried on 0.3 L above
 //! the surface, insulated. A free surface is the paper's bath (slag
 //! chilled by cold pellets), and it runs the default hydrostatic split:
-//! theta = 0.98 (1 - beta (T_h - T_ref)) = 0.931 here, and the ramp under
-//! the surface, so p' keeps (1 - theta) rho g depth plus the ramp's
-//! 4 theta rho g h, where the closed box takes out the whole column. No
+//! theta = 0.98 (1 - beta (T_h - T_ref)) = 0.931 here, and the 16 h ramp
+//! under the surface, so p' keeps (1 - theta) rho g depth and up to
+//! 0.21 x 16 theta rho g h in the ramp, where the closed box takes out
+//! the whole column. No
 //! published benchmark was found, so the reference is a grid solution
 //! with a flat, stress-free, insulated top (`python3
 //! scripts/open_cavity.py`: stream function and vorticity, second order,
@@ -61,10 +62,11 @@
 //! Hortmann, Peric and Scheuerer's (1990) 2.24475): Nu = 2.434. The flat
 //! top stands for the SPH surface, which tilts by an estimated 8e-3 L
 //! (0.2 dx at L/dx 30) under the pressure that drives the surface flow.
-//! Measured (2026-12-25, Ra 1e4): Nu 1.880, 2.002 and 2.103 at L/dx 30
-//! and 45 (h = 1.3 dx) and 30 (h = 2 dx): 22.8, 17.7 and 13.6 % low, all
-//! three rows fail. About half of it is what the split leaves in p' (the
-//! ramp's 4 h of column most of all); the rest, ~9 % at both h, comes
+//! Measured (2026-12-25, Ra 1e4): Nu 2.056, 2.139 and 2.138 at L/dx 30
+//! and 45 (h = 1.3 dx) and 30 (h = 2 dx): 15.5, 12.1 and 12.1 % low, all
+//! three rows fail (1.880, 2.002, 2.103 with the split's ramp of before,
+//! which left 4 h of column in p'). With that ramp about half of the
+//! deficit was what the split left in p'; the rest, ~9 % at both h, comes
 //! with the free surface: its top row crowds, and near the surface the
 //! flow looks like the lidded cavity's, the lattice's yield stress that
 //! case `inclined_film_2d` measures in its simplest form. The temporary
