@@ -47,6 +47,8 @@
 //! plate 5.0 % -> 0.27 % off, a bubbly column's rise 5.5 % -> 1.8 %; at
 //! a cost in the gassy baths' levels (the swelling level 0.02 % -> 2.9 %,
 //! the hand-over's vented rate 0.29 % -> 1.3 %; tolerances 5 %). The
+//! near-neutral 3D pellet of the full ladder (D/dx 8, h = 1.3 dx) rises
+//! 6.6 % slow instead of 26.5 %. The
 //! same overshooting profile over 8 h (its SPH error five times the old
 //! ramp's) broke three quick rows.
 //! A scene whose free surface reaches the floor (a collapsing column) has

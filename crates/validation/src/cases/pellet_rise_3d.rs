@@ -29,7 +29,10 @@
 //! a viscous ~1e-2 s). Those were at the hydrostatic split's former
 //! default of 0.9; at 0.98 (2026-12-25) the near-neutral pellet was
 //! 26.5 % slow (1,007 s), the D/dx = 5 light pellet 16.2 % as before
-//! (51 s); the other rows not rerun.
+//! (51 s). With the split's 16 h ramp that takes out the whole column
+//! below it (2026-12-25, later) the near-neutral pellet is 6.6 % slow
+//! (U = 0.114 against 0.122 m/s; passes; 2,039 s on a shared machine);
+//! the other rows not rerun.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
