@@ -41,6 +41,13 @@ pub fn with_kernel(toml: &str, kernel: &str) -> String {
     )
 }
 
+/// The thickness of a wall that holds every layer a fluid particle's
+/// kernel reaches from about dx / 2 off its face (sph_fluid::walls:
+/// ceil(2h/dx + 1/4) - 1 layers), and at least three, m.
+pub fn wall_thickness(smoothing_ratio: f64, dx: f64) -> f64 {
+    ((2.0 * smoothing_ratio + 0.25).ceil() - 1.0).max(3.0) * dx
+}
+
 /// Builds the composition of a scene given as TOML text and evaluates its
 /// initial rates: ready to step.
 pub fn initialised<const D: usize>(toml: &str, name: &str) -> Result<Scheme<D>, String>

@@ -87,8 +87,7 @@ fn film(smoothing_ratio: f64) -> Row {
     let name = CASE.name;
     let dx = DEPTH / 30.0;
     let width = 15.0 * dx;
-    // Every layer a fluid particle's kernel reaches (walls.rs).
-    let layers = ((2.0 * smoothing_ratio + 0.25).ceil() - 1.0).max(3.0) * dx;
+    let layers = util::wall_thickness(smoothing_ratio, dx);
     let gy = G * (1.0 - SLOPE * SLOPE).sqrt();
     let src = format!(
         r#"name = "incline"

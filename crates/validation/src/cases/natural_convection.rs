@@ -203,8 +203,7 @@ fn cavity(rung: Rung) -> Row {
     let c0 = 10.0 * (g * l).sqrt();
     let t_end = 0.3 * l * l / alpha;
     let t_avg = 0.8 * t_end;
-    // Every layer a fluid particle's kernel reaches (walls.rs).
-    let layers = ((2.0 * smoothing_ratio + 0.25).ceil() - 1.0).max(3.0) * dx;
+    let layers = util::wall_thickness(smoothing_ratio, dx);
     // The lid, or for the open bath the side walls carried on, insulated,
     // 0.3 L above the surface (which tilts by ~0.2 dx).
     let top = if open {
