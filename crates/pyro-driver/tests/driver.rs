@@ -123,6 +123,48 @@ fn a_wall_displaces_the_fluid_it_overlaps() {
     assert_eq!(fluid(&plain) - fluid(&walled), 4);
 }
 
+/// A `[[wall]]` with `wall_condition = "free_slip"` marks exactly its own
+/// particles for the viscous terms (`fields::FREE_SLIP_WALL`); a scene
+/// without one carries no mark, and a no-slip wall in a free-slip scene is
+/// refused by name.
+#[test]
+fn a_free_slip_wall_marks_only_its_particles() {
+    let wall = "[[wall]]\nlo = [0.2, 0.1]\nhi = [0.24, 0.14]\nwall_condition = \"free_slip\"\n";
+    let sim = pyro_driver::compiled::scheme::<2>(&load(&format!("{}{wall}", scene(0.1)))).unwrap();
+    let p = &sim.fluid.particles;
+    let marks = p
+        .scalar(sph_fluid::fields::FREE_SLIP_WALL)
+        .expect("a free-slip wall marks its particles");
+    let inside = |a: usize| {
+        let x = p.position[a];
+        p.kind[a] == sph_fluid::ParticleKind::Boundary
+            && (0.2..0.24).contains(&x[0])
+            && (0.1..0.14).contains(&x[1])
+    };
+    let marked: Vec<usize> = (0..p.len()).filter(|&a| marks[a] == 1.0).collect();
+    assert_eq!(marked.len(), 4, "2 x 2 sites at dx 0.02");
+    assert!(marked.iter().all(|&a| inside(a)));
+    assert!((0..p.len()).all(|a| marks[a] == 0.0 || marks[a] == 1.0));
+    // Marked only where it changes something: a no-slip scene without one
+    // carries none (`pure_fluid_scene_builds_only_the_fluid`), nor does a
+    // free-slip scene, whose walls all take no part already.
+    let free = scene(0.1).replace("[physics]\n", "[physics]\nwall_condition = \"free_slip\"\n");
+    let sim = pyro_driver::compiled::scheme::<2>(&load(&format!("{free}{wall}"))).unwrap();
+    assert!(
+        sim.fluid
+            .particles
+            .scalar(sph_fluid::fields::FREE_SLIP_WALL)
+            .is_none()
+    );
+    let e = LoadedScene::from_str(
+        &format!("{free}{}", wall.replace("free_slip", "no_slip")),
+        Path::new("small_dam.toml"),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("wall[0].wall_condition"), "{e}");
+}
+
 #[test]
 fn pure_fluid_scene_builds_only_the_fluid() {
     let sim = pyro_driver::compiled::scheme::<2>(&load(&scene(0.1))).unwrap();

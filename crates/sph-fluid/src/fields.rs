@@ -105,9 +105,12 @@ pub const DISSOLVED_CONCENTRATION: FieldId = FieldId(11);
 pub const SUPERSATURATION: FieldId = FieldId(12);
 /// The pellet a particle belongs to (1, 2, ...; 0: none).
 pub const BODY: FieldId = FieldId(13);
+/// 1 on the particles of a free-slip wall in a no-slip scene, 0 on every
+/// other particle; present only when some wall is free-slip (viscosity.rs).
+pub const FREE_SLIP_WALL: FieldId = FieldId(14);
 
 /// How many fields the vocabulary has.
-pub const COUNT: usize = 14;
+pub const COUNT: usize = 15;
 
 /// Every field of the vocabulary, in id order.
 pub const ALL: &[Field; COUNT] = &[
@@ -208,6 +211,13 @@ pub const ALL: &[Field; COUNT] = &[
         unit: "1",
         meaning: "pellet number (0: not a pellet's)",
         model: "pellets",
+    },
+    Field {
+        id: FREE_SLIP_WALL,
+        name: "free_slip_wall",
+        unit: "1",
+        meaning: "1 on a free-slip wall's particles",
+        model: "free_slip_walls",
     },
 ];
 

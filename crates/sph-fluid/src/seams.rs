@@ -70,6 +70,7 @@ impl<'a, const D: usize> StepContext<'a, D> {
             field: self.particles.scalar(VISCOSITY_FIELD),
             materials: &self.config.materials,
             material: &self.particles.material,
+            free_slip: self.particles.scalar(crate::fields::FREE_SLIP_WALL),
         }
     }
 }
@@ -118,7 +119,13 @@ pub struct Viscosities<'a> {
     field: Option<&'a [Real]>,
     materials: &'a [crate::Material],
     material: &'a [u16],
+    /// 1 on free-slip wall particles (`fields::FREE_SLIP_WALL`), if any.
+    free_slip: Option<&'a [Real]>,
 }
+
+/// What `Viscosities::of_neighbour` gives for a free-slip wall's particle:
+/// no viscosity is negative, so the viscous terms read it as "no pair".
+pub const NO_VISCOUS_PAIR: Real = -1.0;
 
 impl Viscosities<'_> {
     /// Pa s
@@ -128,6 +135,23 @@ impl Viscosities<'_> {
             Some(f) => f[a],
             None => self.materials[self.material[a] as usize].viscosity,
         }
+    }
+
+    /// mu_b as a viscous pair term's neighbour b sees it: `NO_VISCOUS_PAIR`
+    /// on a free-slip wall's particle (a scene's `[[wall]]` with
+    /// `wall_condition = "free_slip"`), which exerts no viscous stress.
+    #[inline(always)]
+    pub fn of_neighbour(&self, b: usize) -> Real {
+        match self.free_slip {
+            Some(s) if s[b] > 0.0 => NO_VISCOUS_PAIR,
+            _ => self.get(b),
+        }
+    }
+
+    /// True when particle b is a free-slip wall's.
+    #[inline(always)]
+    pub fn free_slip(&self, b: usize) -> bool {
+        self.free_slip.is_some_and(|s| s[b] > 0.0)
     }
 
     /// True when a model raised some particle's viscosity above its material's.

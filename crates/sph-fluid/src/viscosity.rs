@@ -52,7 +52,7 @@ pub(crate) fn pair_viscosities<const D: usize>(
 ) -> Option<(Real, Real)> {
     pair_mu(
         mu.get(a),
-        mu.get(b),
+        mu.of_neighbour(b),
         p.kind[b].is_solid(),
         walls_no_slip,
         rigid,
@@ -75,7 +75,9 @@ pub(crate) fn pair_mu(
         return Some((mu_b, mu_b));
     }
     if b_solid {
-        if !walls_no_slip {
+        // A free-slip wall: every wall in a free-slip scene, or this one
+        // (`NO_VISCOUS_PAIR`, a `[[wall]]` of its own condition).
+        if !walls_no_slip || mu_b < 0.0 {
             return None;
         }
         return Some((mu_a, mu_a));
@@ -184,7 +186,7 @@ impl<const D: usize> PairTerm<D> for ClearyViscosityEq4 {
 
     #[inline(always)]
     fn neighbour(&self, _: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Real {
-        s.mu.get(b)
+        s.mu.of_neighbour(b)
     }
 
     #[inline(always)]

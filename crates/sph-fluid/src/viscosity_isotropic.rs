@@ -298,12 +298,14 @@ pub fn isotropic_weights<const D: usize>(
     let eta2 = ctx.config.eta2();
     let n_terms = terms::<D>();
     let domain = &ctx.config.domain;
+    let mu = ctx.viscosities();
     // What a pair reads of b, gathered once: position, volume m / rho (0
-    // for a solid the sum leaves out).
+    // for a solid the sum leaves out: every wall in a free-slip scene, a
+    // free-slip wall's particles in a no-slip one).
     let table: Vec<(Vector<D>, Real)> = (0..p.len())
         .into_par_iter()
         .map(|b| {
-            let volume = if p.kind[b].is_solid() && !walls_no_slip {
+            let volume = if p.kind[b].is_solid() && (!walls_no_slip || mu.free_slip(b)) {
                 0.0
             } else {
                 p.mass[b] / p.density[b]
@@ -572,7 +574,7 @@ impl<const D: usize> PairTerm<D> for IsotropicClearyViscosity {
 
     #[inline(always)]
     fn neighbour(&self, _: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Self::Neighbour {
-        (s.viscous.mu.get(b), s.weights[b])
+        (s.viscous.mu.of_neighbour(b), s.weights[b])
     }
 
     #[inline(always)]

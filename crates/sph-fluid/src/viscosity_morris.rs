@@ -51,7 +51,7 @@ impl<const D: usize> PairTerm<D> for MorrisViscosity {
 
     #[inline(always)]
     fn neighbour(&self, _: &StepContext<D>, s: &Self::Setup<'_>, b: usize) -> Real {
-        s.mu.get(b)
+        s.mu.of_neighbour(b)
     }
 
     #[inline(always)]

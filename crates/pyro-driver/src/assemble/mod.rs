@@ -94,6 +94,20 @@ where
     };
     let resumed = states.is_some();
     transports.check_resumed(&fluid, resumed)?;
+    // The walls' conditions are the scene's: a checkpoint of other ones
+    // would carry the wrong marks (or none).
+    let marked = fluid
+        .particles
+        .scalar(sph_fluid::fields::FREE_SLIP_WALL)
+        .is_some();
+    if resumed && marked != crate::scene::free_slip_walls(&s.scene) {
+        return Err(AssembleError::State(format!(
+            "the scene {} free-slip `[[wall]]`s but the checkpoint's particles {} (a wall's \
+             `wall_condition` changed since the checkpoint was written)",
+            if marked { "has no" } else { "has" },
+            if marked { "mark some" } else { "mark none" }
+        )));
+    }
     let fluid = guarded(s, fluid, resumed)?;
     let mut forces = FluidSystem::standard_forces(&fluid.config);
     if let Some(b) = buoyancy_of(s, fluid.config.gravity)? {
@@ -178,6 +192,7 @@ where
         bodies: &[Body<D>],
     ) {
         set_initial_fields(fluid, tags, self.conduction.as_ref());
+        set_free_slip_field(fluid, tags);
         #[cfg(feature = "gas")]
         if let Some(g) = &mut self.gas {
             let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
@@ -351,6 +366,25 @@ fn set_initial_fields<const D: usize>(
         // The gas reads the temperature as the heat model derives it.
         sph_fluid::ScalarTransport::<D>::update_derived(c, &mut fluid.particles);
     }
+}
+
+/// 1 on the particles of the free-slip `[[wall]]`s of a no-slip scene
+/// (`fields::FREE_SLIP_WALL`, read by the viscous terms); absent when
+/// there are none, so a scene without them pays nothing.
+fn set_free_slip_field<const D: usize>(fluid: &mut FluidSystem<D>, tags: &InitialTags) {
+    if fluid.config.wall_condition == sph_fluid::WallCondition::FreeSlip
+        || !tags.free_slip.contains(&true)
+    {
+        return;
+    }
+    let values = tags
+        .free_slip
+        .iter()
+        .map(|&f| if f { 1.0 } else { 0.0 })
+        .collect();
+    fluid
+        .particles
+        .set_scalar(sph_fluid::fields::FREE_SLIP_WALL, values);
 }
 
 /// The pellet number of each particle (`BODY_FIELD`).

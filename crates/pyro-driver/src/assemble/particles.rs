@@ -31,6 +31,9 @@ pub struct InitialTags {
     /// Initial solid fraction on a pure substance's melting jump, 1 (NaN:
     /// from the temperature).
     pub solid_fraction: Vec<Real>,
+    /// Whether the particle belongs to a free-slip `[[wall]]` of a no-slip
+    /// scene.
+    pub free_slip: Vec<bool>,
 }
 
 impl InitialTags {
@@ -44,6 +47,7 @@ impl InitialTags {
         self.dissolved_gas.extend(std::iter::repeat_n(0.0, n));
         self.solid_fraction
             .extend(std::iter::repeat_n(Real::NAN, n));
+        self.free_slip.extend(std::iter::repeat_n(false, n));
     }
 
     /// Keeps the entries `kept` (old indices, in order).
@@ -59,6 +63,7 @@ impl InitialTags {
         pick(&mut self.gas_fraction, kept);
         pick(&mut self.dissolved_gas, kept);
         pick(&mut self.solid_fraction, kept);
+        pick(&mut self.free_slip, kept);
     }
 }
 
@@ -280,6 +285,10 @@ fn add_walls<const D: usize>(
             w.heat.heat_flux,
             0.0,
         );
+        if w.wall_condition == Some(sph_fluid::WallCondition::FreeSlip) {
+            let all = tags.free_slip.len();
+            tags.free_slip[all - n..].fill(true);
+        }
     }
     displace_fluid_by_walls(s, particles, tags);
 }

@@ -4,6 +4,7 @@
 
 use super::{LoadedScene, ProbeQuantity, SceneError};
 use sph_fluid::ConfigError;
+use sph_fluid::WallCondition;
 
 /// A model's `ConfigError`, its key under `section`, as a scene error.
 fn model_error(s: &LoadedScene, section: &str) -> impl Fn(ConfigError) -> SceneError {
@@ -452,6 +453,16 @@ fn validate_blocks_and_walls(s: &LoadedScene) -> Result<(), SceneError> {
         if let Some(m) = &w.material {
             material_known(s, &format!("{key}.material"), m)?;
         }
+        if w.wall_condition == Some(WallCondition::NoSlip)
+            && sc.physics.wall_condition == WallCondition::FreeSlip
+        {
+            return Err(s.invalid(
+                &format!("{key}.wall_condition"),
+                "a no-slip wall in a scene whose `physics.wall_condition` is \"free_slip\" is not \
+                 supported: make the scene no-slip and give the free-slip walls \
+                 `wall_condition = \"free_slip\"`",
+            ));
+        }
     }
     Ok(())
 }
@@ -688,6 +699,16 @@ fn bubble_fields(_s: &LoadedScene) -> (bool, bool) {
     (false, false)
 }
 
+/// Whether some `[[wall]]` is free-slip in a no-slip scene (the
+/// `free_slip_wall` field marks its particles).
+pub(crate) fn free_slip_walls(sc: &super::Scene) -> bool {
+    sc.physics.wall_condition == WallCondition::NoSlip
+        && sc
+            .walls
+            .iter()
+            .any(|w| w.wall_condition == Some(WallCondition::FreeSlip))
+}
+
 /// A snapshot field the run will carry: one of the fluid's own, or a model
 /// field (`sph_fluid::fields`) of a model the scene has.
 fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> {
@@ -705,6 +726,7 @@ fn snapshot_field_known(s: &LoadedScene, field: &str) -> Result<(), SceneError> 
         ("gas", _) => sc.gas.is_some() || (field == "gas_fraction" && sc.bubbles.is_some()),
         ("pellets", _) => !sc.pellets.is_empty() || !sc.pellet_packings.is_empty(),
         ("dissolved_gas", _) => sc.dissolved_gas.is_some(),
+        ("free_slip_walls", _) => free_slip_walls(sc),
         _ => false,
     };
     let model_field = fields::find(field);

@@ -14,6 +14,7 @@ pub(crate) mod sizes;
 
 #[cfg(feature = "bubbles")]
 pub use bubbles_dem::{BubbleConfig, BubbleSourceConfig};
+pub(crate) use check::free_slip_walls;
 pub use check::validate;
 #[cfg(feature = "gas")]
 pub use gas_continuum::{
@@ -500,6 +501,11 @@ pub struct WallSpec {
     /// for the flow it carries the bath's mass. The first material when absent.
     #[serde(default)]
     pub material: Option<String>,
+    /// This wall's tangential condition: `physics.wall_condition` when
+    /// absent. `"free_slip"` in a no-slip scene makes it a flat stress-free
+    /// boundary (a symmetry plane, a lid that stands for a free surface).
+    #[serde(default)]
+    pub wall_condition: Option<WallCondition>,
     /// The heat model's keys (temperature, conducting, heat_flux).
     #[serde(flatten)]
     pub heat: WallHeatKeys,

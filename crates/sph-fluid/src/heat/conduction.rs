@@ -300,7 +300,7 @@ fn viscous_dissipation<const D: usize>(
     for k in 0..pairs.len() {
         let b = pairs.index[k] as usize;
         let wall = p.kind[b].is_solid();
-        if wall && free_slip {
+        if wall && (free_slip || mu.free_slip(b)) {
             continue;
         }
         let mu_b = if wall { mu_a } else { mu.get(b) };

@@ -8,7 +8,12 @@
 //! 0.20 %; the continuum xi = D + 2 = 4: 14 %, 13 %, 13 %; Cleary's 4.96333:
 //! 4.9 %, 5.6 %, 5.8 %. The isotropic Cleary operator (`cleary_isotropic`,
 //! xi = D + 2, exact for shear at every angle to the lattice) is held to the
-//! same bound on the same rungs (`poiseuille_2d_isotropic`).
+//! same bound on the same rungs (`poiseuille_2d_isotropic`). The lower
+//! half of the Poiseuille channel under a flat free-slip lid on the
+//! centreline (`poiseuille_2d_free_slip_lid`, a `[[wall]]` with
+//! `wall_condition = "free_slip"`) must follow the whole channel's series
+//! by symmetry: the lid takes part in the pressure term and in none of
+//! the viscous one, so the bath's shear stress vanishes there.
 
 use crate::harness::{Case, Order, failed, row};
 use crate::report::Row;
@@ -55,10 +60,38 @@ pub const POISEUILLE_ISOTROPIC: Case = Case {
     },
 };
 
+/// Start-up of half a Poiseuille channel: the lower half, under a flat
+/// free-slip lid on the centreline (`wall_condition = "free_slip"` on that
+/// `[[wall]]`), which by symmetry must follow the whole channel's series.
+/// Its claim is first order on the two coarsest rungs (0.82 measured,
+/// 2026-12-25): the lid, as Adami et al. (2012) treat a free-slip wall,
+/// takes no part in the viscous term, so within a kernel of it the viscous
+/// sum misses the mirrored half of its neighbourhood. L2 errors 1.13e-2,
+/// 6.38e-3, 5.85e-3 and 9.46e-3 at 10, 20, 40 and 80 across (the no-slip
+/// channel's: a floor of ~2e-3); with a no-slip lid on the centreline the
+/// half channel would run at a quarter of the series' speed.
+pub const POISEUILLE_FREE_SLIP_LID: Case = Case {
+    name: "poiseuille_2d_free_slip_lid",
+    order: Order::over_coarsest(1.0, 0.5, 2),
+    full_only: false,
+    run: |quick| {
+        let ladder: &[usize] = if quick { &[10, 20] } else { &[10, 20, 40, 80] };
+        ladder_of(
+            &MORRIS,
+            Flow::HalfPoiseuille,
+            POISEUILLE_FREE_SLIP_LID.name,
+            ladder,
+            "cleary",
+        )
+    },
+};
+
 #[derive(Clone, Copy, PartialEq)]
 pub(crate) enum Flow {
     Poiseuille,
     Couette,
+    /// The lower half of the Poiseuille channel under a free-slip lid.
+    HalfPoiseuille,
 }
 
 const METRIC: &str = "L2 rel. velocity error over 5 times";
@@ -95,12 +128,12 @@ pub(crate) const MORRIS: Channel = Channel {
 fn exact(ch: &Channel, flow: Flow, y: f64, t: f64) -> f64 {
     let Channel { l, nu, f, v0, .. } = *ch;
     let mut v = match flow {
-        Flow::Poiseuille => f / (2.0 * nu) * y * (l - y),
+        Flow::Poiseuille | Flow::HalfPoiseuille => f / (2.0 * nu) * y * (l - y),
         Flow::Couette => v0 * y / l,
     };
     for n in 0..200 {
         match flow {
-            Flow::Poiseuille => {
+            Flow::Poiseuille | Flow::HalfPoiseuille => {
                 let k = (2 * n + 1) as f64;
                 v -= 4.0 * f * l * l / (nu * PI.powi(3) * k.powi(3))
                     * (k * PI * y / l).sin()
@@ -123,8 +156,13 @@ fn scene(ch: &Channel, flow: Flow, dx: f64, operator: &str) -> String {
     let layers = 3.0 * dx;
     let lx = 10.0 * dx;
     let (gravity, top_velocity) = match flow {
-        Flow::Poiseuille => (format!("[{f}, 0.0]"), "[0.0, 0.0]".to_owned()),
+        Flow::Poiseuille | Flow::HalfPoiseuille => (format!("[{f}, 0.0]"), "[0.0, 0.0]".to_owned()),
         Flow::Couette => ("[0.0, 0.0]".to_owned(), format!("[{v0}, 0.0]")),
+    };
+    // The half channel ends at the centreline, under its free-slip lid.
+    let (top, condition) = match flow {
+        Flow::HalfPoiseuille => (0.5 * l, "wall_condition = \"free_slip\"\n"),
+        _ => (l, ""),
     };
     format!(
         r#"name = "channel"
@@ -150,20 +188,20 @@ sound_speed = {c0}
 [[fluid_block]]
 material = "fluid"
 lo = [0.0, 0.0]
-hi = [{lx}, {l}]
+hi = [{lx}, {top}]
 hydrostatic = false
 [[wall]]
 lo = [0.0, {wlo}]
 hi = [{lx}, 0.0]
 [[wall]]
-lo = [0.0, {l}]
+lo = [0.0, {top}]
 hi = [{lx}, {whi}]
 velocity = {top_velocity}
-"#,
+{condition}"#,
         ylo = -layers - dx,
-        yhi = l + layers + dx,
+        yhi = top + layers + dx,
         wlo = -layers,
-        whi = l + layers,
+        whi = top + layers,
         mu = 1000.0 * nu,
     )
 }
@@ -172,6 +210,7 @@ fn run(flow: Flow, quick: bool) -> Vec<Row> {
     let name = match flow {
         Flow::Poiseuille => POISEUILLE.name,
         Flow::Couette => COUETTE.name,
+        Flow::HalfPoiseuille => POISEUILLE_FREE_SLIP_LID.name,
     };
     // The quick ladder's two coarse rungs (at 40 across the error has
     // levelled off at ~2e-3, measured; a 23 % shorter step left it
@@ -226,7 +265,7 @@ pub(crate) fn ladder_of(
                     }
                 }
                 let scale = match flow {
-                    Flow::Poiseuille => f * l * l / (8.0 * nu),
+                    Flow::Poiseuille | Flow::HalfPoiseuille => f * l * l / (8.0 * nu),
                     Flow::Couette => v0,
                 };
                 centre.push(format!("{:.4}", mid.0 / mid.1.max(1) as f64 / scale));

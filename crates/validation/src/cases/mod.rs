@@ -48,6 +48,7 @@ pub fn all() -> Vec<Case> {
         channel::POISEUILLE,
         channel::COUETTE,
         channel::POISEUILLE_ISOTROPIC,
+        channel::POISEUILLE_FREE_SLIP_LID,
         inclined_film::CASE,
         taylor_green::CASE,
         taylor_green::CASE_CLEARY,

@@ -101,15 +101,27 @@ const METRIC_OPEN: &str =
 const TOLERANCE: f64 = 0.05;
 
 /// One cavity run: the Rayleigh number, the reference Nusselt number and
-/// mid-line speeds (alpha / L), particles per side, h / dx, and whether
-/// the bath is open (a free surface instead of the lid).
+/// mid-line speeds (alpha / L), particles per side, h / dx, and what
+/// closes the top.
 #[derive(Clone, Copy)]
 struct Rung {
     ra: f64,
     reference: Reference,
     per_side: f64,
     smoothing_ratio: f64,
-    open: bool,
+    top: Top,
+}
+
+/// What closes the cavity's top.
+#[derive(Clone, Copy, PartialEq)]
+enum Top {
+    /// De Vahl Davis's no-slip lid.
+    Lid,
+    /// A flat lid that exerts no shear (`wall_condition = "free_slip"`):
+    /// the grid solution's top as it is written.
+    FreeSlipLid,
+    /// No lid: a free surface.
+    Open,
 }
 
 /// A reference solution: mean Nusselt number, the largest |u| on x = L/2
@@ -141,42 +153,63 @@ const OPEN_TOP_1E4: Reference = Reference {
     v_mid: 21.36,
 };
 
+/// de Vahl Davis (1983) at Ra 1e5.
+const DE_VAHL_DAVIS_1E5: Reference = Reference {
+    nusselt: 4.519,
+    u_mid: 34.73,
+    v_mid: 68.59,
+};
+
 fn run(quick: bool) -> Vec<Row> {
-    // Ra 1e5 (Nu 4.519) is for a later session: its boundary layers are
-    // ~L/10 thick, 3 dx at L/dx = 30.
     let rung = |per_side, smoothing_ratio| Rung {
         ra: 1e4,
         reference: DE_VAHL_DAVIS_1E4,
         per_side,
         smoothing_ratio,
-        open: false,
+        top: Top::Lid,
     };
     let rungs = if quick {
         vec![rung(30.0, 1.3)]
     } else {
+        // Ra 1e5: the thermal boundary layers are ~L / (2 Nu) ~ 0.11 L
+        // thick, 6.6 dx at L/dx = 60.
+        let ra_1e5 = Rung {
+            ra: 1e5,
+            reference: DE_VAHL_DAVIS_1E5,
+            ..rung(60.0, 1.3)
+        };
         vec![
             rung(30.0, 1.3),
             rung(45.0, 1.3),
             rung(30.0, 2.0),
             rung(45.0, 2.0),
+            ra_1e5,
         ]
     };
     rungs.into_iter().map(cavity).collect()
 }
 
 fn run_open(_quick: bool) -> Vec<Row> {
-    let rung = |per_side, smoothing_ratio| Rung {
+    let rung = |per_side, smoothing_ratio, top| Rung {
         ra: 1e4,
         reference: OPEN_TOP_1E4,
         per_side,
         smoothing_ratio,
-        open: true,
+        top,
     };
-    // Full ladder only: every rung fails (module documentation).
-    [rung(30.0, 1.3), rung(45.0, 1.3), rung(30.0, 2.0)]
-        .into_iter()
-        .map(cavity)
-        .collect()
+    // Full ladder only: every free-surface rung fails (module
+    // documentation); the flat free-slip lid, the grid solution's own
+    // top, is the check that the reference and the stress-free wall agree.
+    [
+        rung(30.0, 1.3, Top::Open),
+        rung(45.0, 1.3, Top::Open),
+        rung(30.0, 2.0, Top::Open),
+        rung(30.0, 1.3, Top::FreeSlipLid),
+        rung(30.0, 2.0, Top::FreeSlipLid),
+    ]
+    .into_iter()
+    .map(cavity)
+    .collect()
 }
 
 fn cavity(rung: Rung) -> Row {
@@ -185,11 +218,13 @@ fn cavity(rung: Rung) -> Row {
         reference,
         per_side,
         smoothing_ratio,
-        open,
+        top,
     } = rung;
-    let name = if open { OPEN.name } else { CASE.name };
+    let (name, metric) = match top {
+        Top::Lid => (CASE.name, METRIC),
+        Top::FreeSlipLid | Top::Open => (OPEN.name, METRIC_OPEN),
+    };
     let nu_ref = reference.nusselt;
-    let metric = if open { METRIC_OPEN } else { METRIC };
     let l = 0.1;
     let dx = l / per_side;
     let (alpha, pr) = (1e-3, 0.71);
@@ -206,18 +241,32 @@ fn cavity(rung: Rung) -> Row {
     let layers = util::wall_thickness(smoothing_ratio, dx);
     // The lid, or for the open bath the side walls carried on, insulated,
     // 0.3 L above the surface (which tilts by ~0.2 dx).
-    let top = if open {
-        format!(
-            "[[wall]]\nlo = [-{layers}, {l}]\nhi = [0.0, {t}]\n\
-             [[wall]]\nlo = [{l}, {l}]\nhi = [{r}, {t}]\n",
-            t = 1.3 * l,
-            r = l + layers,
-        )
-    } else {
-        format!(
-            "[[wall]]\nlo = [-{layers}, {l}]\nhi = [{r}, {r}]\n",
-            r = l + layers
-        )
+    let (top, described) = match top {
+        Top::Open => (
+            format!(
+                "[[wall]]\nlo = [-{layers}, {l}]\nhi = [0.0, {t}]\n\
+                 [[wall]]\nlo = [{l}, {l}]\nhi = [{r}, {t}]\n",
+                t = 1.3 * l,
+                r = l + layers,
+            ),
+            "free surface",
+        ),
+        Top::Lid | Top::FreeSlipLid => (
+            format!(
+                "[[wall]]\nlo = [-{layers}, {l}]\nhi = [{r}, {r}]\n{slip}",
+                r = l + layers,
+                slip = if top == Top::FreeSlipLid {
+                    "wall_condition = \"free_slip\"\n"
+                } else {
+                    ""
+                },
+            ),
+            if top == Top::Lid {
+                "no-slip lid"
+            } else {
+                "free-slip lid"
+            },
+        ),
     };
     let src = format!(
         r#"name = "cavity"
@@ -260,7 +309,7 @@ hi = [{lr}, 0.0]
         k = alpha * rho * cp,
         lr = l + layers,
     );
-    let res = format!("Ra = {ra:.0e}, L/dx = {per_side}, h = {smoothing_ratio} dx");
+    let res = format!("Ra = {ra:.0e}, L/dx = {per_side}, h = {smoothing_ratio} dx, {described}");
     let started = Instant::now();
     let mut sim = match util::initialised::<2>(&src, "cavity.toml") {
         Ok(s) => s,
