@@ -72,6 +72,18 @@
 //! case `inclined_film_2d` measures in its simplest form. The temporary
 //! builds and the profiles behind this are in docs/references.md
 //! ("Natural convection in an open bath").
+//!
+//! Two more rows put the grid solution's own top on the same square: a
+//! flat lid that exerts no shear (`wall_condition = "free_slip"`), at
+//! L/dx 30 and h = 1.3 and 2 dx. Measured (2026-12-25): Nu 2.3347 (4.1 %
+//! low, as the no-slip lid's row is 4.6 % low at this h) and 2.4270
+//! (0.29 %): the reference and SPH's stress-free wall agree, and the open
+//! bath's deficit is the free surface's, 12 % at both h.
+//!
+//! Ra 1e5 (de Vahl Davis: Nu 4.519, u_max 34.73, v_max 68.59 alpha/L),
+//! full ladder, one rung: L/dx 60 at h = 1.3 dx, the thermal boundary
+//! layers ~6.6 dx thick. g is ten times Ra 1e4's at the same beta dT, so
+//! c0 and the step count are sqrt(10) times larger.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
