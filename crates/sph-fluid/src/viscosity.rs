@@ -477,6 +477,19 @@ mod tests {
     use super::*;
     use sph_kernels::{CubicSpline, WendlandC2};
 
+    /// A free-slip wall's particle (`NO_VISCOUS_PAIR`) makes no viscous
+    /// pair in a no-slip scene; a no-slip wall takes the fluid's viscosity
+    /// and a body the fluid neighbour's, as before.
+    #[test]
+    fn a_free_slip_wall_makes_no_viscous_pair() {
+        let no_pair = crate::seams::NO_VISCOUS_PAIR;
+        assert_eq!(pair_mu(0.3, no_pair, true, true, false), None);
+        assert_eq!(pair_mu(0.3, 0.0, true, true, false), Some((0.3, 0.3)));
+        assert_eq!(pair_mu(0.3, 0.0, true, false, false), None);
+        assert_eq!(pair_mu(0.3, 0.5, false, true, false), Some((0.3, 0.5)));
+        assert_eq!(pair_mu(0.0, 0.5, false, true, true), Some((0.5, 0.5)));
+    }
+
     #[test]
     fn spd_solve_matches_product() {
         let m = SMatrix::<Real, 3, 3>::new(4.0, 1.0, 0.5, 1.0, 3.0, 0.2, 0.5, 0.2, 2.0);
