@@ -83,7 +83,11 @@
 //! Ra 1e5 (de Vahl Davis: Nu 4.519, u_max 34.73, v_max 68.59 alpha/L),
 //! full ladder, one rung: L/dx 60 at h = 1.3 dx, the thermal boundary
 //! layers ~6.6 dx thick. g is ten times Ra 1e4's at the same beta dT, so
-//! c0 and the step count are sqrt(10) times larger.
+//! c0 and the step count are sqrt(10) times larger. Measured (2026-12-25,
+//! 470,125 steps, 46 min on the shared 2 cores): Nu 4.2842, 5.2 % low (the
+//! row fails, as the Ra 1e4 row at L/dx 45 and this h does by the same
+//! 5.2 %); at 80 % of the run 4.2759, so it has settled; u_max 29.57 and
+//! v_max 61.42 alpha/L, 15 % and 10 % low.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
