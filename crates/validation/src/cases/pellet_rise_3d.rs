@@ -31,8 +31,16 @@
 //! 26.5 % slow (1,007 s), the D/dx = 5 light pellet 16.2 % as before
 //! (51 s). With the split's 16 h ramp that takes out the whole column
 //! below it (2026-12-25, later) the near-neutral pellet is 6.6 % slow
-//! (U = 0.114 against 0.122 m/s; passes; 2,039 s on a shared machine);
-//! the other rows not rerun.
+//! (U = 0.114 against 0.122 m/s; passes; 2,039 s on a shared machine).
+//! The other rows with that ramp (2026-12-25, `pyro-validate
+//! pellet_rise_speed_3d`, 76 min on the shared 2 cores): Cleary 3.1 % slow
+//! at D/dx = 8 (U = 0.4246 against 0.4383 m/s) and 20.6 % at D/dx = 5
+//! (0.348; fails, worse than the 16.2 % of before); isotropic 1.5 % and
+//! 24.5 % (was 9.8 % and 13.4 %). The tank is 6.5 D deep, so at D/dx = 5
+//! the pellet rises 20 to 10 dx below the surface, inside the 16 h
+//! (20.8 dx) ramp, where p' keeps up to 0.21 of the ramp's column and the
+//! reference curves; at D/dx = 8 it rises 32 to 16 dx below, mostly under
+//! the ramp, where p' holds only (1 - theta) of the column.
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
