@@ -63,7 +63,8 @@ pub struct FluidConfig<const D: usize> {
     pub limits: TimeStepLimits,
     /// The density-diffusion term of eq 3.
     pub density_diffusion: DensityDiffusion,
-    /// How walls act on the flow tangentially.
+    /// How walls act on the flow tangentially. In a no-slip scene the
+    /// particles marked by `fields::FREE_SLIP_WALL` are free-slip all the same.
     pub wall_condition: WallCondition,
     /// The viscous operator's factor: Cleary's xi (eq 4) or Morris's xi_M.
     pub viscous_factor: Real,

@@ -16,7 +16,7 @@ use gas_continuum::GasTransport;
 #[cfg(feature = "pellets")]
 use rigid_pellets::PelletPhase;
 use sph_fluid::heat::ConductionEq7;
-use sph_fluid::{FluidSystem, ParticleKind, Real, Scheme};
+use sph_fluid::{FluidSystem, ParticleKind, Particles, Real, Scheme};
 use sph_kernels::Space;
 
 /// Per-particle field holding the pellet number (1, 2, ...; 0: not a pellet).
@@ -94,19 +94,8 @@ where
     };
     let resumed = states.is_some();
     transports.check_resumed(&fluid, resumed)?;
-    // The walls' conditions are the scene's: a checkpoint of other ones
-    // would carry the wrong marks (or none).
-    let marked = fluid
-        .particles
-        .scalar(sph_fluid::fields::FREE_SLIP_WALL)
-        .is_some();
-    if resumed && marked != crate::scene::free_slip_walls(&s.scene) {
-        return Err(AssembleError::State(format!(
-            "the scene {} free-slip `[[wall]]`s but the checkpoint's particles {} (a wall's \
-             `wall_condition` changed since the checkpoint was written)",
-            if marked { "has no" } else { "has" },
-            if marked { "mark some" } else { "mark none" }
-        )));
+    if resumed {
+        check_free_slip_marks(s, &fluid.particles, &tags)?;
     }
     let fluid = guarded(s, fluid, resumed)?;
     let mut forces = FluidSystem::standard_forces(&fluid.config);
@@ -192,7 +181,7 @@ where
         bodies: &[Body<D>],
     ) {
         set_initial_fields(fluid, tags, self.conduction.as_ref());
-        set_free_slip_field(fluid, tags);
+        set_free_slip_field(s, fluid, tags);
         #[cfg(feature = "gas")]
         if let Some(g) = &mut self.gas {
             let moles = g.initial_moles(&fluid.particles, &fluid.config, &tags.gas_fraction);
@@ -369,12 +358,14 @@ fn set_initial_fields<const D: usize>(
 }
 
 /// 1 on the particles of the free-slip `[[wall]]`s of a no-slip scene
-/// (`fields::FREE_SLIP_WALL`, read by the viscous terms); absent when
-/// there are none, so a scene without them pays nothing.
-fn set_free_slip_field<const D: usize>(fluid: &mut FluidSystem<D>, tags: &InitialTags) {
-    if fluid.config.wall_condition == sph_fluid::WallCondition::FreeSlip
-        || !tags.free_slip.contains(&true)
-    {
+/// (`fields::FREE_SLIP_WALL`, read by the viscous terms); absent when the
+/// scene has none (`scene::free_slip_walls`), so it pays nothing.
+fn set_free_slip_field<const D: usize>(
+    s: &LoadedScene,
+    fluid: &mut FluidSystem<D>,
+    tags: &InitialTags,
+) {
+    if !crate::scene::free_slip_walls(&s.scene) {
         return;
     }
     let values = tags
@@ -385,6 +376,33 @@ fn set_free_slip_field<const D: usize>(fluid: &mut FluidSystem<D>, tags: &Initia
     fluid
         .particles
         .set_scalar(sph_fluid::fields::FREE_SLIP_WALL, values);
+}
+
+/// A resumed run's walls keep the scene's conditions: the checkpoint's
+/// marks (by particle id) must be the ones the scene gives now.
+fn check_free_slip_marks<const D: usize>(
+    s: &LoadedScene,
+    p: &Particles<D>,
+    tags: &InitialTags,
+) -> Result<(), AssembleError> {
+    let marks = p.scalar(sph_fluid::fields::FREE_SLIP_WALL);
+    let same = match (crate::scene::free_slip_walls(&s.scene), marks) {
+        (false, None) => true,
+        (true, Some(m)) => (0..p.len()).all(|a| {
+            let want = tags.free_slip.get(p.id[a] as usize).copied();
+            want == Some(m[a] > 0.0)
+        }),
+        _ => false,
+    };
+    if same {
+        Ok(())
+    } else {
+        Err(AssembleError::State(
+            "the checkpoint's particles mark other walls free-slip than the scene's \
+             `wall_condition`s do (a wall's condition changed since it was written)"
+                .into(),
+        ))
+    }
 }
 
 /// The pellet number of each particle (`BODY_FIELD`).

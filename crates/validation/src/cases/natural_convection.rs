@@ -26,7 +26,8 @@
 //!
 //! Rungs: h = 1.3 dx (the default) at L/dx = 30 in the quick ladder; in
 //! the full ladder L/dx = 30 and 45 at h = 1.3 dx and h = 2 dx (Wendland
-//! C2, the walls as thick as its support).
+//! C2, the walls as thick as its support), and at Ra 1e5 L/dx 60 at
+//! h = 1.3 dx and 45 at 2 dx (below).
 //!
 //! History (all at Ra 1e4, L/dx = 30, h = 1.3 dx unless said): Nu = 1.27
 //! before the hydrostatic split reached closed boxes; 1.75 (1.83 at
@@ -87,7 +88,9 @@
 //! 470,125 steps, 46 min on the shared 2 cores): Nu 4.2842, 5.2 % low (the
 //! row fails, as the Ra 1e4 row at L/dx 45 and this h does by the same
 //! 5.2 %); at 80 % of the run 4.2759, so it has settled; u_max 29.57 and
-//! v_max 61.42 alpha/L, 15 % and 10 % low.
+//! v_max 61.42 alpha/L, 15 % and 10 % low. A second rung at L/dx 45,
+//! h = 2 dx (Wendland C2): Nu 4.5369, **0.40 %** high (passes; 229,311
+//! steps, 556 s), u_max 32.29 and v_max 66.43 alpha/L (7 % and 3 % low).
 
 use crate::harness::{Case, failed, row};
 use crate::report::Row;
@@ -102,8 +105,9 @@ pub const CASE: Case = Case {
     run,
 };
 
-/// The same square bath with no lid: a free surface, against a grid
-/// solution with a flat stress-free top (`scripts/open_cavity.py`).
+/// The same square bath with no lid, a free surface, against a grid
+/// solution with a flat stress-free top (`scripts/open_cavity.py`); and
+/// under that top itself, a free-slip lid.
 pub const OPEN: Case = Case {
     name: "natural_convection_open_2d",
     order: None,
@@ -188,18 +192,19 @@ fn run(quick: bool) -> Vec<Row> {
         vec![rung(30.0, 1.3)]
     } else {
         // Ra 1e5: the thermal boundary layers are ~L / (2 Nu) ~ 0.11 L
-        // thick, 6.6 dx at L/dx = 60.
-        let ra_1e5 = Rung {
+        // thick, 6.6 dx at L/dx = 60, 5 dx at 45.
+        let ra_1e5 = |per_side, smoothing_ratio| Rung {
             ra: 1e5,
             reference: DE_VAHL_DAVIS_1E5,
-            ..rung(60.0, 1.3)
+            ..rung(per_side, smoothing_ratio)
         };
         vec![
             rung(30.0, 1.3),
             rung(45.0, 1.3),
             rung(30.0, 2.0),
             rung(45.0, 2.0),
-            ra_1e5,
+            ra_1e5(60.0, 1.3),
+            ra_1e5(45.0, 2.0),
         ]
     };
     rungs.into_iter().map(cavity).collect()
@@ -267,21 +272,24 @@ fn cavity(rung: Rung) -> Row {
             ),
             "free surface",
         ),
-        Top::Lid | Top::FreeSlipLid => (
+        Top::Lid => (
             format!(
-                "[[wall]]\nlo = [-{layers}, {l}]\nhi = [{r}, {r}]\n{slip}",
-                r = l + layers,
-                slip = if top == Top::FreeSlipLid {
-                    "wall_condition = \"free_slip\"\n"
-                } else {
-                    ""
-                },
+                "[[wall]]\nlo = [-{layers}, {l}]\nhi = [{r}, {r}]\n",
+                r = l + layers
             ),
-            if top == Top::Lid {
-                "no-slip lid"
-            } else {
-                "free-slip lid"
-            },
+            "no-slip lid",
+        ),
+        // Free-slip over the square only: the corner blocks above the side
+        // walls stay no-slip (insulated, as the lid's corners are), so the
+        // side walls shear the bath up to the corner, as the grid's do.
+        Top::FreeSlipLid => (
+            format!(
+                "[[wall]]\nlo = [0.0, {l}]\nhi = [{l}, {r}]\nwall_condition = \"free_slip\"\n\
+                 [[wall]]\nlo = [-{layers}, {l}]\nhi = [0.0, {r}]\n\
+                 [[wall]]\nlo = [{l}, {l}]\nhi = [{r}, {r}]\n",
+                r = l + layers
+            ),
+            "free-slip lid",
         ),
     };
     let src = format!(
