@@ -76,10 +76,11 @@
 //!
 //! Two more rows put the grid solution's own top on the same square: a
 //! flat lid that exerts no shear (`wall_condition = "free_slip"`), at
-//! L/dx 30 and h = 1.3 and 2 dx. Measured (2026-12-25): Nu 2.3347 (4.1 %
-//! low, as the no-slip lid's row is 4.6 % low at this h) and 2.4270
-//! (0.29 %): the reference and SPH's stress-free wall agree, and the open
-//! bath's deficit is the free surface's, 12 % at both h.
+//! L/dx 30 and h = 1.3 and 2 dx, the corner blocks above the side walls
+//! left no-slip. Measured (2026-12-25): Nu 2.3300 (4.3 % low, as the
+//! no-slip lid's row is 4.6 % low at this h) and 2.4297 (0.18 %): the
+//! reference and SPH's stress-free wall agree, and the open bath's deficit
+//! is the free surface's, 12 % at both h.
 //!
 //! Ra 1e5 (de Vahl Davis: Nu 4.519, u_max 34.73, v_max 68.59 alpha/L),
 //! full ladder, one rung: L/dx 60 at h = 1.3 dx, the thermal boundary
