@@ -48,7 +48,12 @@
 //! a cost in the gassy baths' levels (the swelling level 0.02 % -> 2.9 %,
 //! the hand-over's vented rate 0.29 % -> 1.3 %; tolerances 5 %). The
 //! near-neutral 3D pellet of the full ladder (D/dx 8, h = 1.3 dx) rises
-//! 6.6 % slow instead of 26.5 %. The
+//! 6.6 % slow instead of 26.5 %, the light one 3.1 % instead of 12.2 %.
+//! Where a body sits inside the ramp it costs: the light 3D pellet at
+//! D/dx 5, timed 20 to 10 dx below the surface, 20.6 % slow instead of
+//! 16.2 %, and a two-way bubble in 3D (18 to 10 dx below) +5.7 % fast
+//! instead of +1.9 % (in 2D, below the ramp, +6.6 % instead of +16.4 %).
+//! The
 //! same overshooting profile over 8 h (its SPH error five times the old
 //! ramp's) broke three quick rows.
 //! A scene whose free surface reaches the floor (a collapsing column) has
