@@ -263,7 +263,7 @@ fn cavity(rung: Rung) -> Row {
     let layers = util::wall_thickness(smoothing_ratio, dx);
     // The lid, or for the open bath the side walls carried on, insulated,
     // 0.3 L above the surface (which tilts by ~0.2 dx).
-    let (top, described) = match top {
+    let (top_walls, described) = match top {
         Top::Open => (
             format!(
                 "[[wall]]\nlo = [-{layers}, {l}]\nhi = [0.0, {t}]\n\
@@ -329,7 +329,7 @@ temperature = {t_cold}
 [[wall]]
 lo = [-{layers}, -{layers}]
 hi = [{lr}, 0.0]
-{top}"#,
+{top_walls}"#,
         mu = nu * rho,
         k = alpha * rho * cp,
         lr = l + layers,
