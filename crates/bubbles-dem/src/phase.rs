@@ -11,8 +11,11 @@
 //! F_p is evaluated from the liquid's acceleration, not from the SPH
 //! pressure gradient, whose acoustic noise would drive the bubble; that
 //! acceleration (and the pressure that sizes the bubble) is filtered over
-//! `FILTER_TIME`. eps* is the gas fraction at the bubble less the bubble's
-//! own share.
+//! `FILTER_TIME`. One-way it is the bath's acceleration interpolated at the
+//! bubble; two-way the bath there also answers to the bubble's own share,
+//! so it is the rate of change of the liquid velocity seen along the
+//! bubble's path instead (`path_rate_of`). eps* is the gas fraction at the
+//! bubble less the bubble's own share.
 //!
 //! Two-way coupling in the mixture form: the bubble's volume joins the
 //! bath's gas fraction through its share (share.rs), so the mixture carries
@@ -1029,6 +1032,7 @@ impl<const D: usize> BubblePhase<D> {
         bi.share = (bi.share * vi + bj.share * vj) / (vi + vj);
         bi.moles = ni + nj;
         bi.radius = Space::<D>::ball_radius(vi + vj);
+        bi.liquid_sampled = false;
         if bj.state == BubbleState::Submerged {
             bi.state = BubbleState::Submerged;
             bi.foam_age = 0.0;
@@ -1063,6 +1067,7 @@ impl<const D: usize> BubblePhase<D> {
         parent.moles *= 0.5;
         let rd = daughter_radius::<D>(parent.radius);
         parent.radius = rd;
+        parent.liquid_sampled = false;
         let mut second = parent.clone();
         second.id = id;
         parent.position += across * rd;
@@ -1586,6 +1591,26 @@ fn velocity_gradient_at<const D: usize>(
     g
 }
 
+/// The liquid's acceleration at a bubble two-way, m/s^2: the rate of
+/// change of the liquid velocity seen at the bubble, (u* - u*_prev) / dt,
+/// which is (d/dt + v . grad) u* (the caller takes out the push the
+/// bubble's own reaction gave the bath there in that step, `own_push`:
+/// held against a solid, that reaction answers to this rate, and left in,
+/// the loop's gain, (1 + C_A) rho_l V over the share's liquid mass, passed
+/// one under a plate and the bath there rang). The flow the bubble's own forcing
+/// induces moves with the bubble, so along its path it hardly changes and
+/// drops out, where the bath's acceleration at the bubble keeps it (that
+/// part, slip . grad of the induced flow, is what made the two-way rise
+/// 6-7 % fast in 2D). The cost: the liquid's own rate is (d/dt + u . grad),
+/// so this is off by (u* - v) . grad u where the flow has gradients along
+/// the slip (+ where a plume speeds up, - where it slows and turns at the
+/// surface, so along a rise from the floor to the surface the two partly
+/// cancel). Adding that term back with the sampled gradient would bring the
+/// induced flow's gradient back with it, and with it the whole bias.
+fn path_rate_of<const D: usize>(seen: &Vector<D>, seen_before: &Vector<D>, dt: Real) -> Vector<D> {
+    (seen - seen_before) / dt
+}
+
 /// m_g + C_A rho_l V: the gas's mass and the added mass, kg (per metre in 2D).
 fn effective_mass<const D: usize>(config: &BubbleConfig, b: &Bubble<D>) -> Real {
     b.moles * config.molar_mass + config.added_mass_coefficient * b.liquid_density * b.volume()
@@ -1744,6 +1769,11 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let two_way_share = self.config.two_way;
         let lift = self.config.lift;
         let breaking = self.config.breakup.is_some();
+        // Two-way, the bath's acceleration around a bubble is mostly the
+        // bubble's own doing (its share lightens the mixture there, which
+        // rises): (Du/Dt)* is taken from the liquid velocity seen along the
+        // bubble's path instead (`path_rate`).
+        let path_rate = two_way;
         let factor = self.config.share_smoothing;
         let lift_h = |b: &Bubble<D>| share_smoothing_length(h, b.radius, factor);
         let samples: Vec<Option<Sample<D>>> = self
@@ -1834,7 +1864,6 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 viscosity = sm.viscosity;
                 eps_others = sm.eps_others;
                 eps_own = sm.eps_own;
-                b.liquid_acceleration += (sm.acceleration - b.liquid_acceleration) * filter;
                 b.pressure += (self.config.ambient_pressure + sm.gauge - b.pressure) * filter;
                 if let Some(t) = sm.temperature {
                     b.temperature = t;
@@ -1868,8 +1897,6 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             } else {
                 0.0
             };
-            let pressure_force = (b.liquid_acceleration - self.gravity)
-                * ((1.0 - eps_others) * rho * volume * b.share * submerged * wet);
             let liquid = liquid(&self.config, &self.gravity, rho, viscosity);
             let swarm = self.config.swarm.factor(eps_others);
             let drag_of = |x: Real| wet * drag_per_slip::<D>(closure, &liquid, b.radius, x, swarm);
@@ -1889,6 +1916,21 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     slip *= x / seen;
                 }
             }
+            if let Some(sm) = &samples[k] {
+                let rate = if !path_rate {
+                    Some(sm.acceleration)
+                } else if b.liquid_sampled {
+                    Some(path_rate_of(&u, &b.liquid_velocity, ctx.dt) - b.own_push)
+                } else {
+                    // No earlier sample on this path (a newborn, merged or
+                    // split bubble): the rate starts at the next step.
+                    None
+                };
+                if let Some(rate) = rate {
+                    b.liquid_acceleration += (rate - b.liquid_acceleration) * filter;
+                }
+            }
+            b.liquid_sampled = reached;
             b.liquid_velocity = u;
             b.slip = slip;
             if breaking {
@@ -1911,6 +1953,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             if growing {
                 viscosity_at.push(viscosity);
             }
+            let pressure_force = (b.liquid_acceleration - self.gravity)
+                * ((1.0 - eps_others) * rho * volume * b.share * submerged * wet);
             let drag = slip * drag_of(slip.norm());
             let lift_force = match (&samples[k], b.state) {
                 (Some(sm), BubbleState::Submerged) if self.config.lift => {
@@ -1966,13 +2010,25 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     }
                     None => (reaction, None),
                 };
+                // The same push interpolated back at the bubble: the path
+                // rate of the next step takes it out (`own_push`).
+                let mut own = Vector::<D>::zeros();
                 for &(a, w) in &self.shares[k].weights {
                     let a = a as usize;
                     back[a] += bath_share * (w / p.mass[a]);
+                    own += bath_share * (w * w / p.mass[a]);
                 }
                 if let Some((a, f)) = site {
                     back[a] += f / p.mass[a];
+                    if let Some(&(_, w)) = self.shares[k]
+                        .weights
+                        .iter()
+                        .find(|(i, _)| *i as usize == a)
+                    {
+                        own += f * (w / p.mass[a]);
+                    }
                 }
+                b.own_push = own;
             }
         }
         if let (true, Some((laws, materials)), Some(potential)) =
@@ -2444,9 +2500,12 @@ mod tests {
         let id = ph.add_bubble(Vector::<3>::zeros(), v, 0.005, 1773.0, 1e5, true);
         let (n, momentum) = (ph.bubbles[0].moles, v * ph.bubbles[0].moles);
         let h = std::f64::consts::FRAC_1_SQRT_2;
+        ph.bubbles[0].liquid_sampled = true;
         ph.breakups.push((id, n, [h, h, 0.0]));
         ph.break_up();
         assert_eq!(ph.bubbles.len(), 2);
+        // Each daughter's liquid is sampled afresh before its path rate.
+        assert!(ph.bubbles.iter().all(|b| !b.liquid_sampled));
         assert_eq!(ph.breakup_count, 1);
         let (a, b) = (&ph.bubbles[0], &ph.bubbles[1]);
         assert!((a.moles + b.moles - n).abs() < 1e-18 && a.moles == b.moles);
@@ -2455,6 +2514,19 @@ mod tests {
         let apart = (a.position - b.position).normalize();
         assert!((apart.dot(&Vector::<3>::new(h, h, 0.0)).abs() - 1.0).abs() < 1e-12);
         assert!((a.radius / (0.005 / Real::cbrt(2.0)) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_path_rate_drops_a_disturbance_that_travels_with_the_bubble() {
+        // u(x, t) = a t + f(x - v t): the bath accelerates at a, and a
+        // disturbance f rides with the bubble moving at v.
+        let (a, v) = (Vector::<2>::new(0.3, -1.2), Vector::<2>::new(0.05, 0.25));
+        let f = |r: Vector<2>| Vector::<2>::new((40.0 * r[1]).sin(), (30.0 * r[0]).cos()) * 0.01;
+        let x0 = Vector::<2>::new(0.1, 0.02);
+        let u = |t: Real| a * t + f(x0 + v * t - v * t);
+        let dt = 1e-4;
+        let rate = path_rate_of(&u(0.5 + dt), &u(0.5), dt);
+        assert!((rate - a).norm() < 1e-9 * a.norm(), "{rate:?}");
     }
 
     #[test]

@@ -19,7 +19,9 @@ const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 8: a tank's default wall is thinner (`TankSpec::layers_or_default`): the
 //    particles rebuilt from a format-7 scene would not match its state
 //    (pellets' particle ids shift with the wall count).
-const FORMAT: u32 = 8;
+// 9: a bubble says whether its liquid velocity was sampled on its path
+//    (the rate of change of it is the liquid's acceleration there).
+const FORMAT: u32 = 9;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
 /// Where the run's output schedule stood.
