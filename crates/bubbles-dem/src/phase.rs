@@ -246,15 +246,23 @@ pub struct BubblePhase<const D: usize> {
     /// (smaller id, larger id) -> time the contact began, s.
     contacts: BTreeMap<(u64, u64), Real>,
     shares: Vec<Share>,
-    /// The ids of the shares' particles, in the shares' order: a re-sort
+    /// The ids of each share's particles, in its order: a re-sort
     /// of the particles between `drift` and `exchange` shows as a change.
-    share_ids: Vec<u64>,
+    share_ids: Vec<Vec<u64>>,
     /// Each share's bubble, where it was found and its travel since.
     share_origin: Vec<ShareOrigin<D>>,
     /// The surface marks follow the shares (found with them).
     marks_due: bool,
     /// The shares came from a checkpoint and are checked before use.
     verify_shares: bool,
+    /// The fluid's `order_epoch` and particle count the shares' indices
+    /// were last known to match (none after a resume): while both hold,
+    /// no re-sort moved the particles and the ids need no check.
+    checked_order: Option<(u64, usize)>,
+    /// The bubbles whose shares were found anew since the surface was last
+    /// marked, or all of them (`mark_surface`).
+    remark: Vec<u32>,
+    remark_all: bool,
     grid: CellGrid<D>,
     shares_fresh: bool,
     touches: Vec<Touch>,
@@ -352,6 +360,9 @@ impl<const D: usize> BubblePhase<D> {
             share_origin: Vec::new(),
             marks_due: true,
             verify_shares: false,
+            checked_order: None,
+            remark: Vec::new(),
+            remark_all: true,
             grid: CellGrid::default(),
             shares_fresh: false,
             touches: Vec::new(),
@@ -548,6 +559,12 @@ impl<const D: usize> BubblePhase<D> {
         if self.shares_fresh && !stale.iter().any(|&x| x) {
             return;
         }
+        if same_bubbles && self.shares_fresh {
+            self.remark
+                .extend((0..stale.len()).filter(|&k| stale[k]).map(|k| k as u32));
+        } else {
+            self.remark_all = true;
+        }
         let cell = self
             .bubbles
             .iter()
@@ -564,19 +581,23 @@ impl<const D: usize> BubblePhase<D> {
                 travel: 0.0,
             },
         );
+        self.share_ids.resize_with(self.bubbles.len(), Vec::new);
         let grid = &self.grid;
         self.bubbles
             .par_iter_mut()
             .zip(self.shares.par_iter_mut())
             .zip(self.share_origin.par_iter_mut())
+            .zip(self.share_ids.par_iter_mut())
             .zip(stale.par_iter())
             .with_min_len(PARALLEL_GRAIN)
-            .for_each(|(((b, s), o), &stale)| {
+            .for_each(|((((b, s), o), ids), &stale)| {
                 if !stale {
                     return;
                 }
                 let hk = share_smoothing_length(h, b.radius, factor);
                 share_at(p, grid, domain, &b.position, hk, s);
+                ids.clear();
+                ids.extend(s.weights.iter().map(|&(a, _)| p.id[a as usize]));
                 b.kernel_sum = s.kernel_sum;
                 *o = ShareOrigin {
                     id: b.id,
@@ -585,11 +606,6 @@ impl<const D: usize> BubblePhase<D> {
                     travel: 0.0,
                 };
             });
-        self.share_ids.clear();
-        for s in &self.shares {
-            self.share_ids
-                .extend(s.weights.iter().map(|&(a, _)| p.id[a as usize]));
-        }
         self.shares_fresh = true;
         self.marks_due = true;
     }
@@ -615,28 +631,43 @@ impl<const D: usize> BubblePhase<D> {
     /// Whether the shares still point at the particles they were found on
     /// (a re-sort moves them; a checkpoint may not match its run).
     fn shares_match(&self, p: &Particles<D>) -> bool {
-        let count: usize = self.shares.iter().map(|s| s.weights.len()).sum();
-        count == self.share_ids.len()
-            && self
-                .shares
-                .iter()
-                .flat_map(|s| s.weights.iter())
-                .zip(&self.share_ids)
-                .all(|(&(a, _), &id)| p.id.get(a as usize) == Some(&id))
+        self.shares.len() == self.share_ids.len()
+            && self.shares.iter().zip(&self.share_ids).all(|(s, ids)| {
+                s.weights.len() == ids.len()
+                    && s.weights
+                        .iter()
+                        .zip(ids)
+                        .all(|(&(a, _), &id)| p.id.get(a as usize) == Some(&id))
+            })
     }
 
     /// Flags, among the particles the bubbles share with, those whose
     /// kernel sum (self, bath, walls and pellets) is under `SURFACE_SUM`.
+    /// Only the shares found anew since the last marking are marked again
+    /// (`remark`), unless the bubbles or the particles changed (`remark_all`):
+    /// a kept share's particles keep the marks they were found with.
     fn mark_surface(&mut self, ctx: &StepContext<D>) {
         let p = ctx.particles;
-        self.at_surface.clear();
-        self.at_surface.resize(p.len(), false);
+        let all = self.remark_all || self.at_surface.len() != p.len();
+        if all {
+            self.at_surface.clear();
+            self.at_surface.resize(p.len(), false);
+        }
         let self_weight = sph_kernels::with_kernel!(ctx.config.kernel, K => {
             sph_kernels::Kernel::<K, D>::new(ctx.h()).w(0.0)
         });
         let mut seen = vec![false; p.len()];
         let mut marked: Vec<usize> = Vec::new();
-        for s in &self.shares {
+        let shares: Box<dyn Iterator<Item = &Share>> = if all {
+            Box::new(self.shares.iter())
+        } else {
+            Box::new(
+                self.remark
+                    .iter()
+                    .filter_map(|&k| self.shares.get(k as usize)),
+            )
+        };
+        for s in shares {
             for &(a, _) in &s.weights {
                 let a = a as usize;
                 if !seen[a] && a < ctx.neighbours.particles() {
@@ -661,6 +692,8 @@ impl<const D: usize> BubblePhase<D> {
         for (a, surface) in sums {
             self.at_surface[a] = surface;
         }
+        self.remark.clear();
+        self.remark_all = false;
     }
 
     /// Moves the particles' gas fraction toward the bubbles' shares, by at
@@ -1705,7 +1738,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         }
         // The fluid re-sorts its particles between `drift` and here every
         // `resort_interval` steps: then the shares point at other particles.
-        if !self.shares_fresh || !self.shares_match(p) {
+        let order = (ctx.order_epoch, p.len());
+        let moved = self.checked_order != Some(order);
+        if !self.shares_fresh || (moved && !self.shares_match(p)) {
             self.refresh_shares(p, domain, ctx.h());
         } else {
             // One-way the drift keeps no shares: they are kept here.
@@ -1714,6 +1749,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             }
             self.refresh_stale_shares(p, domain, ctx.h());
         }
+        self.checked_order = Some(order);
         if self.marks_due {
             self.mark_surface(ctx);
             self.marks_due = false;
@@ -2210,7 +2246,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 self.at_surface.len(),
             ),
             shares: self.shares.clone(),
-            share_ids: self.share_ids.clone(),
+            share_ids: self.share_ids.concat(),
             share_origin: self.share_origin.clone(),
             shares_fresh: self.shares_fresh,
             marks_due: self.marks_due,
@@ -2288,7 +2324,17 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             s.restore(st);
         }
         self.shares = saved.shares;
-        self.share_ids = saved.share_ids;
+        // One list per share again (a count that does not add up leaves
+        // them short, and the first drift finds the shares anew).
+        let mut flat = saved.share_ids.into_iter();
+        self.share_ids = self
+            .shares
+            .iter()
+            .map(|s| flat.by_ref().take(s.weights.len()).collect())
+            .collect();
+        if flat.next().is_some() {
+            self.share_ids.clear();
+        }
         self.share_origin = saved.share_origin;
         self.shares_fresh = saved.shares_fresh;
         self.marks_due = saved.marks_due;
@@ -2297,6 +2343,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.sites_drawn = saved.sites_drawn;
         self.breakup_count = saved.breakup_count;
         self.verify_shares = true;
+        self.checked_order = None;
+        self.remark.clear();
+        self.remark_all = self.marks_due;
         Ok(())
     }
 

@@ -25,6 +25,11 @@ pub struct StepContext<'a, const D: usize> {
     /// The hydrostatic reference of the pressure term, when the split is on
     /// and there is gravity (hydrostatic.rs).
     pub hydrostatic: Option<crate::HydrostaticReference<D>>,
+    /// How many times this process's fluid has reordered its particles
+    /// since it was built or resumed: a model that keeps particle indices
+    /// between steps finds them anew when it changes (0 after a resume, so
+    /// such a model checks its indices once then).
+    pub order_epoch: u64,
 }
 
 impl<'a, const D: usize> StepContext<'a, D> {

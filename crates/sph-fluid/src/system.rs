@@ -130,6 +130,8 @@ struct Work<const D: usize> {
     /// The fixed solids that fluid particles must not enter
     /// (`FluidSystem::set_solid_walls`).
     solid_walls: crate::WallBoxes<D>,
+    /// Re-sorts since the build or the resume (`StepContext::order_epoch`).
+    order_epoch: u64,
 }
 
 /// The fluid's full state. Serialisable: a checkpoint is this plus the driver's own state.
@@ -573,6 +575,7 @@ impl<const D: usize> FluidSystem<D> {
         self.work.grid.bin(&self.particles.position);
         let order = self.work.grid.sorted_order().to_vec();
         self.particles.permute(&order);
+        self.work.order_epoch += 1;
         self.work.neighbours.invalidate();
         permute_vec(&mut self.acceleration, &order);
         permute_vec(&mut self.density_rate, &order);
@@ -592,6 +595,7 @@ impl<const D: usize> FluidSystem<D> {
             dt: self.dt,
             reduction: self.reduction.as_ref(),
             hydrostatic: self.work.hydrostatic,
+            order_epoch: self.work.order_epoch,
         }
     }
 

@@ -39,11 +39,12 @@ pub const CASE_RISE: Case = Case {
 };
 
 /// Single-bubble terminal rise, two-way coupled, at two share widths
-/// (full ladder: the 3D runs take ~3.5 min each).
+/// (the quick ladder runs the 2D rows, ~10 s each; the 3D runs take
+/// ~2 min each and are the full ladder's).
 pub const CASE_RISE_TWO_WAY: Case = Case {
     name: "bubble_terminal_rise_two_way",
     order: None,
-    full_only: true,
+    full_only: false,
     run: run_rise_two_way,
 };
 
@@ -383,9 +384,11 @@ const METRIC_SMOOTHING: &str =
 /// speed independent of the share's width.
 const TOLERANCE_SMOOTHING: Real = 0.03;
 
-fn run_rise_two_way(_quick: bool) -> Vec<Row> {
+fn run_rise_two_way(quick: bool) -> Vec<Row> {
     let mut rows = rise_two_way::<2>(0.0025, 0.1, 0.16);
-    rows.extend(rise_two_way::<3>(0.005, 0.1, 0.16));
+    if !quick {
+        rows.extend(rise_two_way::<3>(0.005, 0.1, 0.16));
+    }
     rows
 }
 
