@@ -89,13 +89,18 @@ pub struct Bubble<const D: usize> {
     /// The liquid's velocity interpolated at the bubble (its own induced
     /// flow included) at the last evaluation, m/s.
     pub liquid_velocity: Vector<D>,
-    /// `liquid_velocity` was sampled on this bubble's path at the last
-    /// evaluation (false at birth, after a merge or a split): the rate of
-    /// change along the path needs two samples.
+    /// Two-way: the bath's half-step velocity interpolated at the bubble
+    /// at the last drift, m/s.
+    pub liquid_half_velocity: Vector<D>,
+    /// The size of the step that drift began, s.
+    pub half_step: Real,
+    /// `liquid_half_velocity` was sampled on this bubble's path (false at
+    /// birth, after a merge or a split): the rate of change along the path
+    /// needs two samples.
     pub liquid_sampled: bool,
-    /// The acceleration this bubble's reaction gave the bath over the
-    /// last step, interpolated at the bubble, m/s^2 (zero one-way).
-    pub own_push: Vector<D>,
+    /// The acceleration every bubble's reaction gave the bath at the last
+    /// exchange, interpolated at this bubble, m/s^2 (zero one-way).
+    pub bath_push: Vector<D>,
     /// The slip the drag acted on, u* - v with u* the undisturbed liquid
     /// (self_induced.rs), m/s.
     pub slip: Vector<D>,
@@ -141,8 +146,10 @@ impl<const D: usize> Bubble<D> {
             liquid_density: 0.0,
             wetted: false,
             liquid_velocity: Vector::<D>::zeros(),
+            liquid_half_velocity: Vector::<D>::zeros(),
+            half_step: 0.0,
             liquid_sampled: false,
-            own_push: Vector::<D>::zeros(),
+            bath_push: Vector::<D>::zeros(),
             slip: Vector::<D>::zeros(),
         }
     }

@@ -13,8 +13,9 @@
 //! acceleration (and the pressure that sizes the bubble) is filtered over
 //! `FILTER_TIME`. One-way it is the bath's acceleration interpolated at the
 //! bubble; two-way the bath there also answers to the bubble's own share,
-//! so it is the rate of change of the liquid velocity seen along the
-//! bubble's path instead (`path_rate_of`). eps* is the gas fraction at the
+//! so it is the rate of change of the bath's half-step velocity seen along
+//! the bubble's path, less the push of the bubbles' reactions
+//! (`path_rate_of`, taken in `drift`). eps* is the gas fraction at the
 //! bubble less the bubble's own share.
 //!
 //! Two-way coupling in the mixture form: the bubble's volume joins the
@@ -113,6 +114,10 @@ const PARALLEL_GRAIN: usize = 64;
 /// few per cent at the support's edge where it is small. Finding them
 /// every step cost 0.6 of the bubble phase (2,000 bubbles, 2D).
 pub const SHARE_SKIN: Real = 0.02;
+
+/// Every this many surface markings all shares' particles are marked, the
+/// rest mark only the shares found anew (`mark_surface`).
+const FULL_MARKING: u32 = 8;
 
 /// Mixed into the seed for the draw of the nucleation sites, so that it is
 /// a stream of its own.
@@ -224,6 +229,7 @@ struct Saved<const D: usize> {
     share_origin: Vec<ShareOrigin<D>>,
     shares_fresh: bool,
     marks_due: bool,
+    marks_kept: u32,
     /// Last, so that a checkpoint without them is refused as too short.
     growth: GrowthLedger,
     sites: Vec<Site<D>>,
@@ -263,6 +269,8 @@ pub struct BubblePhase<const D: usize> {
     /// marked, or all of them (`mark_surface`).
     remark: Vec<u32>,
     remark_all: bool,
+    /// Markings since the last of all shares' particles.
+    marks_kept: u32,
     grid: CellGrid<D>,
     shares_fresh: bool,
     touches: Vec<Touch>,
@@ -363,6 +371,7 @@ impl<const D: usize> BubblePhase<D> {
             checked_order: None,
             remark: Vec::new(),
             remark_all: true,
+            marks_kept: 0,
             grid: CellGrid::default(),
             shares_fresh: false,
             touches: Vec::new(),
@@ -644,14 +653,21 @@ impl<const D: usize> BubblePhase<D> {
     /// Flags, among the particles the bubbles share with, those whose
     /// kernel sum (self, bath, walls and pellets) is under `SURFACE_SUM`.
     /// Only the shares found anew since the last marking are marked again
-    /// (`remark`), unless the bubbles or the particles changed (`remark_all`):
-    /// a kept share's particles keep the marks they were found with.
+    /// (`remark`), unless the bubbles or the particles changed (`remark_all`)
+    /// or `FULL_MARKING` markings have passed: a kept share's particles keep
+    /// their marks that long (a foam bubble riding with its surface
+    /// particles keeps its share while their neighbours change).
     fn mark_surface(&mut self, ctx: &StepContext<D>) {
         let p = ctx.particles;
-        let all = self.remark_all || self.at_surface.len() != p.len();
+        let all = self.remark_all
+            || self.at_surface.len() != p.len()
+            || self.marks_kept + 1 >= FULL_MARKING;
         if all {
             self.at_surface.clear();
             self.at_surface.resize(p.len(), false);
+            self.marks_kept = 0;
+        } else {
+            self.marks_kept += 1;
         }
         let self_weight = sph_kernels::with_kernel!(ctx.config.kernel, K => {
             sph_kernels::Kernel::<K, D>::new(ctx.h()).w(0.0)
@@ -747,6 +763,35 @@ impl<const D: usize> BubblePhase<D> {
         }
         self.fraction_capped = capped;
         sph_fluid::set_gas_fraction_part(p, GasForm::Bubbles, eps);
+    }
+
+    /// Two-way: the liquid's acceleration at each bubble from the bath's
+    /// half-step velocities at it (`path_rate_of`), filtered over
+    /// `FILTER_TIME`; each bubble's sample is kept for the next drift.
+    fn sample_path(&mut self, half_velocity: &[Vector<D>], dt: Real) {
+        let filter = 1.0 - (-dt / FILTER_TIME).exp();
+        self.bubbles
+            .par_iter_mut()
+            .zip(self.shares.par_iter())
+            .with_min_len(PARALLEL_GRAIN)
+            .for_each(|(b, s)| {
+                if s.weights.is_empty() {
+                    b.liquid_sampled = false;
+                    return;
+                }
+                let seen = s
+                    .weights
+                    .iter()
+                    .fold(Vector::<D>::zeros(), |sum, &(a, w)| sum + half_velocity[a as usize] * w);
+                if b.liquid_sampled {
+                    let rate =
+                        path_rate_of(&seen, &b.liquid_half_velocity, b.half_step, dt, &b.bath_push);
+                    b.liquid_acceleration += (rate - b.liquid_acceleration) * filter;
+                }
+                b.liquid_half_velocity = seen;
+                b.half_step = dt;
+                b.liquid_sampled = true;
+            });
     }
 
     fn open_and_drift(&mut self, domain: &Domain<D>, dt: Real) {
@@ -1624,24 +1669,36 @@ fn velocity_gradient_at<const D: usize>(
     g
 }
 
-/// The liquid's acceleration at a bubble two-way, m/s^2: the rate of
-/// change of the liquid velocity seen at the bubble, (u* - u*_prev) / dt,
-/// which is (d/dt + v . grad) u* (the caller takes out the push the
-/// bubble's own reaction gave the bath there in that step, `own_push`:
-/// held against a solid, that reaction answers to this rate, and left in,
-/// the loop's gain, (1 + C_A) rho_l V over the share's liquid mass, passed
-/// one under a plate and the bath there rang). The flow the bubble's own forcing
-/// induces moves with the bubble, so along its path it hardly changes and
-/// drops out, where the bath's acceleration at the bubble keeps it (that
-/// part, slip . grad of the induced flow, is what made the two-way rise
-/// 6-7 % fast in 2D). The cost: the liquid's own rate is (d/dt + u . grad),
-/// so this is off by (u* - v) . grad u where the flow has gradients along
-/// the slip (+ where a plume speeds up, - where it slows and turns at the
-/// surface, so along a rise from the floor to the surface the two partly
-/// cancel). Adding that term back with the sampled gradient would bring the
-/// induced flow's gradient back with it, and with it the whole bias.
-fn path_rate_of<const D: usize>(seen: &Vector<D>, seen_before: &Vector<D>, dt: Real) -> Vector<D> {
-    (seen - seen_before) / dt
+/// The liquid's acceleration at a bubble two-way, m/s^2, from the bath's
+/// half-step velocities interpolated at it at two drifts in a row, `seen`
+/// now (after a step `dt`) and `seen_before` (after `dt_before`). The
+/// scheme's kick-drift-kick changes a half-step velocity by the last
+/// acceleration times the mean of the two steps, so this is that
+/// acceleration exactly, less `push`, what the bubbles' reactions added to
+/// it. Along the bubble's path it is (d/dt + v . grad) u*:
+/// - the flow the bubble's own share drives (its gas lightens the
+///   particles around it, which rise) moves with the bubble, so along its
+///   path it hardly changes and drops out, where the bath's acceleration at
+///   the bubble keeps it (that part is what made the two-way rise 6-7 %
+///   fast in 2D);
+/// - without `push`, a bubble held against a solid, whose reaction (F_p
+///   and the added mass go to the solid, the bath gets their opposite)
+///   answers to this rate, closes a loop whose gain, (1 + C_A) rho_l V over
+///   its share's liquid mass, passed one under a plate: the bath rang;
+/// - the cost: the liquid's own rate is (d/dt + u . grad), so this errs by
+///   (v - u*) . grad u* where the liquid has gradients along the slip: up
+///   where a plume speeds up above its source, the other way where it
+///   slows under the surface. Adding the term with the gradient sampled at
+///   the bubble brings back the gradient of the bubble's own flow, and with
+///   it the whole bias (measured: the 2D rise +7 % again).
+fn path_rate_of<const D: usize>(
+    seen: &Vector<D>,
+    seen_before: &Vector<D>,
+    dt_before: Real,
+    dt: Real,
+    push: &Vector<D>,
+) -> Vector<D> {
+    (seen - seen_before) / (0.5 * (dt_before + dt)) - push
 }
 
 /// m_g + C_A rho_l V: the gas's mass and the added mass, kg (per metre in 2D).
@@ -1700,7 +1757,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
     fn drift(
         &mut self,
         particles: &mut Particles<D>,
-        _half_velocity: &mut [Vector<D>],
+        half_velocity: &mut [Vector<D>],
         domain: &Domain<D>,
         dt: Real,
     ) {
@@ -1721,6 +1778,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 self.refresh_shares(particles, domain, h);
             }
             self.write_fractions(particles, dt);
+            self.sample_path(half_velocity, dt);
         }
     }
 
@@ -1807,8 +1865,8 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         let breaking = self.config.breakup.is_some();
         // Two-way, the bath's acceleration around a bubble is mostly the
         // bubble's own doing (its share lightens the mixture there, which
-        // rises): (Du/Dt)* is taken from the liquid velocity seen along the
-        // bubble's path instead (`path_rate`).
+        // rises): (Du/Dt)* is taken along the bubble's path instead, in
+        // `drift` (`sample_path`).
         let path_rate = two_way;
         let factor = self.config.share_smoothing;
         let lift_h = |b: &Bubble<D>| share_smoothing_length(h, b.radius, factor);
@@ -1952,21 +2010,10 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     slip *= x / seen;
                 }
             }
-            if let Some(sm) = &samples[k] {
-                let rate = if !path_rate {
-                    Some(sm.acceleration)
-                } else if b.liquid_sampled {
-                    Some(path_rate_of(&u, &b.liquid_velocity, ctx.dt) - b.own_push)
-                } else {
-                    // No earlier sample on this path (a newborn, merged or
-                    // split bubble): the rate starts at the next step.
-                    None
-                };
-                if let Some(rate) = rate {
-                    b.liquid_acceleration += (rate - b.liquid_acceleration) * filter;
-                }
+            // Two-way the drift took the rate along the path (`sample_path`).
+            if let (Some(sm), false) = (&samples[k], path_rate) {
+                b.liquid_acceleration += (sm.acceleration - b.liquid_acceleration) * filter;
             }
-            b.liquid_sampled = reached;
             b.liquid_velocity = u;
             b.slip = slip;
             if breaking {
@@ -2046,26 +2093,30 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                     }
                     None => (reaction, None),
                 };
-                // The same push interpolated back at the bubble: the path
-                // rate of the next step takes it out (`own_push`).
-                let mut own = Vector::<D>::zeros();
                 for &(a, w) in &self.shares[k].weights {
                     let a = a as usize;
                     back[a] += bath_share * (w / p.mass[a]);
-                    own += bath_share * (w * w / p.mass[a]);
                 }
+                // The site is a solid particle: it does not move the liquid.
                 if let Some((a, f)) = site {
                     back[a] += f / p.mass[a];
-                    if let Some(&(_, w)) = self.shares[k]
+                }
+            }
+        }
+        if two_way {
+            // What the bubbles' reactions push the liquid at each bubble
+            // with; the next drift's path rate takes it out.
+            let back = &back;
+            self.bubbles
+                .par_iter_mut()
+                .zip(self.shares.par_iter())
+                .with_min_len(PARALLEL_GRAIN)
+                .for_each(|(b, s)| {
+                    b.bath_push = s
                         .weights
                         .iter()
-                        .find(|(i, _)| *i as usize == a)
-                    {
-                        own += f * (w / p.mass[a]);
-                    }
-                }
-                b.own_push = own;
-            }
+                        .fold(Vector::<D>::zeros(), |sum, &(a, w)| sum + back[a as usize] * w);
+                });
         }
         if let (true, Some((laws, materials)), Some(potential)) =
             (growing, &self.solutes, &self.potential)
@@ -2250,6 +2301,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
             share_origin: self.share_origin.clone(),
             shares_fresh: self.shares_fresh,
             marks_due: self.marks_due,
+            marks_kept: self.marks_kept,
             growth: self.growth,
             sites: self.sites.clone(),
             sites_drawn: self.sites_drawn,
@@ -2338,6 +2390,7 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
         self.share_origin = saved.share_origin;
         self.shares_fresh = saved.shares_fresh;
         self.marks_due = saved.marks_due;
+        self.marks_kept = saved.marks_kept;
         self.growth = saved.growth;
         self.sites = saved.sites;
         self.sites_drawn = saved.sites_drawn;
@@ -2566,16 +2619,34 @@ mod tests {
     }
 
     #[test]
-    fn the_path_rate_drops_a_disturbance_that_travels_with_the_bubble() {
-        // u(x, t) = a t + f(x - v t): the bath accelerates at a, and a
-        // disturbance f rides with the bubble moving at v.
-        let (a, v) = (Vector::<2>::new(0.3, -1.2), Vector::<2>::new(0.05, 0.25));
-        let f = |r: Vector<2>| Vector::<2>::new((40.0 * r[1]).sin(), (30.0 * r[0]).cos()) * 0.01;
-        let x0 = Vector::<2>::new(0.1, 0.02);
-        let u = |t: Real| a * t + f(x0 + v * t - v * t);
-        let dt = 1e-4;
-        let rate = path_rate_of(&u(0.5 + dt), &u(0.5), dt);
-        assert!((rate - a).norm() < 1e-9 * a.norm(), "{rate:?}");
+    fn the_path_rate_is_the_acceleration_between_two_drifts_less_the_push() {
+        // The scheme's step (sph-fluid system.rs): v_half = v + a dt/2 with
+        // a from the last evaluation, the drift, a new evaluation a' (the
+        // bubbles' push in it), v = v_half + a' dt/2. Two drifts' half-step
+        // velocities give the evaluation between them, whatever the steps.
+        let accelerations = [1.0, -2.0, 0.5, 3.0, -1.5].map(|x| Vector::<2>::new(x, 0.3 * x));
+        let steps = [1e-4, 1.3e-4, 0.8e-4, 1.1e-4, 0.9e-4];
+        let push = Vector::<2>::new(0.2, -0.1);
+        let mut v = Vector::<2>::new(0.1, 0.0);
+        let mut last = Vector::<2>::zeros();
+        let mut before: Option<(Vector<2>, Real, Vector<2>)> = None;
+        for (k, (&a, &dt)) in accelerations.iter().zip(&steps).enumerate() {
+            let half = v + last * (0.5 * dt);
+            // What the exchange sees after the drift: the predicted velocity.
+            let predicted = half + last * (0.5 * dt);
+            if let Some((seen_before, dt_before, predicted_before)) = before {
+                let rate = path_rate_of(&half, &seen_before, dt_before, dt, &push);
+                assert!((rate - (last - push)).norm() < 1e-9, "step {k}: {rate:?}");
+                // The predicted velocities' rate would not do: it carries
+                // (1 + r/2) of the last acceleration less r/2 of the one
+                // before (r the ratio of the steps).
+                let off = (predicted - predicted_before) / dt - last;
+                assert!(off.norm() > 0.1, "step {k}: {off:?}");
+            }
+            before = Some((half, dt, predicted));
+            v = half + a * (0.5 * dt);
+            last = a;
+        }
     }
 
     #[test]

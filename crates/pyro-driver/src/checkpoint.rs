@@ -19,8 +19,10 @@ const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 8: a tank's default wall is thinner (`TankSpec::layers_or_default`): the
 //    particles rebuilt from a format-7 scene would not match its state
 //    (pellets' particle ids shift with the wall count).
-// 9: a bubble says whether its liquid velocity was sampled on its path
-//    (the rate of change of it is the liquid's acceleration there).
+// 9: a bubble keeps the bath's half-step velocity sampled on its path,
+//    that step's size and the bubbles' push on the liquid there (the
+//    liquid's acceleration at it two-way); the bubbles' surface marks keep
+//    how many markings since the last of all shares.
 const FORMAT: u32 = 9;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
