@@ -57,8 +57,12 @@ def main():
     for need in ("time", "y", "vy", "slip_y", "diameter", "state", "age"):
         if need not in col:
             raise SystemExit(f"{a.members}: no column '{need}' (is it a 2D bubbles_members.csv?)")
+    if "z" in col:
+        raise SystemExit(f"{a.members}: a 3D run (the 2D drag law and the height y apply to 2D only)")
     ratio, rise = [], []
     for r in rows[1:]:
+        if not r:
+            continue
         x = [float(v) for v in r]
         if x[col["time"]] < a.after or x[col["state"]] != 0 or x[col["age"]] < a.min_age:
             continue
