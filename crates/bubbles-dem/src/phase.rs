@@ -779,13 +779,17 @@ impl<const D: usize> BubblePhase<D> {
                     b.liquid_sampled = false;
                     return;
                 }
-                let seen = s
-                    .weights
-                    .iter()
-                    .fold(Vector::<D>::zeros(), |sum, &(a, w)| sum + half_velocity[a as usize] * w);
+                let seen = s.weights.iter().fold(Vector::<D>::zeros(), |sum, &(a, w)| {
+                    sum + half_velocity[a as usize] * w
+                });
                 if b.liquid_sampled {
-                    let rate =
-                        path_rate_of(&seen, &b.liquid_half_velocity, b.half_step, dt, &b.bath_push);
+                    let rate = path_rate_of(
+                        &seen,
+                        &b.liquid_half_velocity,
+                        b.half_step,
+                        dt,
+                        &b.bath_push,
+                    );
                     b.liquid_acceleration += (rate - b.liquid_acceleration) * filter;
                 }
                 b.liquid_half_velocity = seen;
@@ -2112,10 +2116,9 @@ impl<const D: usize> DiscretePhase<D> for BubblePhase<D> {
                 .zip(self.shares.par_iter())
                 .with_min_len(PARALLEL_GRAIN)
                 .for_each(|(b, s)| {
-                    b.bath_push = s
-                        .weights
-                        .iter()
-                        .fold(Vector::<D>::zeros(), |sum, &(a, w)| sum + back[a as usize] * w);
+                    b.bath_push = s.weights.iter().fold(Vector::<D>::zeros(), |sum, &(a, w)| {
+                        sum + back[a as usize] * w
+                    });
                 });
         }
         if let (true, Some((laws, materials)), Some(potential)) =
