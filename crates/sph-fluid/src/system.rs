@@ -162,6 +162,9 @@ pub struct FluidSystem<const D: usize> {
     /// Fluid particles the wall guard has put back (`set_solid_walls`).
     #[serde(default)]
     guard_moves: u64,
+    /// The farthest the guard has moved one, m.
+    #[serde(default)]
+    guard_depth: Real,
     #[serde(skip)]
     work: Work<D>,
     /// How global quantities are combined (`reduction.rs`); not state.
@@ -225,6 +228,7 @@ impl<const D: usize> FluidSystem<D> {
             stiff_particles: 0,
             explicit_viscous_steps: 0.0,
             guard_moves: 0,
+            guard_depth: 0.0,
             work: Work::default(),
             reduction: single_process(),
         };
@@ -380,13 +384,14 @@ impl<const D: usize> FluidSystem<D> {
             return;
         }
         let p = &mut self.particles;
-        let moved: u64 = (&mut p.position, &mut p.velocity, &mut self.work.v_half)
+        let (moved, deepest) = (&mut p.position, &mut p.velocity, &mut self.work.v_half)
             .into_par_iter()
             .zip(&p.kind)
             .map(|((x, v, vh), &kind)| {
                 if kind != ParticleKind::Fluid {
-                    return 0;
+                    return (0, 0.0);
                 }
+                let before = *x;
                 let put_back = walls.push_out(x, |n| {
                     for u in [&mut *v, &mut *vh] {
                         let into = u.dot(n);
@@ -395,10 +400,11 @@ impl<const D: usize> FluidSystem<D> {
                         }
                     }
                 });
-                u64::from(put_back)
+                (u64::from(put_back), (*x - before).norm())
             })
-            .sum();
+            .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)));
         self.guard_moves += moved;
+        self.guard_depth = self.guard_depth.max(deepest);
     }
 
     /// The particles and their half-step velocities (valid between
@@ -539,6 +545,14 @@ impl<const D: usize> FluidSystem<D> {
     /// (`set_solid_walls`; kept across a checkpoint).
     pub fn wall_guard_moves(&self) -> u64 {
         self.guard_moves
+    }
+
+    /// The farthest the wall guard has moved one fluid particle back in
+    /// the run so far, m (kept across a checkpoint): a particle resting on
+    /// a wall's face is put back by a hair each step, one breaking through
+    /// by a fraction of the spacing.
+    pub fn wall_guard_depth(&self) -> Real {
+        self.guard_depth
     }
 
     /// How far the neighbour search looks: the support plus the Verlet skin.

@@ -379,20 +379,23 @@ fn the_wall_guard_keeps_fluid_out_of_the_floor() {
             fluid.particles.position[a],
             fluid.particles.velocity[a],
             fluid.wall_guard_moves(),
+            fluid.wall_guard_depth(),
         )
     };
-    let (x, _, moves) = drift(false);
+    let (entered, _, moves, depth) = drift(false);
     assert!(
-        x[1] < -5e-4,
+        entered[1] < -5e-4,
         "the control run does enter the wall: y = {}",
-        x[1]
+        entered[1]
     );
-    assert_eq!(moves, 0);
-    let (x, v, moves) = drift(true);
+    assert_eq!((moves, depth), (0, 0.0));
+    let (x, v, moves, depth) = drift(true);
     assert_eq!(x[1], 0.0);
     assert_eq!(v[1], 0.0);
     assert!((v[0] - 0.2).abs() < 0.01, "tangential speed kept: {}", v[0]);
     assert_eq!(moves, 1);
+    // Put back from as deep as the control run went.
+    assert!((depth + entered[1]).abs() < 1e-12, "{depth} {}", entered[1]);
 }
 
 /// Water of `viscosity` (Pa s) at dx = 0.02 m under gravity in a domain

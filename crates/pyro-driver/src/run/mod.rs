@@ -405,9 +405,10 @@ fn step_warnings<const D: usize>(
     if !*guard_warned && scheme.fluid.wall_guard_moves() > 0 {
         *guard_warned = true;
         new.push(format!(
-            "at t = {:.4} s (step {}) the wall guard put a fluid particle back out of a solid wall: the flow there is under-resolved (diagnostics column `wall_guard_moves` counts them){}",
+            "at t = {:.4} s (step {}) the wall guard put a fluid particle back out of a solid wall, {:.2e} m deep: the flow there is under-resolved (diagnostics columns `wall_guard_moves` count them, `wall_guard_depth` gives the deepest so far){}",
             scheme.fluid.time,
             scheme.fluid.step,
+            scheme.fluid.wall_guard_depth(),
             split_hint(scheme)
         ));
     }

@@ -33,6 +33,7 @@ fn fluid_columns<const D: usize>(scheme: &Scheme<D>) -> Vec<String> {
         c.push(format!("momentum_{}", ["x", "y", "z"][a]));
     }
     c.push("wall_guard_moves".into());
+    c.push("wall_guard_depth [m]".into());
     if stiff_viscosity(scheme) {
         c.push("stiff_viscous_particles".into());
         c.push("explicit_viscous_steps".into());
@@ -84,6 +85,7 @@ where
         row.push(num(d.momentum[a]));
     }
     row.push(f.wall_guard_moves().to_string());
+    row.push(num(f.wall_guard_depth()));
     if stiff_viscosity(scheme) {
         row.push(f.stiff_particles.to_string());
         row.push(num(f.explicit_viscous_steps));
