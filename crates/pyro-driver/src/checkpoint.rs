@@ -22,7 +22,8 @@ const MAGIC: &[u8; 8] = b"PYROCKPT";
 // 9: a bubble keeps the bath's half-step velocity sampled on its path,
 //    that step's size and the bubbles' push on the liquid there (the
 //    liquid's acceleration at it two-way); the bubbles' surface marks keep
-//    how many markings since the last of all shares.
+//    how many markings since the last of all shares; the fluid keeps the
+//    wall guard's deepest move.
 const FORMAT: u32 = 9;
 const HEADER: usize = 8 + 4 + 4 + 8 + 8;
 
